@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+project(kcgmm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(KCGMM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(KCGMM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(KCGMM_BUILD_PYTHON "Build the Python module" ON)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 QUIET)
+find_package(OpenMP REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+# The library: one target, sources contributed by each concept folder under src/.
+add_library(kcgmm)
+add_library(kcgmm::kcgmm ALIAS kcgmm)
+target_include_directories(kcgmm
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(kcgmm PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_compile_definitions(kcgmm PRIVATE KCGMM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(kcgmm PRIVATE -march=x86-64-v2)
+
+if(KCGMM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+# kcgmm_add_test(NAME source.cpp...): a GoogleTest program run by CTest from the
+# source root, so tests find ../shared/data and models/ by relative path.
+function(kcgmm_add_test name)
+  if(NOT KCGMM_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE kcgmm GTest::gtest_main nlohmann_json::nlohmann_json yaml-cpp)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE KCGMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KCGMM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+add_subdirectory(src/model)
+add_subdirectory(src/fit)
+add_subdirectory(src/io)
+add_subdirectory(src/track)
+add_subdirectory(src/synth)
+add_subdirectory(src/eval)
+add_subdirectory(apps/kcgmm)
+
+install(TARGETS kcgmm EXPORT kcgmmTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/kcgmm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kcgmm/models)
+install(EXPORT kcgmmTargets NAMESPACE kcgmm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kcgmm)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/kcgmmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/kcgmmConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kcgmm)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kcgmmConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kcgmmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/kcgmmConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kcgmm)

@@ -1,0 +1,1 @@
+# The kcgmm command line.

@@ -1,0 +1,92 @@
+// Fitting one frame: EM for the kinematically constrained Gaussian mixture.
+//
+// The objective is the penalised log-likelihood of eq. 6/8,
+//     F(Θ) = Σ_n ln Σ_i π_i N(y_n | μ_i, R_i Λ_i R_iᵀ) + Σ_joints ln P(c | Θ),
+// where each joint contributes ln N(c_s; 0, σ_s² I₃) and, by type,
+// ln N(c_h; 0, σ_a²) or ln N(c_r; 0, σ_a² I₃) (normalising constants included).
+//
+// E-step (eq. 9): responsibilities α_{n,i}, computed with log-sum-exp in single
+// precision and immediately reduced to per-component sufficient statistics
+// N_i = Σ_n α_{n,i},  s_i = Σ_n α_{n,i} y_n,  S_i = Σ_n α_{n,i} y_n y_nᵀ
+// (double accumulators, fixed reduction order: identical at any thread count).
+// Every M-step works from those statistics alone, so its cost is O(K), not O(NK).
+//
+// M-steps:
+//  * MStep::paper — π by eq. 12; all means at once from the sparse SPD system of
+//    eq. 16 (NOTES.md's reading); orientations by gradient ascent on the Euler
+//    angles (eq. 17–26), with a backtracking step so the objective never falls.
+//  * MStep::gauss_newton (default) — π by eq. 12, then Levenberg–Marquardt over all
+//    means and rotations jointly, rotations updated on SO(3) (R ← R exp(ω̂)). The
+//    M-step objective is an exact sum of squares of the statistics:
+//    tr(Σ_i⁻¹ S_i(μ_i)) = Σ_k ‖Λ^{-½} R_iᵀ l_k‖² + N_i ‖Λ^{-½} R_iᵀ (ȳ_i − μ_i)‖²
+//    with C_i = Σ_k l_k l_kᵀ the centred scatter; plus the whitened constraints.
+#pragma once
+
+#include <kcgmm/model.hpp>
+#include <kcgmm/points.hpp>
+#include <kcgmm/pose.hpp>
+
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+enum class MStep { paper, gauss_newton };
+const char* to_string(MStep m);
+// "paper" or "default"/"gauss-newton"; throws OptionError otherwise.
+MStep parse_m_step(const std::string& name);
+
+struct EmOptions {
+  MStep m_step = MStep::gauss_newton;
+  int max_iterations = 100;       // EM iterations per frame
+  // Converged when |F_k − F_{k−1}| ≤ tolerance · |F_k|.
+  double tolerance = 1e-7;
+  // Multiplies every joint's constraint precision; 0 turns the model into an
+  // ordinary Gaussian mixture with fixed shapes.
+  double constraint_weight = 1.0;
+  bool update_weights = true;     // π by eq. 12; false keeps the start's π
+  int threads = 0;                // 0: all hardware threads
+  // Paper M-step: gradient-ascent steps on θ per EM iteration (eq. 17).
+  int paper_orientation_steps = 20;
+  // Default M-step: Levenberg–Marquardt iterations per EM iteration.
+  int gauss_newton_steps = 5;
+
+  // Empty when valid, else the reason (names the field).
+  std::string validate() const;
+};
+
+struct JointResidual {
+  double position = 0;  // ‖c_s‖ (m)
+  double axis = 0;      // |c_h| or ‖c_r‖ (dimensionless); 0 for spherical
+};
+
+struct EmReport {
+  int iterations = 0;
+  bool converged = false;
+  double objective = 0;       // F at the returned pose
+  double log_likelihood = 0;  // its data part
+  double log_prior = 0;       // its constraint part
+  std::vector<double> objective_history;  // F after each iteration (F_0 first)
+  std::vector<JointResidual> residuals;   // per joint at the returned pose
+  std::vector<std::string> warnings;
+  double seconds = 0;
+};
+
+struct ObjectiveTerms {
+  double log_likelihood = 0;
+  double log_prior = 0;
+  double total() const { return log_likelihood + log_prior; }
+};
+
+// The penalised log-likelihood of eq. 6/8 at `pose` (any caller may evaluate it).
+ObjectiveTerms penalized_log_likelihood(const Model& model, const PointSet& points, const Pose& pose,
+                                        double constraint_weight = 1.0, int threads = 0);
+
+std::vector<JointResidual> joint_residuals(const Model& model, const Pose& pose);
+
+// EM from `pose` (in: the start; out: the estimate). Throws OptionError for
+// invalid options and InputError for non-finite points; an empty point set
+// returns the start unchanged with a warning.
+EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOptions& options = {});
+
+}  // namespace kcgmm

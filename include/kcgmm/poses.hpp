@@ -1,0 +1,85 @@
+// Poses on disk: JSON lines, one object per frame (schema "kcgmm.pose/1").
+//
+//   {"schema": "kcgmm.pose/1", "frame": 0, "model": "hand",
+//    "joints":   {"name": [x, y, z], ...},                      (metres)
+//    "segments": {"name": {"center": [x, y, z], "rotation": [r00, r01, ..., r22]}, ...},
+//    // estimates only:
+//    "weights": {"name": π, ...},
+//    "iterations": 12, "converged": true, "objective": -1234.5, "seconds": 0.004,
+//    "residuals": {"joint": {"position": m, "axis": x}, ...},
+//    "warnings": ["..."], "empty": false, "points": 5123, "source": "frames/000000.binvox"}
+//
+// rotation is row-major 3×3, world from segment frame. Truth files use the same
+// schema without the diagnostics. An init file is one such object (or its first
+// line).
+#pragma once
+
+#include <kcgmm/fit.hpp>
+#include <kcgmm/track.hpp>
+
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+inline constexpr const char* kPoseSchema = "kcgmm.pose/1";
+
+struct SegmentRecord {
+  Vec3 center = Vec3::Zero();
+  Mat3 rotation = Mat3::Identity();
+};
+
+struct PoseRecord {
+  long frame = 0;
+  std::string model;
+  std::map<std::string, Vec3> joints;
+  std::map<std::string, SegmentRecord> segments;
+  std::map<std::string, double> weights;
+  // Diagnostics (estimates only).
+  std::optional<int> iterations;
+  std::optional<bool> converged;
+  std::optional<double> objective;
+  std::optional<double> seconds;
+  std::map<std::string, JointResidual> residuals;
+  std::vector<std::string> warnings;
+  bool empty = false;
+  std::optional<long> points;
+  std::string source;
+};
+
+// The record of a pose: joints and sites from named_points(), every segment.
+PoseRecord make_record(const Model& model, const Pose& pose, long frame);
+// Adds the diagnostics of a tracked frame.
+PoseRecord make_record(const Model& model, const FrameResult& result, long frame);
+
+// Pose from a record's segments (weights when present, else by volume).
+// Throws InputError(file, ...) naming a missing segment or a non-rotation.
+Pose pose_from_record(const Model& model, const PoseRecord& record, const std::string& file = "");
+
+std::string to_json_line(const PoseRecord& record);
+// Throws InputError(file, reason, line).
+PoseRecord parse_pose_json(const std::string& text, const std::string& file = "", int line = 0);
+
+// All records of a JSON-lines file.
+std::vector<PoseRecord> read_poses(const std::string& path);
+// The first record of a file holding a JSON object or JSON lines.
+PoseRecord read_pose_file(const std::string& path);
+void write_pose_file(const std::string& path, const PoseRecord& record);
+
+// Appends one line per record and flushes it, so an interrupted run keeps every
+// finished frame. Throws InputError when the file cannot be written.
+class PoseWriter {
+ public:
+  explicit PoseWriter(const std::string& path);
+  void write(const PoseRecord& record);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+}  // namespace kcgmm

@@ -1,0 +1,50 @@
+// Dense voxel grids and the binvox format.
+//
+// binvox (https://www.patrickmin.com/binvox/binvox.html): a text header
+//   #binvox 1 / dim D H W / translate tx ty tz / scale s / data
+// followed by run-length pairs (value, count) over the voxels in x-major,
+// then z, then y (y fastest) order. The grid is a cube of side `scale` at
+// `translate`: voxel (i,j,k) spans translate + (i,j,k)·scale/dim ... +1, and
+// we report its centre: translate + (idx + 0.5)·scale/dim, in metres.
+#pragma once
+
+#include <kcgmm/points.hpp>
+#include <kcgmm/rotation.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+struct VoxelGrid {
+  std::array<int, 3> dims{0, 0, 0};  // nx, ny, nz
+  Vec3 origin = Vec3::Zero();        // corner of voxel (0,0,0) (m)
+  double voxel_size = 0;             // edge length (m)
+  std::vector<std::uint8_t> occupied;  // nx·ny·nz, index (i·ny + j)·nz + k
+
+  std::size_t index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(i) * dims[1] + j) * dims[2] + k;
+  }
+  Vec3 center(int i, int j, int k) const {
+    return origin + voxel_size * Vec3(i + 0.5, j + 0.5, k + 0.5);
+  }
+  // The centres of the occupied voxels.
+  PointSet to_points() const;
+};
+
+// Limits that stop a malformed or hostile file from exhausting memory.
+struct GridLimits {
+  std::size_t max_voxels = std::size_t(1) << 31;  // nx·ny·nz (2 G voxels = 2 GiB dense)
+};
+
+// Throws InputError(path, reason) for a missing, truncated or malformed file.
+VoxelGrid read_binvox(const std::string& path, const GridLimits& limits = {});
+// Occupied voxel centres straight from the run lengths (no dense grid).
+PointSet read_binvox_points(const std::string& path, const GridLimits& limits = {});
+// binvox needs a cube: the grid is padded to max(nx,ny,nz)³. Writes to
+// `path`.tmp and renames, so a failed write leaves no half file.
+void write_binvox(const std::string& path, const VoxelGrid& grid);
+
+}  // namespace kcgmm

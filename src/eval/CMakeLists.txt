@@ -1,0 +1,1 @@
+# eval/: sources and tests of this concept.

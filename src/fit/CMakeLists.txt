@@ -1,0 +1,1 @@
+# fit/: sources and tests of this concept.

@@ -1,0 +1,1 @@
+# synth/: sources and tests of this concept.

@@ -1,0 +1,1 @@
+# track/: sources and tests of this concept.
