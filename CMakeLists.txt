@@ -17,7 +17,7 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 QUIET)
+find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra)
@@ -51,12 +51,30 @@ function(kcgmm_add_test name)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# kcgmm_add_concept(): every foo.cpp in the calling folder goes into the library
+# and every foo_test.cpp beside it becomes a test of its own. A folder with extra
+# dependencies links them in its own CMakeLists.txt after this call.
+function(kcgmm_add_concept)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  foreach(source IN LISTS sources)
+    get_filename_component(stem ${source} NAME_WE)
+    if(stem MATCHES "_test$")
+      kcgmm_add_test(${stem} ${source})
+    else()
+      target_sources(kcgmm PRIVATE ${source})
+    endif()
+  endforeach()
+endfunction()
+
 add_subdirectory(src/model)
 add_subdirectory(src/fit)
 add_subdirectory(src/io)
 add_subdirectory(src/track)
 add_subdirectory(src/synth)
 add_subdirectory(src/eval)
+add_subdirectory(src/mocap)
+add_subdirectory(src/carve)
+add_subdirectory(src/report)
 add_subdirectory(apps/kcgmm)
 
 install(TARGETS kcgmm EXPORT kcgmmTargets

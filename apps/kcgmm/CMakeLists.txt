@@ -1,1 +1,8 @@
-# The kcgmm command line.
+# The kcgmm command line: thin, argument parsing and calls into the library.
+# Every cmd_<name>.cpp registers one subcommand (see commands.hpp).
+file(GLOB KCGMM_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(kcgmm-cli main.cpp ${KCGMM_COMMAND_SOURCES})
+set_target_properties(kcgmm-cli PROPERTIES OUTPUT_NAME kcgmm)
+target_link_libraries(kcgmm-cli PRIVATE kcgmm CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(kcgmm-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+install(TARGETS kcgmm-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

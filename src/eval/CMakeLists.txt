@@ -1,1 +1,2 @@
-# eval/: sources and tests of this concept.
+# src/eval: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()

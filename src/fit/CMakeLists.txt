@@ -1,1 +1,2 @@
-# fit/: sources and tests of this concept.
+# src/fit: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()

@@ -1,1 +1,2 @@
-# io/: sources and tests of this concept.
+# src/io: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()

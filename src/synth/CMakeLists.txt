@@ -1,1 +1,2 @@
-# synth/: sources and tests of this concept.
+# src/synth: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()

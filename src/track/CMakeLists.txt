@@ -1,1 +1,2 @@
-# track/: sources and tests of this concept.
+# src/track: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()

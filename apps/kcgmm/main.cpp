@@ -1,0 +1,28 @@
+// kcgmm: articulated pose from volumetric data with a kinematically constrained
+// Gaussian mixture (Cheng & Trivedi). Units: metres and degrees throughout.
+#include "commands.hpp"
+
+#include <kcgmm/error.hpp>
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App app{"kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
+               "Units: metres and degrees throughout."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "kcgmm 0.1.0");
+  for (auto& [name, add] : kcgmm::cli::registry()) add(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const kcgmm::Error& e) {
+    std::fprintf(stderr, "kcgmm: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kcgmm: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

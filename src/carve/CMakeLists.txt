@@ -1,0 +1,2 @@
+# src/carve: every .cpp here is in the library, every _test.cpp a test.
+kcgmm_add_concept()
