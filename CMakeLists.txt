@@ -21,6 +21,9 @@ find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# GCC 12 reports a false -Wrestrict inside std::string's operator+ (GCC bug 105329).
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The library: one target, sources contributed by each concept folder under src/.
 add_library(kcgmm)

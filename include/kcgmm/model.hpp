@@ -108,6 +108,9 @@ struct Model {
   // The joints in an order where every head comes before its tail's own joints
   // (root first); the order forward kinematics walks.
   std::vector<int> topological_joint_order() const;
+  // Fills rest_centers: the root at `root_center`, every tail at
+  // head centre + a_head − a_tail (all rest rotations are the identity).
+  void compute_rest_centers(const Vec3& root_center = Vec3::Zero());
   // Throws OptionError when the model is structurally inconsistent (a tree with
   // one root, unit axes, valid indices, positive sizes).
   void validate() const;
