@@ -29,9 +29,15 @@ class InputError : public Error {
 
  private:
   static std::string format(const std::string& file, const std::string& reason, int line) {
+    // Appends (not operator+) to dodge GCC 12's false -Wrestrict (PR 105329).
     std::string s = file.empty() ? std::string("<input>") : file;
-    if (line > 0) s += ":" + std::to_string(line);
-    return s + ": " + reason;
+    if (line > 0) {
+      s += ':';
+      s += std::to_string(line);
+    }
+    s += ": ";
+    s += reason;
+    return s;
   }
   std::string file_, reason_;
   int line_;
