@@ -1,31 +1,70 @@
 // Frame sequences on disk: a directory of frame files sorted by name (or a glob).
+//
+// Formats by extension (docs/input-formats.md): .binvox (occupied voxel centres).
+// Every reader validates sizes before allocating and throws InputError naming the
+// file; the points it returns are finite.
 #pragma once
 
 #include <kcgmm/track.hpp>
+#include <kcgmm/voxel_grid.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace kcgmm {
 
-// Reads one frame file, format chosen by extension (.binvox; more in io/).
-PointSet read_frame(const std::string& path);
+struct FrameReadOptions {
+  // Dense-grid formats without their own geometry (.npy): voxel edge length (m)
+  // and the corner of voxel (0,0,0) (m). Set, they override the sidecar JSON.
+  double voxel_size = 0;  // 0: from the sidecar
+  std::optional<Vec3> origin;
+  // 0: every point. Otherwise at most this many points, kept by deterministic
+  // voxel-grid subsampling (see subsample_points).
+  std::size_t max_points = 0;
+  GridLimits limits;
 
-// Frames in `dir_or_glob`: a directory (every file with a known frame extension,
-// sorted by name) or a glob pattern. Throws InputError when nothing matches.
-std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob);
+  // Empty when valid, else the reason (names the field).
+  std::string validate() const;
+};
 
-// A FrameSource over explicit file paths.
+// The extensions read_frame knows, lower case with the dot (".binvox", ...).
+const std::vector<std::string>& frame_extensions();
+
+// Reads one frame file, format chosen by extension (case-insensitive).
+// Throws InputError(path, ...) for an unknown extension or a bad file, and
+// OptionError for invalid options.
+PointSet read_frame(const std::string& path, const FrameReadOptions& options = {});
+
+// At most `max_points` of `points`, deterministically: the points are binned in
+// a cubic grid whose cell is the smallest power-of-two multiple of the voxel
+// size (or of the bounding box / 1024 when voxel_size is 0) that leaves at most
+// max_points occupied cells; each cell keeps its first point in input order.
+// voxel_size of the result is the cell size. Unchanged when already small enough
+// or when max_points is 0.
+PointSet subsample_points(const PointSet& points, std::size_t max_points);
+
+// Frames in `dir_or_glob`: a directory (every file with a known frame extension),
+// a glob pattern (glob(3); files with a known extension) or a single frame file.
+// Sorted by file name in natural order (digit runs compare as numbers, so
+// "f9" < "f10"). Throws InputError when the path is missing or nothing matches.
+// Frames are read lazily, one per load().
+std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob, const FrameReadOptions& options = {});
+
+// A FrameSource over explicit file paths; reads a file only when loaded.
 class FileFrameSource : public FrameSource {
  public:
-  explicit FileFrameSource(std::vector<std::string> paths) : paths_(std::move(paths)) {}
+  explicit FileFrameSource(std::vector<std::string> paths, FrameReadOptions options = {})
+      : paths_(std::move(paths)), options_(std::move(options)) {}
   std::size_t size() const override { return paths_.size(); }
   std::string name(std::size_t index) const override { return paths_.at(index); }
-  PointSet load(std::size_t index) const override { return read_frame(paths_.at(index)); }
+  PointSet load(std::size_t index) const override { return read_frame(paths_.at(index), options_); }
+  const std::vector<std::string>& paths() const { return paths_; }
 
  private:
   std::vector<std::string> paths_;
+  FrameReadOptions options_;
 };
 
 }  // namespace kcgmm
