@@ -32,10 +32,13 @@ FrameIndex index_frames(const std::vector<PoseRecord>& records, const EvalOption
   return index;
 }
 
+std::string count_frames(std::size_t n) { return std::to_string(n) + (n == 1 ? " frame" : " frames"); }
+
 std::string describe_frames(const FrameIndex& index) {
   if (index.empty()) return "no frames";
-  return std::to_string(index.size()) + " frames, " + std::to_string(index.begin()->first) + "–" +
-         std::to_string(index.rbegin()->first);
+  const long first = index.begin()->first, last = index.rbegin()->first;
+  return count_frames(index.size()) + ", " + std::to_string(first) +
+         (last == first ? std::string() : "–" + std::to_string(last));
 }
 
 std::string list_names(const std::set<std::string>& names) {
@@ -111,8 +114,8 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
                                         describe_frames(estimate_frames) + ")");
   frames.skipped = std::min(common.size(), static_cast<std::size_t>(options.skip));
   if (frames.skipped == common.size())
-    throw InputError(estimate_name, "all " + std::to_string(common.size()) + " frames in common with " +
-                                        truth_name + " are skipped (skip = " + std::to_string(options.skip) + ")");
+    throw InputError(estimate_name, "every frame in common with " + truth_name + " (" +
+                                        count_frames(common.size()) + ") is skipped (skip = " + std::to_string(options.skip) + ")");
 
   // Samples, gathered frame by frame in ascending frame order.
   std::vector<double> joint_errors, relative_errors, center_errors, angle_errors;
@@ -186,8 +189,8 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
   }
 
   if (frames.evaluated.empty())
-    throw InputError(estimate_name, "no joint in common with " + truth_name + " in any of the " +
-                                        std::to_string(common.size() - frames.skipped) + " frames in common (" +
+    throw InputError(estimate_name, "no joint in common with " + truth_name + " in the " +
+                                        count_frames(common.size() - frames.skipped) + " in common (" +
                                         truth_name + " joints: " + list_names(truth_joint_names) + "; " +
                                         estimate_name + " joints: " + list_names(estimate_joint_names) + ")");
 
