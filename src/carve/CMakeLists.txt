@@ -1,2 +1,32 @@
 # src/carve: every .cpp here is in the library, every _test.cpp a test.
 kcgmm_add_concept()
+
+# OpenCV, only the modules used, from Debian's per-module packages
+# (libopencv-core-dev, libopencv-imgproc-dev: ~35 MB, not libopencv-dev):
+# imgproc for morphology and connected components in silhouette extraction.
+find_path(KCGMM_OPENCV_INCLUDE_DIR opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(KCGMM_OPENCV_CORE opencv_core REQUIRED)
+find_library(KCGMM_OPENCV_IMGPROC opencv_imgproc REQUIRED)
+# PNG through libpng (already installed) rather than opencv imgcodecs, whose
+# -dev package pulls ~140 MB of codecs and GDAL.
+find_package(PNG REQUIRED)
+target_include_directories(kcgmm SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR} ${PNG_INCLUDE_DIRS})
+target_link_libraries(kcgmm PRIVATE ${KCGMM_OPENCV_IMGPROC} ${KCGMM_OPENCV_CORE} ${PNG_LIBRARIES})
+
+# camera_test checks our projection against cv::projectPoints. Debian's
+# libopencv-calib3d-dev depends on features2d-dev → highgui-dev → videoio,
+# imgcodecs, ffmpeg, GDAL (~330 MB), so we install only the runtime library
+# libopencv-calib3d406 (~3 MB) and, without its header, the test declares the
+# one function it calls. With the -dev package present the header is used.
+if(TARGET camera_test)
+  find_library(KCGMM_OPENCV_CALIB3D NAMES opencv_calib3d libopencv_calib3d.so.406 REQUIRED)
+  find_path(KCGMM_OPENCV_CALIB3D_HEADER opencv2/calib3d.hpp PATH_SUFFIXES opencv4)
+  target_include_directories(camera_test SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR})
+  target_link_libraries(camera_test PRIVATE ${KCGMM_OPENCV_CALIB3D} ${KCGMM_OPENCV_CORE})
+  if(KCGMM_OPENCV_CALIB3D_HEADER)
+    target_compile_definitions(camera_test PRIVATE KCGMM_HAVE_CALIB3D_HEADER=1)
+  endif()
+endif()
+if(TARGET silhouette_test)
+  target_include_directories(silhouette_test SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR})
+endif()
