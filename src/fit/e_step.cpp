@@ -1,0 +1,164 @@
+#include "fit/e_step.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace kcgmm {
+
+namespace {
+
+constexpr std::size_t kBlock = 256;    // points per inner block (fits L1)
+constexpr std::size_t kChunk = 8192;   // points per reduction unit (fixed order)
+
+// One component in the float form the inner loop needs.
+struct ComponentTerms {
+  float mx, my, mz;                       // μ relative to the frame's reference point
+  float p00, p01, p02, p11, p12, p22;     // Σ⁻¹ = R Λ⁻¹ Rᵀ (symmetric)
+  float log_norm;                         // ln π − ½ ln det(2π Σ)
+};
+
+struct Partial {
+  std::vector<double> N, s, S;  // K, 3K, 6K (S upper triangle xx xy xz yy yz zz)
+  double log_likelihood = 0;
+  explicit Partial(int K) : N(K, 0.0), s(3 * K, 0.0), S(6 * K, 0.0) {}
+};
+
+void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, const Vec3& ref,
+                   const std::vector<ComponentTerms>& comp, Partial& out) {
+  const int K = static_cast<int>(comp.size());
+  alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], mx[kBlock], sum[kBlock];
+  std::vector<float> logp(static_cast<std::size_t>(K) * kBlock);
+  const float rx = static_cast<float>(ref.x()), ry = static_cast<float>(ref.y()), rz = static_cast<float>(ref.z());
+  for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
+    const std::size_t B = std::min(kBlock, end - b0);
+    for (std::size_t n = 0; n < B; ++n) {
+      lx[n] = pts.x[b0 + n] - rx;
+      ly[n] = pts.y[b0 + n] - ry;
+      lz[n] = pts.z[b0 + n] - rz;
+      mx[n] = -std::numeric_limits<float>::infinity();
+      sum[n] = 0.f;
+    }
+    for (int i = 0; i < K; ++i) {
+      const ComponentTerms& c = comp[i];
+      float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+#pragma omp simd
+      for (std::size_t n = 0; n < B; ++n) {
+        const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
+        const float q = c.p00 * dx * dx + c.p11 * dy * dy + c.p22 * dz * dz +
+                        2.f * (c.p01 * dx * dy + c.p02 * dx * dz + c.p12 * dy * dz);
+        lp[n] = c.log_norm - 0.5f * q;
+        mx[n] = std::max(mx[n], lp[n]);
+      }
+    }
+    for (int i = 0; i < K; ++i) {
+      float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+#pragma omp simd
+      for (std::size_t n = 0; n < B; ++n) {
+        // Clamp: exp of a very negative argument only underflows to 0, and keeping
+        // it above −80 avoids the slow scalar path of some expf implementations.
+        lp[n] = std::exp(std::max(lp[n] - mx[n], -80.f));
+        sum[n] += lp[n];
+      }
+    }
+    double ll = 0;
+    for (std::size_t n = 0; n < B; ++n) {
+      ll += static_cast<double>(mx[n]) + std::log(static_cast<double>(sum[n]));
+      sum[n] = 1.f / sum[n];
+    }
+    out.log_likelihood += ll;
+    for (int i = 0; i < K; ++i) {
+      // Statistics about the component's own mean (small numbers, accurate in float).
+      const ComponentTerms& c = comp[i];
+      const float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+      float n0 = 0, sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+#pragma omp simd reduction(+ : n0, sx, sy, sz, xx, xy, xz, yy, yz, zz)
+      for (std::size_t n = 0; n < B; ++n) {
+        const float a = lp[n] * sum[n];
+        const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
+        const float ax = a * dx, ay = a * dy, az = a * dz;
+        n0 += a;
+        sx += ax;
+        sy += ay;
+        sz += az;
+        xx += ax * dx;
+        xy += ax * dy;
+        xz += ax * dz;
+        yy += ay * dy;
+        yz += ay * dz;
+        zz += az * dz;
+      }
+      out.N[i] += n0;
+      double* s = &out.s[3 * i];
+      s[0] += sx;
+      s[1] += sy;
+      s[2] += sz;
+      double* S = &out.S[6 * i];
+      S[0] += xx;
+      S[1] += xy;
+      S[2] += xz;
+      S[3] += yy;
+      S[4] += yz;
+      S[5] += zz;
+    }
+  }
+}
+
+}  // namespace
+
+SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads) {
+  const int K = model.num_segments();
+  SufficientStatistics result;
+  result.components.resize(K);
+  result.num_points = points.size();
+  if (points.empty()) return result;
+
+  // Reference point: the first point, so float coordinates stay small.
+  const Vec3 ref(points.x[0], points.y[0], points.z[0]);
+  std::vector<ComponentTerms> comp(K);
+  for (int i = 0; i < K; ++i) {
+    const auto& c = pose.components[i];
+    const Vec3& lambda = model.segments[i].lambda;
+    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    const Vec3 m = c.mu - ref;
+    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
+               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) - 0.5 * log_det)};
+  }
+
+  const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
+  std::vector<Partial> partial(chunks, Partial(K));
+  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(nthreads) if (chunks > 1)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t begin = c * kChunk, end = std::min(points.size(), begin + kChunk);
+    process_chunk(points, begin, end, ref, comp, partial[c]);
+  }
+
+  // Fixed-order reduction, then undo the shift to each component's mean μ_i:
+  // s = s' + N μ, S = S' + s' μᵀ + μ s'ᵀ + N μ μᵀ.
+  Partial total(K);
+  for (const Partial& p : partial) {
+    total.log_likelihood += p.log_likelihood;
+    for (int i = 0; i < K; ++i) total.N[i] += p.N[i];
+    for (int i = 0; i < 3 * K; ++i) total.s[i] += p.s[i];
+    for (int i = 0; i < 6 * K; ++i) total.S[i] += p.S[i];
+  }
+  result.log_likelihood = total.log_likelihood;
+  for (int i = 0; i < K; ++i) {
+    ComponentStatistics& st = result.components[i];
+    st.N = total.N[i];
+    const Vec3 sp(total.s[3 * i], total.s[3 * i + 1], total.s[3 * i + 2]);
+    const double* S = &total.S[6 * i];
+    Mat3 Sp;
+    Sp << S[0], S[1], S[2], S[1], S[3], S[4], S[2], S[4], S[5];
+    const Vec3 mu = ref + Vec3(comp[i].mx, comp[i].my, comp[i].mz).cast<double>();
+    st.s = sp + st.N * mu;
+    st.S = Sp + sp * mu.transpose() + mu * sp.transpose() + st.N * mu * mu.transpose();
+  }
+  return result;
+}
+
+}  // namespace kcgmm

@@ -1,0 +1,18 @@
+// The E-step (eq. 9) fused with the reduction to sufficient statistics.
+#pragma once
+
+#include "fit/statistics.hpp"
+
+#include <kcgmm/model.hpp>
+#include <kcgmm/points.hpp>
+#include <kcgmm/pose.hpp>
+
+namespace kcgmm {
+
+// Responsibilities α_{n,i} ∝ π_i N(y_n | μ_i, R_i Λ_i R_iᵀ), normalised over i with
+// log-sum-exp, accumulated into statistics; also the data log-likelihood.
+// Single-precision arithmetic per (point, component), double accumulators per
+// block, blocks reduced in a fixed order: the result does not depend on `threads`.
+SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads = 0);
+
+}  // namespace kcgmm

@@ -1,0 +1,187 @@
+#include "fit/e_step.hpp"
+#include "fit/fit_testing.hpp"
+#include "fit/m_steps.hpp"
+#include "fit/prior.hpp"
+#include "model/testing.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/fit.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+using namespace kcgmm;
+
+namespace {
+
+Pose truth_pose(const Model& m) {
+  JointAngles q = zero_angles(m);
+  q.root_rotation = euler::to_matrix(Vec3(0.2, -0.1, 0.4));
+  q.angles[0] = {0.4, -0.3, 0.2};
+  q.angles[1] = {0.6, 0.3};
+  q.angles[2] = {0.9};
+  return forward_kinematics(m, q);
+}
+
+Pose nudged(const Pose& p, double angle, double shift) {
+  Pose s = p;
+  for (std::size_t i = 0; i < s.components.size(); ++i) {
+    const Vec3 axis = Vec3(std::sin(i + 1.0), std::cos(2.0 * i), 0.5).normalized();
+    s.components[i].R = s.components[i].R * so3::axis_angle(axis, angle);
+    s.components[i].mu += shift * axis;
+  }
+  return s;
+}
+
+}  // namespace
+
+// F (eq. 8) in double precision, brute force: the property holds in exact
+// arithmetic, so check it with an evaluation free of the E-step's float noise.
+double objective_in_double(const Model& m, const PointSet& pts, const Pose& pose) {
+  double ll = 0;
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    const Vec3 y(pts.x[n], pts.y[n], pts.z[n]);
+    double total = 0;
+    for (int i = 0; i < m.num_segments(); ++i) {
+      const auto& c = pose.components[i];
+      const Mat3 Sigma = c.R * m.segments[i].lambda.asDiagonal() * c.R.transpose();
+      const Vec3 d = y - c.mu;
+      total += c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) / std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
+    }
+    ll += std::log(total);
+  }
+  return ll + log_prior(m, pose, 1.0);
+}
+
+void expect_monotone_em(MStep step, unsigned seed) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = test_models::sample_pose(m, truth, 800, seed);
+  Pose pose = nudged(truth, 0.25, 0.008);
+  EmOptions opt;
+  opt.m_step = step;
+  std::vector<double> f{objective_in_double(m, pts, pose)};
+  for (int it = 0; it < 30; ++it) {
+    const SufficientStatistics st = e_step(m, pts, pose, 1);
+    if (step == MStep::paper) {
+      paper_m_step(m, st, pose, opt);
+    } else {
+      gauss_newton_m_step(m, st, pose, opt);
+    }
+    f.push_back(objective_in_double(m, pts, pose));
+  }
+  // The float E-step's statistics carry ~1e-7 relative noise, so allow that much.
+  for (std::size_t k = 1; k < f.size(); ++k)
+    EXPECT_GE(f[k], f[k - 1] - 1e-7 * std::abs(f[k - 1])) << to_string(step) << " iteration " << k;
+  EXPECT_GT(f.back(), f.front() + 1.0);
+}
+
+TEST(Em, PaperMStepNeverLowersThePenalisedLogLikelihood) { expect_monotone_em(MStep::paper, 12); }
+
+TEST(Em, DefaultMStepNeverLowersThePenalisedLogLikelihood) { expect_monotone_em(MStep::gauss_newton, 13); }
+
+TEST(Em, FitRecordsAnIncreasingObjectiveHistory) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = test_models::sample_pose(m, truth, 800, 16);
+  Pose pose = nudged(truth, 0.25, 0.008);
+  const EmReport r = fit(m, pts, pose);
+  ASSERT_GE(r.objective_history.size(), 3u);
+  EXPECT_GT(r.objective_history.back(), r.objective_history.front());
+  EXPECT_NEAR(r.objective, r.objective_history.back(), 1e-6 * std::abs(r.objective));
+  EXPECT_TRUE(r.converged);
+}
+
+TEST(Em, BothMStepsRecoverTheTruePoseFromANearbyStart) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = test_models::sample_pose(m, truth, 1500, 14);
+  for (MStep step : {MStep::gauss_newton, MStep::paper}) {
+    Pose pose = nudged(truth, 0.2, 0.006);
+    EmOptions opt;
+    opt.m_step = step;
+    opt.max_iterations = 200;
+    const EmReport r = fit(m, pts, pose, opt);
+    for (int i = 0; i < m.num_segments(); ++i) {
+      EXPECT_LT((pose.components[i].mu - truth.components[i].mu).norm(), 2e-3) << to_string(step) << " segment " << i;
+      EXPECT_LT(so3::geodesic_angle(pose.components[i].R, truth.components[i].R), 4.0 * M_PI / 180)
+          << to_string(step) << " segment " << i;
+    }
+    for (const auto& res : r.residuals) EXPECT_LT(res.position, 3e-3);
+  }
+}
+
+// With the constraint weight at 0 and no joints, KC-GMM is an ordinary Gaussian
+// mixture whose covariances have fixed eigenvalues Λ_i. That M-step has a closed
+// form: μ_i = s_i/N_i, π_i = N_i/N, and R_i puts Λ_i's largest eigenvalue on the
+// scatter's largest principal axis (minimising tr(R Λ⁻¹ Rᵀ M)). Run that plain EM
+// independently, in double, and compare the fixed points.
+TEST(Em, ZeroConstraintWeightReducesToFixedShapeGaussianMixture) {
+  Model m = test_models::chain_model();
+  m.joints.clear();
+  const Pose truth = truth_pose(test_models::chain_model());
+  const PointSet pts = test_models::sample_pose(m, truth, 1000, 15);
+
+  Pose reference = nudged(truth, 0.15, 0.004);
+  for (int it = 0; it < 300; ++it) {
+    const SufficientStatistics st = e_step(m, pts, reference, 1);
+    for (int i = 0; i < m.num_segments(); ++i) {
+      auto& c = reference.components[i];
+      const auto& s = st.components[i];
+      c.pi = s.N / pts.size();
+      c.mu = s.s / s.N;
+      Eigen::SelfAdjointEigenSolver<Mat3> eig(s.scatter_about(c.mu));
+      // Λ's axes sorted by eigenvalue → the scatter's eigenvectors in the same order.
+      std::array<int, 3> order{0, 1, 2};
+      const Vec3& lambda = m.segments[i].lambda;
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return lambda[a] < lambda[b]; });
+      Mat3 R;
+      for (int k = 0; k < 3; ++k) R.col(order[k]) = eig.eigenvectors().col(k);
+      if (R.determinant() < 0) R.col(order[0]) = -R.col(order[0]);
+      c.R = R;
+    }
+  }
+  Pose ours = nudged(truth, 0.15, 0.004);
+  EmOptions opt;
+  opt.constraint_weight = 0;
+  opt.max_iterations = 300;
+  opt.tolerance = 1e-12;
+  opt.gauss_newton_steps = 10;
+  fit(m, pts, ours, opt);
+  for (int i = 0; i < m.num_segments(); ++i) {
+    const auto& a = ours.components[i];
+    const auto& b = reference.components[i];
+    EXPECT_LT((a.mu - b.mu).norm(), 1e-6) << "segment " << i;
+    EXPECT_NEAR(a.pi, b.pi, 1e-6);
+    const Mat3 Sa = a.R * m.segments[i].lambda.asDiagonal() * a.R.transpose();
+    const Mat3 Sb = b.R * m.segments[i].lambda.asDiagonal() * b.R.transpose();
+    EXPECT_LT((Sa - Sb).norm(), 1e-4 * Sb.norm()) << "segment " << i;
+  }
+}
+
+TEST(Em, EmptyFrameKeepsThePoseAndWarns) {
+  const Model m = test_models::chain_model();
+  Pose pose = rest_pose(m);
+  const Pose before = pose;
+  const EmReport r = fit(m, PointSet{}, pose);
+  EXPECT_FALSE(r.warnings.empty());
+  EXPECT_EQ(pose.components[2].mu, before.components[2].mu);
+}
+
+TEST(Em, NonFinitePointIsAnInputError) {
+  const Model m = test_models::chain_model();
+  Pose pose = rest_pose(m);
+  PointSet pts;
+  pts.source = "frame7.binvox";
+  pts.push_back(0.f, std::nanf(""), 0.f);
+  EXPECT_THROW(fit(m, pts, pose), InputError);
+}
+
+TEST(Em, InvalidOptionsAreRejected) {
+  const Model m = test_models::chain_model();
+  Pose pose = rest_pose(m);
+  EmOptions opt;
+  opt.max_iterations = 0;
+  EXPECT_THROW(fit(m, PointSet{}, pose, opt), OptionError);
+  EXPECT_THROW(parse_m_step("newton"), OptionError);
+}

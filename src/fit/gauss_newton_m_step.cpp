@@ -1,0 +1,175 @@
+// The default M-step: Levenberg–Marquardt over every (μ_i, R_i) at once.
+//
+// For fixed responsibilities the M-step objective is an exact sum of squares
+// E = ½ Σ ‖r‖² = −Q + const (prior.hpp), built from the statistics alone:
+//   data, per component i (C_i = Σ_k l_k l_kᵀ the centred scatter, ȳ_i = s_i/N_i):
+//     r_k = Λ^{-½} R_iᵀ l_k  (k = 1..3),   r_0 = √N_i Λ^{-½} R_iᵀ (ȳ_i − μ_i);
+//   constraints, whitened: √(w)/σ_s c_s, √(w)/σ_a c_h, √(w)/σ_a c_r.
+// Rotations move on SO(3), R ← R exp(ω̂), so there is no gimbal lock; the
+// normal equations are assembled block by block (each residual touches one or
+// two components) and solved densely (6K ≤ a few hundred unknowns).
+#include "fit/m_steps.hpp"
+#include "fit/prior.hpp"
+#include "model/hardy_spicer_joint.hpp"
+#include "model/revolute_joint.hpp"
+#include "model/spherical_joint.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+namespace kcgmm {
+
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+struct DataFactor {
+  Eigen::Matrix3d L;  // columns l_k with C = L Lᵀ
+  Vec3 mean = Vec3::Zero();
+  double sqrt_N = 0;
+};
+
+DataFactor data_factor(const ComponentStatistics& st) {
+  DataFactor f;
+  f.L.setZero();
+  if (st.N <= 1e-12) return f;
+  f.mean = st.s / st.N;
+  const Mat3 C = st.S - st.s * st.s.transpose() / st.N;
+  Eigen::SelfAdjointEigenSolver<Mat3> eig;
+  eig.computeDirect(0.5 * (C + C.transpose()));
+  for (int k = 0; k < 3; ++k) f.L.col(k) = std::sqrt(std::max(eig.eigenvalues()[k], 0.0)) * eig.eigenvectors().col(k);
+  f.sqrt_N = std::sqrt(st.N);
+  return f;
+}
+
+// Adds a residual r with Jacobians Ja (wrt component a's 6 variables) and Jb (b's).
+template <int D>
+void add_pair(Eigen::MatrixXd& H, Eigen::VectorXd& g, int a, int b, const Eigen::Matrix<double, D, 1>& r,
+              const Eigen::Matrix<double, D, 6>& Ja, const Eigen::Matrix<double, D, 6>& Jb) {
+  H.block<6, 6>(6 * a, 6 * a) += Ja.transpose() * Ja;
+  H.block<6, 6>(6 * b, 6 * b) += Jb.transpose() * Jb;
+  const Mat6 Hab = Ja.transpose() * Jb;
+  H.block<6, 6>(6 * a, 6 * b) += Hab;
+  H.block<6, 6>(6 * b, 6 * a) += Hab.transpose();
+  g.segment<6>(6 * a) += Ja.transpose() * r;
+  g.segment<6>(6 * b) += Jb.transpose() * r;
+}
+
+// Normal equations H δ = −g of E at `pose`.
+void linearise(const Model& model, const std::vector<DataFactor>& factors, const Pose& pose, double w,
+               Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+  const int K = model.num_segments();
+  H.setZero(6 * K, 6 * K);
+  g.setZero(6 * K);
+  for (int i = 0; i < K; ++i) {
+    const auto& c = pose.components[i];
+    const DataFactor& f = factors[i];
+    const Vec3 iw = model.segments[i].lambda.cwiseInverse().cwiseSqrt();  // Λ^{-½}
+    const Mat3 Rt = c.R.transpose();
+    Mat6 Hi = Mat6::Zero();
+    Vec6 gi = Vec6::Zero();
+    for (int k = 0; k < 3; ++k) {  // r_k: rotation only; ∂/∂ω (Rᵀ l) = hat(Rᵀ l)
+      const Vec3 u = Rt * f.L.col(k);
+      const Vec3 r = iw.cwiseProduct(u);
+      const Mat3 Jw = iw.asDiagonal() * so3::hat(u);
+      Hi.block<3, 3>(3, 3) += Jw.transpose() * Jw;
+      gi.segment<3>(3) += Jw.transpose() * r;
+    }
+    if (f.sqrt_N > 0) {  // r_0
+      const Vec3 u = Rt * (f.mean - c.mu);
+      const Vec3 r = f.sqrt_N * iw.cwiseProduct(u);
+      Eigen::Matrix<double, 3, 6> J;
+      J.leftCols<3>() = -f.sqrt_N * iw.asDiagonal() * Rt;
+      J.rightCols<3>() = f.sqrt_N * iw.asDiagonal() * so3::hat(u);
+      Hi += J.transpose() * J;
+      gi += J.transpose() * r;
+    }
+    H.block<6, 6>(6 * i, 6 * i) += Hi;
+    g.segment<6>(6 * i) += gi;
+  }
+  if (w <= 0) return;
+  for (const Joint& J : model.joints) {
+    const auto& h = pose.components[J.head];
+    const auto& t = pose.components[J.tail];
+    {
+      const double s = std::sqrt(w) / J.sigma_position;
+      const auto Js = spherical_joint::jacobians(J, h, t);
+      Eigen::Matrix<double, 3, 6> Ja, Jb;
+      Ja << Js.J_c_mu_head, Js.J_c_omega_head;
+      Jb << Js.J_c_mu_tail, Js.J_c_omega_tail;
+      add_pair<3>(H, g, J.head, J.tail, s * spherical_joint::residual(J, h, t), s * Ja, s * Jb);
+    }
+    const double s = std::sqrt(w) / J.sigma_axis;
+    if (J.type == JointType::hardy_spicer) {
+      const auto Jh = hardy_spicer_joint::jacobians(J, h, t);
+      Eigen::Matrix<double, 1, 6> Ja = Eigen::Matrix<double, 1, 6>::Zero(), Jb = Ja;
+      Ja.rightCols<3>() = s * Jh.J_c_omega_head;
+      Jb.rightCols<3>() = s * Jh.J_c_omega_tail;
+      Eigen::Matrix<double, 1, 1> r(s * hardy_spicer_joint::residual(J, h, t));
+      add_pair<1>(H, g, J.head, J.tail, r, Ja, Jb);
+    } else if (J.type == JointType::revolute) {
+      const auto Jr = revolute_joint::jacobians(J, h, t);
+      Eigen::Matrix<double, 3, 6> Ja = Eigen::Matrix<double, 3, 6>::Zero(), Jb = Ja;
+      Ja.rightCols<3>() = s * Jr.J_c_omega_head;
+      Jb.rightCols<3>() = s * Jr.J_c_omega_tail;
+      add_pair<3>(H, g, J.head, J.tail, Vec3(s * revolute_joint::residual(J, h, t)), Ja, Jb);
+    }
+  }
+}
+
+Pose retract(const Pose& pose, const Eigen::VectorXd& delta) {
+  Pose p = pose;
+  for (std::size_t i = 0; i < p.components.size(); ++i) {
+    p.components[i].mu += delta.segment<3>(6 * i);
+    p.components[i].R = p.components[i].R * so3::exp(delta.segment<3>(6 * i + 3));
+  }
+  return p;
+}
+
+}  // namespace
+
+int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options) {
+  const double w = options.constraint_weight;
+  if (options.update_weights) update_weights(stats, pose);
+  const int K = model.num_segments();
+  std::vector<DataFactor> factors(K);
+  for (int i = 0; i < K; ++i) factors[i] = data_factor(stats.components[i]);
+
+  double q = m_step_objective(model, stats, pose, w);
+  double lambda = 1e-6;
+  int accepted = 0;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  for (int step = 0; step < options.gauss_newton_steps; ++step) {
+    linearise(model, factors, pose, w, H, g);
+    const Eigen::VectorXd diag = H.diagonal().cwiseMax(1e-9 * std::max(1.0, H.diagonal().maxCoeff()));
+    bool improved = false;
+    for (int tries = 0; tries < 12; ++tries) {
+      Eigen::MatrixXd A = H;
+      A.diagonal() += lambda * diag;
+      const Eigen::VectorXd delta = A.llt().solve(-g);
+      if (!delta.allFinite()) {
+        lambda *= 10;
+        continue;
+      }
+      const Pose trial = retract(pose, delta);
+      const double q_trial = m_step_objective(model, stats, trial, w);
+      if (q_trial >= q) {
+        const bool tiny = q_trial - q <= 1e-12 * std::abs(q);
+        pose = trial;
+        q = q_trial;
+        lambda = std::max(lambda / 4, 1e-9);
+        improved = !tiny;
+        ++accepted;
+        break;
+      }
+      lambda *= 8;
+    }
+    if (!improved) break;
+  }
+  for (auto& c : pose.components) c.R = so3::project(c.R);  // remove round-off drift
+  return accepted;
+}
+
+}  // namespace kcgmm

@@ -1,0 +1,153 @@
+#include "fit/e_step.hpp"
+#include "fit/fit_testing.hpp"
+#include "fit/m_steps.hpp"
+#include "fit/prior.hpp"
+#include "model/hardy_spicer_joint.hpp"
+#include "model/revolute_joint.hpp"
+#include "model/spherical_joint.hpp"
+#include "model/testing.hpp"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+using namespace kcgmm;
+
+namespace {
+
+Pose perturbed_pose(const Model& m, unsigned seed, double angle = 0.3, double shift = 0.01) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Pose p = rest_pose(m);
+  for (auto& c : p.components) {
+    c.R = euler::to_matrix(angle * Vec3(u(rng), u(rng), u(rng)));
+    c.mu += shift * Vec3(u(rng), u(rng), u(rng));
+  }
+  return p;
+}
+
+// Numerical derivative of f along a right perturbation R ← R exp(h e_k) of one component.
+template <class F>
+auto rotation_fd(const Pose& p, int comp, int k, F f) {
+  const double h = 1e-6;
+  Pose a = p, b = p;
+  a.components[comp].R = p.components[comp].R * so3::exp(h * Vec3::Unit(k));
+  b.components[comp].R = p.components[comp].R * so3::exp(-h * Vec3::Unit(k));
+  const decltype(f(p)) d = (f(a) - f(b)) / (2 * h);
+  return d;
+}
+
+template <class F>
+auto mean_fd(const Pose& p, int comp, int k, F f) {
+  const double h = 1e-6;
+  Pose a = p, b = p;
+  a.components[comp].mu[k] += h;
+  b.components[comp].mu[k] -= h;
+  const decltype(f(p)) d = (f(a) - f(b)) / (2 * h);
+  return d;
+}
+
+}  // namespace
+
+TEST(Constraints, SphericalJacobiansMatchFiniteDifferences) {
+  const Model m = test_models::chain_model();
+  const Pose p = perturbed_pose(m, 1);
+  const Joint& J = m.joints[0];
+  const auto Jc = spherical_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
+  auto c = [&](const Pose& q) -> Vec3 { return spherical_joint::residual(J, q.components[J.head], q.components[J.tail]); };
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
+    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
+    EXPECT_LT((mean_fd(p, J.head, k, c) - Jc.J_c_mu_head.col(k)).norm(), 1e-8);
+    EXPECT_LT((mean_fd(p, J.tail, k, c) - Jc.J_c_mu_tail.col(k)).norm(), 1e-8);
+  }
+}
+
+TEST(Constraints, HardySpicerJacobiansMatchFiniteDifferences) {
+  const Model m = test_models::chain_model();
+  const Pose p = perturbed_pose(m, 2);
+  const Joint& J = m.joints[1];
+  ASSERT_EQ(J.type, JointType::hardy_spicer);
+  const auto Jc = hardy_spicer_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
+  auto c = [&](const Pose& q) { return hardy_spicer_joint::residual(J, q.components[J.head], q.components[J.tail]); };
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(rotation_fd(p, J.head, k, c), Jc.J_c_omega_head[k], 1e-8);
+    EXPECT_NEAR(rotation_fd(p, J.tail, k, c), Jc.J_c_omega_tail[k], 1e-8);
+  }
+}
+
+TEST(Constraints, RevoluteJacobiansMatchFiniteDifferences) {
+  const Model m = test_models::chain_model();
+  const Pose p = perturbed_pose(m, 3);
+  const Joint& J = m.joints[2];
+  ASSERT_EQ(J.type, JointType::revolute);
+  const auto Jc = revolute_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
+  auto c = [&](const Pose& q) -> Vec3 { return revolute_joint::residual(J, q.components[J.head], q.components[J.tail]); };
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
+    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
+  }
+}
+
+TEST(PaperMStep, EulerGradientOfObjectiveMatchesFiniteDifferences) {
+  // Covers eq. 19–20 (data) and eq. 21–26 (every constraint type) at once.
+  const Model m = test_models::chain_model(2e-3, 0.05);
+  const Pose truth = perturbed_pose(m, 4, 0.2, 0.0);
+  const PointSet pts = test_models::sample_pose(m, truth, 500, 9);
+  const Pose p = perturbed_pose(m, 5);
+  const SufficientStatistics st = e_step(m, pts, p, 1);
+  const Eigen::VectorXd g = orientation_gradient(m, st, p, 1.0);
+  for (int i = 0; i < m.num_segments(); ++i) {
+    const Vec3 theta = euler::from_matrix(p.components[i].R);
+    for (int k = 0; k < 3; ++k) {
+      const double h = 1e-6;
+      Pose a = p, b = p;
+      Vec3 ta = theta, tb = theta;
+      ta[k] += h;
+      tb[k] -= h;
+      a.components[i].R = euler::to_matrix(ta);
+      b.components[i].R = euler::to_matrix(tb);
+      const double fd = (m_step_objective(m, st, a, 1.0) - m_step_objective(m, st, b, 1.0)) / (2 * h);
+      EXPECT_NEAR(g[3 * i + k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "segment " << i << " angle " << k;
+    }
+  }
+}
+
+TEST(PaperMStep, MeanSolveMatchesDenseReferenceAndZeroesTheGradient) {
+  const Model m = test_models::chain_model();
+  const Pose truth = perturbed_pose(m, 6, 0.2, 0.0);
+  const PointSet pts = test_models::sample_pose(m, truth, 400, 10);
+  const Pose p = perturbed_pose(m, 7);
+  const SufficientStatistics st = e_step(m, pts, p, 1);
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b;
+  assemble_mean_system(m, st, p, 1.0, A, b);
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(A);
+  EXPECT_LT((dense - dense.transpose()).norm(), 1e-9 * dense.norm());
+  const Eigen::VectorXd reference = dense.ldlt().solve(b);
+  Pose solved = p;
+  solve_means(m, st, solved, 1.0);
+  for (int i = 0; i < m.num_segments(); ++i)
+    EXPECT_LT((solved.components[i].mu - reference.segment<3>(3 * i)).norm(), 1e-10);
+  // Independent check: ∂Q/∂μ = 0 at the solution (finite differences of Q).
+  auto Q = [&](const Pose& q) { return m_step_objective(m, st, q, 1.0); };
+  for (int i = 0; i < m.num_segments(); ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean_fd(solved, i, k, Q), 0.0, 1e-3) << "segment " << i;
+}
+
+TEST(GaussNewtonMStep, NeverLowersTheMStepObjectiveAndBeatsThePaperStep) {
+  const Model m = test_models::chain_model();
+  const Pose truth = perturbed_pose(m, 8, 0.3, 0.0);
+  const PointSet pts = test_models::sample_pose(m, truth, 400, 11);
+  const Pose start = perturbed_pose(m, 9, 0.3, 0.005);
+  const SufficientStatistics st = e_step(m, pts, start, 1);
+  EmOptions opt;
+  opt.update_weights = false;
+  Pose gn = start, paper = start;
+  opt.gauss_newton_steps = 20;
+  gauss_newton_m_step(m, st, gn, opt);
+  paper_m_step(m, st, paper, opt);
+  const double q0 = m_step_objective(m, st, start, 1.0);
+  EXPECT_GT(m_step_objective(m, st, gn, 1.0), q0);
+  EXPECT_GT(m_step_objective(m, st, paper, 1.0), q0);
+  EXPECT_GE(m_step_objective(m, st, gn, 1.0), m_step_objective(m, st, paper, 1.0));
+}

@@ -1,0 +1,72 @@
+#include "fit/m_steps.hpp"
+
+#include <Eigen/SparseCholesky>
+
+namespace kcgmm {
+
+void update_weights(const SufficientStatistics& stats, Pose& pose) {
+  const double N = static_cast<double>(stats.num_points);
+  if (N <= 0) return;
+  double total = 0;
+  for (std::size_t i = 0; i < pose.components.size(); ++i) {
+    pose.components[i].pi = std::max(stats.components[i].N / N, 1e-8);  // eq. 12
+    total += pose.components[i].pi;
+  }
+  for (auto& c : pose.components) c.pi /= total;
+}
+
+void assemble_mean_system(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w,
+                          Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b) {
+  const int K = model.num_segments();
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(9 * (K + 4 * model.num_joints()));
+  b = Eigen::VectorXd::Zero(3 * K);
+  std::vector<Mat3> diagonal(K);
+  for (int i = 0; i < K; ++i) {
+    const auto& c = pose.components[i];
+    const Mat3 P = c.R * model.segments[i].lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    diagonal[i] = stats.components[i].N * P;
+    b.segment<3>(3 * i) = P * stats.components[i].s;
+  }
+  std::vector<bool> joined(K, false);
+  if (w > 0) {
+    for (const Joint& J : model.joints) {
+      const double S = w / (J.sigma_position * J.sigma_position);  // S_im = Σ_cs⁻¹
+      const int i = J.head, m = J.tail;
+      const Vec3 p_i = pose.components[i].R * J.a_head, p_m = pose.components[m].R * J.a_tail;
+      diagonal[i] += S * Mat3::Identity();
+      diagonal[m] += S * Mat3::Identity();
+      for (int k = 0; k < 3; ++k) {
+        triplets.emplace_back(3 * i + k, 3 * m + k, -S);
+        triplets.emplace_back(3 * m + k, 3 * i + k, -S);
+      }
+      b.segment<3>(3 * i) += S * (p_m - p_i);
+      b.segment<3>(3 * m) += S * (p_i - p_m);
+      joined[i] = joined[m] = true;
+    }
+  }
+  for (int i = 0; i < K; ++i) {
+    // A component with no data and no joint has no information: hold it in place.
+    if (!joined[i] && stats.components[i].N < 1e-9) {
+      diagonal[i] += Mat3::Identity();
+      b.segment<3>(3 * i) += pose.components[i].mu;
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * i + r, 3 * i + c, diagonal[i](r, c));
+  }
+  A.resize(3 * K, 3 * K);
+  A.setFromTriplets(triplets.begin(), triplets.end());
+}
+
+void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w) {
+  Eigen::SparseMatrix<double> A;
+  Eigen::VectorXd b;
+  assemble_mean_system(model, stats, pose, w, A, b);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  if (solver.info() != Eigen::Success) return;  // keep the means (cannot happen for SPD A)
+  const Eigen::VectorXd mu = solver.solve(b);
+  if (!mu.allFinite()) return;
+  for (int i = 0; i < model.num_segments(); ++i) pose.components[i].mu = mu.segment<3>(3 * i);
+}
+
+}  // namespace kcgmm
