@@ -3,6 +3,24 @@
 # apt-get install skips what is already there. Append new packages to the one list.
 set -euo pipefail
 packages=(
+  # Toolchain and core libraries.
+  build-essential
+  cmake
+  pkg-config
+  libeigen3-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  libyaml-cpp-dev
+  libgtest-dev
+  libgmock-dev
+  libbenchmark-dev
+  # Python module and its tests (Debian's /usr/bin/python3).
+  python3
+  python3-dev
+  pybind11-dev
+  python3-numpy
+  python3-pytest
+  python3-sklearn
   # carve/: OpenCV per-module packages only (not libopencv-dev, ~650 MB).
   # libopencv-calib3d406 is the runtime library only: camera_test calls
   # cv::projectPoints; libopencv-calib3d-dev would pull ~330 MB (highgui, ffmpeg, GDAL).
@@ -11,4 +29,11 @@ packages=(
   libopencv-calib3d406
   libpng-dev
 )
-apt-get install -y --no-install-recommends "${packages[@]}"
+export DEBIAN_FRONTEND=noninteractive
+# Install only when something is missing; a fresh machine has no package lists,
+# so a failed install is retried once after `apt-get update`.
+status=$(dpkg-query -W -f='${db:Status-Abbrev}\n' "${packages[@]}" 2>/dev/null || true)
+if [ "$(grep -c '^ii' <<<"$status")" -lt "${#packages[@]}" ]; then
+  apt-get install -y --no-install-recommends "${packages[@]}" ||
+    { apt-get update && apt-get install -y --no-install-recommends "${packages[@]}"; }
+fi
