@@ -1,0 +1,76 @@
+// kcgmm track: fit the model to every frame of a sequence, streaming poses.
+#include "commands.hpp"
+#include "progress.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/track.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace kcgmm::cli {
+
+namespace {
+
+struct TrackArgs {
+  std::string model = "hand", frames, init, out, m_step = "default";
+  TrackOptions options;
+  bool quiet = false;
+};
+
+void run_track(const TrackArgs& a) {
+  const Model model = resolve_model(a.model);
+  TrackOptions options = a.options;
+  options.em.m_step = parse_m_step(a.m_step);
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
+  const auto frames = open_frames(a.frames);
+  const Pose start = pose_from_record(model, read_pose_file(a.init), a.init);
+  PoseWriter writer(a.out);
+  Progress progress("track", a.quiet);
+  std::size_t empty = 0;
+  const TrackSummary summary = track(
+      model, *frames, start, options,
+      [&](const FrameResult& r) {
+        writer.write(make_record(model, r, static_cast<long>(r.index)));
+        if (r.empty) ++empty;
+        if (!a.quiet) {
+          for (const auto& w : r.report.warnings)
+            if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+        }
+      },
+      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
+                summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty,
+                summary.seconds, summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
+  progress.summary(line);
+}
+
+void add_track(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand("track", "Track a sequence of frames: each frame's EM starts from the previous estimate.\n"
+                                              "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
+  cmd->add_option("--model", args->model, "Built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
+  cmd->add_option("--frames", args->frames, "Directory of frame files (sorted by name) or a glob")->required();
+  cmd->add_option("--init", args->init, "Start pose for the first frame: a pose JSON object (e.g. init.json from synth)")->required();
+  cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
+  cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
+      ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
+  cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
+  cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
+  cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
+  cmd->add_option("--threads", args->options.em.threads, "Threads for the E-step (0: all)")->capture_default_str();
+  cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str();
+  cmd->add_option("--count", args->options.max_frames, "Number of frames to track (0: all)")->capture_default_str();
+  cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
+  cmd->callback([args] { run_track(*args); });
+}
+
+}  // namespace
+
+KCGMM_COMMAND(track, add_track);
+
+}  // namespace kcgmm::cli
