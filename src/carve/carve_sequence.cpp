@@ -1,0 +1,106 @@
+// Silhouette sequences on disk and carving them to binvox frames (carve.hpp).
+#include <kcgmm/carve.hpp>
+#include <kcgmm/error.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace kcgmm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::vector<std::string> list_silhouette_frames(const std::string& dir, const std::vector<Camera>& cameras) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) throw InputError(dir, "not a directory (expected <camera>/<frame>.png)");
+  if (cameras.empty()) throw InputError(dir, "no cameras");
+  // frame → the cameras that have it
+  std::map<std::string, std::set<std::size_t>> frames;
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    const fs::path folder = fs::path(dir) / cameras[c].name;
+    if (!fs::is_directory(folder, error))
+      throw InputError(folder.string(), "missing silhouette folder for camera " + cameras[c].name);
+    bool any = false;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+      if (!entry.is_regular_file() || entry.path().extension() != ".png") continue;
+      frames[entry.path().filename().string()].insert(c);
+      any = true;
+    }
+    if (!any) throw InputError(folder.string(), "no .png silhouettes for camera " + cameras[c].name);
+  }
+  std::vector<std::string> names;
+  for (const auto& [frame, have] : frames) {
+    if (have.size() != cameras.size()) {
+      for (std::size_t c = 0; c < cameras.size(); ++c)
+        if (!have.count(c))
+          throw InputError((fs::path(dir) / cameras[c].name / frame).string(),
+                           "missing silhouette: camera " + cameras[*have.begin()].name + " has frame " + frame +
+                               " but camera " + cameras[c].name + " does not");
+    }
+    names.push_back(frame);
+  }
+  return names;
+}
+
+std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras, const std::string& frame) {
+  std::vector<Image> images;
+  images.reserve(cameras.size());
+  for (const Camera& camera : cameras) {
+    const std::string path = (fs::path(dir) / camera.name / frame).string();
+    Image image = read_png(path, 1);
+    if (image.width != camera.width || image.height != camera.height)
+      throw InputError(path, "silhouette is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                 " but camera " + camera.name + " is " + std::to_string(camera.width) + "x" +
+                                 std::to_string(camera.height) + " in the cameras file");
+    images.push_back(std::move(image));
+  }
+  return images;
+}
+
+CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std::string& silhouettes_dir,
+                                   const std::string& out_dir, const std::optional<Bounds>& bounds,
+                                   const CarveOptions& options,
+                                   const std::function<void(const CarveFrameReport&, std::size_t, std::size_t)>& on_frame) {
+  const auto start = std::chrono::steady_clock::now();
+  options.validate();
+  CarveSequenceReport report;
+  report.default_bounds = !bounds.has_value();
+  report.bounds = bounds ? *bounds : snap_outward(common_view_bounds(cameras, options.near, "cameras"), options.voxel_size);
+  const std::vector<std::string> frames = list_silhouette_frames(silhouettes_dir, cameras);
+  Carver carver(cameras, report.bounds, options);
+  report.dims = carver.layout().dims;
+
+  std::error_code error;
+  fs::create_directories(out_dir, error);
+  if (error) throw InputError(out_dir, "cannot create output folder: " + error.message());
+
+  VoxelGrid grid;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    CarveFrameReport frame;
+    frame.frame = frames[f];
+    auto t0 = std::chrono::steady_clock::now();
+    const std::vector<Image> silhouettes = read_silhouettes(silhouettes_dir, cameras, frames[f]);
+    frame.read_seconds = seconds_since(t0);
+    frame.carve = carver.carve(silhouettes, grid);
+    frame.output = (fs::path(out_dir) / fs::path(frames[f]).replace_extension(".binvox")).string();
+    t0 = std::chrono::steady_clock::now();
+    write_binvox(frame.output, grid);
+    frame.write_seconds = seconds_since(t0);
+    report.frames.push_back(frame);
+    if (on_frame) on_frame(report.frames.back(), f + 1, frames.size());
+  }
+  report.seconds = seconds_since(start);
+  return report;
+}
+
+}  // namespace kcgmm

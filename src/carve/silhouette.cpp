@@ -1,0 +1,200 @@
+// Background subtraction in HSI with shadow suppression (silhouette.hpp).
+#include <kcgmm/error.hpp>
+#include <kcgmm/silhouette.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+namespace kcgmm {
+
+namespace fs = std::filesystem;
+
+void SilhouetteOptions::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw OptionError(std::string("SilhouetteOptions: ") + what);
+  };
+  require(chroma_threshold > 0 && chroma_threshold <= 2, "chroma_threshold must be in (0, 2]");
+  require(intensity_threshold > 0 && intensity_threshold <= 1, "intensity_threshold must be in (0, 1]");
+  require(shadow_min_ratio >= 0 && shadow_min_ratio <= shadow_max_ratio && shadow_max_ratio <= 1,
+          "need 0 <= shadow_min_ratio <= shadow_max_ratio <= 1");
+  require(shadow_chroma >= 0 && shadow_chroma <= 2, "shadow_chroma must be in [0, 2]");
+  require(open_radius >= 0 && open_radius <= 50, "open_radius must be in [0, 50]");
+  require(close_radius >= 0 && close_radius <= 50, "close_radius must be in [0, 50]");
+  require(max_components >= 0, "max_components must be >= 0");
+  require(min_component_fraction >= 0 && min_component_fraction <= 1, "min_component_fraction must be in [0, 1]");
+  require(min_component_area >= 0, "min_component_area must be >= 0");
+}
+
+namespace {
+
+// HSI of one RGB pixel: intensity in [0, 1] and the chroma vector S·(cos H, sin H).
+inline void hsi(const std::uint8_t* rgb, float& intensity, float& chroma_x, float& chroma_y) {
+  const float r = rgb[0], g = rgb[1], b = rgb[2];
+  const float sum = r + g + b;
+  intensity = sum / (3.0f * 255.0f);
+  chroma_x = chroma_y = 0;
+  if (sum <= 0) return;
+  const float saturation = 1.0f - 3.0f * std::min(r, std::min(g, b)) / sum;
+  const float alpha = 2 * r - g - b, beta = std::sqrt(3.0f) * (g - b);  // H = atan2(β, α)
+  const float norm = std::sqrt(alpha * alpha + beta * beta);
+  if (norm <= 0) return;
+  chroma_x = saturation * alpha / norm;
+  chroma_y = saturation * beta / norm;
+}
+
+void check_rgb(const Image& image, const char* what) {
+  if (image.channels != 3 || image.width <= 0 || image.height <= 0 || image.pixels.size() != image.size() * 3)
+    throw InputError(image.source, std::string(what) + " must be a non-empty RGB image");
+}
+
+cv::Mat disk(int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)); }
+
+}  // namespace
+
+BackgroundModel::BackgroundModel(const Image& background)
+    : width_(background.width), height_(background.height), source_(background.source) {
+  check_rgb(background, "background");
+  const std::size_t n = background.size();
+  intensity_.resize(n);
+  chroma_x_.resize(n);
+  chroma_y_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) hsi(&background.pixels[3 * i], intensity_[i], chroma_x_[i], chroma_y_[i]);
+}
+
+Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report) const {
+  options.validate();
+  check_rgb(image, "image");
+  if (image.width != width_ || image.height != height_)
+    throw InputError(image.source, "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                       " but its background " + source_ + " is " + std::to_string(width_) + "x" +
+                                       std::to_string(height_));
+  SilhouetteReport local;
+  SilhouetteReport& r = report ? *report : local;
+  r = {};
+
+  cv::Mat mask(height_, width_, CV_8UC1, cv::Scalar(0));
+  const float chroma2 = static_cast<float>(options.chroma_threshold * options.chroma_threshold);
+  const float shadow_chroma2 = static_cast<float>(options.shadow_chroma * options.shadow_chroma);
+  const float intensity_threshold = static_cast<float>(options.intensity_threshold);
+  const float min_ratio = static_cast<float>(options.shadow_min_ratio), max_ratio = static_cast<float>(options.shadow_max_ratio);
+  for (int row = 0; row < height_; ++row) {
+    std::uint8_t* out = mask.ptr<std::uint8_t>(row);
+    for (int col = 0; col < width_; ++col) {
+      const std::size_t i = static_cast<std::size_t>(row) * width_ + col;
+      float intensity, cx, cy;
+      hsi(&image.pixels[3 * i], intensity, cx, cy);
+      const float dx = cx - chroma_x_[i], dy = cy - chroma_y_[i];
+      const float dc2 = dx * dx + dy * dy;
+      const float ib = intensity_[i];
+      const bool shadow = ib > 0 && intensity >= min_ratio * ib && intensity <= max_ratio * ib && dc2 <= shadow_chroma2;
+      if (shadow) {
+        ++r.shadow_pixels;
+        continue;
+      }
+      if (dc2 > chroma2 || std::abs(intensity - ib) > intensity_threshold) {
+        out[col] = 255;
+        ++r.changed_pixels;
+      }
+    }
+  }
+
+  if (options.open_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(options.open_radius));
+  if (options.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(options.close_radius));
+
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  r.components_found = count - 1;
+  std::vector<int> order(static_cast<std::size_t>(std::max(0, count - 1)));
+  std::iota(order.begin(), order.end(), 1);
+  auto area = [&](int label) { return stats.at<int>(label, cv::CC_STAT_AREA); };
+  // Largest first; equal areas by label so the result never depends on the sort.
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return area(a) != area(b) ? area(a) > area(b) : a < b; });
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(count), 0);
+  if (!order.empty()) {
+    const double largest = area(order.front());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      if (options.max_components > 0 && static_cast<int>(k) >= options.max_components) break;
+      const int a = area(order[k]);
+      if (a < options.min_component_area || a < options.min_component_fraction * largest) break;
+      keep[order[k]] = 1;
+      ++r.components_kept;
+    }
+  }
+
+  Image result(width_, height_, 1);
+  result.source = image.source;
+  for (int row = 0; row < height_; ++row) {
+    const int* label = labels.ptr<int>(row);
+    for (int col = 0; col < width_; ++col) {
+      if (keep[label[col]]) {
+        result.pixels[static_cast<std::size_t>(row) * width_ + col] = 255;
+        ++r.subject_pixels;
+      }
+    }
+  }
+  return result;
+}
+
+Image extract_silhouette(const Image& image, const Image& background, const SilhouetteOptions& options,
+                         SilhouetteReport* report) {
+  return BackgroundModel(background).extract(image, options, report);
+}
+
+SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
+                                             const std::string& out_dir, const SilhouetteOptions& options,
+                                             const std::function<void(std::size_t, std::size_t)>& progress) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code error;
+  if (!fs::is_directory(images_dir, error)) throw InputError(images_dir, "not a directory (expected <camera>/<frame>.png)");
+  if (!fs::is_directory(background_dir, error)) throw InputError(background_dir, "not a directory (expected <camera>.png)");
+
+  SilhouetteSequenceReport report;
+  for (const auto& entry : fs::directory_iterator(images_dir))
+    if (entry.is_directory()) report.cameras.push_back(entry.path().filename().string());
+  std::sort(report.cameras.begin(), report.cameras.end());
+  if (report.cameras.empty()) throw InputError(images_dir, "no camera folders (expected <camera>/<frame>.png)");
+
+  std::vector<std::vector<std::string>> frames(report.cameras.size());
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < report.cameras.size(); ++c) {
+    const fs::path folder = fs::path(images_dir) / report.cameras[c];
+    for (const auto& entry : fs::directory_iterator(folder))
+      if (entry.is_regular_file() && entry.path().extension() == ".png") frames[c].push_back(entry.path().filename().string());
+    std::sort(frames[c].begin(), frames[c].end());
+    if (frames[c].empty()) throw InputError(folder.string(), "no .png images");
+    const fs::path background = fs::path(background_dir) / (report.cameras[c] + ".png");
+    if (!fs::is_regular_file(background, error))
+      throw InputError(background.string(), "missing background image for camera " + report.cameras[c]);
+    total += frames[c].size();
+  }
+
+  double subject_fraction = 0;
+  std::size_t done = 0;
+  for (std::size_t c = 0; c < report.cameras.size(); ++c) {
+    const BackgroundModel model(read_png((fs::path(background_dir) / (report.cameras[c] + ".png")).string(), 3));
+    const fs::path out_folder = fs::path(out_dir) / report.cameras[c];
+    fs::create_directories(out_folder, error);
+    if (error) throw InputError(out_folder.string(), "cannot create output folder: " + error.message());
+    for (const std::string& frame : frames[c]) {
+      const Image image = read_png((fs::path(images_dir) / report.cameras[c] / frame).string(), 3);
+      SilhouetteReport frame_report;
+      const Image mask = model.extract(image, options, &frame_report);
+      write_png((out_folder / frame).string(), mask);
+      subject_fraction += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
+      ++report.frames;
+      if (progress) progress(++done, total);
+    }
+  }
+  report.mean_subject_fraction = report.frames ? subject_fraction / static_cast<double>(report.frames) : 0.0;
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace kcgmm
