@@ -79,6 +79,9 @@ add_subdirectory(src/mocap)
 add_subdirectory(src/carve)
 add_subdirectory(src/report)
 add_subdirectory(apps/kcgmm)
+if(KCGMM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 install(TARGETS kcgmm EXPORT kcgmmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
