@@ -127,8 +127,9 @@ const char* unit_name(BvhUnit unit);
 // with a known HumanEva naming (see humaneva_joints) or a hand whose joints are
 // named WRIST ... MIDDLE_* (ManipNet). Body: the bone path from the head to an
 // ankle (pose-independent, about 1.5 m for an adult); hand: the bone path from
-// the wrist to the last middle-finger joint (about 0.19 m). The unit whose
-// metres are nearest in ratio wins; the candidates are at least 1.6× apart.
+// the wrist to the last middle-finger joint (about 0.17 m). The unit whose
+// metres are nearest in ratio wins; the candidates are at least 1.77× apart
+// (cmu vs dm), so a skeleton 1.33× off the typical size still gets its unit.
 // Throws InputError when the skeleton is neither.
 BvhUnit guess_unit(const BvhClip& clip);
 double guess_scale(const BvhClip& clip);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
@@ -540,6 +541,56 @@ TEST(BvhMalformed, ReadBvhNamesTheFileForMissingAndTruncatedFiles) {
     EXPECT_NE(e.reason().find("truncated file: 'Frames: 1247'"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
+}
+
+TEST(BvhTinyFile, AcceptsCrlfSameLineBracesLowercaseNamesAndMultiWordJointNames) {
+  const std::string text =
+      "HIERARCHY\r\nROOT Hips {\r\n  OFFSET 0 0 0\r\n  CHANNELS 3 xposition YPOSITION Zposition\r\n"
+      "  JOINT Left Up Leg\r\n  {\r\n    offset +1 -2 .5\r\n    channels 1 zrotation\r\n"
+      "    End Site\r\n    {\r\n      OFFSET 0 -1 0\r\n    }\r\n  }\r\n}\r\n"
+      "MOTION\r\nFrames:\t2\r\nFrame Time:\t0.0333333\r\n1 2 3 90\r\n\r\n4 5 6 0\r\n\r\n";
+  const BvhClip clip = parse_bvh(text, "crlf.bvh");
+  ASSERT_EQ(clip.joints.size(), 3u);
+  EXPECT_EQ(clip.joints[1].name, "Left Up Leg");
+  EXPECT_EQ(clip.joints[2].name, "Left Up Leg_end");
+  expect_vec(clip.joints[1].offset, {1, -2, 0.5}, "offset");
+  EXPECT_EQ(clip.num_frames(), 2u);
+  BvhFkOptions options;
+  options.z_up = false;
+  // Frame 0: root at (1,2,3), leg at +(1,−2,0.5), Rz(90) sends the end's (0,−1,0) to (1,0,0).
+  expect_vec(forward_kinematics(clip, 0, options).positions[2], {3, 0, 3.5}, "end");
+}
+
+TEST(BvhMalformed, CorruptedCopiesOfARealFileFailCleanlyOrParse) {
+  // Deterministic corruptions of the run clip's text (truncations, deleted and
+  // replaced bytes): every outcome is a parsed clip or an InputError.
+  std::ifstream in(data + "mocap/bandai-namco/dataset-2_run_normal_001.bvh", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(text.size(), 10000u);
+  const std::string junk = "{}\n -.eE+x9:";
+  std::uint64_t state = 12345;
+  auto next = [&] { return state = state * 6364136223846793005ull + 1442695040888963407ull, state >> 33; };
+  std::size_t rejected = 0, trials = 300;
+  for (std::size_t trial = 0; trial < trials; ++trial) {
+    std::string bad = text;
+    // Most edits land in the hierarchy (the first ~4 kB), the rest anywhere.
+    const std::size_t limit = trial % 3 == 0 ? bad.size() : 4000;
+    const std::size_t at = next() % limit;
+    switch (trial % 3) {
+      case 0: bad.resize(at); break;
+      case 1: bad.erase(at, 1 + next() % 8); break;
+      default: bad[at] = junk[next() % junk.size()]; break;
+    }
+    try {
+      const BvhClip clip = parse_bvh(bad, "corrupt.bvh");
+      for (const auto& frame : clip.frames) ASSERT_EQ(frame.size(), clip.num_channels());
+    } catch (const InputError& e) {
+      ++rejected;
+      ASSERT_EQ(e.file(), "corrupt.bvh");
+      ASSERT_GT(e.line(), 0) << e.what();
+    }
+  }
+  EXPECT_GT(rejected, trials / 2);
 }
 
 TEST(BvhOptions, NonPositiveScaleIsAnOptionError) {
