@@ -34,6 +34,8 @@ target_include_directories(kcgmm
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kcgmm PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 target_compile_definitions(kcgmm PRIVATE KCGMM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# Built-in models are also looked up where `install` puts them (model_file.cpp).
+target_compile_definitions(kcgmm PRIVATE KCGMM_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/kcgmm/models")
 target_compile_options(kcgmm PRIVATE -march=x86-64-v2)
 
 if(KCGMM_BUILD_TESTS)
@@ -81,6 +83,9 @@ add_subdirectory(src/report)
 add_subdirectory(apps/kcgmm)
 if(KCGMM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(KCGMM_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 install(TARGETS kcgmm EXPORT kcgmmTargets
