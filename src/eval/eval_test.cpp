@@ -320,6 +320,35 @@ TEST(Evaluate, truth_without_segments_gives_no_segment_statistics) {
   EXPECT_EQ(format_table(r).find("centre error (cm)"), std::string::npos);
 }
 
+TEST(Evaluate, capture_sample_truth_against_shifted_copy_read_from_disk) {
+  // Real truth file (15 body joints, frames 0–39, made outside the project).
+  // Estimate: frame 5 dropped, frames ≥ 10 moved by (3, 4, 0) cm → 5 cm per joint.
+  const std::vector<PoseRecord> truth = read_poses("../shared/data/capture-sample/truth.jsonl");
+  ASSERT_EQ(truth.size(), 40u);
+  std::vector<PoseRecord> est;
+  for (PoseRecord r : truth) {
+    if (r.frame == 5) continue;
+    if (r.frame >= 10)
+      for (auto& [name, p] : r.joints) p += Vec3(0.03, 0.04, 0);
+    est.push_back(r);
+  }
+  EvalOptions options;
+  options.relative_to = "pelvis";
+  options.lost_threshold = 0.04;
+  const EvalReport r = evaluate(truth, est, options);
+  EXPECT_EQ(r.frames.truth_only, (std::vector<long>{5}));
+  EXPECT_EQ(r.frames.evaluated.size(), 39u);
+  EXPECT_EQ(r.per_joint.size(), 15u);
+  EXPECT_EQ(r.joint_error.count, 39u * 15u);
+  EXPECT_NEAR(r.joint_error.mean, 0.05 * 30 / 39, 1e-9);
+  EXPECT_NEAR(r.joint_error.max, 0.05, 1e-9);
+  EXPECT_NEAR(r.joint_error.median, 0.05, 1e-9);
+  EXPECT_NEAR(r.relative_joint_error->max, 0.0, 1e-9);  // a translation has no relative error
+  EXPECT_EQ(r.lost_frames.size(), 30u);
+  EXPECT_EQ(r.lost_frames.front(), 10);
+  EXPECT_FALSE(r.center_error.has_value());
+}
+
 // ---------------------------------------------------------------------------
 // Output
 
