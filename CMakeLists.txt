@@ -84,6 +84,9 @@ add_subdirectory(apps/kcgmm)
 if(KCGMM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(KCGMM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 install(TARGETS kcgmm EXPORT kcgmmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,0 +1,169 @@
+"""Type stubs for the kcgmm extension module (python/module.cpp). Units: metres, degrees."""
+
+import os
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+POSE_SCHEMA: str
+
+_PathLike = Union[str, os.PathLike[str]]
+_ArrayLike = npt.ArrayLike
+_Points = Union["PointSet", npt.ArrayLike]
+# A pose record: the JSON object of a poses file (schema kcgmm.pose/1) as a dict.
+_Record = dict[str, Any]
+_Report = dict[str, Any]
+_Records = Union[_PathLike, Sequence[Union[_Record, "Pose", tuple["Pose", _Report]]]]
+
+class Error(RuntimeError):
+    """Base of the errors raised by the kcgmm library."""
+
+class InputError(Error, ValueError):
+    """Bad input; str() is 'file:line: reason'."""
+
+    file: str
+    reason: str
+    line: int
+
+class OptionError(Error, ValueError):
+    """An invalid option; str() names the field."""
+
+class MissingFileError(InputError, FileNotFoundError):
+    """A file or built-in model that does not exist."""
+
+class PointSet:
+    """One frame of points in the library's storage (structure of arrays, float32, metres)."""
+
+    def __init__(self, points: npt.ArrayLike, voxel_size: float = 0.0, source: str = "") -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def x(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def y(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def z(self) -> npt.NDArray[np.float32]: ...
+    def to_numpy(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def voxel_size(self) -> float: ...
+    @property
+    def source(self) -> str: ...
+
+class Pose:
+    """Centres (K, 3), rotations (K, 3, 3) world from segment frame, weights (K,)."""
+
+    def __init__(
+        self, centers: npt.ArrayLike, rotations: npt.ArrayLike, weights: Optional[npt.ArrayLike] = None
+    ) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def centers(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def rotations(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def weights(self) -> npt.NDArray[np.float64]: ...
+    def covariances(self, model: Model) -> npt.NDArray[np.float64]: ...
+    def joint_positions(self, model: Model) -> dict[str, npt.NDArray[np.float64]]: ...
+    def copy(self) -> Pose: ...
+    def __copy__(self) -> Pose: ...
+    def __deepcopy__(self, memo: Any) -> Pose: ...
+
+class Model:
+    """An articulated body model (constant)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def num_segments(self) -> int: ...
+    @property
+    def num_joints(self) -> int: ...
+    @property
+    def num_dof(self) -> int: ...
+    @property
+    def root(self) -> str: ...
+    @property
+    def segment_names(self) -> list[str]: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def site_names(self) -> list[str]: ...
+    @property
+    def segments(self) -> list[dict[str, Any]]: ...
+    @property
+    def joints(self) -> list[dict[str, Any]]: ...
+    @property
+    def rest_centers(self) -> npt.NDArray[np.float64]: ...
+    def rest_pose(
+        self, rotation: Optional[npt.ArrayLike] = None, translation: Optional[npt.ArrayLike] = None
+    ) -> Pose: ...
+
+def load_model(name_or_path: _PathLike) -> Model: ...
+def parse_model(text: str, name: str = "<model>") -> Model: ...
+def builtin_model_names() -> list[str]: ...
+def forward_kinematics(
+    model: Model,
+    angles: Optional[Mapping[str, npt.ArrayLike]] = None,
+    root_rotation: Optional[npt.ArrayLike] = None,
+    root_center: Optional[npt.ArrayLike] = None,
+) -> Pose: ...
+def joint_angles(
+    model: Model, pose: Pose
+) -> tuple[dict[str, npt.NDArray[np.float64]], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def read_frame(path: _PathLike, max_points: int = 0, voxel_size: float = 0.0) -> PointSet: ...
+def fit(
+    model: Model,
+    points: _Points,
+    pose: Pose,
+    *,
+    m_step: str = "default",
+    max_iterations: int = 100,
+    tolerance: float = 1e-7,
+    constraint_weight: float = 1.0,
+    update_weights: bool = True,
+    threads: int = 0,
+    paper_orientation_steps: int = 20,
+    gauss_newton_steps: int = 5,
+) -> tuple[Pose, _Report]: ...
+def e_step(
+    model: Model, points: _Points, pose: Pose, *, threads: int = 0
+) -> tuple[npt.NDArray[np.float64], float]: ...
+def log_likelihood(model: Model, points: _Points, pose: Pose, *, threads: int = 0) -> float: ...
+def objective(
+    model: Model, points: _Points, pose: Pose, *, constraint_weight: float = 1.0, threads: int = 0
+) -> dict[str, float]: ...
+def joint_residuals(model: Model, pose: Pose) -> dict[str, dict[str, float]]: ...
+def track(
+    model: Model,
+    frames: Union[_PathLike, Sequence[_PathLike], Sequence[_Points]],
+    init_pose: Pose,
+    out: Optional[_PathLike] = None,
+    *,
+    m_step: str = "default",
+    max_iterations: int = 100,
+    tolerance: float = 1e-7,
+    constraint_weight: float = 1.0,
+    update_weights: bool = True,
+    threads: int = 0,
+    first_frame: int = 0,
+    max_frames: int = 0,
+    max_points: int = 0,
+    voxel_size: float = 0.0,
+    on_frame: Optional[Callable[[Pose, _Report], None]] = None,
+) -> list[tuple[Pose, _Report]]: ...
+def make_record(model: Model, pose: Pose, frame: int = 0) -> _Record: ...
+def pose_from_record(model: Model, record: _Record) -> Pose: ...
+def read_pose(path: _PathLike, model: Optional[Model] = None) -> Pose: ...
+def read_poses(path: _PathLike) -> list[_Record]: ...
+def write_poses(path: _PathLike, records: Iterable[Union[_Record, Pose, tuple[Pose, _Report]]], model: Optional[Model] = None) -> None: ...
+def evaluate(
+    truth: _Records,
+    estimate: _Records,
+    *,
+    relative_to: Optional[str] = None,
+    lost_threshold: float = 0.15,
+    first_frame: Optional[int] = None,
+    last_frame: Optional[int] = None,
+    skip: int = 0,
+    model: Optional[Model] = None,
+) -> dict[str, Any]: ...
