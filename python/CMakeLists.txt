@@ -20,10 +20,11 @@ add_custom_command(TARGET kcgmm_python POST_BUILD
   VERBATIM)
 
 # Debian's interpreter searches <prefix>/lib/python3.X/dist-packages for /usr/local.
+# `cmake --install <build> --component python` installs the module alone.
 set(KCGMM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
   CACHE STRING "Where `install` puts the kcgmm Python module (relative to CMAKE_INSTALL_PREFIX, or absolute)")
-install(TARGETS kcgmm_python LIBRARY DESTINATION ${KCGMM_PYTHON_INSTALL_DIR})
-install(FILES kcgmm.pyi DESTINATION ${KCGMM_PYTHON_INSTALL_DIR})
+install(TARGETS kcgmm_python LIBRARY DESTINATION ${KCGMM_PYTHON_INSTALL_DIR} COMPONENT python)
+install(FILES kcgmm.pyi DESTINATION ${KCGMM_PYTHON_INSTALL_DIR} COMPONENT python)
 
 if(KCGMM_BUILD_TESTS)
   add_test(NAME python_tests
