@@ -395,6 +395,37 @@ TEST_F(ManipNetFixture, FingerBonesFollowTheClipsBones) {
   EXPECT_LT(errors[errors.size() * 3 / 4], 12 * kDeg);
 }
 
+TEST_F(ManipNetFixture, ThumbBonesFollowTheClipsThumbWithinItsRange) {
+  // Metacarpal: THUMB_CMC_AA → THUMB_MCP_FE, proximal: → THUMB_IP_FE, distal:
+  // THUMB_IP_FE's rotation applied to its OFFSET direction. The clip's thumb
+  // swings further toward the fingers than the CMC range allows (z ≤ 70°), so the
+  // metacarpal is allowed a larger error.
+  const Mat3 M = (Mat3() << 0, 1, 0, -1, 0, 0, 0, 0, -1).finished();
+  BvhFkOptions fk;
+  fk.z_up = false;
+  const Model& m = hand();
+  const int aa = clip->find_joint("THUMB_CMC_AA"), mcp = clip->find_joint("THUMB_MCP_FE"),
+            ip = clip->find_joint("THUMB_IP_FE");
+  std::array<std::vector<double>, 3> errors;
+  for (std::size_t f = 0; f < motion->size(); f += 10) {
+    const BvhPose bp = forward_kinematics(*clip, f, fk);
+    const Mat3 Wt = bp.rotations[clip->find_joint("WRIST")].transpose();
+    const Pose pose = forward_kinematics(m, (*motion)[f]);
+    const Mat3 palm_t = pose.components[m.root].R.transpose();
+    const Vec3 targets[3] = {M * Wt * (bp.positions[mcp] - bp.positions[aa]), M * Wt * (bp.positions[ip] - bp.positions[mcp]),
+                             M * Wt * bp.rotations[ip] * clip->joints[ip].offset};
+    const char* segments[3] = {"thumb_metacarpal", "thumb_proximal", "thumb_distal"};
+    for (int b = 0; b < 3; ++b) {
+      const Vec3 axis = palm_t * pose.components[m.segment_index(segments[b])].R * Vec3::UnitX();  // thumb along x
+      errors[b].push_back(std::acos(std::clamp(axis.dot(targets[b].normalized()), -1.0, 1.0)));
+    }
+  }
+  for (auto& e : errors) std::sort(e.begin(), e.end());
+  EXPECT_LT(errors[0][errors[0].size() / 2], 15 * kDeg);
+  EXPECT_LT(errors[1][errors[1].size() / 2], 5 * kDeg);
+  EXPECT_LT(errors[2][errors[2].size() / 2], 8 * kDeg);
+}
+
 TEST_F(ManipNetFixture, WristSiteFollowsTheClipsWrist) {
   // World = the clip's Unity axes with y and z swapped; frame 0 moved to rest.
   const double scale = guess_scale(*clip);
