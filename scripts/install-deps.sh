@@ -28,6 +28,8 @@ packages=(
   libopencv-imgproc-dev
   libopencv-calib3d406
   libpng-dev
+  # io/: .vdb frames (pulls libtbb-dev, blosc, Imath, log4cplus; ~60 MB).
+  libopenvdb-dev
 )
 export DEBIAN_FRONTEND=noninteractive
 # Install only when something is missing; a fresh machine has no package lists,

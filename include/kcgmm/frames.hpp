@@ -1,6 +1,7 @@
 // Frame sequences on disk: a directory of frame files sorted by name (or a glob).
 //
-// Formats by extension (docs/input-formats.md): .binvox (occupied voxel centres).
+// Formats by extension, case-insensitive (docs/input-formats.md): .binvox,
+// .npy (occupancy grid or N×3 points), .ply, .xyz, .csv, .vdb.
 // Every reader validates sizes before allocating and throws InputError naming the
 // file; the points it returns are finite.
 #pragma once
@@ -16,13 +17,19 @@
 namespace kcgmm {
 
 struct FrameReadOptions {
-  // Dense-grid formats without their own geometry (.npy): voxel edge length (m)
-  // and the corner of voxel (0,0,0) (m). Set, they override the sidecar JSON.
+  // Dense-grid formats without their own geometry (.npy grids): voxel edge
+  // length (m) and the corner of voxel (0,0,0) (m). Set, they override the
+  // sidecar JSON. For point formats (.npy N×3, .ply, .xyz, .csv) a voxel_size
+  // > 0 is recorded as the points' spacing (PointSet::voxel_size).
   double voxel_size = 0;  // 0: from the sidecar
   std::optional<Vec3> origin;
   // 0: every point. Otherwise at most this many points, kept by deterministic
   // voxel-grid subsampling (see subsample_points).
   std::size_t max_points = 0;
+  // .vdb: the grid to read by name; empty: the first float, double or bool grid
+  // in name order.
+  std::string vdb_grid;
+  // Largest grid (voxels) or point count a file may declare.
   GridLimits limits;
 
   // Empty when valid, else the reason (names the field).
@@ -37,12 +44,13 @@ const std::vector<std::string>& frame_extensions();
 // OptionError for invalid options.
 PointSet read_frame(const std::string& path, const FrameReadOptions& options = {});
 
-// At most `max_points` of `points`, deterministically: the points are binned in
-// a cubic grid whose cell is the smallest power-of-two multiple of the voxel
-// size (or of the bounding box / 1024 when voxel_size is 0) that leaves at most
-// max_points occupied cells; each cell keeps its first point in input order.
-// voxel_size of the result is the cell size. Unchanged when already small enough
-// or when max_points is 0.
+// At most `max_points` points, deterministically (voxel-grid subsampling): the
+// points are binned in cubic cells of 2, 4, 8, ... voxel sizes (for a point
+// cloud with voxel_size 0, of its bounding box's longest side / 1024, doubled
+// likewise), cell faces on voxel faces, with the smallest such cell that leaves
+// at most max_points occupied cells; each occupied cell becomes the centroid of
+// its points, in the order the cells are first met. The result's voxel_size is
+// the cell size. Returned unchanged when max_points is 0 or not exceeded.
 PointSet subsample_points(const PointSet& points, std::size_t max_points);
 
 // Frames in `dir_or_glob`: a directory (every file with a known frame extension),

@@ -1,0 +1,149 @@
+// .vdb frames: files written here with libopenvdb, read back through read_frame.
+#include <kcgmm/error.hpp>
+#include <kcgmm/frames.hpp>
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include "io/test_scratch.hpp"
+
+#include <fstream>
+#include <set>
+#include <tuple>
+
+namespace kcgmm {
+namespace {
+
+const test::ScratchDir& scratch() {
+  static const test::ScratchDir dir("kcgmm_vdb_test");
+  return dir;
+}
+
+void write_grids(const std::string& path, openvdb::GridPtrVec grids) {
+  openvdb::initialize();
+  openvdb::io::File file(path);
+  file.write(grids);
+  file.close();
+}
+
+std::set<std::tuple<float, float, float>> as_set(const PointSet& p) {
+  std::set<std::tuple<float, float, float>> s;
+  for (std::size_t n = 0; n < p.size(); ++n) s.emplace(p.x[n], p.y[n], p.z[n]);
+  return s;
+}
+
+TEST(VdbFrames, FloatGridActiveVoxelsAtTheirWorldCentres) {
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->setName("density");
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+  grid->transform().postTranslate(openvdb::Vec3d(1.0, 2.0, 3.0));
+  const std::vector<openvdb::Coord> on = {{0, 0, 0}, {5, -3, 2}, {100, 7, -40}};
+  auto accessor = grid->getAccessor();
+  for (const auto& c : on) accessor.setValue(c, 1.0f);
+  accessor.setValueOff(openvdb::Coord(9, 9, 9), 5.0f);  // inactive: not a point
+  const std::string path = scratch().file("density.vdb");
+  write_grids(path, {grid});
+
+  const PointSet p = read_frame(path);
+  EXPECT_EQ(p.source, path);
+  EXPECT_DOUBLE_EQ(p.voxel_size, 0.01);
+  std::set<std::tuple<float, float, float>> want;
+  for (const auto& c : on) want.emplace(float(1.0 + 0.01 * c.x()), float(2.0 + 0.01 * c.y()), float(3.0 + 0.01 * c.z()));
+  EXPECT_EQ(as_set(p), want);
+}
+
+TEST(VdbFrames, BoolGridActiveTilesExpandToTheirVoxels) {
+  auto grid = openvdb::BoolGrid::create(false);
+  grid->setName("mask");
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(0.5));
+  // 16³ fill: stored as an active tile (a whole leaf), plus one more voxel.
+  grid->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), true, true);
+  grid->tree().setValueOn(openvdb::Coord(-1, 0, 0), true);
+  const std::string path = scratch().file("mask.vdb");
+  write_grids(path, {grid});
+  const PointSet p = read_frame(path);
+  EXPECT_EQ(p.size(), 16u * 16u * 16u + 1u);
+  EXPECT_EQ(as_set(p).size(), p.size());
+  EXPECT_EQ(as_set(p).count({-0.5f, 0.f, 0.f}), 1u);
+  EXPECT_EQ(as_set(p).count({7.5f, 7.5f, 7.5f}), 1u);
+}
+
+TEST(VdbFrames, LevelSetGivesItsInteriorAndGridIsChosenByName) {
+  const float radius = 0.2f, voxel = 0.01f;
+  auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(radius, openvdb::Vec3f(0.5f, 0, 0), voxel);
+  sphere->setName("body");
+  auto other = openvdb::FloatGrid::create(0.0f);
+  other->setName("aux");
+  other->tree().setValueOn(openvdb::Coord(0), 1.0f);
+  auto vectors = openvdb::Vec3SGrid::create();
+  vectors->setName("velocity");
+  const std::string path = scratch().file("sphere.vdb");
+  write_grids(path, {vectors, other, sphere});
+
+  // Without a name: the first float grid in name order, "aux" (one voxel); "body" by name.
+  EXPECT_EQ(read_frame(path).size(), 1u);
+  FrameReadOptions options;
+  options.vdb_grid = "body";
+  const PointSet p = read_frame(path, options);
+  const double expected = 4.0 / 3.0 * M_PI * std::pow(radius / voxel, 3);  // ≈ 33510 voxels
+  EXPECT_NEAR(double(p.size()), expected, 0.03 * expected);
+  double cx = 0, max_r = 0;
+  for (std::size_t n = 0; n < p.size(); ++n) {
+    cx += p.x[n];
+    max_r = std::max(max_r, std::hypot(p.x[n] - 0.5, p.y[n], p.z[n]));
+  }
+  EXPECT_NEAR(cx / double(p.size()), 0.5, 1e-3);
+  EXPECT_LT(max_r, radius + voxel);
+
+  options.vdb_grid = "velocity";
+  try {
+    read_frame(path, options);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("need float, double or bool"), std::string::npos) << e.what();
+  }
+  options.vdb_grid = "missing";
+  try {
+    read_frame(path, options);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("no grid named 'missing' (grids: aux (float), body (float), velocity (vec3s))"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VdbFrames, MalformedFilesAreInputErrorsNamingTheFile) {
+  auto expect_error = [](const std::string& path, const std::string& reason, const FrameReadOptions& options = {}) {
+    try {
+      read_frame(path, options);
+      ADD_FAILURE() << path;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+      EXPECT_NE(e.reason().find(reason), std::string::npos) << e.what();
+    }
+  };
+  expect_error(scratch().write("garbage.vdb", std::string(300, 'x')), "cannot read OpenVDB file");
+  expect_error(scratch().write("empty.vdb", ""), "cannot read OpenVDB file");
+
+  auto vectors = openvdb::Vec3SGrid::create();
+  vectors->setName("v");
+  write_grids(scratch().file("vectors.vdb"), {vectors});
+  expect_error(scratch().file("vectors.vdb"), "no float, double or bool grid (grids: v (vec3s))");
+
+  // A real file cut short.
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(40)), 1.0f, true);
+  grid->tree().voxelizeActiveTiles();
+  write_grids(scratch().file("full.vdb"), {grid});
+  std::ifstream in(scratch().file("full.vdb"), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  expect_error(scratch().write("cut.vdb", bytes.substr(0, bytes.size() / 2)), "cannot read OpenVDB file");
+
+  FrameReadOptions small;
+  small.limits.max_voxels = 1000;
+  expect_error(scratch().file("full.vdb"), "over the limit of 1000", small);
+}
+
+}  // namespace
+}  // namespace kcgmm
