@@ -211,6 +211,7 @@ std::ifstream open_binary(const std::string& path) {
 PointSet VoxelGrid::to_points() const {
   PointSet points;
   points.voxel_size = voxel_size;
+  points.reserve(std::size_t(std::count_if(occupied.begin(), occupied.end(), [](std::uint8_t v) { return v != 0; })));
   for (int i = 0; i < dims[0]; ++i)
     for (int j = 0; j < dims[1]; ++j)
       for (int k = 0; k < dims[2]; ++k)
@@ -220,6 +221,34 @@ PointSet VoxelGrid::to_points() const {
   return points;
 }
 
+// A first pass over the runs: validates all of them and counts the occupied
+// voxels, so nothing is allocated for a file that turns out to be bad and the
+// points can be reserved exactly. Leaves `in` at the start of the data again.
+std::uint64_t count_occupied(std::ifstream& in, const std::string& path, const BinvoxHeader& h) {
+  std::uint64_t occupied = 0;
+  decode_runs(in, path, h, [&](std::uint64_t, unsigned count) { occupied += count; });
+  in.clear();
+  in.seekg(std::streamoff(h.data_offset));
+  if (!in) throw InputError(path, "cannot seek: " + io::errno_text());
+  return occupied;
+}
+
+// Visits every voxel of the run [start, start + count) as (x, y, z), in file
+// order (y fastest): divisions once per run, not per voxel.
+template <class OnVoxel>
+void for_each_voxel(const BinvoxHeader& h, std::uint64_t start, unsigned count, OnVoxel&& on_voxel) {
+  const std::uint64_t ny = std::uint64_t(h.size_y), nz = std::uint64_t(h.size_z);
+  std::uint64_t x = start / (ny * nz), r = start % (ny * nz);
+  std::uint64_t z = r / ny, y = r % ny;
+  for (unsigned n = 0; n < count; ++n) {
+    on_voxel(x, y, z);
+    if (++y == ny) {
+      y = 0;
+      if (++z == nz) z = 0, ++x;
+    }
+  }
+}
+
 VoxelGrid read_binvox(const std::string& path, const GridLimits& limits) {
   std::ifstream in = open_binary(path);
   const BinvoxHeader h = read_header(in, path, limits);
@@ -227,16 +256,12 @@ VoxelGrid read_binvox(const std::string& path, const GridLimits& limits) {
   grid.dims = {int(h.size_x), int(h.size_y), int(h.size_z)};
   grid.origin = h.translate;
   grid.voxel_size = h.voxel_size;
+  count_occupied(in, path, h);
   grid.occupied.assign(h.voxels, 0);
-  const std::uint64_t slab = std::uint64_t(h.size_z) * std::uint64_t(h.size_y);
+  const std::uint64_t ny = std::uint64_t(h.size_y), nz = std::uint64_t(h.size_z);
   decode_runs(in, path, h, [&](std::uint64_t start, unsigned count) {
-    for (std::uint64_t n = start; n < start + count; ++n) {
-      const auto x = int(n / slab);
-      const auto r = n % slab;
-      const auto z = int(r / std::uint64_t(h.size_y));
-      const auto y = int(r % std::uint64_t(h.size_y));
-      grid.occupied[grid.index(x, y, z)] = 1;
-    }
+    for_each_voxel(h, start, count,
+                   [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) { grid.occupied[(x * ny + y) * nz + z] = 1; });
   });
   return grid;
 }
@@ -247,35 +272,34 @@ PointSet read_binvox_points(const std::string& path, const GridLimits& limits) {
   PointSet points;
   points.voxel_size = h.voxel_size;
   points.source = path;
-  // One x-slab (z-major, y fastest, as in the file) at a time, emitted in
-  // VoxelGrid order (y-major, z fastest) so the result equals
-  // read_binvox().to_points(): memory O(ny·nz), never the dense grid.
+  points.reserve(count_occupied(in, path, h));
+  // One x-slab at a time, stored y-major (z fastest) so that it is emitted in
+  // VoxelGrid order and the result equals read_binvox().to_points(): memory
+  // O(ny·nz), never the dense grid.
   const std::uint64_t ny = std::uint64_t(h.size_y), nz = std::uint64_t(h.size_z);
-  const std::uint64_t slab_size = ny * nz;
-  std::vector<std::uint8_t> slab(slab_size, 0);
-  std::int64_t slab_x = 0;
+  std::vector<std::uint8_t> slab(ny * nz, 0);
+  std::vector<float> center_y(ny), center_z(nz);
+  for (std::uint64_t j = 0; j < ny; ++j) center_y[j] = voxel_center(h.translate.y(), h.voxel_size, int(j));
+  for (std::uint64_t k = 0; k < nz; ++k) center_z[k] = voxel_center(h.translate.z(), h.voxel_size, int(k));
+  std::uint64_t slab_x = 0;
   bool slab_used = false;
   auto flush = [&]() {
     if (!slab_used) return;
     const float px = voxel_center(h.translate.x(), h.voxel_size, int(slab_x));
-    for (std::uint64_t y = 0; y < ny; ++y)
-      for (std::uint64_t z = 0; z < nz; ++z)
-        if (slab[z * ny + y])
-          points.push_back(px, voxel_center(h.translate.y(), h.voxel_size, int(y)),
-                           voxel_center(h.translate.z(), h.voxel_size, int(z)));
+    for (std::uint64_t n = 0; n < slab.size(); ++n)
+      if (slab[n]) points.push_back(px, center_y[n / nz], center_z[n % nz]);
     std::fill(slab.begin(), slab.end(), 0);
     slab_used = false;
   };
   decode_runs(in, path, h, [&](std::uint64_t start, unsigned count) {
-    for (std::uint64_t n = start; n < start + count; ++n) {
-      const auto x = std::int64_t(n / slab_size);
+    for_each_voxel(h, start, count, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
       if (x != slab_x) {
         flush();
         slab_x = x;
       }
-      slab[n % slab_size] = 1;
+      slab[y * nz + z] = 1;
       slab_used = true;
-    }
+    });
   });
   flush();
   return points;
