@@ -4,6 +4,7 @@
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
+#include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
@@ -27,7 +28,7 @@ void run_track(const TrackArgs& a) {
   options.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   const auto frames = open_frames(a.frames);
-  const Pose start = pose_from_record(model, read_pose_file(a.init), a.init);
+  const Pose start = initial_pose(model, read_pose_file(a.init), a.init);
   PoseWriter writer(a.out);
   Progress progress("track", a.quiet);
   std::size_t empty = 0;
@@ -55,7 +56,7 @@ void add_track(CLI::App& app) {
                                               "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
   cmd->add_option("--model", args->model, "Built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
   cmd->add_option("--frames", args->frames, "Directory of frame files (sorted by name) or a glob")->required();
-  cmd->add_option("--init", args->init, "Start pose for the first frame: a pose JSON object (e.g. init.json from synth)")->required();
+  cmd->add_option("--init", args->init, "Start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only \"joints\" (the model is placed on them)")->required();
   cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
   cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));

@@ -1,0 +1,36 @@
+// Initialisation: placing the model for the first frame.
+//
+// The paper sizes and places the model by hand over the first frame. Users with
+// one annotated frame have joint positions instead (HumanEva's 15 joints, a
+// motion-capture frame, clicks in a viewer): pose_from_points() finds the joint
+// angles whose forward kinematics put the model's named points (joints and
+// sites, named_points() in pose.hpp) closest to them — a Levenberg–Marquardt fit
+// over the root rotation and translation and every joint angle, started from a
+// rigid (Kabsch) alignment of the rest pose.
+#pragma once
+
+#include <kcgmm/kinematics.hpp>
+#include <kcgmm/poses.hpp>
+
+#include <map>
+#include <string>
+
+namespace kcgmm {
+
+struct PointFitReport {
+  double rms_error = 0;       // m, over the matched names
+  std::size_t matched = 0;    // names present in both the model and the targets
+  int iterations = 0;
+};
+
+// Throws OptionError when fewer than 3 target names match the model's joints
+// and sites (the rigid alignment needs three).
+Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& targets,
+                      PointFitReport* report = nullptr);
+
+// The start pose an init file describes: its segments when it has every one of
+// the model's segments, otherwise its joints through pose_from_points(). Throws
+// InputError(file, ...) when it has neither.
+Pose initial_pose(const Model& model, const PoseRecord& record, const std::string& file = "");
+
+}  // namespace kcgmm

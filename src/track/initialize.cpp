@@ -1,0 +1,125 @@
+#include <kcgmm/error.hpp>
+#include <kcgmm/initialize.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include <cmath>
+
+namespace kcgmm {
+
+namespace {
+
+// The pose of (root rotation vector ω, root translation, angles), packed in x.
+struct Packing {
+  const Model& model;
+  int size() const { return model.degrees_of_freedom(); }
+
+  JointAngles unpack(const JointAngles& base, const Eigen::VectorXd& x) const {
+    JointAngles q = base;
+    q.root_rotation = base.root_rotation * so3::exp(x.segment<3>(0));
+    q.root_center = base.root_center + x.segment<3>(3);
+    int k = 6;
+    for (auto& a : q.angles)
+      for (double& v : a) v += x[k++];
+    return q;
+  }
+};
+
+std::vector<std::pair<std::string, Vec3>> matched(const Model& model, const std::map<std::string, Vec3>& targets) {
+  std::vector<std::pair<std::string, Vec3>> out;
+  const auto names = named_points(model, rest_pose(model));
+  for (const auto& [name, p] : targets)
+    if (names.count(name)) out.emplace_back(name, p);
+  return out;
+}
+
+Eigen::VectorXd residual(const Model& model, const JointAngles& q, const std::vector<std::pair<std::string, Vec3>>& m) {
+  const auto points = named_points(model, forward_kinematics(model, q));
+  Eigen::VectorXd r(3 * m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) r.segment<3>(3 * i) = points.at(m[i].first) - m[i].second;
+  return r;
+}
+
+}  // namespace
+
+Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& targets, PointFitReport* report) {
+  const auto m = matched(model, targets);
+  if (m.size() < 3)
+    throw OptionError("initialisation needs at least 3 joint or site names of model '" + model.name + "', got " +
+                      std::to_string(m.size()));
+  // Rigid start (Kabsch): rotate and translate the rest pose onto the targets.
+  JointAngles q = zero_angles(model);
+  const auto rest = named_points(model, forward_kinematics(model, q));
+  Vec3 cr = Vec3::Zero(), ct = Vec3::Zero();
+  for (const auto& [name, p] : m) {
+    cr += rest.at(name);
+    ct += p;
+  }
+  cr /= m.size();
+  ct /= m.size();
+  Mat3 H = Mat3::Zero();
+  for (const auto& [name, p] : m) H += (rest.at(name) - cr) * (p - ct).transpose();
+  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+  const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
+  q.root_rotation = R;
+  q.root_center = R * (q.root_center - cr) + ct;
+
+  // Levenberg–Marquardt with forward-difference Jacobians (a few dozen unknowns).
+  const Packing pack{model};
+  const int n = pack.size();
+  Eigen::VectorXd r = residual(model, q, m);
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  int it = 0;
+  for (; it < 100; ++it) {
+    Eigen::MatrixXd J(r.size(), n);
+    const double h = 1e-7;
+    for (int k = 0; k < n; ++k) {
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+      dx[k] = h;
+      J.col(k) = (residual(model, pack.unpack(q, dx), m) - r) / h;
+    }
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    // A small ridge keeps angles the targets do not determine (e.g. a twist) at rest.
+    bool improved = false;
+    for (int tries = 0; tries < 10; ++tries) {
+      Eigen::MatrixXd A = JtJ;
+      A.diagonal().array() += lambda * (JtJ.diagonal().array() + 1e-6);
+      const Eigen::VectorXd dx = A.ldlt().solve(-g);
+      const JointAngles trial = pack.unpack(q, dx);
+      const Eigen::VectorXd rt = residual(model, trial, m);
+      if (rt.allFinite() && rt.squaredNorm() < cost) {
+        improved = cost - rt.squaredNorm() > 1e-14 * std::max(cost, 1e-30);
+        q = trial;
+        r = rt;
+        cost = rt.squaredNorm();
+        lambda = std::max(lambda / 3, 1e-9);
+        break;
+      }
+      lambda *= 10;
+    }
+    if (!improved) break;
+  }
+  if (report) {
+    report->rms_error = std::sqrt(cost / m.size());
+    report->matched = m.size();
+    report->iterations = it;
+  }
+  return forward_kinematics(model, q);
+}
+
+Pose initial_pose(const Model& model, const PoseRecord& record, const std::string& file) {
+  bool all_segments = !record.segments.empty();
+  for (const auto& s : model.segments) all_segments = all_segments && record.segments.count(s.name) > 0;
+  if (all_segments || record.joints.empty()) return pose_from_record(model, record, file);
+  try {
+    return pose_from_points(model, record.joints);
+  } catch (const OptionError& e) {
+    throw InputError(file, std::string("cannot place model '") + model.name + "' from the init file's joints: " + e.what());
+  }
+}
+
+}  // namespace kcgmm
