@@ -95,8 +95,8 @@ struct SynthOptions {
   std::string model = "hand";  // built-in model name or model file (see model_file.hpp)
   std::size_t max_voxels = kMaxSynthVoxels;  // per frame, see voxelize()
 
-  // Throws OptionError naming the field (frames < 0, voxel size not positive,
-  // empty motion).
+  // Throws OptionError naming the field (frames < 0 or ≥ 100000, voxel size not
+  // finite and positive, empty motion or model).
   void validate() const;
   // Whether `motion` names a BVH file rather than a built-in motion.
   bool motion_is_bvh() const;
@@ -119,7 +119,7 @@ struct SynthReport {
   std::vector<SynthFrame> frames;
   std::size_t min_occupied = 0, max_occupied = 0;
   double mean_occupied = 0;
-  double seconds = 0;
+  double seconds = 0;  // wall time; synthesize() includes loading the model and making the motion
 };
 
 // Called after each frame is on disk (done = frames written so far).

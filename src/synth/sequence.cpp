@@ -18,7 +18,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kMaxFrames = 1000000;  // six-digit frame names
+// Shortest readable form of a length for messages ("0.005", "1e-06").
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+constexpr int kMaxFrames = 100000;  // six-digit names; motion and poses held in memory stay ~100 MB
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -60,7 +67,7 @@ void SynthOptions::validate() const {
   if (frames < 0) throw OptionError("frames must be >= 0 (0: the motion's default), got " + std::to_string(frames));
   if (frames >= kMaxFrames) throw OptionError("frames must be below " + std::to_string(kMaxFrames));
   if (!std::isfinite(voxel_size) || !(voxel_size > 0))
-    throw OptionError("voxel size must be finite and positive (metres), got " + std::to_string(voxel_size));
+    throw OptionError("voxel size must be finite and positive (metres), got " + number(voxel_size));
   if (motion.empty()) throw OptionError("motion is empty: use wave, random or a .bvh file");
   if (model.empty()) throw OptionError("model is empty: a built-in name (hand) or a model file");
   if (max_voxels == 0) throw OptionError("max_voxels must be positive");
@@ -86,22 +93,18 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
                            double voxel_size, const SynthProgress& progress, std::size_t max_voxels) {
   const auto start = std::chrono::steady_clock::now();
   if (motion.empty()) throw OptionError("the motion has no frames");
-  if (motion.size() >= std::size_t(kMaxFrames)) throw OptionError("at most 999999 frames");
+  if (motion.size() >= std::size_t(kMaxFrames))
+    throw OptionError("at most " + std::to_string(kMaxFrames - 1) + " frames, got " + std::to_string(motion.size()));
   if (!std::isfinite(voxel_size) || !(voxel_size > 0))
-    throw OptionError("voxel size must be finite and positive (metres), got " + std::to_string(voxel_size));
+    throw OptionError("voxel size must be finite and positive (metres), got " + number(voxel_size));
   for (std::size_t f = 0; f < motion.size(); ++f)
     if (motion[f].angles.size() != model.joints.size())
       throw OptionError("frame " + std::to_string(f) + " of the motion has angles for " +
                         std::to_string(motion[f].angles.size()) + " joints, model '" + model.name + "' has " +
                         std::to_string(model.joints.size()));
 
-  // Every pose and its grid size first, so a too-fine voxel fails before any file.
-  std::vector<Pose> poses;
-  poses.reserve(motion.size());
-  for (const JointAngles& q : motion) {
-    poses.push_back(forward_kinematics(model, q));
-    voxel_grid_bounds(model, poses.back(), voxel_size, max_voxels);
-  }
+  // Every frame's grid size first, so a too-fine voxel fails before any file.
+  for (const JointAngles& q : motion) voxel_grid_bounds(model, forward_kinematics(model, q), voxel_size, max_voxels);
 
   const fs::path dir(directory);
   const fs::path frames_dir = dir / "frames";
@@ -114,20 +117,21 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
   report.voxel_size = voxel_size;
   PoseWriter truth((dir / "truth.jsonl").string());
   double occupied_sum = 0;
-  for (std::size_t f = 0; f < poses.size(); ++f) {
-    const VoxelGrid grid = voxelize(model, poses[f], voxel_size, max_voxels);
+  for (std::size_t f = 0; f < motion.size(); ++f) {
+    const Pose pose = forward_kinematics(model, motion[f]);
+    const VoxelGrid grid = voxelize(model, pose, voxel_size, max_voxels);
     SynthFrame frame;
     frame.index = long(f);
     frame.path = (frames_dir / frame_name(long(f))).string();
     frame.dims = grid.dims;
     frame.occupied = std::size_t(std::count(grid.occupied.begin(), grid.occupied.end(), std::uint8_t(1)));
     write_binvox(frame.path, grid);
-    const PoseRecord record = make_record(model, poses[f], long(f));
+    const PoseRecord record = make_record(model, pose, long(f));
     truth.write(record);
     if (f == 0) write_pose_file((dir / "init.json").string(), record);
     occupied_sum += double(frame.occupied);
     report.frames.push_back(frame);
-    if (progress) progress(report.frames.back(), f + 1, poses.size());
+    if (progress) progress(report.frames.back(), f + 1, motion.size());
   }
   const auto counts = [&] {
     std::vector<std::size_t> c;
@@ -142,11 +146,13 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
 }
 
 SynthReport synthesize(const std::string& directory, const SynthOptions& options, const SynthProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
   options.validate();
   const Model model = resolve_model(options.model);
   const std::vector<JointAngles> motion = make_motion(model, options);
   SynthReport report = write_sequence(directory, model, motion, options.voxel_size, progress, options.max_voxels);
   report.motion = options.motion;
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();  // with the motion
   return report;
 }
 

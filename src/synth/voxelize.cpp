@@ -5,11 +5,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace kcgmm {
 
 namespace {
+
+// Shortest readable form of a length for messages ("0.005", "1e-06").
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 // |x / voxel_size| beyond this could overflow the int lattice indices.
 constexpr double kMaxLatticeIndex = 1 << 29;
@@ -51,7 +59,7 @@ IndexBox index_box(const Vec3& lo, const Vec3& hi, double s) {
 
 void check_voxel_size(double voxel_size) {
   if (!std::isfinite(voxel_size) || !(voxel_size > 0))
-    throw OptionError("voxel size must be finite and positive (metres), got " + std::to_string(voxel_size));
+    throw OptionError("voxel size must be finite and positive (metres), got " + number(voxel_size));
 }
 
 // The lattice box of every segment, and the grid around their union.
@@ -72,7 +80,7 @@ VoxelGrid bounds(const Model& model, const Pose& pose, double s, std::size_t max
     const Vec3 a = c.mu - h, b = c.mu + h;
     if ((a / s).cwiseAbs().maxCoeff() > kMaxLatticeIndex || (b / s).cwiseAbs().maxCoeff() > kMaxLatticeIndex)
       throw OptionError("voxelize: segment '" + model.segments[i].name + "' lies too far from the origin (" +
-                        std::to_string(c.mu.norm()) + " m) for voxels of " + std::to_string(s) + " m");
+                        number(c.mu.norm()) + " m) for voxels of " + number(s) + " m");
     lo = lo.cwiseMin(a);
     hi = hi.cwiseMax(b);
     if (segment_boxes) segment_boxes->push_back(index_box(a, b, s));
@@ -90,7 +98,7 @@ VoxelGrid bounds(const Model& model, const Pose& pose, double s, std::size_t max
   const std::size_t side = static_cast<std::size_t>(std::max({grid.dims[0], grid.dims[1], grid.dims[2]}));
   // binvox stores the cube side³, so bound that rather than nx·ny·nz.
   if (side > 1u << 20 || side * side * side > max_voxels)
-    throw OptionError("voxel size " + std::to_string(s) + " m gives a " + std::to_string(grid.dims[0]) + "x" +
+    throw OptionError("voxel size " + number(s) + " m gives a " + std::to_string(grid.dims[0]) + "x" +
                       std::to_string(grid.dims[1]) + "x" + std::to_string(grid.dims[2]) + " grid (binvox cube " +
                       std::to_string(side) + "^3), over the limit of " + std::to_string(max_voxels) +
                       " voxels per frame; use a larger voxel size");
