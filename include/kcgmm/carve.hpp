@@ -135,11 +135,15 @@ struct CarveSequenceReport {
   bool default_bounds = false;    // true: from common_view_bounds
   std::array<int, 3> dims{0, 0, 0};
   std::vector<CarveFrameReport> frames;
+  int threads = 1;                // frames carved in parallel
   double seconds = 0;             // wall time of the whole run
 };
 
 // Carves every frame of `silhouettes_dir` and writes out_dir/<frame stem>.binvox
 // (write_binvox). Bounds: `bounds` or, when absent, the snapped common view.
+// Frames run in parallel (options.threads workers, each carving on one
+// thread); `on_frame` is called under a lock, in completion order, and the
+// reports come back in frame order. The output does not depend on threads.
 CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std::string& silhouettes_dir,
                                    const std::string& out_dir, const std::optional<Bounds>& bounds,
                                    const CarveOptions& options,

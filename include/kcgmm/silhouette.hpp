@@ -104,6 +104,7 @@ class BackgroundModel {
 
 // A directory tree: images_dir/<camera>/<frame>.png, background_dir/<camera>.png
 // → out_dir/<camera>/<frame>.png. Cameras are the sub-folders of images_dir.
+// Images are processed in parallel (OpenMP); `progress` is called under a lock.
 struct SilhouetteSequenceReport {
   std::vector<std::string> cameras;
   std::size_t frames = 0;          // images written

@@ -170,7 +170,14 @@ Carver::Carver(std::vector<Camera> cameras, const Bounds& bounds, const CarveOpt
   if (cameras_.empty()) throw OptionError("Carver: no cameras");
   if (cameras_.size() > static_cast<std::size_t>(kMaxCameras))
     throw OptionError("Carver: at most " + std::to_string(kMaxCameras) + " cameras");
-  for (std::size_t c = 0; c < cameras_.size(); ++c) validate_camera(cameras_[c], "cameras", static_cast<int>(c));
+  for (std::size_t c = 0; c < cameras_.size(); ++c) {
+    validate_camera(cameras_[c], "cameras", static_cast<int>(c));
+    // The masks and summed-area tables (5 bytes a pixel) must fit, and the
+    // tables' 32-bit counts must not overflow.
+    if (static_cast<std::size_t>(cameras_[c].width) * cameras_[c].height > ImageLimits{}.max_pixels)
+      throw OptionError("Carver: camera " + cameras_[c].name + " has more than " +
+                        std::to_string(ImageLimits{}.max_pixels) + " pixels");
+  }
   layout_ = grid_layout(bounds, options_);
   data_.resize(cameras_.size());
   for (std::size_t c = 0; c < cameras_.size(); ++c) {

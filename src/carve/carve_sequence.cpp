@@ -3,10 +3,14 @@
 #include <kcgmm/error.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <set>
+
+#include <omp.h>
 
 namespace kcgmm {
 
@@ -84,21 +88,49 @@ CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std
   fs::create_directories(out_dir, error);
   if (error) throw InputError(out_dir, "cannot create output folder: " + error.message());
 
-  VoxelGrid grid;
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    CarveFrameReport frame;
-    frame.frame = frames[f];
-    auto t0 = std::chrono::steady_clock::now();
-    const std::vector<Image> silhouettes = read_silhouettes(silhouettes_dir, cameras, frames[f]);
-    frame.read_seconds = seconds_since(t0);
-    frame.carve = carver.carve(silhouettes, grid);
-    frame.output = (fs::path(out_dir) / fs::path(frames[f]).replace_extension(".binvox")).string();
-    t0 = std::chrono::steady_clock::now();
-    write_binvox(frame.output, grid);
-    frame.write_seconds = seconds_since(t0);
-    report.frames.push_back(frame);
-    if (on_frame) on_frame(report.frames.back(), f + 1, frames.size());
+  // Frames in parallel, one Carver (single-threaded) and one grid per
+  // thread: reading PNGs and writing binvox cost more than carving. Reports
+  // keep frame order; the first failing frame's error is rethrown.
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  report.threads = threads;
+  CarveOptions frame_options = options;
+  frame_options.threads = 1;
+  report.frames.resize(frames.size());
+  std::vector<std::exception_ptr> errors(frames.size());
+  std::atomic<bool> failed{false};  // stop taking new frames after an error
+  std::size_t done = 0;
+#pragma omp parallel num_threads(threads)
+  {
+    std::optional<Carver> local;
+    VoxelGrid grid;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      if (failed.load()) continue;
+      try {
+        if (!local) local.emplace(carver.cameras(), report.bounds, frame_options);
+        CarveFrameReport& frame = report.frames[f];
+        frame.frame = frames[f];
+        auto t0 = std::chrono::steady_clock::now();
+        const std::vector<Image> silhouettes = read_silhouettes(silhouettes_dir, cameras, frames[f]);
+        frame.read_seconds = seconds_since(t0);
+        frame.carve = local->carve(silhouettes, grid);
+        frame.output = (fs::path(out_dir) / fs::path(frames[f]).replace_extension(".binvox")).string();
+        t0 = std::chrono::steady_clock::now();
+        write_binvox(frame.output, grid);
+        frame.write_seconds = seconds_since(t0);
+#pragma omp critical(kcgmm_carve_progress)
+        {
+          ++done;
+          if (on_frame) on_frame(frame, done, frames.size());
+        }
+      } catch (...) {
+        errors[f] = std::current_exception();
+        failed.store(true);
+      }
+    }
   }
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
   report.seconds = seconds_since(start);
   return report;
 }

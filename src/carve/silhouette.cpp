@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -175,23 +177,46 @@ SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, cons
     total += frames[c].size();
   }
 
-  double subject_fraction = 0;
-  std::size_t done = 0;
+  // Every (camera, frame) pair is independent: in parallel, errors rethrown
+  // in order after the loop, progress under a lock.
+  std::vector<BackgroundModel> models;
+  std::vector<std::pair<std::size_t, std::size_t>> jobs;
   for (std::size_t c = 0; c < report.cameras.size(); ++c) {
-    const BackgroundModel model(read_png((fs::path(background_dir) / (report.cameras[c] + ".png")).string(), 3));
+    models.emplace_back(read_png((fs::path(background_dir) / (report.cameras[c] + ".png")).string(), 3));
     const fs::path out_folder = fs::path(out_dir) / report.cameras[c];
     fs::create_directories(out_folder, error);
     if (error) throw InputError(out_folder.string(), "cannot create output folder: " + error.message());
-    for (const std::string& frame : frames[c]) {
-      const Image image = read_png((fs::path(images_dir) / report.cameras[c] / frame).string(), 3);
+    for (std::size_t f = 0; f < frames[c].size(); ++f) jobs.emplace_back(c, f);
+  }
+  std::vector<double> fractions(jobs.size(), 0.0);
+  std::vector<std::exception_ptr> errors(jobs.size());
+  std::atomic<bool> failed{false};
+  std::size_t done = 0;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    if (failed.load()) continue;
+    try {
+      const auto [c, f] = jobs[j];
+      const Image image = read_png((fs::path(images_dir) / report.cameras[c] / frames[c][f]).string(), 3);
       SilhouetteReport frame_report;
-      const Image mask = model.extract(image, options, &frame_report);
-      write_png((out_folder / frame).string(), mask);
-      subject_fraction += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
-      ++report.frames;
-      if (progress) progress(++done, total);
+      const Image mask = models[c].extract(image, options, &frame_report);
+      write_png((fs::path(out_dir) / report.cameras[c] / frames[c][f]).string(), mask);
+      fractions[j] = static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
+#pragma omp critical(kcgmm_silhouette_progress)
+      {
+        ++done;
+        if (progress) progress(done, total);
+      }
+    } catch (...) {
+      errors[j] = std::current_exception();
+      failed.store(true);
     }
   }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  report.frames = jobs.size();
+  double subject_fraction = 0;
+  for (double fraction : fractions) subject_fraction += fraction;
   report.mean_subject_fraction = report.frames ? subject_fraction / static_cast<double>(report.frames) : 0.0;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
