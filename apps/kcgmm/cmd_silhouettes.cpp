@@ -46,6 +46,9 @@ void add_silhouettes(CLI::App& app) {
   cmd->add_option("--shadow-max-ratio", o.shadow_max_ratio, "faintest shadow, as I/I_bg")->capture_default_str();
   cmd->add_option("--shadow-chroma", o.shadow_chroma, "largest hue/saturation change of a shadow")
       ->capture_default_str();
+  cmd->add_option("--dark-intensity", o.dark_intensity,
+                  "where the image or background intensity (0..1) is below this, hue/saturation are not compared")
+      ->capture_default_str();
   cmd->add_option("--open-radius", o.open_radius, "morphological opening radius (px), 0: none")->capture_default_str();
   cmd->add_option("--close-radius", o.close_radius, "morphological closing radius (px), 0: none")
       ->capture_default_str();

@@ -8,7 +8,9 @@
 // (that atan2 is exactly the textbook arccos form). Hue and saturation are
 // compared as one chroma vector c = S·(cos H, sin H), so that the hue of an
 // almost grey pixel, which is noise, weighs nothing:
-//     Δc = |c − c_b|,  ΔI = I − I_b   (I in [0, 1]; b: the background pixel).
+//     Δc = |c − c_b|,  ΔI = I − I_b   (I in [0, 1]; b: the background pixel),
+// and Δc is taken as 0 where I or I_b is below dark_intensity (the hue and
+// saturation of a near-black pixel are noise).
 // A pixel is
 //   - shadow, when it is darker than the background by a bounded factor but has
 //     the background's hue and saturation:
@@ -66,6 +68,7 @@ struct SilhouetteOptions {
   double shadow_min_ratio = 0.35;     // I/I_b of the darkest shadow
   double shadow_max_ratio = 0.97;     // I/I_b of the faintest shadow
   double shadow_chroma = 0.08;        // Δc of a shadow at most this
+  double dark_intensity = 0.08;       // below this I (either image), Δc is not used
   int open_radius = 1;                // pixels, 0: no opening
   int close_radius = 2;               // pixels, 0: no closing
   int max_components = 3;             // keep at most this many components (0: all)

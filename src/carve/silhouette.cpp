@@ -26,6 +26,7 @@ void SilhouetteOptions::validate() const {
   require(shadow_min_ratio >= 0 && shadow_min_ratio <= shadow_max_ratio && shadow_max_ratio <= 1,
           "need 0 <= shadow_min_ratio <= shadow_max_ratio <= 1");
   require(shadow_chroma >= 0 && shadow_chroma <= 2, "shadow_chroma must be in [0, 2]");
+  require(dark_intensity >= 0 && dark_intensity < 1, "dark_intensity must be in [0, 1)");
   require(open_radius >= 0 && open_radius <= 50, "open_radius must be in [0, 50]");
   require(close_radius >= 0 && close_radius <= 50, "close_radius must be in [0, 50]");
   require(max_components >= 0, "max_components must be >= 0");
@@ -84,6 +85,7 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   const float chroma2 = static_cast<float>(options.chroma_threshold * options.chroma_threshold);
   const float shadow_chroma2 = static_cast<float>(options.shadow_chroma * options.shadow_chroma);
   const float intensity_threshold = static_cast<float>(options.intensity_threshold);
+  const float dark = static_cast<float>(options.dark_intensity);
   const float min_ratio = static_cast<float>(options.shadow_min_ratio), max_ratio = static_cast<float>(options.shadow_max_ratio);
   for (int row = 0; row < height_; ++row) {
     std::uint8_t* out = mask.ptr<std::uint8_t>(row);
@@ -91,9 +93,10 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
       const std::size_t i = static_cast<std::size_t>(row) * width_ + col;
       float intensity, cx, cy;
       hsi(&image.pixels[3 * i], intensity, cx, cy);
-      const float dx = cx - chroma_x_[i], dy = cy - chroma_y_[i];
-      const float dc2 = dx * dx + dy * dy;
       const float ib = intensity_[i];
+      const float dx = cx - chroma_x_[i], dy = cy - chroma_y_[i];
+      // Hue and saturation of a near-black pixel are noise: no colour evidence.
+      const float dc2 = std::min(intensity, ib) < dark ? 0.0f : dx * dx + dy * dy;
       const bool shadow = ib > 0 && intensity >= min_ratio * ib && intensity <= max_ratio * ib && dc2 <= shadow_chroma2;
       if (shadow) {
         ++r.shadow_pixels;

@@ -117,6 +117,31 @@ TEST(Silhouette, WithoutShadowSuppressionTheShadowWouldBeSubject) {
   EXPECT_GT(static_cast<double>(overlap(mask, scene.shadow)) / area(scene.shadow), 0.8);
 }
 
+TEST(Silhouette, NearBlackPixelsGiveNoColourEvidence) {
+  // A dark, tinted background and a frame that is black there (sensor floor)
+  // except for a bright square: only the square is subject, though black and
+  // the background differ in saturation by 0.33.
+  Image background(120, 90, 3), frame(120, 90, 3);
+  for (int row = 0; row < 90; ++row)
+    for (int col = 0; col < 120; ++col) {
+      const std::uint8_t tint[3] = {20, 30, 40};
+      for (int ch = 0; ch < 3; ++ch) {
+        background.at(col, row, ch) = tint[ch];
+        frame.at(col, row, ch) = (col >= 40 && col < 80 && row >= 30 && row < 60) ? 200 : (col % 2 ? 0 : 5);
+      }
+    }
+  SilhouetteOptions options;
+  Image mask = extract_silhouette(frame, background, options);
+  std::size_t outside = 0;
+  for (int row = 0; row < 90; ++row)
+    for (int col = 0; col < 120; ++col) outside += mask.at(col, row) && !(col >= 40 && col < 80 && row >= 30 && row < 60);
+  EXPECT_EQ(outside, 0u);
+  EXPECT_GE(area(mask), 40u * 30u - 4);  // the opening's disk rounds the 4 corners
+  options.dark_intensity = 0;  // chroma of black pixels compared: all subject
+  mask = extract_silhouette(frame, background, options);
+  EXPECT_GT(area(mask), 120u * 90u / 2);
+}
+
 TEST(Silhouette, KeepsOnlyTheLargestComponents) {
   Scene scene = make_scene(4);
   // A second, small object (a 12×12 red square) far from the figure.
