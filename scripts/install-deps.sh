@@ -30,7 +30,15 @@ packages=(
   libpng-dev
   # io/: .vdb frames (pulls libtbb-dev, blosc, Imath, log4cplus; ~60 MB).
   libopenvdb-dev
+  # export/: glTF writing and reading (tinygltf as a shared library; pulls libstb0).
+  libtinygltf-dev
 )
+# export/ (and report/): node and npm for the tests that run three.js under Node.
+# Debian 12 gives nodejs 18 and npm 9. Only when missing: a machine with another
+# node (NodeSource's nodejs bundles npm and conflicts with Debian's npm) keeps it.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 export DEBIAN_FRONTEND=noninteractive
 # Install only when something is missing; a fresh machine has no package lists,
 # so a failed install is retried once after `apt-get update`.
