@@ -150,11 +150,23 @@ Bounds common_view_bounds(const std::vector<Camera>& cameras, double near, const
 
 struct Carver::CameraData {
   CameraConstants k;
-  std::vector<std::uint8_t> mask;  // 0/1, row-major
-  std::vector<std::uint32_t> sat;  // summed-area table, (width+1)·(height+1)
+  const std::uint8_t* pixels = nullptr;  // this frame's silhouette (≥ 128: subject)
+  // Bounding box of the subject pixels (inclusive; empty when x1 < x0) and the
+  // summed-area table over it only, (x1 − x0 + 2)·(y1 − y0 + 2): everything
+  // outside the box is background, and the box is a small part of the image.
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  std::vector<std::uint32_t> sat;
+  std::vector<std::uint8_t> column_has_subject;
 
-  std::uint32_t count(int c0, int c1, int r0, int r1) const {  // inclusive pixel rectangle
-    const std::size_t stride = static_cast<std::size_t>(k.width) + 1;
+  bool subject(int col, int row) const { return pixels[static_cast<std::size_t>(row) * k.width + col] >= 128; }
+
+  // Subject pixels in the inclusive rectangle [c0, c1] × [r0, r1].
+  std::uint32_t count(int c0, int c1, int r0, int r1) const {
+    c0 = std::max(c0, x0); c1 = std::min(c1, x1);
+    r0 = std::max(r0, y0); r1 = std::min(r1, y1);
+    if (c0 > c1 || r0 > r1) return 0;
+    const std::size_t stride = static_cast<std::size_t>(x1 - x0) + 2;
+    c0 -= x0; c1 -= x0; r0 -= y0; r1 -= y0;
     return sat[(r1 + 1) * stride + (c1 + 1)] - sat[r0 * stride + (c1 + 1)] - sat[(r1 + 1) * stride + c0] +
            sat[r0 * stride + c0];
   }
@@ -182,8 +194,7 @@ Carver::Carver(std::vector<Camera> cameras, const Bounds& bounds, const CarveOpt
   data_.resize(cameras_.size());
   for (std::size_t c = 0; c < cameras_.size(); ++c) {
     data_[c].k = CameraConstants(cameras_[c]);
-    data_[c].mask.assign(static_cast<std::size_t>(cameras_[c].width) * cameras_[c].height, 0);
-    data_[c].sat.assign((static_cast<std::size_t>(cameras_[c].width) + 1) * (cameras_[c].height + 1), 0);
+    data_[c].column_has_subject.assign(static_cast<std::size_t>(cameras_[c].width), 0);
   }
 }
 
@@ -203,16 +214,45 @@ void Carver::load(const std::vector<Image>& silhouettes) {
                                    std::to_string(camera.height));
     CameraData& d = data_[c];
     const int w = camera.width, h = camera.height;
-    const std::size_t stride = static_cast<std::size_t>(w) + 1;
+    d.pixels = image.pixels.data();
+    // The subject's bounding box: one pass of byte ORs (vectorised).
+    std::fill(d.column_has_subject.begin(), d.column_has_subject.end(), std::uint8_t(0));
+    d.y0 = h;
+    d.y1 = -1;
     for (int row = 0; row < h; ++row) {
       const std::uint8_t* in = &image.pixels[static_cast<std::size_t>(row) * w];
-      std::uint8_t* mask = &d.mask[static_cast<std::size_t>(row) * w];
-      const std::uint32_t* above = &d.sat[row * stride];
-      std::uint32_t* sat = &d.sat[(row + 1) * stride];
-      std::uint32_t run = 0;
+      std::uint8_t* columns = d.column_has_subject.data();
+      std::uint8_t any = 0;
       for (int col = 0; col < w; ++col) {
-        mask[col] = in[col] >= 128;
-        run += mask[col];
+        const std::uint8_t subject = in[col] >> 7;
+        columns[col] |= subject;
+        any |= subject;
+      }
+      if (any) {
+        d.y0 = std::min(d.y0, row);
+        d.y1 = row;
+      }
+    }
+    d.x0 = 0;
+    d.x1 = -1;
+    if (d.y1 >= 0) {
+      d.x0 = static_cast<int>(std::find(d.column_has_subject.begin(), d.column_has_subject.end(), 1) - d.column_has_subject.begin());
+      d.x1 = static_cast<int>(d.column_has_subject.rend() - std::find(d.column_has_subject.rbegin(), d.column_has_subject.rend(), 1)) - 1;
+    }
+    if (d.x1 < d.x0) {
+      d.sat.clear();
+      continue;
+    }
+    const int bw = d.x1 - d.x0 + 1, bh = d.y1 - d.y0 + 1;
+    const std::size_t stride = static_cast<std::size_t>(bw) + 1;
+    d.sat.assign(stride * (bh + 1), 0);
+    for (int r = 0; r < bh; ++r) {
+      const std::uint8_t* in = &image.pixels[static_cast<std::size_t>(d.y0 + r) * w + d.x0];
+      const std::uint32_t* above = &d.sat[r * stride];
+      std::uint32_t* sat = &d.sat[(r + 1) * stride];
+      std::uint32_t run = 0;
+      for (int col = 0; col < bw; ++col) {
+        run += in[col] >> 7;
         sat[col + 1] = above[col + 1] + run;
       }
     }
@@ -303,7 +343,7 @@ struct Octree {
       ++n.tests;
       int col, row;
       if (!carve_detail::pixel_of(c.k, X[i], Y[j], Z[k], near, col, row)) continue;
-      if (!c.mask[static_cast<std::size_t>(row) * c.k.width + col]) return false;
+      if (!c.subject(col, row)) return false;
       ++seen;
     }
     return seen >= min_views;
@@ -427,7 +467,7 @@ VoxelGrid Carver::carve_per_voxel(const std::vector<Image>& silhouettes) {
         for (const CameraData& c : data_) {
           int col, row;
           if (!carve_detail::pixel_of(c.k, X[i], Y[j], Z[k], options_.near, col, row)) continue;
-          if (!c.mask[static_cast<std::size_t>(row) * c.k.width + col]) {
+          if (!c.subject(col, row)) {
             inside = false;
             break;
           }
