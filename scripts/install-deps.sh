@@ -28,6 +28,10 @@ packages=(
   libopencv-imgproc-dev
   libopencv-calib3d406
   libpng-dev
+  # report/: zlib for the embedded voxels; Debian's Chromium for the report's
+  # headless-browser test (driven by playwright-core from npm: no browser download).
+  zlib1g-dev
+  chromium
   # io/: .vdb frames (pulls libtbb-dev, blosc, Imath, log4cplus; ~60 MB).
   libopenvdb-dev
   # export/: glTF writing and reading (tinygltf as a shared library; pulls libstb0).

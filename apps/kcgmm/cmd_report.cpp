@@ -1,0 +1,104 @@
+// kcgmm report: one self-contained HTML page about a tracked sequence (summary
+// table against the paper, plots, 3-D viewer), see docs/report.md.
+#include "commands.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/report.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace {
+
+struct ReportArgs {
+  std::string poses, truth, frames, model, out;
+  kcgmm::ReportOptions options;
+  bool quiet = false;
+};
+
+std::vector<kcgmm::PoseRecord> read_existing(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw kcgmm::InputError(path, "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw kcgmm::InputError(path, "not a regular file");
+  return kcgmm::read_poses(path);
+}
+
+void run_report(const ReportArgs& args) {
+  if (const std::string why = args.options.validate(); !why.empty()) throw kcgmm::OptionError(why);
+  const auto start = std::chrono::steady_clock::now();
+  kcgmm::ReportInputs inputs;
+  inputs.estimate = read_existing(args.poses);
+  inputs.poses_name = args.poses;
+  const kcgmm::Model model = kcgmm::model_for_poses(inputs.estimate, args.model, args.poses);
+  inputs.model = &model;
+  if (!args.truth.empty()) {
+    inputs.truth = read_existing(args.truth);
+    inputs.truth_name = args.truth;
+  }
+  std::unique_ptr<kcgmm::FrameSource> frames;
+  if (!args.frames.empty()) {
+    frames = kcgmm::open_frames(args.frames);
+    inputs.frames = frames.get();
+    inputs.frames_name = args.frames;
+  }
+  const bool progress_bar = !args.quiet && frames && frames->size() > 100;
+  const kcgmm::ReportSummary s = kcgmm::write_report(inputs, args.options, args.out, [&](std::size_t done, std::size_t total) {
+    if (progress_bar) std::fprintf(stderr, "\rkcgmm report: voxels of %zu/%zu frames", done, total);
+  });
+  if (progress_bar) std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (args.quiet) return;
+  std::printf("wrote %s: %.1f MB (voxels %.1f MB), %zu frames", args.out.c_str(), double(s.bytes) / 1e6,
+              double(s.voxel_bytes) / 1e6, s.frames);
+  if (frames)
+    std::printf(", %zu with voxels (%zu read, %zu shown)", s.frames_with_voxels, s.voxels_read, s.voxels_shown);
+  std::printf(", %.1f s\n", seconds);
+  if (s.records_without_frame)
+    std::printf("note: %zu records matched no frame file in %s\n", s.records_without_frame, args.frames.c_str());
+  if (s.evaluation) {
+    const kcgmm::EvalReport& r = *s.evaluation;
+    std::printf("joint error: mean %.2f cm, RMS %.2f cm, 95th %.2f cm over %zu frames", 100 * r.joint_error.mean,
+                100 * r.joint_error.rms, 100 * r.joint_error.p95, r.frames.evaluated.size());
+    if (r.relative_joint_error)
+      std::printf("; relative to %s: mean %.2f cm", r.relative_to.c_str(), 100 * r.relative_joint_error->mean);
+    std::printf("; %zu lost\n", r.lost_frames.size());
+  }
+}
+
+void add_report(CLI::App& app) {
+  auto args = std::make_shared<ReportArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "One self-contained HTML page (no network needed to open it) about a tracked sequence: the summary table "
+      "beside the paper's numbers, error over time, histograms, per-joint and per-segment statistics, tracking "
+      "diagnostics, and a 3-D viewer of voxels, fitted ellipsoids, skeleton and truth with a frame slider. "
+      "See docs/report.md.");
+  cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1), e.g. from kcgmm track")->required();
+  cmd->add_option("--truth", args->truth, "ground-truth poses (JSON lines): adds the error statistics and plots");
+  cmd->add_option("--frames", args->frames, "the voxel frames: a directory, a glob or one file (shown in the viewer)");
+  cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
+  cmd->add_option("--out", args->out, "the HTML file to write")->required();
+  cmd->add_option("--title", args->options.title, "page title (default: from the poses file name)");
+  cmd->add_option("--relative-to", args->options.relative_to,
+                  "reference joint of the relative (HumanEva) error; 'auto': pelvis when present; '' for none")
+      ->capture_default_str();
+  cmd->add_option("--skip", args->options.skip, "leave out the first N frames in common from the statistics");
+  cmd->add_option("--lost-threshold", args->options.lost_threshold, "a frame whose mean joint error exceeds this is lost (m)")
+      ->capture_default_str();
+  cmd->add_option("--max-voxels", args->options.max_voxels_per_frame,
+                  "display cap of voxels per frame after hidden ones are dropped (coarser grid above it; 0: no cap)")
+      ->capture_default_str();
+  cmd->add_option("--up", args->options.up, "the world's up axis for the viewer (x, y, z, -x, -y, -z)")->capture_default_str();
+  cmd->add_option("--sigma", args->options.ellipsoid_sigma, "initial ellipsoid size in the viewer: 1 or 2 (σ)")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", args->quiet, "print nothing");
+  cmd->callback([args] { run_report(*args); });
+}
+
+}  // namespace
+
+KCGMM_COMMAND(report, add_report);

@@ -1,0 +1,406 @@
+// The HTML report: self-contained (no external URL), holding the data it was
+// given (poses, statistics from evaluate(), voxels) in the encodings the page
+// decodes; the numbers behind its plots agree with evaluate().
+#include <kcgmm/error.hpp>
+#include <kcgmm/eval.hpp>
+#include <kcgmm/kinematics.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/report.hpp>
+
+#include "report/encoding.hpp"
+#include "report/report_data.hpp"
+#include "report/report_testing.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+
+namespace kcgmm {
+namespace {
+
+using json = nlohmann::json;
+
+// Frames in memory, named like files.
+class MemoryFrames : public FrameSource {
+ public:
+  std::vector<PointSet> frames;
+  std::vector<std::string> names;
+  std::size_t size() const override { return frames.size(); }
+  std::string name(std::size_t i) const override { return names.at(i); }
+  PointSet load(std::size_t i) const override { return frames.at(i); }
+};
+
+struct Sequence {
+  Model model;
+  std::vector<PoseRecord> truth, estimate;
+  MemoryFrames frames;
+};
+
+Sequence make_sequence(const std::string& model_name, int n, double voxel) {
+  Sequence s;
+  s.model = resolve_model(model_name);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.03);
+  for (int t = 0; t < n; ++t) {
+    const JointAngles q = report::testing::motion(s.model, t * 5);
+    const Pose truth = forward_kinematics(s.model, q);
+    JointAngles e = q;
+    for (auto& angles : e.angles)
+      for (double& a : angles) a += noise(rng);
+    const Pose estimate = forward_kinematics(s.model, e);
+    s.truth.push_back(make_record(s.model, truth, 10 + t));
+    PoseRecord r = make_record(s.model, estimate, 10 + t);
+    r.iterations = 5 + t;
+    r.converged = t != 3;
+    if (t == 3) r.warnings.push_back("did not converge");
+    r.source = "/data/frames/f" + std::to_string(t) + ".binvox";
+    s.estimate.push_back(r);
+    PointSet points = report::testing::voxelize(s.model, truth, voxel).to_points();
+    points.voxel_size = voxel;
+    s.frames.frames.push_back(points);
+    s.frames.names.push_back("frames/f" + std::to_string(t) + ".binvox");
+  }
+  return s;
+}
+
+std::string scratch_file(const std::string& name) {
+  const auto dir = std::filesystem::path(KCGMM_BINARY_DIR) / "test-scratch" / "report";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The text of the element with this id.
+std::string element_text(const std::string& html, const std::string& id) {
+  const std::string open = "id=\"" + id + "\">";
+  const std::size_t begin = html.find(open);
+  if (begin == std::string::npos) return "";
+  const std::size_t from = begin + open.size();
+  return html.substr(from, html.find("</script>", from) - from);
+}
+
+std::vector<float> floats(const std::string& base64) {
+  const std::vector<std::uint8_t> bytes = report::base64_decode(base64);
+  std::vector<float> out(bytes.size() / 4);
+  std::memcpy(out.data(), bytes.data(), out.size() * 4);  // little-endian host, as the page's Float32Array
+  return out;
+}
+
+struct Written {
+  std::string html;
+  json data;
+  ReportSummary summary;
+};
+
+Written write(const Sequence& s, bool truth, bool frames, const std::string& name, ReportOptions options = {}) {
+  ReportInputs inputs;
+  inputs.model = &s.model;
+  inputs.estimate = s.estimate;
+  inputs.poses_name = "run/poses.jsonl";
+  if (truth) {
+    inputs.truth = s.truth;
+    inputs.truth_name = "run/truth.jsonl";
+  }
+  if (frames) {
+    inputs.frames = &s.frames;
+    inputs.frames_name = "frames/";
+  }
+  const std::string path = scratch_file(name);
+  Written w;
+  w.summary = write_report(inputs, options, path);
+  w.html = read_text(path);
+  w.data = json::parse(element_text(w.html, "kcgmm-data"));
+  return w;
+}
+
+TEST(Report, FrontEndIsEmbedded) { EXPECT_TRUE(report_frontend_available()); }
+
+TEST(Report, PageIsSelfContainedWithNoExternalUrl) {
+  const Sequence s = make_sequence("body", 6, 0.03);
+  const Written w = write(s, true, true, "self_contained.html");
+  EXPECT_EQ(w.summary.bytes, w.html.size());
+  // No element loads anything: no src or href with a scheme or a protocol-
+  // relative URL, no <link> to a style sheet, no CSS import or url() from the net.
+  const std::regex external(R"re((src|href)\s*=\s*["']?\s*(https?:|//))re", std::regex::icase);
+  EXPECT_FALSE(std::regex_search(w.html, external));
+  EXPECT_EQ(w.html.find("<link"), std::string::npos);
+  EXPECT_FALSE(std::regex_search(w.html, std::regex(R"(@import|url\(\s*["']?https?:)", std::regex::icase)));
+  // The bundle is inline: one script element with the front-end, one style.
+  EXPECT_NE(w.html.find("<script>\n"), std::string::npos);
+  EXPECT_NE(w.html.find("<style>\n"), std::string::npos);
+  EXPECT_NE(w.html.find("OrbitControls"), std::string::npos);  // three's controls, by name in the bundle
+  EXPECT_GT(w.html.size(), 500000u);                           // three.js and Chart.js inlined
+}
+
+TEST(Report, DataHoldsEveryPoseAndTheStatisticsOfEvaluate) {
+  const Sequence s = make_sequence("body", 8, 0.03);
+  const Written w = write(s, true, true, "data.html");
+  const json& d = w.data;
+  EXPECT_EQ(d["schema"], "kcgmm.report/1");
+  ASSERT_EQ(d["frames"]["count"], 8);
+  EXPECT_EQ(d["frames"]["number"][0], 10);
+  EXPECT_EQ(d["frames"]["warnings"][3][0], "did not converge");
+  EXPECT_EQ(d["frames"]["iterations"][7], 12);
+
+  // Segment centres and rotations (as quaternions) of every frame.
+  const std::vector<float> segments = floats(d["estimate"]["segments"]);
+  const std::size_t K = s.model.segments.size();
+  ASSERT_EQ(segments.size(), 8 * K * 7);
+  for (std::size_t f = 0; f < 8; ++f)
+    for (std::size_t k = 0; k < K; ++k) {
+      const SegmentRecord& r = s.estimate[f].segments.at(s.model.segments[k].name);
+      const float* v = &segments[(f * K + k) * 7];
+      EXPECT_NEAR(v[0], r.center.x(), 1e-6);
+      EXPECT_NEAR(v[2], r.center.z(), 1e-6);
+      const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+      EXPECT_LT((q.toRotationMatrix() - r.rotation).norm(), 1e-5);
+    }
+  const std::vector<float> points = floats(d["estimate"]["points"]);
+  const auto names = d["model"]["points"].get<std::vector<std::string>>();
+  ASSERT_EQ(points.size(), 8 * names.size() * 3);
+  EXPECT_NEAR(points[(5 * names.size() + 2) * 3 + 1], s.estimate[5].joints.at(names[2]).y(), 1e-6);
+
+  // The statistics are evaluate()'s, with pelvis as the reference (auto).
+  EvalOptions options;
+  options.relative_to = "pelvis";
+  options.truth_name = "run/truth.jsonl";
+  options.estimate_name = "run/poses.jsonl";
+  const EvalReport expected = evaluate(s.truth, s.estimate, options);
+  EXPECT_EQ(w.summary.relative_to, "pelvis");
+  EXPECT_DOUBLE_EQ(d["evaluation"]["joint"]["mean"].get<double>(), expected.joint_error.mean);
+  EXPECT_DOUBLE_EQ(d["evaluation"]["relative"]["p95"].get<double>(), expected.relative_joint_error->p95);
+  EXPECT_DOUBLE_EQ(d["evaluation"]["angle"]["mode"].get<double>(), expected.angle_error_deg->mode);
+  EXPECT_DOUBLE_EQ(d["evaluation"]["per_joint"]["left_knee"]["rms"].get<double>(), expected.per_joint.at("left_knee").rms);
+
+  // Per frame: evaluate()'s mean joint error; per point: the distance.
+  const std::vector<float> per_frame = floats(d["evaluation"]["per_frame"]["joint"]);
+  for (std::size_t f = 0; f < 8; ++f) EXPECT_NEAR(per_frame[f], expected.per_frame_joint_error[f], 1e-6);
+  const std::vector<float> by_point = floats(d["evaluation"]["per_frame"]["joint_by_point"]);
+  EXPECT_NEAR(by_point[4 * names.size() + 1],
+              (s.truth[4].joints.at(names[1]) - s.estimate[4].joints.at(names[1])).norm(), 1e-6);
+
+  // The histogram's tallest bin is centred on evaluate()'s mode.
+  const json& h = d["evaluation"]["histograms"]["joint"];
+  const auto counts = h["counts"].get<std::vector<std::size_t>>();
+  const std::size_t tallest = std::max_element(counts.begin(), counts.end()) - counts.begin();
+  EXPECT_NEAR(h["min"].get<double>() + (tallest + 0.5) * h["width"].get<double>(), 100 * expected.joint_error.mode, 1e-9);
+  std::size_t total = 0;
+  for (const std::size_t c : counts) total += c;
+  EXPECT_EQ(total, expected.joint_error.count);
+}
+
+TEST(Report, SummaryTableShowsTheStatisticsBesideThePapersNumbers) {
+  const Sequence body = make_sequence("body", 5, 0.04);
+  const Written b = write(body, true, false, "summary_body.html");
+  const EvalReport& r = *b.summary.evaluation;
+  char mean[32];
+  std::snprintf(mean, sizeof mean, "<td>%.2f</td>", 100 * r.joint_error.mean);
+  const std::size_t table = b.html.find("id=\"summary-five\"");
+  ASSERT_NE(table, std::string::npos);
+  EXPECT_NE(b.html.find(mean, table), std::string::npos) << mean;
+  const std::size_t humaneva = b.html.find("id=\"summary-humaneva\"");
+  ASSERT_NE(humaneva, std::string::npos);
+  EXPECT_NE(b.html.find("<td>13.7</td>", humaneva), std::string::npos);  // table 1, S2 abs. mean
+  EXPECT_NE(b.html.find("<td>17.7</td>", humaneva), std::string::npos);  // S4
+
+  const Sequence hand = make_sequence("hand", 4, 0.005);
+  const Written h = write(hand, true, false, "summary_hand.html");
+  EXPECT_EQ(h.html.find("id=\"summary-humaneva\""), std::string::npos);  // the hand has no pelvis
+  EXPECT_NE(h.html.find("<td>0.33</td>"), std::string::npos);
+  EXPECT_NE(h.html.find("<td>8.51</td>"), std::string::npos);
+  EXPECT_NE(h.html.find("<td>0.50</td>"), std::string::npos);
+  EXPECT_EQ(h.data["paper"]["model"], "hand");
+}
+
+TEST(Report, WithoutTruthThereIsNoEvaluation) {
+  const Sequence s = make_sequence("body", 4, 0.04);
+  const Written w = write(s, false, false, "no_truth.html");
+  EXPECT_FALSE(w.data.contains("evaluation"));
+  EXPECT_FALSE(w.summary.evaluation.has_value());
+  EXPECT_TRUE(w.data["voxels"]["frames"].is_null());
+  EXPECT_NE(w.html.find("id=\"summary-frames\""), std::string::npos);
+  EXPECT_EQ(w.html.find("id=\"summary-five\""), std::string::npos);
+}
+
+TEST(Report, VoxelsAreTheSurfaceOfEachFrameInTheEncodingThePageDecodes) {
+  const Sequence s = make_sequence("body", 4, 0.03);
+  const Written w = write(s, false, true, "voxels.html");
+  // Frames matched by the records' source file names.
+  EXPECT_EQ(w.summary.frames_with_voxels, 4u);
+  EXPECT_EQ(w.summary.records_without_frame, 0u);
+  const std::string text = element_text(w.html, "kcgmm-voxels");
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  std::string line;
+  std::getline(in, line);  // the element's first, empty line
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);
+  for (std::size_t f = 0; f < 4; ++f) {
+    const json& meta = w.data["voxels"]["frames"][f];
+    const std::vector<std::uint64_t> indices = report::decode_voxel_indices(lines[f]);
+    EXPECT_EQ(indices.size(), meta["n"].get<std::size_t>());
+    EXPECT_EQ(meta["total"].get<std::size_t>(), s.frames.frames[f].size());
+    // Every decoded voxel is one of the frame's voxels.
+    const report::VoxelFrame expected = report::reduce_voxels(s.frames.frames[f], ReportOptions{}.max_voxels_per_frame);
+    EXPECT_EQ(indices, expected.indices);
+    const std::uint64_t v = indices[indices.size() / 2];
+    const auto dims = meta["dims"].get<std::vector<std::uint64_t>>();
+    const auto origin = meta["origin"].get<std::vector<double>>();
+    const double cell = meta["cell"].get<double>();
+    const Vec3 p(origin[0] + cell * double(v / (dims[1] * dims[2])), origin[1] + cell * double((v / dims[2]) % dims[1]),
+                 origin[2] + cell * double(v % dims[2]));
+    double nearest = 1e9;
+    const PointSet& points = s.frames.frames[f];
+    for (std::size_t n = 0; n < points.size(); ++n)
+      nearest = std::min(nearest, (p - Vec3(points.x[n], points.y[n], points.z[n])).norm());
+    EXPECT_LT(nearest, 1e-5);
+  }
+  EXPECT_LT(w.summary.voxels_shown, w.summary.voxels_read);  // interiors dropped
+}
+
+TEST(Report, BadInputIsAnInputErrorNamingTheFile) {
+  Sequence s = make_sequence("body", 3, 0.05);
+  s.estimate[2].frame = s.estimate[1].frame;
+  try {
+    write(s, false, false, "bad.html");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "run/poses.jsonl");
+    EXPECT_NE(e.reason().find("frame 11 appears more than once"), std::string::npos) << e.what();
+  }
+  s = make_sequence("body", 3, 0.05);
+  s.estimate[1].segments.erase("left_shin");
+  try {
+    write(s, false, false, "bad.html");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("no segment \"left_shin\""), std::string::npos) << e.what();
+  }
+  ReportOptions options;
+  options.up = "sideways";
+  EXPECT_THROW(write(make_sequence("body", 2, 0.05), false, false, "bad.html", options), OptionError);
+}
+
+TEST(ReportModel, RecordsNameTheirModelOrTheOverrideWins) {
+  std::vector<PoseRecord> records(2);
+  records[0].model = records[1].model = "hand";
+  EXPECT_EQ(model_for_poses(records, "", "p.jsonl").name, "hand");
+  EXPECT_EQ(model_for_poses(records, "body", "p.jsonl").name, "body");
+  records[1].model = "body";
+  EXPECT_THROW(model_for_poses(records, "", "p.jsonl"), InputError);
+  records[0].model = records[1].model = "";
+  EXPECT_THROW(model_for_poses(records, "", "p.jsonl"), InputError);
+}
+
+TEST(ReportFrames, RecordsMatchFramesBySourceNameThenByPosition) {
+  MemoryFrames frames;
+  frames.names = {"d/a.binvox", "d/b.binvox", "d/c.binvox"};
+  frames.frames.resize(3);
+  std::vector<PoseRecord> records(4);
+  records[0].source = "/elsewhere/c.binvox";
+  records[0].frame = 0;
+  records[1].frame = 1;  // no source: by position
+  records[2].source = "x/none.binvox";
+  records[2].frame = 2;  // unknown source: by position
+  records[3].frame = 9;  // out of range
+  EXPECT_EQ(match_frame_files(records, frames), (std::vector<long>{2, 1, 2, -1}));
+}
+
+// ---------------------------------------------------------------------------
+// Encodings
+
+TEST(ReportEncoding, Base64MatchesKnownVectorsAndRoundTrips) {
+  const auto enc = [](const std::string& s) { return report::base64(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+  EXPECT_EQ(enc(""), "");
+  EXPECT_EQ(enc("M"), "TQ==");
+  EXPECT_EQ(enc("Ma"), "TWE=");
+  EXPECT_EQ(enc("Man"), "TWFu");
+  EXPECT_EQ(enc("any carnal pleasure."), "YW55IGNhcm5hbCBwbGVhc3VyZS4=");
+  std::vector<std::uint8_t> bytes(1000);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = std::uint8_t(i * 37 + 11);
+  EXPECT_EQ(report::base64_decode(report::base64(bytes)), bytes);
+  EXPECT_THROW(report::base64_decode("abc"), Error);
+}
+
+TEST(ReportEncoding, VoxelIndicesRoundTripThroughVarintsAndZlib) {
+  std::vector<std::uint64_t> indices = {0, 1, 2, 200, 201, 70000, (std::uint64_t(1) << 50) + 3};
+  EXPECT_EQ(report::decode_voxel_indices(report::encode_voxel_indices(indices)), indices);
+  std::vector<std::uint8_t> bytes;
+  report::append_varint(bytes, 300);
+  EXPECT_EQ(bytes, (std::vector<std::uint8_t>{0xac, 0x02}));  // LEB128 of 300
+}
+
+PointSet solid_cube(int n, double voxel) {
+  PointSet p;
+  p.voxel_size = voxel;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) p.push_back(float(1 + i * voxel), float(2 + j * voxel), float(3 + k * voxel));
+  return p;
+}
+
+TEST(ReportEncoding, InteriorVoxelsAreDroppedAndTheGridCoarsensToTheCap) {
+  const PointSet cube = solid_cube(10, 0.01);
+  const report::VoxelFrame all = report::reduce_voxels(cube, 0);
+  EXPECT_EQ(all.indices.size(), 1000u - 512u);  // 10³ less the 8³ interior
+  EXPECT_EQ(all.coarsening, 0);
+  EXPECT_NEAR(all.cell, 0.01, 1e-12);
+  EXPECT_NEAR(all.origin.x(), 1.0, 1e-6);
+  EXPECT_EQ(all.dims, (std::array<std::uint32_t, 3>{10, 10, 10}));
+  // Cap 100: one doubling gives 5³ cells, 125 − 27 = 98 on the surface.
+  const report::VoxelFrame coarse = report::reduce_voxels(cube, 100);
+  EXPECT_EQ(coarse.coarsening, 1);
+  EXPECT_EQ(coarse.indices.size(), 98u);
+  EXPECT_NEAR(coarse.cell, 0.02, 1e-12);
+  EXPECT_NEAR(coarse.origin.x(), 1.005, 1e-6);  // centre of the first 2×2×2 block
+  EXPECT_EQ(coarse.input_points, 1000u);
+  EXPECT_TRUE(report::reduce_voxels(PointSet{}, 10).indices.empty());
+}
+
+TEST(ReportData, ModeHistogramsTallestBinIsEvaluatesMode) {
+  std::mt19937 rng(3);
+  std::gamma_distribution<double> g(2.0, 0.01);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> x(200 + 300 * trial);
+    for (double& v : x) v = g(rng);
+    const report::Histogram h = report::mode_histogram(x);
+    const std::size_t k = std::max_element(h.counts.begin(), h.counts.end()) - h.counts.begin();
+    EXPECT_NEAR(h.min + (double(k) + 0.5) * h.width, histogram_mode(x), 1e-12);
+    EXPECT_GE(h.counts.size(), 10u);
+    EXPECT_LE(h.counts.size(), 200u);
+  }
+}
+
+TEST(ReportData, SkeletonJoinsEachSegmentsJointsThroughItsParentJoint) {
+  const Model model = resolve_model("body");
+  const auto names = report::point_names(model);
+  const auto edges = report::skeleton_edges(model);
+  const auto index = [&](const std::string& n) { return int(std::find(names.begin(), names.end(), n) - names.begin()); };
+  const auto has = [&](int a, int b) { return std::find(edges.begin(), edges.end(), std::make_pair(a, b)) != edges.end(); };
+  EXPECT_TRUE(has(index("left_hip"), index("left_knee")));
+  EXPECT_TRUE(has(index("left_knee"), index("left_ankle")));
+  const int torso_centre = int(names.size()) + model.segment_index("torso");
+  EXPECT_TRUE(has(torso_centre, index("left_hip")));
+  EXPECT_TRUE(has(torso_centre, index("pelvis")));
+  // A tree: one edge less than the nodes it touches... every point has exactly one edge into it.
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    int into = 0;
+    for (const auto& e : edges) into += e.second == int(p);
+    EXPECT_EQ(into, 1) << names[p];
+  }
+}
+
+}  // namespace
+}  // namespace kcgmm
