@@ -19,6 +19,8 @@ namespace {
 struct TrackArgs {
   std::string model = "hand", frames, init, out, m_step = "default";
   TrackOptions options;
+  FrameReadOptions read;
+  std::vector<double> origin;
   bool quiet = false;
 };
 
@@ -27,7 +29,10 @@ void run_track(const TrackArgs& a) {
   TrackOptions options = a.options;
   options.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
-  const auto frames = open_frames(a.frames);
+  FrameReadOptions read = a.read;
+  if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
+  if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
+  const auto frames = open_frames(a.frames, read);
   const Pose start = initial_pose(model, read_pose_file(a.init), a.init);
   PoseWriter writer(a.out);
   Progress progress("track", a.quiet);
@@ -66,6 +71,10 @@ void add_track(CLI::App& app) {
   cmd->add_option("--threads", args->options.em.threads, "Threads for the E-step (0: all)")->capture_default_str();
   cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str();
   cmd->add_option("--count", args->options.max_frames, "Number of frames to track (0: all)")->capture_default_str();
+  cmd->add_option("--max-points", args->read.max_points, "Subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str();
+  cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
+  cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
+  cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }
