@@ -32,14 +32,15 @@
 // glTF. A scene whose top node "kcgmm" turns kcgmm's Z-up world into glTF's
 // Y-up (rotation Cᵀ; identity without y_up). Its children, in kcgmm's world
 // coordinates (m):
-//   "segment:<name>"    per segment: translation μ_i, rotation R_i, animated;
-//                       child "ellipsoid:<name>": a unit-sphere mesh scaled by
+//   "segment-<name>"    per segment: translation μ_i, rotation R_i, animated;
+//                       child "ellipsoid-<name>": a unit-sphere mesh scaled by
 //                       ellipsoid_sigmas·sqrt(Λ_i) along the segment's axes;
-//   "joint:<root>"      the skeleton, the BVH hierarchy above as nodes: the root
+//   "joint-<root>"      the skeleton, the BVH hierarchy above as nodes: the root
 //                       at the root centre (translation and rotation animated),
-//                       "joint:<name>" per model joint (translation OFFSET,
-//                       rotation R_local animated), "site:<name>" per site
-//                       (static); each joint node shows a small marker sphere.
+//                       "joint-<name>" per model joint (translation OFFSET,
+//                       rotation R_local animated), "site-<name>" per site
+//                       (static); joint and site nodes show a small marker sphere.
+// (Names use "-", not ":", which three.js strips from node names.)
 // One animation "motion": key k of every sampler at time k / frame_rate (record
 // k of the file), LINEAR, translation and rotation channels. A path ending in
 // .glb is written as binary glTF, anything else as .gltf with the buffer
@@ -71,7 +72,7 @@ struct ExportOptions {
 
 // The records of a poses file with their model and poses.
 struct PoseSequence {
-  std::string file;                 // for messages
+  std::string file;  // for messages
   Model model;
   std::vector<PoseRecord> records;  // in file order
   std::vector<Pose> poses;          // pose_from_record of each record
@@ -89,12 +90,12 @@ PoseSequence read_pose_sequence(const std::string& poses_path, const std::string
 
 // The BVH skeleton's joints as written: depth-first, end sites included.
 struct BvhExportJoint {
-  std::string name;        // model joint, root segment, site, or "<segment>_end"
-  int parent = -1;         // index in the list, −1 for the root
+  std::string name;            // model joint, root segment, site, or "<segment>_end"
+  int parent = -1;             // index in the list, −1 for the root
   Vec3 offset = Vec3::Zero();  // from the parent, in the parent segment's frame (m, model axes)
-  int segment = -1;        // the segment this joint starts (for end sites: the parent's)
-  int joint = -1;          // the model joint (−1 for the root and end sites)
-  int site = -1;           // the model site (end sites made from sites)
+  int segment = -1;            // the segment this joint starts (for end sites: the parent's)
+  int joint = -1;              // the model joint (−1 for the root and end sites)
+  int site = -1;               // the model site (end sites made from sites)
   bool end_site = false;
 };
 std::vector<BvhExportJoint> bvh_skeleton(const Model& model);

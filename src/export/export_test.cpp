@@ -306,16 +306,16 @@ TEST(ExportGltf, ReadBackHasTheNodesSamplersAndFirstFramePoses) {
 
     for (int i = 0; i < model.num_segments(); ++i) {
       const ComponentState& c = s.poses[0].components[i];
-      const tinygltf::Node& n = m.nodes[node_named(m, "segment:" + model.segments[i].name)];
+      const tinygltf::Node& n = m.nodes[node_named(m, "segment-" + model.segments[i].name)];
       EXPECT_LT((vector_of(n.translation) - c.mu).norm(), 1e-12);
       EXPECT_LT((rotation_of(n.rotation) - c.R).norm(), 1e-9);
-      const tinygltf::Node& e = m.nodes[node_named(m, "ellipsoid:" + model.segments[i].name)];
+      const tinygltf::Node& e = m.nodes[node_named(m, "ellipsoid-" + model.segments[i].name)];
       EXPECT_LT((vector_of(e.scale) - 2.0 * model.segments[i].lambda.cwiseSqrt()).norm(), 1e-12);
     }
     // Every key of every segment channel equals that frame's pose (float).
     for (const auto& ch : m.animations[0].channels) {
       const std::string& name = m.nodes[ch.target_node].name;
-      if (name.rfind("segment:", 0) != 0) continue;
+      if (name.rfind("segment-", 0) != 0) continue;
       const int i = model.segment_index(name.substr(8));
       const std::vector<float> out = floats(m, m.animations[0].samplers[ch.sampler].output);
       for (int f = 0; f < 7; ++f) {
@@ -350,11 +350,11 @@ TEST(ExportGltf, SkeletonNodesComposeToTheFirstFrameJointPositions) {
     return std::make_pair(R, t);
   };
   for (const auto& [name, x] : s.records[0].joints) {
-    const int node = s.model.joint_index(name) >= 0 ? node_named(m, "joint:" + name) : node_named(m, "site:" + name);
+    const int node = s.model.joint_index(name) >= 0 ? node_named(m, "joint-" + name) : node_named(m, "site-" + name);
     EXPECT_LT((world(node).second - x).norm(), 1e-9) << name;
   }
   for (const Joint& j : s.model.joints)
-    EXPECT_LT((world(node_named(m, "joint:" + j.name)).first - s.poses[0].components[j.tail].R).norm(), 1e-9);
+    EXPECT_LT((world(node_named(m, "joint-" + j.name)).first - s.poses[0].components[j.tail].R).norm(), 1e-9);
 }
 
 // ---------------------------------------------------------------------------

@@ -59,8 +59,8 @@ class BufferBuilder {
   }
 
   int add_indices(const std::vector<std::uint32_t>& indices) {
-    const int view = add_view(indices.data(), indices.size() * sizeof(std::uint32_t),
-                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    const int view =
+        add_view(indices.data(), indices.size() * sizeof(std::uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     tinygltf::Accessor a;
     a.bufferView = view;
     a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
@@ -193,12 +193,12 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
   for (int i = 0; i < model.num_segments(); ++i) {
     const Segment& s = model.segments[i];
     tinygltf::Node ellipsoid;
-    ellipsoid.name = "ellipsoid:" + s.name;
+    ellipsoid.name = "ellipsoid-" + s.name;
     ellipsoid.mesh = ellipsoid_mesh;
     ellipsoid.scale = vec(options.ellipsoid_sigmas * s.lambda.cwiseSqrt());
     const int ellipsoid_index = add_node(m, ellipsoid);
     tinygltf::Node node;
-    node.name = "segment:" + s.name;
+    node.name = "segment-" + s.name;
     node.translation = vec(first.components[i].mu);
     node.rotation = quaternion(first.components[i].R);
     node.children = {ellipsoid_index};
@@ -215,7 +215,7 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
     const BvhExportJoint& b = skeleton[k];
     if (b.end_site && b.site < 0) continue;  // BVH-only far ends
     tinygltf::Node node;
-    node.name = (b.end_site ? "site:" : "joint:") + b.name;
+    node.name = (b.end_site ? "site-" : "joint-") + b.name;
     Track t;
     if (b.parent < 0) {
       node.translation = vec(first.components[b.segment].mu);
@@ -231,7 +231,7 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
           t.add(b.offset, p.components[head].R.transpose() * p.components[b.segment].R);
       }
     }
-    if (!b.end_site) node.mesh = marker_mesh;
+    node.mesh = marker_mesh;
     skeleton_node[k] = add_node(m, node);
     if (b.parent < 0)
       m.nodes[top_index].children.push_back(skeleton_node[k]);

@@ -32,7 +32,8 @@ ExportFormat parse_export_format(const std::string& name) {
   if (name == "bvh") return ExportFormat::bvh;
   if (name == "csv") return ExportFormat::csv;
   if (name == "gltf") return ExportFormat::gltf;
-  throw OptionError("export format: unknown '" + name + "' (expected bvh, csv or gltf; a .glb --out writes binary glTF)");
+  throw OptionError("export format: unknown '" + name +
+                    "' (expected bvh, csv or gltf; a .glb --out writes binary glTF)");
 }
 
 void ExportOptions::validate() const {
@@ -52,10 +53,12 @@ PoseSequence make_pose_sequence(const Model& model, std::vector<PoseRecord> reco
     const std::string prefix = "frame " + std::to_string(r.frame) + ": ";
     for (const Joint& j : model.joints)
       if (!r.joints.count(j.name))
-        throw InputError(file, prefix + "joint '" + j.name + "' of model '" + model.name + "' is missing from \"joints\"");
+        throw InputError(file,
+                         prefix + "joint '" + j.name + "' of model '" + model.name + "' is missing from \"joints\"");
     for (const Site& site : model.sites)
       if (!r.joints.count(site.name))
-        throw InputError(file, prefix + "site '" + site.name + "' of model '" + model.name + "' is missing from \"joints\"");
+        throw InputError(file,
+                         prefix + "site '" + site.name + "' of model '" + model.name + "' is missing from \"joints\"");
     for (const auto& [name, p] : r.joints)
       if (!p.allFinite()) throw InputError(file, prefix + "joint '" + name + "' is not finite");
     s.poses.push_back(pose_from_record(model, r, file));
@@ -66,7 +69,8 @@ PoseSequence make_pose_sequence(const Model& model, std::vector<PoseRecord> reco
 
 PoseSequence read_pose_sequence(const std::string& poses_path, const std::string& model) {
   std::vector<PoseRecord> records = read_poses(poses_path);
-  if (records.empty()) throw InputError(poses_path, "no poses: the file is empty (expected one kcgmm.pose/1 object per line)");
+  if (records.empty())
+    throw InputError(poses_path, "no poses: the file is empty (expected one kcgmm.pose/1 object per line)");
   std::string name = model;
   if (name.empty()) {
     name = records.front().model;

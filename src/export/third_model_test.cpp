@@ -36,7 +36,8 @@ TEST(ArmModel, RestPoseStandsStraightUpWithTheToolCentreAt126Centimetres) {
   // wrist 10, tool mount 8, gripper 6, the tool centre 5 cm above the gripper's centre.
   const Model arm = resolve_model("arm");
   const auto points = named_points(arm, rest_pose(arm));
-  EXPECT_LT((points.at("tool_center") - Vec3(0, 0, 0.10 + 0.16 + 0.40 + 0.34 + 0.10 + 0.08 + 0.03 + 0.05)).norm(), 1e-12);
+  EXPECT_LT((points.at("tool_center") - Vec3(0, 0, 0.10 + 0.16 + 0.40 + 0.34 + 0.10 + 0.08 + 0.03 + 0.05)).norm(),
+            1e-12);
   EXPECT_LT((points.at("elbow") - Vec3(0, 0, 0.10 + 0.16 + 0.40)).norm(), 1e-12);
 }
 
@@ -61,14 +62,14 @@ TEST(ArmModel, RandomMotionIsTrackedFromTheFrameZeroTruthWithinHalfAVoxel) {
   const Pose start = pose_from_record(arm, read_pose_file(dir.file("init.json")), dir.file("init.json"));
   const std::unique_ptr<FrameSource> source = open_frames(dir.file("frames"));
   std::vector<PoseRecord> estimate;
-  track(arm, *source, start, TrackOptions{}, [&](const FrameResult& r) {
-    estimate.push_back(make_record(arm, r, static_cast<long>(r.index)));
-  });
+  track(arm, *source, start, TrackOptions{},
+        [&](const FrameResult& r) { estimate.push_back(make_record(arm, r, static_cast<long>(r.index))); });
   const EvalReport r = evaluate(truth, estimate);
-  std::printf("arm, %d frames, voxel %.3f m, %.0f voxels per frame: joint error mean %.5f m, max %.5f m; "
-              "centre error mean %.5f m; angle error mean %.3f deg\n",
-              frames, voxel, synth.mean_occupied, r.joint_error.mean, r.joint_error.max, r.center_error->mean,
-              r.angle_error_deg->mean);
+  std::printf(
+      "arm, %d frames, voxel %.3f m, %.0f voxels per frame: joint error mean %.5f m, max %.5f m; "
+      "centre error mean %.5f m; angle error mean %.3f deg\n",
+      frames, voxel, synth.mean_occupied, r.joint_error.mean, r.joint_error.max, r.center_error->mean,
+      r.angle_error_deg->mean);
   EXPECT_EQ(r.frames.evaluated.size(), static_cast<std::size_t>(frames));
   // Measured 0.00177 m (max 0.00373 m): the threshold sits a little above it,
   // well inside half a voxel (0.005 m).

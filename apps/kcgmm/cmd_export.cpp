@@ -1,0 +1,62 @@
+// kcgmm export: a poses file as BVH, CSV or glTF (docs/export.md).
+#include "commands.hpp"
+
+#include <kcgmm/export.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace kcgmm::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::string poses, to, out, model;
+  ExportOptions options;
+  bool z_up = false;
+  bool quiet = false;
+};
+
+void run_export(const ExportArgs& a) {
+  ExportOptions options = a.options;
+  options.y_up = !a.z_up;
+  const ExportReport report = export_poses(a.poses, parse_export_format(a.to), a.out, a.model, options);
+  if (!a.quiet)
+    std::fprintf(stderr, "%zu frames of model '%s' -> %s (%s)\n", report.frames, report.model.c_str(),
+                 report.out.c_str(), to_string(report.format));
+}
+
+void add_export(CLI::App& app) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "export",
+      "Convert a poses file (kcgmm.pose/1 JSON lines: kcgmm track output or a truth.jsonl) to another format.\n"
+      "  bvh:  the model's joint tree as a BVH skeleton (ROOT at the root segment's centre, a JOINT at every\n"
+      "        model joint, End Sites at the sites), channels Zrotation Yrotation Xrotation; metres, Y-up.\n"
+      "  csv:  one row per frame: <point>_x,_y,_z (m) of every joint and site, <joint>_<angle> (degrees),\n"
+      "        iterations and objective when present.\n"
+      "  gltf: the fitted ellipsoids (--sigmas x sqrt(Lambda)) and the skeleton as nodes, animated at --fps;\n"
+      "        an --out ending in .glb is binary glTF, otherwise .gltf with the buffer embedded.\n"
+      "Units: metres and degrees. See docs/export.md.");
+  cmd->add_option("--poses", args->poses, "Poses file (JSON lines)")->required();
+  cmd->add_option("--to", args->to, "Output format: bvh, csv or gltf")
+      ->required()
+      ->check(CLI::IsMember({"bvh", "csv", "gltf"}));
+  cmd->add_option("--out", args->out, "Output file")->required();
+  cmd->add_option("--model", args->model,
+                  "Built-in model name or model file (default: the poses file's \"model\" field)");
+  cmd->add_option("--fps", args->options.frame_rate, "Frames per second: BVH Frame Time, glTF key times")
+      ->capture_default_str();
+  cmd->add_option("--sigmas", args->options.ellipsoid_sigmas,
+                  "glTF ellipsoid semi-axes in standard deviations of each segment (x sqrt(Lambda))")
+      ->capture_default_str();
+  cmd->add_flag("--z-up", args->z_up, "BVH/glTF: keep kcgmm's Z-up axes instead of converting to Y-up");
+  cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
+  cmd->callback([args] { run_export(*args); });
+}
+
+}  // namespace
+
+KCGMM_COMMAND(export, add_export);
+
+}  // namespace kcgmm::cli

@@ -1,0 +1,111 @@
+// kcgmm export --to bvh, read by a standard BVH reader: three.js's BVHLoader
+// (examples/jsm/loaders/BVHLoader.js, three from tests/export/package-lock.json,
+// installed by `npm ci` into the build tree). For each model it checks the
+// joint names, the frame count, and that three's own forward kinematics (the
+// AnimationMixer driving the Bones, then their world matrices) puts every
+// model joint and site where the poses file has it, within 1 mm.
+//
+//   node bvh_three_test.mjs --kcgmm BIN --fixture BIN --modules NODE_MODULES --work DIR [MODEL...]
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+function fail(message) {
+  console.error(`bvh_three_test: FAIL: ${message}`);
+  process.exit(1);
+}
+
+const args = { models: [] };
+for (let i = 2; i < process.argv.length; ++i) {
+  const a = process.argv[i];
+  if (a.startsWith('--')) args[a.slice(2)] = process.argv[++i];
+  else args.models.push(a);
+}
+for (const key of ['kcgmm', 'fixture', 'modules', 'work'])
+  if (!args[key]) fail(`missing --${key} (usage: --kcgmm BIN --fixture BIN --modules NODE_MODULES --work DIR [MODEL...])`);
+if (args.models.length === 0) args.models = ['hand', 'body', 'arm'];
+
+const loaderPath = join(args.modules, 'three/examples/jsm/loaders/BVHLoader.js');
+const threePath = join(args.modules, 'three/build/three.module.js');
+if (!existsSync(loaderPath) || !existsSync(threePath))
+  fail(`three.js is not installed in ${args.modules} (expected ${loaderPath}); ` +
+       'the export_node_modules test runs `npm ci` there from tests/export/package-lock.json (needs npm and the registry or its cache)');
+const THREE = await import(pathToFileURL(threePath).href);
+const { BVHLoader } = await import(pathToFileURL(loaderPath).href);
+
+const TOLERANCE = 1e-3;  // m
+let failures = 0;
+function check(ok, message) {
+  if (!ok) {
+    console.error(`bvh_three_test: FAIL: ${message}`);
+    ++failures;
+  }
+}
+
+for (const name of args.models) {
+  const dir = join(args.work, name);
+  mkdirSync(dir, { recursive: true });
+  execFileSync(args.fixture, [name, '12', '5', dir], { stdio: 'inherit' });
+  const info = JSON.parse(readFileSync(join(dir, 'model.json'), 'utf8'));
+  const poses = readFileSync(join(dir, 'poses.jsonl'), 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
+  const bvhPath = join(dir, `${name}.bvh`);
+  execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'bvh', '--out', bvhPath, '--quiet'],
+               { stdio: 'inherit' });
+
+  // Warnings from the loader (console.error/warn on malformed input) fail the test.
+  const complaints = [];
+  const [error, warn] = [console.error, console.warn];
+  console.error = console.warn = (...m) => complaints.push(m.join(' '));
+  const { skeleton, clip } = new BVHLoader().parse(readFileSync(bvhPath, 'utf8'));
+  [console.error, console.warn] = [error, warn];
+  check(complaints.length === 0, `${name}: BVHLoader complained: ${complaints.join('; ')}`);
+
+  const bones = skeleton.bones;
+  const joints = bones.filter((b) => b.name !== 'ENDSITE');
+  const endSites = bones.filter((b) => b.name === 'ENDSITE');
+  check(bones[0].name === info.root, `${name}: root bone '${bones[0].name}', expected the root segment '${info.root}'`);
+  const got = joints.slice(1).map((b) => b.name).sort();
+  const want = [...info.joints].sort();
+  check(JSON.stringify(got) === JSON.stringify(want), `${name}: joint names ${got} differ from the model's ${want}`);
+  check(endSites.length >= info.sites.length, `${name}: ${endSites.length} End Sites for ${info.sites.length} sites`);
+  check(poses.length === info.frames, `${name}: poses file has ${poses.length} frames, expected ${info.frames}`);
+  for (const track of clip.tracks)
+    check(track.times.length === info.frames, `${name}: track ${track.name} has ${track.times.length} keys, expected ${info.frames}`);
+  check(clip.tracks.length === 2 * joints.length, `${name}: ${clip.tracks.length} tracks for ${joints.length} joints`);
+
+  const mixer = new THREE.AnimationMixer(bones[0]);
+  const action = mixer.clipAction(clip);
+  action.setLoop(THREE.LoopOnce, 1);
+  action.clampWhenFinished = true;
+  action.play();
+  const frameTime = clip.tracks[0].times.length > 1 ? clip.tracks[0].times[1] - clip.tracks[0].times[0] : 0;
+  const p = new THREE.Vector3();
+  // BVH Y-up → kcgmm Z-up: (x, y, z) → (x, −z, y).
+  const world = (bone) => { bone.getWorldPosition(p); return [p.x, -p.z, p.y]; };
+  const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  let worst = 0;
+  for (let f = 0; f < info.frames; ++f) {
+    mixer.setTime(f * frameTime);
+    bones[0].updateMatrixWorld(true);
+    const truth = poses[f].joints;
+    const rootCenter = poses[f].segments[info.root].center;
+    const e0 = distance(world(bones[0]), rootCenter);
+    worst = Math.max(worst, e0);
+    check(e0 < TOLERANCE, `${name} frame ${f}: root at ${world(bones[0])}, root segment centre ${rootCenter}`);
+    for (const bone of joints.slice(1)) {
+      const e = distance(world(bone), truth[bone.name]);
+      worst = Math.max(worst, e);
+      check(e < TOLERANCE, `${name} frame ${f}: joint ${bone.name} is ${(e * 1000).toFixed(3)} mm from the poses file`);
+    }
+    for (const site of info.sites) {
+      const e = Math.min(...endSites.map((b) => distance(world(b), truth[site])));
+      worst = Math.max(worst, e);
+      check(e < TOLERANCE, `${name} frame ${f}: no End Site within 1 mm of site ${site} (nearest ${(e * 1000).toFixed(3)} mm)`);
+    }
+  }
+  console.log(`bvh_three_test: ${name}: ${joints.length} joints, ${endSites.length} End Sites, ${info.frames} frames; ` +
+              `largest joint/site distance to the poses file ${worst.toExponential(2)} m (three r${THREE.REVISION}, node ${process.version})`);
+}
+if (failures) fail(`${failures} check(s) failed`);
+console.log('bvh_three_test: OK');
