@@ -38,13 +38,13 @@ void run_synth_body(SynthBodyArgs& a) {
   char line[1024];
   std::snprintf(line, sizeof line,
                 "%zu frames (clip %s, %s naming, frames %d.. every %d: %.0f Hz -> %.0f Hz) of the %s body, scale %.3f%s, "
-                "lifted %.3f m; %zu cameras %dx%d f=%.1f px around x [%.2f, %.2f] y [%.2f, %.2f] m; subject %.2f%% of "
+                "lifted %.3f m (lowest point per frame %+.3f..%+.3f m); %zu cameras %dx%d f=%.1f px around x [%.2f, %.2f] y [%.2f, %.2f] m; subject %.2f%% of "
                 "the image; %.2f s, %.2f frames/s -> %s",
                 r.frames, r.motion.c_str(), r.naming.c_str(), r.first, r.every, r.clip_rate, r.output_rate,
                 r.body.c_str(), r.scale,
                 r.body == "mesh" ? (r.rest_calibrated ? ", twist from the rest pose" : ", twist from the clip average")
                                  : "",
-                r.ground_shift, r.cameras.size(), c.width, c.height, c.fx(), r.subject.min.x(), r.subject.max.x(),
+                r.ground_shift, r.lowest_range[0], r.lowest_range[1], r.cameras.size(), c.width, c.height, c.fx(), r.subject.min.x(), r.subject.max.x(),
                 r.subject.min.y(), r.subject.max.y(), 100 * r.mean_subject_fraction, r.seconds,
                 r.seconds > 0 ? r.frames / r.seconds : 0.0, r.directory.c_str());
   progress.summary(line);

@@ -61,7 +61,12 @@
 // neck; head → head; upperarm01/02 → upper arm; lowerarm01/02 → lower arm;
 // wrist → hand; upperleg01/02 → thigh; lowerleg01/02 → shin; foot → foot; every
 // other bone (clavicles, fingers, toes, face, breasts) keeps its parent's
-// rotation. The pelvis point (midpoint of the hips) goes to s · (the clip's hip
+// rotation, so the clip's collar joints are not followed (MakeHuman's shoulders
+// ride with the chest). The first bone of each limb pair (upperarm01,
+// lowerarm01, upperleg01, lowerleg01) then gives back half of the limb's twist
+// about its own axis relative to its parent (swing-twist split; the bone's
+// direction and tail do not move), so skinning spreads a forearm's or thigh's
+// twist over two bones instead of pinching the joint. The pelvis point (midpoint of the hips) goes to s · (the clip's hip
 // midpoint), s = MakeHuman leg length (hip–knee–ankle) / the clip's, so the
 // trajectory is scaled to MakeHuman's proportions; synthesize_body then lifts
 // the body by one constant so that its lowest skin point in a typical frame (the
@@ -89,9 +94,11 @@
 // tiles, striped walls and a ceiling (procedural, deterministic), with the
 // subject's shadow, the mesh flattened onto z = 0 along the key light, darkening
 // the floor by `shadow_factor` at unchanged hue and saturation, so that the HSI
-// shadow test of silhouette.hpp classifies it as shadow. Sensor noise of
-// `image_noise` grey levels (uniform, deterministic) is added to the frames, not
-// to the backgrounds.
+// shadow test of silhouette.hpp classifies it as shadow. Optional sensor noise
+// of `image_noise` grey levels (uniform, deterministic) is added to the frames,
+// not to the backgrounds (default 0: noise makes the PNG frames ~2.5× larger).
+// Frames are written with libpng's fast setting (larger files, several times
+// faster than write_png's default deflate).
 //
 // The rig (make_rig), HumanEva-II-like: N cameras (default 4) evenly around the
 // subject's region, 656×490 pixels, no distortion unless asked. The region is
@@ -275,7 +282,7 @@ struct SceneOptions {
   Vec3 light = Vec3(0.35, 0.25, 1.0);  // towards the key light (normalised when used)
   double ambient = 0.4;                // shade = ambient + (1 − ambient)·max(0, n·l)
   double shadow_factor = 0.55;         // floor brightness in the subject's shadow
-  double image_noise = 2.0;            // ± grey levels of uniform noise on frames
+  double image_noise = 0.0;            // ± grey levels of uniform noise on frames
   double tile = 0.5;                   // floor tile (m)
   Bounds room;                         // walls and ceiling; make_scene sets it
   void validate() const;
@@ -333,6 +340,10 @@ struct BodySynthReport {
   double scale = 1;                      // body size / clip size
   bool rest_calibrated = false;          // mesh: L_s from the clip's rest pose
   double ground_shift = 0;               // m, the constant lift
+  // The lowest skin point of each frame after the lift, over the frames:
+  // lowest_range[0] < 0 is how deep the deepest frame sinks into the floor,
+  // lowest_range[1] how high the highest frame floats (a jump's apex).
+  std::array<double, 2> lowest_range{0, 0};
   Bounds subject;                        // box of the subject over the clip
   std::vector<Camera> cameras;
   std::size_t frames = 0;

@@ -316,6 +316,7 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
     std::vector<double> sorted = lowest;
     std::sort(sorted.begin(), sorted.end());
     report.ground_shift = -sorted[static_cast<std::size_t>(kGroundPercentile * (M - 1))];
+    report.lowest_range = {sorted.front() + report.ground_shift, sorted.back() + report.ground_shift};
   }
   Bounds subject = boxes.front();
   for (const Bounds& b : boxes) {
@@ -394,7 +395,7 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
         fraction[k] += double(count) / mask.size() / C;
         border[k] |= touches;
         empty[k] += count == 0;
-        write_png((out / "silhouettes" / report.cameras[c].name / frame_png(k)).string(), mask);
+        body_detail::write_png_fast((out / "silhouettes" / report.cameras[c].name / frame_png(k)).string(), mask);
         if (!options.images) continue;
         Image image = backgrounds[c];
         Image shade_mask(mask.width, mask.height, 1, 0);
@@ -414,7 +415,7 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
             image.pixels[i] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
           }
         }
-        write_png((out / "images" / report.cameras[c].name / frame_png(k)).string(), image);
+        body_detail::write_png_fast((out / "images" / report.cameras[c].name / frame_png(k)).string(), image);
       }
       const std::string src = fs::path(clip.file).filename().string() + "#" + std::to_string(clip_frames[k]);
       lines[k] = joints_line(k, source->model_name(), src, f.joints, source->model(), source->model() ? &f.pose : nullptr);

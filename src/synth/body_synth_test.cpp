@@ -217,6 +217,7 @@ TEST(SynthBody, ThreeFramesWriteTheWholeLayout) {
   o.first = 10;
   o.every = 2;
   o.frames = 3;
+  o.scene.image_noise = 2;  // sensor noise for the background subtraction below
   const BodySynthReport report = synthesize_body(dir.path.string(), o);
   EXPECT_EQ(report.frames, 3u);
   EXPECT_EQ(report.naming, "bandai");
