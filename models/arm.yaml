@@ -19,7 +19,9 @@ root_center: [0, 0, 0.05]
 defaults: {sigma_position: 0.001, sigma_axis: 0.02}
 
 segments:
-  - {name: base, shape: {type: box, size: [0.24, 0.24, 0.10]}}
+  # Not square: a square base would have equal second moments in x and y, and
+  # its yaw (free against the turret through the waist) would not show.
+  - {name: base, shape: {type: box, size: [0.30, 0.20, 0.10]}}
   - {name: turret, shape: {type: cylinder, axis: z, length: 0.16, radius: 0.07}}
   - {name: upper_arm, shape: {type: cylinder, axis: z, length: 0.40, radius: 0.05}}
   - {name: forearm, shape: {type: cylinder, axis: z, length: 0.34, radius: 0.04}}

@@ -71,9 +71,10 @@ TEST(ArmModel, RandomMotionIsTrackedFromTheFrameZeroTruthWithinHalfAVoxel) {
       frames, voxel, synth.mean_occupied, r.joint_error.mean, r.joint_error.max, r.center_error->mean,
       r.angle_error_deg->mean);
   EXPECT_EQ(r.frames.evaluated.size(), static_cast<std::size_t>(frames));
-  // Measured 0.00177 m (max 0.00373 m): the threshold sits a little above it,
-  // well inside half a voxel (0.005 m).
-  EXPECT_LT(r.joint_error.mean, 0.0022);
+  // Measured 0.00172 m (max 0.00369 m), angle error 0.54°: the thresholds sit
+  // a little above, the joint error well inside half a voxel (0.005 m).
+  EXPECT_LT(r.joint_error.mean, 0.0020);
+  EXPECT_LT(r.angle_error_deg->mean, 0.7);
   EXPECT_LT(r.joint_error.max, 0.5 * voxel);
   EXPECT_TRUE(r.lost_frames.empty());
 }
