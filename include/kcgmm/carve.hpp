@@ -19,13 +19,18 @@
 // The default bounds (common_view_bounds) are the axis-aligned box around the
 // region every camera sees (the intersection of the view frusta, near plane
 // included), snapped outward to multiples of the voxel size; an unbounded or
-// empty common view is an error that asks for explicit bounds.
+// empty common view is an error that asks for explicit bounds. For a distorted
+// camera the frustum is the one through the box around its undistorted image
+// border (a little larger than the true view). The common view knows nothing of
+// floors: for the capture sample it reaches 1.3 m below the floor, so pass
+// bounds where the scene is known (a tighter grid is also faster).
 //
 // Speed: a coarse-to-fine (octree) pass. For a cell of 2^L voxels per side, the
 // box spanned by its voxel centres is projected into each camera still
 // undecided for it; the pixel rectangle bounding that footprint (corners in
 // normalised coordinates, then interval arithmetic through the distortion) is
-// tested against the silhouette's summed-area table. A camera for which the
+// tested against the silhouette's summed-area table (built per frame over the
+// subject's bounding box only; outside it all is background). A camera for which the
 // rectangle is all background empties the whole cell; one for which it is all
 // subject, or entirely out of view, is settled for every voxel inside, and the
 // remaining cameras go down to the 8 children. Only cells of 2 voxels per side
