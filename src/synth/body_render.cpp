@@ -159,7 +159,10 @@ void CameraRenderer::shade(const std::vector<Vec3>& vertices, const std::vector<
     throw std::invalid_argument("CameraRenderer::shade: mask is not the camera's size");
   if (vertex_colors.size() != vertices.size()) throw std::invalid_argument("CameraRenderer::shade: one colour per vertex");
   const std::vector<Projected> p = project_all(camera_, vertices, near_);
-  std::vector<double> inv_depth(static_cast<std::size_t>(camera_.width) * camera_.height, 0.0);
+  // Scratch depth buffer reused across calls (per thread): a fresh 2.5 MB buffer
+  // per camera and frame cost more in page faults than the drawing.
+  static thread_local std::vector<double> inv_depth;
+  inv_depth.assign(static_cast<std::size_t>(camera_.width) * camera_.height, 0.0);
   for (const Triangle& t : triangles) {
     const Projected &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
     if (!a.valid || !b.valid || !c.valid) continue;
