@@ -52,6 +52,8 @@ await esbuild.build({
   outfile: join(args.out, 'report.js'),
   format: 'iife',
   target: ['es2020'],
+  // When the script began to run (ms since navigation): the page's load-time breakdown.
+  banner: { js: 'window.kcgmmScriptStart=performance.now();' },
 });
 await esbuild.build({
   ...common,

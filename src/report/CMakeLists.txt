@@ -20,7 +20,7 @@ file(MAKE_DIRECTORY ${KCGMM_WEB_BUILD})
 if(KCGMM_BUILD_REPORT)
   find_program(KCGMM_NODE NAMES node nodejs)
   find_program(KCGMM_NPM NAMES npm)
-  if(NOT KCGMM_NODE OR NOT KCGMM_NPM)
+  if(NOT KCGMM_NODE OR NOT KCGMM_NPM OR NOT EXISTS "${KCGMM_NODE}" OR NOT EXISTS "${KCGMM_NPM}")
     # Configure still succeeds (other developers can build their parts), but
     # the library cannot be built without the front-end: a clear failure, never
     # a report page without its script.

@@ -146,11 +146,15 @@ async function measure() {
       const t0 = performance.now();
       for (let k = 0; k < steps; k++) r.setFrame(Math.floor((k * (n - 1)) / Math.max(1, steps - 1)));
       const stepMs = (performance.now() - t0) / steps;
-      return { frames: n, startMs: r.startMs, stepMs, heapMB: performance.memory ? performance.memory.usedJSHeapSize / 1e6 : null };
+      const nav = performance.getEntriesByType('navigation')[0];
+      return { frames: n, startMs: r.startMs, timings: r.timings, domContentLoadedMs: nav.domContentLoadedEventEnd, loadEventMs: nav.loadEventEnd, stepMs, heapMB: performance.memory ? performance.memory.usedJSHeapSize / 1e6 : null };
     });
     if (args.screenshots) {
       mkdirSync(args.screenshots, { recursive: true });
       await page.screenshot({ path: join(args.screenshots, 'measure-page.png'), fullPage: false });
+      await page.locator('#viewer').screenshot({ path: join(args.screenshots, 'measure-viewer.png') });
+      for (const id of ['plot-error-time', 'plot-histograms', 'plot-per-joint', 'plot-diagnostics'])
+        if (await page.locator(`#${id}`).count()) await page.locator(`#${id}`).screenshot({ path: join(args.screenshots, `measure-${id}.png`) });
     }
     const result = { file, bytes: statSync(file).size, loadMs, readyMs, ...stats, consoleErrors: log.consoleErrors, requests: log.requests };
     console.log(JSON.stringify(result, null, 1));

@@ -53,7 +53,11 @@ function frameFlags(data) {
 }
 
 function start() {
+  const timings = { 'html and script parse': window.kcgmmScriptStart, 'library init': performance.now() - window.kcgmmScriptStart };
+  let t = performance.now();
+  const lap = (name) => { const now = performance.now(); timings[name] = now - t; t = now; };
   const data = readData(document);
+  lap('data');
   const voxels = new VoxelFrames(data);
   const flags = frameFlags(data);
   const app = document.getElementById('app');
@@ -117,7 +121,9 @@ function start() {
 
   let current = 0;
   const viewer = new Viewer(viewport, data, voxels, (p) => showPick(p));
+  lap('viewer');
   const plots = new Plots(app, data, (f) => setFrame(f));
+  lap('plots');
 
   function showPick(p) {
     pickInfo.textContent = '';
@@ -206,10 +212,11 @@ function start() {
 
   drawTimeline(timeline, data, flags);
   setFrame(0);
+  lap('first frame');
 
   // For tests and for the curious: the page's state from the console.
   window.kcgmmReport = {
-    data, viewer, plots,
+    data, viewer, plots, timings,
     frameCount: n,
     get frame() { return current; },
     setFrame,

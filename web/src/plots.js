@@ -225,7 +225,8 @@ export class Plots {
         options: {
           parsing: true,
           scales: {
-            x: axis(`${title} (${hist.unit})`, { min: hist.min, max: hist.min + hist.counts.length * width, offset: false }),
+            // From 0 (errors are ≥ 0) to a round tick past the last bin.
+            x: axis(`${title} (${hist.unit})`, { min: Math.min(0, hist.min), suggestedMax: hist.min + hist.counts.length * width, offset: false }),
             y: axis('Count', { min: 0 }),
           },
           plugins: { title: { display: true, text: title } },

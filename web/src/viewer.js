@@ -123,7 +123,7 @@ export class Viewer {
   }
 
   buildSkeletons() {
-    const radius = 0.012 * this.extent.bodySize;
+    const radius = 0.009 * this.extent.bodySize;
     const ball = new THREE.SphereGeometry(radius, 16, 8);
     const make = (color, clickable) => {
       const lines = new THREE.LineSegments(
