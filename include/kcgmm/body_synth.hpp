@@ -78,10 +78,14 @@
 // the skin), shoulders = upperarm01 heads, elbows = lowerarm01 heads, wrists =
 // wrist heads, hips = upperleg01 heads, knees = lowerleg01 heads, ankles = foot
 // heads (these coincide with base.obj's joint-* cubes). Relation to the clip:
-// every limb segment (shoulder→elbow, elbow→wrist, hip→knee, knee→ankle) points
-// exactly along the clip's; lengths are MakeHuman's, so joint positions differ
-// from s × the clip's by the proportions (a few cm; synth tests measure it).
-// The clip's own "head" differs by definition (Bandai's is the skull base).
+// the pelvis is at s × the clip's hip midpoint, the hip axis and every limb
+// segment (shoulder→elbow, elbow→wrist, hip→knee, knee→ankle) point exactly
+// along the clip's, the shoulder axis within the clip's collar motion (< 3°);
+// lengths are MakeHuman's. So joint positions differ from s × the clip's by the
+// two skeletons' proportions: on the Bandai walk by up to 6 cm at hips, knees
+// and ankles and 13 cm at the thorax, shoulders, elbows and wrists (Bandai's
+// hips and shoulders are narrower and its trunk shorter; body_synth_test). The
+// clip's own "head" differs by definition (Bandai's is the skull base).
 //
 // Rendering. Every triangle is rasterised against the pixel centres (camera.hpp's
 // convention: pixel (c, r) is covered when its centre's viewing ray passes
@@ -284,7 +288,7 @@ struct SceneOptions {
   double shadow_factor = 0.55;         // floor brightness in the subject's shadow
   double image_noise = 0.0;            // ± grey levels of uniform noise on frames
   double tile = 0.5;                   // floor tile (m)
-  Bounds room;                         // walls and ceiling; make_scene sets it
+  Bounds room;                         // floor (min z), walls and ceiling; synthesize_body sets it
   void validate() const;
 };
 

@@ -66,7 +66,7 @@ TEST(BodyRetarget, BandaiTruthIsTheClipsSkeletonWithMakeHumansProportions) {
   // within degrees. Against the plainly scaled clip joints the proportions show:
   // Bandai's skeleton has narrower hips (13 vs 22 cm) and shoulders (20 vs 34
   // cm) and a shorter trunk (41 vs 54 cm), so shoulders, elbows and wrists lie
-  // ~12 cm off, hips, knees and ankles ~5 cm.
+  // up to 13 cm off, hips, knees and ankles up to 6 cm.
   const BvhRetargeter r(body(), clip(kWalk));
   EXPECT_FALSE(r.rest_calibrated());  // Bandai's rest lays the bones along local X
   EXPECT_NEAR(r.scale(), 1.0, 0.1);   // two adults of similar leg length
