@@ -54,10 +54,16 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
-// JSON inside <script>: "</" would end the element early; "<\/" means the same in JSON.
-std::string script_safe(std::string text) {
-  for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) text.replace(at, 2, "<\\/");
-  return text;
+// JSON inside <script>: "</script" would end the element and "<!--" change
+// how it is parsed; every "<" is in a JSON string, where \u003c means the same.
+std::string script_safe(const std::string& json_text) {
+  std::string out;
+  out.reserve(json_text.size());
+  for (const char c : json_text) {
+    if (c == '<') out += "\\u003c";
+    else out += c;
+  }
+  return out;
 }
 
 std::string fixed(double value, int decimals = 2) {

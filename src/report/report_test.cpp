@@ -144,6 +144,16 @@ TEST(Report, PageIsSelfContainedWithNoExternalUrl) {
   EXPECT_GT(w.html.size(), 500000u);                           // three.js and Chart.js inlined
 }
 
+TEST(Report, TextFromTheInputsCannotBreakOutOfItsElement) {
+  const Sequence s = make_sequence("body", 2, 0.05);
+  ReportOptions options;
+  options.title = "run </script><script>alert(1)</script> <!-- x";
+  const Written w = write(s, false, false, "escaped.html", options);
+  EXPECT_EQ(w.html.find("<script>alert"), std::string::npos);
+  EXPECT_EQ(w.html.find("<!-- x"), std::string::npos);
+  EXPECT_EQ(w.data["title"], options.title);  // the JSON still reads back the same text
+}
+
 TEST(Report, DataHoldsEveryPoseAndTheStatisticsOfEvaluate) {
   const Sequence s = make_sequence("body", 8, 0.03);
   const Written w = write(s, true, true, "data.html");
