@@ -1,7 +1,9 @@
 // kcgmm demo: the built-in main job. Synthesises the paper's hand sequence
 // (430 frames, 0.5 cm voxels, fingers waving and closing to a fist twice while
 // the palm rotates), tracks it, evaluates it and prints the result beside the
-// paper's figures.
+// paper's figures; writes the HTML report of the run (report.hpp: summary,
+// plots, 3-D viewer with the truth and the voxels) and a rendered frame
+// (render.hpp) and prints their absolute paths.
 #include "commands.hpp"
 #include "progress.hpp"
 
@@ -9,6 +11,8 @@
 #include <kcgmm/frames.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/render.hpp>
+#include <kcgmm/report.hpp>
 #include <kcgmm/synth.hpp>
 #include <kcgmm/track.hpp>
 
@@ -25,6 +29,9 @@ struct DemoArgs {
   std::string out = "demo-out";
   int frames = 430;
   std::string m_step = "default";
+  std::size_t report_voxels = 4000;  // display cap of the report's voxels per frame
+  long render_frame = -1;            // -1: the frame at a sixth of the sequence
+  bool no_report = false;
   bool quiet = false;
 };
 
@@ -82,15 +89,60 @@ void run_demo(const DemoArgs& a) {
   std::printf("  %-28s %10.2f %10.3f   cm\n", "joint position error", 0.5, report.joint_error.mean * 100);
   std::printf("M-step: %s. Files: %s (frames, truth), %s, %s\n", a.m_step.c_str(), sequence.c_str(), poses_path.c_str(),
               (out / ("eval-" + a.m_step + ".json")).c_str());
+  if (a.no_report) return;
+
+  // The report of the run (estimate, truth, voxels) and one rendered frame.
+  ReportInputs inputs;
+  inputs.model = &model;
+  inputs.estimate = read_poses(poses_path.string());
+  inputs.truth = read_poses((sequence / "truth.jsonl").string());
+  inputs.frames = frames.get();
+  inputs.poses_name = poses_path.string();
+  inputs.truth_name = (sequence / "truth.jsonl").string();
+  inputs.frames_name = (sequence / "frames").string();
+  ReportOptions report_options;
+  report_options.title = "kcgmm demo: the paper's hand wave (" + std::to_string(summary.frames) + " frames, " + a.m_step +
+                         " M-step)";
+  report_options.up = "y";  // the hand model's up axis
+  report_options.max_voxels_per_frame = a.report_voxels;
+  const fs::path report_path = fs::absolute(out / ("report-" + a.m_step + ".html"));
+  Progress report_progress("report", a.quiet);
+  const ReportSummary written = write_report(inputs, report_options, report_path.string(), [&](std::size_t done, std::size_t total) {
+    report_progress.update(done, total);
+  });
+  std::snprintf(line, sizeof line, "%.1f MB, %zu frames, %zu of %zu voxels shown", double(written.bytes) / 1e6, written.frames,
+                written.voxels_shown, written.voxels_read);
+  report_progress.summary(line);
+
+  RenderSelection selection;
+  // A sixth into the wave the fingers are half closed: the picture shows the
+  // fitted phalanges bent over the voxels (the middle frame is seen edge-on).
+  selection.frame = a.render_frame >= 0 ? a.render_frame : inputs.estimate[inputs.estimate.size() / 6].frame;
+  RenderOptions render_options;
+  render_options.up = "y";
+  render_options.view = View{20, 20};
+  render_options.width = 480;
+  render_options.height = 480;
+  const fs::path render_dir = fs::absolute(out / ("render-" + a.m_step));
+  const auto rendered = render_poses(model, inputs.estimate, inputs.poses_name, &*inputs.truth, frames.get(), selection,
+                                     render_options, render_dir.string());
+  std::printf("Report: %s\n", report_path.c_str());
+  for (const RenderedFrame& r : rendered) std::printf("Rendered frame %ld: %s\n", r.frame, r.path.c_str());
 }
 
 void add_demo(CLI::App& app) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* cmd = app.add_subcommand("demo", "The built-in demo: synthesise the paper's hand sequence (430 frames, 0.5 cm voxels),\n"
-                                             "track it, evaluate it and print the errors beside the paper's figures (cm, degrees).");
+                                             "track it, evaluate it and print the errors beside the paper's figures (cm, degrees);\n"
+                                             "write its HTML report (OUT/report-MSTEP.html) and a rendered frame (OUT/render-MSTEP/).");
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_option("--frames", args->frames, "Frames of the wave sequence")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str()->check(CLI::IsMember({"default", "paper"}));
+  cmd->add_option("--report-voxels", args->report_voxels,
+                  "Display cap of voxels per frame in the report (surface voxels; coarser above it; 0: no cap)")
+      ->capture_default_str();
+  cmd->add_option("--render-frame", args->render_frame, "Frame number of the rendered PNG (default: the frame a sixth into the sequence)");
+  cmd->add_flag("--no-report", args->no_report, "Write no HTML report and no rendered frame");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->callback([args] { run_demo(*args); });
 }

@@ -91,7 +91,7 @@ void add_render(CLI::App& app) {
   cmd->add_flag("--no-voxels", args->no_voxels, "do not draw the voxels");
   cmd->add_flag("--no-ellipsoids", args->no_ellipsoids, "do not draw the ellipsoids");
   cmd->add_flag("--no-skeleton", args->no_skeleton, "do not draw the skeleton");
-  cmd->add_flag("--quiet", args->quiet, "print nothing");
+  cmd->add_flag("--quiet,-q", args->quiet, "print nothing");
   cmd->callback([args] { run_render(*args); });
 }
 

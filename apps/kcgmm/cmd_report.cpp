@@ -95,7 +95,7 @@ void add_report(CLI::App& app) {
   cmd->add_option("--up", args->options.up, "the world's up axis for the viewer (x, y, z, -x, -y, -z)")->capture_default_str();
   cmd->add_option("--sigma", args->options.ellipsoid_sigma, "initial ellipsoid size in the viewer: 1 or 2 (σ)")
       ->capture_default_str();
-  cmd->add_flag("--quiet", args->quiet, "print nothing");
+  cmd->add_flag("--quiet,-q", args->quiet, "print nothing");
   cmd->callback([args] { run_report(*args); });
 }
 
