@@ -36,6 +36,9 @@ packages=(
   libopenvdb-dev
   # export/: glTF writing and reading (tinygltf as a shared library; pulls libstb0).
   libtinygltf-dev
+  # docs/input-formats.md's .vdb example and scripts/format-examples.sh: writing
+  # OpenVDB files from Python (pyopenvdb; pulls libboost-python/numpy).
+  python3-openvdb
 )
 # export/ (and report/): node and npm for the tests that run three.js under Node.
 # Debian 12 gives nodejs 18 and npm 9. Only when missing: a machine with another

@@ -1,0 +1,145 @@
+#!/usr/bin/env bash
+# Runs every copy-paste example of docs/input-formats.md and docs/export.md
+# (the fenced ```sh and ```python blocks between "<!-- examples:begin -->" and
+# "<!-- examples:end -->"), in order, each file's in a fresh directory, with
+# BUILD/bin on PATH and BUILD/python on PYTHONPATH; then checks their results:
+# every input format tracks to the same poses as the binvox frames it was
+# converted from, and the exports hold what the poses file holds.
+# Usage: scripts/format-examples.sh [BUILD_DIR] [WORK_DIR]   (defaults: build, a new /tmp dir)
+# Needs: kcgmm-cli and kcgmm_python built; /usr/bin/python3 with numpy and
+# Debian's python3-openvdb (scripts/install-deps.sh).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:-$root/build}" && pwd)
+work=${2:-$(mktemp -d /tmp/kcgmm-format-examples.XXXXXX)}
+mkdir -p "$work"
+export PATH="$build/bin:$PATH" PYTHONPATH="$build/python${PYTHONPATH:+:$PYTHONPATH}"
+[ -x "$build/bin/kcgmm" ] || { echo "format-examples: no $build/bin/kcgmm (build kcgmm-cli)"; exit 1; }
+
+# Splits a document's example section into numbered block files: NN.sh / NN.py.
+extract() {  # doc, out_dir
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import pathlib, re, sys
+text = pathlib.Path(sys.argv[1]).read_text()
+m = re.search(r"<!-- examples:begin -->(.*?)<!-- examples:end -->", text, re.S)
+if not m:
+    sys.exit(f"{sys.argv[1]}: no <!-- examples:begin --> ... <!-- examples:end --> section")
+blocks = re.findall(r"^```(sh|python)\n(.*?)^```$", m.group(1), re.S | re.M)
+if not blocks:
+    sys.exit(f"{sys.argv[1]}: no ```sh or ```python block in the examples section")
+out = pathlib.Path(sys.argv[2])
+out.mkdir(parents=True, exist_ok=True)
+for i, (lang, body) in enumerate(blocks):
+    (out / f"{i:02d}.{'sh' if lang == 'sh' else 'py'}").write_text(body)
+print(f"{sys.argv[1]}: {len(blocks)} blocks")
+PY
+}
+
+run_doc() {  # doc, dir
+  local doc=$1 dir=$2
+  rm -rf "$dir" && mkdir -p "$dir"
+  extract "$root/$doc" "$dir.blocks"
+  for block in "$dir.blocks"/*; do
+    echo "---- $doc, block $(basename "$block")"
+    sed 's/^/    /' "$block"
+    case $block in
+      *.sh) (cd "$dir" && bash -euo pipefail "$block") ;;
+      *.py) (cd "$dir" && /usr/bin/python3 "$block") ;;
+    esac || { echo "format-examples: FAILED: $doc, block $(basename "$block") (in $dir)"; exit 1; }
+  done
+}
+
+run_doc docs/input-formats.md "$work/input"
+run_doc docs/export.md "$work/export"
+
+echo "---- checks"
+/usr/bin/python3 - "$work" <<'PY'
+import csv, json, pathlib, sys
+import numpy as np
+
+work = pathlib.Path(sys.argv[1])
+failures = []
+
+def check(name, ok, detail=""):
+    print(f"{'ok  ' if ok else 'FAIL'} {name}{f' ({detail})' if detail else ''}")
+    if not ok:
+        failures.append(name)
+
+def records(path):
+    return [json.loads(line) for line in open(path) if line.strip()]
+
+def max_joint_distance(a, b):
+    worst = 0.0
+    for ra, rb in zip(a, b):
+        for name, p in ra["joints"].items():
+            worst = max(worst, float(np.linalg.norm(np.subtract(p, rb["joints"][name]))))
+    return worst
+
+inp = work / "input"
+reference = records(inp / "binvox.jsonl")
+check("binvox: one pose per frame", len(reference) == 60, f"{len(reference)} records")
+truth = records(inp / "seq/truth.jsonl")
+distances = [float(np.linalg.norm(np.subtract(p, t["joints"][name])))
+             for r, t in zip(reference, truth) for name, p in r["joints"].items()]
+check("binvox: tracked, mean joint error under half a voxel (2.5 mm)", np.mean(distances) < 0.0025,
+      f"mean {np.mean(distances) * 1000:.2f} mm, max {np.max(distances) * 1000:.2f} mm")
+# Every format holds the same points as the binvox frame it came from (the
+# grids recompute the centres, so equal to float32 rounding), read back by the
+# library here; tracked, they give the same poses: exactly where the points
+# are bit-identical, else within a tenth of a voxel (the rounding differences
+# of 1e-8 m grow a little over 60 warm-started frames).
+import kcgmm
+def sorted_points(path):
+    p = kcgmm.read_frame(str(path)).to_numpy().astype(np.float64)
+    return p[np.lexsort(p.T[::-1])]
+binvox_points = [sorted_points(f) for f in sorted((inp / "seq/frames").glob("*.binvox"))]
+for name, ext in [("npy-points", "npy"), ("npy-grid", "npy"), ("ply-ascii", "ply"), ("ply-binary", "ply"),
+                  ("xyz", "xyz"), ("csv", "csv"), ("vdb", "vdb")]:
+    files = sorted((inp / name).glob(f"*.{ext}"))
+    worst = 0.0
+    same_count = len(files) == len(binvox_points)
+    for f, ref in zip(files, binvox_points):
+        got = sorted_points(f)
+        if got.shape != ref.shape:
+            same_count = False
+            break
+        worst = max(worst, float(np.abs(got - ref).max()))
+    check(f"{name}: {len(files)} frames, each the binvox frame's points", same_count and worst < 1e-6,
+          f"largest coordinate difference {worst:.1e} m")
+    got = records(inp / f"{name}.jsonl")
+    d = max_joint_distance(got, reference)
+    check(f"{name}: tracked to the binvox poses", len(got) == len(reference) and d < 5e-4,
+          f"max joint distance {d * 1000:.4f} mm")
+bare = records(inp / "npy-grid-bare.jsonl")
+d = max_joint_distance(bare, reference[:1])
+check("npy grid with --voxel-size/--origin: frame 0 as binvox", len(bare) == 1 and d < 5e-5, f"{d * 1000:.4f} mm")
+glob = records(inp / "glob.jsonl")
+check("glob 00000[0-2]: 3 frames, as binvox", len(glob) == 3 and max_joint_distance(glob, reference) < 1e-9)
+one = records(inp / "one.jsonl")
+check("one frame file: 1 frame", len(one) == 1 and max_joint_distance(one, reference) < 1e-9)
+sub = records(inp / "subsampled.jsonl")
+check("--max-points 1000: every frame at most 1000 points",
+      len(sub) == 60 and all(r["points"] <= 1000 for r in sub), f"{min(r['points'] for r in sub)}..{max(r['points'] for r in sub)}")
+
+exp = work / "export"
+poses = records(exp / "arm/poses.jsonl")
+bvh = (exp / "arm/arm.bvh").read_text()
+frames_line = [l for l in bvh.splitlines() if l.startswith("Frames:")]
+check("BVH: HIERARCHY and one motion line per pose", bvh.startswith("HIERARCHY") and frames_line
+      and int(frames_line[0].split()[1]) == len(poses), frames_line[0] if frames_line else "no Frames: line")
+rows = list(csv.DictReader(open(exp / "arm/arm.csv")))
+d = max(abs(float(row[f"tool_center_{a}"]) - r["joints"]["tool_center"][i])
+        for row, r in zip(rows, poses) for i, a in enumerate("xyz"))
+check("CSV: one row per pose, tool_center columns equal the poses file", len(rows) == len(poses) and d < 1e-9,
+      f"{len(rows)} rows, max difference {d:g} m")
+glb = (exp / "arm/arm.glb").read_bytes()
+check("glTF binary: glTF magic, version 2", glb[:4] == b"glTF" and int.from_bytes(glb[4:8], "little") == 2)
+gltf = json.load(open(exp / "arm/truth.gltf"))
+check("glTF JSON: one animation, buffer embedded", len(gltf["animations"]) == 1
+      and gltf["buffers"][0]["uri"].startswith("data:"))
+
+if failures:
+    sys.exit(f"format-examples: {len(failures)} check(s) failed: {failures}")
+print("format-examples: every example ran and every check passed")
+PY
+echo "work directory: $work"
