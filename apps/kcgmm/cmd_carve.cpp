@@ -52,7 +52,7 @@ void run_carve(const CarveArgs& args) {
               report.default_bounds ? "(common view of all cameras)" : "(given)", report.bounds.min.x(),
               report.bounds.min.y(), report.bounds.min.z(), report.bounds.max.x(), report.bounds.max.y(),
               report.bounds.max.z(), report.dims[0], report.dims[1], report.dims[2], args.options.voxel_size,
-              cameras.size(), args.options.min_views);
+              cameras.size(), args.options.min_views > 0 ? args.options.min_views : int(cameras.size()));
   std::printf("%zu frames -> %s: occupied voxels min %zu, mean %.0f, max %zu (mean %.4f m^3)\n", report.frames.size(),
               args.out.c_str(), least, voxels / n, most, voxels / n * cube);
   std::sort(carve_times.begin(), carve_times.end());
@@ -77,7 +77,7 @@ void add_carve(CLI::App& app) {
   cmd->add_option("--voxel", args->options.voxel_size, "voxel edge (m)")->capture_default_str();
   cmd->add_option("--bounds", args->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
-  cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel")->capture_default_str();
+  cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel (0: all; see docs)")->capture_default_str();
   cmd->add_option("--near", args->options.near, "a point nearer than this to a camera (m) is not seen by it")
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "OpenMP threads (0: default)")->capture_default_str();

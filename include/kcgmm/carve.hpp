@@ -10,10 +10,13 @@
 // range, pixel inside the image). A voxel is kept when
 //   (1) every camera that sees it has it inside its silhouette (mask ≥ 128 at
 //       the centre's pixel), and
-//   (2) at least min_views cameras see it (default 2).
+//   (2) at least min_views cameras see it (default 0: all of them).
 // So a camera is no evidence about a voxel outside its view, and a voxel seen
 // by fewer than min_views cameras is dropped (one view does not bound depth).
-// With min_views = number of cameras a voxel must be seen by all of them.
+// The default demands every camera: with 4 cameras in a ring, min_views = 2
+// keeps ghost volumes where only two cones meet, far from the subject (the
+// synthetic rig left blobs ~1 m away that the tracker latched onto); lower it
+// only for a subject that leaves some camera's view.
 // An empty silhouette therefore empties every voxel that camera sees.
 //
 // The default bounds (common_view_bounds) are the axis-aligned box around the
@@ -59,7 +62,7 @@ struct Bounds {
 
 struct CarveOptions {
   double voxel_size = 0.02;                    // m
-  int min_views = 2;                           // cameras that must see a kept voxel
+  int min_views = 0;                           // cameras that must see a kept voxel (0: all)
   double near = 0.01;                          // m in front of a camera to count as seen (>= 1e-3)
   std::size_t max_voxels = std::size_t(1) << 30;  // grid size limit, checked before allocating
   int threads = 0;                             // OpenMP threads, 0: the default
@@ -80,6 +83,8 @@ struct CarveReport {
   std::size_t occupied_voxels = 0;
   std::size_t cells_visited = 0;  // octree cells classified
   std::size_t voxel_tests = 0;    // voxel centres projected one by one (× cameras)
+  // Index box of the occupied voxels, inclusive ({0,0,0}, {-1,-1,-1} when none).
+  std::array<int, 3> occupied_min{0, 0, 0}, occupied_max{-1, -1, -1};
   double seconds = 0;
 };
 
@@ -145,7 +150,7 @@ struct CarveSequenceReport {
 };
 
 // Carves every frame of `silhouettes_dir` and writes out_dir/<frame stem>.binvox
-// (write_binvox). Bounds: `bounds` or, when absent, the snapped common view.
+// (write_binvox of the grid cropped to its occupied voxels, cropped_to_occupied). Bounds: `bounds` or, when absent, the snapped common view.
 // Frames run in parallel (options.threads workers, each carving on one
 // thread); `on_frame` is called under a lock, in completion order, and the
 // reports come back in frame order. The output does not depend on threads.

@@ -34,6 +34,15 @@ struct VoxelGrid {
   PointSet to_points() const;
 };
 
+// The smallest sub-grid holding every occupied voxel, on the same lattice
+// (origin moved by whole voxels, same voxel size): what is worth writing out
+// of a carve over a large volume. An empty grid gives one empty voxel at the
+// same origin.
+VoxelGrid cropped_to_occupied(const VoxelGrid& grid);
+// The same for an occupied index box already known (inclusive; lo > hi on
+// some axis: empty), e.g. CarveReport's: costs the box, not the grid.
+VoxelGrid cropped_to_box(const VoxelGrid& grid, const std::array<int, 3>& lo, const std::array<int, 3>& hi);
+
 // Limits that stop a malformed or hostile file from exhausting memory.
 struct GridLimits {
   std::size_t max_voxels = std::size_t(1) << 31;  // nx·ny·nz (2 G voxels = 2 GiB dense)

@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <climits>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -32,7 +33,7 @@ void CarveOptions::validate() const {
     if (!ok) throw OptionError(std::string("CarveOptions: ") + what);
   };
   require(std::isfinite(voxel_size) && voxel_size > 0, "voxel_size must be a positive number of metres");
-  require(min_views >= 1, "min_views must be >= 1");
+  require(min_views >= 0, "min_views must be >= 0 (0: every camera)");
   require(std::isfinite(near) && near >= 1e-3, "near must be >= 0.001 m");
   require(max_voxels > 0, "max_voxels must be positive");
   require(threads >= 0, "threads must be >= 0");
@@ -190,6 +191,10 @@ Carver::Carver(std::vector<Camera> cameras, const Bounds& bounds, const CarveOpt
       throw OptionError("Carver: camera " + cameras_[c].name + " has more than " +
                         std::to_string(ImageLimits{}.max_pixels) + " pixels");
   }
+  if (options_.min_views == 0) options_.min_views = static_cast<int>(cameras_.size());
+  if (static_cast<std::size_t>(options_.min_views) > cameras_.size())
+    throw OptionError("Carver: min_views " + std::to_string(options_.min_views) + " is more than the " +
+                      std::to_string(cameras_.size()) + " cameras");
   layout_ = grid_layout(bounds, options_);
   data_.resize(cameras_.size());
   for (std::size_t c = 0; c < cameras_.size(); ++c) {
@@ -309,6 +314,17 @@ View classify_cell(const CameraData& c, const double lo[3], const double hi[3], 
 
 struct Counters {
   std::size_t cells = 0, tests = 0, occupied = 0;
+  std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{-1, -1, -1};  // occupied voxels' index box, inclusive
+  void grow(int i0, int i1, int j0, int j1, int k0, int k1) {  // half-open ranges
+    lo = {std::min(lo[0], i0), std::min(lo[1], j0), std::min(lo[2], k0)};
+    hi = {std::max(hi[0], i1 - 1), std::max(hi[1], j1 - 1), std::max(hi[2], k1 - 1)};
+  }
+  void merge(const Counters& o) {
+    cells += o.cells;
+    tests += o.tests;
+    occupied += o.occupied;
+    if (o.hi[0] >= 0) grow(o.lo[0], o.hi[0] + 1, o.lo[1], o.hi[1] + 1, o.lo[2], o.hi[2] + 1);
+  }
 };
 
 struct Task {
@@ -333,6 +349,7 @@ struct Octree {
       for (int j = j0; j < j1; ++j)
         std::memset(occupied + (static_cast<std::size_t>(i) * ny + j) * nz + k0, 1, static_cast<std::size_t>(k1 - k0));
     n.occupied += static_cast<std::size_t>(i1 - i0) * (j1 - j0) * (k1 - k0);
+    n.grow(i0, i1, j0, j1, k0, k1);
   }
 
   // The per-voxel rule for the cameras in `undecided`, `seen` others already
@@ -384,6 +401,7 @@ struct Octree {
             if (keep_voxel(i, j, k, undecided, seen, n)) {
               occupied[(static_cast<std::size_t>(i) * ny + j) * nz + k] = 1;
               ++n.occupied;
+              n.grow(i, i + 1, j, j + 1, k, k + 1);
             }
       return;
     }
@@ -428,19 +446,19 @@ CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out)
   std::vector<Task> tasks;
   octree.visit(0, 0, 0, root, all, 0, counters, root > kTaskLevel ? &tasks : nullptr);
   const int threads = options_.threads > 0 ? options_.threads : omp_get_max_threads();
-  std::size_t cells = 0, tests = 0, occupied = 0;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) reduction(+ : cells, tests, occupied)
-  for (std::size_t t = 0; t < tasks.size(); ++t) {
-    Counters n;
-    octree.visit(tasks[t].i, tasks[t].j, tasks[t].k, kTaskLevel, tasks[t].undecided, tasks[t].seen, n, nullptr);
-    cells += n.cells;
-    tests += n.tests;
-    occupied += n.occupied;
-  }
+  std::vector<Counters> per_task(tasks.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (std::size_t t = 0; t < tasks.size(); ++t)
+    octree.visit(tasks[t].i, tasks[t].j, tasks[t].k, kTaskLevel, tasks[t].undecided, tasks[t].seen, per_task[t], nullptr);
+  for (const Counters& n : per_task) counters.merge(n);
   CarveReport report;
-  report.cells_visited = counters.cells + cells;
-  report.voxel_tests = counters.tests + tests;
-  report.occupied_voxels = counters.occupied + occupied;
+  report.cells_visited = counters.cells;
+  report.voxel_tests = counters.tests;
+  report.occupied_voxels = counters.occupied;
+  if (counters.occupied > 0) {
+    report.occupied_min = counters.lo;
+    report.occupied_max = counters.hi;
+  }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

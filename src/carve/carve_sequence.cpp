@@ -116,7 +116,7 @@ CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std
         frame.carve = local->carve(silhouettes, grid);
         frame.output = (fs::path(out_dir) / fs::path(frames[f]).replace_extension(".binvox")).string();
         t0 = std::chrono::steady_clock::now();
-        write_binvox(frame.output, grid);
+        write_binvox(frame.output, cropped_to_box(grid, frame.carve.occupied_min, frame.carve.occupied_max));
         frame.write_seconds = seconds_since(t0);
 #pragma omp critical(kcgmm_carve_progress)
         {

@@ -238,6 +238,11 @@ TEST(Carve, OctreeEqualsPerVoxelRuleExactly) {
     for (std::size_t v = 0; v < fast.occupied.size(); ++v) differ += fast.occupied[v] != slow.occupied[v];
     EXPECT_EQ(differ, 0u) << "min_views " << min_views;
     EXPECT_EQ(report.occupied_voxels, count(slow));
+    // The reported occupied box is the tight one.
+    const VoxelGrid tight = cropped_to_occupied(slow), boxed = cropped_to_box(fast, report.occupied_min, report.occupied_max);
+    EXPECT_EQ(boxed.dims, tight.dims);
+    EXPECT_EQ(boxed.origin, tight.origin);
+    EXPECT_EQ(boxed.occupied, tight.occupied);
     // Not trivial: kept voxels, and fewer projections than brute force.
     EXPECT_GT(count(slow), 2000u);
     EXPECT_LT(report.voxel_tests, fast.occupied.size() * cameras.size() / 4);
@@ -277,20 +282,49 @@ TEST(Carve, CameraThatDoesNotSeeAVoxelIsNoEvidenceAboutIt) {
   const auto masks = render_all(cameras, sphere(Vec3::Zero(), 0.3));
   const Bounds bounds{Vec3::Constant(-0.4), Vec3::Constant(0.4)};
   const VoxelGrid four = Carver(cameras, bounds).carve(masks);
-  // A fifth camera looking away from the grid, with an empty silhouette.
+  // A fifth camera looking away from the grid, with an empty silhouette: with
+  // min_views 4 it changes nothing; by default (all five must see a voxel)
+  // nothing is kept, since it sees none.
   auto five_cameras = cameras;
   five_cameras.push_back(look_at("away", Vec3(0, 0, 3), Vec3(0, 1, 6)));
   auto five_masks = masks;
   five_masks.emplace_back(656, 490, 1, 0);
-  EXPECT_EQ(Carver(five_cameras, bounds).carve(five_masks).occupied, four.occupied);
+  CarveOptions four_views;
+  four_views.min_views = 4;
+  EXPECT_EQ(Carver(five_cameras, bounds, four_views).carve(five_masks).occupied, four.occupied);
+  EXPECT_EQ(count(Carver(five_cameras, bounds).carve(five_masks)), 0u);
 
-  // min_views: a voxel seen by one camera only is dropped at 2, kept at 1.
+  // min_views: a voxel seen by one camera only is dropped at 2, kept at 1 (the
+  // default for a single camera); more views than cameras is an error.
   const std::vector<Camera> single{cameras[0]};
   const std::vector<Image> single_mask{masks[0]};
-  CarveOptions one_view;
-  one_view.min_views = 1;
-  EXPECT_EQ(count(Carver(single, bounds).carve(single_mask)), 0u);
-  EXPECT_GT(count(Carver(single, bounds, one_view).carve(single_mask)), count(four));
+  CarveOptions two_views;
+  two_views.min_views = 2;
+  EXPECT_THROW(Carver(single, bounds, two_views), OptionError);
+  EXPECT_GT(count(Carver(single, bounds).carve(single_mask)), count(four));
+  two_views.min_views = 2;
+  const auto two_cameras = std::vector<Camera>{cameras[0], five_cameras[4]};
+  EXPECT_EQ(count(Carver(two_cameras, bounds, two_views).carve({masks[0], five_masks[4]})), 0u);
+}
+
+TEST(Carve, DefaultMinViewsDropsGhostsSeenByTwoCamerasOnly) {
+  // Four cameras in a ring; a sphere off to the side, inside the view of only
+  // cameras 0 and 1 (the others look away from it: their masks are empty
+  // there but they do not see it). min_views 2 keeps the two-view cone
+  // intersection; the default (all four) keeps nothing of it.
+  auto cameras = ring(4, 3.0, 20);
+  const auto masks = render_all(cameras, sphere(Vec3::Zero(), 0.3));
+  const Bounds bounds{Vec3::Constant(-0.4), Vec3::Constant(0.4)};
+  CarveOptions two;
+  two.min_views = 2;
+  const VoxelGrid all = Carver(cameras, bounds).carve(masks);
+  EXPECT_EQ(Carver(cameras, bounds, two).carve(masks).occupied, all.occupied);  // all see every voxel here
+  // Now cameras 2 and 3 are turned away: only 0 and 1 see the grid.
+  cameras[2] = look_at(cameras[2].name, cameras[2].center(), 2 * cameras[2].center());
+  cameras[3] = look_at(cameras[3].name, cameras[3].center(), 2 * cameras[3].center());
+  const std::size_t ghosts = count(Carver(cameras, bounds, two).carve(masks));
+  EXPECT_GT(ghosts, count(all));  // two cones meet in more than the hull
+  EXPECT_EQ(count(Carver(cameras, bounds).carve(masks)), 0u);
 }
 
 TEST(Carve, GridCentresAreExactWorldCoordinates) {

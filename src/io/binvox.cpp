@@ -305,6 +305,46 @@ PointSet read_binvox_points(const std::string& path, const GridLimits& limits) {
   return points;
 }
 
+VoxelGrid cropped_to_occupied(const VoxelGrid& grid) {
+  std::array<int, 3> lo{grid.dims[0], grid.dims[1], grid.dims[2]}, hi{-1, -1, -1};
+  for (int i = 0; i < grid.dims[0]; ++i)
+    for (int j = 0; j < grid.dims[1]; ++j) {
+      const std::uint8_t* row = grid.occupied.data() + grid.index(i, j, 0);
+      for (int k = 0; k < grid.dims[2]; ++k) {
+        if (!row[k]) continue;
+        lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
+        hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
+      }
+    }
+  return cropped_to_box(grid, lo, hi);
+}
+
+VoxelGrid cropped_to_box(const VoxelGrid& grid, const std::array<int, 3>& lo_in, const std::array<int, 3>& hi_in) {
+  std::array<int, 3> lo, hi;
+  bool empty = false;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(lo_in[a], 0);
+    hi[a] = std::min(hi_in[a], grid.dims[a] - 1);
+    empty = empty || lo[a] > hi[a];
+  }
+  VoxelGrid out;
+  out.voxel_size = grid.voxel_size;
+  if (empty) {
+    out.dims = {1, 1, 1};
+    out.origin = grid.origin;
+    out.occupied.assign(1, 0);
+    return out;
+  }
+  out.dims = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+  out.origin = grid.origin + grid.voxel_size * Vec3(lo[0], lo[1], lo[2]);
+  out.occupied.resize(std::size_t(out.dims[0]) * out.dims[1] * out.dims[2]);
+  for (int i = 0; i < out.dims[0]; ++i)
+    for (int j = 0; j < out.dims[1]; ++j)
+      std::copy_n(grid.occupied.data() + grid.index(lo[0] + i, lo[1] + j, lo[2]), out.dims[2],
+                  out.occupied.data() + out.index(i, j, 0));
+  return out;
+}
+
 void write_binvox(const std::string& path, const VoxelGrid& grid) {
   const auto [nx, ny, nz] = grid.dims;
   if (nx <= 0 || ny <= 0 || nz <= 0)

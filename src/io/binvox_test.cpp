@@ -153,6 +153,32 @@ TEST(Binvox, EmptyGridGivesNoPoints) {
   EXPECT_TRUE(read_binvox_points(path).empty());
 }
 
+TEST(VoxelGrid, CroppedToOccupiedKeepsEveryCentreOnASmallerGrid) {
+  VoxelGrid grid;
+  grid.dims = {40, 30, 20};
+  grid.voxel_size = 0.02;
+  grid.origin = Vec3(-1.0, 2.0, -0.5);
+  grid.occupied.assign(40 * 30 * 20, 0);
+  const std::array<std::array<int, 3>, 4> on{{{3, 7, 19}, {25, 7, 2}, {10, 29, 5}, {12, 12, 12}}};
+  for (const auto& v : on) grid.occupied[grid.index(v[0], v[1], v[2])] = 1;
+  const VoxelGrid crop = cropped_to_occupied(grid);
+  EXPECT_EQ(crop.dims, (std::array<int, 3>{25 - 3 + 1, 29 - 7 + 1, 19 - 2 + 1}));
+  EXPECT_EQ(crop.voxel_size, grid.voxel_size);
+  const PointSet a = grid.to_points(), b = crop.to_points();
+  ASSERT_EQ(a.size(), 4u);
+  ASSERT_EQ(b.size(), 4u);
+  // Both in the same (x-major) order: the same centres.
+  for (std::size_t n = 0; n < a.size(); ++n) {
+    EXPECT_NEAR(a.x[n], b.x[n], 1e-6);
+    EXPECT_NEAR(a.y[n], b.y[n], 1e-6);
+    EXPECT_NEAR(a.z[n], b.z[n], 1e-6);
+  }
+  grid.occupied.assign(grid.occupied.size(), 0);
+  const VoxelGrid empty = cropped_to_occupied(grid);
+  EXPECT_EQ(empty.dims, (std::array<int, 3>{1, 1, 1}));
+  EXPECT_TRUE(empty.to_points().empty());
+}
+
 struct BadCase {
   const char* name;
   std::string bytes;
