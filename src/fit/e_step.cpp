@@ -1,4 +1,5 @@
 #include "fit/e_step.hpp"
+#include "fit/fast_exp.hpp"
 
 #include <omp.h>
 
@@ -26,9 +27,15 @@ struct Partial {
   explicit Partial(int K) : N(K, 0.0), s(3 * K, 0.0), S(6 * K, 0.0) {}
 };
 
+// One clone per instruction set (fast_exp.hpp): the library is built for
+// x86-64-v2, and AVX2/AVX-512 widen every loop below 2–4×. The clone is chosen
+// once per process, so results stay identical at any thread count.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, const Vec3& ref,
                    const std::vector<ComponentTerms>& comp, Partial& out) {
   const int K = static_cast<int>(comp.size());
+  // Points per ln in the log-likelihood: K^group ≤ 2^960 (double's range is 2^1023).
+  const std::size_t group = std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 1.0))), 1, 64);
   alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], mx[kBlock], sum[kBlock];
   std::vector<float> logp(static_cast<std::size_t>(K) * kBlock);
   const float rx = static_cast<float>(ref.x()), ry = static_cast<float>(ref.y()), rz = static_cast<float>(ref.z());
@@ -57,17 +64,28 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
       float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
 #pragma omp simd
       for (std::size_t n = 0; n < B; ++n) {
-        // Clamp: exp of a very negative argument only underflows to 0, and keeping
-        // it above −80 avoids the slow scalar path of some expf implementations.
-        lp[n] = std::exp(std::max(lp[n] - mx[n], -80.f));
+        // fast_exp clamps at −80: such a responsibility is 0 for every statistic,
+        // and 2ⁿ stays a normal float (no slow underflow path).
+        lp[n] = fast_exp(lp[n] - mx[n]);
         sum[n] += lp[n];
       }
     }
+    // Σ_n (max_n + ln sum_n) with one ln per group: every sum_n lies in [1, K]
+    // (its largest term is exp(0) = 1), so a product of `group` of them stays far
+    // below the double range; one scalar ln per point took a third of the E-step.
     double ll = 0;
-    for (std::size_t n = 0; n < B; ++n) {
-      ll += static_cast<double>(mx[n]) + std::log(static_cast<double>(sum[n]));
-      sum[n] = 1.f / sum[n];
+    for (std::size_t g = 0; g < B; g += group) {
+      const std::size_t ge = std::min(B, g + group);
+      double product = 1, max_sum = 0;
+#pragma omp simd reduction(* : product) reduction(+ : max_sum)
+      for (std::size_t n = g; n < ge; ++n) {
+        product *= static_cast<double>(sum[n]);
+        max_sum += static_cast<double>(mx[n]);
+      }
+      ll += max_sum + std::log(product);
     }
+#pragma omp simd
+    for (std::size_t n = 0; n < B; ++n) sum[n] = 1.f / sum[n];
     out.log_likelihood += ll;
     for (int i = 0; i < K; ++i) {
       // Statistics about the component's own mean (small numbers, accurate in float).
