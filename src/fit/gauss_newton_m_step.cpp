@@ -7,7 +7,7 @@
 //   constraints, whitened: √(w)/σ_s c_s, √(w)/σ_a c_h, √(w)/σ_a c_r.
 // Rotations move on SO(3), R ← R exp(ω̂), so there is no gimbal lock; the
 // normal equations are assembled block by block (each residual touches one or
-// two components) and solved densely (6K ≤ a few hundred unknowns).
+// two components) and solved by block elimination along the tree (TreeSolver).
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
 #include "model/hardy_spicer_joint.hpp"
@@ -118,6 +118,69 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
   }
 }
 
+// The normal equations have the sparsity of the kinematic tree: block (i, m) is
+// non-zero only when a joint connects i and m. Eliminating children before their
+// parents (block Cholesky, Schur complement into the parent) creates no fill-in,
+// so a solve costs O(K·6³) instead of the dense O((6K)³) — the dense 96×96 LLT and
+// its copies were most of a hand M-step. Falls back to the dense solve when the
+// joints are not a forest (a segment with two parents, a cycle).
+class TreeSolver {
+ public:
+  explicit TreeSolver(const Model& model) : K_(model.num_segments()), parent_(K_, -1) {
+    std::vector<std::vector<int>> children(K_);
+    for (const Joint& J : model.joints) {
+      if (parent_[J.tail] >= 0 || J.head == J.tail) return;  // not a forest: dense
+      parent_[J.tail] = J.head;
+      children[J.head].push_back(J.tail);
+    }
+    for (int i = 0; i < K_; ++i)  // roots first, then breadth first
+      if (parent_[i] < 0) order_.push_back(i);
+    for (std::size_t k = 0; k < order_.size(); ++k)
+      for (int c : children[order_[k]]) order_.push_back(c);
+    if (static_cast<int>(order_.size()) != K_) order_.clear();  // a cycle: dense
+    factor_.resize(K_);
+    block_.resize(K_);
+  }
+
+  // Solves (H + diag(shift)) δ = −g.
+  Eigen::VectorXd solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& shift, const Eigen::VectorXd& g) {
+    if (order_.empty()) {
+      Eigen::MatrixXd A = H;
+      A.diagonal() += shift;
+      return A.llt().solve(-g);
+    }
+    std::vector<Mat6> A(K_);
+    Eigen::VectorXd b = -g;
+    for (int i = 0; i < K_; ++i) {
+      A[i] = H.block<6, 6>(6 * i, 6 * i);
+      A[i].diagonal() += shift.segment<6>(6 * i);
+    }
+    for (auto it = order_.rbegin(); it != order_.rend(); ++it) {  // leaves first
+      const int c = *it, p = parent_[c];
+      factor_[c].compute(A[c]);
+      if (factor_[c].info() != Eigen::Success) return Eigen::VectorXd::Constant(6 * K_, NAN);
+      if (p < 0) continue;
+      block_[c] = H.block<6, 6>(6 * c, 6 * p);
+      const Mat6 X = factor_[c].solve(block_[c]);
+      A[p] -= block_[c].transpose() * X;
+      b.segment<6>(6 * p) -= X.transpose() * b.segment<6>(6 * c);
+    }
+    Eigen::VectorXd delta(6 * K_);
+    for (int c : order_) {  // roots first
+      Vec6 rhs = b.segment<6>(6 * c);
+      if (parent_[c] >= 0) rhs -= block_[c] * delta.segment<6>(6 * parent_[c]);
+      delta.segment<6>(6 * c) = factor_[c].solve(rhs);
+    }
+    return delta;
+  }
+
+ private:
+  int K_;
+  std::vector<int> parent_, order_;
+  std::vector<Eigen::LLT<Mat6>> factor_;
+  std::vector<Mat6> block_;  // H(c, parent(c))
+};
+
 Pose retract(const Pose& pose, const Eigen::VectorXd& delta) {
   Pose p = pose;
   for (std::size_t i = 0; i < p.components.size(); ++i) {
@@ -141,14 +204,13 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
   int accepted = 0;
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
+  TreeSolver solver(model);
   for (int step = 0; step < options.gauss_newton_steps; ++step) {
     linearise(model, factors, pose, w, H, g);
     const Eigen::VectorXd diag = H.diagonal().cwiseMax(1e-9 * std::max(1.0, H.diagonal().maxCoeff()));
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {
-      Eigen::MatrixXd A = H;
-      A.diagonal() += lambda * diag;
-      const Eigen::VectorXd delta = A.llt().solve(-g);
+      const Eigen::VectorXd delta = solver.solve(H, lambda * diag, g);
       if (!delta.allFinite()) {
         lambda *= 10;
         continue;
