@@ -2,6 +2,8 @@
 #include "fit/fast_exp.hpp"
 
 #include <omp.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,22 @@
 namespace kcgmm {
 
 namespace {
+
+// Flush-to-zero and denormals-are-zero while a chunk runs, restored after. A
+// far component's responsibility is ~exp(−80) ≈ 1.8e−35, and its products with
+// small offsets (a·dx·dy) are denormal floats, which cost ~100 cycles each on
+// x86 (measured: 2× on the blob benchmark). Values below 1.2e−38 are zero for
+// every statistic (float epsilon relative to sums ≥ 1).
+class FlushDenormals {
+ public:
+  FlushDenormals() : csr_(_mm_getcsr()) { _mm_setcsr(csr_ | _MM_FLUSH_ZERO_ON | _MM_DENORMALS_ZERO_ON); }
+  ~FlushDenormals() { _mm_setcsr(csr_); }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned csr_;
+};
 
 constexpr std::size_t kBlock = 256;    // points per inner block (fits L1)
 constexpr std::size_t kChunk = 8192;   // points per reduction unit (fixed order)
@@ -152,6 +170,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
 #pragma omp parallel for schedule(static) num_threads(nthreads) if (chunks > 1)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(points.size(), begin + kChunk);
+    const FlushDenormals flush;
     process_chunk(points, begin, end, ref, comp, partial[c]);
   }
 
