@@ -52,7 +52,7 @@ void run_report(const ReportArgs& args) {
   if (progress_bar) std::fprintf(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (args.quiet) return;
-  std::printf("wrote %s: %.1f MB (voxels %.1f MB), %zu frames", args.out.c_str(), double(s.bytes) / 1e6,
+  std::printf("wrote %s: %.1f MB (voxels %.2f MB), %zu frames", args.out.c_str(), double(s.bytes) / 1e6,
               double(s.voxel_bytes) / 1e6, s.frames);
   if (frames)
     std::printf(", %zu with voxels (%zu read, %zu shown)", s.frames_with_voxels, s.voxels_read, s.voxels_shown);

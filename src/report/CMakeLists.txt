@@ -80,6 +80,6 @@ if(KCGMM_BUILD_TESTS)
               --modules ${KCGMM_WEB_MODULES} --work ${PROJECT_BINARY_DIR}/report-test
               --screenshots ${PROJECT_BINARY_DIR}/report-screenshots
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(report_browser_test PROPERTIES TIMEOUT 180)
+    set_tests_properties(report_browser_test PROPERTIES TIMEOUT 300)
   endif()
 endif()

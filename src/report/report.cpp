@@ -120,6 +120,9 @@ std::string summary_tables(const Model& model, const std::optional<EvalReport>& 
       html << "<tr><th>Segment angle (°)</th>" << stat_cells(*r.angle_error_deg, 1)
            << (hand ? "<td>" + fixed(PaperHand{}.angle_deg) + "</td>" : "") << "</tr>\n";
     html << "</tbody></table>\n";
+    if (!r.center_error)
+      html << "<p class=\"note\" id=\"no-segment-error\">The truth has no segments (joint positions only, e.g. "
+              "HumanEva's 15 joints), so there is no segment centre or angle error.</p>\n";
     if (hand)
       html << "<p class=\"note\">Paper: synthetic hand, 430 frames, 0.5 cm voxels (section 4).</p>\n";
 

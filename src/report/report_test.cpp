@@ -234,6 +234,65 @@ TEST(Report, SummaryTableShowsTheStatisticsBesideThePapersNumbers) {
   EXPECT_EQ(h.data["paper"]["model"], "hand");
 }
 
+// A body clip as `kcgmm synth body` gives it: the truth holds only the 15
+// HumanEva joints (no segments, no neck, another model name), the estimate
+// every joint and site of the body model. The page gets the HumanEva table
+// relative to the pelvis with table 1's rows, the relative mean computed here
+// independently, no segment rows, and says why.
+TEST(Report, BodyClipWithOnlyTheHumanEvaJointsInTheTruthGetsTheHumanEvaTable) {
+  Sequence body = make_sequence("body", 6, 0.04);
+  const std::vector<std::string> humaneva = {"pelvis", "thorax", "head", "left_shoulder", "left_elbow",
+                                             "left_wrist", "right_shoulder", "right_elbow", "right_wrist",
+                                             "left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
+                                             "right_ankle"};
+  for (PoseRecord& t : body.truth) {
+    PoseRecord only;
+    only.frame = t.frame;
+    only.model = "makehuman";
+    for (const std::string& name : humaneva) only.joints[name] = t.joints.at(name);
+    t = only;
+  }
+  const Written w = write(body, true, true, "body_humaneva.html");
+  const EvalReport& r = *w.summary.evaluation;
+  EXPECT_EQ(w.summary.relative_to, "pelvis");
+  EXPECT_EQ(r.joint_error.count, humaneva.size() * body.truth.size());
+  EXPECT_FALSE(r.center_error.has_value());
+  EXPECT_FALSE(r.angle_error_deg.has_value());
+
+  // Relative error: each joint's offset from the pelvis, estimate against truth.
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t f = 0; f < body.truth.size(); ++f) {
+    const PoseRecord &t = body.truth[f], &e = body.estimate[f];
+    for (const std::string& name : humaneva) {
+      if (name == "pelvis") continue;
+      sum += ((e.joints.at(name) - e.joints.at("pelvis")) - (t.joints.at(name) - t.joints.at("pelvis"))).norm();
+      ++count;
+    }
+  }
+  ASSERT_TRUE(r.relative_joint_error.has_value());
+  EXPECT_EQ(r.relative_joint_error->count, count);
+  EXPECT_NEAR(r.relative_joint_error->mean, sum / double(count), 1e-12);
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "<tr class=\"this-run\"><th>This run (6 frames)</th><td>%.2f</td>", 100 * sum / double(count));
+  const std::size_t table = w.html.find("id=\"summary-humaneva\"");
+  ASSERT_NE(table, std::string::npos);
+  EXPECT_NE(w.html.find(cell, table), std::string::npos) << cell;
+  EXPECT_NE(w.html.find("relative to pelvis", table), std::string::npos);
+  EXPECT_NE(w.html.find("<td>13.7</td>", table), std::string::npos);  // table 1, S2 abs. mean
+  EXPECT_NE(w.html.find("<td>17.7</td>", table), std::string::npos);  // S4
+
+  EXPECT_EQ(w.html.find("<th>Segment centre (cm)</th>"), std::string::npos);
+  EXPECT_NE(w.html.find("id=\"no-segment-error\""), std::string::npos);
+  EXPECT_NE(w.html.find("<th>Joints on one side only (not compared)</th><td>neck</td>"), std::string::npos);
+  EXPECT_TRUE(w.data["truth"]["segments"].is_null());
+  EXPECT_TRUE(w.data["evaluation"]["center"].is_null());
+  EXPECT_TRUE(w.data["evaluation"]["histograms"]["center"].is_null());
+  EXPECT_FALSE(w.data["evaluation"]["histograms"]["relative"].is_null());
+  EXPECT_EQ(w.data["paper"]["model"], "body");
+  EXPECT_EQ(w.summary.frames_with_voxels, body.truth.size());
+}
+
 TEST(Report, WithoutTruthThereIsNoEvaluation) {
   const Sequence s = make_sequence("body", 4, 0.04);
   const Written w = write(s, false, false, "no_truth.html");

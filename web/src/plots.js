@@ -164,10 +164,17 @@ export class Plots {
       label: 'Segment centre error (cm)', data: series(numbers, pf.center, 100), borderColor: COLORS.center,
       yAxisID: 'y', pointRadius: 0, borderWidth: 1.5,
     });
+    // The lost threshold (15 cm by default) would flatten errors of a few
+    // millimetres (the hand) to the axis: when it is far above every plotted
+    // error it starts hidden (off the scale; a click on its legend shows it).
+    let largest = 0;
+    for (const values of [pf.joint, ev.relative ? pf.relative : null, ev.center ? pf.center : null])
+      if (values) for (const v of values) if (Number.isFinite(v) && v > largest) largest = v;
+    const offScale = ev.lost_threshold > 3 * largest;
     datasets.push({
-      label: `Lost threshold (${(ev.lost_threshold * 100).toFixed(1)} cm)`,
+      label: `Lost threshold (${(ev.lost_threshold * 100).toFixed(1)} cm${offScale ? ', off the scale: click to show' : ''})`,
       data: [{ x: numbers[0], y: ev.lost_threshold * 100 }, { x: numbers[numbers.length - 1], y: ev.lost_threshold * 100 }],
-      borderColor: '#d62728', borderDash: [6, 4], borderWidth: 1, pointRadius: 0, yAxisID: 'y',
+      borderColor: '#d62728', borderDash: [6, 4], borderWidth: 1, pointRadius: 0, yAxisID: 'y', hidden: offScale,
     });
     const scales = { x: axis('Frame'), y: axis('Error (cm)', { min: 0, position: 'left' }) };
     if (ev.angle) {
