@@ -75,8 +75,9 @@ void run_em(const BenchArgs& a) {
   }
   std::printf("EM on %zu points, %d blobs (no joints), %s M-step, %d thread(s), E-step %s\n", r.points,
               r.components, a.m_step.c_str(), r.threads, r.instruction_set.c_str());
-  std::printf("  %.3f ms per iteration (E-step + statistics %.3f ms, M-step %.3f ms), %.3f ns per (point, component)\n",
-              r.ms_per_iteration, r.e_step_ms, r.m_step_ms, r.ns_per_pair);
+  std::printf("  %.3f ms per iteration (E-step + statistics %.3f ms, M-step %.3f ms), %.3f ns per (point, component); "
+              "fastest iteration %.3f ms\n",
+              r.ms_per_iteration, r.e_step_ms, r.m_step_ms, r.ns_per_pair, r.best_ms_per_iteration);
   std::printf("  log-likelihood %.6g -> %.6g over %d iterations; max centre error %.3g m; peak RSS %.1f MiB\n",
               r.log_likelihood_start, r.log_likelihood_end, r.iterations, r.max_center_error,
               mib(kcgmm::peak_resident_bytes()));
@@ -96,8 +97,8 @@ void run_table(const BenchArgs& a) {
   };
   if (!a.table_json)
     std::printf("EM iteration (E-step + statistics + %s M-step), K blobs without joints, %d thread(s)\n"
-                "%9s %4s %10s %10s %10s %9s %12s\n",
-                a.m_step.c_str(), a.table_threads, "N", "K", "ms/iter", "E ms", "M ms", "ns/pair", "peak RSS MiB");
+                "%9s %4s %10s %10s %10s %10s %9s %12s\n",
+                a.m_step.c_str(), a.table_threads, "N", "K", "ms/iter", "best ms", "E ms", "M ms", "ns/pair", "peak RSS MiB");
   std::string isa;
   for (std::size_t N : {1'000, 10'000, 100'000, 1'000'000}) {
     for (int K : {4, 8, 16, 32}) {
@@ -108,8 +109,8 @@ void run_table(const BenchArgs& a) {
       j["peak_rss_mib"] = rss;
       rows.push_back(j);
       if (!a.table_json)
-        std::printf("%9zu %4d %10.3f %10.3f %10.3f %9.3f %12.1f\n", N, K, r.ms_per_iteration, r.e_step_ms, r.m_step_ms,
-                    r.ns_per_pair, rss);
+        std::printf("%9zu %4d %10.3f %10.3f %10.3f %10.3f %9.3f %12.1f\n", N, K, r.ms_per_iteration,
+                    r.best_ms_per_iteration, r.e_step_ms, r.m_step_ms, r.ns_per_pair, rss);
     }
   }
   const kcgmm::EmBenchResult one = run(100'000, 16, 1), two = run(100'000, 16, 2);
@@ -119,8 +120,11 @@ void run_table(const BenchArgs& a) {
     std::cout << rows.dump() << "\n";
     return;
   }
-  std::printf("threads at N=100000, K=16: 1 thread %.3f ms, 2 threads %.3f ms per iteration: %.2fx\n",
-              one.ms_per_iteration, two.ms_per_iteration, one.ms_per_iteration / two.ms_per_iteration);
+  std::printf("threads at N=100000, K=16, %d iterations: 1 thread %.3f ms (fastest %.3f), 2 threads %.3f ms (fastest %.3f) "
+              "per iteration: %.2fx (fastest: %.2fx)\n",
+              one.iterations, one.ms_per_iteration, one.best_ms_per_iteration, two.ms_per_iteration,
+              two.best_ms_per_iteration, one.ms_per_iteration / two.ms_per_iteration,
+              one.best_ms_per_iteration / two.best_ms_per_iteration);
   std::printf("E-step instruction set: %s; points take 12 bytes each (3 float32)\n", isa.c_str());
 }
 

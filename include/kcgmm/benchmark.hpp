@@ -51,7 +51,9 @@ struct EmBenchResult {
   int iterations = 0;
   int threads = 0;               // the number actually used
   std::string instruction_set;   // the E-step clone running here: avx512, avx2, sse4.2
-  double ms_per_iteration = 0;   // E-step + statistics + M-step
+  double ms_per_iteration = 0;   // E-step + statistics + M-step, mean over the iterations
+  double best_ms_per_iteration = 0;  // the fastest iteration: on a shared, loaded machine
+                                     // the closest to the idle machine's time
   double e_step_ms = 0;          // per iteration
   double m_step_ms = 0;          // per iteration
   double ns_per_pair = 0;        // ms_per_iteration / (N K)

@@ -167,7 +167,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
   const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
   std::vector<Partial> partial(chunks, Partial(K));
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (chunks > 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads) if (chunks > 1)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(points.size(), begin + kChunk);
     const FlushDenormals flush;

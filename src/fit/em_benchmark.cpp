@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 namespace kcgmm {
@@ -112,7 +113,7 @@ EmBenchResult benchmark_em(const BlobProblem& problem, const EmBenchOptions& opt
   Pose pose = problem.start;
   SufficientStatistics stats = e_step(model, problem.points, pose, options.threads);
   r.log_likelihood_start = stats.log_likelihood;
-  double e_seconds = 0, m_seconds = 0;
+  double e_seconds = 0, m_seconds = 0, best = std::numeric_limits<double>::infinity();
   for (int it = 0; it < options.iterations; ++it) {
     const auto t0 = clock::now();
     if (options.m_step == MStep::paper) {
@@ -125,11 +126,13 @@ EmBenchResult benchmark_em(const BlobProblem& problem, const EmBenchOptions& opt
     const auto t2 = clock::now();
     m_seconds += std::chrono::duration<double>(t1 - t0).count();
     e_seconds += std::chrono::duration<double>(t2 - t1).count();
+    best = std::min(best, std::chrono::duration<double>(t2 - t0).count());
   }
   r.log_likelihood_end = stats.log_likelihood;
   r.e_step_ms = 1e3 * e_seconds / options.iterations;
   r.m_step_ms = 1e3 * m_seconds / options.iterations;
   r.ms_per_iteration = r.e_step_ms + r.m_step_ms;
+  r.best_ms_per_iteration = 1e3 * best;
   r.ns_per_pair = 1e6 * r.ms_per_iteration / (static_cast<double>(r.points) * r.components);
   for (int i = 0; i < r.components; ++i)
     r.max_center_error =
@@ -145,6 +148,7 @@ std::string to_json(const EmBenchResult& r) {
   j["threads"] = r.threads;
   j["instruction_set"] = r.instruction_set;
   j["ms_per_iteration"] = r.ms_per_iteration;
+  j["best_ms_per_iteration"] = r.best_ms_per_iteration;
   j["e_step_ms"] = r.e_step_ms;
   j["m_step_ms"] = r.m_step_ms;
   j["ns_per_pair"] = r.ns_per_pair;

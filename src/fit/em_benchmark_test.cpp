@@ -65,7 +65,8 @@ TEST(EmBenchmark, EmFromThePerturbedStartRecoversTheBlobsAndRaisesTheLikelihood)
     EXPECT_LT(r.max_center_error, oracle_error + 0.001) << to_string(m) << ", start error " << start_error;
     EXPECT_EQ(r.points, 20000u);
     EXPECT_EQ(r.components, 8);
-    EXPECT_GT(r.ms_per_iteration, 0);
+    EXPECT_GT(r.best_ms_per_iteration, 0);
+    EXPECT_LE(r.best_ms_per_iteration, r.ms_per_iteration * (1 + 1e-12));  // the fastest is at most the mean
     EXPECT_NEAR(r.ns_per_pair, 1e6 * r.ms_per_iteration / (20000.0 * 8), 1e-9 * r.ns_per_pair);
   }
 }
