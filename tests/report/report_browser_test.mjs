@@ -6,16 +6,21 @@
 //   - every plot draws, and the WebGL viewer draws (a screenshot is not blank);
 //   - moving the slider changes the frame shown (label, state, and pixels);
 //   - play advances frames; clicking a joint names it with its error;
-//   - lost and warning frames are marked on the timeline.
-// Screenshots go to --screenshots (the build tree's report-screenshots/).
+//   - lost and warning frames are marked on the timeline;
+// then runs `kcgmm demo` on a short hand sequence (--demo-frames, default 60)
+// and checks that it says where its report and rendered frame are, that the
+// report opens the same way (no console error or request, plots and viewer
+// draw, the paper's hand numbers in the summary) and that the PNG is not blank.
+// Screenshots go to --screenshots (the build tree's report-screenshots/;
+// demo-*.png are the demo's; scripts/screenshots.sh copies them to docs/images).
 //
 //   node tests/report/report_browser_test.mjs --kcgmm BIN --fixture BIN --modules NODE_MODULES \
-//        --work DIR --screenshots DIR
+//        --work DIR --screenshots DIR [--demo-frames N]
 //   node tests/report/report_browser_test.mjs --modules NODE_MODULES --measure REPORT.html [--screenshots DIR]
 // The second form only opens a report and prints its load time and frame-step time.
 import { createRequire } from 'node:module';
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync, statSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { inflateSync } from 'node:zlib';
 import { join, resolve } from 'node:path';
 import { tmpdir } from 'node:os';
@@ -126,6 +131,16 @@ async function openReport(context, file, log) {
   return { page, loadMs, readyMs };
 }
 
+// The page from its top to the end of the viewer's controls (summary tables,
+// 3-D view), as a screenshot clip.
+async function pageTop(page) {
+  await page.evaluate(() => window.scrollTo(0, 0));
+  return page.evaluate(() => {
+    const r = document.getElementById('viewer-section').getBoundingClientRect();
+    return { x: 0, y: 0, width: document.documentElement.clientWidth, height: Math.ceil(r.bottom + window.scrollY) + 12 };
+  });
+}
+
 // ---------------------------------------------------------------------------
 let passed = 0, failed = 0;
 function check(name, ok, detail = '') {
@@ -152,6 +167,7 @@ async function measure() {
     if (args.screenshots) {
       mkdirSync(args.screenshots, { recursive: true });
       await page.screenshot({ path: join(args.screenshots, 'measure-page.png'), fullPage: false });
+      await page.screenshot({ path: join(args.screenshots, 'measure-page-top.png'), fullPage: true, clip: await pageTop(page) });
       await page.locator('#viewer').screenshot({ path: join(args.screenshots, 'measure-viewer.png') });
       for (const id of ['plot-error-time', 'plot-histograms', 'plot-per-joint', 'plot-diagnostics'])
         if (await page.locator(`#${id}`).count()) await page.locator(`#${id}`).screenshot({ path: join(args.screenshots, `measure-${id}.png`) });
@@ -280,9 +296,72 @@ async function test() {
   }
 }
 
+// The demo: `kcgmm demo` writes its report and a rendered frame and prints
+// their absolute paths; the report opens cleanly, the PNG shows something.
+async function testDemo() {
+  const work = resolve(args.work, 'demo');
+  const shots = resolve(args.screenshots);
+  const frames = Number(args['demo-frames'] || 60);
+  const stdout = execFileSync(args.kcgmm, ['demo', '--frames', String(frames), '--out', work, '-q'], { encoding: 'utf8' });
+  process.stdout.write(stdout);
+  const reportLine = stdout.match(/^Report: (.*)$/m), renderLine = stdout.match(/^Rendered frame (\d+): (.*)$/m);
+  check('demo prints the absolute path of its report', !!reportLine && reportLine[1].startsWith('/') && reportLine[1].endsWith('.html'),
+    reportLine ? reportLine[1] : 'no "Report:" line');
+  check('demo prints the absolute path of its rendered frame', !!renderLine && renderLine[2].startsWith('/') && renderLine[2].endsWith('.png'),
+    renderLine ? renderLine[2] : 'no "Rendered frame" line');
+  if (!reportLine || !renderLine) return;
+  const report = reportLine[1], png = renderLine[2];
+  check('the demo report is where it says', statSync(report, { throwIfNoEntry: false })?.isFile() === true, report);
+
+  const image = decodePng(readFileSync(png));
+  const drawn = nonWhite(image);
+  check('the demo\'s rendered frame is not blank', drawn > 0.05 * image.width * image.height, `${drawn} of ${image.width * image.height} px`);
+  copyFileSync(png, join(shots, 'demo-render.png'));
+
+  const { context, close } = await launch();
+  const log = { consoleErrors: [], requests: [] };
+  try {
+    const { page, loadMs, readyMs } = await openReport(context, report, log);
+    console.log(`demo report ${statSync(report).size} bytes, load ${loadMs} ms, ready ${readyMs} ms`);
+    const state = await page.evaluate(() => ({ frames: window.kcgmmReport.frameCount, summary: document.getElementById('summary-five')?.textContent || '' }));
+    check(`the demo report has its ${frames} frames`, state.frames === frames, `${state.frames}`);
+    check('the demo summary shows the paper\'s hand numbers (0.50 cm, 0.33 cm, 8.51°)',
+      state.summary.includes('Paper, mean abs.') && state.summary.includes('0.50') && state.summary.includes('0.33') && state.summary.includes('8.51'));
+    const charts = await page.evaluate(() => window.kcgmmReport.plots.charts.map((c) => {
+      const data = c.canvas.getContext('2d').getImageData(0, 0, c.canvas.width, c.canvas.height).data;
+      let drawn = 0;
+      for (let i = 3; i < data.length; i += 4) if (data[i] > 0) drawn++;
+      return drawn / (c.canvas.width * c.canvas.height);
+    }));
+    check('every plot of the demo report draws', charts.length >= 8 && charts.every((f) => f > 0.02), charts.map((f) => f.toFixed(3)).join(' '));
+    const viewer = page.locator('#viewer');
+    await viewer.scrollIntoViewIfNeeded();
+    const gl = await page.evaluate(() => window.kcgmmReport.viewerPixels());
+    check('the demo viewer draws', gl.drawn > 0.02 * gl.width * gl.height, `${gl.drawn} of ${gl.width * gl.height}`);
+    // The frame the demo renders (a sixth into the wave: fingers half closed).
+    const shown = Math.floor(frames / 6);
+    await page.locator('#frame-slider').fill(String(shown));
+    check('the demo slider moves', (await page.evaluate(() => document.documentElement.dataset.frame)) === String(shown));
+    await viewer.screenshot({ path: join(shots, 'demo-viewer.png') });
+    // The page from its top to the end of the viewer's controls (summary
+    // beside the paper, 3-D view), and the error plots.
+    await page.screenshot({ path: join(shots, 'demo-page-top.png'), fullPage: true, clip: await pageTop(page) });
+    await page.locator('#plot-error-time').screenshot({ path: join(shots, 'demo-plot-error-time.png') });
+    await page.locator('#plot-histograms').screenshot({ path: join(shots, 'demo-plot-histograms.png') });
+    await page.screenshot({ path: join(shots, 'demo-report-page.png'), fullPage: true });
+    check('the demo report logs no console errors', log.consoleErrors.length === 0, log.consoleErrors.join(' | ').slice(0, 400));
+    check('the demo report makes no network requests', log.requests.length === 0, log.requests.join(' ').slice(0, 400));
+  } finally {
+    await close();
+  }
+}
+
 try {
   if (args.measure) await measure();
-  else await test();
+  else {
+    await test();
+    await testDemo();
+  }
 } catch (e) {
   console.error(e);
   failed++;
