@@ -65,6 +65,10 @@ void add_track(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
   cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
+  cmd->add_option("--joint-limit-sigma", args->options.em.joint_limit_sigma,
+                  "Soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
+                  "tail outside a range (0: off; default M-step only)")
+      ->capture_default_str();
   cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
   cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
   cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();

@@ -50,6 +50,13 @@ struct EmOptions {
   int paper_orientation_steps = 20;
   // Default M-step: Levenberg–Marquardt iterations per EM iteration.
   int gauss_newton_steps = 5;
+  // Soft joint range-of-motion limits (beyond the paper; src/fit/joint_limits.hpp):
+  // every joint angle outside the model's range_deg adds −½ (excess/σ)² to F,
+  // σ = joint_limit_sigma (radians). 0 turns them off. Used by the default
+  // M-step only: with MStep::paper the objective is the paper's (no limits).
+  double joint_limit_sigma = 0.035;  // about 2°
+  // The σ in effect for this M-step (joint_limit_sigma, or 0 for the paper's).
+  double effective_joint_limit_sigma() const { return m_step == MStep::gauss_newton ? joint_limit_sigma : 0.0; }
 
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
@@ -78,9 +85,10 @@ struct ObjectiveTerms {
   double total() const { return log_likelihood + log_prior; }
 };
 
-// The penalised log-likelihood of eq. 6/8 at `pose` (any caller may evaluate it).
+// The penalised log-likelihood of eq. 6/8 at `pose` (any caller may evaluate
+// it); log_prior includes the joint-limit term when joint_limit_sigma > 0.
 ObjectiveTerms penalized_log_likelihood(const Model& model, const PointSet& points, const Pose& pose,
-                                        double constraint_weight = 1.0, int threads = 0);
+                                        double constraint_weight = 1.0, int threads = 0, double joint_limit_sigma = 0);
 
 std::vector<JointResidual> joint_residuals(const Model& model, const Pose& pose);
 

@@ -27,6 +27,8 @@ Pose forward_kinematics(const Model& model, const JointAngles& q);
 // Least-squares joint angles of a (possibly constraint-violating) pose: root from
 // the root component, each joint's angles from R_headᵀ R_tail.
 JointAngles joint_angles(const Model& model, const Pose& pose);
+// One joint's angles from its relative rotation R_rel = R_headᵀ R_tail.
+std::vector<double> joint_angles(const Joint& joint, const Mat3& relative_rotation);
 // Names of each joint's angles, for CSV headers ("flexion", "abduction", "twist").
 std::vector<std::string> angle_names(const Model& model, int joint);
 

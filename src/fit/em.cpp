@@ -1,6 +1,7 @@
 // EM for one frame (sec. 3): E-step (eq. 9) → M-step → until the penalised
 // log-likelihood F (eq. 6/8) changes by less than tolerance·|F|.
 #include "fit/e_step.hpp"
+#include "fit/joint_limits.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
 
@@ -28,14 +29,15 @@ std::string EmOptions::validate() const {
   if (threads < 0) return "threads must be >= 0";
   if (paper_orientation_steps < 1) return "paper_orientation_steps must be at least 1";
   if (gauss_newton_steps < 1) return "gauss_newton_steps must be at least 1";
+  if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma)) return "joint_limit_sigma must be a finite number >= 0";
   return {};
 }
 
 ObjectiveTerms penalized_log_likelihood(const Model& model, const PointSet& points, const Pose& pose,
-                                        double constraint_weight, int threads) {
+                                        double constraint_weight, int threads, double joint_limit_sigma) {
   ObjectiveTerms t;
   t.log_likelihood = e_step(model, points, pose, threads).log_likelihood;
-  t.log_prior = log_prior(model, pose, constraint_weight);
+  t.log_prior = log_prior(model, pose, constraint_weight) + joint_limit_log_prior(model, pose, joint_limit_sigma);
   return t;
 }
 
@@ -48,9 +50,11 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
   check_finite(points);
   EmReport report;
   const double w = options.constraint_weight;
+  const double limit_sigma = options.effective_joint_limit_sigma();
+  auto prior = [&](const Pose& p) { return log_prior(model, p, w) + joint_limit_log_prior(model, p, limit_sigma); };
   auto finish = [&](const SufficientStatistics& stats) {
     report.log_likelihood = stats.log_likelihood;
-    report.log_prior = log_prior(model, pose, w);
+    report.log_prior = prior(pose);
     report.objective = report.log_likelihood + report.log_prior;
     report.residuals = joint_residuals(model, pose);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -62,7 +66,7 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
   }
 
   SufficientStatistics stats = e_step(model, points, pose, options.threads);
-  double f = stats.log_likelihood + log_prior(model, pose, w);
+  double f = stats.log_likelihood + prior(pose);
   report.objective_history.push_back(f);
   for (int it = 1; it <= options.max_iterations; ++it) {
     const Pose previous = pose;
@@ -72,7 +76,7 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
       gauss_newton_m_step(model, stats, pose, options);
     }
     SufficientStatistics next = e_step(model, points, pose, options.threads);
-    const double f_next = next.log_likelihood + log_prior(model, pose, w);
+    const double f_next = next.log_likelihood + prior(pose);
     report.iterations = it;
     if (!std::isfinite(f_next)) {
       pose = previous;  // never hand out a non-finite pose

@@ -4,10 +4,12 @@
 // E = ½ Σ ‖r‖² = −Q + const (prior.hpp), built from the statistics alone:
 //   data, per component i (C_i = Σ_k l_k l_kᵀ the centred scatter, ȳ_i = s_i/N_i):
 //     r_k = Λ^{-½} R_iᵀ l_k  (k = 1..3),   r_0 = √N_i Λ^{-½} R_iᵀ (ȳ_i − μ_i);
-//   constraints, whitened: √(w)/σ_s c_s, √(w)/σ_a c_h, √(w)/σ_a c_r.
+//   constraints, whitened: √(w)/σ_s c_s, √(w)/σ_a c_h, √(w)/σ_a c_r;
+//   joint limits (joint_limits.hpp), when on: e_k/σ_lim for each angle out of range.
 // Rotations move on SO(3), R ← R exp(ω̂), so there is no gimbal lock; the
 // normal equations are assembled block by block (each residual touches one or
 // two components) and solved by block elimination along the tree (TreeSolver).
+#include "fit/joint_limits.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
 #include "model/hardy_spicer_joint.hpp"
@@ -58,7 +60,7 @@ void add_pair(Eigen::MatrixXd& H, Eigen::VectorXd& g, int a, int b, const Eigen:
 
 // Normal equations H δ = −g of E at `pose`.
 void linearise(const Model& model, const std::vector<DataFactor>& factors, const Pose& pose, double w,
-               Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+               double limit_sigma, Eigen::MatrixXd& H, Eigen::VectorXd& g) {
   const int K = model.num_segments();
   H.setZero(6 * K, 6 * K);
   g.setZero(6 * K);
@@ -87,6 +89,12 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
     }
     H.block<6, 6>(6 * i, 6 * i) += Hi;
     g.segment<6>(6 * i) += gi;
+  }
+  for (const LimitResidual& L : joint_limit_residuals(model, pose, limit_sigma)) {
+    Eigen::Matrix<double, 1, 6> Ja = Eigen::Matrix<double, 1, 6>::Zero(), Jb = Ja;
+    Ja.rightCols<3>() = L.J_head;
+    Jb.rightCols<3>() = L.J_tail;
+    add_pair<1>(H, g, L.head, L.tail, Eigen::Matrix<double, 1, 1>(L.r), Ja, Jb);
   }
   if (w <= 0) return;
   for (const Joint& J : model.joints) {
@@ -199,14 +207,18 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
   std::vector<DataFactor> factors(K);
   for (int i = 0; i < K; ++i) factors[i] = data_factor(stats.components[i]);
 
-  double q = m_step_objective(model, stats, pose, w);
+  const double limit_sigma = options.effective_joint_limit_sigma();
+  auto objective = [&](const Pose& p) {
+    return m_step_objective(model, stats, p, w) + joint_limit_log_prior(model, p, limit_sigma);
+  };
+  double q = objective(pose);
   double lambda = 1e-6;
   int accepted = 0;
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
   TreeSolver solver(model);
   for (int step = 0; step < options.gauss_newton_steps; ++step) {
-    linearise(model, factors, pose, w, H, g);
+    linearise(model, factors, pose, w, limit_sigma, H, g);
     const Eigen::VectorXd diag = H.diagonal().cwiseMax(1e-9 * std::max(1.0, H.diagonal().maxCoeff()));
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {
@@ -216,7 +228,7 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
         continue;
       }
       const Pose trial = retract(pose, delta);
-      const double q_trial = m_step_objective(model, stats, trial, w);
+      const double q_trial = objective(trial);
       if (q_trial >= q) {
         const bool tiny = q_trial - q <= 1e-12 * std::abs(q);
         pose = trial;

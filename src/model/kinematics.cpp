@@ -55,27 +55,28 @@ JointAngles joint_angles(const Model& model, const Pose& pose) {
   q.angles.resize(model.joints.size());
   for (int j = 0; j < model.num_joints(); ++j) {
     const Joint& J = model.joints[j];
-    const Mat3 R = pose.components[J.head].R.transpose() * pose.components[J.tail].R;
-    switch (J.type) {
-      case JointType::spherical: {
-        const Vec3 t = euler::from_matrix(R);
-        q.angles[j] = {t.x(), t.y(), t.z()};
-        break;
-      }
-      case JointType::hardy_spicer: {
-        // Rot(q1, α) q2 = cos α q2 + sin α (q1 × q2) for q1 ⟂ q2.
-        const Vec3 v = R * J.q_tail;
-        const double alpha = std::atan2(v.dot(J.q_head.cross(J.q_tail)), v.dot(J.q_tail));
-        const double beta = angle_about(J.q_tail, so3::axis_angle(J.q_head, alpha).transpose() * R);
-        q.angles[j] = {alpha, beta};
-        break;
-      }
-      case JointType::revolute:
-        q.angles[j] = {angle_about(J.q_head, R)};
-        break;
-    }
+    q.angles[j] = joint_angles(J, pose.components[J.head].R.transpose() * pose.components[J.tail].R);
   }
   return q;
+}
+
+std::vector<double> joint_angles(const Joint& J, const Mat3& R) {
+  switch (J.type) {
+    case JointType::spherical: {
+      const Vec3 t = euler::from_matrix(R);
+      return {t.x(), t.y(), t.z()};
+    }
+    case JointType::hardy_spicer: {
+      // Rot(q1, α) q2 = cos α q2 + sin α (q1 × q2) for q1 ⟂ q2.
+      const Vec3 v = R * J.q_tail;
+      const double alpha = std::atan2(v.dot(J.q_head.cross(J.q_tail)), v.dot(J.q_tail));
+      const double beta = angle_about(J.q_tail, so3::axis_angle(J.q_head, alpha).transpose() * R);
+      return {alpha, beta};
+    }
+    case JointType::revolute:
+      return {angle_about(J.q_head, R)};
+  }
+  return {};
 }
 
 std::vector<std::string> angle_names(const Model& model, int joint) {
