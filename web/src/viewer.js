@@ -145,12 +145,35 @@ export class Viewer {
 
   frameCamera() {
     const center = this.extent.box.getCenter(new THREE.Vector3());
-    const size = Math.max(this.extent.box.getSize(new THREE.Vector3()).length(), 1e-3);
     const up = this.camera.up.clone();
     // A front-left view from a little above: the up axis with a horizontal offset.
     const side = Math.abs(up.z) > 0.5 ? new THREE.Vector3(0.55, -1, 0) : new THREE.Vector3(0.55, 0, 1);
     const direction = side.normalize().addScaledVector(up, 0.35).normalize();
-    const distance = (0.48 * size) / Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    // The nearest distance at which every estimated joint and segment centre
+    // of the sequence (at most ~20 000 of them, evenly picked), padded by a
+    // sphere for the ellipsoids and voxels beyond them, is in view with a 6 %
+    // margin at the view's aspect: a tall body and a compact hand both fill it.
+    const forward = direction.clone().negate();
+    const right = new THREE.Vector3().crossVectors(forward, up).normalize();
+    const screenUp = new THREE.Vector3().crossVectors(right, forward);
+    const tanV = 0.94 * Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    const tanH = tanV * (this.camera.aspect || 1);
+    const pad = 0.08 * this.extent.bodySize;
+    let distance = 1e-3;
+    const v = new THREE.Vector3();
+    const fit = (array, step) => {
+      const n = array.length / step, stride = Math.max(1, Math.floor(n / 10000));
+      for (let k = 0; k < n; k += stride) {
+        const i = k * step;
+        if (!finite3(array, i)) continue;
+        v.set(array[i], array[i + 1], array[i + 2]).sub(center);
+        const toward = v.dot(direction) + pad;
+        distance = Math.max(distance, toward + (Math.abs(v.dot(screenUp)) + pad) / tanV,
+          toward + (Math.abs(v.dot(right)) + pad) / tanH);
+      }
+    };
+    fit(this.data.estimate.pointArray, 3);
+    fit(this.data.estimate.segmentArray, 7);
     this.camera.position.copy(center).addScaledVector(direction, distance);
     this.camera.near = distance / 100;
     this.camera.far = distance * 100;
