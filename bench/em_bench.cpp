@@ -3,7 +3,10 @@
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 
+#include <kcgmm/benchmark.hpp>
+#include <kcgmm/kinematics.hpp>
 #include <kcgmm/model_file.hpp>
+#include <kcgmm/synth.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -34,7 +37,7 @@ void BM_EStep(benchmark::State& state) {
   state.counters["ns_per_pair"] = benchmark::Counter(
       static_cast<double>(pts.size()) * hand().num_segments(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EStep)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EStep)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_MStep(benchmark::State& state) {
   const PointSet& pts = hand_points(20000);
@@ -55,6 +58,38 @@ void BM_MStep(benchmark::State& state) {
   state.SetLabel(paper ? "paper" : "default");
 }
 BENCHMARK(BM_MStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// One EM iteration (default M-step, then E-step with statistics) of a plain
+// Gaussian mixture: N points from 16 elongated blobs (kcgmm/benchmark.hpp).
+void BM_EmIterationBlobs(benchmark::State& state) {
+  static const BlobProblem p = make_blob_problem({100'000, 16, 1});
+  EmBenchOptions o;
+  o.iterations = 1;
+  o.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(benchmark_em(p, o));
+  state.SetLabel("N=100000 K=16: start E-step + one iteration (M-step, E-step)");
+}
+BENCHMARK(BM_EmIterationBlobs)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// One hand frame as tracking sees it: frame 100 of the paper's wave at 0.5 cm
+// voxels, EM warm-started from frame 99's true pose, default options.
+void BM_HandFrame(benchmark::State& state) {
+  static const std::vector<JointAngles> motion = wave_motion(hand());
+  static const PointSet points = voxelize(hand(), forward_kinematics(hand(), motion[100]), 0.005).to_points();
+  const Pose start = forward_kinematics(hand(), motion[99]);
+  EmOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  int iterations = 0;
+  for (auto _ : state) {
+    Pose pose = start;
+    iterations = fit(hand(), points, pose, o).iterations;
+    benchmark::DoNotOptimize(pose);
+  }
+  state.counters["points"] = static_cast<double>(points.size());
+  state.counters["em_iterations"] = iterations;
+  state.counters["frames_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_HandFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 
