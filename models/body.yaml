@@ -6,8 +6,8 @@
 kcgmm_model: 1
 name: body
 description: >-
-  Adult human body, 10 segments, 9 joints, 25 DOF: spherical neck, shoulders and hips,
-  revolute elbows and knees. World Z up, facing -y, the body's right at -x.
+  Adult human body, 14 segments, 13 joints, 37 DOF: spherical neck, shoulders, hips,
+  wrists and ankles, revolute elbows and knees. World Z up, facing -y, the body's right at -x.
   Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.
 units: metres
 root: torso
@@ -25,6 +25,10 @@ segments:
   - {name: right_lower_arm, shape: {type: cylinder, axis: z, length: 0.2263, radius: 0.0293}}
   - {name: right_thigh, shape: {type: cylinder, axis: z, length: 0.4213, radius: 0.0789}}
   - {name: right_shin, shape: {type: cylinder, axis: z, length: 0.3817, radius: 0.0434}}
+  - {name: left_hand, shape: {type: ellipsoid, semi_axes: [0.025, 0.045, 0.085]}}
+  - {name: right_hand, shape: {type: ellipsoid, semi_axes: [0.025, 0.045, 0.085]}}
+  - {name: left_foot, shape: {type: ellipsoid, semi_axes: [0.045, 0.12, 0.035]}}
+  - {name: right_foot, shape: {type: ellipsoid, semi_axes: [0.045, 0.12, 0.035]}}
 
 joints:
   # Spherical joints: angles (x, y, z) about the torso's axes, R_rel = Rz Ry Rx.
@@ -46,6 +50,12 @@ joints:
   - {name: left_knee, type: revolute, head: left_thigh, tail: left_shin,
      head_anchor: [0, 0, -0.21065], tail_anchor: [0, 0, 0.19085],
      axis: [1, 0, 0], range_deg: [[0, 150]]}  # positive flexes (foot backward)
+  - {name: left_wrist, type: spherical, head: left_lower_arm, tail: left_hand,
+     head_anchor: [0, 0, -0.11315], tail_anchor: [0, 0, 0.085],
+     range_deg: [[-80, 80], [-40, 40], [-90, 90]]}
+  - {name: left_ankle, type: spherical, head: left_shin, tail: left_foot,
+     head_anchor: [0, 0, -0.19085], tail_anchor: [0, 0.06, 0.035],
+     range_deg: [[-50, 40], [-30, 30], [-30, 30]]}
   - {name: right_shoulder, type: spherical, head: torso, tail: right_upper_arm,
      head_anchor: [-0.1677, 0.0295, 0.2058], tail_anchor: [0, 0, 0.1138],
      range_deg: [[-170, 60], [-30, 90], [-90, 90]]}
@@ -58,12 +68,14 @@ joints:
   - {name: right_knee, type: revolute, head: right_thigh, tail: right_shin,
      head_anchor: [0, 0, -0.21065], tail_anchor: [0, 0, 0.19085],
      axis: [1, 0, 0], range_deg: [[0, 150]]}  # positive flexes (foot backward)
+  - {name: right_wrist, type: spherical, head: right_lower_arm, tail: right_hand,
+     head_anchor: [0, 0, -0.11315], tail_anchor: [0, 0, 0.085],
+     range_deg: [[-80, 80], [-40, 40], [-90, 90]]}
+  - {name: right_ankle, type: spherical, head: right_shin, tail: right_foot,
+     head_anchor: [0, 0, -0.19085], tail_anchor: [0, 0.06, 0.035],
+     range_deg: [[-50, 40], [-30, 30], [-30, 30]]}
 
 sites:
   - {name: pelvis, segment: torso, offset: [0, 0.0318, -0.2702]}  # midpoint of the hip joints
   - {name: thorax, segment: torso, offset: [0, 0.0373, 0.2702]}  # base of the neck (the neck joint)
   - {name: head, segment: head, offset: [0, 0, 0.1301]}  # top of the head
-  - {name: left_wrist, segment: left_lower_arm, offset: [0, 0, -0.11315]}
-  - {name: right_wrist, segment: right_lower_arm, offset: [0, 0, -0.11315]}
-  - {name: left_ankle, segment: left_shin, offset: [0, 0, -0.19085]}
-  - {name: right_ankle, segment: right_shin, offset: [0, 0, -0.19085]}

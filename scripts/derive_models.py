@@ -329,6 +329,11 @@ def derive_body(mh):
     return out
 
 
+HAND_SEMI_AXES = [0.025, 0.045, 0.085]   # m: thickness (x), width (y: palm toward the thigh), length (z)
+FOOT_SEMI_AXES = [0.045, 0.12, 0.035]    # m: width (x), length (y), height (z)
+FOOT_ANKLE_ANCHOR = [0, 0.06, 0.035]     # the ankle joint in the foot's frame: above, toward the heel
+
+
 def body_yaml(b, variant):
     """variant 'body' (spherical neck, shoulders, hips: 25 DOF) or 'body19'
     (revolute neck, Hardy-Spicer shoulders and hips: the paper's 19 DOF)."""
@@ -337,8 +342,8 @@ def body_yaml(b, variant):
     hc = np.array(b["head"]["center"])
     rel = lambda p: [r4(c) for c in np.asarray(p) - tc]
     if variant == "body":
-        desc = ("Adult human body, 10 segments, 9 joints, 25 DOF: spherical neck, shoulders and hips,\n"
-                "  revolute elbows and knees. World Z up, facing -y, the body's right at -x.\n"
+        desc = ("Adult human body, 14 segments, 13 joints, 37 DOF: spherical neck, shoulders, hips,\n"
+                "  wrists and ankles, revolute elbows and knees. World Z up, facing -y, the body's right at -x.\n"
                 "  Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.")
     else:
         desc = ("Adult human body, 10 segments, 9 joints, the paper's 19 DOF: revolute neck,\n"
@@ -353,6 +358,16 @@ def body_yaml(b, variant):
         for part in ["upper_arm", "lower_arm", "thigh", "shin"]:
             lines.append("  - {name: %s_%s, shape: {type: cylinder, axis: z, length: %s, radius: %s}}"
                          % (side, part, fmt(b[part]["length"]), fmt(b[part]["radius"])))
+    if variant == "body":
+        # Hands and feet, sized by hand the way a user would measure them on the
+        # MakeHuman adult (hand 17 cm from the wrist joint, 9 cm wide, 5 cm thick;
+        # foot 24 cm long, 9 cm wide, 7 cm high). Without them the voxels of the
+        # hands and feet pull the forearms and shins past the wrists and ankles
+        # (measured: the whole lower body 10 cm low on the capture sample).
+        for side in ["left", "right"]:
+            lines.append("  - {name: %s_hand, shape: {type: ellipsoid, semi_axes: %s}}" % (side, vec(HAND_SEMI_AXES)))
+        for side in ["left", "right"]:
+            lines.append("  - {name: %s_foot, shape: {type: ellipsoid, semi_axes: %s}}" % (side, vec(FOOT_SEMI_AXES)))
     neck = np.array(b["neck"])
     lines += ["", "joints:"]
     if variant == "body":
@@ -396,15 +411,25 @@ def body_yaml(b, variant):
             lines.append("     head_anchor: %s, tail_anchor: %s," % (vec([0, 0, -a / 2]), vec([0, 0, bl / 2])))
             lines.append("     axis: %s, range_deg: %s}  # positive flexes (%s)"
                          % (axis, rng, "hand forward" if joint == "elbow" else "foot backward"))
+        if variant == "body":
+            # Wrist: the hand hangs along the forearm; ankle: the foot's centre ahead
+            # (-y) of and below the ankle joint. x flexes, y abducts, z twists.
+            lines.append("  - {name: %s_wrist, type: spherical, head: %s_lower_arm, tail: %s_hand," % (side, side, side))
+            lines.append("     head_anchor: %s, tail_anchor: %s," % (vec([0, 0, -la / 2]), vec([0, 0, HAND_SEMI_AXES[2]])))
+            lines.append("     range_deg: [[-80, 80], [-40, 40], [-90, 90]]}")
+            lines.append("  - {name: %s_ankle, type: spherical, head: %s_shin, tail: %s_foot," % (side, side, side))
+            lines.append("     head_anchor: %s, tail_anchor: %s," % (vec([0, 0, -sn / 2]), vec(FOOT_ANKLE_ANCHOR)))
+            lines.append("     range_deg: [[-50, 40], [-30, 30], [-30, 30]]}")
     hips = (np.array(b["hip"]) * [-1, 1, 1] + np.array(b["hip"])) / 2
     lines += ["", "sites:",
               "  - {name: pelvis, segment: torso, offset: %s}  # midpoint of the hip joints" % vec(rel(hips)),
               "  - {name: thorax, segment: torso, offset: %s}  # base of the neck (the neck joint)" % vec(rel(neck)),
               "  - {name: head, segment: head, offset: %s}  # top of the head" % vec([0, 0, b["head"]["semi_axes"][2]])]
-    for side in ["left", "right"]:
-        lines.append("  - {name: %s_wrist, segment: %s_lower_arm, offset: %s}" % (side, side, vec([0, 0, -b["lower_arm"]["length"] / 2])))
-    for side in ["left", "right"]:
-        lines.append("  - {name: %s_ankle, segment: %s_shin, offset: %s}" % (side, side, vec([0, 0, -b["shin"]["length"] / 2])))
+    if variant != "body":  # in 'body' the wrists and ankles are joints
+        for side in ["left", "right"]:
+            lines.append("  - {name: %s_wrist, segment: %s_lower_arm, offset: %s}" % (side, side, vec([0, 0, -b["lower_arm"]["length"] / 2])))
+        for side in ["left", "right"]:
+            lines.append("  - {name: %s_ankle, segment: %s_shin, offset: %s}" % (side, side, vec([0, 0, -b["shin"]["length"] / 2])))
     return "\n".join(lines) + "\n"
 
 

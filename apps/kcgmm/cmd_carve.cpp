@@ -81,7 +81,7 @@ void add_carve(CLI::App& app) {
   cmd->add_option("--near", args->options.near, "a point nearer than this to a camera (m) is not seen by it")
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "OpenMP threads (0: default)")->capture_default_str();
-  cmd->add_flag("--quiet", args->quiet, "no progress output");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
   cmd->callback([args] { run_carve(*args); });
 }
 

@@ -59,7 +59,7 @@ void add_silhouettes(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-component-area", o.min_component_area, "drop components smaller than this (px)")
       ->capture_default_str();
-  cmd->add_flag("--quiet", args->quiet, "no progress output");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
   cmd->callback([args] { run_silhouettes(*args); });
 }
 

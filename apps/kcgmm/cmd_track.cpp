@@ -1,5 +1,6 @@
 // kcgmm track: fit the model to every frame of a sequence, streaming poses.
 #include "commands.hpp"
+#include "prior_options.hpp"
 #include "progress.hpp"
 
 #include <kcgmm/error.hpp>
@@ -21,11 +22,11 @@ struct TrackArgs {
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
-  bool quiet = false;
+  bool quiet = false, no_calibrate = false;
 };
 
 void run_track(const TrackArgs& a) {
-  const Model model = resolve_model(a.model);
+  Model model = resolve_model(a.model);
   TrackOptions options = a.options;
   options.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
@@ -33,7 +34,18 @@ void run_track(const TrackArgs& a) {
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   const auto frames = open_frames(a.frames, read);
-  const Pose start = initial_pose(model, read_pose_file(a.init), a.init);
+  const PoseRecord init = read_pose_file(a.init);
+  if (!a.no_calibrate && needs_joint_fit(model, init)) {
+    CalibrationReport c;
+    model = calibrate_lengths(model, init.joints, {}, &c);
+    if (!a.quiet) {
+      std::string scales;
+      for (int i = 0; i < model.num_segments(); ++i)
+        if (c.scale[i] != 1.0) scales += " " + model.segments[i].name + " " + std::to_string(c.scale[i]).substr(0, 5);
+      std::fprintf(stderr, "track: segment lengths calibrated to the init joints:%s\n", scales.empty() ? " unchanged" : scales.c_str());
+    }
+  }
+  const Pose start = initial_pose(model, init, a.init);
   PoseWriter writer(a.out);
   Progress progress("track", a.quiet);
   std::size_t empty = 0;
@@ -65,10 +77,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
   cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
-  cmd->add_option("--joint-limit-sigma", args->options.em.joint_limit_sigma,
-                  "Soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
-                  "tail outside a range (0: off; default M-step only)")
-      ->capture_default_str();
+  add_prior_options(cmd, args->options.em);
   cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
   cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
   cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
@@ -79,6 +88,8 @@ void add_track(CLI::App& app) {
   cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
   cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
   cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
+  cmd->add_flag("--no-calibrate", args->no_calibrate,
+                "With an init of joints only: keep the model's segment lengths (default: scaled to the init joints)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

@@ -53,10 +53,19 @@ struct EmOptions {
   // Soft joint range-of-motion limits (beyond the paper; src/fit/joint_limits.hpp):
   // every joint angle outside the model's range_deg adds −½ (excess/σ)² to F,
   // σ = joint_limit_sigma (radians). 0 turns them off. Used by the default
-  // M-step only: with MStep::paper the objective is the paper's (no limits).
+  // M-step only: with MStep::paper the objective is the paper's (no limits);
+  // off with constraint_weight 0 (a plain mixture).
   double joint_limit_sigma = 0.035;  // about 2°
-  // The σ in effect for this M-step (joint_limit_sigma, or 0 for the paper's).
-  double effective_joint_limit_sigma() const { return m_step == MStep::gauss_newton ? joint_limit_sigma : 0.0; }
+  // Temporal prior (beyond the paper): each component centre is pulled toward
+  // where the fit started (in tracking, the previous frame's estimate) by
+  // −½ ‖μ_i − μ_i^start‖² / σ_t², σ_t = temporal_sigma (m): a random-walk prior
+  // on the motion between frames. 0 turns it off. Default M-step only.
+  double temporal_sigma = 0;
+  // The σ in effect (joint_limit_sigma; 0 for the paper's M-step and for a
+  // plain mixture, constraint_weight 0).
+  double effective_joint_limit_sigma() const {
+    return m_step == MStep::gauss_newton && constraint_weight > 0 ? joint_limit_sigma : 0.0;
+  }
 
   // Empty when valid, else the reason (names the field).
   std::string validate() const;

@@ -33,4 +33,27 @@ Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& tar
 // InputError(file, ...) when it has neither.
 Pose initial_pose(const Model& model, const PoseRecord& record, const std::string& file = "");
 
+// Whether initial_pose() places the model from the record's joints (it lacks
+// some segment and has joints).
+bool needs_joint_fit(const Model& model, const PoseRecord& record);
+
+// Segment-length calibration from one frame's joints (beyond the paper, which
+// sizes the model by hand). For every segment, the two of its named points
+// (joint anchors, sites) that have targets and lie farthest apart along its long
+// axis give the scale s = target distance / model distance; the segment's shape
+// along that axis, its anchors and sites are scaled by s (clamped), so a model
+// derived from one body fits another's proportions — e.g. the capture sample's
+// torso is 41 cm from pelvis to thorax where the MakeHuman-derived body model's
+// is 54 cm. Segments with fewer than two such points keep their size.
+struct CalibrationOptions {
+  double min_scale = 0.6, max_scale = 1.5;
+  double min_separation = 0.05;  // m along the axis for a usable pair
+};
+struct CalibrationReport {
+  std::vector<double> scale;         // per segment (1: unchanged)
+  std::vector<std::string> pairs;    // "segment: point-point" used
+};
+Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
+                        const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+
 }  // namespace kcgmm

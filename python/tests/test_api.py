@@ -40,11 +40,11 @@ def test_every_function_has_a_docstring():
 
 def test_fit_releases_the_gil(hand):
     rng = np.random.default_rng(5)
-    points, _ = sample_pose(hand, hand.rest_pose(), 100000, rng)
+    points, _ = sample_pose(hand, hand.rest_pose(), 400000, rng)
     points = kcgmm.PointSet(points)
     worker = threading.Thread(
         target=kcgmm.fit, args=(hand, points, hand.rest_pose()),
-        kwargs={"max_iterations": 20, "tolerance": 0.0, "threads": 1})
+        kwargs={"max_iterations": 60, "tolerance": 0.0, "threads": 1})
     ticks, longest_gap = 0, 0.0
     start = last = time.perf_counter()
     worker.start()

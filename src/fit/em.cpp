@@ -30,6 +30,7 @@ std::string EmOptions::validate() const {
   if (paper_orientation_steps < 1) return "paper_orientation_steps must be at least 1";
   if (gauss_newton_steps < 1) return "gauss_newton_steps must be at least 1";
   if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma)) return "joint_limit_sigma must be a finite number >= 0";
+  if (!(temporal_sigma >= 0) || !std::isfinite(temporal_sigma)) return "temporal_sigma must be a finite number >= 0";
   return {};
 }
 
@@ -51,7 +52,12 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
   EmReport report;
   const double w = options.constraint_weight;
   const double limit_sigma = options.effective_joint_limit_sigma();
-  auto prior = [&](const Pose& p) { return log_prior(model, p, w) + joint_limit_log_prior(model, p, limit_sigma); };
+  const double temporal_sigma = options.m_step == MStep::gauss_newton ? options.temporal_sigma : 0.0;
+  const Pose anchor = pose;
+  auto prior = [&](const Pose& p) {
+    return log_prior(model, p, w) + joint_limit_log_prior(model, p, limit_sigma) +
+           temporal_log_prior(p, &anchor, temporal_sigma);
+  };
   auto finish = [&](const SufficientStatistics& stats) {
     report.log_likelihood = stats.log_likelihood;
     report.log_prior = prior(pose);
@@ -73,7 +79,7 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     if (options.m_step == MStep::paper) {
       paper_m_step(model, stats, pose, options);
     } else {
-      gauss_newton_m_step(model, stats, pose, options);
+      gauss_newton_m_step(model, stats, pose, options, &anchor);
     }
     SufficientStatistics next = e_step(model, points, pose, options.threads);
     const double f_next = next.log_likelihood + prior(pose);

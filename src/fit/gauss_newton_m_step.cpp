@@ -5,7 +5,8 @@
 //   data, per component i (C_i = Σ_k l_k l_kᵀ the centred scatter, ȳ_i = s_i/N_i):
 //     r_k = Λ^{-½} R_iᵀ l_k  (k = 1..3),   r_0 = √N_i Λ^{-½} R_iᵀ (ȳ_i − μ_i);
 //   constraints, whitened: √(w)/σ_s c_s, √(w)/σ_a c_h, √(w)/σ_a c_r;
-//   joint limits (joint_limits.hpp), when on: e_k/σ_lim for each angle out of range.
+//   joint limits (joint_limits.hpp), when on: e_k/σ_lim for each angle out of range;
+//   temporal prior, when on: (μ_i − μ_i^anchor)/σ_t.
 // Rotations move on SO(3), R ← R exp(ω̂), so there is no gimbal lock; the
 // normal equations are assembled block by block (each residual touches one or
 // two components) and solved by block elimination along the tree (TreeSolver).
@@ -60,7 +61,8 @@ void add_pair(Eigen::MatrixXd& H, Eigen::VectorXd& g, int a, int b, const Eigen:
 
 // Normal equations H δ = −g of E at `pose`.
 void linearise(const Model& model, const std::vector<DataFactor>& factors, const Pose& pose, double w,
-               double limit_sigma, Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+               double limit_sigma, const Pose* anchor, double temporal_sigma, Eigen::MatrixXd& H,
+               Eigen::VectorXd& g) {
   const int K = model.num_segments();
   H.setZero(6 * K, 6 * K);
   g.setZero(6 * K);
@@ -89,6 +91,13 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
     }
     H.block<6, 6>(6 * i, 6 * i) += Hi;
     g.segment<6>(6 * i) += gi;
+  }
+  if (anchor && temporal_sigma > 0) {  // r = (μ_i − μ_i^anchor)/σ_t, ∂r/∂μ_i = I/σ_t
+    const double s = 1.0 / temporal_sigma;
+    for (int i = 0; i < K; ++i) {
+      H.block<3, 3>(6 * i, 6 * i).diagonal().array() += s * s;
+      g.segment<3>(6 * i) += s * s * (pose.components[i].mu - anchor->components[i].mu);
+    }
   }
   for (const LimitResidual& L : joint_limit_residuals(model, pose, limit_sigma)) {
     Eigen::Matrix<double, 1, 6> Ja = Eigen::Matrix<double, 1, 6>::Zero(), Jb = Ja;
@@ -200,7 +209,16 @@ Pose retract(const Pose& pose, const Eigen::VectorXd& delta) {
 
 }  // namespace
 
-int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options) {
+double temporal_log_prior(const Pose& pose, const Pose* anchor, double sigma) {
+  if (!anchor || !(sigma > 0)) return 0.0;
+  double total = 0;
+  for (std::size_t i = 0; i < pose.components.size(); ++i)
+    total += (pose.components[i].mu - anchor->components[i].mu).squaredNorm();
+  return -0.5 * total / (sigma * sigma);
+}
+
+int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options,
+                        const Pose* anchor) {
   const double w = options.constraint_weight;
   if (options.update_weights) update_weights(stats, pose);
   const int K = model.num_segments();
@@ -209,7 +227,8 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
 
   const double limit_sigma = options.effective_joint_limit_sigma();
   auto objective = [&](const Pose& p) {
-    return m_step_objective(model, stats, p, w) + joint_limit_log_prior(model, p, limit_sigma);
+    return m_step_objective(model, stats, p, w) + joint_limit_log_prior(model, p, limit_sigma) +
+           temporal_log_prior(p, anchor, options.temporal_sigma);
   };
   double q = objective(pose);
   double lambda = 1e-6;
@@ -218,7 +237,7 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
   Eigen::VectorXd g;
   TreeSolver solver(model);
   for (int step = 0; step < options.gauss_newton_steps; ++step) {
-    linearise(model, factors, pose, w, limit_sigma, H, g);
+    linearise(model, factors, pose, w, limit_sigma, anchor, options.temporal_sigma, H, g);
     const Eigen::VectorXd diag = H.diagonal().cwiseMax(1e-9 * std::max(1.0, H.diagonal().maxCoeff()));
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {

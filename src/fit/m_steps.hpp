@@ -30,7 +30,12 @@ Eigen::VectorXd orientation_gradient(const Model& model, const SufficientStatist
 void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options);
 
 // The default M-step: eq. 12, then Levenberg–Marquardt on all (μ_i, R_i) jointly,
-// rotations on SO(3). Returns the number of accepted steps.
-int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options);
+// rotations on SO(3). Returns the number of accepted steps. With
+// options.temporal_sigma > 0, `anchor` (the fit's start) holds the temporal
+// prior's centres (required then).
+int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options,
+                        const Pose* anchor = nullptr);
+// The temporal prior −½ Σ_i ‖μ_i − μ_i^anchor‖² / σ_t² (0 when sigma <= 0 or no anchor).
+double temporal_log_prior(const Pose& pose, const Pose* anchor, double sigma);
 
 }  // namespace kcgmm

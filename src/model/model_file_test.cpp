@@ -478,10 +478,12 @@ TEST(ShippedModels, HandHasTheSixteenSegmentsFifteenJointsTwentySevenDof) {
 }
 
 TEST(ShippedModels, BodiesHaveTheNamedJointsAndSites) {
-  for (const auto& [file, dof] : {std::pair{"models/body.yaml", 25}, std::pair{"models/body19.yaml", 19}}) {
+  // body: 14 segments (hands and feet too), 13 joints; body19: the paper's 10 and 9.
+  for (const auto& [file, dof] : {std::pair{"models/body.yaml", 37}, std::pair{"models/body19.yaml", 19}}) {
     const Model m = load_model(file);
-    EXPECT_EQ(m.num_segments(), 10) << file;
-    EXPECT_EQ(m.num_joints(), 9) << file;
+    const bool extremities = dof == 37;
+    EXPECT_EQ(m.num_segments(), extremities ? 14 : 10) << file;
+    EXPECT_EQ(m.num_joints(), extremities ? 13 : 9) << file;
     EXPECT_EQ(m.degrees_of_freedom(), dof) << file;
     EXPECT_EQ(m.segments[m.root].name, "torso");
     for (const char* s : {"torso", "head", "left_upper_arm", "right_upper_arm", "left_lower_arm", "right_lower_arm",
@@ -492,13 +494,18 @@ TEST(ShippedModels, BodiesHaveTheNamedJointsAndSites) {
       EXPECT_GE(m.joint_index(j), 0) << file << " " << j;
     std::set<std::string> sites;
     for (const Site& s : m.sites) sites.insert(s.name);
-    EXPECT_EQ(sites, (std::set<std::string>{"pelvis", "thorax", "head", "left_wrist", "right_wrist", "left_ankle",
-                                             "right_ankle"}))
-        << file;
-    const JointType limb = dof == 25 ? JointType::spherical : JointType::hardy_spicer;
+    if (extremities) {  // wrists and ankles are joints
+      EXPECT_EQ(sites, (std::set<std::string>{"pelvis", "thorax", "head"})) << file;
+      for (const char* j : {"left_wrist", "right_wrist", "left_ankle", "right_ankle"}) EXPECT_GE(m.joint_index(j), 0) << j;
+    } else {
+      EXPECT_EQ(sites, (std::set<std::string>{"pelvis", "thorax", "head", "left_wrist", "right_wrist", "left_ankle",
+                                               "right_ankle"}))
+          << file;
+    }
+    const JointType limb = extremities ? JointType::spherical : JointType::hardy_spicer;
     EXPECT_EQ(m.joints[m.joint_index("left_shoulder")].type, limb);
     EXPECT_EQ(m.joints[m.joint_index("right_hip")].type, limb);
-    EXPECT_EQ(m.joints[m.joint_index("neck")].type, dof == 25 ? JointType::spherical : JointType::revolute);
+    EXPECT_EQ(m.joints[m.joint_index("neck")].type, extremities ? JointType::spherical : JointType::revolute);
     EXPECT_EQ(m.joints[m.joint_index("left_knee")].type, JointType::revolute);
     EXPECT_EQ(m.joints[m.joint_index("right_elbow")].type, JointType::revolute);
   }
@@ -615,7 +622,7 @@ TEST(BuiltinModels, ResolveFindsTheSourceTreeModels) {
   ASSERT_FALSE(path.empty());
   EXPECT_TRUE(std::filesystem::equivalent(path, std::string(KCGMM_SOURCE_DIR) + "/models/hand.yaml"));
   EXPECT_EQ(resolve_model("hand").num_segments(), 16);
-  EXPECT_EQ(resolve_model("body").degrees_of_freedom(), 25);
+  EXPECT_EQ(resolve_model("body").degrees_of_freedom(), 37);
   EXPECT_EQ(resolve_model("models/body19.yaml").degrees_of_freedom(), 19);  // a path
 }
 

@@ -1,0 +1,205 @@
+// kcgmm pipeline: footage to poses in one command — silhouettes (HSI background
+// subtraction) → visual hull (carve) → tracking → poses, and with --truth the
+// evaluation, and with --report the HTML report.
+#include "commands.hpp"
+#include "prior_options.hpp"
+#include "progress.hpp"
+
+#include <kcgmm/camera.hpp>
+#include <kcgmm/carve.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/eval.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/initialize.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/report.hpp>
+#include <kcgmm/silhouette.hpp>
+#include <kcgmm/track.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+namespace kcgmm::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PipelineArgs {
+  std::string cameras, images, background, silhouettes, init, out, truth;
+  std::string model = "body", m_step = "default", relative_to = "pelvis";
+  std::vector<double> bounds;
+  CarveOptions carve;
+  SilhouetteOptions silhouette;
+  TrackOptions track;
+  bool report = false, quiet = false, no_calibrate = false;
+};
+
+std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
+  if (b.empty()) return std::nullopt;
+  if (b.size() != 6) throw OptionError("--bounds needs 6 numbers: xmin ymin zmin xmax ymax zmax");
+  Bounds out{Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5])};
+  if (!(out.min.array() < out.max.array()).all()) throw OptionError("--bounds: every min must be below its max");
+  return out;
+}
+
+void run_pipeline(PipelineArgs& a) {
+  const bool from_images = !a.images.empty();
+  if (from_images == !a.silhouettes.empty())
+    throw OptionError("give either --images with --background (silhouettes are extracted) or --silhouettes");
+  if (from_images && a.background.empty()) throw OptionError("--images needs --background");
+  Model model = resolve_model(a.model);
+  a.track.em.m_step = parse_m_step(a.m_step);
+  if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
+  a.carve.validate();
+  a.silhouette.validate();
+  const std::optional<Bounds> bounds = parse_bounds(a.bounds);
+  // Everything that can fail on the inputs is read before any output is made.
+  const std::vector<Camera> cameras = read_cameras(a.cameras);
+  const PoseRecord init = read_pose_file(a.init);
+  if (!a.no_calibrate && needs_joint_fit(model, init)) model = calibrate_lengths(model, init.joints);
+  const Pose start = initial_pose(model, init, a.init);
+  std::optional<std::vector<PoseRecord>> truth;
+  if (!a.truth.empty()) truth = read_poses(a.truth);
+
+  const fs::path out(a.out);
+  std::error_code error;
+  fs::create_directories(out, error);
+  if (error) throw InputError(a.out, "cannot create output folder: " + error.message());
+  char line[512];
+
+  // 1. Silhouettes.
+  std::string silhouettes = a.silhouettes;
+  if (from_images) {
+    silhouettes = (out / "silhouettes").string();
+    Progress progress("silhouettes", a.quiet);
+    const auto r = extract_silhouettes(a.images, a.background, silhouettes, a.silhouette,
+                                       [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+    for (const Camera& c : cameras)
+      if (std::find(r.cameras.begin(), r.cameras.end(), c.name) == r.cameras.end())
+        throw InputError((fs::path(a.images) / c.name).string(),
+                         "camera " + c.name + " of " + a.cameras + " has no image folder");
+    std::snprintf(line, sizeof line, "%zu masks of %zu cameras, subject %.2f %% of a frame, %.2f s -> %s", r.frames,
+                  r.cameras.size(), 100 * r.mean_subject_fraction, r.seconds, silhouettes.c_str());
+    progress.summary(line);
+  }
+
+  // 2. Visual hull.
+  const std::string frames_dir = (out / "frames").string();
+  {
+    Progress progress("carve", a.quiet);
+    const auto r = carve_sequence(cameras, silhouettes, frames_dir, bounds, a.carve,
+                                  [&](const CarveFrameReport&, std::size_t done, std::size_t total) {
+                                    progress.update(done, total);
+                                  });
+    double voxels = 0;
+    for (const auto& f : r.frames) voxels += static_cast<double>(f.carve.occupied_voxels);
+    std::snprintf(line, sizeof line, "%zu frames, %.0f voxels per frame at %.3g m, grid %dx%dx%d%s, %.2f s -> %s",
+                  r.frames.size(), r.frames.empty() ? 0.0 : voxels / r.frames.size(), a.carve.voxel_size, r.dims[0],
+                  r.dims[1], r.dims[2], r.default_bounds ? " (common view)" : "", r.seconds, frames_dir.c_str());
+    progress.summary(line);
+  }
+
+  // 3. Tracking, streamed frame by frame.
+  const fs::path poses = out / "poses.jsonl";
+  TrackSummary summary;
+  {
+    const auto frames = open_frames(frames_dir);
+    PoseWriter writer(poses.string());
+    Progress progress("track", a.quiet);
+    summary = track(
+        model, *frames, start, a.track,
+        [&](const FrameResult& r) {
+          writer.write(make_record(model, r, static_cast<long>(r.index)));
+          if (!a.quiet)
+            for (const auto& w : r.report.warnings)
+              if (r.empty || w.rfind("not converged", 0) != 0)
+                std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+        },
+        [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+    std::snprintf(line, sizeof line, "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
+                  summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
+                  summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
+    progress.summary(line);
+  }
+
+  // 4. Evaluation and report.
+  const std::vector<PoseRecord> estimate = read_poses(poses.string());
+  if (truth) {
+    EvalOptions options;
+    options.relative_to = a.relative_to;
+    options.truth_name = a.truth;
+    options.estimate_name = poses.string();
+    const EvalReport report = evaluate(*truth, estimate, options);
+    std::ofstream json(out / "eval.json");
+    json << to_json(report) << "\n";
+    if (!json) throw InputError((out / "eval.json").string(), "write failed");
+    std::printf("%s", format_table(report).c_str());
+  }
+  if (a.report) {
+    const auto frames = open_frames(frames_dir);
+    ReportInputs inputs;
+    inputs.model = &model;
+    inputs.estimate = estimate;
+    inputs.truth = truth;
+    inputs.frames = frames.get();
+    inputs.poses_name = poses.string();
+    inputs.truth_name = a.truth;
+    inputs.frames_name = frames_dir;
+    ReportOptions options;
+    const fs::path html = out / "report.html";
+    write_report(inputs, options, html.string());
+    std::printf("report: %s\n", fs::absolute(html).c_str());
+  }
+}
+
+void add_pipeline(CLI::App& app) {
+  auto a = std::make_shared<PipelineArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "pipeline",
+      "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png against BACKGROUND/<camera>.png (as `kcgmm\n"
+      "silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
+      "tracking from --init (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
+      "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
+      "relative to --relative-to); with --report OUT/report.html.");
+  cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
+  cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png");
+  cmd->add_option("--background", a->background, "empty-scene images: <camera>.png");
+  cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
+  cmd->add_option("--init", a->init, "start pose for the first frame: a pose JSON object, or one with only \"joints\"")
+      ->required();
+  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
+  cmd->add_option("--voxel", a->carve.voxel_size, "voxel edge (m)")->capture_default_str();
+  cmd->add_option("--bounds", a->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
+      ->expected(6);
+  cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--m-step", a->m_step, "M-step: 'default' or 'paper'")->capture_default_str();
+  add_prior_options(cmd, a->track.em);
+  cmd->add_option("--max-iterations", a->track.em.max_iterations, "EM iterations per frame at most")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
+  cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
+  cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
+      ->capture_default_str();
+  cmd->add_flag("--no-calibrate", a->no_calibrate,
+                "with an init of joints only: keep the model's segment lengths (default: scaled to them)");
+  cmd->add_flag("--report", a->report, "also write OUT/report.html");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress or summaries on stderr");
+  cmd->callback([a] {
+    a->carve.threads = a->track.em.threads;
+    run_pipeline(*a);
+  });
+}
+
+}  // namespace
+
+KCGMM_COMMAND(pipeline, add_pipeline);
+
+}  // namespace kcgmm::cli

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Body accuracy per clip (issue 3): every clip in ../shared/data/mocap/ drives the
+# MakeHuman body in the synthetic 4-camera rig (`kcgmm synth body`), its rendered
+# silhouettes are carved at 2 cm (`kcgmm carve`), the body model is tracked from
+# frame 0's joints only (`kcgmm track --model body --init init.json`) and scored
+# against the posed MakeHuman skeleton (`kcgmm eval --relative-to pelvis`).
+# With --images the walk is also run from colour images through
+# `kcgmm pipeline` (HSI silhouettes extracted, not the rendered masks).
+#
+#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR]
+#
+# Prints a Markdown table (cm; lost = mean joint error > 15 cm) and leaves every
+# run's files under DIR (default body-accuracy/). Needs a built ./build/bin/kcgmm
+# (bash scripts/build.sh). Takes a few minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+K=${KCGMM:-./build/bin/kcgmm}
+OUT=body-accuracy
+IMAGES=0
+CLIPS="walk run kick cmu131 cmu01"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --images) IMAGES=1 ;;
+    --clips) CLIPS="$2"; shift ;;
+    --out) OUT="$2"; shift ;;
+    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR]" >&2; exit 2 ;;
+  esac
+  shift
+done
+[[ -x $K ]] || { echo "$K not found: run bash scripts/build.sh first" >&2; exit 1; }
+M=../shared/data/mocap
+declare -A FILE=(
+  [walk]="$M/bandai-namco/dataset-2_walk_normal_001.bvh"
+  [run]="$M/bandai-namco/dataset-2_run_normal_001.bvh"
+  [kick]="$M/bandai-namco/dataset-1_kick_normal_001.bvh"
+  [cmu131]="$M/cmu/131_02.bvh"
+  [cmu01]="$M/cmu/01_01.bvh"
+)
+declare -A EXTRA=([cmu01]="--first 1")  # CMU 01_01's frame 0 is the converter's T-pose
+declare -A LABEL=(
+  [walk]="Bandai walk" [run]="Bandai run" [kick]="Bandai kick" [cmu131]="CMU 131_02" [cmu01]="CMU 01_01 (jumps, turns)"
+)
+PY=/usr/bin/python3
+mkdir -p "$OUT"
+row() {  # label dir seconds
+  "$PY" - "$1" "$2/eval.json" "$3" <<'EOF'
+import json, sys
+label, path, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
+r = json.load(open(path))
+a, rel = r["joint_error"], r.get("relative_joint_error") or {}
+frames = r["frames"]["evaluated"]
+print(f"| {label} | {frames} | {100*a['mean']:.2f} | {100*a['rms']:.2f} | {100*a['p95']:.2f} | "
+      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {frames/seconds:.0f} |")
+EOF
+}
+echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | track frames/s |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for clip in $CLIPS; do
+  d="$OUT/$clip"
+  rm -rf "$d"
+  # shellcheck disable=SC2086
+  "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
+  "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
+  start=$(date +%s.%N)
+  "$K" track --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q
+  seconds=$(echo "$(date +%s.%N) - $start" | bc)
+  "$K" eval --truth "$d/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
+  row "${LABEL[$clip]}" "$d" "$seconds"
+done
+if [[ $IMAGES == 1 ]]; then
+  d="$OUT/walk-images"
+  rm -rf "$d"
+  "$K" synth body --motion "${FILE[walk]}" --out "$d/capture" -q
+  start=$(date +%s.%N)
+  "$K" pipeline --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
+    --init "$d/capture/init.json" --out "$d" --quiet > /dev/null
+  seconds=$(echo "$(date +%s.%N) - $start" | bc)
+  "$K" eval --truth "$d/capture/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
+  row "Bandai walk, from colour images (pipeline)" "$d" "$seconds"
+fi
