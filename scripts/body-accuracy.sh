@@ -7,7 +7,7 @@
 # With --images the walk is also run from colour images through
 # `kcgmm pipeline` (HSI silhouettes extracted, not the rendered masks).
 #
-#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR]
+#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"]
 #
 # Prints a Markdown table (cm; lost = mean joint error > 15 cm) and leaves every
 # run's files under DIR (default body-accuracy/). Needs a built ./build/bin/kcgmm
@@ -18,12 +18,14 @@ K=${KCGMM:-./build/bin/kcgmm}
 OUT=body-accuracy
 IMAGES=0
 CLIPS="walk run kick cmu131 cmu01"
+TRACK_ARGS=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --images) IMAGES=1 ;;
     --clips) CLIPS="$2"; shift ;;
     --out) OUT="$2"; shift ;;
-    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR]" >&2; exit 2 ;;
+    --track-args) TRACK_ARGS="$2"; shift ;;
+    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -62,7 +64,8 @@ for clip in $CLIPS; do
   "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
   "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
   start=$(date +%s.%N)
-  "$K" track --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q
+  # shellcheck disable=SC2086
+  "$K" track --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
   row "${LABEL[$clip]}" "$d" "$seconds"
@@ -73,7 +76,7 @@ if [[ $IMAGES == 1 ]]; then
   "$K" synth body --motion "${FILE[walk]}" --out "$d/capture" -q
   start=$(date +%s.%N)
   "$K" pipeline --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
-    --init "$d/capture/init.json" --out "$d" --quiet > /dev/null
+    --init "$d/capture/init.json" --out "$d" --quiet $TRACK_ARGS > /dev/null
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/capture/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
   row "Bandai walk, from colour images (pipeline)" "$d" "$seconds"
