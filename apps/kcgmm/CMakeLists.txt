@@ -6,3 +6,10 @@ set_target_properties(kcgmm-cli PROPERTIES OUTPUT_NAME kcgmm)
 target_link_libraries(kcgmm-cli PRIVATE kcgmm CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(kcgmm-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 install(TARGETS kcgmm-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The one-command body pipeline, end to end through the CLI (tests/pipeline).
+if(KCGMM_BUILD_TESTS)
+  add_test(NAME pipeline_cli_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pipeline/pipeline_cli_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -66,6 +66,9 @@ void run_pipeline(PipelineArgs& a) {
   const Pose start = initial_pose(model, init, a.init);
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
+  if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
+  if (from_images && !fs::is_directory(a.images)) throw InputError(a.images, "not a directory (expected <camera>/<frame>.png)");
+  if (from_images && !fs::is_directory(a.background)) throw InputError(a.background, "not a directory (expected <camera>.png)");
 
   const fs::path out(a.out);
   std::error_code error;
