@@ -125,7 +125,7 @@ def derive_hand(mh):
     """Right hand (MakeHuman .R: the character's right is -X). Hand frame:
     origin at the palm centre, +y from the wrist joint to the middle-finger MCP,
     +x toward the thumb side (little MCP → index MCP, made ⟂ y), +z = x × y, the
-    palmar side (the rest-pose fingers curl toward +z). Metres."""
+    palmar side (the rest-pose fingers flex toward +z). Metres."""
     wrist = mh.joint("r-hand")
     mcp = {f: mh.joint("r-finger-%d-1" % f) for f in range(1, 6)}
     y = unit(mcp[3] - wrist)

@@ -60,7 +60,10 @@ struct ImageLimits {
 // (1: grey, 3: RGB; alpha is composited on black). Throws InputError(path, ...).
 Image read_png(const std::string& path, int channels, const ImageLimits& limits = {});
 // Writes an 8-bit grey or RGB PNG to `path`.tmp, then renames it over `path`.
-void write_png(const std::string& path, const Image& image);
+// fast: libpng's PNG_IMAGE_FLAG_FAST (little filtering, fast deflate) for
+// intermediate frames — with sensor noise the default deflate took 60% of a
+// synthetic 4-camera frame.
+void write_png(const std::string& path, const Image& image, bool fast = false);
 
 struct SilhouetteOptions {
   double chroma_threshold = 0.12;     // Δc above this: subject (colour changed)

@@ -44,7 +44,7 @@ Image read_png(const std::string& path, int channels, const ImageLimits& limits)
   return image;
 }
 
-void write_png(const std::string& path, const Image& image) {
+void write_png(const std::string& path, const Image& image, bool fast) {
   if ((image.channels != 1 && image.channels != 3) || image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != image.size() * image.channels)
     throw InputError(path, "write_png: image must be a non-empty 8-bit grey or RGB image");
@@ -54,6 +54,7 @@ void write_png(const std::string& path, const Image& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = image.channels == 1 ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
+  if (fast) png.flags = PNG_IMAGE_FLAG_FAST;
   const std::string tmp = path + ".tmp";
   if (!png_image_write_to_file(&png, tmp.c_str(), 0, image.pixels.data(), 0, nullptr)) {
     const std::string why = std::string("cannot write PNG: ") + png.message;

@@ -42,6 +42,13 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
   }
 }
 
+void make_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir, "cannot create directory: " + ec.message());
+  if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir, "exists and is not a directory");
+}
+
 std::uint64_t file_size_or_throw(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);

@@ -17,6 +17,10 @@ std::string errno_text();
 // or interrupted write never leaves a half file. Throws InputError(path, ...).
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
 
+// Creates `dir` and its parents; throws InputError(dir, ...) when that fails
+// or `dir` exists and is not a directory.
+void make_directory(const std::string& dir);
+
 // The file's size in bytes; throws InputError(path, ...) when it cannot be read.
 std::uint64_t file_size_or_throw(const std::string& path);
 

@@ -30,9 +30,6 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& vertices, const std::v
 // Lambert shading of per-vertex base colours.
 std::vector<Vec3> shade_vertices(const std::vector<Vec3>& normals, const std::vector<Vec3>& base, const SceneOptions& scene);
 
-// write_png with libpng's fast flag (bigger files, several times faster on noisy frames).
-void write_png_fast(const std::string& path, const Image& image);
-
 // The 15 HumanEva joint names, in the order truth lines list them.
 const std::vector<std::string>& humaneva_names();
 

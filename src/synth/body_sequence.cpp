@@ -1,4 +1,5 @@
 // `kcgmm synth body`: a clip retargeted onto a body, rendered into a camera ring.
+#include "io/file_util.hpp"
 #include "body_internal.hpp"
 
 #include <kcgmm/error.hpp>
@@ -35,12 +36,7 @@ std::string frame_png(std::size_t index) {
   return buf;
 }
 
-void make_directory(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir.string(), "cannot create directory: " + ec.message());
-  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "exists and is not a directory");
-}
+void make_directory(const fs::path& dir) { io::make_directory(dir.string()); }
 
 // Our own six-digit frames beyond `count`, and camera folders C<n> of an earlier
 // run with more cameras (`kcgmm silhouettes` takes every sub-folder for a camera).
@@ -395,7 +391,7 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
         fraction[k] += double(count) / mask.size() / C;
         border[k] |= touches;
         empty[k] += count == 0;
-        body_detail::write_png_fast((out / "silhouettes" / report.cameras[c].name / frame_png(k)).string(), mask);
+        write_png((out / "silhouettes" / report.cameras[c].name / frame_png(k)).string(), mask, /*fast=*/true);
         if (!options.images) continue;
         Image image = backgrounds[c];
         Image shade_mask(mask.width, mask.height, 1, 0);
@@ -415,7 +411,7 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
             image.pixels[i] = static_cast<std::uint8_t>(std::clamp(v, 0L, 255L));
           }
         }
-        body_detail::write_png_fast((out / "images" / report.cameras[c].name / frame_png(k)).string(), image);
+        write_png((out / "images" / report.cameras[c].name / frame_png(k)).string(), image, /*fast=*/true);
       }
       const std::string src = fs::path(clip.file).filename().string() + "#" + std::to_string(clip_frames[k]);
       lines[k] = joints_line(k, source->model_name(), src, f.joints, source->model(), source->model() ? &f.pose : nullptr);

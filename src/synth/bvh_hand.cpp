@@ -9,7 +9,7 @@
 //
 // 1. Wrist frame. In WRIST's local frame the fingers point along −x (wrist to
 //    middle MCP is (−1.07, 0.02, 0.04)), the thumb and index lie on +y, and
-//    the fingers curl toward −z. That is a mirror image of a right hand (for a
+//    the fingers flex toward −z. That is a mirror image of a right hand (for a
 //    right hand palmar = thumb-side × finger direction = +y × −x = +z): the file
 //    comes from Unity, whose axes are left-handed. Our palm frame (hand.yaml:
 //    fingers +y, thumb side +x, palmar +z) is therefore

@@ -1,4 +1,5 @@
 // Writing a synthetic sequence: binvox frames, truth poses and the start pose.
+#include "io/file_util.hpp"
 #include <kcgmm/error.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
@@ -38,12 +39,7 @@ std::string frame_name(long index) {
   return buf;
 }
 
-void make_directory(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir.string(), "cannot create directory: " + ec.message());
-  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "exists and is not a directory");
-}
+void make_directory(const fs::path& dir) { io::make_directory(dir.string()); }
 
 // Frames left by an earlier, longer run would be read as part of this sequence:
 // remove our own six-digit frame files beyond the new count (nothing else).

@@ -112,9 +112,7 @@ Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& tar
 }
 
 Pose initial_pose(const Model& model, const PoseRecord& record, const std::string& file) {
-  bool all_segments = !record.segments.empty();
-  for (const auto& s : model.segments) all_segments = all_segments && record.segments.count(s.name) > 0;
-  if (all_segments || record.joints.empty()) return pose_from_record(model, record, file);
+  if (!needs_joint_fit(model, record)) return pose_from_record(model, record, file);
   try {
     return pose_from_points(model, record.joints);
   } catch (const OptionError& e) {
