@@ -11,21 +11,10 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
+import { makeFail, parseArgs } from './cli.mjs';
 
-function fail(message) {
-  console.error(`gltf_three_test: FAIL: ${message}`);
-  process.exit(1);
-}
-
-const args = { models: [] };
-for (let i = 2; i < process.argv.length; ++i) {
-  const a = process.argv[i];
-  if (a.startsWith('--')) args[a.slice(2)] = process.argv[++i];
-  else args.models.push(a);
-}
-for (const key of ['kcgmm', 'fixture', 'modules', 'work'])
-  if (!args[key]) fail(`missing --${key} (usage: --kcgmm BIN --fixture BIN --modules NODE_MODULES --work DIR [MODEL...])`);
-if (args.models.length === 0) args.models = ['hand', 'arm'];
+const fail = makeFail('gltf_three_test');
+const args = parseArgs(fail, ['hand', 'arm']);
 
 const loaderPath = join(args.modules, 'three/examples/jsm/loaders/GLTFLoader.js');
 const threePath = join(args.modules, 'three/build/three.module.js');
