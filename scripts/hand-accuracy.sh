@@ -3,7 +3,8 @@
 # random motions (seeds 1 and 2) and the ManipNet finger motion capture (4000
 # frames), all at 0.5 cm voxels, tracked from the frame-0 truth. Long (minutes):
 # a benchmark, not a test.
-# Usage: scripts/hand-accuracy.sh [KCGMM_BINARY] [OUT_DIR]
+# Usage: [TRACK_ARGS="--joint-limit-sigma 0"] scripts/hand-accuracy.sh [KCGMM_BINARY] [OUT_DIR]
+# TRACK_ARGS: extra `kcgmm track` options for every row (e.g. the limits off).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 K=${1:-build/bin/kcgmm}
@@ -13,7 +14,7 @@ run() {  # name, synth motion args..., then --m-step value via M env
   local name=$1; shift
   "$K" synth hand --out "$OUT/$name" "$@" -q
   "$K" track --model hand --frames "$OUT/$name/frames" --init "$OUT/$name/init.json" \
-    --out "$OUT/$name/poses-${M}.jsonl" --m-step "$M" -q
+    --out "$OUT/$name/poses-${M}.jsonl" --m-step "$M" -q ${TRACK_ARGS:-}
   "$K" eval --truth "$OUT/$name/truth.jsonl" --poses "$OUT/$name/poses-${M}.jsonl" --json > "$OUT/$name/eval-${M}.json"
   /usr/bin/python3 - "$OUT/$name/eval-${M}.json" "$name" "$M" <<'PY'
 import json, sys
