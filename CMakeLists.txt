@@ -44,7 +44,7 @@ if(KCGMM_BUILD_TESTS)
 endif()
 
 # kcgmm_add_test(NAME source.cpp...): a GoogleTest program run by CTest from the
-# source root, so tests find ../shared/data and models/ by relative path.
+# source root, so tests find data and models/ by relative path.
 function(kcgmm_add_test name)
   if(NOT KCGMM_BUILD_TESTS)
     return()

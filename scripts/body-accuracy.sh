@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Body accuracy per clip (issue 3): every clip in ../shared/data/mocap/ drives the
+# Body accuracy per clip (issue 3): every clip in data/mocap/ drives the
 # MakeHuman body in the synthetic 4-camera rig (`kcgmm synth body`), its rendered
 # silhouettes are carved at 2 cm (`kcgmm carve`), the body model is tracked from
 # frame 0's joints only (`kcgmm track --model body --init init.json`) and scored
@@ -30,7 +30,7 @@ while [[ $# -gt 0 ]]; do
   shift
 done
 [[ -x $K ]] || { echo "$K not found: run bash scripts/build.sh first" >&2; exit 1; }
-M=../shared/data/mocap
+M=data/mocap
 declare -A FILE=(
   [walk]="$M/bandai-namco/dataset-2_walk_normal_001.bvh"
   [run]="$M/bandai-namco/dataset-2_run_normal_001.bvh"

@@ -6,7 +6,7 @@ the MakeHuman neutral adult mesh and skeleton (CC0), reproducibly.
     /usr/bin/python3 scripts/derive_models.py --write models  # (re)write the YAML files
     /usr/bin/python3 scripts/derive_models.py --check models  # exit 1 if they differ
 
-Inputs (../shared/data/mesh/makehuman by default, --data to change):
+Inputs (data/mesh/makehuman by default, --data to change):
   base.obj          19158 vertices in decimetres, Y up, character facing +Z, its
                     right side at -X; group `body` is the skin; each `joint-*` group
                     is a small cube whose centroid is a joint centre.
@@ -26,7 +26,7 @@ import numpy as np
 
 DM = 0.1  # decimetres → metres
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_DATA = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "data", "mesh", "makehuman"))
+DEFAULT_DATA = os.path.normpath(os.path.join(HERE, "..", "data", "mesh", "makehuman"))
 
 
 # --- reading MakeHuman --------------------------------------------------------

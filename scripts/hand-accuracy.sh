@@ -28,4 +28,4 @@ M=default run wave --motion wave
 M=paper run wave --motion wave
 M=default run random-1 --motion random --seed 1
 M=default run random-2 --motion random --seed 2
-M=default run manipnet --motion ../shared/data/hand/manipnet/cup1_rightHand.bvh
+M=default run manipnet --motion data/hand/manipnet/cup1_rightHand.bvh

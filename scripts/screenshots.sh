@@ -39,11 +39,11 @@ copy "$shots/demo-page-top.png" demo-report.png
 copy "$shots/demo-plot-error-time.png" demo-error-over-time.png
 copy "$shots/demo-render.png" demo-render.png
 
-# 2. A body clip (run from the source root: the clip is ../shared/data/...).
+# 2. A body clip (run from the source root: the clip is data/...).
 cd "$root"
 clip=$work/body
 rm -rf "$clip"
-"$k" synth body --motion ../shared/data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh --out "$clip" \
+"$k" synth body --motion data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh --out "$clip" \
     --frames 10 --no-images -q
 "$k" carve --cameras "$clip/cameras.json" --silhouettes "$clip/silhouettes" --voxel 0.02 --min-views 4 \
     --out "$clip/frames" --quiet

@@ -56,7 +56,7 @@ void add_synth_hand(CLI::App& synth) {
       "OUT/init.json (frame 0's truth, the start pose for kcgmm track --init). Units: metres and degrees.\n"
       "Motions: wave (fingers bend 0-90 degrees in a wave while the palm rotates +-40 degrees; fist twice),\n"
       "random (smooth random motion within each joint's range, from --seed), or a ManipNet hand BVH file\n"
-      "(e.g. ../shared/data/hand/manipnet/cup1_rightHand.bvh) retargeted onto the model.");
+      "(e.g. data/hand/manipnet/cup1_rightHand.bvh) retargeted onto the model.");
   cmd->add_option("--out", args->out, "Output directory (created if needed)")->required();
   cmd->add_option("--frames", args->options.frames,
                   "Number of frames (default: 430 for wave and random; all frames of a BVH clip, else its first N)");

@@ -13,7 +13,7 @@
 // Frame numbers are output indices 0..M−1, the PNG names.
 //
 // Two bodies:
-//   mesh  (default) The MakeHuman neutral adult (shared/data/mesh/makehuman:
+//   mesh  (default) The MakeHuman neutral adult (data/mesh/makehuman:
 //         base.obj's group `body`, default.mhskel, default_weights.mhw), its
 //         skeleton posed from the clip (BvhRetargeter) and skinned by linear
 //         blend skinning. Truth: the posed MakeHuman skeleton's joints, i.e. the
@@ -174,7 +174,7 @@ struct MakeHumanBody {
 // inconsistent: a bone whose parent is unknown or comes in a cycle, a joint
 // or weight that names a vertex outside the mesh, a skin vertex without weight.
 MakeHumanBody load_makehuman(const std::string& directory);
-// KCGMM_MAKEHUMAN_DIR when set, else the shared data folder beside the source tree.
+// KCGMM_MAKEHUMAN_DIR when set, else data/mesh/makehuman in the source tree.
 std::string default_makehuman_directory();
 
 // Bone b's world rotation relative to rest (G_b) and posed head (p_b).

@@ -165,7 +165,7 @@ TEST(CamerasJson, RoundTripIsExact) {
 }
 
 TEST(CamerasJson, ReadsTheCaptureSample) {
-  const auto cameras = read_cameras("../shared/data/capture-sample/cameras.json");
+  const auto cameras = read_cameras("data/capture-sample/cameras.json");
   ASSERT_EQ(cameras.size(), 4u);
   EXPECT_EQ(cameras[0].name, "C1");
   EXPECT_EQ(cameras[3].name, "C4");

@@ -459,7 +459,7 @@ TEST(CarveSequence, WritesBinvoxFramesWhoseVoxelCentresAreTheCarvedOnes) {
 }
 
 TEST(CarveSample, CaptureSampleFrameHullIsBodySizedAndHoldsTheTrueJoints) {
-  const std::string root = "../shared/data/capture-sample/";
+  const std::string root = "data/capture-sample/";
   const auto cameras = read_cameras(root + "cameras.json");
   const Bounds bounds{Vec3(-1.5, 3.6, 0.0), Vec3(1.5, 6.6, 2.2)};
   Carver carver(cameras, bounds);

@@ -323,7 +323,7 @@ TEST(Evaluate, truth_without_segments_gives_no_segment_statistics) {
 TEST(Evaluate, capture_sample_truth_against_shifted_copy_read_from_disk) {
   // Real truth file (15 body joints, frames 0–39, made outside the project).
   // Estimate: frame 5 dropped, frames ≥ 10 moved by (3, 4, 0) cm → 5 cm per joint.
-  const std::vector<PoseRecord> truth = read_poses("../shared/data/capture-sample/truth.jsonl");
+  const std::vector<PoseRecord> truth = read_poses("data/capture-sample/truth.jsonl");
   ASSERT_EQ(truth.size(), 40u);
   std::vector<PoseRecord> est;
   for (PoseRecord r : truth) {

@@ -91,13 +91,13 @@ TEST(Poses, TruthRecordHasNoDiagnostics) {
 }
 
 TEST(Poses, ReadsTheCaptureSampleTruthWrittenByAnotherTool) {
-  const auto records = read_poses("../shared/data/capture-sample/truth.jsonl");
+  const auto records = read_poses("data/capture-sample/truth.jsonl");
   ASSERT_EQ(records.size(), 40u);
   for (std::size_t i = 0; i < records.size(); ++i) EXPECT_EQ(records[i].frame, long(i));
   EXPECT_EQ(records[0].joints.size(), 15u);
   EXPECT_EQ(records[0].joints.at("pelvis"), Vec3(0.01121, 5.43347, 0.93149));
   EXPECT_TRUE(records[0].segments.empty());
-  const PoseRecord init = read_pose_file("../shared/data/capture-sample/init_joints.json");
+  const PoseRecord init = read_pose_file("data/capture-sample/init_joints.json");
   EXPECT_EQ(init.frame, 0);
   EXPECT_EQ(init.joints.at("right_ankle"), Vec3(-0.02667, 5.52424, 0.11965));
 }

@@ -1,5 +1,5 @@
 // Tests of the BVH reader, forward kinematics, units and HumanEva joints, on the
-// real clips in ../shared/data and on small hand-written files.
+// real clips in data and on small hand-written files.
 #include <kcgmm/bvh.hpp>
 #include <kcgmm/error.hpp>
 
@@ -18,7 +18,7 @@
 namespace kcgmm {
 namespace {
 
-const std::string data = "../shared/data/";
+const std::string data = "data/";
 
 struct ClipFacts {
   std::string path;

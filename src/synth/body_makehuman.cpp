@@ -160,9 +160,9 @@ std::vector<int> MakeHumanBody::dominant_bones() const {
 std::string default_makehuman_directory() {
   if (const char* env = std::getenv("KCGMM_MAKEHUMAN_DIR"); env && *env) return env;
 #ifdef KCGMM_SOURCE_DIR
-  return std::string(KCGMM_SOURCE_DIR) + "/../shared/data/mesh/makehuman";
+  return std::string(KCGMM_SOURCE_DIR) + "/data/mesh/makehuman";
 #else
-  return "../shared/data/mesh/makehuman";
+  return "data/mesh/makehuman";
 #endif
 }
 

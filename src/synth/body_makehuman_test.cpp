@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kDir = "../shared/data/mesh/makehuman";
+const std::string kDir = "data/mesh/makehuman";
 
 const MakeHumanBody& body() {
   static const MakeHumanBody b = load_makehuman(kDir);

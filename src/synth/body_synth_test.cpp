@@ -19,13 +19,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kMocap = "../shared/data/mocap/";
+const std::string kMocap = "data/mocap/";
 const std::string kWalk = kMocap + "bandai-namco/dataset-2_walk_normal_001.bvh";
 const std::string kCmuWalk = kMocap + "cmu/131_02.bvh";
 const std::string kCmuJumps = kMocap + "cmu/01_01.bvh";
 
 const MakeHumanBody& body() {
-  static const MakeHumanBody b = load_makehuman("../shared/data/mesh/makehuman");
+  static const MakeHumanBody b = load_makehuman("data/mesh/makehuman");
   return b;
 }
 
@@ -213,7 +213,7 @@ TEST(SynthBody, ThreeFramesWriteTheWholeLayout) {
   ScratchDir dir("mesh");
   BodySynthOptions o;
   o.motion = kWalk;
-  o.makehuman = "../shared/data/mesh/makehuman";
+  o.makehuman = "data/mesh/makehuman";
   o.first = 10;
   o.every = 2;
   o.frames = 3;

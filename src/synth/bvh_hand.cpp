@@ -1,6 +1,6 @@
 // Retargeting ManipNet finger motion capture onto the hand model.
 //
-// The clip (shared/data/hand/manipnet/cup1_rightHand.bvh) has ROOT WRIST and, per
+// The clip (data/hand/manipnet/cup1_rightHand.bvh) has ROOT WRIST and, per
 // digit, a chain of 3-channel joints whose local frames are not those of our
 // segments (its rest pose, all rotations zero, is not a natural hand: the thumb
 // zig-zags and the MCP frames are rolled by about 180°). So we do not copy local

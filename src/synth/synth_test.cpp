@@ -24,7 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kDeg = std::numbers::pi / 180.0;
-const std::string kManipNet = "../shared/data/hand/manipnet/cup1_rightHand.bvh";
+const std::string kManipNet = "data/hand/manipnet/cup1_rightHand.bvh";
 
 class ScratchDir {
  public:
@@ -470,7 +470,7 @@ TEST_F(ManipNetFixture, FingersCurlTowardThePalmarSide) {
 
 TEST(BvhHandMotion, RejectsOtherClipsAndTooManyFrames) {
   try {
-    bvh_hand_motion(hand(), "../shared/data/mocap/cmu/131_02.bvh", 5);
+    bvh_hand_motion(hand(), "data/mocap/cmu/131_02.bvh", 5);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not a ManipNet hand"), std::string::npos) << e.what();

@@ -53,7 +53,7 @@ void print(const char* what, const EvalReport& r) {
 TEST(BodyTracking, MakeHumanWalkInTheSyntheticRigIsTrackedWithinSevenCentimetres) {
   test::ScratchDir dir("kcgmm_body_walk");
   BodySynthOptions synth;
-  synth.motion = "../shared/data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
+  synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
   synth.frames = 40;
   synth.images = false;
   const BodySynthReport made = synthesize_body(dir.file("capture"), synth);
@@ -70,7 +70,7 @@ TEST(BodyTracking, MakeHumanWalkInTheSyntheticRigIsTrackedWithinSevenCentimetres
 }
 
 TEST(BodyTracking, SharedCaptureSampleWorksUnchangedFromJointsOnlyInit) {
-  const std::string root = "../shared/data/capture-sample/";
+  const std::string root = "data/capture-sample/";
   test::ScratchDir dir("kcgmm_body_sample");
   const EvalReport r = carve_track_eval(root + "cameras.json", root + "silhouettes", root + "init_joints.json",
                                         root + "truth.jsonl", dir.path().string(), std::nullopt);

@@ -6,7 +6,7 @@
 # Usage: pipeline_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
-S=../shared/data/capture-sample
+S=data/capture-sample
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
