@@ -39,6 +39,9 @@ packages=(
   # docs/input-formats.md's .vdb example and scripts/format-examples.sh: writing
   # OpenVDB files from Python (pyopenvdb; pulls libboost-python/numpy).
   python3-openvdb
+  # tests/batch: CTest batch_parallel_test shards `kcgmm batch` with GNU parallel
+  # (docs/batch.md). Slurm is installed by scripts/slurm-local-test.sh only.
+  parallel
 )
 # export/ (and report/): node and npm for the tests that run three.js under Node.
 # Debian 12 gives nodejs 18 and npm 9. Only when missing: a machine with another

@@ -13,3 +13,15 @@ if(KCGMM_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pipeline/pipeline_cli_test.sh $<TARGET_FILE:kcgmm-cli>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+
+# kcgmm batch: killed and resumed, merged, failures recorded, bad manifests
+# refused (tests/batch); and sharded through GNU parallel when it is installed.
+if(KCGMM_BUILD_TESTS)
+  add_test(NAME batch_cli_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/batch/batch_cli_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  add_test(NAME batch_parallel_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/batch/batch_parallel_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(batch_parallel_test PROPERTIES SKIP_RETURN_CODE 77)
+endif()

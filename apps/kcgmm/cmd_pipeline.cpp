@@ -53,7 +53,6 @@ void run_pipeline(PipelineArgs& a) {
   if (from_images == !a.silhouettes.empty())
     throw OptionError("give either --images with --background (silhouettes are extracted) or --silhouettes");
   if (from_images && a.background.empty()) throw OptionError("--images needs --background");
-  Model model = resolve_model(a.model);
   a.track.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
   a.carve.validate();
@@ -61,9 +60,8 @@ void run_pipeline(PipelineArgs& a) {
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
   const std::vector<Camera> cameras = read_cameras(a.cameras);
-  const PoseRecord init = read_pose_file(a.init);
-  if (!a.no_calibrate && needs_joint_fit(model, init)) model = calibrate_lengths(model, init.joints);
-  const Pose start = initial_pose(model, init, a.init);
+  const StartingPoint start = starting_point(resolve_model(a.model), read_pose_file(a.init), a.init, !a.no_calibrate);
+  const Model& model = start.model;
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
   if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
@@ -113,12 +111,10 @@ void run_pipeline(PipelineArgs& a) {
   TrackSummary summary;
   {
     const auto frames = open_frames(frames_dir);
-    PoseWriter writer(poses.string());
     Progress progress("track", a.quiet);
-    summary = track(
-        model, *frames, start, a.track,
+    summary = track_to_file(
+        model, *frames, start.pose, a.track, poses.string(),
         [&](const FrameResult& r) {
-          writer.write(make_record(model, r, static_cast<long>(r.index)));
           if (!a.quiet)
             for (const auto& w : r.report.warnings)
               if (r.empty || w.rfind("not converged", 0) != 0)

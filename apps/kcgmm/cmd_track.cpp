@@ -26,7 +26,7 @@ struct TrackArgs {
 };
 
 void run_track(const TrackArgs& a) {
-  Model model = resolve_model(a.model);
+  const Model model = resolve_model(a.model);
   TrackOptions options = a.options;
   options.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
@@ -34,25 +34,19 @@ void run_track(const TrackArgs& a) {
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   const auto frames = open_frames(a.frames, read);
-  const PoseRecord init = read_pose_file(a.init);
-  if (!a.no_calibrate && needs_joint_fit(model, init)) {
-    CalibrationReport c;
-    model = calibrate_lengths(model, init.joints, {}, &c);
-    if (!a.quiet) {
-      std::string scales;
-      for (int i = 0; i < model.num_segments(); ++i)
-        if (c.scale[i] != 1.0) scales += " " + model.segments[i].name + " " + std::to_string(c.scale[i]).substr(0, 5);
-      std::fprintf(stderr, "track: segment lengths calibrated to the init joints:%s\n", scales.empty() ? " unchanged" : scales.c_str());
-    }
+  const StartingPoint start = starting_point(model, read_pose_file(a.init), a.init, !a.no_calibrate);
+  if (start.calibration && !a.quiet) {
+    std::string scales;
+    for (int i = 0; i < start.model.num_segments(); ++i)
+      if (start.calibration->scale[i] != 1.0)
+        scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
+    std::fprintf(stderr, "track: segment lengths calibrated to the init joints:%s\n", scales.empty() ? " unchanged" : scales.c_str());
   }
-  const Pose start = initial_pose(model, init, a.init);
-  PoseWriter writer(a.out);
   Progress progress("track", a.quiet);
   std::size_t empty = 0;
-  const TrackSummary summary = track(
-      model, *frames, start, options,
+  const TrackSummary summary = track_to_file(
+      start.model, *frames, start.pose, options, a.out,
       [&](const FrameResult& r) {
-        writer.write(make_record(model, r, static_cast<long>(r.index)));
         if (r.empty) ++empty;
         if (!a.quiet) {
           for (const auto& w : r.report.warnings)

@@ -13,6 +13,7 @@
 #include <kcgmm/poses.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
 
 namespace kcgmm {
@@ -55,5 +56,17 @@ struct CalibrationReport {
 };
 Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
                         const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+
+// The model and first-frame pose an init file gives, as `kcgmm track` uses
+// them: with an init of joints only (needs_joint_fit) and `calibrate`, the
+// segment lengths are first scaled to those joints (calibrate_lengths); then
+// initial_pose() places the model. Throws as initial_pose().
+struct StartingPoint {
+  Model model;
+  Pose pose;
+  std::optional<CalibrationReport> calibration;  // set when the lengths were calibrated
+};
+StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
+                             bool calibrate = true);
 
 }  // namespace kcgmm

@@ -58,4 +58,13 @@ using ProgressCallback = std::function<void(std::size_t done, std::size_t total)
 TrackSummary track(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress = {});
 
+// track() with every frame's record (make_record of poses.hpp) appended to the
+// JSON-lines file `out_path` as soon as the frame is done, and flushed, so an
+// interrupted run keeps every finished frame. The file is created (emptied)
+// before the first frame; `on_frame`, when given, is called after the frame's
+// line is written. What `kcgmm track`, `pipeline` and `batch` write.
+TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
+                           const TrackOptions& options, const std::string& out_path,
+                           const FrameCallback& on_frame = {}, const ProgressCallback& progress = {});
+
 }  // namespace kcgmm

@@ -18,6 +18,9 @@
 
 namespace kcgmm::report {
 
+// Text safe inside HTML elements and attribute values (& < > " ' escaped).
+std::string html_escape(const std::string& s);
+
 std::string base64(const std::uint8_t* data, std::size_t size);
 std::string base64(const std::vector<std::uint8_t>& data);
 // Little-endian float32 values, base64 (NaN for missing values).

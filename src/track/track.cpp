@@ -1,5 +1,6 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate).
 #include <kcgmm/error.hpp>
+#include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
 
 #include <chrono>
@@ -49,6 +50,20 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
+}
+
+TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
+                           const TrackOptions& options, const std::string& out_path, const FrameCallback& on_frame,
+                           const ProgressCallback& progress) {
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);
+  PoseWriter writer(out_path);
+  return track(
+      model, frames, start, options,
+      [&](const FrameResult& r) {
+        writer.write(make_record(model, r, static_cast<long>(r.index)));
+        if (on_frame) on_frame(r);
+      },
+      progress);
 }
 
 }  // namespace kcgmm

@@ -1,0 +1,119 @@
+// kcgmm batch: every sequence of a manifest (or this shard's), resumable, and
+// --merge: one summary table of all shards.
+#include "commands.hpp"
+
+#include <kcgmm/batch.hpp>
+#include <kcgmm/error.hpp>
+
+#include <cstdio>
+#include <memory>
+
+namespace kcgmm::cli {
+
+namespace {
+
+struct BatchArgs {
+  std::string manifest, out, shard = "0/1";
+  BatchOptions options;
+  bool merge = false, check = false, quiet = false;
+};
+
+// "I/N", 0 <= I < N.
+void parse_shard(const std::string& text, BatchOptions& options) {
+  const auto slash = text.find('/');
+  std::size_t used_i = 0, used_n = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    const std::string i = text.substr(0, slash), n = text.substr(slash + 1);
+    const long index = std::stol(i, &used_i), count = std::stol(n, &used_n);
+    if (used_i != i.size() || used_n != n.size() || index < 0 || count < 1) throw std::invalid_argument(text);
+    options.shard_index = static_cast<std::size_t>(index);
+    options.shard_count = static_cast<std::size_t>(count);
+  } catch (const std::logic_error&) {
+    throw OptionError("--shard '" + text + "': expected I/N with 0 <= I < N (0-based, e.g. 0/4 .. 3/4)");
+  }
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError("--shard '" + text + "': " + why);
+}
+
+void run(BatchArgs& a) {
+  parse_shard(a.shard, a.options);
+  if (const std::string why = a.options.validate(); !why.empty()) throw OptionError(why);
+  Manifest manifest;
+  try {
+    manifest = read_manifest(a.manifest);
+  } catch (const Error& e) {
+    // Nothing has run: exit 2, apart from 1 (some sequences failed).
+    std::fprintf(stderr, "kcgmm: error: %s\n", e.what());
+    throw CLI::RuntimeError(2);
+  }
+  if (a.check) {
+    std::printf("%s: %zu sequences, valid; shard %zu/%zu takes:", a.manifest.c_str(), manifest.sequences.size(),
+                a.options.shard_index, a.options.shard_count);
+    for (std::size_t i = a.options.shard_index; i < manifest.sequences.size(); i += a.options.shard_count)
+      std::printf(" %s", manifest.sequences[i].name.c_str());
+    std::printf("\n");
+    return;
+  }
+  if (a.merge) {
+    const MergeReport m = merge_batch(manifest, a.out);
+    if (!a.quiet)
+      std::fprintf(stderr, "batch: merged %zu sequences: %zu done, %zu failed, %zu incomplete, %zu missing -> %s, %s\n",
+                   m.rows.size(), m.done, m.failed, m.incomplete, m.missing, m.csv_path.c_str(), m.html_path.c_str());
+    if (m.done != m.rows.size()) throw CLI::RuntimeError(1);
+    return;
+  }
+  std::size_t finished = 0, mine = 0;
+  for (std::size_t i = a.options.shard_index; i < manifest.sequences.size(); i += a.options.shard_count) ++mine;
+  const BatchReport report = run_batch(manifest, a.out, a.options, [&](const BatchSequence& s, const SequenceOutcome* o) {
+    if (a.quiet) return;
+    if (!o) {
+      std::fprintf(stderr, "batch: %s (line %d) started\n", s.name.c_str(), s.line);
+      return;
+    }
+    ++finished;
+    char accuracy[64] = "";
+    if (o->joint_mean)
+      std::snprintf(accuracy, sizeof accuracy, ", mean joint error %.2f cm, %zu lost", 100 * *o->joint_mean, o->lost_frames);
+    if (o->status == SequenceStatus::failed)
+      std::fprintf(stderr, "batch: [%zu/%zu] %s FAILED: %s\n", finished, mine, s.name.c_str(), o->error.c_str());
+    else
+      std::fprintf(stderr, "batch: [%zu/%zu] %s %s: %zu frames, %.1f frames/s%s, %.2f s\n", finished, mine,
+                   s.name.c_str(), o->status == SequenceStatus::skipped ? "skipped (done before)" : "done", o->frames,
+                   o->track_seconds > 0 ? o->frames / o->track_seconds : 0.0, accuracy, o->seconds);
+    std::fflush(stderr);
+  });
+  if (!a.quiet)
+    std::fprintf(stderr, "batch: shard %zu/%zu: %zu sequences, %zu done, %zu skipped, %zu failed; %zu jobs x %d threads, %.2f s -> %s\n",
+                 a.options.shard_index, a.options.shard_count, report.sequences.size(), report.done, report.skipped,
+                 report.failed, std::min(a.options.jobs, std::max<std::size_t>(1, report.sequences.size())),
+                 report.threads_per_job, report.seconds, a.out.c_str());
+  if (report.failed > 0) throw CLI::RuntimeError(1);
+}
+
+void add_batch(CLI::App& app) {
+  auto a = std::make_shared<BatchArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "batch",
+      "Track every sequence of a manifest (CSV: name, model, frames or cameras + silhouettes or images + background,\n"
+      "init, optional truth and track options; docs/batch.md) into OUT/<name>/ (poses.jsonl, eval.json with truth,\n"
+      "status.json written last). A re-run skips finished sequences and restarts cut-off ones; a failed sequence is\n"
+      "recorded and the others go on. --shard I/N runs every N-th sequence from I (0-based: one Slurm array task).\n"
+      "--merge writes OUT/summary.csv and OUT/summary.html over all shards.\n"
+      "Exit: 0 all done, 1 some sequence failed (with --merge: not all done), 2 bad manifest (nothing run).");
+  cmd->add_option("--manifest", a->manifest, "Manifest CSV (relative paths are relative to its folder)")->required();
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--shard", a->shard, "I/N: this run takes sequences I, I+N, I+2N, ... (0-based)")->capture_default_str();
+  cmd->add_option("--jobs", a->options.jobs, "Sequences tracked side by side")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", a->options.threads, "Threads in all, split between the jobs (0: all)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--merge", a->merge, "Only merge: write OUT/summary.csv and OUT/summary.html");
+  cmd->add_flag("--check", a->check, "Only check the manifest and list this shard's sequences (nothing is written)");
+  cmd->add_flag("--quiet,-q", a->quiet, "No progress lines on stderr");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace
+
+KCGMM_COMMAND(batch, add_batch);
+
+}  // namespace kcgmm::cli

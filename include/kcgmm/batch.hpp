@@ -1,0 +1,143 @@
+// Batches: many independent sequences from one manifest, resumable, sharded
+// across machines (Slurm array tasks, GNU parallel jobs), merged into one table.
+//
+// The manifest is a CSV file (RFC 4180 quoting; blank lines and lines starting
+// with '#' are skipped), one sequence per row after the header:
+//   name        unique; the output folder OUT/<name> ([A-Za-z0-9._-], not . or ..)
+//   model       a built-in model name or a model file
+//   frames      voxel frames (a folder, a glob or one file), or
+//   cameras     cameras.json with either
+//     silhouettes   DIR/<camera>/<frame>.png masks, or
+//     images + background   colour frames and empty-scene images
+//                   (silhouettes extracted as `kcgmm silhouettes`, then carved)
+//   init        start pose for the first frame (a pose object, or joints only)
+//   truth       optional: true poses (JSON lines); the sequence is evaluated
+// and, optionally, any option of `kcgmm track` or `pipeline` by its flag name
+// without the dashes (m-step, max-iterations, tolerance, constraint-weight,
+// joint-limit-sigma, temporal-sigma, first, count, max-points, voxel-size,
+// vdb-grid, no-calibrate, voxel, min-views, bounds, relative-to); an empty cell
+// keeps the default. Relative paths are relative to the manifest's folder.
+// read_manifest() checks every row before anything runs: a missing column, an
+// unknown column, a duplicate name, a path that does not exist, an unknown
+// model or a bad option value is an InputError naming the manifest's line.
+//
+// Each sequence writes, in OUT/<name>/: poses.jsonl (streamed frame by frame),
+// eval.json (with truth), frames/ (when carved), silhouettes/ (from images),
+// log.txt (warnings), and last status.json, the completion marker
+// ("kcgmm.batch-status/1": status "done" or "failed" with the error). A re-run
+// skips every sequence whose marker says done for the same manifest row; any
+// other sequence (never started, cut off, failed, row changed) starts again
+// from its first frame. A failed sequence does not stop the others.
+#pragma once
+
+#include <kcgmm/carve.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/track.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+struct BatchSequence {
+  std::string name;
+  int line = 0;  // in the manifest file
+  std::string model;  // as written (resolved when read)
+  // Paths, resolved against the manifest's folder; empty when not given.
+  std::string frames, cameras, silhouettes, images, background, init, truth;
+  TrackOptions track;
+  FrameReadOptions read;
+  CarveOptions carve;
+  std::optional<Bounds> bounds;
+  bool calibrate = true;
+  // With truth: the reference joint of the relative error; "auto": pelvis
+  // when every truth and estimated frame has it; "": none.
+  std::string relative_to = "auto";
+  // The row's cells in header order, joined: a finished sequence is skipped
+  // only when this is unchanged.
+  std::string fingerprint;
+};
+
+struct Manifest {
+  std::string path;
+  std::vector<BatchSequence> sequences;
+};
+
+// Throws InputError(path, reason, line) for every problem named above.
+Manifest read_manifest(const std::string& path);
+
+struct BatchOptions {
+  // This run takes sequences shard_index, shard_index + shard_count, ... (0-based,
+  // in manifest order; Slurm's array index).
+  std::size_t shard_index = 0, shard_count = 1;
+  std::size_t jobs = 1;     // sequences tracked side by side
+  int threads = 0;          // in all (0: OpenMP's default), split between the jobs
+  std::string validate() const;
+};
+
+enum class SequenceStatus { done, skipped, failed };
+const char* to_string(SequenceStatus s);
+
+struct SequenceOutcome {
+  std::string name;
+  int line = 0;
+  SequenceStatus status = SequenceStatus::failed;
+  std::string error;        // when failed
+  std::size_t frames = 0;   // tracked
+  double track_seconds = 0; // tracking only
+  double seconds = 0;       // the whole sequence (silhouettes, carving, tracking, evaluation)
+  std::optional<double> joint_mean;  // m, with truth
+  std::size_t lost_frames = 0;       // with truth
+};
+
+struct BatchReport {
+  std::vector<SequenceOutcome> sequences;  // in manifest order, this shard's only
+  std::size_t done = 0, skipped = 0, failed = 0;
+  int threads_per_job = 1;
+  double seconds = 0;
+};
+
+// Called when a sequence starts (outcome == nullptr) and when it ends.
+using BatchCallback = std::function<void(const BatchSequence& sequence, const SequenceOutcome* outcome)>;
+
+// Runs this shard's sequences of `manifest` into out_dir (created), `jobs` at a
+// time. Callbacks come from the worker threads, one at a time.
+BatchReport run_batch(const Manifest& manifest, const std::string& out_dir, const BatchOptions& options,
+                      const BatchCallback& on_sequence = {});
+
+// ---------------------------------------------------------------------------
+// Merging: one row per manifest sequence, from the files of every shard.
+//
+// summary.csv columns (metres; empty when not applicable):
+//   name, status (done; failed; incomplete: started, no marker; stale: done
+//   for another manifest row; missing: never started), frames, joint_mean_m, joint_rms_m, joint_p95_m,
+//   relative_mean_m, relative_rms_m, relative_p95_m, lost_frames, fps (tracking),
+//   seconds (whole sequence), error.
+// summary.html: the same table (centimetres) and, per sequence, a plot of the
+// mean joint error per frame (with truth) or of the EM iterations per frame;
+// self-contained (inline CSS and SVG, no script, no network).
+struct SummaryRow {
+  std::string name, status, error;
+  std::size_t frames = 0;
+  std::optional<double> joint_mean, joint_rms, joint_p95, relative_mean, relative_rms, relative_p95;
+  std::optional<std::size_t> lost_frames;
+  std::optional<double> fps, seconds;
+  // The plotted series: per-frame mean joint error (m) or EM iterations.
+  std::vector<long> plot_frames;
+  std::vector<double> plot_values;
+  bool plot_is_error = false;
+};
+
+struct MergeReport {
+  std::vector<SummaryRow> rows;
+  std::size_t done = 0, failed = 0, incomplete = 0, missing = 0;  // incomplete counts stale too
+  std::string csv_path, html_path;
+};
+
+// Writes out_dir/summary.csv and out_dir/summary.html (each atomically).
+MergeReport merge_batch(const Manifest& manifest, const std::string& out_dir);
+
+}  // namespace kcgmm

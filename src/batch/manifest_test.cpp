@@ -1,0 +1,114 @@
+// The manifest is checked in full before anything runs: every bad row is an
+// InputError naming the manifest file and line.
+#include "io/test_scratch.hpp"
+
+#include <kcgmm/batch.hpp>
+#include <kcgmm/error.hpp>
+
+#include <gtest/gtest.h>
+
+namespace kcgmm {
+namespace {
+
+class ManifestTest : public ::testing::Test {
+ protected:
+  test::ScratchDir dir{"kcgmm_manifest_test"};
+  void SetUp() override {
+    dir.write("seq/frames/000000.xyz", "0 0 0\n0.01 0 0\n");
+    dir.write("seq/init.json", "{}\n");
+  }
+  // The message of the InputError that reading `csv` throws (empty: none).
+  std::string error_of(const std::string& csv) {
+    const std::string path = dir.write("m.csv", csv);
+    try {
+      read_manifest(path);
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
+  const std::string path = dir.write("m.csv",
+                                     "# a comment\n"
+                                     "name,model,frames,init,max-iterations,tolerance,no_calibrate\n"
+                                     "a,hand,seq/frames,seq/init.json,7,1e-5,true\n"
+                                     "\n"
+                                     "\"b\", body ,seq/frames,seq/init.json,,,\n");
+  const Manifest m = read_manifest(path);
+  ASSERT_EQ(m.sequences.size(), 2u);
+  EXPECT_EQ(m.sequences[0].name, "a");
+  EXPECT_EQ(m.sequences[0].line, 3);
+  EXPECT_EQ(m.sequences[0].frames, (dir.path() / "seq/frames").string());
+  EXPECT_EQ(m.sequences[0].init, (dir.path() / "seq/init.json").string());
+  EXPECT_EQ(m.sequences[0].track.em.max_iterations, 7);
+  EXPECT_DOUBLE_EQ(m.sequences[0].track.em.tolerance, 1e-5);
+  EXPECT_FALSE(m.sequences[0].calibrate);
+  EXPECT_EQ(m.sequences[1].name, "b");
+  EXPECT_EQ(m.sequences[1].line, 5);
+  EXPECT_EQ(m.sequences[1].model, "body");
+  EXPECT_EQ(m.sequences[1].track.em.max_iterations, EmOptions{}.max_iterations);  // empty cell: default
+  EXPECT_TRUE(m.sequences[1].calibrate);
+  EXPECT_NE(m.sequences[0].fingerprint, m.sequences[1].fingerprint);
+}
+
+TEST_F(ManifestTest, missing_column_is_named_on_the_header_line) {
+  const std::string e = error_of("name,frames,init\na,seq/frames,seq/init.json\n");
+  EXPECT_NE(e.find("m.csv:1: missing column 'model'"), std::string::npos) << e;
+  const std::string f = error_of("name,model,init\na,hand,seq/init.json\n");
+  EXPECT_NE(f.find("m.csv:1: missing column 'frames'"), std::string::npos) << f;
+}
+
+TEST_F(ManifestTest, unknown_column_is_named) {
+  const std::string e = error_of("name,model,frames,init,tolerence\na,hand,seq/frames,seq/init.json,1e-5\n");
+  EXPECT_NE(e.find("m.csv:1: unknown column 'tolerence'"), std::string::npos) << e;
+}
+
+TEST_F(ManifestTest, duplicate_name_names_both_lines) {
+  const std::string e = error_of(
+      "name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,hand,seq/frames,seq/init.json\n"
+      "a,hand,seq/frames,seq/init.json\n");
+  EXPECT_NE(e.find("m.csv:4: duplicate name 'a' (first on line 2)"), std::string::npos) << e;
+}
+
+TEST_F(ManifestTest, path_that_does_not_exist_is_named_with_its_line) {
+  const std::string e = error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,hand,seq/frames,seq/nope.json\n");
+  EXPECT_NE(e.find("m.csv:3: init '"), std::string::npos) << e;
+  EXPECT_NE(e.find("seq/nope.json' does not exist"), std::string::npos) << e;
+  const std::string f = error_of("name,model,frames,init\na,hand,seq/empty,seq/init.json\n");
+  EXPECT_NE(f.find("m.csv:2: frames: "), std::string::npos) << f;
+}
+
+TEST_F(ManifestTest, unknown_model_is_named_with_its_line) {
+  const std::string e = error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,octopus,seq/frames,seq/init.json\n");
+  EXPECT_NE(e.find("m.csv:3: unknown model 'octopus'"), std::string::npos) << e;
+}
+
+TEST_F(ManifestTest, bad_rows_are_named) {
+  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json,extra\n").find("m.csv:2: 5 fields where the header has 4"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init,tolerance\na,hand,seq/frames,seq/init.json,abc\n")
+                .find("m.csv:2: column 'tolerance': 'abc' is not a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init\n../a,hand,seq/frames,seq/init.json\n").find("m.csv:2: name '../a' is not a folder name"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,cameras,init\na,hand,seq/frames,seq/init.json,seq/init.json\n")
+                .find("m.csv:2: both frames and cameras given"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,\n").find("m.csv:2: no init"), std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init\n\"a,hand,seq/frames,seq/init.json\n").find("m.csv:2: unterminated quoted field"),
+            std::string::npos);
+}
+
+TEST(BatchOptions, shard_must_be_below_the_count) {
+  BatchOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.shard_index = 3;
+  o.shard_count = 3;
+  EXPECT_NE(o.validate().find("0..2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kcgmm
