@@ -32,6 +32,8 @@ K=$(realpath "${KCGMM:-build/bin/kcgmm}")
 FRAMES=${FRAMES:-40}
 SHARDS=${SHARDS:-3}
 W=$(realpath -m "${1:-$(mktemp -d /tmp/kcgmm-slurm.XXXXXX)}")
+# A fresh cluster and batch each time; clips made by an earlier run are reused.
+rm -rf "$W/out" "$W/slurm" "$W/logs" "$W/munge"
 mkdir -p "$W"/{munge,slurm/state,slurm/spool,clips,logs}
 chmod 700 "$W/munge"
 echo "work folder: $W"
@@ -136,27 +138,32 @@ done
 sinfo
 
 # --- Submit, wait, merge. ---
+wait_for() {  # job ids...: until none is queued; shows squeue once while one runs
+  local ids shown=0 queue
+  ids=$(IFS=,; echo "$*")
+  for _ in $(seq 3000); do
+    queue=$(squeue -h -j "$ids" 2>/dev/null || true)
+    if [[ $shown == 0 && $queue == *" R "* ]]; then
+      echo "squeue while running:"
+      squeue -j "$ids" -o "%.12i %.12P %.14j %.8T %.10M %.6C %R"
+      shown=1
+    fi
+    [[ -z $queue ]] && return 0
+    sleep 0.5
+  done
+  echo "jobs $ids still queued after 25 minutes" >&2
+  return 1
+}
 start=$(date +%s.%N)
 KCGMM=$K bash scripts/slurm/submit.sh "$manifest" "$W/out" "$SHARDS" --chdir="$W/logs" | tee "$W/submit.txt"
 array=$(sed -E 's/^array job ([0-9]+).*/\1/' "$W/submit.txt")
 merge=$(sed -E 's/.*merge job ([0-9]+).*/\1/' "$W/submit.txt")
-shown=0
-for _ in $(seq 3000); do
-  queue=$(squeue -h -j "$array,$merge" 2>/dev/null || true)
-  if [[ $shown == 0 && $queue == *" R "* ]]; then
-    echo "squeue while running:"
-    squeue -j "$array,$merge" -o "%.12i %.12P %.14j %.8T %.10M %.6C %R"
-    shown=1
-  fi
-  [[ -z $queue ]] && break
-  sleep 0.5
-done
-[[ -z $queue ]] || { echo "jobs still queued after 25 minutes" >&2; exit 1; }
+wait_for "$array" "$merge"
 elapsed=$(awk "BEGIN {printf \"%.1f\", $(date +%s.%N) - $start}")
 echo "array and merge finished in $elapsed s (submission to the merge's end)"
 echo "scontrol show job (state, exit code, node, run time):"
 scontrol -o show job "$array" | sed -E 's/.*(JobId=[0-9]+) .*(ArrayTaskId=[^ ]+) .*(JobState=[^ ]+) .*(ExitCode=[^ ]+) .*(RunTime=[^ ]+) .*(NodeList=[^ ]+) .*/\1 \2 \3 \4 \5 \6/'
-scontrol -o show job "$merge" | sed -E 's/.*(JobId=[0-9]+) .*(JobState=[^ ]+) .*(ExitCode=[^ ]+) .*(RunTime=[^ ]+) .*(Dependency=[^ ]+) .*/\1 (merge) \2 \3 \4 \5/'
+scontrol -o show job "$merge" | awk '{ line = ""; for (i = 1; i <= NF; i++) if ($i ~ /^(JobId|JobState|ExitCode|RunTime|NodeList)=/) line = line " " $i; print substr(line, 2) " (merge, afterany:'"$array"')" }'
 echo "job-completion log (jobcomp/filetxt):"
 awk '{ line = ""; for (i = 1; i <= NF; i++) if ($i ~ /^(JobId|ArrayJobId|ArrayTaskId|Name|JobState|StartTime|EndTime|NodeList|ProcCnt|ExitCode)=/) line = line " " $i; print substr(line, 2) }' "$W/slurm/jobcomp.txt"
 echo "sacct: $(sacct -j "$array" 2>&1 | head -1)"
@@ -165,18 +172,37 @@ for f in "$W"/out/slurm-*.out; do echo "--- $(basename "$f")"; cat "$f"; done
 # --- Check the merged summary. ---
 echo "--- $W/out/summary.csv"
 cat "$W/out/summary.csv"
-/usr/bin/python3 - "$W/out/summary.csv" "$manifest" "$W/out/summary.html" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-names = [r["name"] for r in csv.DictReader(open(sys.argv[2]))]
-assert [r["name"] for r in rows] == names, (rows, names)
+# Every row's figures against kcgmm eval run here on that sequence's poses.
+/usr/bin/python3 - "$W/out" "$manifest" "$K" <<'PY'
+import csv, json, subprocess, sys
+out, manifest, k = sys.argv[1:]
+rows = list(csv.DictReader(open(out + "/summary.csv")))
+seqs = list(csv.DictReader(open(manifest)))
+assert [r["name"] for r in rows] == [s["name"] for s in seqs], "rows != manifest"
 bad = [r["name"] for r in rows if r["status"] != "done"]
 assert not bad, f"not done: {bad}"
-for r in rows:
-    assert int(r["frames"]) > 0 and 0 < float(r["joint_mean_m"]) < 0.15, r
-assert open(sys.argv[3]).read().count("<svg") == len(rows)
-print(f"summary: {len(rows)} sequences done, mean joint error "
+assert open(out + "/summary.html").read().count("<svg") == len(rows), "a plot missing"
+for r, s in zip(rows, seqs):
+    e = json.loads(subprocess.run([k, "eval", "--truth", s["truth"], "--poses", f"{out}/{s['name']}/poses.jsonl",
+                                   "--relative-to", "pelvis", "--json"], check=True, capture_output=True, text=True).stdout)
+    assert int(r["frames"]) == e["frames"]["evaluated"] > 0, (r, e["frames"])
+    for column, value in (("joint_mean_m", e["joint_error"]["mean"]), ("joint_p95_m", e["joint_error"]["p95"]),
+                          ("relative_mean_m", e["relative_joint_error"]["mean"])):
+        assert abs(float(r[column]) - value) <= 1e-5 * value, (r["name"], column, r[column], value)
+    assert int(r["lost_frames"]) == e["lost_frames"], (r, e["lost_frames"])
+print(f"summary: {len(rows)} sequences done, each row equal to kcgmm eval on its poses; mean joint error "
       + ", ".join(f"{r['name']} {100*float(r['joint_mean_m']):.2f} cm" for r in rows))
 PY
 grep -q "JobState=COMPLETED" <(scontrol -o show job "$merge") || { echo "the merge job did not complete" >&2; exit 1; }
-echo "slurm-local-test: passed (array job $array, merge job $merge)"
+
+# --- The same array again: every sequence is skipped as done. ---
+start=$(date +%s.%N)
+KCGMM=$K bash scripts/slurm/submit.sh "$manifest" "$W/out" "$SHARDS" --chdir="$W/logs" | tee "$W/submit2.txt"
+array2=$(sed -E 's/^array job ([0-9]+).*/\1/' "$W/submit2.txt")
+merge2=$(sed -E 's/.*merge job ([0-9]+).*/\1/' "$W/submit2.txt")
+wait_for "$array2" "$merge2"
+echo "re-submitted array and merge finished in $(awk "BEGIN {printf \"%.1f\", $(date +%s.%N) - $start}") s"
+grep -h "^batch: shard" "$W"/out/slurm-"${array2}"_*.out
+skipped=$(cat "$W"/out/slurm-"${array2}"_*.out | grep -c "skipped (done before)" || true)
+[[ $skipped == $(($(wc -l < "$manifest") - 1)) ]] || { echo "re-submission recomputed something ($skipped skipped)" >&2; exit 1; }
+echo "slurm-local-test: passed (array job $array, merge job $merge; re-submitted as $array2, $merge2: all skipped)"

@@ -22,7 +22,7 @@ manifest=$1 out=$2
 kcgmm=${KCGMM:-kcgmm}
 threads=${SLURM_CPUS_PER_TASK:-1}
 export OMP_NUM_THREADS=$threads
-echo "kcgmm-batch: job ${SLURM_JOB_ID:-?} array ${SLURM_ARRAY_JOB_ID:-}_${SLURM_ARRAY_TASK_ID:-} on $(hostname), $threads CPUs"
+echo "kcgmm-batch: job ${SLURM_JOB_ID:-?}${SLURM_ARRAY_TASK_ID:+ (array task ${SLURM_ARRAY_JOB_ID}_$SLURM_ARRAY_TASK_ID)}${SLURM_JOB_DEPENDENCY:+ (merge after $SLURM_JOB_DEPENDENCY)} on $(hostname), $threads CPUs"
 if [[ ${MERGE:-0} == 1 ]]; then
   exec "$kcgmm" batch --manifest "$manifest" --out "$out" --merge
 fi
