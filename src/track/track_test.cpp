@@ -59,3 +59,35 @@ TEST(TrackHand, PaperMStepMeetsThePapersFigures) {
   EXPECT_LT(r.center_error->mean, 0.0033);     // paper: 0.33 cm
   EXPECT_LT(r.angle_error_deg->mean, 8.51);    // paper: 8.51°
 }
+
+TEST(TrackToFile, WritesTheRecordOfEveryFrameAsTrackHandsItOut) {
+  const Model hand = resolve_model("hand");
+  const std::vector<JointAngles> wave = wave_motion(hand, 430);
+  const std::vector<JointAngles> motion(wave.begin(), wave.begin() + 5);
+  MotionFrames source(hand, motion, 0.005);
+  const Pose start = forward_kinematics(hand, motion[0]);
+  TrackOptions options;
+  options.em.threads = 1;
+  std::vector<std::string> expected;
+  track(hand, source, start, options,
+        [&](const FrameResult& r) { expected.push_back(to_json_line(make_record(hand, r, static_cast<long>(r.index)))); });
+
+  const std::string path = testing::TempDir() + "kcgmm_track_to_file_test.jsonl";
+  std::vector<std::size_t> lines_when_called;
+  const TrackSummary summary = track_to_file(hand, source, start, options, path, [&](const FrameResult&) {
+    // The frame's line is on disk (flushed) before on_frame is called.
+    lines_when_called.push_back(read_poses(path).size());
+  });
+  EXPECT_EQ(summary.frames, 5u);
+  EXPECT_EQ(lines_when_called, (std::vector<std::size_t>{1, 2, 3, 4, 5}));
+  const std::vector<PoseRecord> written = read_poses(path);
+  ASSERT_EQ(written.size(), expected.size());
+  // Identical records apart from the time each frame took.
+  auto without_time = [](PoseRecord r) {
+    r.seconds.reset();
+    return to_json_line(r);
+  };
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    EXPECT_EQ(without_time(written[k]), without_time(parse_pose_json(expected[k]))) << "frame " << k;
+  std::remove(path.c_str());
+}
