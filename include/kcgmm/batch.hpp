@@ -27,7 +27,10 @@
 // ("kcgmm.batch-status/1": status "done" or "failed" with the error). A re-run
 // skips every sequence whose marker says done for the same manifest row; any
 // other sequence (never started, cut off, failed, row changed) starts again
-// from its first frame. A failed sequence does not stop the others.
+// from its first frame. A failed sequence does not stop the others. A sequence
+// runs under an exclusive flock on OUT/<name>/.lock; one whose lock another
+// process holds is reported failed ("being run by another kcgmm batch") and
+// left untouched.
 #pragma once
 
 #include <kcgmm/carve.hpp>

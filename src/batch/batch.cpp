@@ -12,7 +12,10 @@
 #include <kcgmm/poses.hpp>
 #include <kcgmm/silhouette.hpp>
 
+#include <fcntl.h>
 #include <omp.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -105,22 +108,62 @@ void track_sequence(const BatchSequence& s, const fs::path& dir, int threads, Se
   outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, int threads) {
+// Holds an exclusive flock on DIR/<name>/.lock while a sequence runs, so two
+// batches given the same shard by mistake never write one sequence at once.
+// The kernel drops the lock when the process dies, SIGKILL included.
+class SequenceLock {
+ public:
+  explicit SequenceLock(const fs::path& file) : fd_(::open(file.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644)) {
+    if (fd_ < 0) throw InputError(file.string(), "cannot open lock file: " + io::errno_text());
+    held_ = ::flock(fd_, LOCK_EX | LOCK_NB) == 0;
+  }
+  ~SequenceLock() { ::close(fd_); }
+  SequenceLock(const SequenceLock&) = delete;
+  SequenceLock& operator=(const SequenceLock&) = delete;
+  bool held() const { return held_; }
+
+ private:
+  int fd_;
+  bool held_ = false;
+};
+
+// Done before with the same manifest row: the outcome to report, else nullopt.
+std::optional<SequenceOutcome> finished_before(const BatchSequence& s, const fs::path& dir) {
+  const auto marker = batch::read_status((dir / batch::kStatusFile).string());
+  if (!marker || marker->status != "done" || marker->fingerprint != s.fingerprint || !fs::exists(dir / "poses.jsonl"))
+    return std::nullopt;
   SequenceOutcome outcome;
   outcome.name = s.name;
   outcome.line = s.line;
+  outcome.status = SequenceStatus::skipped;
+  outcome.frames = marker->frames;
+  outcome.track_seconds = marker->track_seconds;
+  outcome.seconds = marker->seconds;
+  outcome.joint_mean = marker->joint_mean;
+  outcome.lost_frames = marker->lost_frames;
+  return outcome;
+}
+
+SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, int threads) {
   const fs::path dir = out_dir / s.name;
-  // Finished before with the same manifest row: nothing to do.
-  if (const auto marker = batch::read_status((dir / batch::kStatusFile).string());
-      marker && marker->status == "done" && marker->fingerprint == s.fingerprint && fs::exists(dir / "poses.jsonl")) {
-    outcome.status = SequenceStatus::skipped;
-    outcome.frames = marker->frames;
-    outcome.track_seconds = marker->track_seconds;
-    outcome.seconds = marker->seconds;
-    outcome.joint_mean = marker->joint_mean;
-    outcome.lost_frames = marker->lost_frames;
+  if (auto done = finished_before(s, dir)) return *done;
+  SequenceOutcome outcome;
+  outcome.name = s.name;
+  outcome.line = s.line;
+  std::optional<SequenceLock> lock;
+  try {
+    io::make_directory(dir.string());
+    lock.emplace(dir / ".lock");
+  } catch (const std::exception& e) {
+    outcome.error = e.what();
     return outcome;
   }
+  if (!lock->held()) {
+    // Not recorded in status.json: that belongs to the run holding the lock.
+    outcome.error = "being run by another kcgmm batch (it holds " + (dir / ".lock").string() + ")";
+    return outcome;
+  }
+  if (auto done = finished_before(s, dir)) return *done;  // finished while we waited for the lock
   // Anything else starts again from the first frame: the marker goes first, so
   // a run cut off from here on leaves no marker.
   std::error_code ignored;
@@ -128,7 +171,6 @@ SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, in
   for (const char* stale : {"poses.jsonl", "eval.json", "log.txt"}) fs::remove(dir / stale, ignored);
   for (const char* stale : {"frames", "silhouettes"}) fs::remove_all(dir / stale, ignored);
   try {
-    io::make_directory(dir.string());
     track_sequence(s, dir, threads, outcome);
     outcome.status = SequenceStatus::done;
   } catch (const std::exception& e) {

@@ -7,7 +7,8 @@
 #   2. --merge: summary.csv and a self-contained summary.html;
 #   3. a sequence that fails is recorded and the others go on (exit 1), with
 #      --jobs 2 giving the same poses as --jobs 1;
-#   4. a bad manifest is refused with its line named before anything runs (exit 2).
+#   4. a sequence locked by another batch is left alone;
+#   5. a bad manifest is refused with its line named before anything runs (exit 2).
 # Usage: batch_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$(realpath "$1")
@@ -94,7 +95,21 @@ cmp <(poses_without_time "$T/out/first/poses.jsonl") <(poses_without_time "$T/ou
 if "$K" batch --manifest "$T/m2.csv" --out "$T/out2" --merge -q; then fail "merge with a failed sequence exited 0"; fi
 grep -q '^broken,failed,0,.*broken.json' "$T/out2/summary.csv" || fail "summary row of the failure: $(cat "$T/out2/summary.csv")"
 
-# 4. Bad manifests: refused before anything runs, exit 2, line named.
+# A sequence another batch is running (it holds the sequence's lock) is left alone.
+mkdir -p "$T/out4/second"
+exec 9> "$T/out4/second/.lock"
+flock -n 9 || fail "cannot take the lock"
+set +e
+"$K" batch --manifest "$T/m.csv" --out "$T/out4" --threads 1 2> "$T/run4.txt"
+rc=$?
+set -e
+exec 9>&-
+[[ $rc == 1 ]] || fail "exit $rc with a locked sequence (expected 1)"
+grep -q "second FAILED: being run by another kcgmm batch" "$T/run4.txt" || fail "lock: $(cat "$T/run4.txt")"
+grep -q "first done: 8 frames" "$T/run4.txt" || fail "the unlocked sequence did not run"
+[[ ! -e $T/out4/second/status.json && ! -e $T/out4/second/poses.jsonl ]] || fail "wrote into a locked sequence"
+
+# 5. Bad manifests: refused before anything runs, exit 2, line named.
 cp "$T/m.csv" "$T/dup.csv"
 sed -n 2p "$T/m.csv" >> "$T/dup.csv"
 set +e
