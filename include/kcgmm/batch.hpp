@@ -103,7 +103,8 @@ struct BatchReport {
   double seconds = 0;
 };
 
-// Called when a sequence starts (outcome == nullptr) and when it ends.
+// Called when a sequence starts running (outcome == nullptr; not for one skipped
+// as done) and when it ends (done, skipped or failed).
 using BatchCallback = std::function<void(const BatchSequence& sequence, const SequenceOutcome* outcome)>;
 
 // Runs this shard's sequences of `manifest` into out_dir (created), `jobs` at a

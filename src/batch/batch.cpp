@@ -144,7 +144,9 @@ std::optional<SequenceOutcome> finished_before(const BatchSequence& s, const fs:
   return outcome;
 }
 
-SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, int threads) {
+// `on_start` is called once the sequence is known to need running.
+SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, int threads,
+                             const std::function<void()>& on_start) {
   const fs::path dir = out_dir / s.name;
   if (auto done = finished_before(s, dir)) return *done;
   SequenceOutcome outcome;
@@ -164,6 +166,7 @@ SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, in
     return outcome;
   }
   if (auto done = finished_before(s, dir)) return *done;  // finished while we waited for the lock
+  on_start();
   // Anything else starts again from the first frame: the marker goes first, so
   // a run cut off from here on leaves no marker.
   std::error_code ignored;
@@ -224,11 +227,11 @@ BatchReport run_batch(const Manifest& manifest, const std::string& out_dir, cons
     omp_set_num_threads(report.threads_per_job);
     for (std::size_t k; (k = next++) < mine.size();) {
       const BatchSequence& s = *mine[k];
-      if (on_sequence) {
+      report.sequences[k] = run_sequence(s, out_dir, report.threads_per_job, [&] {
+        if (!on_sequence) return;
         std::lock_guard lock(callback_mutex);
         on_sequence(s, nullptr);
-      }
-      report.sequences[k] = run_sequence(s, out_dir, report.threads_per_job);
+      });
       if (on_sequence) {
         std::lock_guard lock(callback_mutex);
         on_sequence(s, &report.sequences[k]);
