@@ -52,12 +52,22 @@ struct Image {
   }
 };
 
+// Checked from the PNG header, before anything is decoded.
 struct ImageLimits {
-  std::size_t max_pixels = std::size_t(1) << 28;  // checked before allocating
+  std::size_t max_pixels = std::size_t(1) << 28;
+  // Decoded bytes (width·height·channels) at most.
+  std::size_t max_bytes = std::size_t(1) << 28;
+  // When positive, the size the image must have (a camera's), so a wrong-size
+  // image is refused before it is decoded.
+  int width = 0, height = 0;
+  std::string size_from = "expected";  // for the message: "camera C2"
 };
 
 // Any PNG (grey, palette, RGB, with alpha, 16-bit), converted to `channels`
-// (1: grey, 3: RGB; alpha is composited on black). Throws InputError(path, ...).
+// (1: grey, 3: RGB; alpha is composited on black). A grey image (channels 1)
+// whose alpha is 0 everywhere is an error: fully transparent is almost always a
+// mask kept in the alpha channel of a blank image, not an empty silhouette.
+// Throws InputError(path, ...).
 Image read_png(const std::string& path, int channels, const ImageLimits& limits = {});
 // Writes an 8-bit grey or RGB PNG to `path`.tmp, then renames it over `path`.
 // fast: libpng's PNG_IMAGE_FLAG_FAST (little filtering, fast deflate) for

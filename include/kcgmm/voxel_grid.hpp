@@ -46,6 +46,12 @@ VoxelGrid cropped_to_box(const VoxelGrid& grid, const std::array<int, 3>& lo, co
 // Limits that stop a malformed or hostile file from exhausting memory.
 struct GridLimits {
   std::size_t max_voxels = std::size_t(1) << 31;  // nx·ny·nz (2 G voxels = 2 GiB dense)
+  // Memory budget of reading one frame (bytes): the dense grid or slab a reader
+  // needs and the points it returns (12 bytes each) are checked against it from
+  // the header and the decoded count, before anything is allocated; over it, an
+  // InputError names the file, the need and the flag to raise it
+  // (`--max-memory MB` on the command line). 1 GiB holds 89 M points.
+  std::size_t max_bytes = std::size_t(1) << 30;
 };
 
 // Throws InputError(path, reason) for a missing, truncated or malformed file.

@@ -3,6 +3,7 @@
 #include <kcgmm/error.hpp>
 
 #include "carve/projection.hpp"
+#include "io/file_util.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -113,6 +114,15 @@ std::string camera_label(int index, const std::string& name) {
 
 bool finite(const Mat3& m) { return m.allFinite(); }
 
+// Plausible camera intrinsics (pixels; distortion coefficients are unitless).
+constexpr double kMinFocal = 1e-2, kMaxFocal = 1e7, kMaxDistortion = 1e3;
+
+std::string format_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
+}
+
 }  // namespace
 
 void validate_camera(const Camera& camera, const std::string& source, int index) {
@@ -129,8 +139,18 @@ void validate_camera(const Camera& camera, const std::string& source, int index)
   if (!(K(0, 0) > 0) || !(K(1, 1) > 0)) fail("K: fx and fy must be positive");
   if (K(0, 1) != 0 || K(1, 0) != 0) fail("K: must be [[fx,0,cx],[0,fy,cy],[0,0,1]] (skew and K[1][0] must be 0)");
   if (K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1) fail("K: last row must be [0, 0, 1]");
-  for (double d : camera.dist)
+  // Sane as well as finite: a focal length of 1e300 or 1e-300 pixels, or a
+  // distortion of 1e300, projects everything to one pixel or to nowhere.
+  if (K(0, 0) < kMinFocal || K(1, 1) < kMinFocal || K(0, 0) > kMaxFocal || K(1, 1) > kMaxFocal)
+    fail("K: fx and fy must be between " + format_number(kMinFocal) + " and " + format_number(kMaxFocal) + " pixels (got " +
+         format_number(K(0, 0)) + ", " + format_number(K(1, 1)) + ")");
+  if (std::abs(K(0, 2)) > kMaxImageSide * 16.0 || std::abs(K(1, 2)) > kMaxImageSide * 16.0)
+    fail("K: the principal point (" + format_number(K(0, 2)) + ", " + format_number(K(1, 2)) + ") is far outside the image");
+  for (double d : camera.dist) {
     if (!std::isfinite(d)) fail("dist has a non-finite entry");
+    if (std::abs(d) > kMaxDistortion)
+      fail("dist: coefficient " + format_number(d) + " is out of range (|k| <= " + format_number(kMaxDistortion) + ")");
+  }
   if (!finite(camera.R)) fail("R has a non-finite entry");
   if (!so3::is_rotation(camera.R, 1e-6)) {
     const double orthogonality = (camera.R.transpose() * camera.R - Mat3::Identity()).cwiseAbs().maxCoeff();
@@ -205,6 +225,9 @@ std::vector<Camera> parse_cameras(const std::string& text, const std::string& so
     document = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(source, std::string("not valid JSON: ") + e.what(), line_of_byte(text, e.byte == 0 ? 0 : e.byte - 1));
+  } catch (const json::exception& e) {
+    // e.g. out_of_range.406 "number overflow parsing '1e999'".
+    throw InputError(source, std::string("not valid JSON: ") + e.what());
   }
   if (!document.is_object()) throw InputError(source, "expected a JSON object {\"cameras\": [...]}");
   auto list = document.find("cameras");
@@ -276,22 +299,7 @@ std::string format_cameras(const std::vector<Camera>& cameras) {
 
 void write_cameras(const std::string& path, const std::vector<Camera>& cameras) {
   for (std::size_t i = 0; i < cameras.size(); ++i) validate_camera(cameras[i], path, static_cast<int>(i));
-  const std::string text = format_cameras(cameras);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "cannot write " + tmp);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot rename " + tmp + " over it");
-  }
+  io::write_atomically(path, format_cameras(cameras));
 }
 
 }  // namespace kcgmm

@@ -32,7 +32,8 @@ void CarveOptions::validate() const {
   auto require = [](bool ok, const char* what) {
     if (!ok) throw OptionError(std::string("CarveOptions: ") + what);
   };
-  require(std::isfinite(voxel_size) && voxel_size > 0, "voxel_size must be a positive number of metres");
+  require(std::isfinite(voxel_size) && voxel_size >= 1e-5 && voxel_size <= 10,
+          "voxel_size must be between 1e-5 and 10 metres");
   require(min_views >= 0, "min_views must be >= 0 (0: every camera)");
   require(std::isfinite(near) && near >= 1e-3, "near must be >= 0.001 m");
   require(max_voxels > 0, "max_voxels must be positive");
@@ -61,6 +62,10 @@ VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options) {
     grid.dims[a] = static_cast<int>(n);
     total *= n;
   }
+  if (std::max({grid.dims[0], grid.dims[1], grid.dims[2]}) < 4)
+    throw OptionError("voxel_size " + std::to_string(options.voxel_size) + " m leaves the bounds " +
+                      std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
+                      std::to_string(grid.dims[2]) + " voxels: a hull of a few voxels (finer voxels or larger bounds)");
   if (total > static_cast<double>(options.max_voxels))
     throw OptionError("grid of " + std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
                       std::to_string(grid.dims[2]) + " voxels exceeds max_voxels = " + std::to_string(options.max_voxels) +

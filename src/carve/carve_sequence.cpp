@@ -1,4 +1,6 @@
 // Silhouette sequences on disk and carving them to binvox frames (carve.hpp).
+#include "io/file_util.hpp"
+
 #include <kcgmm/carve.hpp>
 #include <kcgmm/error.hpp>
 
@@ -36,7 +38,7 @@ std::vector<std::string> list_silhouette_frames(const std::string& dir, const st
       throw InputError(folder.string(), "missing silhouette folder for camera " + cameras[c].name);
     bool any = false;
     for (const auto& entry : fs::directory_iterator(folder)) {
-      if (!entry.is_regular_file() || entry.path().extension() != ".png") continue;
+      if (!entry.is_regular_file() || io::lower_extension(entry.path().string()) != ".png") continue;
       frames[entry.path().filename().string()].insert(c);
       any = true;
     }
@@ -61,7 +63,11 @@ std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Ca
   images.reserve(cameras.size());
   for (const Camera& camera : cameras) {
     const std::string path = (fs::path(dir) / camera.name / frame).string();
-    Image image = read_png(path, 1);
+    ImageLimits limits;  // the camera's size, checked before decoding
+    limits.width = camera.width;
+    limits.height = camera.height;
+    limits.size_from = "camera " + camera.name + " (in the cameras file)";
+    Image image = read_png(path, 1, limits);
     if (image.width != camera.width || image.height != camera.height)
       throw InputError(path, "silhouette is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                                  " but camera " + camera.name + " is " + std::to_string(camera.width) + "x" +

@@ -1,4 +1,6 @@
 // Background subtraction in HSI with shadow suppression (silhouette.hpp).
+#include "io/file_util.hpp"
+
 #include <kcgmm/error.hpp>
 #include <kcgmm/silhouette.hpp>
 
@@ -171,7 +173,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, cons
   for (std::size_t c = 0; c < report.cameras.size(); ++c) {
     const fs::path folder = fs::path(images_dir) / report.cameras[c];
     for (const auto& entry : fs::directory_iterator(folder))
-      if (entry.is_regular_file() && entry.path().extension() == ".png") frames[c].push_back(entry.path().filename().string());
+      if (entry.is_regular_file() && io::lower_extension(entry.path().string()) == ".png") frames[c].push_back(entry.path().filename().string());
     std::sort(frames[c].begin(), frames[c].end());
     if (frames[c].empty()) throw InputError(folder.string(), "no .png images");
     const fs::path background = fs::path(background_dir) / (report.cameras[c] + ".png");

@@ -1,11 +1,13 @@
 // Reading a poses file into a sequence the exporters share.
 #include "export/export_internal.hpp"
+#include "io/file_util.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/pose.hpp>
 
 #include <cmath>
+#include <set>
 
 namespace kcgmm {
 
@@ -37,8 +39,9 @@ ExportFormat parse_export_format(const std::string& name) {
 }
 
 void ExportOptions::validate() const {
-  if (!std::isfinite(frame_rate) || frame_rate <= 0)
-    throw OptionError("frame rate: must be finite and > 0 Hz (got " + std::to_string(frame_rate) + ")");
+  // Sane, not only positive: 1e-300 Hz makes every key time infinite in glTF's floats.
+  if (!std::isfinite(frame_rate) || frame_rate < 1e-3 || frame_rate > 1e6)
+    throw OptionError("frame rate: must be between 0.001 and 1e6 Hz (got " + io::format_double(frame_rate) + ")");
   if (!std::isfinite(ellipsoid_sigmas) || ellipsoid_sigmas <= 0)
     throw OptionError("ellipsoid sigmas: must be finite and > 0 (got " + std::to_string(ellipsoid_sigmas) + ")");
 }
@@ -49,8 +52,12 @@ PoseSequence make_pose_sequence(const Model& model, std::vector<PoseRecord> reco
   s.file = file;
   s.model = model;
   s.poses.reserve(records.size());
+  std::set<long> frames;
   for (const PoseRecord& r : records) {
     const std::string prefix = "frame " + std::to_string(r.frame) + ": ";
+    // As eval and report: one record per frame, or the animation is ambiguous.
+    if (!frames.insert(r.frame).second)
+      throw InputError(file, prefix + "appears more than once (a poses file holds one record per frame)");
     for (const Joint& j : model.joints)
       if (!r.joints.count(j.name))
         throw InputError(file,

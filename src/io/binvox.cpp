@@ -256,6 +256,7 @@ VoxelGrid read_binvox(const std::string& path, const GridLimits& limits) {
   grid.dims = {int(h.size_x), int(h.size_y), int(h.size_z)};
   grid.origin = h.translate;
   grid.voxel_size = h.voxel_size;
+  io::check_memory(path, h.voxels, limits, "the dense grid of " + std::to_string(h.voxels) + " voxels");
   count_occupied(in, path, h);
   grid.occupied.assign(h.voxels, 0);
   const std::uint64_t ny = std::uint64_t(h.size_y), nz = std::uint64_t(h.size_z);
@@ -272,7 +273,15 @@ PointSet read_binvox_points(const std::string& path, const GridLimits& limits) {
   PointSet points;
   points.voxel_size = h.voxel_size;
   points.source = path;
-  points.reserve(count_occupied(in, path, h));
+  // The slab and the points are checked against the budget before either is
+  // allocated: a short run-length file can declare a huge grid (each pair of
+  // bytes covers 255 voxels).
+  const std::uint64_t slab_bytes = std::uint64_t(h.size_y) * std::uint64_t(h.size_z);
+  io::check_memory(path, slab_bytes, limits, "a slab of " + std::to_string(h.size_y) + "x" + std::to_string(h.size_z) + " voxels");
+  const std::uint64_t occupied = count_occupied(in, path, h);
+  io::check_memory(path, slab_bytes + io::point_bytes(occupied), limits,
+                   std::to_string(occupied) + " occupied voxels");
+  points.reserve(occupied);
   // One x-slab at a time, stored y-major (z fastest) so that it is emitted in
   // VoxelGrid order and the result equals read_binvox().to_points(): memory
   // O(ny·nz), never the dense grid.
@@ -346,7 +355,7 @@ VoxelGrid cropped_to_box(const VoxelGrid& grid, const std::array<int, 3>& lo_in,
 }
 
 void write_binvox(const std::string& path, const VoxelGrid& grid) {
-  const auto [nx, ny, nz] = grid.dims;
+  const int nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];  // not a structured binding: clang 14 cannot capture one
   if (nx <= 0 || ny <= 0 || nz <= 0)
     throw InputError(path, "cannot write a grid with dimensions " + std::to_string(nx) + "x" + std::to_string(ny) +
                                "x" + std::to_string(nz));

@@ -260,6 +260,54 @@ TEST(Binvox, HugeDeclaredGridIsRejectedWithoutAllocatingIt) {
   }
 }
 
+// Run-length bombs (issue 12): a few MB of (value, 255) pairs describe a full
+// 1024³ grid (13 GB of points) or an empty 1×46340×46340 one (a 2 GB slab).
+std::string repeated_runs(int value, std::uint64_t voxels) {
+  std::string s;
+  s.reserve(std::size_t(2 * (voxels / 255 + 1)));
+  for (; voxels >= 255; voxels -= 255) s += {char(value), char(255)};
+  if (voxels) s += {char(value), char(voxels)};
+  return s;
+}
+
+void expect_budget_error(const std::string& path, const GridLimits& limits) {
+  g_largest_allocation = 0;
+  try {
+    read_binvox_points(path, limits);
+    ADD_FAILURE() << path << ": read over the memory budget";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.reason().find("over the memory budget"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("--max-memory"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(g_largest_allocation.load(), std::size_t(4) << 20) << "allocated before checking the budget";
+}
+
+TEST(Binvox, FullGridBombIsRefusedByTheMemoryBudgetBeforeAllocating) {
+  const std::string path = write_file("full1024.binvox", header("dim 1024 1024 1024") + repeated_runs(1, 1024ull * 1024 * 1024));
+  expect_budget_error(path, GridLimits{});
+  // The same grid of 100³ fits the default budget and not a 1 MiB one.
+  const std::string small = write_file("full100.binvox", header("dim 100 100 100") + repeated_runs(1, 1000000));
+  EXPECT_EQ(read_binvox_points(small).size(), 1000000u);
+  GridLimits tight;
+  tight.max_bytes = std::size_t(1) << 20;
+  expect_budget_error(small, tight);
+  // The dense grid (read_binvox): 10^6 bytes, over a budget of 512 KiB.
+  GridLimits dense;
+  dense.max_bytes = std::size_t(512) << 10;
+  EXPECT_THROW(read_binvox(small, dense), InputError);
+}
+
+TEST(Binvox, HugeEmptySlabBombIsRefusedBeforeAllocating) {
+  // An empty grid 1 x 4000 x 4000: a 16 MB slab, over a budget of 8 MiB.
+  const std::string path = write_file("slab.binvox", header("dim 1 4000 4000") + repeated_runs(0, 16000000));
+  GridLimits limits;
+  limits.max_bytes = std::size_t(8) << 20;
+  expect_budget_error(path, limits);
+  limits.max_bytes = std::size_t(64) << 20;
+  EXPECT_EQ(read_binvox_points(path, limits).size(), 0u);
+}
+
 TEST(Binvox, MissingFileIsAnInputErrorNamingIt) {
   const std::string path = (temp_dir() / "does_not_exist.binvox").string();
   try {

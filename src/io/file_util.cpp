@@ -16,8 +16,23 @@ namespace kcgmm::io {
 
 std::string errno_text() { return std::strerror(errno); }
 
-void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
-  const std::string tmp = path + ".tmp";
+namespace {
+
+// Writes `fill` to `target` opened as it is (no temporary): devices and pipes.
+void write_in_place(const std::string& path, const std::string& target,
+                    const std::function<void(std::ostream&)>& fill) {
+  std::ofstream out(target, std::ios::binary | std::ios::out);
+  if (!out) throw InputError(path, "cannot open for writing: " + errno_text());
+  fill(out);
+  out.flush();
+  if (!out) throw InputError(path, "write failed (disk full?)");
+  out.close();
+  if (!out) throw InputError(path, "write failed (disk full?)");
+}
+
+void replace_regular(const std::string& path, const std::string& target,
+                     const std::function<void(std::ostream&)>& fill) {
+  const std::string tmp = target + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path, "cannot open '" + tmp + "' for writing: " + errno_text());
@@ -35,11 +50,42 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
       throw InputError(path, "write failed (disk full?)");
     }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
     const std::string why = errno_text();
     std::remove(tmp.c_str());
     throw InputError(path, "cannot rename '" + tmp + "' into place: " + why);
   }
+}
+
+}  // namespace
+
+void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string target = path;
+  if (fs::is_symlink(fs::symlink_status(path, ec))) {
+    // Write what the link points to; the link itself stays.
+    const fs::path resolved = fs::weakly_canonical(fs::path(path), ec);
+    if (ec) throw InputError(path, "cannot resolve the symbolic link: " + ec.message());
+    target = resolved.string();
+  }
+  const fs::file_status status = fs::status(target, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    if (fs::is_directory(status)) throw InputError(path, "is a directory, not a file");
+    write_in_place(path, target, fill);
+    return;
+  }
+  replace_regular(path, target, fill);
+}
+
+void write_atomically(const std::string& path, std::string_view bytes) {
+  write_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), std::streamsize(bytes.size())); });
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const bool same = std::filesystem::equivalent(a, b, ec);
+  return !ec && same;
 }
 
 void make_directory(const std::string& dir) {
@@ -59,10 +105,23 @@ std::uint64_t file_size_or_throw(const std::string& path) {
   return size;
 }
 
+void check_memory(const std::string& path, std::uint64_t bytes, const GridLimits& limits, const std::string& what) {
+  if (bytes <= limits.max_bytes) return;
+  const auto mib = [](std::uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20); };
+  throw InputError(path, what + " needs " + mib(bytes) + " MiB, over the memory budget of " + mib(limits.max_bytes) +
+                             " MiB (raise it with --max-memory MB, or FrameReadOptions.limits.max_bytes)");
+}
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return ext;
+}
+
+std::string quoted(std::string_view token) {
+  constexpr std::size_t kShown = 40;
+  if (token.size() <= kShown) return "'" + std::string(token) + "'";
+  return "'" + std::string(token.substr(0, kShown)) + "...' (" + std::to_string(token.size()) + " bytes)";
 }
 
 std::vector<std::string_view> split_whitespace(std::string_view text) {

@@ -322,6 +322,53 @@ TEST(TextFrames, MalformedLinesAreRejectedWithTheLineNumber) {
   }
 }
 
+// The memory budget (issue 12): every reader refuses a frame whose points (or
+// grid) would need more than FrameReadOptions.limits.max_bytes, naming the file
+// and the flag that raises it.
+TEST(MemoryBudget, EveryPointReaderRefusesAFrameOverTheBudget) {
+  FrameReadOptions tight;
+  tight.limits.max_bytes = 1200;  // 100 points of 12 bytes
+  const std::string why = "over the memory budget";
+  // .npy N×3 float32: 200 points.
+  const std::string points = scratch().write("budget_points.npy", npy("<f4", false, "(200, 3)", bytes_of(std::vector<float>(600, 0.5f))));
+  expect_error(points, why, tight);
+  EXPECT_EQ(read_frame(points).size(), 200u);
+  // .npy occupancy grid 10×10×10, all occupied: 1000 points.
+  const std::string grid = scratch().write("budget_grid.npy", npy("|u1", false, "(10, 10, 10)", std::string(1000, '\1')));
+  tight.voxel_size = 0.01;
+  expect_error(grid, why, tight);
+  FrameReadOptions loose;
+  loose.voxel_size = 0.01;
+  EXPECT_EQ(read_frame(grid, loose).size(), 1000u);
+  tight.voxel_size = 0;
+  // .ply binary: 200 vertices declared, checked from the header.
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 200\nproperty float x\nproperty float y\n"
+                    "property float z\nend_header\n";
+  ply += bytes_of(std::vector<float>(600, 0.25f));
+  expect_error(scratch().write("budget.ply", ply), why, tight);
+  // .xyz: 200 lines.
+  std::string xyz;
+  for (int n = 0; n < 200; ++n) xyz += std::to_string(n) + " 0 0\n";
+  const std::string text = scratch().write("budget.xyz", xyz);
+  expect_error(text, why, tight);
+  try {
+    read_frame(text, tight);
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("--max-memory"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TextFrames, AHugeTokenIsNotEchoedWhole) {
+  const std::string path = scratch().write("long_token.xyz", "1 2 " + std::string(1 << 20, '7') + "x\n");
+  try {
+    read_frame(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 300u) << "message of " << std::string(e.what()).size() << " bytes";
+    EXPECT_NE(e.reason().find("1048577 bytes"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MixedFrames, DirectoryOfMixedFormatsIgnoresSidecars) {
   test::ScratchDir dir("kcgmm_formats_mixed");
   dir.write("f1.xyz", "0 0 0\n");

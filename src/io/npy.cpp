@@ -269,7 +269,12 @@ PointSet read_grid(std::ifstream& in, const std::string& path, const NpyHeader& 
   PointSet points;
   points.voxel_size = g.voxel_size;
   points.source = path;
+  // The points grow with the grid's occupancy, which the header does not say:
+  // checked against the budget as they grow.
+  const std::uint64_t max_points = options.limits.max_bytes / io::point_bytes(1);
   auto emit = [&](std::uint64_t i, std::uint64_t j, std::uint64_t k) {
+    if (points.size() >= max_points)
+      io::check_memory(path, io::point_bytes(points.size() + 1), options.limits, "more than " + std::to_string(points.size()) + " occupied voxels");
     points.push_back(voxel_center(g.origin.x(), g.voxel_size, i), voxel_center(g.origin.y(), g.voxel_size, j),
                      voxel_center(g.origin.z(), g.voxel_size, k));
   };
@@ -286,6 +291,7 @@ PointSet read_grid(std::ifstream& in, const std::string& path, const NpyHeader& 
   } else {
     // Fortran order (x fastest): read the grid (bounded by the limit above) and
     // emit in C order, so the points do not depend on the storage order.
+    io::check_memory(path, h.count, options.limits, "the Fortran-order grid " + shape_text(h.shape));
     std::vector<char> grid(h.count);
     if (!in.read(grid.data(), std::streamsize(h.count))) throw InputError(path, "read error: " + errno_text());
     for (std::uint64_t i = 0; i < nx; ++i)
@@ -315,6 +321,8 @@ PointSet read_point_array(std::ifstream& in, const std::string& path, const NpyH
   if (n > options.limits.max_voxels)
     throw InputError(path, std::to_string(n) + " points exceed the limit of " + std::to_string(options.limits.max_voxels));
   // Size checked against the file in read_header: at most 24 bytes per point.
+  io::check_memory(path, h.count * std::uint64_t(h.item_size) + io::point_bytes(n), options.limits,
+                   std::to_string(n) + " points");
   std::vector<char> data(h.count * std::uint64_t(h.item_size));
   if (!in.read(data.data(), std::streamsize(data.size()))) throw InputError(path, "read error: " + errno_text());
   const bool swap = h.big_endian != (std::endian::native == std::endian::big);

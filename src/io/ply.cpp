@@ -200,6 +200,7 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
                                std::to_string(vertex.count * min_row) + " bytes, the file has " +
                                std::to_string(remaining) + " after the header");
 
+  check_memory(path, point_bytes(vertex.count), options.limits, std::to_string(vertex.count) + " vertices");
   PointSet points;
   points.source = path;
   points.voxel_size = options.voxel_size;
@@ -235,7 +236,7 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
             throw InputError(path, "vertex " + std::to_string(r) + " has too few values", number);
           double v = 0;
           if (!parse_double(tokens[t], v))
-            throw InputError(path, "vertex " + std::to_string(r) + ": '" + std::string(tokens[t]) + "' is not a number",
+            throw InputError(path, "vertex " + std::to_string(r) + ": " + quoted(tokens[t]) + " is not a number",
                              number);
           for (int c = 0; c < 3; ++c)
             if (int(p) == column[c]) xyz[c] = v;

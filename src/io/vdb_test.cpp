@@ -9,6 +9,7 @@
 #include "io/test_scratch.hpp"
 
 #include <fstream>
+#include <random>
 #include <set>
 #include <tuple>
 
@@ -122,8 +123,8 @@ TEST(VdbFrames, MalformedFilesAreInputErrorsNamingTheFile) {
       EXPECT_NE(e.reason().find(reason), std::string::npos) << e.what();
     }
   };
-  expect_error(scratch().write("garbage.vdb", std::string(300, 'x')), "cannot read OpenVDB file");
-  expect_error(scratch().write("empty.vdb", ""), "cannot read OpenVDB file");
+  expect_error(scratch().write("garbage.vdb", std::string(300, 'x')), "not an OpenVDB file");
+  expect_error(scratch().write("empty.vdb", ""), "not an OpenVDB file");
 
   auto vectors = openvdb::Vec3SGrid::create();
   vectors->setName("v");
@@ -138,11 +139,42 @@ TEST(VdbFrames, MalformedFilesAreInputErrorsNamingTheFile) {
   std::ifstream in(scratch().file("full.vdb"), std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1000u);
-  expect_error(scratch().write("cut.vdb", bytes.substr(0, bytes.size() / 2)), "cannot read OpenVDB file");
+  expect_error(scratch().write("cut.vdb", bytes.substr(0, bytes.size() / 2)), "corrupt or truncated OpenVDB file");
 
   FrameReadOptions small;
   small.limits.max_voxels = 1000;
   expect_error(scratch().file("full.vdb"), "over the limit of 1000", small);
+}
+
+// Byte-mutated files (issue 12: one aborted inside libopenvdb with
+// "malloc(): invalid size"): each read gives points or an InputError naming the
+// file, and this process carries on (libopenvdb runs in a forked child).
+TEST(VdbFrames, ByteMutatedFilesNeverCrashTheReader) {
+  auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(8.0f, openvdb::Vec3f(0), 1.0f);
+  write_grids(scratch().file("sphere.vdb"), {grid});
+  std::ifstream in(scratch().file("sphere.vdb"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t want = read_frame(scratch().file("sphere.vdb")).size();
+  ASSERT_GT(want, 1000u);
+  std::mt19937 rng(12);
+  int errors = 0, read = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    std::string mutated = bytes;
+    const int flips = 1 + trial % 8;
+    for (int f = 0; f < flips; ++f) mutated[rng() % mutated.size()] = char(rng());
+    const std::string path = scratch().write("mutated.vdb", mutated);
+    try {
+      read_frame(path);
+      ++read;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+      ++errors;
+    }
+  }
+  EXPECT_EQ(errors + read, 150);
+  EXPECT_GT(errors, 0);
+  // The process is intact: the original still reads the same.
+  EXPECT_EQ(read_frame(scratch().file("sphere.vdb")).size(), want);
 }
 
 }  // namespace

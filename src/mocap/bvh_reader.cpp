@@ -2,6 +2,8 @@
 // the hierarchy (no recursion, so deep files cannot overflow the stack) and a
 // line-based reader of the motion data that checks the declared frame count
 // against the bytes left before allocating.
+#include "io/file_util.hpp"
+
 #include <kcgmm/bvh.hpp>
 #include <kcgmm/error.hpp>
 
@@ -29,11 +31,11 @@ bool iequals(std::string_view a, std::string_view b) {
 }
 
 // A printable excerpt of a token for error messages.
-std::string quoted(std::string_view token) {
-  std::string s(token.substr(0, 40));
-  if (token.size() > 40) s += "...";
-  return "'" + s + "'";
-}
+using io::quoted;
+
+// Channel values and offsets beyond this (in clip units: cm, inches, metres) are
+// not motion capture: 1e300 would pose every joint at infinity.
+constexpr double kMaxMagnitude = 1e7;
 
 std::optional<double> parse_double(std::string_view token) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);
@@ -111,6 +113,7 @@ class Lexer {
     auto v = parse_double(t.text);
     if (!v) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is not a number");
     if (!std::isfinite(*v)) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is not finite");
+    if (std::abs(*v) > kMaxMagnitude) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is out of range (|v| <= 1e7)");
     return *v;
   }
 
@@ -366,6 +369,10 @@ void parse_motion(Lexer& lex, std::string_view text, BvhClip& clip) {
       if (!std::isfinite(*v))
         throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + ", value " +
                                         std::to_string(row.size() + 1) + ": " + quoted(token) + " is not finite", line);
+      if (std::abs(*v) > kMaxMagnitude)
+        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + ", value " +
+                                        std::to_string(row.size() + 1) + ": " + quoted(token) +
+                                        " is out of range (|v| <= 1e7)", line);
       row.push_back(*v);
     }
     if (!blank || channels == 0) {

@@ -462,6 +462,8 @@ TEST(BvhMalformed, EveryKindOfBadFileIsRejectedWithFileAndLine) {
       {"non-numeric value", with_motion(channels3, "MOTION\nFrames: 2\nFrame Time: 0.1\n1 2 3\n4 x5 6\n"), 11,
        "'x5' is not a number"},
       {"nan value", with_motion(channels3, "MOTION\nFrames: 2\nFrame Time: 0.1\n1 nan 3\n4 5 6\n"), 10, "not finite"},
+      {"1e300 value", with_motion(channels3, "MOTION\nFrames: 2\nFrame Time: 0.1\n1 1e300 3\n4 5 6\n"), 10,
+       "'1e300' is out of range"},
       {"unclosed brace", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n" + channels3 + "  JOINT K\n  {\n  OFFSET 0 1 0\n}\n" + motion2,
        10, "unbalanced braces: MOTION inside 'Hips'"},
       {"unclosed brace at end of file", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n", 5, "unbalanced braces: end of file"},

@@ -133,6 +133,14 @@ double positive(const Source& src, const YAML::Node& node, const std::string& wh
   return value;
 }
 
+// A segment dimension (metres): positive and at most 100 m, so that 1e300 is
+// named here rather than later as an impossible voxelisation.
+double dimension(const Source& src, const YAML::Node& node, const std::string& what) {
+  const double value = positive(src, node, what);
+  if (value > 100) src.fail(node, what + " of " + node.Scalar() + " m is out of range (at most 100 m; the model is in metres)");
+  return value;
+}
+
 std::string text(const Source& src, const YAML::Node& node, const std::string& what) {
   if (!node.IsScalar()) src.fail(node, what + " must be a text, not " + kind_of(node));
   if (node.Scalar().empty()) src.fail(node, what + " must not be empty");
@@ -201,17 +209,17 @@ Shape read_shape(const Source& src, const YAML::Node& node, const std::string& w
     const Fields f(src, node, what, {"type", "axis", "length", "radius", "radii"});
     shape.type = ShapeType::cylinder;
     shape.axis = axis_index(src, f.required("axis"), "cylinder axis");
-    const double length = positive(src, f.required("length"), "cylinder length");
+    const double length = dimension(src, f.required("length"), "cylinder length");
     double ra = 0, rb = 0;
     if (f.has("radius") == f.has("radii"))
       src.fail(node, what + " needs exactly one of 'radius' (circular) or 'radii' (elliptic)");
     if (f.has("radius")) {
-      ra = rb = positive(src, *f.optional("radius"), "cylinder radius");
+      ra = rb = dimension(src, *f.optional("radius"), "cylinder radius");
     } else {
       const YAML::Node r = *f.optional("radii");
       numbers(src, r, "cylinder radii", 2);
-      ra = positive(src, r[0], "cylinder radius");
-      rb = positive(src, r[1], "cylinder radius");
+      ra = dimension(src, r[0], "cylinder radius");
+      rb = dimension(src, r[1], "cylinder radius");
     }
     // radii are given for the two cross axes in increasing order (axis y → [r_x, r_z]).
     int k = 0;
@@ -221,13 +229,13 @@ Shape read_shape(const Source& src, const YAML::Node& node, const std::string& w
     shape.type = ShapeType::ellipsoid;
     const YAML::Node s = f.required("semi_axes");
     numbers(src, s, "ellipsoid semi_axes", 3);
-    for (int d = 0; d < 3; ++d) shape.half_extents[d] = positive(src, s[d], "ellipsoid semi-axis");
+    for (int d = 0; d < 3; ++d) shape.half_extents[d] = dimension(src, s[d], "ellipsoid semi-axis");
   } else if (type == "box") {
     const Fields f(src, node, what, {"type", "size"});
     shape.type = ShapeType::box;
     const YAML::Node s = f.required("size");
     numbers(src, s, "box size", 3);
-    for (int d = 0; d < 3; ++d) shape.half_extents[d] = positive(src, s[d], "box side") / 2;
+    for (int d = 0; d < 3; ++d) shape.half_extents[d] = dimension(src, s[d], "box side") / 2;
   } else {
     src.fail(type_node, "unknown shape type " + in_quotes(type) + " (use cylinder, ellipsoid or box)");
   }
@@ -499,8 +507,51 @@ bool looks_like_path(const std::string& s) {
 
 }  // namespace
 
+// yaml-cpp parses nesting by recursion: thousands of '[' overflow its stack or
+// end in an unhelpful message. A model file is a few levels deep; deeper
+// nesting (flow brackets or indentation) is refused with its line first.
+void check_nesting(const Source& src, const std::string& text) {
+  constexpr int kMaxDepth = 64;
+  constexpr std::size_t kMaxIndent = 256;
+  int depth = 0, line = 1;
+  char quote = 0;
+  bool comment = false, line_start = true;
+  std::size_t indent = 0;
+  for (const char c : text) {
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      line_start = true;
+      indent = 0;
+      if (quote == '\'') quote = 0;
+      continue;
+    }
+    if (line_start) {
+      if (c == ' ') {
+        if (++indent > kMaxIndent) src.fail(line, "nested deeper than YAML model files go (indented over 256 spaces)");
+        continue;
+      }
+      line_start = false;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'') quote = c;
+    else if (c == '#') comment = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth)
+        src.fail(line, "nested deeper than " + std::to_string(kMaxDepth) + " levels of [ ] or { }: not a model file");
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+}
+
 Model parse_model(const std::string& yaml_text, const std::string& name) {
   const Source src(name);
+  check_nesting(src, yaml_text);
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(yaml_text);

@@ -4,6 +4,8 @@
 // without JavaScript), the data as one JSON block, the voxels as one base64
 // line per frame in a text block (decoded lazily by the page), then the
 // front-end bundle and its style sheet, inlined.
+#include "io/file_util.hpp"
+
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/model_file.hpp>
@@ -302,21 +304,9 @@ EncodedVoxels encode_frames(const std::vector<PoseRecord>& estimate, const Frame
 }
 
 void write_text_atomically(const std::string& path, const std::vector<std::string_view>& parts) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "cannot open " + tmp + " for writing");
+  io::write_atomically(path, [&](std::ostream& out) {
     for (const std::string_view part : parts) out.write(part.data(), std::streamsize(part.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path, "write failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot rename " + tmp + " over it");
-  }
+  });
 }
 
 }  // namespace

@@ -279,8 +279,9 @@ const std::vector<std::string>& body_segment_names() {
 }
 
 void RetargetOptions::validate() const {
-  if (!(clip_scale >= 0) || !std::isfinite(clip_scale))
-    throw OptionError("retarget clip_scale must be finite and >= 0 (0: guess), got " + std::to_string(clip_scale));
+  if (!(clip_scale >= 0) || !std::isfinite(clip_scale) || clip_scale > 1e3)
+    throw OptionError("retarget clip_scale must be between 0 (0: guess) and 1000 metres per clip unit, got " +
+                      std::to_string(clip_scale));
 }
 
 BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, const RetargetOptions& options)

@@ -122,18 +122,7 @@ std::string joints_line(long frame, const std::string& model, const std::string&
   return j.dump();
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string(), "cannot write");
-    out << text;
-    if (!out) throw InputError(path.string(), "cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw InputError(path.string(), "cannot rename " + tmp.string() + " over it: " + ec.message());
-}
+void write_text(const fs::path& path, const std::string& text) { io::write_atomically(path.string(), text); }
 
 // The body of one frame: triangles, truth joints and (model mode) the pose.
 struct Frame {

@@ -101,6 +101,15 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
 
   // Every frame's grid size first, so a too-fine voxel fails before any file.
   for (const JointAngles& q : motion) voxel_grid_bounds(model, forward_kinematics(model, q), voxel_size, max_voxels);
+  // And a too-coarse one: fewer voxels than segments is no image of the body.
+  {
+    const VoxelGrid first = voxelize(model, forward_kinematics(model, motion.front()), voxel_size, max_voxels);
+    const auto occupied = std::size_t(std::count(first.occupied.begin(), first.occupied.end(), std::uint8_t(1)));
+    if (occupied < model.segments.size() * 8)
+      throw OptionError("voxel size " + number(voxel_size) + " m is too coarse for model '" + model.name + "': frame 0 has " +
+                        std::to_string(occupied) + " voxels for " + std::to_string(model.segments.size()) +
+                        " segments (at least 8 per segment)");
+  }
 
   const fs::path dir(directory);
   const fs::path frames_dir = dir / "frames";
