@@ -25,7 +25,7 @@ echo "== 2. scikit-learn comparison: /usr/bin/python3 scripts/bench-sklearn.py -
 echo "== 3. hand tracking (kcgmm synth hand --motion wave; kcgmm track --model hand), 430 frames, 0.5 cm voxels"
 "$K" synth hand --out "$OUT/hand" --motion wave -q
 for t in 1 2; do
-  "$K" track --model hand --frames "$OUT/hand/frames" --init "$OUT/hand/init.json" \
+  "$K" track --force --model hand --frames "$OUT/hand/frames" --init "$OUT/hand/init.json" \
     --out "$OUT/hand/poses-$t.jsonl" --threads "$t" 2>&1 | tail -1 | sed "s/^/  --threads $t: /"
 done
 "$K" eval --truth "$OUT/hand/truth.jsonl" --poses "$OUT/hand/poses-2.jsonl" --json |

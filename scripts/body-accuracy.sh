@@ -65,7 +65,7 @@ for clip in $CLIPS; do
   "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
-  "$K" track --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
+  "$K" track --force --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
   row "${LABEL[$clip]}" "$d" "$seconds"
@@ -75,7 +75,7 @@ if [[ $IMAGES == 1 ]]; then
   rm -rf "$d"
   "$K" synth body --motion "${FILE[walk]}" --out "$d/capture" -q
   start=$(date +%s.%N)
-  "$K" pipeline --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
+  "$K" pipeline --force --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
     --init "$d/capture/init.json" --out "$d" --quiet $TRACK_ARGS > /dev/null
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/capture/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"

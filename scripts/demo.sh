@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-./build/bin/kcgmm demo --out demo-out "$@"
+./build/bin/kcgmm demo --force --out demo-out "$@"

@@ -13,7 +13,7 @@ mkdir -p "$OUT"
 run() {  # name, synth motion args..., then --m-step value via M env
   local name=$1; shift
   "$K" synth hand --out "$OUT/$name" "$@" -q
-  "$K" track --model hand --frames "$OUT/$name/frames" --init "$OUT/$name/init.json" \
+  "$K" track --force --model hand --frames "$OUT/$name/frames" --init "$OUT/$name/init.json" \
     --out "$OUT/$name/poses-${M}.jsonl" --m-step "$M" -q ${TRACK_ARGS:-}
   "$K" eval --truth "$OUT/$name/truth.jsonl" --poses "$OUT/$name/poses-${M}.jsonl" --json > "$OUT/$name/eval-${M}.json"
   /usr/bin/python3 - "$OUT/$name/eval-${M}.json" "$name" "$M" <<'PY'

@@ -47,7 +47,7 @@ rm -rf "$clip"
     --frames 10 --no-images -q
 "$k" carve --cameras "$clip/cameras.json" --silhouettes "$clip/silhouettes" --voxel 0.02 --min-views 4 \
     --out "$clip/frames" --quiet
-"$k" track --model body --frames "$clip/frames" --init "$clip/init.json" --out "$clip/poses.jsonl" -q
+"$k" track --force --model body --frames "$clip/frames" --init "$clip/init.json" --out "$clip/poses.jsonl" -q
 "$k" report --poses "$clip/poses.jsonl" --truth "$clip/truth.jsonl" --frames "$clip/frames" \
     --title "kcgmm report: Bandai-Namco walk, 10 frames, carved at 2 cm" --out "$clip/report.html"
 node tests/report/report_browser_test.mjs --modules "$build/web/node_modules" --measure "$clip/report.html" \

@@ -25,3 +25,10 @@ if(KCGMM_BUILD_TESTS)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(batch_parallel_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# Issue 12's failing inputs, re-tried through the CLI (tests/cli).
+if(KCGMM_BUILD_TESTS)
+  add_test(NAME hardening_cli_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/hardening_cli_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 
+#include <kcgmm/error.hpp>
 #include <kcgmm/eval.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/model_file.hpp>
@@ -33,6 +34,7 @@ struct DemoArgs {
   long render_frame = -1;            // -1: the frame at a sixth of the sequence
   bool no_report = false;
   bool quiet = false;
+  bool force = false;
 };
 
 struct PaperFigure {
@@ -43,6 +45,9 @@ struct PaperFigure {
 void run_demo(const DemoArgs& a) {
   namespace fs = std::filesystem;
   const fs::path out(a.out);
+  std::error_code ec;
+  if (!a.force && fs::exists(out / ("poses-" + a.m_step + ".jsonl"), ec))
+    throw InputError(a.out, "holds an earlier demo's poses-" + a.m_step + ".jsonl: pass --force to overwrite it");
   fs::create_directories(out);
   const fs::path sequence = out / "hand-wave";
 
@@ -135,7 +140,8 @@ void add_demo(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("demo", "The built-in demo: synthesise the paper's hand sequence (430 frames, 0.5 cm voxels),\n"
                                              "track it, evaluate it and print the errors beside the paper's figures (cm, degrees);\n"
                                              "write its HTML report (OUT/report-MSTEP.html) and a rendered frame (OUT/render-MSTEP/).");
-  cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
+  cmd->add_option("--out", args->out, "Output directory (an earlier demo's poses there are refused unless --force)")->capture_default_str();
+  cmd->add_flag("--force", args->force, "Overwrite an earlier demo's results in --out");
   cmd->add_option("--frames", args->frames, "Frames of the wave sequence")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str()->check(CLI::IsMember({"default", "paper"}));
   cmd->add_option("--report-voxels", args->report_voxels,

@@ -1,5 +1,6 @@
 // kcgmm export: a poses file as BVH, CSV or glTF (docs/export.md).
 #include "commands.hpp"
+#include "read_options.hpp"
 
 #include <kcgmm/export.hpp>
 
@@ -14,12 +15,16 @@ struct ExportArgs {
   std::string poses, to, out, model;
   ExportOptions options;
   bool z_up = false;
-  bool quiet = false;
+  bool quiet = false, force = false;
 };
 
 void run_export(const ExportArgs& a) {
   ExportOptions options = a.options;
   options.y_up = !a.z_up;
+  refuse_output_over_input(a.out, a.poses);
+  std::error_code ec;
+  if (!a.force && std::filesystem::is_regular_file(a.out, ec))
+    throw InputError(a.out, "exists: pass --force to overwrite it");
   const ExportReport report = export_poses(a.poses, parse_export_format(a.to), a.out, a.model, options);
   if (!a.quiet)
     std::fprintf(stderr, "%zu frames of model '%s' -> %s (%s)\n", report.frames, report.model.c_str(),
@@ -42,7 +47,8 @@ void add_export(CLI::App& app) {
   cmd->add_option("--to", args->to, "Output format: bvh, csv or gltf")
       ->required()
       ->check(CLI::IsMember({"bvh", "csv", "gltf"}));
-  cmd->add_option("--out", args->out, "Output file")->required();
+  cmd->add_option("--out", args->out, "Output file (an existing file is refused unless --force)")->required();
+  cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
   cmd->add_option("--model", args->model,
                   "Built-in model name or model file (default: the poses file's \"model\" field)");
   cmd->add_option("--fps", args->options.frame_rate, "Frames per second: BVH Frame Time, glTF key times")

@@ -37,7 +37,7 @@ struct PipelineArgs {
   CarveOptions carve;
   SilhouetteOptions silhouette;
   TrackOptions track;
-  bool report = false, quiet = false, no_calibrate = false;
+  bool report = false, quiet = false, no_calibrate = false, force = false;
 };
 
 std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
@@ -70,6 +70,9 @@ void run_pipeline(PipelineArgs& a) {
 
   const fs::path out(a.out);
   std::error_code error;
+  // A finished run's folder is not overwritten by accident.
+  if (!a.force && fs::exists(out / "poses.jsonl", error))
+    throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
   fs::create_directories(out, error);
   if (error) throw InputError(a.out, "cannot create output folder: " + error.message());
   char line[512];
@@ -172,7 +175,8 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
   cmd->add_option("--init", a->init, "start pose for the first frame: a pose JSON object, or one with only \"joints\"")
       ->required();
-  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")->required();
+  cmd->add_flag("--force", a->force, "overwrite the results of an earlier run in --out");
   cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
   cmd->add_option("--voxel", a->carve.voxel_size, "voxel edge (m)")->capture_default_str();
   cmd->add_option("--bounds", a->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")

@@ -1,6 +1,7 @@
 // kcgmm render: PNG pictures of the fitted model over the voxels (like the
 // paper's fig. 9–10), by a software renderer; works headless.
 #include "commands.hpp"
+#include "read_options.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
@@ -20,6 +21,7 @@ struct RenderArgs {
   CLI::Option* frame_option = nullptr;
   kcgmm::RenderOptions options;
   bool no_voxels = false, no_ellipsoids = false, no_skeleton = false, quiet = false;
+  double max_memory_mb = 0;
 };
 
 std::vector<kcgmm::PoseRecord> read_existing(const std::string& path) {
@@ -49,7 +51,11 @@ void run_render(RenderArgs& args) {
   std::vector<kcgmm::PoseRecord> truth;
   if (!args.truth.empty()) truth = read_existing(args.truth);
   std::unique_ptr<kcgmm::FrameSource> frames;
-  if (!args.frames.empty()) frames = kcgmm::open_frames(args.frames);
+  if (!args.frames.empty()) {
+    kcgmm::FrameReadOptions read;
+    kcgmm::cli::apply_max_memory(args.max_memory_mb, read);
+    frames = kcgmm::open_frames(args.frames, read);
+  }
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;
@@ -77,6 +83,7 @@ void add_render(CLI::App& app) {
       "Writes DIR/frame_NNNNNN.png. See docs/report.md.");
   cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1)")->required();
   cmd->add_option("--frames", args->frames, "the voxel frames: a directory, a glob or one file");
+  kcgmm::cli::add_max_memory_option(cmd, args->max_memory_mb);
   cmd->add_option("--truth", args->truth, "ground-truth poses: their skeleton drawn in green");
   cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
   args->frame_option = cmd->add_option("--frame", args->frame, "render the record with this frame number");

@@ -1,6 +1,7 @@
 // kcgmm report: one self-contained HTML page about a tracked sequence (summary
 // table against the paper, plots, 3-D viewer), see docs/report.md.
 #include "commands.hpp"
+#include "read_options.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
@@ -18,6 +19,7 @@ struct ReportArgs {
   std::string poses, truth, frames, model, out;
   kcgmm::ReportOptions options;
   bool quiet = false;
+  double max_memory_mb = 0;
 };
 
 std::vector<kcgmm::PoseRecord> read_existing(const std::string& path) {
@@ -31,6 +33,8 @@ void run_report(const ReportArgs& args) {
   if (const std::string why = args.options.validate(); !why.empty()) throw kcgmm::OptionError(why);
   const auto start = std::chrono::steady_clock::now();
   kcgmm::ReportInputs inputs;
+  kcgmm::cli::refuse_output_over_input(args.out, args.poses);
+  kcgmm::cli::refuse_output_over_input(args.out, args.truth);
   inputs.estimate = read_existing(args.poses);
   inputs.poses_name = args.poses;
   const kcgmm::Model model = kcgmm::model_for_poses(inputs.estimate, args.model, args.poses);
@@ -41,7 +45,9 @@ void run_report(const ReportArgs& args) {
   }
   std::unique_ptr<kcgmm::FrameSource> frames;
   if (!args.frames.empty()) {
-    frames = kcgmm::open_frames(args.frames);
+    kcgmm::FrameReadOptions read;
+    kcgmm::cli::apply_max_memory(args.max_memory_mb, read);
+    frames = kcgmm::open_frames(args.frames, read);
     inputs.frames = frames.get();
     inputs.frames_name = args.frames;
   }
@@ -80,6 +86,7 @@ void add_report(CLI::App& app) {
   cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1), e.g. from kcgmm track")->required();
   cmd->add_option("--truth", args->truth, "ground-truth poses (JSON lines): adds the error statistics and plots");
   cmd->add_option("--frames", args->frames, "the voxel frames: a directory, a glob or one file (shown in the viewer)");
+  kcgmm::cli::add_max_memory_option(cmd, args->max_memory_mb);
   cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
   cmd->add_option("--out", args->out, "the HTML file to write")->required();
   cmd->add_option("--title", args->options.title, "page title (default: from the poses file name)");

@@ -2,12 +2,14 @@
 #include "commands.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
+#include "read_options.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/resume.hpp>
 #include <kcgmm/track.hpp>
 
 #include <cstdio>
@@ -22,7 +24,8 @@ struct TrackArgs {
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
-  bool quiet = false, no_calibrate = false;
+  bool quiet = false, no_calibrate = false, force = false, resume = false;
+  double max_memory_mb = 0;
 };
 
 void run_track(const TrackArgs& a) {
@@ -32,8 +35,11 @@ void run_track(const TrackArgs& a) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   FrameReadOptions read = a.read;
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
+  apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
+  if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const auto frames = open_frames(a.frames, read);
+  refuse_output_over_input(a.out, a.init, *frames);
   const StartingPoint start = starting_point(model, read_pose_file(a.init), a.init, !a.no_calibrate);
   if (start.calibration && !a.quiet) {
     std::string scales;
@@ -42,10 +48,27 @@ void run_track(const TrackArgs& a) {
         scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
     std::fprintf(stderr, "track: segment lengths calibrated to the init joints:%s\n", scales.empty() ? " unchanged" : scales.c_str());
   }
+  Pose start_pose = start.pose;
+  if (a.resume) {
+    // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
+    const ResumePoint point = check_resume(start.model, *frames, start.pose, options, cut_torn_tail(a.out), a.out);
+    const std::size_t end = options.max_frames > 0 ? std::min(frames->size(), options.first_frame + options.max_frames)
+                                                   : frames->size();
+    if (point.next_frame >= end) {
+      if (!a.quiet) std::fprintf(stderr, "track: %s already holds every frame (%zu); nothing to resume\n", a.out.c_str(), point.done);
+      return;
+    }
+    start_pose = point.start;
+    options.first_frame = point.next_frame;
+    options.max_frames = end - point.next_frame;
+    if (!a.quiet) std::fprintf(stderr, "track: resuming %s after %zu frames, at frame %zu\n", a.out.c_str(), point.done, point.next_frame);
+  } else if (!a.force) {
+    PoseWriter refuse_existing(a.out, PoseWriter::Mode::create);  // an existing poses file: refused
+  }
   Progress progress("track", a.quiet);
   std::size_t empty = 0;
   const TrackSummary summary = track_to_file(
-      start.model, *frames, start.pose, options, a.out,
+      start.model, *frames, start_pose, options, a.out,
       [&](const FrameResult& r) {
         if (r.empty) ++empty;
         if (!a.quiet) {
@@ -53,7 +76,7 @@ void run_track(const TrackArgs& a) {
             if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
         }
       },
-      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+      [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume);
   char line[256];
   std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                 summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty,
@@ -68,7 +91,11 @@ void add_track(CLI::App& app) {
   cmd->add_option("--model", args->model, "Built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
   cmd->add_option("--frames", args->frames, "Directory of frame files (sorted by name) or a glob")->required();
   cmd->add_option("--init", args->init, "Start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only \"joints\" (the model is placed on them)")->required();
-  cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
+  cmd->add_option("--out", args->out, "Output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
+  cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
+  cmd->add_flag("--resume", args->resume,
+                "Continue an interrupted run in --out: checks that its records are of this model, options and frames "
+                "(the last one is tracked again), cuts a torn last line, then appends the frames after it");
   cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
   add_prior_options(cmd, args->options.em);
@@ -76,9 +103,10 @@ void add_track(CLI::App& app) {
   cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
   cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
   cmd->add_option("--threads", args->options.em.threads, "Threads for the E-step (0: all)")->capture_default_str();
-  cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str();
-  cmd->add_option("--count", args->options.max_frames, "Number of frames to track (0: all)")->capture_default_str();
-  cmd->add_option("--max-points", args->read.max_points, "Subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str();
+  cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count", args->options.max_frames, "Number of frames to track (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-points", args->read.max_points, "Subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  add_max_memory_option(cmd, args->max_memory_mb);
   cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
   cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
   cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");

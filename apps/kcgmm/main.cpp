@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <iostream>
 
 int main(int argc, char** argv) {
   CLI::App app{"kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
@@ -15,6 +16,11 @@ int main(int argc, char** argv) {
   for (auto& [name, add] : kcgmm::cli::registry()) add(app);
   try {
     app.parse(argc, argv);
+    // A command's output on stdout counts: a full disk or /dev/full is an error,
+    // not a silent success.
+    std::cout.flush();
+    if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw kcgmm::InputError("<stdout>", "write failed (disk full?)");
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const kcgmm::Error& e) {

@@ -63,8 +63,15 @@ std::string to_json_line(const PoseRecord& record);
 // Throws InputError(file, reason, line).
 PoseRecord parse_pose_json(const std::string& text, const std::string& file = "", int line = 0);
 
-// All records of a JSON-lines file.
+// All records of a JSON-lines file. A torn last line (no newline and not valid
+// JSON: a disk filled up or the writer was killed mid-record) is left out with
+// a warning on stderr; anything else malformed is an InputError.
 std::vector<PoseRecord> read_poses(const std::string& path);
+
+// For `track --resume`: the complete records of `path`, after cutting a torn
+// last line off the file itself (truncating it to its last newline), so that
+// appending continues a well-formed file. Throws InputError as read_poses.
+std::vector<PoseRecord> cut_torn_tail(const std::string& path);
 // The first record of a file holding a JSON object or JSON lines.
 PoseRecord read_pose_file(const std::string& path);
 void write_pose_file(const std::string& path, const PoseRecord& record);
@@ -73,7 +80,10 @@ void write_pose_file(const std::string& path, const PoseRecord& record);
 // finished frame. Throws InputError when the file cannot be written.
 class PoseWriter {
  public:
-  explicit PoseWriter(const std::string& path);
+  // overwrite: truncate; create: refuse (InputError) an existing regular file,
+  // so finished frames are never lost by accident; append: add to its end.
+  enum class Mode { overwrite, create, append };
+  explicit PoseWriter(const std::string& path, Mode mode = Mode::overwrite);
   void write(const PoseRecord& record);
   const std::string& path() const { return path_; }
 

@@ -65,6 +65,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
 // line is written. What `kcgmm track`, `pipeline` and `batch` write.
 TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
                            const TrackOptions& options, const std::string& out_path,
-                           const FrameCallback& on_frame = {}, const ProgressCallback& progress = {});
+                           const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
+                           bool append = false);  // append: continue the file (track --resume)
 
 }  // namespace kcgmm

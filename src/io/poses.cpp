@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -290,6 +292,11 @@ std::vector<PoseRecord> read_poses(const std::string& path) {
     try {
       records.push_back(parse_pose_json(text, path, line));
     } catch (const InputError& e) {
+      if (in.eof() && !records.empty()) {  // the last line, without its newline: torn
+        std::fprintf(stderr, "kcgmm: warning: %s:%d: torn last line left out (%s)\n", path.c_str(), line,
+                     e.reason().c_str());
+        break;
+      }
       // A pretty-printed object is one record over many lines, not JSON lines.
       if (e.reason().rfind("invalid JSON", 0) == 0 && e.reason().find("end of input") != std::string::npos)
         throw InputError(path, e.reason() + " (a poses file holds one JSON object per line)", line);
@@ -325,8 +332,11 @@ void write_pose_file(const std::string& path, const PoseRecord& record) {
   io::write_atomically(path, [&](std::ostream& out) { out << line << '\n'; });
 }
 
-PoseWriter::PoseWriter(const std::string& path) : path_(path) {
-  out_.open(path, std::ios::binary | std::ios::trunc);
+PoseWriter::PoseWriter(const std::string& path, Mode mode) : path_(path) {
+  std::error_code ec;
+  if (mode == Mode::create && std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "exists: pass --force to overwrite it (or --resume to continue it with kcgmm track)");
+  out_.open(path, std::ios::binary | (mode == Mode::append ? std::ios::app : std::ios::trunc));
   if (!out_) throw InputError(path, "cannot open for writing: " + io::errno_text());
 }
 

@@ -15,7 +15,10 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   const auto t0 = std::chrono::steady_clock::now();
   TrackSummary summary;
   const std::size_t total = frames.size();
-  const std::size_t first = std::min(options.first_frame, total);
+  if (options.first_frame >= total)
+    throw OptionError("track options: first_frame " + std::to_string(options.first_frame) + " is past the last frame (" +
+                      std::to_string(total) + " frame" + (total == 1 ? "" : "s") + ", numbered from 0): nothing to track");
+  const std::size_t first = options.first_frame;
   const std::size_t count = options.max_frames > 0 ? std::min(options.max_frames, total - first) : total - first;
   Pose pose = start;
   double objective_sum = 0, iteration_sum = 0;
@@ -54,9 +57,9 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
 
 TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
                            const TrackOptions& options, const std::string& out_path, const FrameCallback& on_frame,
-                           const ProgressCallback& progress) {
+                           const ProgressCallback& progress, bool append) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);
-  PoseWriter writer(out_path);
+  PoseWriter writer(out_path, append ? PoseWriter::Mode::append : PoseWriter::Mode::overwrite);
   return track(
       model, frames, start, options,
       [&](const FrameResult& r) {

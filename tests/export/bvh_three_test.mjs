@@ -39,7 +39,7 @@ for (const name of args.models) {
   const info = JSON.parse(readFileSync(join(dir, 'model.json'), 'utf8'));
   const poses = readFileSync(join(dir, 'poses.jsonl'), 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
   const bvhPath = join(dir, `${name}.bvh`);
-  execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'bvh', '--out', bvhPath, '--quiet'],
+  execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'bvh', '--out', bvhPath, '--force', '--quiet'],
                { stdio: 'inherit' });
 
   // Warnings from the loader (console.error/warn on malformed input) fail the test.

@@ -57,7 +57,7 @@ for (const name of args.models) {
   for (const file of [`${name}.glb`, `${name}.gltf`]) {
     const label = `${name} (${file})`;
     const out = join(dir, file);
-    execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'gltf', '--out', out, '--fps', '30',
+    execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'gltf', '--out', out, '--force', '--fps', '30',
                               '--quiet'], { stdio: 'inherit' });
     let gltf;
     try {

@@ -302,7 +302,7 @@ async function testDemo() {
   const work = resolve(args.work, 'demo');
   const shots = resolve(args.screenshots);
   const frames = Number(args['demo-frames'] || 60);
-  const stdout = execFileSync(args.kcgmm, ['demo', '--frames', String(frames), '--out', work, '-q'], { encoding: 'utf8' });
+  const stdout = execFileSync(args.kcgmm, ['demo', '--force', '--frames', String(frames), '--out', work, '-q'], { encoding: 'utf8' });
   process.stdout.write(stdout);
   const reportLine = stdout.match(/^Report: (.*)$/m), renderLine = stdout.match(/^Rendered frame (\d+): (.*)$/m);
   check('demo prints the absolute path of its report', !!reportLine && reportLine[1].startsWith('/') && reportLine[1].endsWith('.html'),

@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# Issue 12's failing inputs through the command line, each re-tried: memory
+# bombs, special files as --out, success with nothing done, clobbered poses
+# files and --resume, insane numbers, unchecked stdout, duplicate frames, torn
+# poses files, poor messages. Every case must exit as stated with a message
+# that names the file; nothing here takes more than a few seconds.
+# Usage: hardening_cli_test.sh KCGMM_BINARY   (run from the source root)
+set -euo pipefail
+K=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# must_fail NAME PATTERN CMD...: CMD exits non-zero and its stderr matches PATTERN.
+must_fail() {
+  local name=$1 pattern=$2; shift 2
+  if "$@" > "$T/out.txt" 2> "$T/err.txt"; then fail "$name: exit 0 ($*)"; fi
+  grep -qE -- "$pattern" "$T/err.txt" || fail "$name: stderr lacks /$pattern/: $(head -c 600 "$T/err.txt")"
+  echo "ok: $name -> $(head -c 200 "$T/err.txt" | head -1)"
+}
+py() { /usr/bin/python3 - "$@"; }
+
+S=$T/seq
+"$K" synth hand --out "$S" --frames 6 -q
+TRACK=(track --frames "$S/frames" --init "$S/init.json" -q)  # --model hand is the default
+
+# --- success with nothing done
+must_fail "--first past the end" "past the last frame" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --first 6
+must_fail "--first -1" "--first: Value -1 not in range" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --first -1
+must_fail "--max-points -1" "--max-points: Value -1 not in range" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --max-points -1
+[[ ! -s "$T/p.jsonl" ]] || fail "a refused run left poses behind"
+
+# --- poses files are not clobbered; --force; --resume
+"$K" "${TRACK[@]}" --out "$T/full.jsonl"
+[[ $(wc -l < "$T/full.jsonl") == 6 ]] || fail "expected 6 records"
+cp "$T/full.jsonl" "$T/keep.jsonl"
+must_fail "track over an existing poses file" "exists: pass --force" "$K" "${TRACK[@]}" --out "$T/full.jsonl"
+cmp -s "$T/full.jsonl" "$T/keep.jsonl" || fail "the refused run changed the poses file"
+"$K" "${TRACK[@]}" --out "$T/full.jsonl" --force
+"$K" "${TRACK[@]}" --out "$T/part.jsonl" --count 3
+# Torn: half of a fourth record, no newline (a disk filled up mid-write).
+head -c 300 <(sed -n 4p "$T/full.jsonl") >> "$T/part.jsonl"
+"$K" eval --truth "$S/truth.jsonl" --poses "$T/part.jsonl" --json > "$T/eval-torn.json" 2> "$T/err.txt" \
+  || fail "eval rejected a poses file with a torn last line: $(cat "$T/err.txt")"
+grep -q "torn last line" "$T/err.txt" || fail "eval gave no warning about the torn line"
+"$K" "${TRACK[@]}" --out "$T/part.jsonl" --resume 2> "$T/err.txt" || fail "resume: $(cat "$T/err.txt")"
+py "$T/full.jsonl" "$T/part.jsonl" <<'PY' || fail "the resumed file differs from the uninterrupted run"
+import json, sys
+a = [json.loads(l) for l in open(sys.argv[1])]
+b = [json.loads(l) for l in open(sys.argv[2])]
+assert [r["frame"] for r in b] == list(range(6)), [r["frame"] for r in b]
+worst = max(abs(x - y) for ra, rb in zip(a, b) for j in ra["joints"] for x, y in zip(ra["joints"][j], rb["joints"][j]))
+assert worst < 1e-5, worst  # EM stops at a relative change of 1e-7: a restart from the record is within a few µm
+print(f"ok: --resume after a torn line gives the uninterrupted run's poses within 1e-5 m (max joint difference {worst:.2g} m)")
+PY
+cp "$T/part.jsonl" "$T/part-done.jsonl"
+"$K" "${TRACK[@]}" --out "$T/part.jsonl" --resume || fail "resume of a finished file"
+cmp -s "$T/part.jsonl" "$T/part-done.jsonl" || fail "resuming a finished file changed it"
+head -3 "$T/full.jsonl" > "$T/other.jsonl"
+must_fail "--resume with other options" "cannot resume" "$K" "${TRACK[@]}" --out "$T/other.jsonl" --resume --max-points 200
+sed 's/^name: hand$/name: hand2/' models/hand.yaml > "$T/hand2.yaml"
+must_fail "--resume with another model" "cannot resume.*model 'hand', but this run tracks model 'hand2'" "$K" "${TRACK[@]}" --model "$T/hand2.yaml" --out "$T/other.jsonl" --resume
+[[ $(wc -l < "$T/other.jsonl") == 3 ]] || fail "a refused resume changed the file"
+
+# --- --out equal to an input
+cp "$S/init.json" "$T/init-copy.json"
+must_fail "track --out = --init" "is the input file" "$K" track --model hand --frames "$S/frames" --init "$T/init-copy.json" -q --out "$T/init-copy.json" --force
+cmp -s "$S/init.json" "$T/init-copy.json" || fail "the init file was overwritten"
+cp "$S/frames/000000.binvox" "$T/frame0.binvox"
+must_fail "track --out = a frame" "frame 0 of the input" "$K" "${TRACK[@]}" --out "$S/frames/000000.binvox" --force
+cmp -s "$S/frames/000000.binvox" "$T/frame0.binvox" || fail "a frame was overwritten"
+must_fail "export --out = --poses" "is the input file" "$K" export --poses "$T/keep.jsonl" --to csv --out "$T/keep.jsonl" --force
+
+# --- special files as --out: written in place, never replaced
+"$K" report --poses "$T/full.jsonl" --out /dev/null -q
+[[ -c /dev/null ]] || fail "/dev/null is no longer a device"
+mkfifo "$T/fifo"
+(cat "$T/fifo" > "$T/from-fifo.csv") &
+"$K" export --poses "$T/full.jsonl" --to csv --out "$T/fifo" -q
+wait
+[[ -p "$T/fifo" ]] || fail "the named pipe was replaced"
+[[ $(wc -l < "$T/from-fifo.csv") == 7 ]] || fail "the csv did not come through the pipe"
+"$K" export --poses "$T/full.jsonl" --to csv --out "$T/target.csv" -q
+ln -s "$T/target.csv" "$T/link.csv"
+"$K" export --poses "$T/full.jsonl" --to bvh --out "$T/link.csv" --force -q
+[[ -L "$T/link.csv" ]] && grep -q HIERARCHY "$T/target.csv" || fail "the symlink was replaced or its target not written"
+must_fail "export over an existing file" "exists: pass --force" "$K" export --poses "$T/full.jsonl" --to csv --out "$T/target.csv"
+if [[ -c /dev/full ]]; then
+  must_fail "report --out /dev/full" "/dev/full.*write failed" "$K" report --poses "$T/full.jsonl" --out /dev/full -q
+  must_fail "eval > /dev/full" "stdout.*write failed" sh -c "'$K' eval --truth '$S/truth.jsonl' --poses '$T/full.jsonl' > /dev/full"
+  [[ -c /dev/full ]] || fail "/dev/full is no longer a device"
+fi
+
+# --- duplicate frames, absurd frame rate
+cat "$T/full.jsonl" <(head -1 "$T/full.jsonl") > "$T/dup.jsonl"
+must_fail "export of duplicate frames" "frame 0.*more than once" "$K" export --poses "$T/dup.jsonl" --to csv --out "$T/dup.csv"
+must_fail "export --fps 1e-300" "frame rate" "$K" export --poses "$T/full.jsonl" --to gltf --out "$T/x.gltf" --fps 1e-300
+
+# --- memory bombs: an 8 MB binvox file declaring a full 1024^3 grid
+mkdir -p "$T/bomb"
+py "$T/bomb/000000.binvox" <<'PY'
+import sys
+n = 1024 ** 3
+with open(sys.argv[1], "wb") as f:
+    f.write(b"#binvox 1\ndim 1024 1024 1024\ntranslate 0 0 0\nscale 1\ndata\n")
+    f.write(b"\x01\xff" * (n // 255) + bytes([1, n % 255]))
+PY
+must_fail "binvox run-length bomb" "000000.binvox.*over the memory budget.*--max-memory" "$K" track --model hand --frames "$T/bomb" --init "$S/init.json" -q --out "$T/bomb.jsonl"
+must_fail "binvox bomb in report" "000000.binvox.*over the memory budget" "$K" report --poses "$T/full.jsonl" --frames "$T/bomb" --out "$T/bomb.html" -q
+
+# --- insane numbers that feed geometry
+must_fail "synth hand --voxel 10" "too coarse|voxel" "$K" synth hand --out "$T/coarse" --frames 2 --voxel 10 -q
+C=data/capture-sample
+must_fail "carve --voxel 1e300" "voxel_size" "$K" carve --cameras $C/cameras.json --silhouettes $C/silhouettes --voxel 1e300 --out "$T/carve"
+py $C/cameras.json "$T/cams-fx.json" "$T/cams-dist.json" "$T/cams-inf.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["cameras"][0]["K"][0][0] = 1e300; json.dump(c, open(sys.argv[2], "w"))
+c = json.load(open(sys.argv[1]))
+c["cameras"][1]["dist"][0] = 1e300; json.dump(c, open(sys.argv[3], "w"))
+open(sys.argv[4], "w").write(open(sys.argv[1]).read().replace("489.7596580444023", "1e999", 1))
+PY
+must_fail "camera fx 1e300" "cams-fx.json.*fx and fy" "$K" carve --cameras "$T/cams-fx.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+must_fail "camera distortion 1e300" "cams-dist.json.*dist" "$K" carve --cameras "$T/cams-dist.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-inf.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+sed 's/radius: 0\.[0-9]*/radius: 1e300/' models/hand.yaml > "$T/huge-radius.yaml"
+must_fail "model radius 1e300" "huge-radius.yaml:[0-9]+: .*radius.*out of range" "$K" "${TRACK[@]}" --model "$T/huge-radius.yaml" --out "$T/r.jsonl"
+py "$T/deep.yaml" <<'PY'
+import sys
+open(sys.argv[1], "w").write("name: deep\nsegments: " + "[" * 20000 + "]" * 20000 + "\n")
+PY
+must_fail "deeply nested YAML" "deep.yaml.*(nest|deep)" "$K" "${TRACK[@]}" --model "$T/deep.yaml" --out "$T/d.jsonl"
+
+echo "hardening CLI: all checks passed"
