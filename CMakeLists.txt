@@ -12,6 +12,7 @@ endif()
 option(KCGMM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KCGMM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(KCGMM_BUILD_PYTHON "Build the Python module" ON)
+option(KCGMM_FUZZ "Build the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -88,6 +89,9 @@ if(KCGMM_BUILD_BENCH)
 endif()
 if(KCGMM_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(KCGMM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 install(TARGETS kcgmm EXPORT kcgmmTargets

@@ -49,6 +49,12 @@ packages=(
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
 fi
+# scripts/fuzz.sh only (install-deps.sh --fuzz): clang 14 with its libFuzzer,
+# ASan and UBSan runtimes (libclang-rt-14-dev) and its OpenMP (libomp-14-dev);
+# the suite and CI do not need them.
+if [[ "${1:-}" == "--fuzz" ]]; then
+  packages=(clang-14 libclang-rt-14-dev libomp-14-dev)
+fi
 export DEBIAN_FRONTEND=noninteractive
 # Install only when something is missing; a fresh machine has no package lists,
 # so a failed install is retried once after `apt-get update`.

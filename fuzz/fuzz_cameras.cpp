@@ -1,0 +1,10 @@
+// cameras.json: parsed and every camera validated.
+#include "fuzz_input.hpp"
+
+#include <kcgmm/camera.hpp>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text = kcgmm::fuzz::as_text(data, size);
+  kcgmm::fuzz::expect_result_or_error([&] { kcgmm::parse_cameras(text, "fuzz.json"); });
+  return 0;
+}
