@@ -13,8 +13,16 @@
 # finding; -timeout=10 s per input. Findings land in build-fuzz/findings/<target>/;
 # keep each as a regression test (fuzz/regressions/<target>/, run by CTest's
 # fuzz_regression_test).
+#
+#   bash scripts/fuzz.sh --minimal SECONDS TARGET...
+#
+# builds each target from only the library sources it needs (listed below;
+# binvox and bvh), straight with clang++, no CMake: minutes instead of an hour
+# on a loaded machine. Same sanitizers, limits and report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+minimal=0
+if [[ "${1:-}" == "--minimal" ]]; then minimal=1; shift; fi
 seconds=${1:-600}
 shift || true
 targets=("$@")
@@ -22,10 +30,24 @@ targets=("$@")
 if [ "$(id -u)" = 0 ]; then bash scripts/install-deps.sh --fuzz; fi
 B=build-fuzz
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1"
-cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DKCGMM_FUZZ=ON -DKCGMM_BUILD_TESTS=OFF -DKCGMM_BUILD_PYTHON=OFF -DKCGMM_BUILD_BENCH=OFF -DKCGMM_BUILD_REPORT=OFF \
-  -DCMAKE_CXX_FLAGS="$flags" > $B.configure.log
-cmake --build $B -j"$(nproc 2>/dev/null || echo 2)" --target $(printf 'fuzz_%s ' "${targets[@]}")
+if (( minimal )); then
+  declare -A sources=(
+    [binvox]="src/io/binvox.cpp src/io/file_util.cpp src/io/points.cpp"
+    [bvh]="src/mocap/bvh_reader.cpp src/mocap/bvh_kinematics.cpp src/mocap/bvh_skeleton.cpp src/io/file_util.cpp src/model/rotation.cpp"
+  )
+  mkdir -p $B/fuzz
+  for t in "${targets[@]}"; do
+    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t (binvox, bvh)" >&2; exit 1; }
+    # shellcheck disable=SC2086
+    clang++-14 -std=c++20 $flags -fsanitize=fuzzer -Iinclude -Isrc -I/usr/include/eigen3 \
+      fuzz/fuzz_$t.cpp ${sources[$t]} -o $B/fuzz/fuzz_$t
+  done
+else
+  cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DKCGMM_FUZZ=ON -DKCGMM_BUILD_TESTS=OFF -DKCGMM_BUILD_PYTHON=OFF -DKCGMM_BUILD_BENCH=OFF -DKCGMM_BUILD_REPORT=OFF \
+    -DCMAKE_CXX_FLAGS="$flags" > $B.configure.log
+  cmake --build $B -j"$(nproc 2>/dev/null || echo 2)" --target $(printf 'fuzz_%s ' "${targets[@]}")
+fi
 
 # --- seed corpora
 seeds=$B/seeds
