@@ -39,6 +39,18 @@ void BM_EStep(benchmark::State& state) {
 }
 BENCHMARK(BM_EStep)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+// The same with the outlier component on (one more log-sum-exp term per point).
+void BM_EStepOutlier(benchmark::State& state) {
+  const PointSet& pts = hand_points(static_cast<int>(state.range(0)));
+  const Pose pose = rest_pose(hand());
+  const int threads = static_cast<int>(state.range(1));
+  const OutlierComponent outlier{0.01, occupied_box_volume(pts)};
+  for (auto _ : state) benchmark::DoNotOptimize(e_step(hand(), pts, pose, threads, outlier));
+  state.counters["ns_per_pair"] = benchmark::Counter(
+      static_cast<double>(pts.size()) * hand().num_segments(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_EStepOutlier)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 void BM_MStep(benchmark::State& state) {
   const PointSet& pts = hand_points(20000);
   Pose start = rest_pose(hand());

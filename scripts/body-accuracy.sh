@@ -7,9 +7,13 @@
 # With --images the walk is also run from colour images through
 # `kcgmm pipeline` (HSI silhouettes extracted, not the rendered masks).
 #
-#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"]
+#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"] [--reuse]
 #
-# Prints a Markdown table (cm; lost = mean joint error > 15 cm) and leaves every
+# --reuse keeps a clip's synthesised and carved frames from an earlier run in DIR
+# (only tracking and evaluation run again): for comparing tracking options.
+#
+# Prints a Markdown table (cm; lost = mean joint error > 15 cm; flagged lost = the
+# frames the tracker's own rule flagged, quality.hpp) and leaves every
 # run's files under DIR (default body-accuracy/). Needs a built ./build/bin/kcgmm
 # (bash scripts/build.sh). Takes a few minutes on 2 cores.
 set -euo pipefail
@@ -17,6 +21,7 @@ cd "$(dirname "$0")/.."
 K=${KCGMM:-./build/bin/kcgmm}
 OUT=body-accuracy
 IMAGES=0
+REUSE=0
 CLIPS="walk run kick cmu131 cmu01"
 TRACK_ARGS=""
 while [[ $# -gt 0 ]]; do
@@ -25,7 +30,8 @@ while [[ $# -gt 0 ]]; do
     --clips) CLIPS="$2"; shift ;;
     --out) OUT="$2"; shift ;;
     --track-args) TRACK_ARGS="$2"; shift ;;
-    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS]" >&2; exit 2 ;;
+    --reuse) REUSE=1 ;;
+    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS] [--reuse]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -51,18 +57,22 @@ label, path, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
 r = json.load(open(path))
 a, rel = r["joint_error"], r.get("relative_joint_error") or {}
 frames = r["frames"]["evaluated"]
+flags = r.get("lost_flags")
+flagged = f"{len(flags['flagged_list'])}" if flags else "-"
 print(f"| {label} | {frames} | {100*a['mean']:.2f} | {100*a['rms']:.2f} | {100*a['p95']:.2f} | "
-      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {frames/seconds:.0f} |")
+      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {flagged} | {frames/seconds:.0f} |")
 EOF
 }
-echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | track frames/s |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for clip in $CLIPS; do
   d="$OUT/$clip"
-  rm -rf "$d"
-  # shellcheck disable=SC2086
-  "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
-  "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
+  if [[ $REUSE == 0 || ! -f $d/carve.txt ]]; then
+    rm -rf "$d"
+    # shellcheck disable=SC2086
+    "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
+    "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
+  fi
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
   "$K" track --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS

@@ -180,7 +180,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
   cmd->add_option("--m-step", a->m_step, "M-step: 'default' or 'paper'")->capture_default_str();
-  add_prior_options(cmd, a->track.em);
+  add_prior_options(cmd, a->track);
   cmd->add_option("--max-iterations", a->track.em.max_iterations, "EM iterations per frame at most")
       ->capture_default_str();
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();

@@ -55,8 +55,8 @@ void run_track(const TrackArgs& a) {
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   char line[256];
-  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
-                summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty,
+  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %zu flagged lost, %.2f s (%.1f frames/s) -> %s",
+                summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty, summary.lost_frames,
                 summary.seconds, summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
   progress.summary(line);
 }
@@ -71,7 +71,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output poses, JSON lines")->required();
   cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
-  add_prior_options(cmd, args->options.em);
+  add_prior_options(cmd, args->options);
   cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
   cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
   cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();

@@ -1,14 +1,48 @@
-// The EM options beyond the paper (joint limits, temporal prior), shared by
-// the commands that track: one definition of their flags and help.
+// The tracking options beyond the paper (joint limits, temporal prior, outlier
+// component, motion prediction, lost rule), shared by the commands that track:
+// one definition of their flags and help.
 #pragma once
 
-#include <kcgmm/fit.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/track.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace kcgmm::cli {
 
-inline void add_prior_options(CLI::App* cmd, EmOptions& em) {
+// "--outlier-weight": a number W (fixed w; 0 off), "auto" (estimated by EM from
+// 0.05) or "auto:W" (estimated from W).
+inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
+  const auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    double v = -1;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || !(v >= 0 && v < 1))
+      throw OptionError("--outlier-weight: expected a number in [0, 1), 'auto' or 'auto:W', got '" + text + "'");
+    return v;
+  };
+  if (text == "auto") {
+    em.estimate_outlier_weight = true;
+    em.outlier_weight = 0.05;
+  } else if (text.rfind("auto:", 0) == 0) {
+    em.estimate_outlier_weight = true;
+    em.outlier_weight = number(text.substr(5));
+    if (em.outlier_weight == 0) throw OptionError("--outlier-weight auto:W needs W > 0");
+  } else {
+    em.estimate_outlier_weight = false;
+    em.outlier_weight = number(text);
+  }
+  em.outlier_with_paper_m_step = true;  // asked explicitly: also with --m-step paper
+}
+
+inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
+  EmOptions& em = track.em;
   cmd->add_option("--joint-limit-sigma", em.joint_limit_sigma,
                   "Soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
                   "tail outside a range (0: off; default M-step only)")
@@ -16,6 +50,24 @@ inline void add_prior_options(CLI::App* cmd, EmOptions& em) {
   cmd->add_option("--temporal-sigma", em.temporal_sigma,
                   "Temporal prior: std. dev. (m) of each segment centre's move from the previous frame's estimate "
                   "(0: off; default M-step only)")
+      ->capture_default_str();
+  const std::string outlier_default =
+      em.outlier_weight == 0 ? "0" : (em.estimate_outlier_weight ? "auto:" : "") + std::to_string(em.outlier_weight);
+  cmd->add_option_function<std::string>(
+         "--outlier-weight", [&em](const std::string& v) { parse_outlier_weight(v, em); },
+         "Outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
+         "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
+         "(default: " + outlier_default + ")");
+  cmd->add_option("--motion-prediction", track.motion_prediction,
+                  "Warm start moved on by this times each segment's motion between the last two frames "
+                  "(1: constant velocity, 0: off, the paper's start)")
+      ->capture_default_str();
+  cmd->add_option("--lost-min-explained", track.lost_rule.min_explained,
+                  "Lost rule: a frame is lost when fewer than this share of its points lie within 3 sigma "
+                  "(Mahalanobis) of some segment")
+      ->capture_default_str();
+  cmd->add_option("--lost-min-support", track.lost_rule.min_support,
+                  "Lost rule: ... or when a segment holds fewer than this share of the points its volume predicts")
       ->capture_default_str();
 }
 

@@ -141,6 +141,20 @@ struct EvalReport {
   double lost_threshold = 0.15;
   // Evaluated frames with per-frame mean joint error > lost_threshold.
   std::vector<long> lost_frames;
+
+  // The tracker's own "lost" flags (the estimate's quality.lost, quality.hpp)
+  // against truth-lost (lost_frames), over the evaluated frames whose estimate
+  // has a quality block; absent when none has. A flagged frame that is
+  // truth-lost is a true positive.
+  struct FlagAgreement {
+    std::size_t frames = 0;  // evaluated frames with a flag
+    std::size_t true_positive = 0, false_positive = 0, false_negative = 0, true_negative = 0;
+    std::vector<long> flagged;  // frames flagged lost
+    // TP / (TP + FP) and TP / (TP + FN); absent when the denominator is 0.
+    std::optional<double> precision() const;
+    std::optional<double> recall() const;
+  };
+  std::optional<FlagAgreement> lost_flags;
 };
 
 // Throws OptionError for invalid options and InputError (naming truth_name or
@@ -166,7 +180,10 @@ std::string format_table(const EvalReport& report);
 //   per_joint: {name: stats}; per_segment: {name: {center_error, angle_error_deg}};
 //   lost_frames (count), lost_frame_list, per_frame_joint_error (array of m,
 //     aligned with frames.evaluated_list);
-//   relative_joint_error: stats, only when relative_to is set.
+//   relative_joint_error: stats, only when relative_to is set;
+//   lost_flags: {frames, true_positive, false_positive, false_negative,
+//     true_negative, precision, recall (null when undefined), flagged_list},
+//     only when the estimate has quality blocks.
 std::string to_json(const EvalReport& report);
 
 }  // namespace kcgmm

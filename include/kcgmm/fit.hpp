@@ -61,10 +61,25 @@ struct EmOptions {
   // −½ ‖μ_i − μ_i^start‖² / σ_t², σ_t = temporal_sigma (m): a random-walk prior
   // on the motion between frames. 0 turns it off. Default M-step only.
   double temporal_sigma = 0;
+  // Outlier component (beyond the paper; src/fit/outlier.hpp): a uniform
+  // density over the frame's occupied box with weight w = outlier_weight, so
+  // that ghost volumes and clutter are explained by it rather than by a
+  // segment. 0 turns it off. With estimate_outlier_weight, w is estimated by EM
+  // (its π by eq. 12) starting from outlier_weight each frame; otherwise it is
+  // fixed. With MStep::paper the outlier is off unless outlier_with_paper_m_step
+  // (the paper's objective stays the paper's unless asked explicitly).
+  double outlier_weight = 0;
+  bool estimate_outlier_weight = false;
+  bool outlier_with_paper_m_step = false;
   // The σ in effect (joint_limit_sigma; 0 for the paper's M-step and for a
   // plain mixture, constraint_weight 0).
   double effective_joint_limit_sigma() const {
     return m_step == MStep::gauss_newton && constraint_weight > 0 ? joint_limit_sigma : 0.0;
+  }
+  // The outlier weight the fit starts from (0: off; 0 for the paper's M-step
+  // unless outlier_with_paper_m_step).
+  double effective_outlier_weight() const {
+    return m_step == MStep::paper && !outlier_with_paper_m_step ? 0.0 : outlier_weight;
   }
 
   // Empty when valid, else the reason (names the field).
@@ -82,6 +97,9 @@ struct EmReport {
   double objective = 0;       // F at the returned pose
   double log_likelihood = 0;  // its data part
   double log_prior = 0;       // its constraint part
+  double outlier_weight = 0;  // w at the returned pose (estimated or fixed; 0: off)
+  double outlier_volume = 0;  // V (m³) of the outlier's uniform density (0: off)
+  double outlier_share = 0;   // Σ_n α_{n,0} / N: the points the outlier explains
   std::vector<double> objective_history;  // F after each iteration (F_0 first)
   std::vector<JointResidual> residuals;   // per joint at the returned pose
   std::vector<std::string> warnings;

@@ -7,7 +7,13 @@
 //    "weights": {"name": π, ...},
 //    "iterations": 12, "converged": true, "objective": -1234.5, "seconds": 0.004,
 //    "residuals": {"joint": {"position": m, "axis": x}, ...},
-//    "warnings": ["..."], "empty": false, "points": 5123, "source": "frames/000000.binvox"}
+//    "warnings": ["..."], "empty": false, "points": 5123, "source": "frames/000000.binvox",
+//    "quality": {"explained": 0.99, "explained_within": 3, "log_likelihood_per_point": 4.2,
+//                "outlier_weight": 0.01, "outlier_share": 0.008,          (outlier on only)
+//                "support": {"name": {"points": 812, "expected": 790}, ...},
+//                "lost": false, "lost_reason": "..."}}                    (quality.hpp)
+//
+// Older files without "quality" read as before (PoseRecord::quality empty).
 //
 // rotation is row-major 3×3, world from segment frame. Truth files use the same
 // schema without the diagnostics. An init file is one such object (or its first
@@ -15,6 +21,7 @@
 #pragma once
 
 #include <kcgmm/fit.hpp>
+#include <kcgmm/quality.hpp>
 #include <kcgmm/track.hpp>
 
 #include <fstream>
@@ -30,6 +37,17 @@ inline constexpr const char* kPoseSchema = "kcgmm.pose/1";
 struct SegmentRecord {
   Vec3 center = Vec3::Zero();
   Mat3 rotation = Mat3::Identity();
+};
+
+// A frame's FitQuality by segment name (quality.hpp for the meaning).
+struct QualityRecord {
+  double explained = 0;
+  double explained_within = kExplainedMahalanobis;  // the Mahalanobis distance used
+  double log_likelihood_per_point = 0;
+  std::optional<double> outlier_weight, outlier_share;
+  std::map<std::string, SegmentSupport> support;
+  bool lost = false;
+  std::string lost_reason;
 };
 
 struct PoseRecord {
@@ -48,6 +66,7 @@ struct PoseRecord {
   bool empty = false;
   std::optional<long> points;
   std::string source;
+  std::optional<QualityRecord> quality;
 };
 
 // The record of a pose: joints and sites from named_points(), every segment.

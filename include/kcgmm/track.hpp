@@ -3,6 +3,7 @@
 #pragma once
 
 #include <kcgmm/fit.hpp>
+#include <kcgmm/quality.hpp>
 
 #include <cstddef>
 #include <functional>
@@ -27,14 +28,29 @@ struct TrackOptions {
   EmOptions em;
   std::size_t first_frame = 0;
   std::size_t max_frames = 0;  // 0: all
+  // Motion prediction for the warm start (beyond the paper, which starts each
+  // frame from the last estimate): each component is moved on by
+  // motion_prediction times its motion between the last two fitted frames,
+  //   μ ← μ_t + g (μ_t − μ_{t−1}),   R ← exp(g log(R_t R_{t−1}ᵀ)) R_t,
+  // g = motion_prediction (1: constant velocity; 0: off, the paper's start).
+  // Not applied after an empty or lost frame (its motion is not trusted).
+  double motion_prediction = 0;
+  // The rule that marks a frame lost (quality.hpp); every frame's quality is
+  // measured after EM.
+  LostRule lost_rule;
   std::string validate() const;
 };
+
+// The start for the next frame from the last two estimates (motion_prediction).
+Pose predict_pose(const Pose& previous, const Pose& current, double gain);
 
 struct FrameResult {
   std::size_t index = 0;     // position in the source
   std::string name;
   Pose pose;
   EmReport report;
+  FitQuality quality;        // measured after EM (quality.hpp)
+  bool predicted = false;    // the start was moved by motion prediction
   bool empty = false;        // no voxels: previous pose carried forward
   std::size_t num_points = 0;
 };
@@ -42,6 +58,7 @@ struct FrameResult {
 struct TrackSummary {
   std::size_t frames = 0;
   std::size_t empty_frames = 0;
+  std::size_t lost_frames = 0;  // frames the lost rule flagged (empty ones included)
   std::size_t warnings = 0;
   double mean_objective = 0;
   double mean_iterations = 0;

@@ -195,6 +195,38 @@ TEST(Evaluate, lost_frames_are_those_above_threshold) {
   EXPECT_EQ(r.lost_frames, (std::vector<long>{11, 12, 13, 14}));
 }
 
+TEST(Evaluate, tracker_lost_flags_are_scored_against_truth_lost) {
+  // Errors per frame and the tracker's flags: frames 11 and 13 are truth-lost.
+  const std::vector<double> errors{0.05, 0.2, 0.1, 0.16, 0.15, 0.02};
+  const std::vector<int> flags{0, 1, 1, 0, 0, -1};  // -1: no quality block
+  std::vector<PoseRecord> truth, est;
+  for (std::size_t f = 0; f < errors.size(); ++f) {
+    truth.push_back(joints_record(static_cast<long>(f) + 10, {{"a", {0, 0, 0}}}));
+    est.push_back(joints_record(static_cast<long>(f) + 10, {{"a", {errors[f], 0, 0}}}));
+    if (flags[f] >= 0) {
+      est.back().quality = QualityRecord{};
+      est.back().quality->lost = flags[f] == 1;
+    }
+  }
+  const EvalReport r = evaluate(truth, est);
+  ASSERT_TRUE(r.lost_flags.has_value());
+  const auto& g = *r.lost_flags;
+  EXPECT_EQ(g.frames, 5u);
+  EXPECT_EQ(g.true_positive, 1u);   // 11
+  EXPECT_EQ(g.false_positive, 1u);  // 12
+  EXPECT_EQ(g.false_negative, 1u);  // 13
+  EXPECT_EQ(g.true_negative, 2u);   // 10, 14
+  EXPECT_EQ(g.flagged, (std::vector<long>{11, 12}));
+  EXPECT_DOUBLE_EQ(*g.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(*g.recall(), 0.5);
+  EXPECT_NE(format_table(r).find("precision 0.500, recall 0.500"), std::string::npos) << format_table(r);
+  const auto j = nlohmann::json::parse(to_json(r));
+  EXPECT_EQ(j.at("lost_flags").at("false_negative").get<int>(), 1);
+  // Without quality blocks there is nothing to score.
+  for (auto& e : est) e.quality.reset();
+  EXPECT_FALSE(evaluate(truth, est).lost_flags.has_value());
+}
+
 TEST(Evaluate, frames_are_matched_by_number_not_position) {
   // Error of frame f is f / 100 on both sides' matching records; the estimate
   // is in another order and has a frame the truth lacks.

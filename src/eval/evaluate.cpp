@@ -212,7 +212,32 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
 
   for (std::size_t f = 0; f < frames.evaluated.size(); ++f)
     if (report.per_frame_joint_error[f] > options.lost_threshold) report.lost_frames.push_back(frames.evaluated[f]);
+
+  EvalReport::FlagAgreement flags;
+  for (std::size_t f = 0; f < frames.evaluated.size(); ++f) {
+    const PoseRecord& e = *estimate_frames.at(frames.evaluated[f]);
+    if (!e.quality) continue;
+    ++flags.frames;
+    const bool truth_lost = report.per_frame_joint_error[f] > options.lost_threshold;
+    const bool flagged = e.quality->lost;
+    if (flagged) flags.flagged.push_back(frames.evaluated[f]);
+    flags.true_positive += flagged && truth_lost;
+    flags.false_positive += flagged && !truth_lost;
+    flags.false_negative += !flagged && truth_lost;
+    flags.true_negative += !flagged && !truth_lost;
+  }
+  if (flags.frames > 0) report.lost_flags = std::move(flags);
   return report;
+}
+
+std::optional<double> EvalReport::FlagAgreement::precision() const {
+  if (true_positive + false_positive == 0) return std::nullopt;
+  return double(true_positive) / double(true_positive + false_positive);
+}
+
+std::optional<double> EvalReport::FlagAgreement::recall() const {
+  if (true_positive + false_negative == 0) return std::nullopt;
+  return double(true_positive) / double(true_positive + false_negative);
 }
 
 }  // namespace kcgmm

@@ -111,6 +111,15 @@ std::string format_table(const EvalReport& r) {
                        r.lost_frames.size(), f.evaluated.size());
   if (!r.lost_frames.empty()) out += ": " + frame_runs(r.lost_frames);
   out += "\n";
+  if (r.lost_flags) {
+    const auto& g = *r.lost_flags;
+    const auto share = [](std::optional<double> v) { return v ? printf_string("%.3f", *v) : std::string("n/a"); };
+    out += printf_string("tracker's lost flags: %zu of %zu frames flagged; against truth-lost: %zu true positive, "
+                         "%zu false positive, %zu false negative, %zu true negative; precision %s, recall %s\n",
+                         g.flagged.size(), g.frames, g.true_positive, g.false_positive, g.false_negative,
+                         g.true_negative, share(g.precision()).c_str(), share(g.recall()).c_str());
+    if (!g.flagged.empty()) out += "flagged frames: " + frame_runs(g.flagged) + "\n";
+  }
 
   out += "\n" + stats_header("per joint (cm)");
   for (const auto& [name, s] : r.per_joint) out += stats_row("  " + name, s, kCentimetres);
@@ -168,6 +177,18 @@ std::string to_json(const EvalReport& r) {
   j["lost_frame_list"] = r.lost_frames;
   j["per_frame_joint_error"] = r.per_frame_joint_error;
   if (r.relative_joint_error) j["relative_joint_error"] = stats_json(*r.relative_joint_error);
+  if (r.lost_flags) {
+    const auto& g = *r.lost_flags;
+    const auto optional_number = [](std::optional<double> v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
+    j["lost_flags"] = {{"frames", g.frames},
+                       {"true_positive", g.true_positive},
+                       {"false_positive", g.false_positive},
+                       {"false_negative", g.false_negative},
+                       {"true_negative", g.true_negative},
+                       {"precision", optional_number(g.precision())},
+                       {"recall", optional_number(g.recall())},
+                       {"flagged_list", g.flagged}};
+  }
   return j.dump(2);
 }
 

@@ -42,6 +42,7 @@ struct ComponentTerms {
 struct Partial {
   std::vector<double> N, s, S;  // K, 3K, 6K (S upper triangle xx xy xz yy yz zz)
   double log_likelihood = 0;
+  double outlier_N = 0;         // Σ_n α_{n,0} of the outlier component
   explicit Partial(int K) : N(K, 0.0), s(3 * K, 0.0), S(6 * K, 0.0) {}
 };
 
@@ -50,10 +51,13 @@ struct Partial {
 // once per process, so results stay identical at any thread count.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, const Vec3& ref,
-                   const std::vector<ComponentTerms>& comp, Partial& out) {
+                   const std::vector<ComponentTerms>& comp, float log_outlier, Partial& out) {
+  // The outlier's term ln(w/V) is the same for every point: it starts each
+  // point's max (−∞ when off, as without it) and adds one exp per point.
+  const bool outlier = log_outlier > -std::numeric_limits<float>::infinity();
   const int K = static_cast<int>(comp.size());
   // Points per ln in the log-likelihood: K^group ≤ 2^960 (double's range is 2^1023).
-  const std::size_t group = std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 1.0))), 1, 64);
+  const std::size_t group = std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 2.0))), 1, 64);
   alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], mx[kBlock], sum[kBlock];
   std::vector<float> logp(static_cast<std::size_t>(K) * kBlock);
   const float rx = static_cast<float>(ref.x()), ry = static_cast<float>(ref.y()), rz = static_cast<float>(ref.z());
@@ -63,7 +67,7 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
       lx[n] = pts.x[b0 + n] - rx;
       ly[n] = pts.y[b0 + n] - ry;
       lz[n] = pts.z[b0 + n] - rz;
-      mx[n] = -std::numeric_limits<float>::infinity();
+      mx[n] = log_outlier;
       sum[n] = 0.f;
     }
     for (int i = 0; i < K; ++i) {
@@ -78,6 +82,14 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
         mx[n] = std::max(mx[n], lp[n]);
       }
     }
+    alignas(64) float outlier_p[kBlock];
+    if (outlier) {
+#pragma omp simd
+      for (std::size_t n = 0; n < B; ++n) {
+        outlier_p[n] = fast_exp(log_outlier - mx[n]);
+        sum[n] = outlier_p[n];
+      }
+    }
     for (int i = 0; i < K; ++i) {
       float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
 #pragma omp simd
@@ -88,7 +100,7 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
         sum[n] += lp[n];
       }
     }
-    // Σ_n (max_n + ln sum_n) with one ln per group: every sum_n lies in [1, K]
+    // Σ_n (max_n + ln sum_n) with one ln per group: every sum_n lies in [1, K + 1]
     // (its largest term is exp(0) = 1), so a product of `group` of them stays far
     // below the double range; one scalar ln per point took a third of the E-step.
     double ll = 0;
@@ -105,6 +117,12 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
 #pragma omp simd
     for (std::size_t n = 0; n < B; ++n) sum[n] = 1.f / sum[n];
     out.log_likelihood += ll;
+    if (outlier) {
+      float o = 0;
+#pragma omp simd reduction(+ : o)
+      for (std::size_t n = 0; n < B; ++n) o += outlier_p[n] * sum[n];
+      out.outlier_N += o;
+    }
     for (int i = 0; i < K; ++i) {
       // Statistics about the component's own mean (small numbers, accurate in float).
       const ComponentTerms& c = comp[i];
@@ -144,7 +162,8 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
 
 }  // namespace
 
-SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads) {
+SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads,
+                            const OutlierComponent& outlier) {
   const int K = model.num_segments();
   SufficientStatistics result;
   result.components.resize(K);
@@ -154,6 +173,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
   // Reference point: the first point, so float coordinates stay small.
   const Vec3 ref(points.x[0], points.y[0], points.z[0]);
   std::vector<ComponentTerms> comp(K);
+  const double log_inlier = outlier.log_inlier_weight();
   for (int i = 0; i < K; ++i) {
     const auto& c = pose.components[i];
     const Vec3& lambda = model.segments[i].lambda;
@@ -161,7 +181,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
     const Vec3 m = c.mu - ref;
     const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
     comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
-               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) - 0.5 * log_det)};
+               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
   }
 
   const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
@@ -171,7 +191,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(points.size(), begin + kChunk);
     const FlushDenormals flush;
-    process_chunk(points, begin, end, ref, comp, partial[c]);
+    process_chunk(points, begin, end, ref, comp, static_cast<float>(outlier.log_density()), partial[c]);
   }
 
   // Fixed-order reduction, then undo the shift to each component's mean μ_i:
@@ -179,11 +199,13 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
   Partial total(K);
   for (const Partial& p : partial) {
     total.log_likelihood += p.log_likelihood;
+    total.outlier_N += p.outlier_N;
     for (int i = 0; i < K; ++i) total.N[i] += p.N[i];
     for (int i = 0; i < 3 * K; ++i) total.s[i] += p.s[i];
     for (int i = 0; i < 6 * K; ++i) total.S[i] += p.S[i];
   }
   result.log_likelihood = total.log_likelihood;
+  result.outlier_N = total.outlier_N;
   for (int i = 0; i < K; ++i) {
     ComponentStatistics& st = result.components[i];
     st.N = total.N[i];

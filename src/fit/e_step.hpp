@@ -1,6 +1,7 @@
 // The E-step (eq. 9) fused with the reduction to sufficient statistics.
 #pragma once
 
+#include "fit/outlier.hpp"
 #include "fit/statistics.hpp"
 
 #include <kcgmm/model.hpp>
@@ -13,6 +14,10 @@ namespace kcgmm {
 // log-sum-exp, accumulated into statistics; also the data log-likelihood.
 // Single-precision arithmetic per (point, component), double accumulators per
 // block, blocks reduced in a fixed order: the result does not depend on `threads`.
-SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads = 0);
+// With `outlier` on, each point's sum gains the term w/V and every π_i is
+// scaled by (1 − w) (outlier.hpp); the outlier's responsibility sum is
+// returned in outlier_N and the log-likelihood is that of the whole mixture.
+SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads = 0,
+                            const OutlierComponent& outlier = {});
 
 }  // namespace kcgmm

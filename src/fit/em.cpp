@@ -3,6 +3,7 @@
 #include "fit/e_step.hpp"
 #include "fit/joint_limits.hpp"
 #include "fit/m_steps.hpp"
+#include "fit/outlier.hpp"
 #include "fit/prior.hpp"
 
 #include <kcgmm/error.hpp>
@@ -31,6 +32,9 @@ std::string EmOptions::validate() const {
   if (gauss_newton_steps < 1) return "gauss_newton_steps must be at least 1";
   if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma)) return "joint_limit_sigma must be a finite number >= 0";
   if (!(temporal_sigma >= 0) || !std::isfinite(temporal_sigma)) return "temporal_sigma must be a finite number >= 0";
+  if (!(outlier_weight >= 0 && outlier_weight < 1)) return "outlier_weight must be in [0, 1)";
+  if (estimate_outlier_weight && outlier_weight == 0)
+    return "estimate_outlier_weight needs a start outlier_weight > 0 (0 turns the outlier off)";
   return {};
 }
 
@@ -58,8 +62,17 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     return log_prior(model, p, w) + joint_limit_log_prior(model, p, limit_sigma) +
            temporal_log_prior(p, &anchor, temporal_sigma);
   };
+  OutlierComponent outlier;
+  outlier.weight = options.effective_outlier_weight();
+  const bool estimate_outlier = outlier.on() && options.estimate_outlier_weight;
+  if (outlier.on()) outlier.volume = occupied_box_volume(points);
   auto finish = [&](const SufficientStatistics& stats) {
     report.log_likelihood = stats.log_likelihood;
+    if (outlier.on()) {
+      report.outlier_weight = outlier.weight;
+      report.outlier_volume = outlier.volume;
+      report.outlier_share = stats.num_points > 0 ? stats.outlier_N / double(stats.num_points) : 0.0;
+    }
     report.log_prior = prior(pose);
     report.objective = report.log_likelihood + report.log_prior;
     report.residuals = joint_residuals(model, pose);
@@ -71,21 +84,24 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     return report;
   }
 
-  SufficientStatistics stats = e_step(model, points, pose, options.threads);
+  SufficientStatistics stats = e_step(model, points, pose, options.threads, outlier);
   double f = stats.log_likelihood + prior(pose);
   report.objective_history.push_back(f);
   for (int it = 1; it <= options.max_iterations; ++it) {
     const Pose previous = pose;
+    const OutlierComponent previous_outlier = outlier;
+    if (estimate_outlier) outlier.weight = update_outlier_weight(stats.outlier_N, double(points.size()));
     if (options.m_step == MStep::paper) {
       paper_m_step(model, stats, pose, options);
     } else {
       gauss_newton_m_step(model, stats, pose, options, &anchor);
     }
-    SufficientStatistics next = e_step(model, points, pose, options.threads);
+    SufficientStatistics next = e_step(model, points, pose, options.threads, outlier);
     const double f_next = next.log_likelihood + prior(pose);
     report.iterations = it;
     if (!std::isfinite(f_next)) {
       pose = previous;  // never hand out a non-finite pose
+      outlier = previous_outlier;
       report.warnings.push_back("objective became non-finite; kept the last finite pose");
       break;
     }

@@ -1,6 +1,7 @@
 #include "fit/e_step.hpp"
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
+#include "fit/outlier.hpp"
 #include "fit/prior.hpp"
 #include "model/testing.hpp"
 
@@ -9,6 +10,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+
+#include <random>
 
 using namespace kcgmm;
 
@@ -37,7 +40,7 @@ Pose nudged(const Pose& p, double angle, double shift) {
 
 // F (eq. 8) in double precision, brute force: the property holds in exact
 // arithmetic, so check it with an evaluation free of the E-step's float noise.
-double objective_in_double(const Model& m, const PointSet& pts, const Pose& pose) {
+double objective_in_double(const Model& m, const PointSet& pts, const Pose& pose, double w = 0, double V = 1) {
   double ll = 0;
   for (std::size_t n = 0; n < pts.size(); ++n) {
     const Vec3 y(pts.x[n], pts.y[n], pts.z[n]);
@@ -46,9 +49,9 @@ double objective_in_double(const Model& m, const PointSet& pts, const Pose& pose
       const auto& c = pose.components[i];
       const Mat3 Sigma = c.R * m.segments[i].lambda.asDiagonal() * c.R.transpose();
       const Vec3 d = y - c.mu;
-      total += c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) / std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
+      total += (1 - w) * c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) / std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
     }
-    ll += std::log(total);
+    ll += std::log(total + w / V);
   }
   return ll + log_prior(m, pose, 1.0);
 }
@@ -184,4 +187,99 @@ TEST(Em, InvalidOptionsAreRejected) {
   opt.max_iterations = 0;
   EXPECT_THROW(fit(m, PointSet{}, pose, opt), OptionError);
   EXPECT_THROW(parse_m_step("newton"), OptionError);
+}
+
+namespace {
+
+// The chain's points plus `clutter` uniform points in the box 0.25 m around them.
+PointSet with_clutter(PointSet pts, int clutter, unsigned seed) {
+  float lo[3] = {1e9f, 1e9f, 1e9f}, hi[3] = {-1e9f, -1e9f, -1e9f};
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    const float p[3] = {pts.x[n], pts.y[n], pts.z[n]};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  }
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int c = 0; c < clutter; ++c) {
+    float p[3];
+    for (int k = 0; k < 3; ++k) p[k] = lo[k] - 0.25f + (hi[k] - lo[k] + 0.5f) * u(rng);
+    pts.push_back(p[0], p[1], p[2]);
+  }
+  return pts;
+}
+
+double max_centre_error(const Pose& a, const Pose& b) {
+  double e = 0;
+  for (std::size_t i = 0; i < a.components.size(); ++i) e = std::max(e, (a.components[i].mu - b.components[i].mu).norm());
+  return e;
+}
+
+}  // namespace
+
+// EM with the outlier component, w fixed or estimated (eq. 12 on w), evaluated
+// in double with the outlier's term: never lower.
+TEST(Em, OutlierComponentNeverLowersThePenalisedLogLikelihood) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = with_clutter(test_models::sample_pose(m, truth, 800, 21), 600, 22);
+  const double V = occupied_box_volume(pts);
+  for (bool estimate : {false, true}) {
+    Pose pose = nudged(truth, 0.25, 0.008);
+    OutlierComponent outlier{0.05, V};
+    EmOptions opt;
+    std::vector<double> f{objective_in_double(m, pts, pose, outlier.weight, V)};
+    for (int it = 0; it < 30; ++it) {
+      const SufficientStatistics st = e_step(m, pts, pose, 1, outlier);
+      if (estimate) outlier.weight = update_outlier_weight(st.outlier_N, double(pts.size()));
+      gauss_newton_m_step(m, st, pose, opt);
+      f.push_back(objective_in_double(m, pts, pose, outlier.weight, V));
+    }
+    for (std::size_t k = 1; k < f.size(); ++k)
+      EXPECT_GE(f[k], f[k - 1] - 1e-7 * std::abs(f[k - 1])) << (estimate ? "estimated" : "fixed") << " iteration " << k;
+    EXPECT_GT(f.back(), f.front() + 1.0);
+    if (estimate) EXPECT_NEAR(outlier.weight, 600.0 / pts.size(), 0.05);  // w finds the clutter's share
+  }
+}
+
+// Uniform clutter drags a plain mixture's segments; the outlier component keeps
+// them on the body.
+TEST(Em, OutlierComponentKeepsTheFitOnTheBodyUnderClutter) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = with_clutter(test_models::sample_pose(m, truth, 800, 23), 800, 24);
+  auto run = [&](double w, bool estimate) {
+    Pose pose = nudged(truth, 0.1, 0.004);
+    EmOptions opt;
+    opt.outlier_weight = w;
+    opt.estimate_outlier_weight = estimate;
+    const EmReport r = fit(m, pts, pose, opt);
+    if (w > 0) {
+      EXPECT_GT(r.outlier_share, 0.1);
+      EXPECT_GT(r.outlier_volume, 0.0);
+    }
+    return max_centre_error(pose, truth);
+  };
+  const double off = run(0, false), fixed = run(0.2, false), estimated = run(0.05, true);
+  std::printf("max centre error under clutter: off %.4f m, fixed w 0.2 %.4f m, estimated %.4f m\n", off, fixed, estimated);
+  // Measured: off 6.8 cm, with the outlier 0.28 cm (fixed and estimated).
+  EXPECT_GT(off, 0.03);
+  EXPECT_LT(fixed, 0.01);
+  EXPECT_LT(estimated, 0.01);
+}
+
+TEST(Em, OutlierOptionsAreValidatedAndPaperStaysThePapers) {
+  EmOptions opt;
+  opt.outlier_weight = 1.0;
+  EXPECT_FALSE(opt.validate().empty());
+  opt.outlier_weight = -0.1;
+  EXPECT_FALSE(opt.validate().empty());
+  opt.outlier_weight = 0;
+  opt.estimate_outlier_weight = true;
+  EXPECT_FALSE(opt.validate().empty());  // nothing to estimate from
+  opt.outlier_weight = 0.05;
+  EXPECT_TRUE(opt.validate().empty());
+  opt.m_step = MStep::paper;
+  EXPECT_EQ(opt.effective_outlier_weight(), 0.0);
+  opt.outlier_with_paper_m_step = true;
+  EXPECT_EQ(opt.effective_outlier_weight(), 0.05);
 }

@@ -22,7 +22,8 @@ struct ComponentStatistics {
 
 struct SufficientStatistics {
   std::vector<ComponentStatistics> components;
-  double log_likelihood = 0;  // Σ_n ln Σ_i π_i N(y_n | μ_i, Σ_i)
+  double log_likelihood = 0;  // Σ_n ln Σ_i π_i N(y_n | μ_i, Σ_i) (+ w/V inside the ln with the outlier)
+  double outlier_N = 0;       // Σ_n α_{n,0}: the outlier component's share (0 when off)
   std::size_t num_points = 0;
 };
 

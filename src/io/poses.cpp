@@ -183,6 +183,36 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     if (!j.at("source").is_string()) c.fail("\"source\" must be a string");
     r.source = j.at("source").get<std::string>();
   }
+  if (has(j, "quality")) {
+    const json& qj = object_member(c, j, "quality");
+    QualityRecord q;
+    const auto number = [&](const char* key, double& out) {
+      if (has(qj, key)) out = finite_number(c, qj.at(key), std::string("quality.") + key);
+    };
+    number("explained", q.explained);
+    number("explained_within", q.explained_within);
+    number("log_likelihood_per_point", q.log_likelihood_per_point);
+    if (has(qj, "outlier_weight")) q.outlier_weight = finite_number(c, qj.at("outlier_weight"), "quality.outlier_weight");
+    if (has(qj, "outlier_share")) q.outlier_share = finite_number(c, qj.at("outlier_share"), "quality.outlier_share");
+    if (has(qj, "support"))
+      for (const auto& [name, v] : object_member(c, qj, "support").items()) {
+        const std::string what = "quality.support." + name;
+        if (!v.is_object()) c.fail(what + " must be an object {\"points\": n, \"expected\": n}");
+        SegmentSupport sup;
+        if (has(v, "points")) sup.points = finite_number(c, v.at("points"), what + ".points");
+        if (has(v, "expected")) sup.expected = finite_number(c, v.at("expected"), what + ".expected");
+        q.support[name] = sup;
+      }
+    if (has(qj, "lost")) {
+      if (!qj.at("lost").is_boolean()) c.fail("quality.lost must be true or false");
+      q.lost = qj.at("lost").get<bool>();
+    }
+    if (has(qj, "lost_reason")) {
+      if (!qj.at("lost_reason").is_string()) c.fail("quality.lost_reason must be a string");
+      q.lost_reason = qj.at("lost_reason").get<std::string>();
+    }
+    r.quality = std::move(q);
+  }
   return r;
 }
 
@@ -254,6 +284,25 @@ std::string to_json_line(const PoseRecord& r) {
   if (estimate || r.empty) j["empty"] = r.empty;
   if (r.points) j["points"] = *r.points;
   if (!r.source.empty()) j["source"] = r.source;
+  if (r.quality) {
+    const QualityRecord& q = *r.quality;
+    // Diagnostics: a non-finite value is left out rather than failing a run.
+    ordered_json qj;
+    const auto put = [&](const char* key, double v) {
+      if (std::isfinite(v)) qj[key] = v;
+    };
+    put("explained", q.explained);
+    put("explained_within", q.explained_within);
+    put("log_likelihood_per_point", q.log_likelihood_per_point);
+    if (q.outlier_weight) put("outlier_weight", *q.outlier_weight);
+    if (q.outlier_share) put("outlier_share", *q.outlier_share);
+    ordered_json support = ordered_json::object();
+    for (const auto& [name, sup] : q.support) support[name] = {{"points", sup.points}, {"expected", sup.expected}};
+    qj["support"] = std::move(support);
+    qj["lost"] = q.lost;
+    if (!q.lost_reason.empty()) qj["lost_reason"] = q.lost_reason;
+    j["quality"] = std::move(qj);
+  }
   return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
 }
 
@@ -365,6 +414,19 @@ PoseRecord make_record(const Model& model, const FrameResult& result, long frame
   r.empty = result.empty;
   r.points = long(result.num_points);
   r.source = result.name;
+  const FitQuality& fq = result.quality;
+  QualityRecord q;
+  q.explained = fq.explained;
+  q.log_likelihood_per_point = fq.log_likelihood_per_point;
+  if (fq.has_outlier) {
+    q.outlier_weight = report.outlier_weight;
+    q.outlier_share = fq.outlier_share;
+  }
+  const std::size_t k = std::min(fq.support.size(), model.segments.size());
+  for (std::size_t i = 0; i < k; ++i) q.support[model.segments[i].name] = fq.support[i];
+  q.lost = fq.lost;
+  q.lost_reason = fq.lost_reason;
+  r.quality = std::move(q);
   return r;
 }
 

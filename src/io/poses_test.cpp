@@ -40,6 +40,16 @@ PoseRecord full_record() {
   r.empty = true;
   r.points = 5123;
   r.source = "frames/000001.binvox";
+  QualityRecord q;
+  q.explained = 0.987654321;
+  q.log_likelihood_per_point = 3.25;
+  q.outlier_weight = 0.0123;
+  q.outlier_share = 0.0099;
+  q.support["palm"] = {812, 790.5};
+  q.support["index_1"] = {3, 41.25};
+  q.lost = true;
+  q.lost_reason = "segment 'index_1' holds 3 points";
+  r.quality = q;
   return r;
 }
 
@@ -67,6 +77,22 @@ void expect_equal(const PoseRecord& a, const PoseRecord& b) {
   EXPECT_EQ(a.empty, b.empty);
   EXPECT_EQ(a.points, b.points);
   EXPECT_EQ(a.source, b.source);
+  ASSERT_EQ(a.quality.has_value(), b.quality.has_value());
+  if (a.quality) {
+    const QualityRecord &p = *a.quality, &q = *b.quality;
+    EXPECT_EQ(p.explained, q.explained);
+    EXPECT_EQ(p.explained_within, q.explained_within);
+    EXPECT_EQ(p.log_likelihood_per_point, q.log_likelihood_per_point);
+    EXPECT_EQ(p.outlier_weight, q.outlier_weight);
+    EXPECT_EQ(p.outlier_share, q.outlier_share);
+    ASSERT_EQ(p.support.size(), q.support.size());
+    for (const auto& [name, sup] : p.support) {
+      EXPECT_EQ(sup.points, q.support.at(name).points) << name;
+      EXPECT_EQ(sup.expected, q.support.at(name).expected) << name;
+    }
+    EXPECT_EQ(p.lost, q.lost);
+    EXPECT_EQ(p.lost_reason, q.lost_reason);
+  }
 }
 
 TEST(Poses, JsonLineRoundTripsEveryFieldBitExactly) {
@@ -83,7 +109,7 @@ TEST(Poses, TruthRecordHasNoDiagnostics) {
   r.joints["a"] = Vec3(1, 2, 3);
   const std::string line = to_json_line(r);
   for (const char* key : {"iterations", "converged", "objective", "seconds", "residuals", "warnings", "empty", "points",
-                          "source", "weights", "model"})
+                          "source", "weights", "model", "quality"})
     EXPECT_EQ(line.find(key), std::string::npos) << key << " in " << line;
   const PoseRecord back = parse_pose_json(line);
   expect_equal(r, back);
@@ -267,6 +293,8 @@ TEST(Poses, MakeRecordHoldsJointsSitesSegmentsAndWeights) {
   result.report.seconds = 0.25;
   result.report.warnings = {"w"};
   result.report.residuals = {{1e-3, 0}, {2e-3, 0.1}, {3e-3, 0.2}};
+  result.quality.explained = 0.75;
+  result.quality.support.assign(model.segments.size(), SegmentSupport{5, 10});
   const PoseRecord d = parse_pose_json(to_json_line(make_record(model, result, 7)));
   EXPECT_EQ(d.iterations, 11);
   EXPECT_EQ(d.converged, true);
@@ -278,6 +306,34 @@ TEST(Poses, MakeRecordHoldsJointsSitesSegmentsAndWeights) {
   EXPECT_FALSE(d.empty);
   EXPECT_EQ(d.residuals.at("j1").position, 2e-3);
   EXPECT_EQ(d.residuals.at("j2").axis, 0.2);
+  // The frame's quality, by segment name; no outlier fields when it was off.
+  ASSERT_TRUE(d.quality.has_value());
+  EXPECT_FALSE(d.quality->outlier_share.has_value());
+  EXPECT_EQ(d.quality->support.size(), model.segments.size());
+  EXPECT_EQ(d.quality->support.at(model.segments[1].name).expected, 10);
+  EXPECT_EQ(d.quality->explained, 0.75);
+  EXPECT_FALSE(d.quality->lost);
+}
+
+TEST(Poses, QualityBlockIsOptionalAndCheckedWhenPresent) {
+  // An old record (no "quality") reads with none.
+  const PoseRecord old = parse_pose_json(R"({"schema":"kcgmm.pose/1","frame":0,"joints":{},"iterations":3})");
+  EXPECT_FALSE(old.quality.has_value());
+  const PoseRecord q = parse_pose_json(
+      R"({"frame":1,"quality":{"explained":0.5,"log_likelihood_per_point":-2,"support":{"a":{"points":4,"expected":40}},"lost":true,"lost_reason":"r"}})");
+  ASSERT_TRUE(q.quality.has_value());
+  EXPECT_EQ(q.quality->explained, 0.5);
+  EXPECT_EQ(q.quality->support.at("a").expected, 40);
+  EXPECT_TRUE(q.quality->lost);
+  try {
+    parse_pose_json(R"({"frame":1,"quality":{"lost":"yes"}})", "p.jsonl", 4);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("quality.lost"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("p.jsonl"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_pose_json(R"({"frame":1,"quality":{"explained":"x"}})"), InputError);
+  EXPECT_THROW(parse_pose_json(R"({"frame":1,"quality":[1]})"), InputError);
 }
 
 TEST(Poses, PoseFromRecordRoundTripsAndDefaultsWeightsToVolume) {

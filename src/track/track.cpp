@@ -1,13 +1,33 @@
-// Sequence tracking: the paper's warm start (each frame from the last estimate).
+// Sequence tracking: the paper's warm start (each frame from the last estimate),
+// optionally moved on by motion prediction; every frame's quality measured.
 #include <kcgmm/error.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
 
 #include <chrono>
+#include <cmath>
 
 namespace kcgmm {
 
-std::string TrackOptions::validate() const { return em.validate(); }
+std::string TrackOptions::validate() const {
+  if (std::string why = em.validate(); !why.empty()) return why;
+  if (!(motion_prediction >= 0 && motion_prediction <= 2))
+    return "motion_prediction must be in [0, 2] (1: constant velocity, 0: off)";
+  if (std::string why = lost_rule.validate(); !why.empty()) return "lost rule: " + why;
+  return {};
+}
+
+Pose predict_pose(const Pose& previous, const Pose& current, double gain) {
+  Pose p = current;
+  if (gain == 0 || previous.components.size() != current.components.size()) return p;
+  for (std::size_t i = 0; i < p.components.size(); ++i) {
+    const ComponentState& a = previous.components[i];
+    const ComponentState& b = current.components[i];
+    p.components[i].mu = b.mu + gain * (b.mu - a.mu);
+    p.components[i].R = so3::project(so3::exp(gain * so3::log(b.R * a.R.transpose())) * b.R);
+  }
+  return p;
+}
 
 TrackSummary track(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress) {
@@ -18,6 +38,9 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   const std::size_t first = std::min(options.first_frame, total);
   const std::size_t count = options.max_frames > 0 ? std::min(options.max_frames, total - first) : total - first;
   Pose pose = start;
+  Pose previous;               // the estimate before `pose`
+  bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
+  bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
   double objective_sum = 0, iteration_sum = 0;
   std::size_t fitted = 0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -31,14 +54,26 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
       result.empty = true;
       result.pose = pose;
       result.report.warnings.push_back("empty frame (no voxels): previous pose carried forward");
+      result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+      have_previous = last_trusted = false;
       ++summary.empty_frames;
     } else {
+      const Pose last = pose;
+      if (have_previous && options.motion_prediction > 0) {
+        pose = predict_pose(previous, pose, options.motion_prediction);
+        result.predicted = true;
+      }
       result.report = fit(model, points, pose, options.em);
       result.pose = pose;
+      result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+      previous = last;
+      have_previous = last_trusted && !result.quality.lost;
+      last_trusted = !result.quality.lost;
       objective_sum += result.report.objective;
       iteration_sum += result.report.iterations;
       ++fitted;
     }
+    if (result.quality.lost) ++summary.lost_frames;
     summary.warnings += result.report.warnings.size();
     ++summary.frames;
     on_frame(result);

@@ -26,7 +26,12 @@ class MotionFrames : public FrameSource {
   double voxel_;
 };
 
-EvalReport track_wave(MStep step, int every, int frames) {
+struct WaveRun {
+  EvalReport eval;
+  int flagged_lost = 0, predicted = 0;
+};
+
+WaveRun track_wave_run(MStep step, int every, int frames, double motion_prediction = 0) {
   const Model hand = resolve_model("hand");
   const std::vector<JointAngles> wave = wave_motion(hand, 430);
   std::vector<JointAngles> motion;
@@ -36,10 +41,18 @@ EvalReport track_wave(MStep step, int every, int frames) {
   for (int k = 0; k < frames; ++k) truth.push_back(make_record(hand, forward_kinematics(hand, motion[k]), k));
   TrackOptions options;
   options.em.m_step = step;
-  track(hand, source, forward_kinematics(hand, motion[0]), options,
-        [&](const FrameResult& r) { estimate.push_back(make_record(hand, r, static_cast<long>(r.index))); });
-  return evaluate(truth, estimate);
+  options.motion_prediction = motion_prediction;
+  WaveRun run;
+  track(hand, source, forward_kinematics(hand, motion[0]), options, [&](const FrameResult& r) {
+    estimate.push_back(make_record(hand, r, static_cast<long>(r.index)));
+    run.flagged_lost += r.quality.lost;
+    run.predicted += r.predicted;
+  });
+  run.eval = evaluate(truth, estimate);
+  return run;
 }
+
+EvalReport track_wave(MStep step, int every, int frames) { return track_wave_run(step, every, frames).eval; }
 
 }  // namespace
 
@@ -90,4 +103,50 @@ TEST(TrackToFile, WritesTheRecordOfEveryFrameAsTrackHandsItOut) {
   for (std::size_t k = 0; k < expected.size(); ++k)
     EXPECT_EQ(without_time(written[k]), without_time(parse_pose_json(expected[k]))) << "frame " << k;
   std::remove(path.c_str());
+}
+
+TEST(TrackHand, WellTrackedFramesAreNotFlaggedLost) {
+  const WaveRun run = track_wave_run(MStep::gauss_newton, 4, 30);
+  EXPECT_LT(run.eval.joint_error.mean, 0.0025);
+  EXPECT_EQ(run.flagged_lost, 0);
+  EXPECT_EQ(run.predicted, 0);
+}
+
+TEST(TrackHand, ConstantVelocityPredictionStartsFromTheThirdFrameAndTracks) {
+  // Every 8th frame: twice the motion per frame of the test above.
+  const WaveRun off = track_wave_run(MStep::gauss_newton, 8, 15, 0.0);
+  const WaveRun on = track_wave_run(MStep::gauss_newton, 8, 15, 1.0);
+  std::printf("wave every 8th frame: mean joint error %.5f m without prediction, %.5f m with\n",
+              off.eval.joint_error.mean, on.eval.joint_error.mean);
+  EXPECT_EQ(on.predicted, 13);  // frames 2..14
+  EXPECT_LT(on.eval.joint_error.mean, 0.0025);
+  EXPECT_EQ(on.flagged_lost, 0);
+}
+
+TEST(Track, PredictPoseExtrapolatesConstantMotion) {
+  Pose a, b;
+  a.components.resize(2);
+  b.components.resize(2);
+  const Mat3 step = so3::exp(Vec3(0.1, -0.05, 0.2));
+  for (int i = 0; i < 2; ++i) {
+    a.components[i].mu = Vec3(0.1 * i, 0.2, 0.3);
+    a.components[i].R = so3::exp(Vec3(0.3 * i, 0.1, -0.2));
+    b.components[i].mu = a.components[i].mu + Vec3(0.01, -0.02, 0.005);
+    b.components[i].R = step * a.components[i].R;
+    b.components[i].pi = 0.5;
+  }
+  const Pose c = predict_pose(a, b, 1.0);
+  const Pose half = predict_pose(a, b, 0.5);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT((c.components[i].mu - (b.components[i].mu + Vec3(0.01, -0.02, 0.005))).norm(), 1e-12);
+    EXPECT_LT(so3::geodesic_angle(c.components[i].R, step * b.components[i].R), 1e-9);
+    EXPECT_LT((half.components[i].mu - (b.components[i].mu + Vec3(0.005, -0.01, 0.0025))).norm(), 1e-12);
+    EXPECT_NEAR(so3::geodesic_angle(half.components[i].R, b.components[i].R), 0.5 * so3::log(step).norm(), 1e-9);
+    EXPECT_EQ(c.components[i].pi, 0.5);
+  }
+  const Pose off = predict_pose(a, b, 0.0);
+  EXPECT_EQ(off.components[1].mu, b.components[1].mu);
+  TrackOptions bad;
+  bad.motion_prediction = -1;
+  EXPECT_FALSE(bad.validate().empty());
 }

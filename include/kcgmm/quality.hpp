@@ -1,0 +1,64 @@
+// Fit quality of one frame, without truth (beyond the paper).
+//
+// After EM, one pass over the points measures how well the fitted mixture
+// explains them, and a documented rule turns that into a "lost" judgement:
+//  * explained: the share of points within Mahalanobis distance
+//    kExplainedMahalanobis (3) of some component, d² = (y − μ_i)ᵀ Σ_i⁻¹ (y − μ_i).
+//    A solid ellipsoid's surface lies at d = √5 ≈ 2.24 of its own Gaussian
+//    (Λ = half-extents²/5), so a correct fit explains nearly every voxel of a
+//    clean hull; voxels no segment covers (a limb left behind, clutter) are not
+//    explained.
+//  * log_likelihood_per_point: the data log-likelihood of the fit over N (the
+//    whole mixture's, outlier included when on).
+//  * outlier_share: Σ_n α_{n,0} / N when the outlier component is on.
+//  * per-segment support: the points whose most likely component is that
+//    segment (the outlier's points count for no segment), against the count its
+//    volume predicts: volume / voxel_size³ for a voxel grid, otherwise
+//    N · volume / total volume.
+//  * lost (LostRule): explained < min_explained, or some segment whose expected
+//    count is at least min_expected_points has support < min_support · expected.
+// An empty frame is lost. Cost: O(N K), about one E-step.
+#pragma once
+
+#include <kcgmm/fit.hpp>
+
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+inline constexpr double kExplainedMahalanobis = 3.0;
+
+struct LostRule {
+  double min_explained = 0.9;
+  double min_support = 0.2;           // support / expected, per segment
+  double min_expected_points = 10;    // segments expected to hold fewer are not judged
+  // Empty when valid, else the reason (names the field).
+  std::string validate() const;
+};
+
+struct SegmentSupport {
+  double points = 0;    // points whose most likely component is this segment
+  double expected = 0;  // from its volume and the voxel size / point density
+};
+
+struct FitQuality {
+  double explained = 0;
+  double log_likelihood_per_point = 0;
+  bool has_outlier = false;
+  double outlier_share = 0;  // meaningful when has_outlier
+  std::vector<SegmentSupport> support;  // index-aligned with Model::segments
+  bool lost = false;
+  std::string lost_reason;  // empty unless lost: which criterion failed
+};
+
+// The quality of `pose` as the fit of `points`; `report` is the EM report of
+// that fit (log-likelihood, outlier weight and volume). Throws OptionError for
+// an invalid rule.
+FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& pose, const EmReport& report,
+                       const LostRule& rule = {});
+
+// Applies `rule` to already measured quality (sets lost and lost_reason).
+void judge_lost(const Model& model, FitQuality& quality, const LostRule& rule);
+
+}  // namespace kcgmm

@@ -1,0 +1,142 @@
+// Fit quality without truth (quality.hpp): one blocked pass over the points,
+// each point's smallest Mahalanobis distance and most likely component.
+#include <kcgmm/error.hpp>
+#include <kcgmm/quality.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace kcgmm {
+
+namespace {
+
+struct ComponentTerms {
+  float mx, my, mz;
+  float p00, p01, p02, p11, p12, p22;  // Σ⁻¹
+  float log_norm;                      // ln((1 − w) π) − ½ ln det(2π Σ)
+};
+
+constexpr std::size_t kBlock = 256;
+
+}  // namespace
+
+std::string LostRule::validate() const {
+  if (!(min_explained >= 0 && min_explained <= 1)) return "min_explained must be in [0, 1]";
+  if (!(min_support >= 0) || !std::isfinite(min_support)) return "min_support must be a finite number >= 0";
+  if (!(min_expected_points >= 0) || !std::isfinite(min_expected_points))
+    return "min_expected_points must be a finite number >= 0";
+  return {};
+}
+
+void judge_lost(const Model& model, FitQuality& q, const LostRule& rule) {
+  q.lost = false;
+  q.lost_reason.clear();
+  std::ostringstream why;
+  if (q.explained < rule.min_explained) {
+    why << "explained " << q.explained << " < " << rule.min_explained;
+  } else {
+    double worst = std::numeric_limits<double>::infinity();
+    int worst_segment = -1;
+    for (std::size_t i = 0; i < q.support.size(); ++i) {
+      const SegmentSupport& s = q.support[i];
+      if (s.expected < rule.min_expected_points) continue;
+      const double ratio = s.points / s.expected;
+      if (ratio < worst) {
+        worst = ratio;
+        worst_segment = static_cast<int>(i);
+      }
+    }
+    if (worst_segment >= 0 && worst < rule.min_support)
+      why << "segment '" << model.segments[worst_segment].name << "' holds " << q.support[worst_segment].points
+          << " points, " << worst << " of the " << q.support[worst_segment].expected << " expected (< "
+          << rule.min_support << ")";
+  }
+  q.lost_reason = why.str();
+  q.lost = !q.lost_reason.empty();
+}
+
+FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& pose, const EmReport& report,
+                       const LostRule& rule) {
+  if (const std::string why = rule.validate(); !why.empty()) throw OptionError("lost rule: " + why);
+  const int K = model.num_segments();
+  FitQuality q;
+  q.support.resize(K);
+  q.has_outlier = report.outlier_weight > 0;
+  q.outlier_share = report.outlier_share;
+  const std::size_t N = points.size();
+  if (N == 0) {
+    q.lost = true;
+    q.lost_reason = "empty frame";
+    return q;
+  }
+  q.log_likelihood_per_point = report.log_likelihood / double(N);
+
+  const Vec3 ref(points.x[0], points.y[0], points.z[0]);
+  const double log_inlier = q.has_outlier ? std::log1p(-report.outlier_weight) : 0.0;
+  const float log_outlier = q.has_outlier && report.outlier_volume > 0
+                                ? float(std::log(report.outlier_weight) - std::log(report.outlier_volume))
+                                : -std::numeric_limits<float>::infinity();
+  std::vector<ComponentTerms> comp(K);
+  double total_volume = 0;
+  for (int i = 0; i < K; ++i) {
+    const auto& c = pose.components[i];
+    const Vec3& lambda = model.segments[i].lambda;
+    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    const Vec3 m = c.mu - ref;
+    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
+               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)),
+               float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
+    total_volume += model.segments[i].shape.volume();
+  }
+
+  const float explained_q = float(kExplainedMahalanobis * kExplainedMahalanobis);
+  std::vector<double> support(K, 0.0);
+  std::size_t explained = 0;
+  alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], min_q[kBlock], best_lp[kBlock];
+  alignas(64) int best[kBlock];
+  const float rx = float(ref.x()), ry = float(ref.y()), rz = float(ref.z());
+  for (std::size_t b0 = 0; b0 < N; b0 += kBlock) {
+    const std::size_t B = std::min(kBlock, N - b0);
+    for (std::size_t n = 0; n < B; ++n) {
+      lx[n] = points.x[b0 + n] - rx;
+      ly[n] = points.y[b0 + n] - ry;
+      lz[n] = points.z[b0 + n] - rz;
+      min_q[n] = std::numeric_limits<float>::infinity();
+      best_lp[n] = log_outlier;
+      best[n] = -1;  // the outlier (or none)
+    }
+    for (int i = 0; i < K; ++i) {
+      const ComponentTerms& c = comp[i];
+#pragma omp simd
+      for (std::size_t n = 0; n < B; ++n) {
+        const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
+        const float d2 = c.p00 * dx * dx + c.p11 * dy * dy + c.p22 * dz * dz +
+                         2.f * (c.p01 * dx * dy + c.p02 * dx * dz + c.p12 * dy * dz);
+        const float lp = c.log_norm - 0.5f * d2;
+        min_q[n] = std::min(min_q[n], d2);
+        const bool better = lp > best_lp[n];
+        best_lp[n] = better ? lp : best_lp[n];
+        best[n] = better ? i : best[n];
+      }
+    }
+    for (std::size_t n = 0; n < B; ++n) {
+      explained += min_q[n] <= explained_q;
+      if (best[n] >= 0) support[best[n]] += 1;
+    }
+  }
+  q.explained = double(explained) / double(N);
+  const double voxel = points.voxel_size;
+  for (int i = 0; i < K; ++i) {
+    const double volume = model.segments[i].shape.volume();
+    q.support[i].points = support[i];
+    q.support[i].expected = voxel > 0 ? volume / (voxel * voxel * voxel)
+                                      : (total_volume > 0 ? double(N) * volume / total_volume : 0.0);
+  }
+  judge_lost(model, q, rule);
+  return q;
+}
+
+}  // namespace kcgmm

@@ -1,0 +1,138 @@
+#include "model/testing.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/kinematics.hpp>
+#include <kcgmm/quality.hpp>
+#include <kcgmm/synth.hpp>
+
+#include <gtest/gtest.h>
+
+using namespace kcgmm;
+
+namespace {
+
+Pose chain_pose(const Model& m) {
+  JointAngles q = zero_angles(m);
+  q.root_rotation = euler::to_matrix(Vec3(0.2, -0.1, 0.4));
+  q.angles[1] = {0.6, 0.3};
+  q.angles[2] = {0.9};
+  return forward_kinematics(m, q);
+}
+
+// The quality's counts in double, point by point: smallest Mahalanobis distance
+// and most likely component (no outlier).
+void brute_force(const Model& m, const PointSet& pts, const Pose& pose, double& explained, std::vector<double>& support) {
+  support.assign(m.num_segments(), 0.0);
+  explained = 0;
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    const Vec3 y(pts.x[n], pts.y[n], pts.z[n]);
+    double best = -1e300, min_d2 = 1e300;
+    int arg = -1;
+    for (int i = 0; i < m.num_segments(); ++i) {
+      const auto& c = pose.components[i];
+      const Mat3 Sigma = c.R * m.segments[i].lambda.asDiagonal() * c.R.transpose();
+      const double d2 = (y - c.mu).dot(Sigma.inverse() * (y - c.mu));
+      const double lp = std::log(c.pi) - 0.5 * d2 - 0.5 * std::log(Sigma.determinant());
+      min_d2 = std::min(min_d2, d2);
+      if (lp > best) best = lp, arg = i;
+    }
+    explained += min_d2 <= 9.0;
+    support[arg] += 1;
+  }
+  explained /= double(pts.size());
+}
+
+EmReport report_for(const PointSet& pts) {
+  EmReport r;
+  r.log_likelihood = 2.5 * double(pts.size());
+  return r;
+}
+
+}  // namespace
+
+TEST(Quality, CorrectFitExplainsTheHullAndMatchesBruteForce) {
+  const Model m = test_models::chain_model();
+  const Pose pose = chain_pose(m);
+  const PointSet pts = voxelize(m, pose, 0.004).to_points();
+  ASSERT_GT(pts.size(), 1000u);
+  const FitQuality q = fit_quality(m, pts, pose, report_for(pts));
+  double explained = 0;
+  std::vector<double> support;
+  brute_force(m, pts, pose, explained, support);
+  EXPECT_NEAR(q.explained, explained, 1e-3);
+  EXPECT_GT(q.explained, 0.99);
+  EXPECT_NEAR(q.log_likelihood_per_point, 2.5, 1e-12);
+  EXPECT_FALSE(q.has_outlier);
+  ASSERT_EQ(q.support.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(q.support[i].points, support[i], 2 + 1e-3 * pts.size()) << "segment " << i;
+    // A voxelised solid holds about volume / voxel³ voxels.
+    EXPECT_NEAR(q.support[i].points / q.support[i].expected, 1.0, 0.25) << "segment " << i;
+  }
+  EXPECT_FALSE(q.lost) << q.lost_reason;
+}
+
+TEST(Quality, SegmentLeftBehindIsLostByExplainedShare) {
+  const Model m = test_models::chain_model();
+  const Pose truth = chain_pose(m);
+  const PointSet pts = voxelize(m, truth, 0.004).to_points();
+  Pose off = truth;
+  for (int i = 1; i < 4; ++i) off.components[i].mu += Vec3(0.0, 0.0, 0.3);  // a limb far from its voxels
+  const FitQuality q = fit_quality(m, pts, off, report_for(pts));
+  EXPECT_LT(q.explained, 0.9);
+  EXPECT_TRUE(q.lost);
+  EXPECT_NE(q.lost_reason.find("explained"), std::string::npos) << q.lost_reason;
+}
+
+TEST(Quality, SegmentWithoutSupportIsLostAndNamed) {
+  const Model m = test_models::chain_model();
+  const Pose truth = chain_pose(m);
+  // The voxels of the first three segments only: everything is explained, but
+  // the last segment has nothing.
+  Model first_three = m;
+  first_three.segments.pop_back();
+  first_three.joints.pop_back();
+  first_three.sites.clear();
+  Pose three = truth;
+  three.components.pop_back();
+  const PointSet pts = voxelize(first_three, three, 0.004).to_points();
+  const FitQuality q = fit_quality(m, pts, truth, report_for(pts));
+  EXPECT_GT(q.explained, 0.99);
+  EXPECT_LT(q.support[3].points, 0.2 * q.support[3].expected);
+  EXPECT_TRUE(q.lost);
+  EXPECT_NE(q.lost_reason.find("'" + m.segments[3].name + "'"), std::string::npos) << q.lost_reason;
+  // The rule's thresholds are the user's: with no support minimum it is kept.
+  LostRule lenient;
+  lenient.min_support = 0;
+  EXPECT_FALSE(fit_quality(m, pts, truth, report_for(pts), lenient).lost);
+}
+
+TEST(Quality, OutlierPointsCountForNoSegment) {
+  const Model m = test_models::chain_model();
+  const Pose pose = chain_pose(m);
+  PointSet pts = voxelize(m, pose, 0.004).to_points();
+  const std::size_t body = pts.size();
+  for (int k = 0; k < 200; ++k) pts.push_back(1.0f + 0.001f * k, -1.0f, 0.5f);  // far clutter
+  EmReport r = report_for(pts);
+  r.outlier_weight = 0.05;
+  r.outlier_volume = 2.0;
+  r.outlier_share = 0.04;
+  const FitQuality q = fit_quality(m, pts, pose, r);
+  EXPECT_TRUE(q.has_outlier);
+  EXPECT_EQ(q.outlier_share, 0.04);
+  double assigned = 0;
+  for (const auto& s : q.support) assigned += s.points;
+  EXPECT_NEAR(assigned, double(body), 0.002 * body);
+  EXPECT_NEAR(q.explained, double(body) / pts.size(), 0.01);
+}
+
+TEST(Quality, EmptyFrameIsLostAndBadRuleRejected) {
+  const Model m = test_models::chain_model();
+  const FitQuality q = fit_quality(m, PointSet{}, rest_pose(m), EmReport{});
+  EXPECT_TRUE(q.lost);
+  EXPECT_EQ(q.lost_reason, "empty frame");
+  LostRule bad;
+  bad.min_explained = 1.5;
+  EXPECT_FALSE(bad.validate().empty());
+  EXPECT_THROW(fit_quality(m, PointSet{}, rest_pose(m), EmReport{}, bad), OptionError);
+}
