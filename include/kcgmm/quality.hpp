@@ -18,6 +18,13 @@
 //  * lost (LostRule): explained < min_explained, or some segment whose expected
 //    count is at least min_expected_points has support < min_support · expected.
 // An empty frame is lost. Cost: O(N K), about one E-step.
+//
+// The default thresholds were frozen by scripts/lost-rule.py on the Bandai run
+// clip's runs (from the frame-0 joints, turned 180°, arms swapped, no joint
+// limits): the best F1 there is explained < 0.9 with the support criterion off
+// (min_support 0; 4-camera 2 cm hulls leave the hands with no voxels of their
+// own in frames that are tracked well). Its precision and recall on runs not
+// used to tune it are in README.md.
 #pragma once
 
 #include <kcgmm/fit.hpp>
@@ -31,7 +38,7 @@ inline constexpr double kExplainedMahalanobis = 3.0;
 
 struct LostRule {
   double min_explained = 0.9;
-  double min_support = 0.2;           // support / expected, per segment
+  double min_support = 0;             // support / expected, per segment (0: not judged)
   double min_expected_points = 10;    // segments expected to hold fewer are not judged
   // Empty when valid, else the reason (names the field).
   std::string validate() const;

@@ -96,15 +96,15 @@ TEST(Quality, SegmentWithoutSupportIsLostAndNamed) {
   Pose three = truth;
   three.components.pop_back();
   const PointSet pts = voxelize(first_three, three, 0.004).to_points();
-  const FitQuality q = fit_quality(m, pts, truth, report_for(pts));
+  LostRule rule;
+  rule.min_support = 0.2;
+  const FitQuality q = fit_quality(m, pts, truth, report_for(pts), rule);
   EXPECT_GT(q.explained, 0.99);
   EXPECT_LT(q.support[3].points, 0.2 * q.support[3].expected);
   EXPECT_TRUE(q.lost);
   EXPECT_NE(q.lost_reason.find("'" + m.segments[3].name + "'"), std::string::npos) << q.lost_reason;
-  // The rule's thresholds are the user's: with no support minimum it is kept.
-  LostRule lenient;
-  lenient.min_support = 0;
-  EXPECT_FALSE(fit_quality(m, pts, truth, report_for(pts), lenient).lost);
+  // The default rule does not judge support (min_support 0): kept.
+  EXPECT_FALSE(fit_quality(m, pts, truth, report_for(pts)).lost);
 }
 
 TEST(Quality, OutlierPointsCountForNoSegment) {
