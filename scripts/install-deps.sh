@@ -42,6 +42,14 @@ packages=(
   # tests/batch: CTest batch_parallel_test shards `kcgmm batch` with GNU parallel
   # (docs/batch.md). Slurm is installed by scripts/slurm-local-test.sh only.
   parallel
+  # carve/: video in (footage.hpp, video.hpp). FFmpeg's own -dev packages: ~117 MB
+  # with their codec libraries (libx264 among them: the tests' H.264 clips are
+  # encoded through libavcodec, so the ffmpeg CLI, ~151 MB, is not needed), where
+  # libopencv-videoio-dev pulls the same FFmpeg plus GStreamer and more (~214 MB).
+  libavformat-dev
+  libavcodec-dev
+  libavutil-dev
+  libswscale-dev
 )
 # export/ (and report/): node and npm for the tests that run three.js under Node.
 # Debian 12 gives nodejs 18 and npm 9. Only when missing: a machine with another

@@ -33,6 +33,7 @@ void run_carve(const CarveArgs& args) {
   const kcgmm::CarveSequenceReport report = kcgmm::carve_sequence(
       cameras, args.silhouettes, args.out, bounds, args.options,
       [&](const kcgmm::CarveFrameReport&, std::size_t done, std::size_t total) { progress.update(done, total); });
+  for (const std::string& warning : report.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
 
   std::size_t least = SIZE_MAX, most = 0;
   double voxels = 0, read = 0, carve = 0, write = 0;

@@ -2,6 +2,7 @@
 // subtraction) → visual hull (carve) → tracking → poses, and with --truth the
 // evaluation, and with --report the HTML report.
 #include "commands.hpp"
+#include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
 
@@ -9,6 +10,7 @@
 #include <kcgmm/carve.hpp>
 #include <kcgmm/error.hpp>
 #include <kcgmm/eval.hpp>
+#include <kcgmm/footage.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
@@ -37,6 +39,7 @@ struct PipelineArgs {
   CarveOptions carve;
   SilhouetteOptions silhouette;
   TrackOptions track;
+  FootageArgs footage;
   bool report = false, quiet = false, no_calibrate = false, force = false;
 };
 
@@ -65,8 +68,14 @@ void run_pipeline(PipelineArgs& a) {
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
   if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
-  if (from_images && !fs::is_directory(a.images)) throw InputError(a.images, "not a directory (expected <camera>/<frame>.png)");
-  if (from_images && !fs::is_directory(a.background)) throw InputError(a.background, "not a directory (expected <camera>.png)");
+  std::vector<CameraFootage> footage;
+  std::vector<Image> backgrounds;
+  if (from_images) {
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
+    backgrounds = read_backgrounds(a.background, footage);
+  }
 
   const fs::path out(a.out);
   std::error_code error;
@@ -82,12 +91,8 @@ void run_pipeline(PipelineArgs& a) {
   if (from_images) {
     silhouettes = (out / "silhouettes").string();
     Progress progress("silhouettes", a.quiet);
-    const auto r = extract_silhouettes(a.images, a.background, silhouettes, a.silhouette,
+    const auto r = extract_silhouettes(footage, backgrounds, silhouettes, a.silhouette,
                                        [&](std::size_t done, std::size_t total) { progress.update(done, total); });
-    for (const Camera& c : cameras)
-      if (std::find(r.cameras.begin(), r.cameras.end(), c.name) == r.cameras.end())
-        throw InputError((fs::path(a.images) / c.name).string(),
-                         "camera " + c.name + " of " + a.cameras + " has no image folder");
     std::snprintf(line, sizeof line, "%zu masks of %zu cameras, subject %.2f %% of a frame, %.2f s -> %s", r.frames,
                   r.cameras.size(), 100 * r.mean_subject_fraction, r.seconds, silhouettes.c_str());
     progress.summary(line);
@@ -101,6 +106,7 @@ void run_pipeline(PipelineArgs& a) {
                                   [&](const CarveFrameReport&, std::size_t done, std::size_t total) {
                                     progress.update(done, total);
                                   });
+    for (const std::string& warning : r.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
     double voxels = 0;
     for (const auto& f : r.frames) voxels += static_cast<double>(f.carve.occupied_voxels);
     std::snprintf(line, sizeof line, "%zu frames, %.0f voxels per frame at %.3g m, grid %dx%dx%d%s, %.2f s -> %s",
@@ -164,13 +170,14 @@ void add_pipeline(CLI::App& app) {
   auto a = std::make_shared<PipelineArgs>();
   CLI::App* cmd = app.add_subcommand(
       "pipeline",
-      "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png against BACKGROUND/<camera>.png (as `kcgmm\n"
-      "silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
+      "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png or IMAGES/<camera>.mp4 (.avi) against\n"
+      "BACKGROUND/<camera>.png (as `kcgmm silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
       "tracking from --init (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
       "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
       "relative to --relative-to); with --report OUT/report.html.");
   cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
-  cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png");
+  cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
+  add_footage_options(cmd, a->footage);
   cmd->add_option("--background", a->background, "empty-scene images: <camera>.png");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
   cmd->add_option("--init", a->init, "start pose for the first frame: a pose JSON object, or one with only \"joints\"")

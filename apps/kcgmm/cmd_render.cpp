@@ -1,14 +1,19 @@
 // kcgmm render: PNG pictures of the fitted model over the voxels (like the
 // paper's fig. 9–10), by a software renderer; works headless.
 #include "commands.hpp"
+#include "footage_options.hpp"
 #include "read_options.hpp"
 
 #include <kcgmm/error.hpp>
+#include <kcgmm/camera.hpp>
+#include <kcgmm/footage.hpp>
 #include <kcgmm/frames.hpp>
+#include <kcgmm/overlay.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/render.hpp>
 #include <kcgmm/report.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -20,6 +25,9 @@ struct RenderArgs {
   long frame = 0, every = 0;
   CLI::Option* frame_option = nullptr;
   kcgmm::RenderOptions options;
+  std::string cameras, images, silhouettes;
+  kcgmm::cli::FootageArgs footage;
+  kcgmm::OverlayOptions overlay;
   bool no_voxels = false, no_ellipsoids = false, no_skeleton = false, quiet = false;
   double max_memory_mb = 0;
 };
@@ -31,7 +39,50 @@ std::vector<kcgmm::PoseRecord> read_existing(const std::string& path) {
   return kcgmm::read_poses(path);
 }
 
+// --cameras: the model over each camera's frames, with the IoU per camera.
+void run_camera_overlays(RenderArgs& args) {
+  if (args.images.empty() && args.silhouettes.empty())
+    throw kcgmm::OptionError("--cameras needs --images (footage) or --silhouettes (masks), or both");
+  if (args.frame_option->count() && args.every > 0) throw kcgmm::OptionError("give --frame or --every, not both");
+  kcgmm::OverlayOptions options = args.overlay;
+  options.sigma = args.options.sigma;
+  options.ellipsoids = !args.no_ellipsoids;
+  options.skeleton = !args.no_skeleton;
+  const std::vector<kcgmm::PoseRecord> estimate = read_existing(args.poses);
+  const kcgmm::Model model = kcgmm::model_for_poses(estimate, args.model, args.poses);
+  const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
+  std::vector<kcgmm::CameraFootage> footage;
+  if (!args.images.empty()) {
+    std::vector<std::string> names;
+    for (const auto& c : cameras) names.push_back(c.name);
+    footage = kcgmm::find_footage(args.images, names, args.footage.parse());
+  }
+  kcgmm::RenderSelection selection;
+  if (args.frame_option->count()) selection.frame = args.frame;
+  selection.every = args.every;
+  const kcgmm::OverlayReport report = kcgmm::render_camera_overlays(
+      model, estimate, args.poses, cameras, footage, args.silhouettes, selection, options, args.out,
+      [&](std::size_t done, std::size_t total) {
+        if (!args.quiet && total > 1) std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
+      });
+  if (!args.quiet && report.frames.size() > report.cameras.size()) std::fprintf(stderr, "\n");
+  for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (args.quiet) return;
+  std::printf("wrote %zu images to %s/<camera>/%s\n", report.frames.size(), args.out.c_str(),
+              report.montages.empty() ? "" : (" and " + std::to_string(report.montages.size()) + " montages").c_str());
+  if (!report.iou_table.empty()) {
+    std::printf("IoU of the projected model (%.1f sigma) with the silhouette, per camera over %zu frames:\n",
+                options.sigma, report.frames.size() / std::max<std::size_t>(1, report.cameras.size()));
+    for (std::size_t c = 0; c < report.cameras.size(); ++c)
+      std::printf("  %-16s mean %.3f  min %.3f\n", report.cameras[c].c_str(), report.mean_iou[c], report.min_iou[c]);
+    std::printf("per frame: %s\n", report.iou_table.c_str());
+  }
+}
+
 void run_render(RenderArgs& args) {
+  if (!args.cameras.empty()) return run_camera_overlays(args);
+  if (!args.images.empty() || !args.silhouettes.empty())
+    throw kcgmm::OptionError("--images and --silhouettes draw over camera frames: they need --cameras");
   kcgmm::RenderOptions options = args.options;
   options.view = kcgmm::parse_view(args.view);
   int w = 0, h = 0;
@@ -80,7 +131,9 @@ void add_render(CLI::App& app) {
       "render",
       "PNG images of the fitted model over the voxels (as the paper's fig. 9-10): shaded voxels, the fitted "
       "Gaussians as ellipsoids, the skeleton (and the truth's in green). Software rendering, no display needed. "
-      "Writes DIR/frame_NNNNNN.png. See docs/report.md.");
+      "Writes DIR/frame_NNNNNN.png. With --cameras: the model (ellipsoid outlines, skeleton) over each camera's own "
+      "frames (--images: <camera>/<frame>.png or <camera>.mp4; --silhouettes tinted, and the IoU of the projected "
+      "model with them per camera and frame in DIR/iou.csv), DIR/<camera>/frame_NNNNNN.png. See docs/report.md.");
   cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1)")->required();
   cmd->add_option("--frames", args->frames, "the voxel frames: a directory, a glob or one file");
   kcgmm::cli::add_max_memory_option(cmd, args->max_memory_mb);
@@ -94,6 +147,16 @@ void add_render(CLI::App& app) {
   cmd->add_option("--up", args->options.up, "the world's up axis (x, y, z, -x, -y, -z)")->capture_default_str();
   cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT in pixels")->capture_default_str();
   cmd->add_option("--sigma", args->options.sigma, "ellipsoids at this many standard deviations (1 or 2)")
+      ->capture_default_str();
+  cmd->add_option("--cameras", args->cameras, "cameras.json: draw over each camera's frames instead");
+  cmd->add_option("--images", args->images, "with --cameras: footage <camera>/<frame>.png or <camera>.mp4/.avi");
+  cmd->add_option("--silhouettes", args->silhouettes,
+                  "with --cameras: masks <camera>/<frame>.png (k-th = frame k), tinted; gives the IoU");
+  kcgmm::cli::add_footage_options(cmd, args->footage, false);
+  cmd->add_option("--montage-height", args->overlay.montage_height,
+                  "with --cameras: also DIR/montage/frame_NNNNNN.png, the cameras side by side at this height (px)")
+      ->capture_default_str();
+  cmd->add_option("--line-width", args->overlay.line_width, "with --cameras: line width in pixels (0: height/480)")
       ->capture_default_str();
   cmd->add_flag("--no-voxels", args->no_voxels, "do not draw the voxels");
   cmd->add_flag("--no-ellipsoids", args->no_ellipsoids, "do not draw the ellipsoids");

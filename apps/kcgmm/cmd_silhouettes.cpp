@@ -1,24 +1,76 @@
 // kcgmm silhouettes: background subtraction (HSI, shadow suppression) for image sequences.
 #include "commands.hpp"
+#include "footage_options.hpp"
 #include "progress.hpp"
 
+#include <kcgmm/camera.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/footage.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/report.hpp>
+#include <kcgmm/seeded_segmentation.hpp>
 #include <kcgmm/silhouette.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 namespace {
 
 struct SilhouettesArgs {
-  std::string images, background, out;
+  std::string images, background, out, cameras, seed_poses, prior, model;
+  int median_frames = 25;
+  kcgmm::SeededSegmentationOptions seeded;
   kcgmm::SilhouetteOptions options;
+  kcgmm::cli::FootageArgs footage;
   bool quiet = false;
 };
 
+// --seed-poses: GrabCut seeded by the tracked model projected into each view.
+void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footage_options) {
+  if (args.cameras.empty()) throw kcgmm::OptionError("--seed-poses needs --cameras (to project the model)");
+  if (!args.background.empty()) throw kcgmm::OptionError("--seed-poses replaces --background (use --prior for a mask)");
+  if (const std::string why = args.seeded.validate(); !why.empty()) throw kcgmm::OptionError(why);
+  const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
+  const std::vector<kcgmm::PoseRecord> poses = kcgmm::read_poses(args.seed_poses);
+  const kcgmm::Model model = kcgmm::model_for_poses(poses, args.model, args.seed_poses);
+  std::vector<std::string> names;
+  for (const auto& c : cameras) names.push_back(c.name);
+  const auto footage = kcgmm::find_footage(args.images, names, footage_options);
+  kcgmm::cli::Progress progress("silhouettes", args.quiet);
+  const std::vector<double> agreement = kcgmm::refine_silhouettes(
+      model, poses, args.seed_poses, cameras, footage, args.prior, args.out, args.seeded,
+      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  std::printf("%zu cameras x %ld frames -> %s (model-seeded GrabCut); IoU of the masks with the seeding model:",
+              cameras.size(), footage.front().frames, args.out.c_str());
+  for (std::size_t c = 0; c < cameras.size(); ++c) std::printf(" %s %.3f", cameras[c].name.c_str(), agreement[c]);
+  std::printf("\n");
+}
+
 void run_silhouettes(const SilhouettesArgs& args) {
   args.options.validate();
+  const kcgmm::FootageOptions footage_options = args.footage.parse();
+  if (!args.seed_poses.empty()) return run_seeded(args, footage_options);
+  if (args.background.empty()) throw kcgmm::OptionError("give --background DIR, --background median, or --seed-poses");
+  std::vector<std::string> names;
+  if (!args.cameras.empty())
+    for (const auto& c : kcgmm::read_cameras(args.cameras)) names.push_back(c.name);
+  const auto footage = kcgmm::find_footage(args.images, names, footage_options);
+  std::vector<kcgmm::Image> backgrounds;
+  if (args.background == "median") {
+    // No plate: each camera's temporal median (median_background).
+    for (const auto& f : footage) backgrounds.push_back(kcgmm::median_background(f, args.median_frames));
+    std::error_code error;
+    std::filesystem::create_directories(std::filesystem::path(args.out) / "median-background", error);
+    for (std::size_t c = 0; c < footage.size(); ++c)
+      kcgmm::write_png((std::filesystem::path(args.out) / "median-background" / (footage[c].camera + ".png")).string(),
+                       backgrounds[c]);
+  } else {
+    backgrounds = kcgmm::read_backgrounds(args.background, footage);
+  }
   kcgmm::cli::Progress progress("silhouettes", args.quiet);
-  const auto report = kcgmm::extract_silhouettes(args.images, args.background, args.out, args.options,
+  const auto report = kcgmm::extract_silhouettes(footage, backgrounds, args.out, args.options,
                                                  [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   std::printf("%zu cameras, %zu masks -> %s, subject covers %.2f %% of a frame on average, %.1f ms per image\n",
               report.cameras.size(), report.frames, args.out.c_str(), 100 * report.mean_subject_fraction,
@@ -30,13 +82,34 @@ void add_silhouettes(CLI::App& app) {
   kcgmm::SilhouetteOptions& o = args->options;
   CLI::App* cmd = app.add_subcommand(
       "silhouettes",
-      "Silhouettes by background subtraction in HSI colour space. Reads IMAGES/<camera>/<frame>.png and "
-      "BACKGROUND/<camera>.png, writes OUT/<camera>/<frame>.png (8-bit, 255 = subject). With chroma "
+      "Silhouettes by background subtraction in HSI colour space. Reads IMAGES/<camera>/<frame>.png or one video "
+      "per camera IMAGES/<camera>.mp4 (.avi, .mkv, .mov), and BACKGROUND/<camera>.png, writes OUT/<camera>/<frame>.png "
+      "(video frames: 000000.png, ...). Without a plate: --background median, or --seed-poses (model-seeded GrabCut, "
+      "see docs/footage.md). Masks are 8-bit, 255 = subject. With chroma "
       "c = S (cos H, sin H): a pixel with shadow-min-ratio <= I/I_bg <= shadow-max-ratio and |c - c_bg| <= "
       "shadow-chroma is shadow; otherwise |c - c_bg| > chroma-threshold or |I - I_bg| > intensity-threshold "
       "(I in [0,1]) is subject. Then opening, closing, and the largest connected components.");
-  cmd->add_option("--images", args->images, "image folder: <camera>/<frame>.png (RGB or grey)")->required();
-  cmd->add_option("--background", args->background, "background folder: <camera>.png")->required();
+  cmd->add_option("--images", args->images, "footage folder: <camera>/<frame>.png (RGB or grey) or <camera>.mp4/.avi")
+      ->required();
+  cmd->add_option("--background", args->background,
+                  "background folder: <camera>.png; or 'median': each camera's temporal median (no plate; written to "
+                  "OUT/median-background/)");
+  cmd->add_option("--median-frames", args->median_frames, "frames in the temporal median (spread over the footage)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--cameras", args->cameras,
+                  "cameras.json: the cameras to read (their names; --camera-map maps them to files); needed by "
+                  "--seed-poses");
+  cmd->add_option("--seed-poses", args->seed_poses,
+                  "instead of background subtraction: GrabCut seeded by these poses' model projected into each view "
+                  "(record k seeds frame k)");
+  cmd->add_option("--prior", args->prior, "with --seed-poses: masks <camera>/<frame>.png marked probable subject");
+  cmd->add_option("--model", args->model, "with --seed-poses: model name or file (default: the poses' \"model\")");
+  cmd->add_option("--grabcut-iterations", args->seeded.iterations, "with --seed-poses: GrabCut iterations")
+      ->capture_default_str();
+  cmd->add_option("--box-padding", args->seeded.box_padding,
+                  "with --seed-poses: the model's box padded by this fraction on every side (outside: background)")
+      ->capture_default_str();
   cmd->add_option("--out", args->out, "output folder for <camera>/<frame>.png masks")->required();
   cmd->add_option("--chroma-threshold", o.chroma_threshold, "hue/saturation change that makes a pixel subject")
       ->capture_default_str();
@@ -59,6 +132,7 @@ void add_silhouettes(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-component-area", o.min_component_area, "drop components smaller than this (px)")
       ->capture_default_str();
+  kcgmm::cli::add_footage_options(cmd, args->footage);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
   cmd->callback([args] { run_silhouettes(*args); });
 }

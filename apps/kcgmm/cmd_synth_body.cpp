@@ -6,6 +6,10 @@
 #include "progress.hpp"
 
 #include <kcgmm/body_synth.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/video.hpp>
+
+#include <filesystem>
 
 #include <cstdio>
 #include <memory>
@@ -20,7 +24,8 @@ struct SynthBodyArgs {
   BodySynthOptions options;
   std::string out, body = "mesh", calibration = "auto";
   std::vector<double> distortion;
-  bool no_images = false, quiet = false;
+  bool no_images = false, video = false, quiet = false;
+  int video_crf = 23;
 };
 
 void run_synth_body(SynthBodyArgs& a) {
@@ -30,6 +35,7 @@ void run_synth_body(SynthBodyArgs& a) {
                                                                 : RetargetCalibration::automatic;
   for (std::size_t k = 0; k < a.distortion.size() && k < 5; ++k) a.options.rig.distortion[k] = a.distortion[k];
   a.options.images = !a.no_images;
+  if (a.video && a.no_images) throw OptionError("--video encodes the colour images: not with --no-images");
   a.options.validate();
   Progress progress("synth body", a.quiet);
   const BodySynthReport r =
@@ -48,6 +54,18 @@ void run_synth_body(SynthBodyArgs& a) {
                 r.subject.min.y(), r.subject.max.y(), 100 * r.mean_subject_fraction, r.seconds,
                 r.seconds > 0 ? r.frames / r.seconds : 0.0, r.directory.c_str());
   progress.summary(line);
+  if (a.video) {
+    // Each camera's colour frames as OUT/video/<camera>.mp4, H.264 yuv420p (lossy, as a phone records).
+    namespace fs = std::filesystem;
+    VideoWriterOptions video;
+    video.fps = r.output_rate > 0 ? r.output_rate : 30;
+    video.crf = a.video_crf;
+    fs::create_directories(fs::path(a.out) / "video");
+    for (const Camera& camera : r.cameras)
+      encode_png_folder((fs::path(a.out) / "images" / camera.name).string(),
+                        (fs::path(a.out) / "video" / (camera.name + ".mp4")).string(), video);
+    if (!a.quiet) std::fprintf(stderr, "%zu videos (H.264, crf %d) -> %s/video\n", r.cameras.size(), video.crf, a.out.c_str());
+  }
   if (!a.quiet)
     for (const std::string& w : r.warnings) std::fprintf(stderr, "kcgmm: warning: %s\n", w.c_str());
 }
@@ -93,6 +111,11 @@ void add_synth_body(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "Threads over frames (default: all)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-images", args->no_images, "Silhouettes, cameras and truth only (no colour images)");
+  cmd->add_flag("--video", args->video,
+                "Also encode each camera's colour images as OUT/video/<camera>.mp4 (H.264 yuv420p)");
+  cmd->add_option("--video-crf", args->video_crf, "x264 constant rate factor of --video (0 lossless ... 51; 23 default)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 51));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_synth_body(*args); });
 }

@@ -83,6 +83,16 @@ struct Camera {
 // malformed (see above). read_cameras calls it for every camera.
 void validate_camera(const Camera& camera, const std::string& source, int index = 0);
 
+// Footage whose frames are a few pixels off the calibration's image size (a
+// phone video of 1080 columns calibrated as 1088): when each side differs by
+// at most kMaxImageSizeSlack pixels and the principal point (cx, cy) lies
+// inside the frame, `camera` takes the frame's size (K, distortion and pose are
+// kept: pixel positions do not move, only the image border does) and the
+// warning is returned; "" when the sizes agree. Otherwise InputError(source,
+// "camera <name>: ..." with both sizes).
+constexpr int kMaxImageSizeSlack = 16;
+std::string fit_camera_to_image(Camera& camera, int width, int height, const std::string& source);
+
 // cameras.json; throws InputError(path, ...) for a missing file, bad JSON
 // (with its line) or a malformed camera.
 std::vector<Camera> read_cameras(const std::string& path);

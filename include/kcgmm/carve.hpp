@@ -147,10 +147,14 @@ struct CarveSequenceReport {
   std::vector<CarveFrameReport> frames;
   int threads = 1;                // frames carved in parallel
   double seconds = 0;             // wall time of the whole run
+  std::vector<Camera> cameras;    // as used (sizes fitted to the masks: fit_camera_to_image)
+  std::vector<std::string> warnings;
 };
 
 // Carves every frame of `silhouettes_dir` and writes out_dir/<frame stem>.binvox
 // (write_binvox of the grid cropped to its occupied voxels, cropped_to_occupied). Bounds: `bounds` or, when absent, the snapped common view.
+// Masks a few pixels off a camera's calibrated size are accepted with a
+// warning (fit_camera_to_image, on the first frame's masks).
 // Frames run in parallel (options.threads workers, each carving on one
 // thread); `on_frame` is called under a lock, in completion order, and the
 // reports come back in frame order. The output does not depend on threads.

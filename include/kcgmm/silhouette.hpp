@@ -1,4 +1,4 @@
-// Images, PNG files and silhouette extraction by background subtraction.
+// Silhouette extraction by background subtraction (images and PNG files: image.hpp).
 //
 // Silhouettes are 8-bit masks, 255 = subject, 0 = not; a reader of a mask
 // counts every value ≥ 128 as subject.
@@ -26,6 +26,9 @@
 // shadow's factor are taken for shadow; the thresholds are the trade-off.
 #pragma once
 
+#include <kcgmm/footage.hpp>
+#include <kcgmm/image.hpp>
+
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -33,47 +36,6 @@
 #include <vector>
 
 namespace kcgmm {
-
-// Row-major 8-bit image; `channels` is 1 (grey / mask) or 3 (RGB).
-struct Image {
-  int width = 0, height = 0, channels = 0;
-  std::vector<std::uint8_t> pixels;  // width·height·channels
-  std::string source;                // the file it came from, for messages
-
-  Image() = default;
-  Image(int w, int h, int c, std::uint8_t fill = 0)
-      : width(w), height(h), channels(c), pixels(static_cast<std::size_t>(w) * h * c, fill) {}
-  std::size_t size() const { return static_cast<std::size_t>(width) * height; }
-  std::uint8_t& at(int col, int row, int channel = 0) {
-    return pixels[(static_cast<std::size_t>(row) * width + col) * channels + channel];
-  }
-  std::uint8_t at(int col, int row, int channel = 0) const {
-    return pixels[(static_cast<std::size_t>(row) * width + col) * channels + channel];
-  }
-};
-
-// Checked from the PNG header, before anything is decoded.
-struct ImageLimits {
-  std::size_t max_pixels = std::size_t(1) << 28;
-  // Decoded bytes (width·height·channels) at most.
-  std::size_t max_bytes = std::size_t(1) << 28;
-  // When positive, the size the image must have (a camera's), so a wrong-size
-  // image is refused before it is decoded.
-  int width = 0, height = 0;
-  std::string size_from = "expected";  // for the message: "camera C2"
-};
-
-// Any PNG (grey, palette, RGB, with alpha, 16-bit), converted to `channels`
-// (1: grey, 3: RGB; alpha is composited on black). A grey image (channels 1)
-// whose alpha is 0 everywhere is an error: fully transparent is almost always a
-// mask kept in the alpha channel of a blank image, not an empty silhouette.
-// Throws InputError(path, ...).
-Image read_png(const std::string& path, int channels, const ImageLimits& limits = {});
-// Writes an 8-bit grey or RGB PNG to `path`.tmp, then renames it over `path`.
-// fast: libpng's PNG_IMAGE_FLAG_FAST (little filtering, fast deflate) for
-// intermediate frames — with sensor noise the default deflate took 60% of a
-// synthetic 4-camera frame.
-void write_png(const std::string& path, const Image& image, bool fast = false);
 
 struct SilhouetteOptions {
   double chroma_threshold = 0.12;     // Δc above this: subject (colour changed)
@@ -118,9 +80,11 @@ class BackgroundModel {
   std::vector<float> intensity_, chroma_x_, chroma_y_;
 };
 
-// A directory tree: images_dir/<camera>/<frame>.png, background_dir/<camera>.png
-// → out_dir/<camera>/<frame>.png. Cameras are the sub-folders of images_dir.
-// Images are processed in parallel (OpenMP); `progress` is called under a lock.
+// A directory tree: images_dir/<camera>/<frame>.png or images_dir/<camera>.mp4
+// (footage.hpp: find_footage with `footage_options`, of `cameras` or, when
+// empty, of everything in images_dir), background_dir/<camera>.png →
+// out_dir/<camera>/<frame>.png. Frames are processed in parallel (OpenMP;
+// a video's frames in order by one thread); `progress` is called under a lock.
 struct SilhouetteSequenceReport {
   std::vector<std::string> cameras;
   std::size_t frames = 0;          // images written
@@ -129,6 +93,23 @@ struct SilhouetteSequenceReport {
 };
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
                                              const std::string& out_dir, const SilhouetteOptions& options,
+                                             const std::function<void(std::size_t, std::size_t)>& progress = {},
+                                             const FootageOptions& footage_options = {},
+                                             const std::vector<std::string>& cameras = {});
+// The same on footage already found, with one background image per camera.
+SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
+                                             const std::string& out_dir, const SilhouetteOptions& options,
                                              const std::function<void(std::size_t, std::size_t)>& progress = {});
+// A background plate made from the footage: per pixel and channel, the median
+// of `samples` frames spread evenly over the sequence (all when fewer). Right
+// where the subject moves on (each pixel uncovered in more than half the
+// frames); where the subject stays, it becomes part of the "background" and
+// falls out of the silhouettes (the model-seeded refinement, grabcut.hpp, is
+// for that case).
+Image median_background(const CameraFootage& footage, int samples = 25);
+
+// background_dir/<camera>.png (or <file>.png, the footage's file name) for
+// every camera, each checked against its footage's frame size.
+std::vector<Image> read_backgrounds(const std::string& background_dir, const std::vector<CameraFootage>& footage);
 
 }  // namespace kcgmm

@@ -36,3 +36,14 @@ if(TARGET png_test)
   target_include_directories(png_test SYSTEM PRIVATE ${PNG_INCLUDE_DIRS})
   target_link_libraries(png_test PRIVATE ${PNG_LIBRARIES} ZLIB::ZLIB)
 endif()
+
+# Video in (video.cpp, footage.cpp) and the tests' H.264 writer (video_writer.cpp):
+# FFmpeg's libraries straight from Debian's -dev packages (libavformat-dev,
+# libavcodec-dev, libavutil-dev, libswscale-dev: ~117 MB installed with their
+# codec libraries) rather than libopencv-videoio-dev (~214 MB: the same FFmpeg
+# plus GStreamer, imgcodecs, GDAL). README, design section.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(KCGMM_FFMPEG REQUIRED libavformat libavcodec libavutil libswscale)
+# Full library paths, not an imported target, so the installed export set stays self-contained.
+target_include_directories(kcgmm SYSTEM PRIVATE ${KCGMM_FFMPEG_INCLUDE_DIRS})
+target_link_libraries(kcgmm PRIVATE ${KCGMM_FFMPEG_LINK_LIBRARIES})

@@ -125,6 +125,22 @@ std::string format_number(double x) {
 
 }  // namespace
 
+std::string fit_camera_to_image(Camera& camera, int width, int height, const std::string& source) {
+  if (width == camera.width && height == camera.height) return "";
+  const std::string sizes = std::to_string(width) + "x" + std::to_string(height) + " but camera " + camera.name +
+                            " is calibrated for " + std::to_string(camera.width) + "x" + std::to_string(camera.height);
+  if (std::abs(width - camera.width) > kMaxImageSizeSlack || std::abs(height - camera.height) > kMaxImageSizeSlack)
+    throw InputError(source, "image is " + sizes + " (more than " + std::to_string(kMaxImageSizeSlack) +
+                                 " pixels off: another camera or a resized video?)");
+  const bool inside = camera.cx() >= -0.5 && camera.cx() < width - 0.5 && camera.cy() >= -0.5 && camera.cy() < height - 0.5;
+  if (!inside)
+    throw InputError(source, "image is " + sizes + " and the principal point (" + std::to_string(camera.cx()) + ", " +
+                                 std::to_string(camera.cy()) + ") lies outside it");
+  camera.width = width;
+  camera.height = height;
+  return source + ": image is " + sizes + "; the principal point lies inside, so the calibration is used as is with the image's size";
+}
+
 void validate_camera(const Camera& camera, const std::string& source, int index) {
   const std::string label = camera_label(index, camera.name);
   auto fail = [&](const std::string& what) { throw InputError(source, label + ": " + what); };

@@ -236,3 +236,36 @@ TEST(CamerasJson, BadJsonReportsTheLine) {
 
 }  // namespace
 }  // namespace kcgmm
+
+namespace kcgmm {
+namespace {
+
+TEST(CameraImageSize, AFewPixelsOffWithThePrincipalPointInsideIsAWarning) {
+  Camera c;
+  c.name = "cam01";
+  c.width = 1088;
+  c.height = 1920;
+  c.K << 1671, 0, 564.6, 0, 1671, 933.0, 0, 0, 1;
+  Camera fitted = c;
+  const std::string warning = fit_camera_to_image(fitted, 1080, 1920, "cam01.mp4");
+  EXPECT_NE(warning.find("1080x1920 but camera cam01 is calibrated for 1088x1920"), std::string::npos) << warning;
+  EXPECT_EQ(fitted.width, 1080);
+  EXPECT_EQ(fitted.cx(), c.cx());  // pixels stay where they were
+  EXPECT_EQ(fit_camera_to_image(fitted, 1080, 1920, "cam01.mp4"), "");
+  // Far off: another camera or a resized video.
+  Camera far = c;
+  EXPECT_THROW(fit_camera_to_image(far, 540, 960, "small.mp4"), InputError);
+  // The principal point outside the frame.
+  Camera outside = c;
+  outside.K(0, 2) = 1085;
+  try {
+    fit_camera_to_image(outside, 1080, 1920, "cam01.mp4");
+    FAIL() << "accepted a principal point outside the image";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "cam01.mp4");
+    EXPECT_NE(std::string(e.what()).find("principal point"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace kcgmm

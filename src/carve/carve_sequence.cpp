@@ -77,7 +77,7 @@ std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Ca
   return images;
 }
 
-CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std::string& silhouettes_dir,
+CarveSequenceReport carve_sequence(const std::vector<Camera>& input_cameras, const std::string& silhouettes_dir,
                                    const std::string& out_dir, const std::optional<Bounds>& bounds,
                                    const CarveOptions& options,
                                    const std::function<void(const CarveFrameReport&, std::size_t, std::size_t)>& on_frame) {
@@ -85,8 +85,19 @@ CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std
   options.validate();
   CarveSequenceReport report;
   report.default_bounds = !bounds.has_value();
-  report.bounds = bounds ? *bounds : snap_outward(common_view_bounds(cameras, options.near, "cameras"), options.voxel_size);
-  const std::vector<std::string> frames = list_silhouette_frames(silhouettes_dir, cameras);
+  report.bounds =
+      bounds ? *bounds : snap_outward(common_view_bounds(input_cameras, options.near, "cameras"), options.voxel_size);
+  const std::vector<std::string> frames = list_silhouette_frames(silhouettes_dir, input_cameras);
+  // Masks a few pixels off the calibrated size (fit_camera_to_image): the
+  // cameras take the first frame's sizes, with a warning.
+  std::vector<Camera> cameras = input_cameras;
+  for (Camera& camera : cameras) {
+    const std::string path = (fs::path(silhouettes_dir) / camera.name / frames.front()).string();
+    const Image first = read_png(path, 1);
+    if (std::string warning = fit_camera_to_image(camera, first.width, first.height, path); !warning.empty())
+      report.warnings.push_back(std::move(warning));
+  }
+  report.cameras = cameras;
   Carver carver(cameras, report.bounds, options);
   report.dims = carver.layout().dims;
 

@@ -2,6 +2,7 @@
 #include "io/file_util.hpp"
 
 #include <kcgmm/error.hpp>
+#include <kcgmm/footage.hpp>
 #include <kcgmm/silhouette.hpp>
 
 #include <opencv2/core.hpp>
@@ -153,46 +154,57 @@ Image extract_silhouette(const Image& image, const Image& background, const Silh
   return BackgroundModel(background).extract(image, options, report);
 }
 
-SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
+std::vector<Image> read_backgrounds(const std::string& background_dir, const std::vector<CameraFootage>& footage) {
+  std::error_code error;
+  if (!fs::is_directory(background_dir, error)) throw InputError(background_dir, "not a directory (expected <camera>.png)");
+  std::vector<Image> backgrounds;
+  for (const CameraFootage& f : footage) {
+    // <camera>.png, or the footage's own file name (<file>.png beside <file>.mp4).
+    fs::path path = fs::path(background_dir) / (f.camera + ".png");
+    const fs::path by_file = fs::path(background_dir) / (fs::path(f.path).stem().string() + ".png");
+    if (!fs::is_regular_file(path, error) && fs::is_regular_file(by_file, error)) path = by_file;
+    if (!fs::is_regular_file(path, error))
+      throw InputError(path.string(), "missing background image for camera " + f.camera);
+    backgrounds.push_back(read_png(path.string(), 3));
+    if (backgrounds.back().width != f.width || backgrounds.back().height != f.height)
+      throw InputError(path.string(), "background is " + std::to_string(backgrounds.back().width) + "x" +
+                                          std::to_string(backgrounds.back().height) + " but camera " + f.camera +
+                                          "'s frames (" + f.path + ") are " + std::to_string(f.width) + "x" +
+                                          std::to_string(f.height));
+  }
+  return backgrounds;
+}
+
+SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
                                              const std::string& out_dir, const SilhouetteOptions& options,
                                              const std::function<void(std::size_t, std::size_t)>& progress) {
   options.validate();
   const auto start = std::chrono::steady_clock::now();
-  std::error_code error;
-  if (!fs::is_directory(images_dir, error)) throw InputError(images_dir, "not a directory (expected <camera>/<frame>.png)");
-  if (!fs::is_directory(background_dir, error)) throw InputError(background_dir, "not a directory (expected <camera>.png)");
-
+  if (footage.size() != backgrounds.size()) throw OptionError("extract_silhouettes: one background per camera");
   SilhouetteSequenceReport report;
-  for (const auto& entry : fs::directory_iterator(images_dir))
-    if (entry.is_directory()) report.cameras.push_back(entry.path().filename().string());
-  std::sort(report.cameras.begin(), report.cameras.end());
-  if (report.cameras.empty()) throw InputError(images_dir, "no camera folders (expected <camera>/<frame>.png)");
-
-  std::vector<std::vector<std::string>> frames(report.cameras.size());
-  std::size_t total = 0;
-  for (std::size_t c = 0; c < report.cameras.size(); ++c) {
-    const fs::path folder = fs::path(images_dir) / report.cameras[c];
-    for (const auto& entry : fs::directory_iterator(folder))
-      if (entry.is_regular_file() && io::lower_extension(entry.path().string()) == ".png") frames[c].push_back(entry.path().filename().string());
-    std::sort(frames[c].begin(), frames[c].end());
-    if (frames[c].empty()) throw InputError(folder.string(), "no .png images");
-    const fs::path background = fs::path(background_dir) / (report.cameras[c] + ".png");
-    if (!fs::is_regular_file(background, error))
-      throw InputError(background.string(), "missing background image for camera " + report.cameras[c]);
-    total += frames[c].size();
-  }
-
-  // Every (camera, frame) pair is independent: in parallel, errors rethrown
-  // in order after the loop, progress under a lock.
   std::vector<BackgroundModel> models;
-  std::vector<std::pair<std::size_t, std::size_t>> jobs;
-  for (std::size_t c = 0; c < report.cameras.size(); ++c) {
-    models.emplace_back(read_png((fs::path(background_dir) / (report.cameras[c] + ".png")).string(), 3));
-    const fs::path out_folder = fs::path(out_dir) / report.cameras[c];
+  // Jobs: a video is decoded in order by one thread; PNG frames are independent.
+  struct Job {
+    std::size_t camera;
+    long first, last;
+  };
+  std::vector<Job> jobs;
+  std::size_t total = 0;
+  std::error_code error;
+  for (std::size_t c = 0; c < footage.size(); ++c) {
+    report.cameras.push_back(footage[c].camera);
+    models.emplace_back(backgrounds[c]);
+    const fs::path out_folder = fs::path(out_dir) / footage[c].camera;
     fs::create_directories(out_folder, error);
     if (error) throw InputError(out_folder.string(), "cannot create output folder: " + error.message());
-    for (std::size_t f = 0; f < frames[c].size(); ++f) jobs.emplace_back(c, f);
+    if (footage[c].video) jobs.push_back({c, 0, footage[c].frames});
+    else
+      for (long k = 0; k < footage[c].frames; ++k) jobs.push_back({c, k, k + 1});
+    total += static_cast<std::size_t>(footage[c].frames);
   }
+
+  // In parallel over jobs (OpenMP), errors rethrown in order after the loop,
+  // progress under a lock.
   std::vector<double> fractions(jobs.size(), 0.0);
   std::vector<std::exception_ptr> errors(jobs.size());
   std::atomic<bool> failed{false};
@@ -201,16 +213,20 @@ SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, cons
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     if (failed.load()) continue;
     try {
-      const auto [c, f] = jobs[j];
-      const Image image = read_png((fs::path(images_dir) / report.cameras[c] / frames[c][f]).string(), 3);
-      SilhouetteReport frame_report;
-      const Image mask = models[c].extract(image, options, &frame_report);
-      write_png((fs::path(out_dir) / report.cameras[c] / frames[c][f]).string(), mask);
-      fractions[j] = static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
+      const Job& job = jobs[j];
+      const CameraFootage& f = footage[job.camera];
+      FootageReader reader(f);
+      for (long k = job.first; k < job.last && !failed.load(); ++k) {
+        const Image image = reader.read(k);
+        SilhouetteReport frame_report;
+        const Image mask = models[job.camera].extract(image, options, &frame_report);
+        write_png((fs::path(out_dir) / f.camera / f.frame_name(k)).string(), mask);
+        fractions[j] += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
 #pragma omp critical(kcgmm_silhouette_progress)
-      {
-        ++done;
-        if (progress) progress(done, total);
+        {
+          ++done;
+          if (progress) progress(done, total);
+        }
       }
     } catch (...) {
       errors[j] = std::current_exception();
@@ -219,12 +235,22 @@ SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, cons
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
-  report.frames = jobs.size();
+  report.frames = total;
   double subject_fraction = 0;
   for (double fraction : fractions) subject_fraction += fraction;
   report.mean_subject_fraction = report.frames ? subject_fraction / static_cast<double>(report.frames) : 0.0;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
+}
+
+SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
+                                             const std::string& out_dir, const SilhouetteOptions& options,
+                                             const std::function<void(std::size_t, std::size_t)>& progress,
+                                             const FootageOptions& footage_options,
+                                             const std::vector<std::string>& cameras) {
+  options.validate();
+  const std::vector<CameraFootage> footage = find_footage(images_dir, cameras, footage_options);
+  return extract_silhouettes(footage, read_backgrounds(background_dir, footage), out_dir, options, progress);
 }
 
 }  // namespace kcgmm

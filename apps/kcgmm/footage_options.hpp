@@ -1,0 +1,37 @@
+// --camera-map, --frame-offset and --frames: the footage options shared by
+// `silhouettes`, `pipeline` and `render` (footage.hpp).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <kcgmm/footage.hpp>
+
+#include <memory>
+#include <string>
+
+namespace kcgmm::cli {
+
+struct FootageArgs {
+  std::string camera_map, frame_offsets;
+  long frames = 0;
+  FootageOptions parse() const {
+    FootageOptions options;
+    options.camera_map = parse_camera_map(camera_map);
+    options.frame_offsets = parse_frame_offsets(frame_offsets);
+    options.frames = frames;
+    return options;
+  }
+};
+
+// with_frames: also --frames N (not in `render`, whose --frames are the voxels).
+inline void add_footage_options(CLI::App* cmd, FootageArgs& args, bool with_frames = true) {
+  cmd->add_option("--camera-map", args.camera_map,
+                  "calibration camera name = footage file name, e.g. int_cam01_img=cam01,int_cam02_img=cam02 "
+                  "(default: the same name)");
+  cmd->add_option("--frame-offset", args.frame_offsets,
+                  "frames to skip at the start of a camera's footage, to synchronise: cam01=3,cam03=1 (default 0)");
+  if (with_frames)
+    cmd->add_option("--frames", args.frames, "use the first N frames of every camera (default: all; they must agree)")
+        ->check(CLI::NonNegativeNumber);
+}
+
+}  // namespace kcgmm::cli

@@ -1,0 +1,329 @@
+// The model drawn over the cameras' frames, and its IoU with the silhouettes
+// (overlay.hpp). Filling and line drawing are OpenCV imgproc's.
+#include <kcgmm/carve.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/overlay.hpp>
+
+#include "report/report_data.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+
+namespace kcgmm {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNear = 0.01;
+constexpr int kShift = 4;  // sub-pixel bits of cv::fillConvexPoly / cv::line
+constexpr int kRings = 12, kSectors = 24;
+
+cv::Mat as_mat(Image& image) {
+  return cv::Mat(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1, image.pixels.data());
+}
+
+// Fixed-point pixel position (OpenCV: integer = pixel centre, as ours), false
+// when the point is behind the camera, beyond the distortion's monotonic
+// range, or absurdly far outside the image.
+bool pixel_of(const Camera& camera, double max_r2, const Vec3& world, cv::Point& out) {
+  const Vec3 c = camera.to_camera(world);
+  if (c.z() <= kNear) return false;
+  const double x = c.x() / c.z(), y = c.y() / c.z();
+  if (x * x + y * y >= max_r2) return false;
+  const Vec2 p = camera.project(world);
+  const double limit = 1e6;
+  if (!(std::abs(p.x()) < limit && std::abs(p.y()) < limit)) return false;
+  out = cv::Point(static_cast<int>(std::lround(p.x() * (1 << kShift))), static_cast<int>(std::lround(p.y() * (1 << kShift))));
+  return true;
+}
+
+// The segment's ellipsoid filled into `mask` (255), facet by facet.
+void fill_segment(const Model& model, const Pose& pose, int s, const Camera& camera, double max_r2, double sigma,
+                  cv::Mat& mask) {
+  const Vec3 axes = sigma * model.segments[s].lambda.cwiseSqrt();
+  const ComponentState& state = pose.components[s];
+  std::vector<cv::Point> points((kRings + 1) * kSectors);
+  std::vector<char> ok(points.size());
+  for (int r = 0; r <= kRings; ++r) {
+    const double theta = M_PI * r / kRings;
+    for (int k = 0; k < kSectors; ++k) {
+      const double phi = 2 * M_PI * k / kSectors;
+      const Vec3 unit(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      const Vec3 world = state.mu + state.R * axes.cwiseProduct(unit);
+      ok[r * kSectors + k] = pixel_of(camera, max_r2, world, points[r * kSectors + k]);
+    }
+  }
+  for (int r = 0; r < kRings; ++r)
+    for (int k = 0; k < kSectors; ++k) {
+      const int a = r * kSectors + k, b = r * kSectors + (k + 1) % kSectors;
+      const int c = a + kSectors, d = b + kSectors;
+      if (!(ok[a] && ok[b] && ok[c] && ok[d])) continue;
+      const cv::Point quad[4] = {points[a], points[b], points[d], points[c]};
+      // A facet's projection is convex unless it is seen edge-on; two triangles are always safe.
+      const cv::Point t1[3] = {quad[0], quad[1], quad[2]}, t2[3] = {quad[0], quad[2], quad[3]};
+      cv::fillConvexPoly(mask, t1, 3, cv::Scalar(255), cv::LINE_8, kShift);
+      cv::fillConvexPoly(mask, t2, 3, cv::Scalar(255), cv::LINE_8, kShift);
+    }
+}
+
+void check_pose(const Model& model, const Pose& pose) {
+  if (pose.components.size() != model.segments.size())
+    throw OptionError("overlay: the pose has " + std::to_string(pose.components.size()) + " components, the model " +
+                      std::to_string(model.segments.size()) + " segments");
+}
+
+}  // namespace
+
+std::string OverlayOptions::validate() const {
+  if (!(sigma > 0 && sigma <= 5)) return "OverlayOptions.sigma must be in (0, 5]";
+  if (!(line_width >= 0 && line_width <= 50)) return "OverlayOptions.line_width must be in [0, 50]";
+  if (!(silhouette_alpha >= 0 && silhouette_alpha <= 1)) return "OverlayOptions.silhouette_alpha must be in [0, 1]";
+  if (montage_height < 0 || montage_height > 4096) return "OverlayOptions.montage_height must be in [0, 4096]";
+  return "";
+}
+
+Image project_model_mask(const Model& model, const Pose& pose, const Camera& camera, double sigma) {
+  check_pose(model, pose);
+  Image mask(camera.width, camera.height, 1);
+  cv::Mat m = as_mat(mask);
+  const double max_r2 = camera.max_radius2();
+  for (int s = 0; s < model.num_segments(); ++s) fill_segment(model, pose, s, camera, max_r2, sigma, m);
+  return mask;
+}
+
+double mask_iou(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height || a.channels != 1 || b.channels != 1)
+    throw InputError(b.source, "mask is " + std::to_string(b.width) + "x" + std::to_string(b.height) + ", the other " +
+                                   std::to_string(a.width) + "x" + std::to_string(a.height) + " (both grey)");
+  std::size_t both = 0, either = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    const bool x = a.pixels[i] >= 128, y = b.pixels[i] >= 128;
+    both += x && y;
+    either += x || y;
+  }
+  return either ? static_cast<double>(both) / static_cast<double>(either) : std::numeric_limits<double>::quiet_NaN();
+}
+
+Image draw_overlay(const Model& model, const Pose& pose, const std::map<std::string, Vec3>& joints,
+                   const Camera& camera, const Image& frame, const Image* silhouette, const OverlayOptions& options,
+                   const std::string& caption, double* iou_out) {
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
+  check_pose(model, pose);
+  if (frame.channels != 3 || frame.width != camera.width || frame.height != camera.height)
+    throw InputError(frame.source, "frame is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                                       " but camera " + camera.name + " is " + std::to_string(camera.width) + "x" +
+                                       std::to_string(camera.height));
+  Image out = frame;
+  cv::Mat canvas = as_mat(out);
+  const double max_r2 = camera.max_radius2();
+  const double width = options.line_width > 0 ? options.line_width : std::max(1.0, camera.height / 480.0);
+  const int thickness = std::max(1, static_cast<int>(std::lround(width)));
+
+  double iou = std::numeric_limits<double>::quiet_NaN();
+  if (silhouette) {
+    const Image model_mask = project_model_mask(model, pose, camera, options.sigma);
+    iou = mask_iou(model_mask, *silhouette);
+    const double alpha = options.silhouette_alpha;
+    for (std::size_t i = 0; i < silhouette->pixels.size(); ++i)
+      if (silhouette->pixels[i] >= 128) {
+        std::uint8_t* p = &out.pixels[3 * i];
+        p[0] = static_cast<std::uint8_t>((1 - alpha) * p[0] + alpha * 40);
+        p[1] = static_cast<std::uint8_t>((1 - alpha) * p[1] + alpha * 120);
+        p[2] = static_cast<std::uint8_t>((1 - alpha) * p[2] + alpha * 255);
+      }
+  }
+  if (iou_out) *iou_out = iou;
+
+  if (options.ellipsoids)
+    for (int s = 0; s < model.num_segments(); ++s) {
+      Image mask(camera.width, camera.height, 1);
+      cv::Mat m = as_mat(mask);
+      fill_segment(model, pose, s, camera, max_r2, options.sigma, m);
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      const auto color = segment_color(s);
+      cv::polylines(canvas, contours, true, cv::Scalar(color[0], color[1], color[2]), thickness, cv::LINE_AA);
+    }
+
+  if (options.skeleton) {
+    const std::vector<std::string> names = report::point_names(model);
+    const std::vector<std::pair<int, int>> edges = report::skeleton_edges(model);
+    std::vector<std::optional<cv::Point>> nodes(names.size() + model.segments.size());
+    for (std::size_t p = 0; p < names.size(); ++p)
+      if (const auto it = joints.find(names[p]); it != joints.end()) {
+        cv::Point q;
+        if (pixel_of(camera, max_r2, it->second, q)) nodes[p] = q;
+      }
+    for (int s = 0; s < model.num_segments(); ++s) {
+      cv::Point q;
+      if (pixel_of(camera, max_r2, pose.components[s].mu, q)) nodes[names.size() + s] = q;
+    }
+    for (const int pass : {0, 1}) {  // a white halo, then the dark lines
+      const cv::Scalar color = pass == 0 ? cv::Scalar(255, 255, 255) : cv::Scalar(20, 20, 20);
+      const int t = pass == 0 ? thickness + 2 : thickness;
+      for (const auto& [a, b] : edges)
+        if (nodes[a] && nodes[b]) cv::line(canvas, *nodes[a], *nodes[b], color, t, cv::LINE_AA, kShift);
+      for (std::size_t p = 0; p < names.size(); ++p)
+        if (nodes[p]) cv::circle(canvas, *nodes[p], (t + 1) << kShift, color, cv::FILLED, cv::LINE_AA, kShift);
+    }
+  }
+
+  if (options.caption && !caption.empty()) {
+    std::string text = caption;
+    if (std::isfinite(iou)) {
+      char number[32];
+      std::snprintf(number, sizeof number, "  IoU %.2f", iou);
+      text += number;
+    }
+    const double scale = std::max(0.5, camera.height / 1200.0);
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
+    cv::rectangle(canvas, cv::Point(0, 0), cv::Point(size.width + 16, size.height + baseline + 16), cv::Scalar(0, 0, 0),
+                  cv::FILLED);
+    cv::putText(canvas, text, cv::Point(8, size.height + 8), cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255),
+                thickness, cv::LINE_AA);
+  }
+  return out;
+}
+
+OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseRecord>& estimate,
+                                     const std::string& poses_name, const std::vector<Camera>& input_cameras,
+                                     const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
+                                     const RenderSelection& selection, const OverlayOptions& options,
+                                     const std::string& out_dir,
+                                     const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
+  if (estimate.empty()) throw InputError(poses_name, "no pose records");
+  if (footage.empty() && silhouettes_dir.empty()) throw OptionError("overlays need the footage or the silhouettes");
+  if (!footage.empty() && footage.size() != input_cameras.size())
+    throw OptionError("render_camera_overlays: one footage per camera");
+
+  // Records in frame order, the selected ones.
+  std::vector<const PoseRecord*> order;
+  for (const PoseRecord& r : estimate) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->frame < b->frame; });
+  std::vector<const PoseRecord*> chosen;
+  if (selection.frame) {
+    for (auto* r : order)
+      if (r->frame == *selection.frame) chosen.push_back(r);
+    if (chosen.empty()) throw InputError(poses_name, "no record of frame " + std::to_string(*selection.frame));
+  } else {
+    const std::size_t step = selection.every > 0 ? static_cast<std::size_t>(selection.every) : 1;
+    for (std::size_t k = 0; k < order.size(); k += step) chosen.push_back(order[k]);
+  }
+
+  OverlayReport report;
+  std::vector<Camera> cameras = input_cameras;
+  std::vector<std::string> silhouette_names;
+  if (!silhouettes_dir.empty()) silhouette_names = list_silhouette_frames(silhouettes_dir, cameras);
+  const long available = !footage.empty() ? footage.front().frames : static_cast<long>(silhouette_names.size());
+  for (const PoseRecord* r : chosen)
+    if (r->frame < 0 || r->frame >= available)
+      throw InputError(poses_name, "record of frame " + std::to_string(r->frame) + " but the footage has frames 0–" +
+                                       std::to_string(available - 1));
+  if (!silhouette_names.empty() && !footage.empty() && static_cast<long>(silhouette_names.size()) != available)
+    throw InputError(silhouettes_dir, std::to_string(silhouette_names.size()) + " silhouette frames but the footage has " +
+                                          std::to_string(available));
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    report.cameras.push_back(cameras[c].name);
+    const int w = footage.empty() ? read_png((fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[0]).string(), 1).width
+                                  : footage[c].width;
+    const int h = footage.empty() ? read_png((fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[0]).string(), 1).height
+                                  : footage[c].height;
+    const std::string source = footage.empty() ? silhouettes_dir : footage[c].path;
+    if (std::string warning = fit_camera_to_image(cameras[c], w, h, source); !warning.empty())
+      report.warnings.push_back(std::move(warning));
+    fs::create_directories(fs::path(out_dir) / cameras[c].name);
+  }
+
+  std::vector<FootageReader> readers;
+  for (const CameraFootage& f : footage) readers.emplace_back(f);
+  std::vector<double> sum(cameras.size(), 0.0), least(cameras.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> counted(cameras.size(), 0);
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    const PoseRecord& record = *chosen[k];
+    const Pose pose = pose_from_record(model, record, poses_name);
+    std::vector<cv::Mat> tiles;
+    for (std::size_t c = 0; c < cameras.size(); ++c) {
+      std::optional<Image> silhouette;
+      if (!silhouette_names.empty()) {
+        silhouette = read_png(
+            (fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[static_cast<std::size_t>(record.frame)]).string(), 1);
+        fit_camera_to_image(cameras[c], silhouette->width, silhouette->height, silhouette->source);  // same size every frame
+      }
+      Image picture;
+      if (!footage.empty()) {
+        picture = readers[c].read(record.frame);
+      } else {
+        picture = Image(silhouette->width, silhouette->height, 3);
+        for (std::size_t i = 0; i < silhouette->pixels.size(); ++i)
+          picture.pixels[3 * i] = picture.pixels[3 * i + 1] = picture.pixels[3 * i + 2] = silhouette->pixels[i] >= 128 ? 150 : 60;
+      }
+      double iou = std::numeric_limits<double>::quiet_NaN();
+      const std::string caption = cameras[c].name + "  frame " + std::to_string(record.frame);
+      const Image image = draw_overlay(model, pose, record.joints, cameras[c], picture,
+                                       silhouette ? &*silhouette : nullptr, options, caption, &iou);
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%06ld.png", record.frame);
+      const std::string path = (fs::path(out_dir) / cameras[c].name / name).string();
+      write_png(path, image);
+      if (options.montage_height > 0) {
+        cv::Mat tile;
+        const double f = static_cast<double>(options.montage_height) / image.height;
+        cv::resize(as_mat(const_cast<Image&>(image)), tile,
+                   cv::Size(std::max(1, static_cast<int>(std::lround(image.width * f))), options.montage_height), 0, 0,
+                   cv::INTER_AREA);
+        tiles.push_back(tile);
+      }
+      report.frames.push_back({record.frame, cameras[c].name, path, iou});
+      if (std::isfinite(iou)) {
+        sum[c] += iou;
+        least[c] = std::min(least[c], iou);
+        ++counted[c];
+      }
+    }
+    if (!tiles.empty()) {
+      cv::Mat row;
+      cv::hconcat(tiles, row);
+      Image montage(row.cols, row.rows, 3);
+      row.copyTo(as_mat(montage));
+      fs::create_directories(fs::path(out_dir) / "montage");
+      char name[64];
+      std::snprintf(name, sizeof name, "frame_%06ld.png", record.frame);
+      report.montages.push_back((fs::path(out_dir) / "montage" / name).string());
+      write_png(report.montages.back(), montage);
+    }
+    if (progress) progress(k + 1, chosen.size());
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    report.mean_iou.push_back(counted[c] ? sum[c] / static_cast<double>(counted[c]) : nan);
+    report.min_iou.push_back(counted[c] ? least[c] : nan);
+  }
+  if (!silhouette_names.empty()) {
+    report.iou_table = (fs::path(out_dir) / "iou.csv").string();
+    const std::string tmp = report.iou_table + ".tmp";
+    {
+      std::ofstream csv(tmp);
+      csv << "frame,camera,iou\n";
+      char line[256];
+      for (const OverlayFrame& f : report.frames) {
+        std::snprintf(line, sizeof line, "%ld,%s,%.4f\n", f.frame, f.camera.c_str(), f.iou);
+        csv << line;
+      }
+      if (!csv) throw InputError(tmp, "write failed");
+    }
+    fs::rename(tmp, report.iou_table);
+  }
+  return report;
+}
+
+}  // namespace kcgmm
