@@ -7,11 +7,14 @@
 #include <kcgmm/error.hpp>
 #include <kcgmm/footage.hpp>
 #include <kcgmm/model_file.hpp>
+#include <kcgmm/overlay.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/report.hpp>
 #include <kcgmm/seeded_segmentation.hpp>
 #include <kcgmm/silhouette.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,13 +22,35 @@
 namespace {
 
 struct SilhouettesArgs {
-  std::string images, background, out, cameras, seed_poses, prior, model;
+  std::string images, background, out, cameras, seed_poses, prior, model, truth;
   int median_frames = 25;
   kcgmm::SeededSegmentationOptions seeded;
   kcgmm::SilhouetteOptions options;
   kcgmm::cli::FootageArgs footage;
   bool quiet = false;
 };
+
+// --truth: each camera's mean and minimum IoU of the masks written with the
+// masks of the same name in TRUTH/<camera>/.
+void compare_with_truth(const std::string& out, const std::string& truth) {
+  namespace fs = std::filesystem;
+  std::printf("IoU with %s:", truth.c_str());
+  for (const auto& camera : fs::directory_iterator(out)) {
+    if (!camera.is_directory() || camera.path().filename() == "median-background") continue;
+    double sum = 0, least = 1;
+    std::size_t n = 0;
+    for (const auto& mask : fs::directory_iterator(camera.path())) {
+      if (mask.path().extension() != ".png") continue;
+      const kcgmm::Image truth_mask =
+          kcgmm::read_png((fs::path(truth) / camera.path().filename() / mask.path().filename()).string(), 1);
+      const double iou = kcgmm::mask_iou(truth_mask, kcgmm::read_png(mask.path().string(), 1));
+      if (!std::isfinite(iou)) continue;
+      sum += iou, least = std::min(least, iou), ++n;
+    }
+    std::printf(" %s mean %.3f min %.3f (%zu)", camera.path().filename().c_str(), n ? sum / n : 0.0, least, n);
+  }
+  std::printf("\n");
+}
 
 // --seed-poses: GrabCut seeded by the tracked model projected into each view.
 void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footage_options) {
@@ -46,6 +71,7 @@ void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
               cameras.size(), footage.front().frames, args.out.c_str());
   for (std::size_t c = 0; c < cameras.size(); ++c) std::printf(" %s %.3f", cameras[c].name.c_str(), agreement[c]);
   std::printf("\n");
+  if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
 }
 
 void run_silhouettes(const SilhouettesArgs& args) {
@@ -75,6 +101,7 @@ void run_silhouettes(const SilhouettesArgs& args) {
   std::printf("%zu cameras, %zu masks -> %s, subject covers %.2f %% of a frame on average, %.1f ms per image\n",
               report.cameras.size(), report.frames, args.out.c_str(), 100 * report.mean_subject_fraction,
               report.frames ? 1e3 * report.seconds / static_cast<double>(report.frames) : 0.0);
+  if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
 }
 
 void add_silhouettes(CLI::App& app) {
@@ -132,6 +159,7 @@ void add_silhouettes(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-component-area", o.min_component_area, "drop components smaller than this (px)")
       ->capture_default_str();
+  cmd->add_option("--truth", args->truth, "true masks <camera>/<frame>.png: print each camera's IoU with them");
   kcgmm::cli::add_footage_options(cmd, args->footage);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
   cmd->callback([args] { run_silhouettes(*args); });
