@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The real footage of data/real-footage (4 phone videos, 1080/1088x1920, 60 Hz,
+# a person balancing, cluttered lab, no empty-scene plate, no truth), end to end:
+#   1. Calib_scene.toml -> cameras.json (scripts/toml-to-cameras.py, until kcgmm reads TOML);
+#   2. silhouettes against each camera's temporal median (--background median);
+#   3. the visual hull, a coarse seed on frame 0's hull (scripts/hull-seed.py, yaw by eye), tracking;
+#   4. model-seeded GrabCut silhouettes (--seed-poses, the median masks as prior), hull, tracking again;
+#   5. the model over every camera's frames, every 10th frame, with the IoU of the projected model and the
+#      silhouettes: OUT/overlay-*/<camera>/frame_NNNNNN.png, the four cameras side by side in
+#      OUT/overlay-*/montage/, and iou.csv; with --docs the montages are copied to docs/images/real-footage/.
+# Usage: bash scripts/real-footage.sh [BUILD_DIR] [OUT_DIR] [--docs]     (from the repository root)
+set -euo pipefail
+B=${1:-build}
+OUT=${2:-real-footage-out}
+DOCS=0
+[[ "${3:-}" == "--docs" ]] && DOCS=1
+K=$B/bin/kcgmm
+D=data/real-footage
+MAP=int_cam01_img=cam01,int_cam02_img=cam02,int_cam03_img=cam03,int_cam04_img=cam04
+# The manual seed (until issue 11's auto-init lands): the subject's height, because the median hull
+# misses what the subject never uncovers (its frame-0 hull is 1.10 m tall), and the yaw (degrees, 0 =
+# facing -y), both chosen by looking at frame 0's overlays; the position comes from the hull.
+YAW=${YAW:-0}
+HEIGHT=${HEIGHT:-1.80}
+VOXEL=${VOXEL:-0.02}
+# The lab is large: the volume where the subject stands (metres, Z up), found from the median hull.
+BOUNDS=${BOUNDS:-}
+mkdir -p "$OUT"
+T0=$(date +%s)
+
+/usr/bin/python3 scripts/toml-to-cameras.py $D/Calib_scene.toml "$OUT/cameras.json"
+footage=(--images $D --cameras "$OUT/cameras.json" --camera-map $MAP)
+bounds=()
+[[ -n "$BOUNDS" ]] && bounds=(--bounds $BOUNDS)
+
+echo "== 1. silhouettes against the temporal median"
+"$K" silhouettes "${footage[@]}" --background median --out "$OUT/sil-median" -q
+echo "== 2. hull, seed, track"
+"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-median" --voxel $VOXEL "${bounds[@]}" \
+  --out "$OUT/frames-median" -q
+/usr/bin/python3 scripts/hull-seed.py "$OUT/frames-median/000000.binvox" $YAW "$OUT/seed.json" $HEIGHT
+"$K" track --model body --frames "$OUT/frames-median" --init "$OUT/seed.json" --out "$OUT/poses-median.jsonl" -q
+"$K" render --poses "$OUT/poses-median.jsonl" --cameras "$OUT/cameras.json" "${footage[@]:0:2}" --camera-map $MAP \
+  --silhouettes "$OUT/sil-median" --every 10 --montage-height 480 --out "$OUT/overlay-median"
+echo "== 3. model-seeded GrabCut, hull, track"
+"$K" silhouettes "${footage[@]}" --seed-poses "$OUT/poses-median.jsonl" --prior "$OUT/sil-median" \
+  --out "$OUT/sil-seeded" -q
+"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-seeded" --voxel $VOXEL "${bounds[@]}" \
+  --out "$OUT/frames-seeded" -q
+"$K" track --model body --frames "$OUT/frames-seeded" --init "$OUT/seed.json" --out "$OUT/poses-seeded.jsonl" -q
+"$K" render --poses "$OUT/poses-seeded.jsonl" --cameras "$OUT/cameras.json" "${footage[@]:0:2}" --camera-map $MAP \
+  --silhouettes "$OUT/sil-seeded" --every 10 --montage-height 480 --out "$OUT/overlay-seeded"
+echo "done in $(( $(date +%s) - T0 )) s -> $OUT"
+if [[ $DOCS == 1 ]]; then
+  mkdir -p docs/images/real-footage
+  for f in "$OUT"/overlay-seeded/montage/frame_*.png; do cp "$f" "docs/images/real-footage/seeded-$(basename "$f")"; done
+  for f in "$OUT"/overlay-median/montage/frame_*.png; do cp "$f" "docs/images/real-footage/median-$(basename "$f")"; done
+  cp "$OUT/overlay-seeded/iou.csv" docs/images/real-footage/iou-seeded.csv
+  cp "$OUT/overlay-median/iou.csv" docs/images/real-footage/iou-median.csv
+fi
