@@ -74,7 +74,10 @@ void run_pipeline(PipelineArgs& a) {
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
     footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
-    backgrounds = read_backgrounds(a.background, footage);
+    if (a.background == "median")  // no plate: each camera's temporal median
+      for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));
+    else
+      backgrounds = read_backgrounds(a.background, footage);
   }
 
   const fs::path out(a.out);
@@ -178,7 +181,8 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
   cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
   add_footage_options(cmd, a->footage);
-  cmd->add_option("--background", a->background, "empty-scene images: <camera>.png");
+  cmd->add_option("--background", a->background,
+                  "empty-scene images: <camera>.png; or 'median': each camera's temporal median (no plate)");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
   cmd->add_option("--init", a->init, "start pose for the first frame: a pose JSON object, or one with only \"joints\"")
       ->required();
