@@ -6,8 +6,12 @@
 # against the posed MakeHuman skeleton (`kcgmm eval --relative-to pelvis`).
 # With --images the walk is also run from colour images through
 # `kcgmm pipeline` (HSI silhouettes extracted, not the rendered masks).
+# With --auto-init every run starts without --init (the start pose and the
+# body's size found from the voxels, docs/auto-init.md); the table gains the
+# auto-init's cost in seconds (its first frame) and the chosen hypothesis is kept
+# in DIR/<clip>/track.log.
 #
-#   bash scripts/body-accuracy.sh [--images] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"] [--reuse]
+#   bash scripts/body-accuracy.sh [--images] [--auto-init] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"] [--reuse]
 #
 # --reuse keeps a clip's synthesised and carved frames from an earlier run in DIR
 # (only tracking and evaluation run again): for comparing tracking options.
@@ -22,16 +26,18 @@ K=${KCGMM:-./build/bin/kcgmm}
 OUT=body-accuracy
 IMAGES=0
 REUSE=0
+AUTO=0
 CLIPS="walk run kick cmu131 cmu01"
 TRACK_ARGS=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --images) IMAGES=1 ;;
+    --auto-init) AUTO=1 ;;
     --clips) CLIPS="$2"; shift ;;
     --out) OUT="$2"; shift ;;
     --track-args) TRACK_ARGS="$2"; shift ;;
     --reuse) REUSE=1 ;;
-    *) echo "usage: $0 [--images] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS] [--reuse]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--images] [--auto-init] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS] [--reuse]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -51,20 +57,29 @@ declare -A LABEL=(
 PY=/usr/bin/python3
 mkdir -p "$OUT"
 row() {  # label dir seconds
-  "$PY" - "$1" "$2/eval.json" "$3" <<'EOF'
-import json, sys
-label, path, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
+  "$PY" - "$1" "$2/eval.json" "$3" "$2/track.log" <<'EOF'
+import json, os, re, sys
+label, path, seconds, log = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4]
+init = ""
+if os.path.exists(log):  # --auto-init: the search's seconds, from its stderr line
+    m = re.search(r"hypotheses in ([0-9.]+) s", open(log, errors="replace").read())
+    init = f" {m.group(1)} |" if m else " ? |"
 r = json.load(open(path))
 a, rel = r["joint_error"], r.get("relative_joint_error") or {}
 frames = r["frames"]["evaluated"]
 flags = r.get("lost_flags")
 flagged = f"{len(flags['flagged_list'])}" if flags else "-"
 print(f"| {label} | {frames} | {100*a['mean']:.2f} | {100*a['rms']:.2f} | {100*a['p95']:.2f} | "
-      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {flagged} | {frames/seconds:.0f} |")
+      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {flagged} | {frames/seconds:.0f} |{init}")
 EOF
 }
-echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+if [[ $AUTO == 1 ]]; then
+  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s | auto-init s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+else
+  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|"
+fi
 for clip in $CLIPS; do
   d="$OUT/$clip"
   if [[ $REUSE == 0 || ! -f $d/carve.txt ]]; then
@@ -75,7 +90,12 @@ for clip in $CLIPS; do
   fi
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
-  "$K" track --force --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
+  rm -f "$d/track.log"
+  if [[ $AUTO == 1 ]]; then
+    "$K" track --force --model body --frames "$d/frames" --out "$d/poses.jsonl" $TRACK_ARGS 2> "$d/track.log"
+  else
+    "$K" track --force --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
+  fi
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
   row "${LABEL[$clip]}" "$d" "$seconds"
@@ -85,8 +105,13 @@ if [[ $IMAGES == 1 ]]; then
   rm -rf "$d"
   "$K" synth body --motion "${FILE[walk]}" --out "$d/capture" -q
   start=$(date +%s.%N)
-  "$K" pipeline --force --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
-    --init "$d/capture/init.json" --out "$d" --quiet $TRACK_ARGS > /dev/null
+  if [[ $AUTO == 1 ]]; then
+    "$K" pipeline --force --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
+      --out "$d" $TRACK_ARGS > /dev/null 2> "$d/track.log"
+  else
+    "$K" pipeline --force --cameras "$d/capture/cameras.json" --images "$d/capture/images" --background "$d/capture/background" \
+      --init "$d/capture/init.json" --out "$d" --quiet $TRACK_ARGS > /dev/null
+  fi
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/capture/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
   row "Bandai walk, from colour images (pipeline)" "$d" "$seconds"

@@ -5,6 +5,7 @@
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
+#include "start_pose.hpp"
 
 #include <kcgmm/camera.hpp>
 #include <kcgmm/carve.hpp>
@@ -63,7 +64,11 @@ void run_pipeline(PipelineArgs& a) {
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
   const std::vector<Camera> cameras = read_cameras(a.cameras);
-  const StartingPoint start = starting_point(resolve_model(a.model), read_pose_file(a.init), a.init, !a.no_calibrate);
+  std::string why;
+  if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
+  // From the init file now, or from the voxels once they are carved.
+  StartingPoint start;
+  if (!is_auto_init(a.init)) start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
   const Model& model = start.model;
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
@@ -123,6 +128,7 @@ void run_pipeline(PipelineArgs& a) {
   TrackSummary summary;
   {
     const auto frames = open_frames(frames_dir);
+    if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
     Progress progress("track", a.quiet);
     summary = track_to_file(
         model, *frames, start.pose, a.track, poses.string(),
@@ -175,7 +181,7 @@ void add_pipeline(CLI::App& app) {
       "pipeline",
       "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png or IMAGES/<camera>.mp4 (.avi) against\n"
       "BACKGROUND/<camera>.png (as `kcgmm silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
-      "tracking from --init (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
+      "tracking from --init or, without it, from the voxels (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
       "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
       "relative to --relative-to); with --report OUT/report.html.");
   cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
@@ -184,8 +190,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--background", a->background,
                   "empty-scene images: <camera>.png; or 'median': each camera's temporal median (no plate)");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
-  cmd->add_option("--init", a->init, "start pose for the first frame: a pose JSON object, or one with only \"joints\"")
-      ->required();
+  cmd->add_option("--init", a->init, kInitHelp);
   cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")->required();
   cmd->add_flag("--force", a->force, "overwrite the results of an earlier run in --out");
   cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
@@ -202,8 +207,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
   cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
       ->capture_default_str();
-  cmd->add_flag("--no-calibrate", a->no_calibrate,
-                "with an init of joints only: keep the model's segment lengths (default: scaled to them)");
+  cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
   cmd->add_flag("--report", a->report, "also write OUT/report.html");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress or summaries on stderr");
   cmd->callback([a] {

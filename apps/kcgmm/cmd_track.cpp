@@ -3,10 +3,10 @@
 #include "prior_options.hpp"
 #include "progress.hpp"
 #include "read_options.hpp"
+#include "start_pose.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
-#include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/resume.hpp>
@@ -39,15 +39,10 @@ void run_track(const TrackArgs& a) {
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const auto frames = open_frames(a.frames, read);
-  refuse_output_over_input(a.out, a.init, *frames);
-  const StartingPoint start = starting_point(model, read_pose_file(a.init), a.init, !a.no_calibrate);
-  if (start.calibration && !a.quiet) {
-    std::string scales;
-    for (int i = 0; i < start.model.num_segments(); ++i)
-      if (start.calibration->scale[i] != 1.0)
-        scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
-    std::fprintf(stderr, "track: segment lengths calibrated to the init joints:%s\n", scales.empty() ? " unchanged" : scales.c_str());
-  }
+  if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
+  else refuse_output_over_input(a.out, a.init, *frames);
+  const StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
+                                                   : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
   Pose start_pose = start.pose;
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
@@ -90,7 +85,7 @@ void add_track(CLI::App& app) {
                                               "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
   cmd->add_option("--model", args->model, "Built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
   cmd->add_option("--frames", args->frames, "Directory of frame files (sorted by name) or a glob")->required();
-  cmd->add_option("--init", args->init, "Start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only \"joints\" (the model is placed on them)")->required();
+  cmd->add_option("--init", args->init, kInitHelp);
   cmd->add_option("--out", args->out, "Output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
   cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
   cmd->add_flag("--resume", args->resume,
@@ -110,8 +105,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
   cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
   cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
-  cmd->add_flag("--no-calibrate", args->no_calibrate,
-                "With an init of joints only: keep the model's segment lengths (default: scaled to the init joints)");
+  cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

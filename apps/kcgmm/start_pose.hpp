@@ -1,0 +1,50 @@
+// The start pose of the commands that track (track, pipeline): from an init
+// file (joints only: segment lengths calibrated to them first), or, without
+// one, found from the voxels by auto_initialize(). One definition of both.
+#pragma once
+
+#include <kcgmm/auto_init.hpp>
+#include <kcgmm/initialize.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/track.hpp>
+
+#include <cstdio>
+#include <string>
+
+namespace kcgmm::cli {
+
+inline constexpr const char* kInitHelp =
+    "Start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only "
+    "\"joints\" (the model is placed on them); 'auto' or left out: found from the voxels (human body models; "
+    "docs/auto-init.md)";
+inline constexpr const char* kNoCalibrateHelp =
+    "Keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
+
+inline bool is_auto_init(const std::string& init) { return init.empty() || init == "auto"; }
+
+// From the init file; the model's lengths calibrated to a joints-only init.
+inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool quiet,
+                                     const char* who) {
+  StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate);
+  if (start.calibration && !quiet) {
+    std::string scales;
+    for (int i = 0; i < start.model.num_segments(); ++i)
+      if (start.calibration->scale[i] != 1.0)
+        scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
+    std::fprintf(stderr, "%s: segment lengths calibrated to the init joints:%s\n", who, scales.empty() ? " unchanged" : scales.c_str());
+  }
+  return start;
+}
+
+// From the voxels (auto_initialize): the model scaled to the hull.
+inline StartingPoint start_from_voxels(const Model& model, const FrameSource& frames, const TrackOptions& options,
+                                       bool calibrate, bool quiet) {
+  AutoInitOptions auto_options;
+  auto_options.em = options.em;
+  auto_options.scale_lengths = calibrate;
+  AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
+  if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
+  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt};
+}
+
+}  // namespace kcgmm::cli

@@ -1,0 +1,221 @@
+// Automatic initialisation (auto_init.hpp): a body found from the voxels alone.
+//  * a short MakeHuman walk in the synthetic 4-camera rig, carved at 2 cm,
+//    initialised without joints and tracked, scored against the true joints —
+//    also with its hulls turned about the vertical by arbitrary angles and moved
+//    across the capture volume (truth moved alike), so nothing relies on the
+//    clip's own heading or place;
+//  * the shared capture sample (another tool's capsule body), without its init;
+//  * bad input: empty frames skipped, all empty, hulls too small and too large,
+//    a model that is not a body.
+#include "io/test_scratch.hpp"
+
+#include <kcgmm/auto_init.hpp>
+#include <kcgmm/body_synth.hpp>
+#include <kcgmm/carve.hpp>
+#include <kcgmm/error.hpp>
+#include <kcgmm/eval.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/track.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+using namespace kcgmm;
+
+namespace {
+
+// Frames held in memory, optionally moved rigidly: x' = R x + t.
+class MovedFrames : public FrameSource {
+ public:
+  MovedFrames(std::vector<PointSet> frames, const Mat3& R = Mat3::Identity(), const Vec3& t = Vec3::Zero())
+      : frames_(std::move(frames)), R_(R), t_(t) {}
+  std::size_t size() const override { return frames_.size(); }
+  std::string name(std::size_t i) const override { return "frame" + std::to_string(i); }
+  PointSet load(std::size_t i) const override {
+    PointSet p = frames_.at(i);
+    for (std::size_t n = 0; n < p.size(); ++n) {
+      const Vec3 v = R_ * Vec3(p.x[n], p.y[n], p.z[n]) + t_;
+      p.x[n] = static_cast<float>(v.x());
+      p.y[n] = static_cast<float>(v.y());
+      p.z[n] = static_cast<float>(v.z());
+    }
+    return p;
+  }
+
+ private:
+  std::vector<PointSet> frames_;
+  Mat3 R_;
+  Vec3 t_;
+};
+
+std::vector<PointSet> load_all(const FrameSource& f) {
+  std::vector<PointSet> out;
+  for (std::size_t i = 0; i < f.size(); ++i) out.push_back(f.load(i));
+  return out;
+}
+
+std::vector<PoseRecord> moved(std::vector<PoseRecord> truth, const Mat3& R, const Vec3& t) {
+  for (auto& r : truth)
+    for (auto& [name, p] : r.joints) p = R * p + t;
+  return truth;
+}
+
+// Auto-init, then track every frame; the HumanEva error against `truth`.
+EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseRecord>& truth, AutoInitReport* report = nullptr) {
+  const AutoInit init = auto_initialize(resolve_model("body"), frames);
+  std::fprintf(stderr, "%s\n", describe(init.report).c_str());
+  if (report) *report = init.report;
+  std::vector<PoseRecord> estimate;
+  track(init.model, frames, init.pose, {},
+        [&](const FrameResult& r) { estimate.push_back(make_record(init.model, r, static_cast<long>(r.index))); });
+  EvalOptions eval;
+  eval.relative_to = "pelvis";
+  return evaluate(truth, estimate, eval);
+}
+
+void print(const std::string& what, const EvalReport& r) {
+  std::printf("%s: %zu frames, mean joint error %.2f cm (relative %.2f cm), first frame %.2f cm, max %.2f cm, %zu lost\n",
+              what.c_str(), r.frames.evaluated.size(), 100 * r.joint_error.mean, 100 * r.relative_joint_error->mean,
+              r.per_frame_joint_error.empty() ? 0.0 : 100 * r.per_frame_joint_error.front(), 100 * r.joint_error.max,
+              r.lost_frames.size());
+}
+
+// A short walk, made and carved once for the suite.
+class AutoInitWalk : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::ScratchDir("kcgmm_auto_init_walk");
+    BodySynthOptions synth;
+    synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
+    synth.frames = 15;
+    synth.images = false;
+    synthesize_body(dir_->file("capture"), synth);
+    CarveOptions carve;
+    carve.voxel_size = 0.02;
+    carve_sequence(read_cameras(dir_->file("capture/cameras.json")), dir_->file("capture/silhouettes"),
+                   dir_->file("frames"), std::nullopt, carve);
+    frames_ = new std::vector<PointSet>(load_all(*open_frames(dir_->file("frames"))));
+    truth_ = new std::vector<PoseRecord>(read_poses(dir_->file("capture/truth.jsonl")));
+  }
+  static void TearDownTestSuite() {
+    delete frames_;
+    delete truth_;
+    delete dir_;
+  }
+  static test::ScratchDir* dir_;
+  static std::vector<PointSet>* frames_;
+  static std::vector<PoseRecord>* truth_;
+};
+test::ScratchDir* AutoInitWalk::dir_ = nullptr;
+std::vector<PointSet>* AutoInitWalk::frames_ = nullptr;
+std::vector<PoseRecord>* AutoInitWalk::truth_ = nullptr;
+
+TEST_F(AutoInitWalk, WalkIsFoundAndTrackedWithoutAnyInit) {
+  ASSERT_EQ(frames_->size(), 15u);
+  AutoInitReport report;
+  const EvalReport r = auto_track_eval(MovedFrames(*frames_), *truth_, &report);
+  print("MakeHuman walk, auto-init", r);
+  ASSERT_EQ(r.frames.evaluated.size(), 15u);
+  EXPECT_EQ(report.frame, 0u);
+  EXPECT_NEAR(report.scale, 1.0, 0.08);  // the model was derived from this body
+  EXPECT_LT(r.joint_error.mean, 0.07);
+  EXPECT_EQ(r.lost_frames.size(), 0u);
+}
+
+TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
+  const struct {
+    double yaw_deg;
+    Vec3 t;
+  } moves[] = {{37, Vec3(1.3, -0.7, 0)}, {131, Vec3(-1.6, 1.2, 0)}, {204, Vec3(0.4, 2.1, 0)}, {293, Vec3(-2.2, -1.9, 0)}};
+  for (const auto& m : moves) {
+    const Mat3 R = so3::axis_angle(Vec3::UnitZ(), m.yaw_deg * 3.14159265358979 / 180);
+    const EvalReport r = auto_track_eval(MovedFrames(*frames_, R, m.t), moved(*truth_, R, m.t));
+    char what[96];
+    std::snprintf(what, sizeof what, "walk turned %.0f deg, moved (%.1f, %.1f)", m.yaw_deg, m.t.x(), m.t.y());
+    print(what, r);
+    EXPECT_LT(r.joint_error.mean, 0.07) << what;
+    EXPECT_EQ(r.lost_frames.size(), 0u) << what;
+  }
+}
+
+TEST_F(AutoInitWalk, EmptyFirstFramesAreSkippedAndNamed) {
+  std::vector<PointSet> frames(3);  // three empty frames, then the walk
+  for (const auto& p : *frames_) frames.push_back(p);
+  const AutoInit init = auto_initialize(resolve_model("body"), MovedFrames(frames));
+  EXPECT_EQ(init.report.frame, 3u);
+  EXPECT_EQ(init.report.skipped_empty, 3u);
+
+  try {
+    auto_initialize(resolve_model("body"), MovedFrames(std::vector<PointSet>(4)));
+    FAIL() << "no error for frames without voxels";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "frame0");
+    EXPECT_NE(std::string(e.what()).find("no voxels in any of the 4 frames"), std::string::npos) << e.what();
+  }
+}
+
+PointSet box_of_points(const Vec3& lo, const Vec3& hi, double step) {
+  PointSet p;
+  p.voxel_size = step;
+  p.source = "box.xyz";
+  for (double x = lo.x(); x <= hi.x(); x += step)
+    for (double y = lo.y(); y <= hi.y(); y += step)
+      for (double z = lo.z(); z <= hi.z(); z += step) p.push_back(float(x), float(y), float(z));
+  return p;
+}
+
+TEST(AutoInit, HullsNoBodyCanBeAreRefusedWithWhatWasFound) {
+  const Model body = resolve_model("body");
+  try {
+    auto_initialize(body, box_of_points(Vec3(0, 0, 0), Vec3(0.3, 0.2, 0.4), 0.02));
+    FAIL() << "no error for a 0.4 m hull";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "box.xyz");
+    EXPECT_NE(e.reason().find("far too small"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("0.40 m tall"), std::string::npos) << e.what();
+  }
+  try {
+    auto_initialize(body, box_of_points(Vec3(0, 0, 0), Vec3(4, 0.4, 1.6), 0.1));
+    FAIL() << "no error for a 4 m wide hull";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("far too large"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("4.00 x 0.50 m across"), std::string::npos) << e.what();
+  }
+  try {
+    auto_initialize(body, box_of_points(Vec3(0, 0, 0), Vec3(0.4, 0.4, 3.2), 0.1));
+    FAIL() << "no error for a 3.3 m tall hull";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.reason().find("far too large"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AutoInit, ModelsThatAreNotABodyAreRefused) {
+  std::string why;
+  EXPECT_TRUE(supports_auto_init(resolve_model("body"), &why));
+  EXPECT_TRUE(supports_auto_init(resolve_model("body19"), &why));
+  EXPECT_FALSE(supports_auto_init(resolve_model("hand"), &why));
+  EXPECT_NE(why.find("model 'hand'"), std::string::npos) << why;
+  EXPECT_NE(why.find("--init"), std::string::npos) << why;
+  EXPECT_THROW(auto_initialize(resolve_model("hand"), box_of_points(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 0.01)), OptionError);
+}
+
+TEST(AutoInit, SharedCaptureSampleIsTrackedWithoutItsInit) {
+  const std::string root = "data/capture-sample/";
+  test::ScratchDir dir("kcgmm_auto_init_sample");
+  CarveOptions carve;
+  carve.voxel_size = 0.02;
+  carve_sequence(read_cameras(root + "cameras.json"), root + "silhouettes", dir.file("frames"), std::nullopt, carve);
+  const auto frames = open_frames(dir.file("frames"));
+  const EvalReport r = auto_track_eval(*frames, read_poses(root + "truth.jsonl"));
+  print("capture sample, auto-init", r);
+  ASSERT_EQ(r.frames.evaluated.size(), 40u);
+  EXPECT_LT(r.joint_error.mean, 0.09);
+  EXPECT_EQ(r.lost_frames.size(), 0u);
+}
+
+}  // namespace
