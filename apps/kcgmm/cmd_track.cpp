@@ -106,6 +106,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
   cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
+  cmd->add_flag("--recovery", args->options.recovery.enabled,
+                "When a frame goes bad (objective per point drops), and on the first frame, refit from the last good pose "
+                "turned 180 deg and with the limbs swapped; keep the best (marked \"recovered\")");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

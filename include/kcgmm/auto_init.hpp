@@ -5,10 +5,12 @@
 //     counted). Its hull must look like one standing-size body: height
 //     (world Z up) within [min_height, max_height] and horizontal extent at most
 //     max_width, else InputError naming the frame and what was found.
-//  2. Size: the body height is the median hull height (z extent) over the first
-//     `motion_frames` non-empty frames; every segment's length (and its joint
-//     anchors and sites along its long axis) is scaled by that height over the
-//     model's rest height (the joint-free counterpart of calibrate_lengths()).
+//  2. Size: the whole model (lengths, widths, anchors, sites) is scaled by the
+//     median hull height (z extent) over the first `motion_frames` non-empty
+//     frames over the model's rest height (the joint-free counterpart of
+//     calibrate_lengths()); after the search (3.) once more so that the best
+//     fit's own pose spans the first hull's height (a bent body is shorter than
+//     its rest height).
 //  3. Hypotheses: the model upright, its torso over the centroid of the hull's
 //     torso band (45–70 % of the height), feet on the hull's floor, turned about
 //     the vertical every yaw_step_deg and to the two directions of the torso

@@ -14,6 +14,8 @@
 //                "lost": false, "lost_reason": "..."}}                    (quality.hpp)
 //
 // Older files without "quality" read as before (PoseRecord::quality empty).
+//    "warnings": ["..."], "empty": false, "recovered": false, "points": 5123, "source": "frames/000000.binvox"}
+//    (a recovered frame adds "recovery": "last good pose turned 180 deg" or the like)
 //
 // rotation is row-major 3×3, world from segment frame. Truth files use the same
 // schema without the diagnostics. An init file is one such object (or its first
@@ -64,6 +66,8 @@ struct PoseRecord {
   std::map<std::string, JointResidual> residuals;
   std::vector<std::string> warnings;
   bool empty = false;
+  bool recovered = false;      // the tracker's recovery search gave this pose
+  std::string recovery;        // from which start (when recovered)
   std::optional<long> points;
   std::string source;
   std::optional<QualityRecord> quality;

@@ -24,8 +24,27 @@ class FrameSource {
   virtual PointSet load(std::size_t index) const = 0;
 };
 
+// Recovery (beyond the paper; src/track/recovery.hpp): when a frame goes bad —
+// its penalised log-likelihood per point drops more than drop_per_point below
+// the median of the last `window` frames —, on the first fitted frame
+// (check_first), and every check_every frames (0: never) EM is rerun from the look-alikes of the last good pose and of
+// the current estimate (for a body: turned 180° about the vertical, limbs
+// swapped left/right, both); the best few and the current estimate are tracked
+// over the next `lookahead` frames (a mirror image can fit one frame better)
+// and the best summed objective is kept; a change marks the frame recovered.
+struct RecoveryOptions {
+  bool enabled = false;         // off by default until measured on every clip
+  double drop_per_point = 0.5;  // nats per point
+  int window = 10;              // frames
+  bool check_first = true;      // search on the first fitted frame too (a wrong start)
+  int check_every = 0;          // frames; 0: only on a drop (and the first frame)
+  int lookahead = 5;            // next frames tracked to rank the best starts (0: this frame only)
+  std::string validate() const;
+};
+
 struct TrackOptions {
   EmOptions em;
+  RecoveryOptions recovery;
   std::size_t first_frame = 0;
   std::size_t max_frames = 0;  // 0: all
   // Motion prediction for the warm start (beyond the paper, which starts each
@@ -52,6 +71,8 @@ struct FrameResult {
   FitQuality quality;        // measured after EM (quality.hpp)
   bool predicted = false;    // the start was moved by motion prediction
   bool empty = false;        // no voxels: previous pose carried forward
+  bool recovered = false;    // the pose came from the recovery search (RecoveryOptions)
+  std::string recovery;      // which start won it, e.g. "last good pose turned 180 deg"
   std::size_t num_points = 0;
 };
 
@@ -59,6 +80,7 @@ struct TrackSummary {
   std::size_t frames = 0;
   std::size_t empty_frames = 0;
   std::size_t lost_frames = 0;  // frames the lost rule flagged (empty ones included)
+  std::size_t recovered_frames = 0;
   std::size_t warnings = 0;
   double mean_objective = 0;
   double mean_iterations = 0;

@@ -180,6 +180,14 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     if (!j.at("empty").is_boolean()) c.fail("\"empty\" must be true or false");
     r.empty = j.at("empty").get<bool>();
   }
+  if (has(j, "recovered")) {
+    if (!j.at("recovered").is_boolean()) c.fail("\"recovered\" must be true or false");
+    r.recovered = j.at("recovered").get<bool>();
+  }
+  if (has(j, "recovery")) {
+    if (!j.at("recovery").is_string()) c.fail("\"recovery\" must be a string");
+    r.recovery = j.at("recovery").get<std::string>();
+  }
   if (has(j, "points")) r.points = long(integer(c, j.at("points"), "\"points\"", 0, LONG_MAX));
   if (has(j, "source")) {
     if (!j.at("source").is_string()) c.fail("\"source\" must be a string");
@@ -284,6 +292,8 @@ std::string to_json_line(const PoseRecord& r) {
   }
   if (estimate || !r.warnings.empty()) j["warnings"] = r.warnings;
   if (estimate || r.empty) j["empty"] = r.empty;
+  if (estimate || r.recovered) j["recovered"] = r.recovered;
+  if (!r.recovery.empty()) j["recovery"] = r.recovery;
   if (r.points) j["points"] = *r.points;
   if (!r.source.empty()) j["source"] = r.source;
   if (r.quality) {
@@ -422,6 +432,8 @@ PoseRecord make_record(const Model& model, const FrameResult& result, long frame
   for (std::size_t j = 0; j < n; ++j) r.residuals[model.joints[j].name] = report.residuals[j];
   r.warnings = report.warnings;
   r.empty = result.empty;
+  r.recovered = result.recovered;
+  r.recovery = result.recovery;
   r.points = long(result.num_points);
   r.source = result.name;
   const FitQuality& fq = result.quality;

@@ -341,8 +341,32 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
   std::sort(all.begin(), all.end(), by_score);
 
   // Front/back: the best against the best facing the other way (or the best turned).
+  search.refine_limbs(all.front(), first);
+  // The hull is the posed body, and a bent one (a runner's knees, a lean) is
+  // shorter than its rest height: rescale so that the best fit's own pose spans
+  // the first frame's hull, and re-place and refit the kept hypotheses.
+  if (options.scale_lengths) {
+    const JointAngles q = joint_angles(out.model, all.front().pose);
+    const auto [lo, hi] = z_range(model, forward_kinematics(model, q));
+    const double s = hull.height() / (hi - lo);
+    if (std::abs(s / r.scale - 1) > 0.01) {
+      r.scale = s;
+      out.model = scaled_model(model, s);
+      const double floor = hull.min.z() - 0.5 * hull.voxel;
+      for (Candidate& c : all) {
+        Pose p = forward_kinematics(out.model, joint_angles(out.model, c.pose));
+        const double dz = floor - z_range(out.model, p).first;
+        for (int i = 0; i < out.model.num_segments(); ++i) {
+          p.components[i].mu.z() += dz;
+          p.components[i].pi = c.pose.components[i].pi;
+        }
+        c.pose = std::move(p);
+        search.score(c, first, options.refine_iterations);
+      }
+      std::sort(all.begin(), all.end(), by_score);
+    }
+  }
   Candidate best = all.front();
-  search.refine_limbs(best, first);
   Candidate other;
   bool found = false;
   for (std::size_t k = 1; k < all.size() && !found; ++k)
@@ -429,7 +453,7 @@ AutoInit auto_initialize(const Model& model, const PointSet& points, const AutoI
 std::string describe(const AutoInitReport& r) {
   char s[1024];
   std::snprintf(s, sizeof s,
-                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: lengths x%.3f; "
+                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: scaled x%.3f; "
                 "%zu hypotheses in %.2f s\n"
                 "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
                 "front/back over %zu frames: summed objective %.6g vs %.6g for '%s' facing %.0f deg",

@@ -1,5 +1,7 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate),
 // optionally moved on by motion prediction; every frame's quality measured.
+#include "track/recovery.hpp"
+
 #include <kcgmm/error.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
@@ -9,8 +11,17 @@
 
 namespace kcgmm {
 
+std::string RecoveryOptions::validate() const {
+  if (!(drop_per_point > 0)) return "recovery drop_per_point must be > 0";
+  if (window < 1) return "recovery window must be >= 1";
+  if (check_every < 0) return "recovery check_every must be >= 0";
+  if (lookahead < 0) return "recovery lookahead must be >= 0";
+  return {};
+}
+
 std::string TrackOptions::validate() const {
   if (std::string why = em.validate(); !why.empty()) return why;
+  if (std::string why = recovery.validate(); !why.empty()) return why;
   if (!(motion_prediction >= 0 && motion_prediction <= 2))
     return "motion_prediction must be in [0, 2] (1: constant velocity, 0: off)";
   if (std::string why = lost_rule.validate(); !why.empty()) return "lost rule: " + why;
@@ -44,6 +55,8 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   Pose previous;               // the estimate before `pose`
   bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
   bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
+  Pose last_good = start;
+  detail::RecoveryMonitor monitor(options.recovery);
   double objective_sum = 0, iteration_sum = 0;
   std::size_t fitted = 0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -67,6 +80,27 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
         result.predicted = true;
       }
       result.report = fit(model, points, pose, options.em);
+      const double n = static_cast<double>(points.size());
+      const bool bad = options.recovery.enabled && monitor.needs_recovery(result.report.objective / n);
+      const bool search = bad || (options.recovery.enabled && monitor.search_due());
+      if (search) {
+        std::vector<PointSet> lookahead;  // the next non-empty frames of the range
+        for (std::size_t j = index + 1; j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
+          try {
+            if (PointSet p = frames.load(j); !p.empty()) lookahead.push_back(std::move(p));
+          } catch (const InputError&) {
+            break;  // reported when the loop reaches that frame, after this one is handed out
+          }
+        if (auto r = detail::recover(model, points, last_good, pose, result.report, options.em, lookahead)) {
+          pose = std::move(r->pose);
+          result.report = std::move(r->report);
+          result.recovered = true;
+          result.recovery = std::move(r->from);
+          ++summary.recovered_frames;
+        }
+      }
+      monitor.accept(result.report.objective / n, search);
+      if (!bad || result.recovered) last_good = pose;  // a bad frame left as it is is not good
       result.pose = pose;
       result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
       previous = last;
