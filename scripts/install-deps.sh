@@ -28,6 +28,9 @@ packages=(
   libopencv-imgproc-dev
   libopencv-calib3d406
   libpng-dev
+  # carve/: anipose/Pose2Sim TOML calibrations (toml++, a 0.8 MB shared library;
+  # see src/carve/CMakeLists.txt for why not toml11).
+  libtomlplusplus-dev
   # report/: zlib for the embedded voxels; Debian's Chromium for the report's
   # headless-browser test (driven by playwright-core from npm: no browser download).
   zlib1g-dev

@@ -1,4 +1,5 @@
 // kcgmm carve: visual hull of silhouette sequences, one binvox per frame.
+#include "camera_options.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 
@@ -15,7 +16,8 @@
 namespace {
 
 struct CarveArgs {
-  std::string cameras, silhouettes, out;
+  kcgmm::cli::CameraArgs cameras;
+  std::string silhouettes, out;
   std::vector<double> bounds;
   kcgmm::CarveOptions options;
   bool quiet = false;
@@ -23,7 +25,7 @@ struct CarveArgs {
 
 void run_carve(const CarveArgs& args) {
   args.options.validate();
-  const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
+  const std::vector<kcgmm::Camera> cameras = args.cameras.read();
   std::optional<kcgmm::Bounds> bounds;
   if (!args.bounds.empty()) {
     bounds = kcgmm::Bounds{kcgmm::Vec3(args.bounds[0], args.bounds[1], args.bounds[2]),
@@ -71,7 +73,7 @@ void add_carve(CLI::App& app) {
       "silhouette and at least --min-views cameras see it. Reads DIR/<camera>/<frame>.png (8-bit, >= 128 = "
       "subject), writes FRAMES_DIR/<frame>.binvox. Default bounds: the box around the region every camera "
       "sees, snapped to the voxel size.");
-  cmd->add_option("--cameras", args->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
+  kcgmm::cli::add_camera_options(cmd, args->cameras);
   cmd->add_option("--silhouettes", args->silhouettes, "silhouette folder: <camera name>/<frame>.png")->required();
   cmd->add_option("--out", args->out, "output folder for <frame>.binvox")->required();
   cmd->add_option("--voxel", args->options.voxel_size, "voxel edge (m)")->capture_default_str();

@@ -1,0 +1,163 @@
+// EasyMocap's intri.yml + extri.yml (format: camera_files.hpp), read with
+// OpenCV's FileStorage (libopencv-core), as EasyMocap itself writes them.
+#include <kcgmm/camera_files.hpp>
+#include <kcgmm/error.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <set>
+
+namespace kcgmm {
+namespace {
+
+struct YamlFile {
+  std::string path;
+  cv::FileStorage storage;
+
+  explicit YamlFile(const std::string& p) : path(p) {
+    try {
+      if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
+        throw InputError(path, "cannot open (expected an OpenCV FileStorage YAML file)");
+    } catch (const cv::Exception& e) {
+      throw InputError(path, "not a valid OpenCV FileStorage file: " + e.msg);
+    }
+  }
+  [[noreturn]] void fail(const std::string& camera, const std::string& what) const {
+    throw InputError(path, "camera \"" + camera + "\": " + what);
+  }
+  bool has(const std::string& key) const { return !storage[key].empty() && !storage[key].isNone(); }
+
+  std::vector<std::string> names() const {
+    const cv::FileNode node = storage["names"];
+    if (node.empty() || node.isNone()) throw InputError(path, "missing key \"names\" (the list of cameras)");
+    if (!node.isSeq()) throw InputError(path, "\"names\" must be a list of camera names");
+    std::vector<std::string> out;
+    std::set<std::string> seen;
+    for (const cv::FileNode& item : node) {
+      // EasyMocap writes names as strings, but numbers ("1") read back as ints.
+      std::string name;
+      if (item.isString()) name = item.string();
+      else if (item.isInt()) name = std::to_string(static_cast<int>(item));
+      else throw InputError(path, "\"names\" must be a list of camera names");
+      if (!seen.insert(name).second) throw InputError(path, "camera \"" + name + "\": listed twice in \"names\"");
+      out.push_back(name);
+    }
+    if (out.empty()) throw InputError(path, "\"names\" is empty");
+    return out;
+  }
+
+  // The matrix `key` as doubles, rows × cols; any layout with that many
+  // elements when `any_shape`.
+  cv::Mat matrix(const std::string& camera, const std::string& key, int rows, int cols, bool any_shape = false) const {
+    const cv::FileNode node = storage[key];
+    if (node.empty() || node.isNone()) fail(camera, "missing key \"" + key + "\"");
+    cv::Mat m;
+    try {
+      node >> m;
+    } catch (const cv::Exception& e) {
+      fail(camera, "\"" + key + "\" is not an opencv-matrix: " + e.msg);
+    }
+    if (m.empty()) fail(camera, "\"" + key + "\" is not an opencv-matrix");
+    if (m.channels() != 1) fail(camera, "\"" + key + "\" must have one channel");
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    const bool shape_ok = any_shape ? (d.rows == 1 || d.cols == 1) && static_cast<int>(d.total()) == rows * cols
+                                    : d.rows == rows && d.cols == cols;
+    if (!shape_ok)
+      fail(camera, "\"" + key + "\" is " + std::to_string(d.rows) + "x" + std::to_string(d.cols) + ", expected " +
+                       std::to_string(rows) + "x" + std::to_string(cols));
+    for (int i = 0; i < d.rows; ++i)
+      for (int j = 0; j < d.cols; ++j)
+        if (!std::isfinite(d.at<double>(i, j))) fail(camera, "\"" + key + "\" has a non-finite entry");
+    return d;
+  }
+  int integer(const std::string& camera, const std::string& key) const {
+    const cv::FileNode node = storage[key];
+    if (!node.isInt() && !node.isReal()) fail(camera, "\"" + key + "\" must be a number of pixels");
+    const double x = node.real();
+    if (x != std::floor(x) || x <= 0 || x > 65536) fail(camera, "\"" + key + "\" = " + std::to_string(x) + " is not a pixel count in 1..65536");
+    return static_cast<int>(x);
+  }
+};
+
+Mat3 to_mat3(const cv::Mat& m) {
+  Mat3 out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = m.at<double>(i, j);
+  return out;
+}
+
+Vec3 to_vec3(const cv::Mat& m) {
+  return Vec3(m.at<double>(0), m.at<double>(1), m.at<double>(2));
+}
+
+}  // namespace
+
+std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const std::string& extri_path,
+                                           const std::optional<std::array<int, 2>>& image_size) {
+  const YamlFile intri(intri_path), extri(extri_path);
+  const std::vector<std::string> names = intri.names();
+  if (extri.has("names")) {
+    const std::vector<std::string> extri_names = extri.names();
+    const std::set<std::string> a(names.begin(), names.end()), b(extri_names.begin(), extri_names.end());
+    for (const std::string& name : names)
+      if (!b.count(name)) extri.fail(name, "listed in " + intri_path + " but not in this file's \"names\"");
+    for (const std::string& name : extri_names)
+      if (!a.count(name)) extri.fail(name, "listed in this file's \"names\" but not in " + intri_path);
+  }
+  std::vector<Camera> cameras;
+  for (const std::string& name : names) {
+    Camera camera;
+    camera.name = name;
+    camera.K = to_mat3(intri.matrix(name, "K_" + name, 3, 3));
+    const cv::FileNode dist_node = intri.storage["dist_" + name];
+    if (dist_node.empty() || dist_node.isNone()) intri.fail(name, "missing key \"dist_" + name + "\"");
+    cv::Mat dist_raw;
+    dist_node >> dist_raw;
+    const int n = static_cast<int>(dist_raw.total());
+    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+      intri.fail(name, "\"dist_" + name + "\" has " + std::to_string(n) + " values (expected 4 or 5: k1 k2 p1 p2 [k3])");
+    const cv::Mat dist = intri.matrix(name, "dist_" + name, 1, n, true);
+    for (int i = 0; i < n; ++i) {
+      const double d = dist.at<double>(i);
+      if (i < 5) camera.dist[i] = d;
+      else if (d != 0)
+        intri.fail(name, "\"dist_" + name + "\" uses OpenCV's rational/thin-prism terms (value " + std::to_string(i) +
+                             " is not 0); kcgmm models k1 k2 p1 p2 k3 only");
+    }
+    if (intri.has("H_" + name) || intri.has("W_" + name)) {
+      camera.width = intri.integer(name, "W_" + name);
+      camera.height = intri.integer(name, "H_" + name);
+    } else if (image_size) {
+      camera.width = (*image_size)[0];
+      camera.height = (*image_size)[1];
+    } else {
+      intri.fail(name, "no image size (\"H_" + name + "\", \"W_" + name + "\"); give it with --image-size W H");
+    }
+    const bool has_rvec = extri.has("R_" + name), has_rot = extri.has("Rot_" + name);
+    if (!has_rvec && !has_rot) extri.fail(name, "missing key \"R_" + name + "\" (Rodrigues vector) or \"Rot_" + name + "\" (3x3)");
+    if (has_rvec) {
+      const cv::FileNode node = extri.storage["R_" + name];
+      cv::Mat raw;
+      node >> raw;
+      if (raw.total() != 3)
+        extri.fail(name, "\"R_" + name + "\" is not a Rodrigues vector (3 values), it has " + std::to_string(raw.total()) +
+                             (raw.total() == 9 ? " (a 3x3 matrix belongs in \"Rot_" + name + "\")" : std::string()));
+      camera.R = so3::exp(to_vec3(extri.matrix(name, "R_" + name, 3, 1, true)));
+    }
+    if (has_rot) {
+      const Mat3 rot = to_mat3(extri.matrix(name, "Rot_" + name, 3, 3));
+      if (!has_rvec) camera.R = rot;
+      else if ((rot - camera.R).cwiseAbs().maxCoeff() > 1e-6)
+        extri.fail(name, "\"Rot_" + name + "\" and \"R_" + name + "\" disagree (max difference " +
+                             std::to_string((rot - camera.R).cwiseAbs().maxCoeff()) + ")");
+    }
+    camera.t = to_vec3(extri.matrix(name, "T_" + name, 3, 1, true));
+    validate_camera(camera, intri_path + " + " + extri_path, static_cast<int>(cameras.size()));
+    cameras.push_back(std::move(camera));
+  }
+  return cameras;
+}
+
+}  // namespace kcgmm
