@@ -14,6 +14,9 @@ build=$(cd "${1:-$root/build}" && pwd)
 work=${2:-$(mktemp -d /tmp/kcgmm-format-examples.XXXXXX)}
 mkdir -p "$work"
 export PATH="$build/bin:$PATH" PYTHONPATH="$build/python${PYTHONPATH:+:$PYTHONPATH}"
+# The examples that read the repository's data/ find it here (from the
+# repository root, copy-pasted, they default to ".").
+export KCGMM_ROOT="$root"
 [ -x "$build/bin/kcgmm" ] || { echo "format-examples: no $build/bin/kcgmm (build kcgmm-cli)"; exit 1; }
 
 # Splits a document's example section into numbered block files: NN.sh / NN.py.
@@ -121,6 +124,23 @@ sub = records(inp / "subsampled.jsonl")
 check("--max-points 1000: every frame at most 1000 points",
       len(sub) == 60 and all(r["points"] <= 1000 for r in sub), f"{min(r['points'] for r in sub)}..{max(r['points'] for r in sub)}")
 
+def cameras(path):
+    return json.load(open(path))["cameras"]
+def centre(c):
+    R, t = np.array(c["R"]), np.array(c["t"])
+    return -R.T @ t
+real = cameras(inp / "real-cameras.json")
+check("Pose2Sim TOML: 4 cameras renamed cam01..cam04, 1088x1920, distorted",
+      [c["name"] for c in real] == ["cam01", "cam02", "cam03", "cam04"]
+      and all(c["width"] == 1088 and c["height"] == 1920 and c["dist"][0] != 0 for c in real))
+anipose, easymocap = cameras(inp / "anipose-cameras.json"), cameras(inp / "easymocap-cameras.json")
+check("anipose TOML in mm, Y-up: the camera 1.2 m above the floor, looking horizontally",
+      np.allclose(centre(anipose[0]), [0, 3.0, 1.2]) and abs(np.array(anipose[0]["R"])[2] @ [0, 0, 1]) < 1e-12,
+      f"centre {centre(anipose[0]).round(4)}")
+check("EasyMocap intri/extri.yml: the same camera as the TOML",
+      np.allclose(anipose[0]["R"], easymocap[0]["R"]) and np.allclose(anipose[0]["t"], easymocap[0]["t"])
+      and np.allclose(anipose[0]["K"], easymocap[0]["K"]) and np.allclose(anipose[0]["dist"], easymocap[0]["dist"]))
+
 exp = work / "export"
 poses = records(exp / "arm/poses.jsonl")
 bvh = (exp / "arm/arm.bvh").read_text()
@@ -137,6 +157,28 @@ check("glTF binary: glTF magic, version 2", glb[:4] == b"glTF" and int.from_byte
 gltf = json.load(open(exp / "arm/truth.gltf"))
 check("glTF JSON: one animation, buffer embedded", len(gltf["animations"]) == 1
       and gltf["buffers"][0]["uri"].startswith("data:"))
+
+trc = (exp / "body/body.trc").read_text().split("\n")
+markers = int(trc[2].split("\t")[3])
+rows = [l.split("\t") for l in trc[6:] if l]
+check("TRC: header, 30 rows of 2 + 3 x markers fields, 30 Hz from \"time\"",
+      trc[0].startswith("PathFileType\t4\t(X/Y/Z)\t") and trc[2].split("\t")[:3] == ["30", "30", "30"]
+      and len(rows) == 30 and all(len(r) == 2 + 3 * markers for r in rows), f"{len(rows)} rows, {markers} markers")
+low = [l.split("\t") for l in (exp / "body/body-6hz.trc").read_text().split("\n")[6:] if l]
+raw = np.array([[float(c) for c in r[2:]] for r in rows]) * 1000
+smooth = np.array([[float(c) for c in r[2:]] for r in low])
+check("TRC --units mm --lowpass 6: millimetres, smoother (smaller frame-to-frame acceleration)",
+      np.abs(np.diff(smooth, 2, axis=0)).mean() < np.abs(np.diff(raw, 2, axis=0)).mean()
+      and np.abs(smooth - raw).mean() < 20, f"mean |filtered - raw| {np.abs(smooth - raw).mean():.2f} mm")
+for name in ("body.mot", "truth.mot"):
+    mot = (exp / "body" / name).read_text().split("\n")
+    check(f"MOT {name}: OpenSim header, degrees, hip/knee/ankle/arm coordinates",
+          mot[1:6] == ["version=1", "nRows=30", mot[3], "inDegrees=yes", "endheader"]
+          and {"time", "hip_flexion_r", "knee_angle_l", "ankle_angle_r", "arm_flex_r", "elbow_flex_l"} <= set(mot[6].split("\t")))
+c3d = (exp / "body/body.c3d").read_bytes()
+check("C3D: key 0x50, Intel parameters, one point per TRC marker, 30 frames",
+      c3d[1] == 0x50 and c3d[512 * (c3d[0] - 1) + 3] == 84 and int.from_bytes(c3d[2:4], "little") == markers
+      and int.from_bytes(c3d[8:10], "little") == 30)
 
 if failures:
     sys.exit(f"format-examples: {len(failures)} check(s) failed: {failures}")

@@ -13,6 +13,7 @@ namespace {
 struct ExportArgs {
   std::string poses, to, out, model;
   ExportOptions options;
+  std::string units = "m";
   bool z_up = false;
   bool quiet = false;
 };
@@ -20,10 +21,14 @@ struct ExportArgs {
 void run_export(const ExportArgs& a) {
   ExportOptions options = a.options;
   options.y_up = !a.z_up;
+  options.millimetres = a.units == "mm";
   const ExportReport report = export_poses(a.poses, parse_export_format(a.to), a.out, a.model, options);
-  if (!a.quiet)
-    std::fprintf(stderr, "%zu frames of model '%s' -> %s (%s)\n", report.frames, report.model.c_str(),
-                 report.out.c_str(), to_string(report.format));
+  if (!a.quiet) {
+    std::fprintf(stderr, "%zu frames of model '%s' at %.6g Hz -> %s (%s)", report.frames, report.model.c_str(),
+                 report.frame_rate, report.out.c_str(), to_string(report.format));
+    if (report.gaps) std::fprintf(stderr, ", %zu frames without a measured pose left empty", report.gaps);
+    std::fprintf(stderr, "\n");
+  }
 }
 
 void add_export(CLI::App& app) {
@@ -37,20 +42,38 @@ void add_export(CLI::App& app) {
       "        iterations and objective when present.\n"
       "  gltf: the fitted ellipsoids (--sigmas x sqrt(Lambda)) and the skeleton as nodes, animated at --fps;\n"
       "        an --out ending in .glb is binary glTF, otherwise .gltf with the buffer embedded.\n"
-      "Units: metres and degrees. See docs/export.md.");
+      "  trc:  OpenSim markers (every joint and site), Y-up OpenSim ground axes (X = the body's rest facing\n"
+      "        direction) unless --z-up, --units m or mm.\n"
+      "  mot:  OpenSim joint angles (degrees; body model: hip_flexion_r, knee_angle_r, ... ISB-style Cardan\n"
+      "        angles, see docs/export.md), with a time column.\n"
+      "  angles-csv: the same angles as CSV (frame,time,...; empty cells where a frame has no pose).\n"
+      "  c3d:  C3D markers (Intel, float, POINT group), kcgmm's Z-up axes, --units m or mm.\n"
+      "trc, mot, c3d and angles-csv need the capture rate: the records' \"time\" (track/pipeline --fps, synth) or\n"
+      "--fps. --lowpass HZ filters their trajectories/angles (zero-lag Butterworth, cutoff corrected for the\n"
+      "two passes, gaps kept). Units: metres and degrees. See docs/export.md.");
   cmd->add_option("--poses", args->poses, "Poses file (JSON lines)")->required();
-  cmd->add_option("--to", args->to, "Output format: bvh, csv or gltf")
+  cmd->add_option("--to", args->to, "Output format: bvh, csv, gltf, trc, mot, c3d or angles-csv")
       ->required()
-      ->check(CLI::IsMember({"bvh", "csv", "gltf"}));
+      ->check(CLI::IsMember({"bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"}));
   cmd->add_option("--out", args->out, "Output file")->required();
   cmd->add_option("--model", args->model,
                   "Built-in model name or model file (default: the poses file's \"model\" field)");
-  cmd->add_option("--fps", args->options.frame_rate, "Frames per second: BVH Frame Time, glTF key times")
+  cmd->add_option("--fps", args->options.frame_rate,
+                  "Capture rate (Hz), overriding the records' \"time\" (0: from \"time\"; BVH/glTF/CSV then fall "
+                  "back to 60)")
+      ->capture_default_str();
+  cmd->add_option("--units", args->units, "trc, c3d: length unit, m or mm")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  cmd->add_option("--lowpass", args->options.lowpass_hz,
+                  "trc, c3d, mot, angles-csv: zero-lag Butterworth low-pass cutoff (Hz; 0: off)")
+      ->capture_default_str();
+  cmd->add_option("--lowpass-order", args->options.lowpass_order, "order of the low-pass (per pass)")
       ->capture_default_str();
   cmd->add_option("--sigmas", args->options.ellipsoid_sigmas,
                   "glTF ellipsoid semi-axes in standard deviations of each segment (x sqrt(Lambda))")
       ->capture_default_str();
-  cmd->add_flag("--z-up", args->z_up, "BVH/glTF: keep kcgmm's Z-up axes instead of converting to Y-up");
+  cmd->add_flag("--z-up", args->z_up, "BVH/glTF/TRC: keep kcgmm's Z-up axes instead of converting to Y-up");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
   cmd->callback([args] { run_export(*args); });
 }

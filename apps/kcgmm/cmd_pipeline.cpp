@@ -1,6 +1,7 @@
 // kcgmm pipeline: footage to poses in one command — silhouettes (HSI background
 // subtraction) → visual hull (carve) → tracking → poses, and with --truth the
 // evaluation, and with --report the HTML report.
+#include "camera_options.hpp"
 #include "commands.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
@@ -31,7 +32,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PipelineArgs {
-  std::string cameras, images, background, silhouettes, init, out, truth;
+  CameraArgs cameras;
+  std::string images, background, silhouettes, init, out, truth;
   std::string model = "body", m_step = "default", relative_to = "pelvis";
   std::vector<double> bounds;
   CarveOptions carve;
@@ -59,7 +61,7 @@ void run_pipeline(PipelineArgs& a) {
   a.silhouette.validate();
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
-  const std::vector<Camera> cameras = read_cameras(a.cameras);
+  const std::vector<Camera> cameras = a.cameras.read();
   const StartingPoint start = starting_point(resolve_model(a.model), read_pose_file(a.init), a.init, !a.no_calibrate);
   const Model& model = start.model;
   std::optional<std::vector<PoseRecord>> truth;
@@ -84,7 +86,7 @@ void run_pipeline(PipelineArgs& a) {
     for (const Camera& c : cameras)
       if (std::find(r.cameras.begin(), r.cameras.end(), c.name) == r.cameras.end())
         throw InputError((fs::path(a.images) / c.name).string(),
-                         "camera " + c.name + " of " + a.cameras + " has no image folder");
+                         "camera " + c.name + " of " + a.cameras.files[0] + " has no image folder");
     std::snprintf(line, sizeof line, "%zu masks of %zu cameras, subject %.2f %% of a frame, %.2f s -> %s", r.frames,
                   r.cameras.size(), 100 * r.mean_subject_fraction, r.seconds, silhouettes.c_str());
     progress.summary(line);
@@ -166,7 +168,7 @@ void add_pipeline(CLI::App& app) {
       "tracking from --init (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
       "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
       "relative to --relative-to); with --report OUT/report.html.");
-  cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
+  add_camera_options(cmd, a->cameras);
   cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png");
   cmd->add_option("--background", a->background, "empty-scene images: <camera>.png");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
@@ -186,6 +188,9 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
   cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
+      ->capture_default_str();
+  cmd->add_option("--fps", a->track.frame_rate,
+                  "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: unknown, no time)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate,
                 "with an init of joints only: keep the model's segment lengths (default: scaled to them)");

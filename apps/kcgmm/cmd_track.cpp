@@ -82,6 +82,10 @@ void add_track(CLI::App& app) {
   cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
   cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
   cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
+  cmd->add_option("--fps", args->options.frame_rate,
+                  "Capture rate (Hz): each record gets \"time\" = frame index / fps (0: unknown, no time; the "
+                  "TRC/MOT/C3D exports then need their own --fps)")
+      ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate,
                 "With an init of joints only: keep the model's segment lengths (default: scaled to the init joints)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");

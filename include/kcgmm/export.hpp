@@ -1,5 +1,7 @@
 // Exporting a poses file (poses.hpp) to formats other tools read: BVH motion
-// capture, CSV tables and glTF 2.0 scenes. Format details: docs/export.md.
+// capture, CSV tables and glTF 2.0 scenes; for biomechanics OpenSim's TRC
+// (markers) and MOT (joint angles), C3D, and the angles as CSV. Format details:
+// docs/export.md.
 //
 // BVH. The skeleton is the model's joint tree rooted at the root segment. The
 // ROOT sits at the root segment's centre and carries 6 channels (Xposition
@@ -45,6 +47,34 @@
 // k of the file), LINEAR, translation and rotation channels. A path ending in
 // .glb is written as binary glTF, anything else as .gltf with the buffer
 // embedded (base64).
+//
+// Time. TRC, MOT, C3D, angles-csv and the low-pass need the capture rate: the
+// records' "time" (poses.hpp), or ExportOptions::frame_rate, which overrides it.
+// Rows run from the first record's frame to the last one's, one per frame at
+// time t0 + (frame − frame0)/rate (t0: the first record's time, else 0); a frame
+// without a record, or whose record is "empty" (no voxels: its pose is the
+// previous one carried over), is a gap: empty cells in TRC and angles-csv, the
+// C3D "missing" marker (residual −1), and in MOT (which cannot hold a gap) the
+// gap is refused. BVH, glTF and CSV use the records' rate too and fall back to
+// 60 Hz.
+//
+// TRC (OpenSim's TRCFileAdapter). Markers: every model joint then every site
+// (the names of the poses file). Line 1 `PathFileType\t4\t(X/Y/Z)\t<file name>`,
+// line 2 the keys DataRate CameraRate NumFrames NumMarkers Units OrigDataRate
+// OrigDataStartFrame OrigNumFrames, line 3 their values, line 4 `Frame#\tTime`
+// and each marker name followed by two empty cells, line 5 two empty cells and
+// X1 Y1 Z1 X2 ..., line 6 empty, then one row per frame: Frame# (1-based), Time,
+// then x y z per marker; every row 2 + 3·markers tab-separated fields. With
+// y_up (default) the coordinates are OpenSim's ground axes, Y up and X the
+// direction the body model faces at rest: (X, Y, Z) = (−y, z, −x) of kcgmm's
+// world (kcgmm_to_opensim()); units m or mm.
+//
+// MOT and angles-csv: joint angles in degrees. For the body model, OpenSim
+// coordinate names (pelvis_tilt ... elbow_flex_r) with ISB-style Cardan
+// sequences, defined in src/export/opensim_angles.cpp and docs/export.md; for any other
+// model the model's own joint angles (the CSV's <joint>_<angle> columns).
+//
+// C3D: see c3d.hpp. Low-pass: see lowpass.hpp.
 #pragma once
 
 #include <kcgmm/poses.hpp>
@@ -55,18 +85,27 @@
 
 namespace kcgmm {
 
-enum class ExportFormat { bvh, csv, gltf };
+enum class ExportFormat { bvh, csv, gltf, trc, mot, c3d, angles_csv };
 
 const char* to_string(ExportFormat format);
-// "bvh", "csv", "gltf"; throws OptionError for anything else.
+// "bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"; throws OptionError
+// for anything else.
 ExportFormat parse_export_format(const std::string& name);
 
 struct ExportOptions {
-  double frame_rate = 60.0;       // Hz: BVH Frame Time and glTF key times
+  // Hz. 0: the records' "time" (required by TRC, MOT, C3D, angles-csv and the
+  // low-pass; BVH, glTF and CSV fall back to 60 Hz). BVH Frame Time, glTF key
+  // times, TRC/MOT/C3D rates.
+  double frame_rate = 0.0;
   double ellipsoid_sigmas = 2.0;  // glTF: ellipsoid semi-axes = this · sqrt(Λ)
-  bool y_up = true;               // BVH and glTF: write in the formats' Y-up axes
-  // Throws OptionError naming the field (frame rate or sigmas not finite and
-  // positive).
+  bool y_up = true;               // BVH, glTF, TRC: write in the formats' Y-up axes
+  bool millimetres = false;       // TRC and C3D: lengths in mm instead of m
+  // Zero-lag Butterworth low-pass of the TRC/C3D trajectories and MOT/angles-csv
+  // angles (lowpass.hpp): cutoff Hz (0: off) and order.
+  double lowpass_hz = 0.0;
+  int lowpass_order = 4;
+  // Throws OptionError naming the field (frame rate negative or not finite,
+  // sigmas not finite and positive, a low-pass order outside 1..8).
   void validate() const;
 };
 
@@ -106,11 +145,56 @@ std::string csv_text(const PoseSequence& sequence);
 // cannot be written.
 void write_gltf(const std::string& path, const PoseSequence& sequence, const ExportOptions& options = {});
 
+// The frames of a sequence on a uniform time axis (see "Time" above).
+struct Timeline {
+  double rate = 0;             // Hz
+  double start = 0;            // s, time of the first row
+  long first_frame = 0;        // frame number of the first row
+  std::vector<int> record;     // per row (frame): index into records, −1 for a gap
+  std::size_t rows() const { return record.size(); }
+  double time(std::size_t row) const { return start + static_cast<double>(row) / rate; }
+};
+// Throws InputError(file, ...) when no rate is known (no "time" and
+// frame_rate == 0), when records are out of frame order or repeated, or when
+// their times are not t0 + (frame − frame0)/rate within 1e-6 s.
+Timeline make_timeline(const PoseSequence& sequence, double frame_rate);
+
+// Every joint then every site of the model, per row of the timeline, in kcgmm's
+// world (m); NaN in every coordinate for a gap.
+struct MarkerTrajectories {
+  std::vector<std::string> names;
+  Timeline timeline;
+  std::vector<std::vector<Vec3>> positions;  // [row][marker]
+};
+MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timeline& timeline);
+
+// (X, Y, Z) = (−y, z, −x): kcgmm's world into OpenSim's ground (Y up, X the
+// body model's rest facing direction −y, Z its right −x).
+Mat3 kcgmm_to_opensim();
+
+std::string trc_text(const MarkerTrajectories& markers, const std::string& file_name, const ExportOptions& options = {});
+
+// Joint-angle columns per row (degrees, NaN for a gap).
+struct AngleTable {
+  std::vector<std::string> names;
+  Timeline timeline;
+  std::vector<std::vector<double>> values;  // [row][column]
+  bool opensim = false;                     // OpenSim coordinate names (body model)
+};
+AngleTable angle_table(const PoseSequence& sequence, const Timeline& timeline);
+// OpenSim's .mot (version=1, inDegrees=yes, endheader, a "time" column);
+// InputError(file) for a table with gaps.
+std::string mot_text(const AngleTable& angles, const std::string& file_name, const std::string& source = "");
+// frame,time then the angle columns; empty cells for a gap.
+std::string angles_csv_text(const AngleTable& angles);
+
 struct ExportReport {
   std::string out;
   ExportFormat format = ExportFormat::bvh;
   std::string model;
   std::size_t frames = 0;
+  double frame_rate = 0;  // the rate used (Hz)
+  std::size_t gaps = 0;   // rows without a measured pose (TRC, MOT, C3D, angles-csv)
 };
 
 // Reads `poses_path` (see read_pose_sequence) and writes `out` in `format`.

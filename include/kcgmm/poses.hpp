@@ -1,6 +1,6 @@
 // Poses on disk: JSON lines, one object per frame (schema "kcgmm.pose/1").
 //
-//   {"schema": "kcgmm.pose/1", "frame": 0, "model": "hand",
+//   {"schema": "kcgmm.pose/1", "frame": 0, "time": 0.0, "model": "hand",
 //    "joints":   {"name": [x, y, z], ...},                      (metres)
 //    "segments": {"name": {"center": [x, y, z], "rotation": [r00, r01, ..., r22]}, ...},
 //    // estimates only:
@@ -9,6 +9,10 @@
 //    "residuals": {"joint": {"position": m, "axis": x}, ...},
 //    "warnings": ["..."], "empty": false, "points": 5123, "source": "frames/000000.binvox"}
 //
+// "time" (seconds from the first frame of the capture, optional) is written when
+// the capture rate is known: synth from the BVH clip's frame time, track and
+// pipeline from --fps. The exports that need a rate (TRC, MOT, C3D, the
+// low-pass) read it from there or from their own --fps.
 // rotation is row-major 3×3, world from segment frame. Truth files use the same
 // schema without the diagnostics. An init file is one such object (or its first
 // line).
@@ -34,6 +38,7 @@ struct SegmentRecord {
 
 struct PoseRecord {
   long frame = 0;
+  std::optional<double> time;  // seconds, when the capture rate is known
   std::string model;
   std::map<std::string, Vec3> joints;
   std::map<std::string, SegmentRecord> segments;

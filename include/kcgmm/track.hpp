@@ -27,6 +27,9 @@ struct TrackOptions {
   EmOptions em;
   std::size_t first_frame = 0;
   std::size_t max_frames = 0;  // 0: all
+  // Capture rate (Hz): track_to_file gives each record "time" = index /
+  // frame_rate (poses.hpp). 0: unknown, no time.
+  double frame_rate = 0;
   std::string validate() const;
 };
 

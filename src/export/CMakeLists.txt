@@ -32,6 +32,14 @@ if(KCGMM_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DNPM=$<$<BOOL:${KCGMM_NPM}>:${KCGMM_NPM}> -DSOURCE=${PROJECT_SOURCE_DIR}/tests/export
             -DDEST=${export_node_dir} -P ${PROJECT_SOURCE_DIR}/tests/export/node_modules.cmake)
   set_tests_properties(export_node_modules PROPERTIES FIXTURES_SETUP export_node TIMEOUT 300)
+  # C3D and the low-pass read back by Python from the specs and scipy.signal
+  # (Debian's /usr/bin/python3 with python3-scipy).
+  add_test(NAME export_biomech_python_test
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/export/biomech_formats_test.py
+            --kcgmm $<TARGET_FILE:kcgmm-cli> --fixture $<TARGET_FILE:kcgmm-export-fixture>
+            --work ${PROJECT_BINARY_DIR}/export_biomech_python_test
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(export_biomech_python_test PROPERTIES TIMEOUT 120)
   foreach(format bvh gltf)
     set(name export_${format}_three_test)
     if(KCGMM_NODE)

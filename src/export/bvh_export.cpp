@@ -137,7 +137,7 @@ std::string bvh_text(const PoseSequence& sequence, const ExportOptions& options)
   out << "MOTION\n";
   out << "Frames: " << sequence.poses.size() << "\n";
   out << "Frame Time: ";
-  put(out, 1.0 / options.frame_rate);
+  put(out, 1.0 / exporting::frame_rate_or_default(options));
   out << "\n";
   for (const Pose& pose : sequence.poses) {
     bool first = true;

@@ -9,4 +9,10 @@ namespace kcgmm::exporting {
 // (x, y, z) → (x, −z, y) (bvh.hpp). Files are written in Cᵀ; identity without y_up.
 Mat3 y_up_to_world(bool y_up);
 
+// BVH and glTF without a known rate: 60 Hz.
+inline constexpr double kDefaultFrameRate = 60.0;
+inline double frame_rate_or_default(const ExportOptions& options) {
+  return options.frame_rate > 0 ? options.frame_rate : kDefaultFrameRate;
+}
+
 }  // namespace kcgmm::exporting

@@ -245,7 +245,7 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
 
   std::vector<float> times;
   for (std::size_t f = 0; f < sequence.poses.size(); ++f)
-    times.push_back(static_cast<float>(static_cast<double>(f) / options.frame_rate));
+    times.push_back(static_cast<float>(static_cast<double>(f) / exporting::frame_rate_or_default(options)));
   const int input = buffer.add_floats(times, 1);
   tinygltf::Animation animation;
   animation.name = "motion";

@@ -5,7 +5,9 @@
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/pose.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace kcgmm {
 
@@ -24,6 +26,10 @@ const char* to_string(ExportFormat format) {
     case ExportFormat::bvh: return "bvh";
     case ExportFormat::csv: return "csv";
     case ExportFormat::gltf: return "gltf";
+    case ExportFormat::trc: return "trc";
+    case ExportFormat::mot: return "mot";
+    case ExportFormat::c3d: return "c3d";
+    case ExportFormat::angles_csv: return "angles-csv";
   }
   return "?";
 }
@@ -32,13 +38,22 @@ ExportFormat parse_export_format(const std::string& name) {
   if (name == "bvh") return ExportFormat::bvh;
   if (name == "csv") return ExportFormat::csv;
   if (name == "gltf") return ExportFormat::gltf;
+  if (name == "trc") return ExportFormat::trc;
+  if (name == "mot") return ExportFormat::mot;
+  if (name == "c3d") return ExportFormat::c3d;
+  if (name == "angles-csv") return ExportFormat::angles_csv;
   throw OptionError("export format: unknown '" + name +
-                    "' (expected bvh, csv or gltf; a .glb --out writes binary glTF)");
+                    "' (expected bvh, csv, gltf, trc, mot, c3d or angles-csv; a .glb --out writes binary glTF)");
 }
 
 void ExportOptions::validate() const {
-  if (!std::isfinite(frame_rate) || frame_rate <= 0)
-    throw OptionError("frame rate: must be finite and > 0 Hz (got " + std::to_string(frame_rate) + ")");
+  if (!std::isfinite(frame_rate) || frame_rate < 0)
+    throw OptionError("frame rate: must be finite and > 0 Hz, or 0 for the records' \"time\" (got " +
+                      std::to_string(frame_rate) + ")");
+  if (!std::isfinite(lowpass_hz) || lowpass_hz < 0)
+    throw OptionError("low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + std::to_string(lowpass_hz) + ")");
+  if (lowpass_order < 1 || lowpass_order > 8)
+    throw OptionError("low-pass order: 1 to 8 (got " + std::to_string(lowpass_order) + ")");
   if (!std::isfinite(ellipsoid_sigmas) || ellipsoid_sigmas <= 0)
     throw OptionError("ellipsoid sigmas: must be finite and > 0 (got " + std::to_string(ellipsoid_sigmas) + ")");
 }
@@ -83,6 +98,72 @@ PoseSequence read_pose_sequence(const std::string& poses_path, const std::string
                                          "' differs from the first record's '" + name + "'");
   }
   return make_pose_sequence(resolve_model(name), std::move(records), poses_path);
+}
+
+Timeline make_timeline(const PoseSequence& sequence, double frame_rate) {
+  const std::vector<PoseRecord>& records = sequence.records;
+  const std::string& file = sequence.file;
+  for (std::size_t i = 1; i < records.size(); ++i)
+    if (records[i].frame <= records[i - 1].frame)
+      throw InputError(file, "frame " + std::to_string(records[i].frame) + " follows frame " +
+                                 std::to_string(records[i - 1].frame) + ": records must be in increasing frame order");
+  const bool timed = std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.time.has_value(); });
+  Timeline t;
+  t.first_frame = records.front().frame;
+  const long span = records.back().frame - t.first_frame;
+  if (span >= 10'000'000) throw InputError(file, "frames span " + std::to_string(span) + " frames: too many rows");
+  if (frame_rate > 0) {
+    t.rate = frame_rate;
+  } else if (!timed) {
+    throw InputError(file, "no capture rate: the records have no \"time\" (track/pipeline --fps writes it); "
+                           "give the rate with --fps");
+  } else if (records.size() < 2 || span == 0) {
+    throw InputError(file, "no capture rate: one record's \"time\" gives no rate; give it with --fps");
+  } else {
+    const double duration = *records.back().time - *records.front().time;
+    if (!(duration > 0))
+      throw InputError(file, "frame " + std::to_string(records.back().frame) + ": \"time\" does not increase");
+    t.rate = static_cast<double>(span) / duration;
+    // Times written as decimals give 29.999999999999975 for 30 Hz: a rate
+    // within 1e-9 (relative) of a multiple of 1e-6 Hz is that multiple
+    // (NTSC's 30000/1001 Hz is 3e-8 away from the nearest one and stays).
+    const double snapped = std::round(t.rate * 1e6) / 1e6;
+    if (std::abs(snapped - t.rate) <= 1e-9 * t.rate) t.rate = snapped;
+  }
+  t.start = (timed && frame_rate <= 0) ? *records.front().time : 0.0;
+  if (timed && frame_rate <= 0)
+    for (const PoseRecord& r : records) {
+      const double expected = t.start + static_cast<double>(r.frame - t.first_frame) / t.rate;
+      if (std::abs(*r.time - expected) > 1e-6)
+        throw InputError(file, "frame " + std::to_string(r.frame) + ": \"time\" " + std::to_string(*r.time) +
+                                   " s is off the uniform rate of " + std::to_string(t.rate) +
+                                   " Hz (expected " + std::to_string(expected) + " s); give the rate with --fps");
+    }
+  t.record.assign(static_cast<std::size_t>(span) + 1, -1);
+  for (std::size_t i = 0; i < records.size(); ++i)
+    if (!records[i].empty) t.record[static_cast<std::size_t>(records[i].frame - t.first_frame)] = static_cast<int>(i);
+  return t;
+}
+
+MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timeline& timeline) {
+  MarkerTrajectories m;
+  for (const Joint& j : sequence.model.joints) m.names.push_back(j.name);
+  for (const Site& s : sequence.model.sites) m.names.push_back(s.name);
+  m.timeline = timeline;
+  const Vec3 gap = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  m.positions.assign(timeline.rows(), std::vector<Vec3>(m.names.size(), gap));
+  for (std::size_t row = 0; row < timeline.rows(); ++row) {
+    if (timeline.record[row] < 0) continue;
+    const PoseRecord& r = sequence.records[static_cast<std::size_t>(timeline.record[row])];
+    for (std::size_t k = 0; k < m.names.size(); ++k) m.positions[row][k] = r.joints.at(m.names[k]);
+  }
+  return m;
+}
+
+Mat3 kcgmm_to_opensim() {
+  Mat3 G;
+  G << 0, -1, 0, 0, 0, 1, -1, 0, 0;
+  return G;
 }
 
 }  // namespace kcgmm

@@ -120,6 +120,7 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
   r.frame = long(integer(c, j.at("frame"), "\"frame\"", LONG_MIN, LONG_MAX));
   c.frame = r.frame;
   c.have_frame = true;
+  if (has(j, "time")) r.time = finite_number(c, j.at("time"), "\"time\"");
   if (has(j, "model")) {
     if (!j.at("model").is_string()) c.fail("\"model\" must be a string");
     r.model = j.at("model").get<std::string>();
@@ -216,6 +217,10 @@ std::string to_json_line(const PoseRecord& r) {
   ordered_json j;
   j["schema"] = kPoseSchema;
   j["frame"] = r.frame;
+  if (r.time) {
+    if (!std::isfinite(*r.time)) not_finite(r, "time");
+    j["time"] = *r.time;
+  }
   if (!r.model.empty()) j["model"] = r.model;
   ordered_json joints = ordered_json::object();
   for (const auto& [name, p] : r.joints) joints[name] = vec_json(r, p, "joint " + name);

@@ -25,6 +25,7 @@ PoseRecord full_record() {
   std::uniform_real_distribution<double> u(-2, 2);
   PoseRecord r;
   r.frame = 123456789012;
+  r.time = 1.0 / 30.0;
   r.model = "hand";
   r.joints = {{"wrist", Vec3(u(rng), u(rng), u(rng))}, {"index_mcp", Vec3(1.0 / 3.0, -1e-17, 6.02e23)}};
   r.segments["palm"] = {Vec3(u(rng), u(rng), u(rng)), random_rotation(rng)};
@@ -45,6 +46,7 @@ PoseRecord full_record() {
 
 void expect_equal(const PoseRecord& a, const PoseRecord& b) {
   EXPECT_EQ(a.frame, b.frame);
+  EXPECT_EQ(a.time, b.time);
   EXPECT_EQ(a.model, b.model);
   ASSERT_EQ(a.joints.size(), b.joints.size());
   for (const auto& [name, p] : a.joints) EXPECT_EQ(p, b.joints.at(name)) << name;  // bit-exact
@@ -73,7 +75,7 @@ TEST(Poses, JsonLineRoundTripsEveryFieldBitExactly) {
   const PoseRecord r = full_record();
   const std::string line = to_json_line(r);
   EXPECT_EQ(line.find('\n'), std::string::npos);
-  EXPECT_EQ(line.rfind("{\"schema\":\"kcgmm.pose/1\",\"frame\":123456789012,\"model\":\"hand\"", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("{\"schema\":\"kcgmm.pose/1\",\"frame\":123456789012,\"time\":0.03333333333333333,\"model\":\"hand\"", 0), 0u) << line;
   expect_equal(r, parse_pose_json(line));
 }
 
@@ -118,6 +120,7 @@ TEST(Poses, MalformedRecordsAreRejectedWithFileLineAndField) {
       {"{\"frame\": 1.5}", "\"frame\" must be an integer"},
       {"{\"frame\": 0, \"schema\": \"other/2\"}", "unsupported schema \"other/2\""},
       {"{\"frame\": 0, \"model\": 5}", "\"model\" must be a string"},
+      {"{\"frame\": 0, \"time\": \"0.5\"}", "\"time\" must be a number"},
       {"{\"frame\": 0, \"joints\": [1, 2, 3]}", "\"joints\" must be an object"},
       {"{\"frame\": 0, \"joints\": {\"a\": [1, 2]}}", "joints.a must be [x, y, z]"},
       {"{\"frame\": 0, \"joints\": {\"a\": [1, \"x\", 3]}}", "joints.a[1] must be a number"},

@@ -1,4 +1,5 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate).
+#include <cmath>
 #include <kcgmm/error.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
@@ -7,7 +8,10 @@
 
 namespace kcgmm {
 
-std::string TrackOptions::validate() const { return em.validate(); }
+std::string TrackOptions::validate() const {
+  if (!std::isfinite(frame_rate) || frame_rate < 0) return "frame rate must be > 0 Hz, or 0 for unknown";
+  return em.validate();
+}
 
 TrackSummary track(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress) {
@@ -60,7 +64,9 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
   return track(
       model, frames, start, options,
       [&](const FrameResult& r) {
-        writer.write(make_record(model, r, static_cast<long>(r.index)));
+        PoseRecord record = make_record(model, r, static_cast<long>(r.index));
+        if (options.frame_rate > 0) record.time = static_cast<double>(r.index) / options.frame_rate;
+        writer.write(record);
         if (on_frame) on_frame(r);
       },
       progress);

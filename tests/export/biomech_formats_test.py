@@ -1,0 +1,223 @@
+#!/usr/bin/env python3
+"""kcgmm export --to c3d / trc with --lowpass, checked by readers written here from
+the specs (not kcgmm's code):
+
+  * C3D: the header block (byte offsets 0, 1, 2, 4, 6, 8, 12, 16, 20), the
+    parameter section at the block the header names (its 4-byte header, every
+    group and parameter walked by its offsets), POINT USED/FRAMES/LABELS/UNITS/
+    RATE/SCALE/DATA_START, the float data at DATA_START, a gap's residual -1;
+    the points equal the TRC's (--z-up, same units) to float precision.
+  * low-pass: kcgmm's --lowpass equals scipy.signal.filtfilt(b, a, x) with
+    (b, a) = scipy.signal.butter(order, Wn) at the two-pass-corrected cutoff,
+    run separately on the runs between gaps (padlen = min(3 (order + 1), n - 1));
+    the gap stays empty; a sinusoid at the cutoff keeps 1/sqrt(2) of its amplitude.
+
+Usage: biomech_formats_test.py --kcgmm BIN --fixture BIN --work DIR
+"""
+import argparse
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import scipy.signal
+
+failures = []
+
+
+def check(condition, what):
+    if not condition:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def run(*args):
+    result = subprocess.run(list(args), capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit("command failed: %s\n%s" % (" ".join(args), result.stderr))
+    return result
+
+
+def read_trc(path):
+    """Markers -> array [frames, markers, 3] (NaN where the cells are empty)."""
+    with open(path) as f:
+        lines = f.read().split("\n")
+    names = lines[3].split("\t")[2::3]
+    rows = [l.split("\t") for l in lines[6:] if l]
+    data = np.full((len(rows), len(names), 3), np.nan)
+    times = []
+    for i, r in enumerate(rows):
+        times.append(float(r[1]))
+        for k in range(len(names)):
+            cells = r[2 + 3 * k: 5 + 3 * k]
+            if all(cells):
+                data[i, k] = [float(c) for c in cells]
+    return names, np.array(times), data
+
+
+def read_c3d(path):
+    """A C3D reader from the C3D User Guide (Intel, float or int16 data)."""
+    with open(path, "rb") as f:
+        b = f.read()
+    check(len(b) % 512 == 0, "C3D size is a whole number of 512-byte blocks")
+    header = {
+        "parameter_block": b[0], "key": b[1],
+        "points": struct.unpack_from("<h", b, 2)[0],
+        "analog": struct.unpack_from("<h", b, 4)[0],
+        "first": struct.unpack_from("<H", b, 6)[0],
+        "last": struct.unpack_from("<H", b, 8)[0],
+        "scale": struct.unpack_from("<f", b, 12)[0],
+        "data_start": struct.unpack_from("<h", b, 16)[0],
+        "analog_per_frame": struct.unpack_from("<h", b, 18)[0],
+        "rate": struct.unpack_from("<f", b, 20)[0],
+    }
+    p = (header["parameter_block"] - 1) * 512
+    section = {"blocks": b[p + 2], "processor": b[p + 3]}
+    groups, params = {}, {}
+    at = p + 4
+    while True:
+        n = abs(struct.unpack_from("<b", b, at)[0])
+        gid = struct.unpack_from("<b", b, at + 1)[0]
+        if n == 0:
+            break
+        name = b[at + 2: at + 2 + n].decode("ascii")
+        off_at = at + 2 + n
+        nxt = struct.unpack_from("<h", b, off_at)[0]
+        if gid < 0:
+            groups[-gid] = name
+        else:
+            kind = struct.unpack_from("<b", b, off_at + 2)[0]
+            ndim = b[off_at + 3]
+            dims = list(b[off_at + 4: off_at + 4 + ndim])
+            count = int(np.prod(dims)) if dims else 1
+            data = b[off_at + 4 + ndim: off_at + 4 + ndim + count * abs(kind)]
+            if kind == -1:
+                value = data.decode("ascii")
+                if ndim == 2:
+                    value = [value[i * dims[0]:(i + 1) * dims[0]].rstrip() for i in range(dims[1])]
+                else:
+                    value = value.rstrip()
+            elif kind == 2:
+                value = list(struct.unpack("<%dh" % count, data))
+            elif kind == 4:
+                value = list(struct.unpack("<%df" % count, data))
+            else:
+                value = list(data)
+            params[(gid, name)] = (value, dims)
+        if nxt == 0:
+            break
+        at = off_at + nxt
+    named = {groups[g] + ":" + n: v for (g, n), v in params.items()}
+    used = named["POINT:USED"][0][0]
+    frames = named["POINT:FRAMES"][0][0] & 0xFFFF
+    start = named["POINT:DATA_START"][0][0]
+    scale = named["POINT:SCALE"][0][0]
+    words = np.frombuffer(b, dtype="<f4", count=frames * used * 4, offset=(start - 1) * 512).reshape(frames, used, 4) \
+        if scale < 0 else None
+    return header, section, named, words
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--kcgmm", required=True)
+    ap.add_argument("--fixture", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    run(a.fixture, "body", "90", "5", a.work)
+    rate, cutoff, order = 30.0, 3.0, 4
+    # Every joint and site oscillates along x at the cutoff on top of the random
+    # motion; frame 40 is empty (a gap of the tracker).
+    records = [json.loads(l) for l in open(os.path.join(a.work, "poses.jsonl"))]
+    for r in records:
+        t = r["frame"] / rate
+        r["time"] = t
+        for name, p in r["joints"].items():
+            p[0] += 0.05 * math.sin(2 * math.pi * cutoff * t)
+    records[40]["empty"] = True
+    poses = os.path.join(a.work, "poses_timed.jsonl")
+    with open(poses, "w") as f:
+        for r in records:
+            f.write(json.dumps(r) + "\n")
+
+    def export(to, out, *extra):
+        path = os.path.join(a.work, out)
+        run(a.kcgmm, "export", "--poses", poses, "--to", to, "--out", path, "-q", *extra)
+        return path
+
+    # ---- low-pass against scipy -------------------------------------------
+    names, times, raw = read_trc(export("trc", "raw.trc", "--z-up"))
+    _, _, filtered = read_trc(export("trc", "low.trc", "--z-up", "--lowpass", str(cutoff)))
+    check(np.allclose(times, np.arange(90) / rate, atol=1e-12), "TRC Time column is frame / 30 Hz from \"time\"")
+    check(np.all(np.isnan(raw[40])) and np.all(np.isnan(filtered[40])), "the empty frame 40 stays a gap")
+    # The cutoff corrected for two passes: tan(w_c/2) = tan(pi fc/fs) / (sqrt(2)-1)^(1/(2N)).
+    wn = 2 / math.pi * math.atan(math.tan(math.pi * cutoff / rate) / (math.sqrt(2) - 1) ** (1 / (2 * order)))
+    b, a_coef = scipy.signal.butter(order, wn)
+    worst = 0.0
+    for run_slice in (slice(0, 40), slice(41, 90)):
+        x = raw[run_slice]
+        n = x.shape[0]
+        expected = scipy.signal.filtfilt(b, a_coef, x, axis=0, padtype="odd", padlen=min(3 * (order + 1), n - 1))
+        worst = max(worst, float(np.max(np.abs(expected - filtered[run_slice]))))
+    print("max |kcgmm --lowpass - scipy.signal.filtfilt| = %.3g m" % worst)
+    check(worst < 1e-9, "low-pass equals scipy.signal.filtfilt within 1e-9 m (got %.3g)" % worst)
+    # Gain at the cutoff: the sinusoid's amplitude in the middle of the long run.
+    # The random motion underneath is removed by comparing with the same file
+    # without the sinusoid.
+    for r in records:
+        t = r["frame"] / rate
+        for name, p in r["joints"].items():
+            p[0] -= 0.05 * math.sin(2 * math.pi * cutoff * t)
+    with open(poses, "w") as f:
+        for r in records:
+            f.write(json.dumps(r) + "\n")
+    _, _, base = read_trc(export("trc", "base_low.trc", "--z-up", "--lowpass", str(cutoff)))
+    middle = slice(57, 74)
+    wave = filtered[middle, 0, 0] - base[middle, 0, 0]
+    t = times[middle]
+    fit = np.linalg.lstsq(np.c_[np.sin(2 * math.pi * cutoff * t), np.cos(2 * math.pi * cutoff * t)], wave, rcond=None)[0]
+    gain = math.hypot(*fit) / 0.05
+    print("two-pass gain at the %.1f Hz cutoff: %.4f (1/sqrt(2) = %.4f)" % (cutoff, gain, 1 / math.sqrt(2)))
+    check(abs(gain - 1 / math.sqrt(2)) < 0.01, "two-pass gain at the cutoff is -3 dB (got %.4f)" % gain)
+
+    # ---- C3D read from the spec --------------------------------------------
+    _, _, trc_mm = read_trc(export("trc", "mm.trc", "--z-up", "--units", "mm"))
+    header, section, p, words = read_c3d(export("c3d", "walk.c3d", "--units", "mm"))
+    M = len(names)
+    check(header["parameter_block"] == 2, "header byte 0: parameters start in block 2")
+    check(header["key"] == 0x50, "header byte 1: 0x50")
+    check(header["points"] == M, "header word at byte 2: %d points" % M)
+    check(header["analog"] == 0, "header word at byte 4: no analog")
+    check(header["first"] == 1 and header["last"] == 90, "header words at bytes 6, 8: frames 1..90")
+    check(header["scale"] < 0, "header float at byte 12: negative scale (float data)")
+    check(abs(header["rate"] - 30) < 1e-6, "header float at byte 20: 30 Hz")
+    check(section["processor"] == 84, "parameter section byte 3: Intel (84)")
+    check(header["data_start"] == 2 + section["blocks"], "DATA_START follows the parameter blocks")
+    check(p["POINT:USED"][0] == [M], "POINT:USED")
+    check(p["POINT:FRAMES"][0] == [90], "POINT:FRAMES")
+    check(p["POINT:DATA_START"][0] == [header["data_start"]], "POINT:DATA_START equals the header's")
+    check(p["POINT:SCALE"][0][0] < 0, "POINT:SCALE negative (float)")
+    check(abs(p["POINT:RATE"][0][0] - 30) < 1e-6, "POINT:RATE")
+    check(p["POINT:UNITS"][0] == "mm", "POINT:UNITS mm")
+    check(p["POINT:LABELS"][0] == names, "POINT:LABELS are the TRC's markers in order")
+    check(words is not None and words.shape == (90, M, 4), "float data of 90 x %d x 4 words" % M)
+    xyz = words[:, :, :3].astype(float)
+    check(np.all(words[40, :, 3] == -1), "frame 40's residuals are -1 (invalid)")
+    check(np.all(words[np.arange(90) != 40, :, 3] >= 0), "other residuals are >= 0")
+    valid = np.arange(90) != 40
+    diff = np.max(np.abs(xyz[valid] - trc_mm[valid]))
+    print("max |C3D - TRC| = %.3g mm" % diff)
+    check(diff < 1e-3, "C3D points equal the TRC's within float precision (got %.3g mm)" % diff)
+
+    if failures:
+        sys.exit("%d checks failed" % len(failures))
+    print("all checks passed")
+
+
+if __name__ == "__main__":
+    main()
