@@ -75,6 +75,9 @@ struct BvhClip {
   std::vector<std::vector<double>> frames;
 
   std::size_t num_frames() const { return frames.size(); }
+  // 1 / frame_time, as a whole number of Hz when within 1e-4 (relative) of one:
+  // BVH writes Frame Time with a few digits (0.0333333 for 30 Hz).
+  double frame_rate() const;
   std::size_t num_channels() const;
   // Joints that are not end sites.
   std::size_t num_joints() const;

@@ -137,10 +137,12 @@ using SynthProgress = std::function<void(const SynthFrame& frame, std::size_t do
 // (six-digit names beyond the new count) are removed so the directory holds
 // exactly this sequence. Throws OptionError for bad options, InputError when a
 // file cannot be written.
+// With frame_rate > 0 every truth record gets "time" = frame / frame_rate (s).
 SynthReport write_sequence(const std::string& directory, const Model& model, const std::vector<JointAngles>& motion,
                            double voxel_size, const SynthProgress& progress = {},
-                           std::size_t max_voxels = kMaxSynthVoxels);
-// Resolves options.model, makes the motion and writes it.
+                           std::size_t max_voxels = kMaxSynthVoxels, double frame_rate = 0);
+// Resolves options.model, makes the motion and writes it; a BVH motion's truth
+// records carry the clip's "time" (BvhClip::frame_rate()).
 SynthReport synthesize(const std::string& directory, const SynthOptions& options, const SynthProgress& progress = {});
 
 }  // namespace kcgmm

@@ -452,4 +452,10 @@ BvhClip read_bvh(const std::string& path) {
   return parse_bvh(buffer.str(), path);
 }
 
+double BvhClip::frame_rate() const {
+  const double rate = 1.0 / frame_time;
+  const double whole = std::round(rate);
+  return std::abs(rate - whole) <= 1e-4 * rate ? whole : rate;
+}
+
 }  // namespace kcgmm

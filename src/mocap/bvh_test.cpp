@@ -65,6 +65,8 @@ TEST(BvhRealClips, JointFrameAndChannelCountsMatchTheDataReadme) {
     EXPECT_EQ(clip.num_end_sites(), facts.end_sites);
     EXPECT_EQ(clip.num_frames(), facts.frames);
     EXPECT_NEAR(1.0 / clip.frame_time, facts.rate_hz, 1e-3 * facts.rate_hz);
+    // The README's whole rates, from Frame Times written with a few digits.
+    EXPECT_EQ(clip.frame_rate(), facts.rate_hz);
     for (const auto& frame : clip.frames) ASSERT_EQ(frame.size(), clip.num_channels());
   }
   // Channel layouts stated in the README.

@@ -415,13 +415,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
         write_png((out / "images" / report.cameras[c].name / frame_png(k)).string(), image, /*fast=*/true);
       }
       const std::string src = fs::path(clip.file).filename().string() + "#" + std::to_string(clip_frames[k]);
-      // The clip's own time from the first output frame, at its rate: BVH
-      // writes Frame Time with a few digits (0.0333333 for 30 Hz), so a rate
-      // within 1e-4 of a whole number of Hz is that number.
-      const double clip_rate = 1.0 / clip.frame_time;
-      const double whole = std::round(clip_rate);
-      const double rate = std::abs(clip_rate - whole) <= 1e-4 * clip_rate ? whole : clip_rate;
-      const double time = static_cast<double>(clip_frames[k] - clip_frames[0]) / rate;
+      // The clip's own time from the first output frame, at its rate.
+      const double time = static_cast<double>(clip_frames[k] - clip_frames[0]) / clip.frame_rate();
       lines[k] = joints_line(k, time, source->model_name(), src, f.joints, source->model(), source->model() ? &f.pose : nullptr);
       if (k == 0) {
         nlohmann::ordered_json init;

@@ -1,5 +1,6 @@
 // Writing a synthetic sequence: binvox frames, truth poses and the start pose.
 #include "io/file_util.hpp"
+#include <kcgmm/bvh.hpp>
 #include <kcgmm/error.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
@@ -86,7 +87,8 @@ std::vector<JointAngles> make_motion(const Model& model, const SynthOptions& opt
 }
 
 SynthReport write_sequence(const std::string& directory, const Model& model, const std::vector<JointAngles>& motion,
-                           double voxel_size, const SynthProgress& progress, std::size_t max_voxels) {
+                           double voxel_size, const SynthProgress& progress, std::size_t max_voxels,
+                           double frame_rate) {
   const auto start = std::chrono::steady_clock::now();
   if (motion.empty()) throw OptionError("the motion has no frames");
   if (motion.size() >= std::size_t(kMaxFrames))
@@ -122,7 +124,8 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
     frame.dims = grid.dims;
     frame.occupied = std::size_t(std::count(grid.occupied.begin(), grid.occupied.end(), std::uint8_t(1)));
     write_binvox(frame.path, grid);
-    const PoseRecord record = make_record(model, pose, long(f));
+    PoseRecord record = make_record(model, pose, long(f));
+    if (frame_rate > 0) record.time = static_cast<double>(f) / frame_rate;
     truth.write(record);
     if (f == 0) write_pose_file((dir / "init.json").string(), record);
     occupied_sum += double(frame.occupied);
@@ -146,7 +149,8 @@ SynthReport synthesize(const std::string& directory, const SynthOptions& options
   options.validate();
   const Model model = resolve_model(options.model);
   const std::vector<JointAngles> motion = make_motion(model, options);
-  SynthReport report = write_sequence(directory, model, motion, options.voxel_size, progress, options.max_voxels);
+  const double rate = options.motion_is_bvh() ? read_bvh(options.motion).frame_rate() : 0.0;
+  SynthReport report = write_sequence(directory, model, motion, options.voxel_size, progress, options.max_voxels, rate);
   report.motion = options.motion;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();  // with the motion
   return report;

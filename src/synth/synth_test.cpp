@@ -570,7 +570,14 @@ TEST(WriteSequence, BvhMotionTakesTheFirstNFrames) {
   o.voxel_size = 0.008;
   const SynthReport r = synthesize(dir.str(), o);
   EXPECT_EQ(r.frames.size(), 4u);
-  EXPECT_EQ(lines_of(dir / "truth.jsonl").size(), 4u);
+  const std::vector<PoseRecord> truth = read_poses((dir / "truth.jsonl").string());
+  ASSERT_EQ(truth.size(), 4u);
+  // "time" from the clip's Frame Time (ManipNet: 120 Hz).
+  const double rate = read_bvh(kManipNet).frame_rate();
+  for (const PoseRecord& record : truth) {
+    ASSERT_TRUE(record.time.has_value());
+    EXPECT_DOUBLE_EQ(*record.time, record.frame / rate);
+  }
   EXPECT_GT(r.min_occupied, 100u);
 }
 
