@@ -5,6 +5,7 @@
 
 #include <kcgmm/batch.hpp>
 #include <kcgmm/camera.hpp>
+#include <kcgmm/camera_files.hpp>
 #include <kcgmm/error.hpp>
 #include <kcgmm/eval.hpp>
 #include <kcgmm/initialize.hpp>
@@ -69,7 +70,7 @@ void track_sequence(const BatchSequence& s, const fs::path& dir, int threads, Se
 
   std::string frames = s.frames;
   if (!s.cameras.empty()) {
-    const std::vector<Camera> cameras = read_cameras(s.cameras);
+    const std::vector<Camera> cameras = read_camera_files(s.cameras);  // cameras.json, TOML or EasyMocap
     std::string silhouettes = s.silhouettes;
     if (!s.images.empty()) {
       silhouettes = (dir / "silhouettes").string();
