@@ -1,6 +1,7 @@
 // kcgmm pipeline: footage to poses in one command — silhouettes (HSI background
 // subtraction) → visual hull (carve) → tracking → poses, and with --truth the
 // evaluation, and with --report the HTML report.
+#include "camera_options.hpp"
 #include "commands.hpp"
 #include "footage_options.hpp"
 #include "prior_options.hpp"
@@ -34,7 +35,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PipelineArgs {
-  std::string cameras, images, background, silhouettes, init, out, truth;
+  CameraArgs cameras;
+  std::string images, background, silhouettes, init, out, truth;
   std::string model = "body", m_step = "default", relative_to = "pelvis";
   std::vector<double> bounds;
   CarveOptions carve;
@@ -63,7 +65,7 @@ void run_pipeline(PipelineArgs& a) {
   a.silhouette.validate();
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
-  const std::vector<Camera> cameras = read_cameras(a.cameras);
+  const std::vector<Camera> cameras = a.cameras.read();
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
   // From the init file now, or from the voxels once they are carved.
@@ -184,9 +186,10 @@ void add_pipeline(CLI::App& app) {
       "tracking from --init or, without it, from the voxels (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
       "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
       "relative to --relative-to); with --report OUT/report.html.");
-  cmd->add_option("--cameras", a->cameras, "cameras.json (x_cam = R x_world + t, metres)")->required();
+  add_camera_options(cmd, a->cameras);
   cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
-  add_footage_options(cmd, a->footage);
+  // --camera-map comes with the camera options (it renames the calibration's cameras to the footage's names).
+  add_footage_options(cmd, a->footage, true, false);
   cmd->add_option("--background", a->background,
                   "empty-scene images: <camera>.png; or 'median': each camera's temporal median (no plate)");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
@@ -206,6 +209,9 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
   cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
+      ->capture_default_str();
+  cmd->add_option("--fps", a->track.frame_rate,
+                  "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: unknown, no time)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
   cmd->add_flag("--report", a->report, "also write OUT/report.html");

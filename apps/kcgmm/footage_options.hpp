@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <kcgmm/camera_files.hpp>
 #include <kcgmm/footage.hpp>
 
 #include <memory>
@@ -23,8 +24,11 @@ struct FootageArgs {
 };
 
 // with_frames: also --frames N (not in `render`, whose --frames are the voxels).
-inline void add_footage_options(CLI::App* cmd, FootageArgs& args, bool with_frames = true) {
-  cmd->add_option("--camera-map", args.camera_map,
+// with_camera_map: also --camera-map (not where the camera options of
+// camera_options.hpp bring their own, which renames the calibration's cameras).
+inline void add_footage_options(CLI::App* cmd, FootageArgs& args, bool with_frames = true, bool with_camera_map = true) {
+  if (with_camera_map)
+    cmd->add_option("--camera-map", args.camera_map,
                   "calibration camera name = footage file name, e.g. int_cam01_img=cam01,int_cam02_img=cam02 "
                   "(default: the same name)");
   cmd->add_option("--frame-offset", args.frame_offsets,

@@ -36,9 +36,7 @@ struct FootageOptions {
   long frames = 0;                                 // 0: every frame; N: the first N (after the offsets)
 };
 
-// "a=b,c=d" → {a: b, c: d}. Throws OptionError naming `option` for an item
-// without '=', an empty side or a repeated key.
-std::map<std::string, std::string> parse_camera_map(const std::string& text, const std::string& option = "--camera-map");
+// --camera-map's "a=b,c=d" is parsed by parse_camera_map (camera_files.hpp).
 // "cam01=3,cam02=0" → offsets. Throws OptionError for a non-integer or negative value.
 std::map<std::string, long> parse_frame_offsets(const std::string& text, const std::string& option = "--frame-offset");
 

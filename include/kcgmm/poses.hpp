@@ -1,6 +1,6 @@
 // Poses on disk: JSON lines, one object per frame (schema "kcgmm.pose/1").
 //
-//   {"schema": "kcgmm.pose/1", "frame": 0, "model": "hand",
+//   {"schema": "kcgmm.pose/1", "frame": 0, "time": 0.0, "model": "hand",
 //    "joints":   {"name": [x, y, z], ...},                      (metres)
 //    "segments": {"name": {"center": [x, y, z], "rotation": [r00, r01, ..., r22]}, ...},
 //    // estimates only:
@@ -17,6 +17,10 @@
 //    "warnings": ["..."], "empty": false, "recovered": false, "points": 5123, "source": "frames/000000.binvox"}
 //    (a recovered frame adds "recovery": "last good pose turned 180 deg" or the like)
 //
+// "time" (seconds from the first frame of the capture, optional) is written when
+// the capture rate is known: synth from the BVH clip's frame time, track and
+// pipeline from --fps. The exports that need a rate (TRC, MOT, C3D, the
+// low-pass) read it from there or from their own --fps.
 // rotation is row-major 3×3, world from segment frame. Truth files use the same
 // schema without the diagnostics. An init file is one such object (or its first
 // line).
@@ -54,6 +58,7 @@ struct QualityRecord {
 
 struct PoseRecord {
   long frame = 0;
+  std::optional<double> time;  // seconds, when the capture rate is known
   std::string model;
   std::map<std::string, Vec3> joints;
   std::map<std::string, SegmentRecord> segments;

@@ -47,6 +47,9 @@ struct TrackOptions {
   RecoveryOptions recovery;
   std::size_t first_frame = 0;
   std::size_t max_frames = 0;  // 0: all
+  // Capture rate (Hz): track_to_file gives each record "time" = index /
+  // frame_rate (poses.hpp). 0: unknown, no time.
+  double frame_rate = 0;
   // Motion prediction for the warm start (beyond the paper, which starts each
   // frame from the last estimate): each component is moved on by
   // motion_prediction times its motion between the last two fitted frames,

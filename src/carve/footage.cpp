@@ -71,12 +71,6 @@ std::optional<fs::path> video_of(const fs::path& dir, const std::string& file, c
 
 }  // namespace
 
-std::map<std::string, std::string> parse_camera_map(const std::string& text, const std::string& option) {
-  std::map<std::string, std::string> map;
-  for (auto& [key, value] : parse_pairs(text, option)) map[key] = value;
-  return map;
-}
-
 std::map<std::string, long> parse_frame_offsets(const std::string& text, const std::string& option) {
   std::map<std::string, long> offsets;
   for (auto& [key, value] : parse_pairs(text, option)) {

@@ -1,6 +1,7 @@
 // Video in: H.264 clips written by VideoWriter read back by VideoReader, and the
 // footage of several cameras (PNG folders, videos, offsets, camera map, frame
 // counts) with its errors.
+#include <kcgmm/camera_files.hpp>
 #include <kcgmm/error.hpp>
 #include <kcgmm/footage.hpp>
 #include <kcgmm/silhouette.hpp>

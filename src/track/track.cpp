@@ -2,6 +2,8 @@
 // optionally moved on by motion prediction; every frame's quality measured.
 #include "track/recovery.hpp"
 
+#include <cmath>
+
 #include <kcgmm/error.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
@@ -20,6 +22,7 @@ std::string RecoveryOptions::validate() const {
 }
 
 std::string TrackOptions::validate() const {
+  if (!std::isfinite(frame_rate) || frame_rate < 0) return "frame rate must be > 0 Hz, or 0 for unknown";
   if (std::string why = em.validate(); !why.empty()) return why;
   if (std::string why = recovery.validate(); !why.empty()) return why;
   if (!(motion_prediction >= 0 && motion_prediction <= 2))
@@ -132,7 +135,9 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
   return track(
       model, frames, start, options,
       [&](const FrameResult& r) {
-        writer.write(make_record(model, r, static_cast<long>(r.index)));
+        PoseRecord record = make_record(model, r, static_cast<long>(r.index));
+        if (options.frame_rate > 0) record.time = static_cast<double>(r.index) / options.frame_rate;
+        writer.write(record);
         if (on_frame) on_frame(r);
       },
       progress);
