@@ -380,7 +380,7 @@ TEST(Carve, SilhouetteOfTheWrongSizeIsRejected) {
     FAIL() << "accepted a 640x480 silhouette for a 656x490 camera";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "sil/C2/000000.png");
-    EXPECT_NE(std::string(e.what()).find("silhouette is 640x480 but camera C2 (in the cameras file) is 656x490"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("silhouette is 640x480 but camera C2 is 656x490"), std::string::npos) << e.what();
   }
   masks.pop_back();
   EXPECT_THROW(carver.carve(masks), InputError);  // 2 silhouettes for 3 cameras
