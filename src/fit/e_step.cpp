@@ -32,13 +32,6 @@ class FlushDenormals {
 constexpr std::size_t kBlock = 256;    // points per inner block (fits L1)
 constexpr std::size_t kChunk = 8192;   // points per reduction unit (fixed order)
 
-// One component in the float form the inner loop needs.
-struct ComponentTerms {
-  float mx, my, mz;                       // μ relative to the frame's reference point
-  float p00, p01, p02, p11, p12, p22;     // Σ⁻¹ = R Λ⁻¹ Rᵀ (symmetric)
-  float log_norm;                         // ln π − ½ ln det(2π Σ)
-};
-
 struct Partial {
   std::vector<double> N, s, S;  // K, 3K, 6K (S upper triangle xx xy xz yy yz zz)
   double log_likelihood = 0;
@@ -162,6 +155,20 @@ void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, cons
 
 }  // namespace
 
+std::vector<ComponentTerms> component_terms(const Model& model, const Pose& pose, const Vec3& ref, double log_inlier) {
+  std::vector<ComponentTerms> comp(model.segments.size());
+  for (int i = 0; i < model.num_segments(); ++i) {
+    const auto& c = pose.components[i];
+    const Vec3& lambda = model.segments[i].lambda;
+    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    const Vec3 m = c.mu - ref;
+    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
+               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
+  }
+  return comp;
+}
+
 SufficientStatistics e_step(const Model& model, const PointSet& points, const Pose& pose, int threads,
                             const OutlierComponent& outlier) {
   const int K = model.num_segments();
@@ -172,17 +179,7 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
 
   // Reference point: the first point, so float coordinates stay small.
   const Vec3 ref(points.x[0], points.y[0], points.z[0]);
-  std::vector<ComponentTerms> comp(K);
-  const double log_inlier = outlier.log_inlier_weight();
-  for (int i = 0; i < K; ++i) {
-    const auto& c = pose.components[i];
-    const Vec3& lambda = model.segments[i].lambda;
-    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
-    const Vec3 m = c.mu - ref;
-    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
-    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
-               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
-  }
+  const std::vector<ComponentTerms> comp = component_terms(model, pose, ref, outlier.log_inlier_weight());
 
   const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
   std::vector<Partial> partial(chunks, Partial(K));

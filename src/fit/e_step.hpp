@@ -8,7 +8,21 @@
 #include <kcgmm/points.hpp>
 #include <kcgmm/pose.hpp>
 
+#include <vector>
+
 namespace kcgmm {
+
+// One component in the float form the E-step's inner loop (and the quality
+// pass, track/quality.cpp) needs.
+struct ComponentTerms {
+  float mx, my, mz;                       // μ relative to the frame's reference point
+  float p00, p01, p02, p11, p12, p22;     // Σ⁻¹ = R Λ⁻¹ Rᵀ (symmetric)
+  float log_norm;                         // ln((1 − w) π) − ½ ln det(2π Σ)
+};
+
+// Every component's terms, means relative to `ref`; log_inlier = ln(1 − w)
+// (0 without an outlier component).
+std::vector<ComponentTerms> component_terms(const Model& model, const Pose& pose, const Vec3& ref, double log_inlier);
 
 // Responsibilities α_{n,i} ∝ π_i N(y_n | μ_i, R_i Λ_i R_iᵀ), normalised over i with
 // log-sum-exp, accumulated into statistics; also the data log-likelihood.

@@ -8,6 +8,7 @@
 //  * bad input: empty frames skipped, all empty, hulls too small and too large,
 //    a model that is not a body.
 #include "io/test_scratch.hpp"
+#include "track/walk_testing.hpp"
 
 #include <kcgmm/auto_init.hpp>
 #include <kcgmm/body_synth.hpp>
@@ -90,15 +91,7 @@ class AutoInitWalk : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::ScratchDir("kcgmm_auto_init_walk");
-    BodySynthOptions synth;
-    synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
-    synth.frames = 15;
-    synth.images = false;
-    synthesize_body(dir_->file("capture"), synth);
-    CarveOptions carve;
-    carve.voxel_size = 0.02;
-    carve_sequence(read_cameras(dir_->file("capture/cameras.json")), dir_->file("capture/silhouettes"),
-                   dir_->file("frames"), std::nullopt, carve);
+    test::make_carved_walk(*dir_, 15);
     frames_ = new std::vector<PointSet>(load_all(*open_frames(dir_->file("frames"))));
     truth_ = new std::vector<PoseRecord>(read_poses(dir_->file("capture/truth.jsonl")));
   }

@@ -1,5 +1,7 @@
 // Fit quality without truth (quality.hpp): one blocked pass over the points,
 // each point's smallest Mahalanobis distance and most likely component.
+#include "fit/e_step.hpp"
+
 #include <kcgmm/error.hpp>
 #include <kcgmm/quality.hpp>
 
@@ -11,12 +13,6 @@
 namespace kcgmm {
 
 namespace {
-
-struct ComponentTerms {
-  float mx, my, mz;
-  float p00, p01, p02, p11, p12, p22;  // Σ⁻¹
-  float log_norm;                      // ln((1 − w) π) − ½ ln det(2π Σ)
-};
 
 constexpr std::size_t kBlock = 256;
 
@@ -78,19 +74,9 @@ FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& p
   const float log_outlier = q.has_outlier && report.outlier_volume > 0
                                 ? float(std::log(report.outlier_weight) - std::log(report.outlier_volume))
                                 : -std::numeric_limits<float>::infinity();
-  std::vector<ComponentTerms> comp(K);
+  const std::vector<ComponentTerms> comp = component_terms(model, pose, ref, log_inlier);
   double total_volume = 0;
-  for (int i = 0; i < K; ++i) {
-    const auto& c = pose.components[i];
-    const Vec3& lambda = model.segments[i].lambda;
-    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
-    const Vec3 m = c.mu - ref;
-    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
-    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
-               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)),
-               float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
-    total_volume += model.segments[i].shape.volume();
-  }
+  for (int i = 0; i < K; ++i) total_volume += model.segments[i].shape.volume();
 
   const float explained_q = float(kExplainedMahalanobis * kExplainedMahalanobis);
   std::vector<double> support(K, 0.0);

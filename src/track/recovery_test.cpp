@@ -3,6 +3,7 @@
 // swapped left/right, with the recovery off and on for the same start; on, the
 // track is back under 8 cm within 10 frames and the recovered frame is marked.
 #include "io/test_scratch.hpp"
+#include "track/walk_testing.hpp"
 #include "track/body_hypotheses.hpp"
 
 #include <kcgmm/body_synth.hpp>
@@ -31,15 +32,7 @@ class RecoveryWalk : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::ScratchDir("kcgmm_recovery_walk");
-    BodySynthOptions synth;
-    synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
-    synth.frames = 15;
-    synth.images = false;
-    synthesize_body(dir_->file("capture"), synth);
-    CarveOptions carve;
-    carve.voxel_size = 0.02;
-    carve_sequence(read_cameras(dir_->file("capture/cameras.json")), dir_->file("capture/silhouettes"),
-                   dir_->file("frames"), std::nullopt, carve);
+    test::make_carved_walk(*dir_, 15);
   }
   static void TearDownTestSuite() { delete dir_; }
 

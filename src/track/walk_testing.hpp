@@ -1,0 +1,28 @@
+// Test helper shared by the track/ tests that need a real body clip (private).
+#pragma once
+
+#include "io/test_scratch.hpp"
+
+#include <kcgmm/body_synth.hpp>
+#include <kcgmm/carve.hpp>
+
+#include <optional>
+
+namespace kcgmm::test {
+
+// The first `frames` frames of the Bandai walk on the MakeHuman body in the
+// synthetic 4-camera rig (no colour images), written to DIR/capture (cameras,
+// silhouettes, truth.jsonl, init.json), and carved at 2 cm into DIR/frames.
+inline void make_carved_walk(const ScratchDir& dir, int frames) {
+  BodySynthOptions synth;
+  synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
+  synth.frames = frames;
+  synth.images = false;
+  synthesize_body(dir.file("capture"), synth);
+  CarveOptions carve;
+  carve.voxel_size = 0.02;
+  carve_sequence(read_cameras(dir.file("capture/cameras.json")), dir.file("capture/silhouettes"), dir.file("frames"),
+                 std::nullopt, carve);
+}
+
+}  // namespace kcgmm::test
