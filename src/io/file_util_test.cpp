@@ -26,12 +26,7 @@ const test::ScratchDir& scratch() {
   return dir;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::slurp;
 
 TEST(WriteAtomically, RegularFileIsReplacedAndAFailedFillLeavesTheOldOne) {
   const std::string path = scratch().write("regular.txt", "old");

@@ -20,12 +20,7 @@ const test::ScratchDir& scratch() {
   return dir;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::slurp;
 
 std::string line(long frame) {
   PoseRecord r;
