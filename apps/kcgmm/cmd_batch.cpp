@@ -79,7 +79,9 @@ void run(BatchArgs& a) {
     else
       std::fprintf(stderr, "batch: [%zu/%zu] %s %s: %zu frames, %.1f frames/s%s, %.2f s\n", finished, mine,
                    s.name.c_str(), o->status == SequenceStatus::skipped ? "skipped (done before)" : "done", o->frames,
-                   o->track_seconds > 0 ? o->frames / o->track_seconds : 0.0, accuracy, o->seconds);
+                   o->track_seconds > 0 ? (o->frames - o->resumed_frames) / o->track_seconds : 0.0, accuracy, o->seconds);
+    if (o->status == SequenceStatus::done && o->resumed_frames > 0)
+      std::fprintf(stderr, "batch: %s resumed after %zu frames kept from the cut-off run\n", s.name.c_str(), o->resumed_frames);
     std::fflush(stderr);
   });
   if (!a.quiet)
@@ -96,7 +98,7 @@ void add_batch(CLI::App& app) {
       "batch",
       "Track every sequence of a manifest (CSV: name, model, frames or cameras + silhouettes or images + background,\n"
       "init, optional truth and track options; docs/batch.md) into OUT/<name>/ (poses.jsonl, eval.json with truth,\n"
-      "status.json written last). A re-run skips finished sequences and restarts cut-off ones; a failed sequence is\n"
+      "status.json written last). A re-run skips finished sequences and resumes cut-off ones; a failed sequence is\n"
       "recorded and the others go on. --shard I/N runs every N-th sequence from I (0-based: one Slurm array task).\n"
       "--merge writes OUT/summary.csv and OUT/summary.html over all shards.\n"
       "Exit: 0 all done, 1 some sequence failed (with --merge: not all done), 2 bad manifest (nothing run).");

@@ -25,9 +25,11 @@
 // eval.json (with truth), frames/ (when carved), silhouettes/ (from images),
 // log.txt (warnings), and last status.json, the completion marker
 // ("kcgmm.batch-status/1": status "done" or "failed" with the error). A re-run
-// skips every sequence whose marker says done for the same manifest row; any
-// other sequence (never started, cut off, failed, row changed) starts again
-// from its first frame. A failed sequence does not stop the others. A sequence
+// skips every sequence whose marker says done for the same manifest row; a
+// sequence cut off (no marker) resumes after its last complete frame when its
+// records check out against the run (check_resume, as `kcgmm track --resume`;
+// carving is kept when frames.done says it finished), else it starts again;
+// a failed one or a changed row starts again from scratch. A failed sequence does not stop the others. A sequence
 // runs under an exclusive flock on OUT/<name>/.lock; one whose lock another
 // process holds is reported failed ("being run by another kcgmm batch") and
 // left untouched.
@@ -89,7 +91,8 @@ struct SequenceOutcome {
   int line = 0;
   SequenceStatus status = SequenceStatus::failed;
   std::string error;        // when failed
-  std::size_t frames = 0;   // tracked
+  std::size_t frames = 0;   // in poses.jsonl
+  std::size_t resumed_frames = 0;  // of which kept from a cut-off earlier run
   double track_seconds = 0; // tracking only
   double seconds = 0;       // the whole sequence (silhouettes, carving, tracking, evaluation)
   std::optional<double> joint_mean;  // m, with truth

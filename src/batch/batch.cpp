@@ -11,6 +11,7 @@
 #include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/resume.hpp>
 #include <kcgmm/silhouette.hpp>
 
 #include <fcntl.h>
@@ -68,31 +69,68 @@ void track_sequence(const BatchSequence& s, const fs::path& dir, int threads, Se
   std::optional<std::vector<PoseRecord>> truth;
   if (!s.truth.empty()) truth = read_poses(s.truth);
 
+  // Carving (and silhouettes) are redone unless an earlier run finished them:
+  // frames.done is written after the last frame.
   std::string frames = s.frames;
   if (!s.cameras.empty()) {
-    const std::vector<Camera> cameras = read_camera_files(s.cameras);  // cameras.json, TOML or EasyMocap
-    std::string silhouettes = s.silhouettes;
-    if (!s.images.empty()) {
-      silhouettes = (dir / "silhouettes").string();
-      extract_silhouettes(s.images, s.background, silhouettes, SilhouetteOptions{});
-    }
     frames = (dir / "frames").string();
-    CarveOptions carve = s.carve;
-    carve.threads = threads;
-    carve_sequence(cameras, silhouettes, frames, s.bounds, carve);
+    const fs::path carved = dir / "frames.done";
+    if (!fs::exists(carved)) {
+      std::error_code ignored;
+      fs::remove(dir / "poses.jsonl", ignored);  // tracked on frames about to be replaced
+      fs::remove_all(dir / "frames", ignored);
+      fs::remove_all(dir / "silhouettes", ignored);
+      const std::vector<Camera> cameras = read_camera_files(s.cameras);  // cameras.json, TOML or EasyMocap
+      std::string silhouettes = s.silhouettes;
+      if (!s.images.empty()) {
+        silhouettes = (dir / "silhouettes").string();
+        extract_silhouettes(s.images, s.background, silhouettes, SilhouetteOptions{});
+      }
+      CarveOptions carve = s.carve;
+      carve.threads = threads;
+      carve_sequence(cameras, silhouettes, frames, s.bounds, carve);
+      io::write_atomically(carved.string(), [](std::ostream& out) { out << "carved\n"; });
+    }
   }
 
   const auto source = open_frames(frames, s.read);
   TrackOptions options = s.track;
   options.em.threads = threads;
   const fs::path poses = dir / "poses.jsonl";
-  std::ofstream log(dir / "log.txt");
-  const TrackSummary summary = track_to_file(start.model, *source, start.pose, options, poses.string(),
-                                             [&](const FrameResult& r) {
-                                               for (const auto& w : r.report.warnings)
-                                                 log << r.name << ": " << w << "\n";
-                                             });
-  outcome.frames = summary.frames;
+  std::ofstream log(dir / "log.txt", std::ios::app);
+  // A cut-off run continues after its last complete frame when its records
+  // check out against this run (resume.hpp, as `kcgmm track --resume`);
+  // otherwise the sequence starts again from its first frame.
+  Pose from = start.pose;
+  bool append = false;
+  std::size_t end = source->size();
+  if (options.max_frames > 0) end = std::min(end, options.first_frame + options.max_frames);
+  if (fs::exists(poses)) {
+    try {
+      const std::vector<PoseRecord> records = cut_torn_tail(poses.string());
+      if (!records.empty()) {
+        const ResumePoint point = check_resume(start.model, *source, start.pose, options, records, poses.string());
+        outcome.resumed_frames = point.done;
+        from = point.start;
+        options.max_frames = end > point.next_frame ? end - point.next_frame : 0;
+        options.first_frame = point.next_frame;
+        append = true;
+        log << "resumed after " << point.done << " frames, at frame " << point.next_frame << "\n";
+      }
+    } catch (const Error& e) {
+      log << "cannot resume, restarting: " << e.what() << "\n";
+      outcome.resumed_frames = 0;
+    }
+  }
+  TrackSummary summary;
+  if (!append || options.max_frames > 0)
+    summary = track_to_file(
+        start.model, *source, from, options, poses.string(),
+        [&](const FrameResult& r) {
+          for (const auto& w : r.report.warnings) log << r.name << ": " << w << "\n";
+        },
+        {}, append);
+  outcome.frames = outcome.resumed_frames + summary.frames;
   outcome.track_seconds = summary.seconds;
 
   if (truth) {
@@ -142,6 +180,7 @@ std::optional<SequenceOutcome> finished_before(const BatchSequence& s, const fs:
   outcome.seconds = marker->seconds;
   outcome.joint_mean = marker->joint_mean;
   outcome.lost_frames = marker->lost_frames;
+  outcome.resumed_frames = marker->resumed_frames;
   return outcome;
 }
 
@@ -168,12 +207,17 @@ SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, in
   }
   if (auto done = finished_before(s, dir)) return *done;  // finished while we waited for the lock
   on_start();
-  // Anything else starts again from the first frame: the marker goes first, so
-  // a run cut off from here on leaves no marker.
+  // Anything else runs again: the marker goes first, so a run cut off from
+  // here on leaves no marker. A failed or stale run starts from scratch; a
+  // cut-off one (no marker) keeps its carved frames and poses to resume.
   std::error_code ignored;
+  const bool had_marker = fs::exists(dir / batch::kStatusFile);
   fs::remove(dir / batch::kStatusFile, ignored);
-  for (const char* stale : {"poses.jsonl", "eval.json", "log.txt"}) fs::remove(dir / stale, ignored);
-  for (const char* stale : {"frames", "silhouettes"}) fs::remove_all(dir / stale, ignored);
+  fs::remove(dir / "eval.json", ignored);
+  if (had_marker) {
+    for (const char* stale : {"poses.jsonl", "log.txt", "frames.done"}) fs::remove(dir / stale, ignored);
+    for (const char* stale : {"frames", "silhouettes"}) fs::remove_all(dir / stale, ignored);
+  }
   try {
     track_sequence(s, dir, threads, outcome);
     outcome.status = SequenceStatus::done;
@@ -187,6 +231,7 @@ SequenceOutcome run_sequence(const BatchSequence& s, const fs::path& out_dir, in
   marker.status = outcome.status == SequenceStatus::done ? "done" : "failed";
   marker.error = outcome.error;
   marker.frames = outcome.frames;
+  marker.resumed_frames = outcome.resumed_frames;
   marker.track_seconds = outcome.track_seconds;
   marker.seconds = outcome.seconds;
   marker.joint_mean = outcome.joint_mean;

@@ -32,9 +32,11 @@ void write_status(const std::string& path, Status s) {
   j["status"] = s.status;
   j["error"] = s.error;
   j["frames"] = s.frames;
+  j["resumed_frames"] = s.resumed_frames;
   j["track_seconds"] = s.track_seconds;
   j["seconds"] = s.seconds;
-  j["fps"] = s.track_seconds > 0 ? s.frames / s.track_seconds : 0.0;
+  // Frames tracked by this run over its tracking time.
+  j["fps"] = s.track_seconds > 0 ? (s.frames - s.resumed_frames) / s.track_seconds : 0.0;
   j["joint_mean"] = s.joint_mean ? nlohmann::ordered_json(*s.joint_mean) : nlohmann::ordered_json(nullptr);
   j["lost_frames"] = s.lost_frames;
   j["threads"] = s.threads;
@@ -56,6 +58,7 @@ std::optional<Status> read_status(const std::string& path) {
     s.status = j.at("status").get<std::string>();
     s.error = j.value("error", "");
     s.frames = j.value("frames", std::size_t(0));
+    s.resumed_frames = j.value("resumed_frames", std::size_t(0));
     s.track_seconds = j.value("track_seconds", 0.0);
     s.seconds = j.value("seconds", 0.0);
     if (j.contains("joint_mean") && j["joint_mean"].is_number()) s.joint_mean = j["joint_mean"].get<double>();

@@ -23,6 +23,7 @@ struct Status {
   std::string status;  // "done" or "failed"
   std::string error;
   std::size_t frames = 0;
+  std::size_t resumed_frames = 0;  // kept from a cut-off earlier run (not timed)
   double track_seconds = 0, seconds = 0;
   std::optional<double> joint_mean;  // m
   std::size_t lost_frames = 0;

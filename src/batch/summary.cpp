@@ -74,7 +74,7 @@ SummaryRow summarise(const BatchSequence& s, const fs::path& dir) {
                                          : "";
   row.frames = marker->frames;
   row.seconds = marker->seconds;
-  if (marker->track_seconds > 0) row.fps = marker->frames / marker->track_seconds;
+  if (marker->track_seconds > 0) row.fps = (marker->frames - marker->resumed_frames) / marker->track_seconds;
   if (marker->status != "done") return row;
   if (!read_evaluation(dir / "eval.json", row) && fs::exists(poses)) {
     for (const PoseRecord& r : read_poses(poses.string()))

@@ -52,13 +52,18 @@ grep -q '"status": "done"' "$T/out/first/status.json" || fail "first not done be
 
 "$K" batch --manifest "$T/m.csv" --out "$T/out" --jobs 1 --threads 1 2> "$T/run2.txt" || fail "resume: $(cat "$T/run2.txt")"
 grep -q "first skipped (done before)" "$T/run2.txt" || fail "first not skipped: $(cat "$T/run2.txt")"
-grep -q "second done: 30 frames" "$T/run2.txt" || fail "second not redone: $(cat "$T/run2.txt")"
+grep -q "second done: 30 frames" "$T/run2.txt" || fail "second not completed: $(cat "$T/run2.txt")"
+grep -q "second resumed after $cut frames" "$T/run2.txt" || fail "second did not resume after its $cut frames: $(cat "$T/run2.txt")"
+/usr/bin/python3 -c '
+import json, sys
+frames = [json.loads(l)["frame"] for l in open(sys.argv[1])]
+assert frames == list(range(30)), frames' "$T/out/second/poses.jsonl" || fail "resumed poses are not frames 0..29 once each"
 (cd "$T/out/first" && sha256sum -c --quiet "$T/first.sha256") || fail "a finished sequence's files changed"
 [[ $(lines "$T/out/second/poses.jsonl") == 30 ]] || fail "second has $(lines "$T/out/second/poses.jsonl") pose lines, not 30"
 grep -q '"status": "done"' "$T/out/second/status.json" || fail "second not marked done"
 start=$(date +%s.%N)
 "$K" batch --manifest "$T/m.csv" --out "$T/out" -q || fail "third run"
-echo "resumed: first skipped with its $(wc -l < "$T/first.sha256") files' hashes unchanged, second restarted and done; a run with both done took $(awk "BEGIN {printf \"%.2f\", $(date +%s.%N) - $start}") s"
+echo "resumed: first skipped with its $(wc -l < "$T/first.sha256") files' hashes unchanged, second resumed after its $cut frames and done; a run with both done took $(awk "BEGIN {printf \"%.2f\", $(date +%s.%N) - $start}") s"
 
 # 2. Merge.
 "$K" batch --manifest "$T/m.csv" --out "$T/out" --merge 2> "$T/merge.txt" || fail "merge: $(cat "$T/merge.txt")"
