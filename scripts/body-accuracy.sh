@@ -11,10 +11,12 @@
 # auto-init's cost in seconds (its first frame) and the chosen hypothesis is kept
 # in DIR/<clip>/track.log.
 #
-#   bash scripts/body-accuracy.sh [--images] [--auto-init] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"] [--reuse]
+#   bash scripts/body-accuracy.sh [--images] [--auto-init] [--clips "walk run"] [--out DIR] [--track-args "--tolerance 1e-5"] [--reuse]  [--prepare-only]
 #
 # --reuse keeps a clip's synthesised and carved frames from an earlier run in DIR
 # (only tracking and evaluation run again): for comparing tracking options.
+# --prepare-only synthesises and carves (DIR/<clip>/frames, truth.jsonl) and
+# tracks nothing (scripts/chunk-accuracy.sh starts from there).
 #
 # Prints a Markdown table (cm; lost = mean joint error > 15 cm; flagged lost = the
 # frames the tracker's own rule flagged, quality.hpp) and leaves every
@@ -27,6 +29,7 @@ OUT=body-accuracy
 IMAGES=0
 REUSE=0
 AUTO=0
+PREPARE=0
 CLIPS="walk run kick cmu131 cmu01"
 TRACK_ARGS=""
 while [[ $# -gt 0 ]]; do
@@ -37,7 +40,8 @@ while [[ $# -gt 0 ]]; do
     --out) OUT="$2"; shift ;;
     --track-args) TRACK_ARGS="$2"; shift ;;
     --reuse) REUSE=1 ;;
-    *) echo "usage: $0 [--images] [--auto-init] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS] [--reuse]" >&2; exit 2 ;;
+    --prepare-only) PREPARE=1 ;;
+    *) echo "usage: $0 [--images] [--auto-init] [--clips \"walk run kick cmu131 cmu01\"] [--out DIR] [--track-args ARGS] [--reuse] [--prepare-only]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -88,6 +92,7 @@ for clip in $CLIPS; do
     "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
     "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
   fi
+  [[ $PREPARE == 1 ]] && continue
   start=$(date +%s.%N)
   # shellcheck disable=SC2086
   rm -f "$d/track.log"

@@ -19,7 +19,8 @@ if(KCGMM_BUILD_TESTS)
 endif()
 
 # kcgmm batch: killed and resumed, merged, failures recorded, bad manifests
-# refused (tests/batch); and sharded through GNU parallel when it is installed.
+# refused (tests/batch); sharded through GNU parallel when it is installed;
+# long sequences in chunks.
 if(KCGMM_BUILD_TESTS)
   add_test(NAME batch_cli_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/batch/batch_cli_test.sh $<TARGET_FILE:kcgmm-cli>
@@ -28,6 +29,10 @@ if(KCGMM_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/batch/batch_parallel_test.sh $<TARGET_FILE:kcgmm-cli>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(batch_parallel_test PROPERTIES SKIP_RETURN_CODE 77)
+  # --chunk: one sequence split across two shards and --jobs 2, stitched.
+  add_test(NAME batch_chunk_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/batch/batch_chunk_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
 # Issue 12's failing inputs, re-tried through the CLI (tests/cli).

@@ -46,11 +46,12 @@ void run(BatchArgs& a) {
     std::fprintf(stderr, "kcgmm: error: %s\n", e.what());
     throw CLI::RuntimeError(2);
   }
+  if ((a.check || a.merge) && a.options.force) throw OptionError("--force goes with tracking, not with --check or --merge");
+  const std::vector<std::string> units = batch_units(manifest, a.options);
   if (a.check) {
     std::printf("%s: %zu sequences, valid; shard %zu/%zu takes:", a.manifest.c_str(), manifest.sequences.size(),
                 a.options.shard_index, a.options.shard_count);
-    for (std::size_t i = a.options.shard_index; i < manifest.sequences.size(); i += a.options.shard_count)
-      std::printf(" %s", manifest.sequences[i].name.c_str());
+    for (const std::string& name : units) std::printf(" %s", name.c_str());
     std::printf("\n");
     return;
   }
@@ -62,18 +63,28 @@ void run(BatchArgs& a) {
     if (m.done != m.rows.size()) throw CLI::RuntimeError(1);
     return;
   }
-  std::size_t finished = 0, mine = 0;
-  for (std::size_t i = a.options.shard_index; i < manifest.sequences.size(); i += a.options.shard_count) ++mine;
+  std::size_t finished = 0;
+  const std::size_t mine = units.size();
   const BatchReport report = run_batch(manifest, a.out, a.options, [&](const BatchSequence& s, const SequenceOutcome* o) {
     if (a.quiet) return;
     if (!o) {
       std::fprintf(stderr, "batch: %s (line %d) started\n", s.name.c_str(), s.line);
       return;
     }
-    ++finished;
     char accuracy[64] = "";
     if (o->joint_mean)
       std::snprintf(accuracy, sizeof accuracy, ", mean joint error %.2f cm, %zu lost", 100 * *o->joint_mean, o->lost_frames);
+    if (o->chunks > 0) {
+      // A sequence stitched from its chunks.
+      if (o->status == SequenceStatus::failed)
+        std::fprintf(stderr, "batch: %s stitch FAILED: %s\n", s.name.c_str(), o->error.c_str());
+      else
+        std::fprintf(stderr, "batch: %s stitched from %zu chunks (%zu relabelled left/right): %zu frames%s\n",
+                     s.name.c_str(), o->chunks, o->relabelled, o->frames, accuracy);
+      std::fflush(stderr);
+      return;
+    }
+    ++finished;
     if (o->status == SequenceStatus::failed)
       std::fprintf(stderr, "batch: [%zu/%zu] %s FAILED: %s\n", finished, mine, s.name.c_str(), o->error.c_str());
     else
@@ -85,9 +96,10 @@ void run(BatchArgs& a) {
     std::fflush(stderr);
   });
   if (!a.quiet)
-    std::fprintf(stderr, "batch: shard %zu/%zu: %zu sequences, %zu done, %zu skipped, %zu failed; %zu jobs x %d threads, %.2f s -> %s\n",
-                 a.options.shard_index, a.options.shard_count, report.sequences.size(), report.done, report.skipped,
-                 report.failed, std::min(a.options.jobs, std::max<std::size_t>(1, report.sequences.size())),
+    std::fprintf(stderr, "batch: shard %zu/%zu: %zu %s, %zu done, %zu skipped, %zu failed; %zu jobs x %d threads, %.2f s -> %s\n",
+                 a.options.shard_index, a.options.shard_count, report.sequences.size(),
+                 a.options.chunk > 0 ? "chunks and sequences" : "sequences", report.done, report.skipped,
+                 report.failed, std::min(a.options.jobs, std::max<std::size_t>(1, mine)),
                  report.threads_per_job, report.seconds, a.out.c_str());
   if (report.failed > 0) throw CLI::RuntimeError(1);
 }
@@ -107,6 +119,16 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--shard", a->shard, "I/N: this run takes sequences I, I+N, I+2N, ... (0-based)")->capture_default_str();
   cmd->add_option("--jobs", a->options.jobs, "Sequences tracked side by side")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--threads", a->options.threads, "Threads in all, split between the jobs (0: all)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--force", a->options.force,
+                "Track every sequence of this shard again from its first frame, finished ones too (their earlier "
+                "outputs in OUT/<name>/ are removed first); without it a re-run skips and resumes");
+  cmd->add_option("--chunk", a->options.chunk,
+                  "Split each voxel-frame sequence longer than this into overlapping chunks tracked on their own (each "
+                  "from the automatic initialisation; chunk 0 from the init) and stitched at the overlaps; the chunks "
+                  "are what --shard and --jobs share out (0: whole sequences)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--overlap", a->options.overlap, "Frames that consecutive chunks share (below --chunk)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--merge", a->merge, "Only merge: write OUT/summary.csv and OUT/summary.html");
   cmd->add_flag("--check", a->check, "Only check the manifest and list this shard's sequences (nothing is written)");

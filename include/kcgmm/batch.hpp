@@ -10,7 +10,9 @@
 //     silhouettes   DIR/<camera>/<frame>.png masks, or
 //     images + background   colour frames and empty-scene images
 //                   (silhouettes extracted as `kcgmm silhouettes`, then carved)
-//   init        start pose for the first frame (a pose object, or joints only)
+//   init        optional: start pose for the first frame (a pose object, or
+//               joints only); empty, "auto" or no column: found from the voxels
+//               (auto_init.hpp; human body models only)
 //   truth       optional: true poses (JSON lines); the sequence is evaluated
 // and, optionally, any option of `kcgmm track` or `pipeline` by its flag name
 // without the dashes (m-step, max-iterations, tolerance, constraint-weight,
@@ -33,6 +35,20 @@
 // runs under an exclusive flock on OUT/<name>/.lock; one whose lock another
 // process holds is reported failed ("being run by another kcgmm batch") and
 // left untouched.
+//
+// Chunks (BatchOptions::chunk): a voxel-frame sequence longer than `chunk`
+// frames is split into overlapping chunks of `chunk` frames, consecutive ones
+// sharing `overlap` frames (the last one takes the remainder, up to
+// chunk + stride - 1 frames), each tracked on its own from the automatic
+// initialisation (chunk 0 from the manifest's init when it has one; the later
+// chunks from the voxels, with the segment lengths the init calibrated) into
+// OUT/<name>/chunk-KKK/ with its own marker. Chunks are the units that shards
+// and jobs share out, so one long sequence runs on many workers. The worker
+// that completes a sequence's last chunk stitches them (stitch.hpp in
+// src/batch: relabelled left/right where the overlap says a chunk faces the
+// other way, seam at the overlap frame where the chunks agree best) into
+// OUT/<name>/poses.jsonl, evaluates it and writes its status.json. Sequences
+// from cameras are not split (they are carved by the worker that tracks them).
 #pragma once
 
 #include <kcgmm/carve.hpp>
@@ -80,6 +96,12 @@ struct BatchOptions {
   std::size_t shard_index = 0, shard_count = 1;
   std::size_t jobs = 1;     // sequences tracked side by side
   int threads = 0;          // in all (0: OpenMP's default), split between the jobs
+  // Run every sequence of the shard again from its first frame, finished ones
+  // too: their earlier outputs are removed first (kcgmm batch --force).
+  bool force = false;
+  // Split each voxel-frame sequence longer than `chunk` frames into chunks
+  // overlapping by `overlap` frames (0: whole sequences; see above).
+  std::size_t chunk = 0, overlap = 10;
   std::string validate() const;
 };
 
@@ -97,10 +119,14 @@ struct SequenceOutcome {
   double seconds = 0;       // the whole sequence (silhouettes, carving, tracking, evaluation)
   std::optional<double> joint_mean;  // m, with truth
   std::size_t lost_frames = 0;       // with truth
+  std::size_t chunks = 0;            // a stitched sequence: its chunks (0: tracked whole)
+  std::size_t relabelled = 0;        // of which relabelled left <-> right at the stitch
 };
 
 struct BatchReport {
-  std::vector<SequenceOutcome> sequences;  // in manifest order, this shard's only
+  // This shard's units in manifest order (a chunk is named <name>/chunk-KKK),
+  // then the sequences this run stitched.
+  std::vector<SequenceOutcome> sequences;
   std::size_t done = 0, skipped = 0, failed = 0;
   int threads_per_job = 1;
   double seconds = 0;
@@ -109,6 +135,10 @@ struct BatchReport {
 // Called when a sequence starts running (outcome == nullptr; not for one skipped
 // as done) and when it ends (done, skipped or failed).
 using BatchCallback = std::function<void(const BatchSequence& sequence, const SequenceOutcome* outcome)>;
+
+// The names of this shard's units, in order: its sequences, a chunked one's
+// chunks as <name>/chunk-KKK (what --check lists).
+std::vector<std::string> batch_units(const Manifest& manifest, const BatchOptions& options);
 
 // Runs this shard's sequences of `manifest` into out_dir (created), `jobs` at a
 // time. Callbacks come from the worker threads, one at a time.

@@ -1,6 +1,7 @@
 // The batch manifest (batch.hpp): CSV rows checked in full before anything runs.
 #include "io/file_util.hpp"
 
+#include <kcgmm/auto_init.hpp>
 #include <kcgmm/batch.hpp>
 #include <kcgmm/error.hpp>
 #include <kcgmm/model_file.hpp>
@@ -191,7 +192,7 @@ Manifest read_manifest(const std::string& path) {
     index[c] = columns.size();
     columns.push_back(c);
   }
-  for (const char* required : {"name", "model", "init"})
+  for (const char* required : {"name", "model"})
     if (!index.count(required))
       throw InputError(path, std::string("missing column '") + required + "' (header: " + [&] {
                          std::string h;
@@ -248,7 +249,8 @@ Manifest read_manifest(const std::string& path) {
     s.silhouettes = resolve(cell("silhouettes"));
     s.images = resolve(cell("images"));
     s.background = resolve(cell("background"));
-    s.init = resolve(cell("init"));
+    // Empty or "auto": found from the voxels (auto_init.hpp).
+    if (cell("init") != "auto") s.init = resolve(cell("init"));
     s.truth = resolve(cell("truth"));
     if (s.frames.empty() == s.cameras.empty())
       fail(s.frames.empty() ? "neither frames nor cameras given" : "both frames and cameras given: choose one");
@@ -260,10 +262,14 @@ Manifest read_manifest(const std::string& path) {
       if (!s.images.empty() && s.background.empty()) fail("images need a background folder");
       if (s.images.empty() && !s.background.empty()) fail("background goes with images, not with silhouettes");
     }
-    if (s.init.empty()) fail("no init (a start pose for the first frame, or its joints only)");
+    if (s.init.empty()) {
+      std::string why;
+      if (!supports_auto_init(resolve_model(s.model), &why))
+        fail("no init, and model '" + cell("model") + "' cannot be found from the voxels (" + why + "): give an init");
+    }
     for (const std::string& column : path_columns()) {
       const std::string value = cell(column.c_str());
-      if (value.empty() || column == "frames") continue;
+      if (value.empty() || column == "frames" || (column == "init" && value == "auto")) continue;
       if (!fs::exists(resolve(value))) fail(column + " '" + resolve(value) + "' does not exist");
     }
 

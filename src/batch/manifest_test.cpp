@@ -97,9 +97,22 @@ TEST_F(ManifestTest, bad_rows_are_named) {
   EXPECT_NE(error_of("name,model,frames,cameras,init\na,hand,seq/frames,seq/init.json,seq/init.json\n")
                 .find("m.csv:2: both frames and cameras given"),
             std::string::npos);
-  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,\n").find("m.csv:2: no init"), std::string::npos);
+  // No init: found from the voxels, which a hand model cannot be.
+  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,\n").find("m.csv:2: no init, and model 'hand' cannot be"),
+            std::string::npos)
+      << error_of("name,model,frames,init\na,hand,seq/frames,\n");
   EXPECT_NE(error_of("name,model,frames,init\n\"a,hand,seq/frames,seq/init.json\n").find("m.csv:2: unterminated quoted field"),
             std::string::npos);
+}
+
+TEST_F(ManifestTest, init_may_be_left_out_for_a_body) {
+  const std::string path = dir.write("m.csv", "name,model,frames,init\na,body,seq/frames,\nb,body,seq/frames,auto\n");
+  const Manifest m = read_manifest(path);
+  ASSERT_EQ(m.sequences.size(), 2u);
+  EXPECT_EQ(m.sequences[0].init, "");
+  EXPECT_EQ(m.sequences[1].init, "");  // "auto" is no path
+  const std::string no_column = dir.write("n.csv", "name,model,frames\na,body,seq/frames\n");
+  EXPECT_EQ(read_manifest(no_column).sequences.at(0).init, "");
 }
 
 TEST(BatchOptions, shard_must_be_below_the_count) {
@@ -108,6 +121,15 @@ TEST(BatchOptions, shard_must_be_below_the_count) {
   o.shard_index = 3;
   o.shard_count = 3;
   EXPECT_NE(o.validate().find("0..2"), std::string::npos);
+}
+
+TEST(BatchOptions, overlap_must_be_below_the_chunk) {
+  BatchOptions o;
+  o.chunk = 60;
+  o.overlap = 60;
+  EXPECT_NE(o.validate().find("overlap"), std::string::npos) << o.validate();
+  o.overlap = 10;
+  EXPECT_EQ(o.validate(), "");
 }
 
 }  // namespace

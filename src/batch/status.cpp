@@ -33,6 +33,11 @@ void write_status(const std::string& path, Status s) {
   j["error"] = s.error;
   j["frames"] = s.frames;
   j["resumed_frames"] = s.resumed_frames;
+  if (!s.chunking.empty()) {
+    j["chunking"] = s.chunking;
+    j["chunks"] = s.chunks;
+    j["relabelled_chunks"] = s.relabelled;
+  }
   j["track_seconds"] = s.track_seconds;
   j["seconds"] = s.seconds;
   // Frames tracked by this run over its tracking time.
@@ -59,6 +64,9 @@ std::optional<Status> read_status(const std::string& path) {
     s.error = j.value("error", "");
     s.frames = j.value("frames", std::size_t(0));
     s.resumed_frames = j.value("resumed_frames", std::size_t(0));
+    s.chunking = j.value("chunking", "");
+    s.chunks = j.value("chunks", std::size_t(0));
+    s.relabelled = j.value("relabelled_chunks", std::size_t(0));
     s.track_seconds = j.value("track_seconds", 0.0);
     s.seconds = j.value("seconds", 0.0);
     if (j.contains("joint_mean") && j["joint_mean"].is_number()) s.joint_mean = j["joint_mean"].get<double>();

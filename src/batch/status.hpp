@@ -30,6 +30,8 @@ struct Status {
   int threads = 0;
   std::string host, finished;  // filled by write_status when empty
   std::string fingerprint;     // the manifest row it was run for
+  std::string chunking;        // "chunk=C overlap=O" when stitched from chunks, else ""
+  std::size_t chunks = 0, relabelled = 0;  // stitched: chunks, of which relabelled left/right
 };
 
 // Throws InputError(path, ...) when it cannot be written.

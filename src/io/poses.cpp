@@ -479,7 +479,9 @@ Pose pose_from_record(const Model& model, const PoseRecord& record, const std::s
       fail(file, line, why.str());
     }
     pose.components[i].mu = s.center;
-    pose.components[i].R = so3::project(s.rotation);
+    // A record the tracker wrote holds a rotation to rounding: kept bit for bit,
+    // so that a resumed run continues exactly where the cut one stopped.
+    pose.components[i].R = so3::is_rotation(s.rotation, 1e-12) ? s.rotation : so3::project(s.rotation);
   }
   double total = 0;
   if (!record.weights.empty()) {
@@ -500,7 +502,8 @@ Pose pose_from_record(const Model& model, const PoseRecord& record, const std::s
     }
     if (!(total > 0) || !std::isfinite(total)) fail(file, line, prefix + "model segments have no volume");
   }
-  for (auto& c : pose.components) c.pi /= total;
+  if (std::abs(total - 1) > 1e-12)  // the tracker's own weights sum to 1 to rounding: kept as they are
+    for (auto& c : pose.components) c.pi /= total;
   return pose;
 }
 

@@ -3,7 +3,9 @@
 # sample (silhouettes carved, body tracked from frame 0's joints, evaluated):
 #   1. killed with SIGKILL in the middle of the second sequence, then resumed:
 #      the finished sequence is skipped and its files keep their hashes, the cut
-#      one restarts and completes;
+#      one resumes after its last complete frame: the frames it had keep their
+#      bytes, it completes, and its poses equal an uninterrupted run's (apart
+#      from the seconds each frame took); --force runs a finished one again;
 #   2. --merge: summary.csv and a self-contained summary.html;
 #   3. a sequence that fails is recorded and the others go on (exit 1), with
 #      --jobs 2 giving the same poses as --jobs 1;
@@ -15,12 +17,14 @@ K=$(realpath "$1")
 S=$PWD/data/capture-sample
 T=$(mktemp -d)
 pid=
-trap '[[ -n $pid ]] && kill -9 $pid 2>/dev/null; rm -rf "$T"' EXIT
+trap '[[ -n $pid ]] && kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 lines() { [[ -f $1 ]] && wc -l < "$1" || echo 0; }
 # The poses without the fields that differ between runs: the timing, and the
 # frame's path (each run carves into its own folder).
 poses_without_time() { sed -E -e 's/"seconds": ?[^,]*,//' -e 's/"source": ?"[^"]*"//' "$1"; }
+# Only the timing removed, and the output folder $2 of the frames' paths named $3.
+poses_without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' -e "s#$2/#$3/#g" "$1"; }
 
 # The second sequence runs 200 EM iterations on every frame (tolerance 0), so
 # that it is still running when it is killed.
@@ -48,6 +52,7 @@ grep -q '"status": "done"' "$T/out/first/status.json" || fail "first not done be
 [[ ! -e $T/out/second/status.json ]] || fail "the cut sequence has a completion marker"
 # Every file of the finished sequence (poses, eval, marker, log, carved frames).
 (cd "$T/out/first" && find . -type f -print0 | sort -z | xargs -0 sha256sum) > "$T/first.sha256"
+head -n "$cut" "$T/out/second/poses.jsonl" > "$T/second-cut.jsonl"  # its complete lines (a torn one may follow)
 [[ $(wc -l < "$T/first.sha256") -gt 40 ]] || fail "expected the carved frames among first's files"
 
 "$K" batch --manifest "$T/m.csv" --out "$T/out" --jobs 1 --threads 1 2> "$T/run2.txt" || fail "resume: $(cat "$T/run2.txt")"
@@ -59,11 +64,13 @@ import json, sys
 frames = [json.loads(l)["frame"] for l in open(sys.argv[1])]
 assert frames == list(range(30)), frames' "$T/out/second/poses.jsonl" || fail "resumed poses are not frames 0..29 once each"
 (cd "$T/out/first" && sha256sum -c --quiet "$T/first.sha256") || fail "a finished sequence's files changed"
+cmp "$T/second-cut.jsonl" <(head -n "$cut" "$T/out/second/poses.jsonl") || fail "the frames tracked before the kill changed"
+grep -q "\"resumed_frames\": $cut," "$T/out/second/status.json" || fail "status.json does not say $cut resumed frames: $(cat "$T/out/second/status.json")"
 [[ $(lines "$T/out/second/poses.jsonl") == 30 ]] || fail "second has $(lines "$T/out/second/poses.jsonl") pose lines, not 30"
 grep -q '"status": "done"' "$T/out/second/status.json" || fail "second not marked done"
 start=$(date +%s.%N)
 "$K" batch --manifest "$T/m.csv" --out "$T/out" -q || fail "third run"
-echo "resumed: first skipped with its $(wc -l < "$T/first.sha256") files' hashes unchanged, second resumed after its $cut frames and done; a run with both done took $(awk "BEGIN {printf \"%.2f\", $(date +%s.%N) - $start}") s"
+echo "resumed: first skipped with its $(wc -l < "$T/first.sha256") files' hashes unchanged, second resumed after its $cut frames (their bytes unchanged) and done; a run with both done took $(awk "BEGIN {printf \"%.2f\", $(date +%s.%N) - $start}") s"
 
 # 2. Merge.
 "$K" batch --manifest "$T/m.csv" --out "$T/out" --merge 2> "$T/merge.txt" || fail "merge: $(cat "$T/merge.txt")"
@@ -86,7 +93,7 @@ PY
 
 # 3. A failing sequence is recorded, the others run; --jobs 2 gives the same poses.
 echo '{"joints": ' > "$T/broken.json"
-sed -n 1,2p "$T/m.csv" > "$T/m2.csv"
+sed -n 1,3p "$T/m.csv" > "$T/m2.csv"
 echo "broken,body,$S/cameras.json,$S/silhouettes,$T/broken.json,,8,," >> "$T/m2.csv"
 set +e
 "$K" batch --manifest "$T/m2.csv" --out "$T/out2" --jobs 2 --threads 2 2> "$T/run3.txt"
@@ -97,6 +104,10 @@ grep -q "broken FAILED: $T/broken.json" "$T/run3.txt" || fail "the failure does 
 grep -q '"status": "failed"' "$T/out2/broken/status.json" || fail "failure not recorded"
 cmp <(poses_without_time "$T/out/first/poses.jsonl") <(poses_without_time "$T/out2/first/poses.jsonl") ||
   fail "--jobs 2 gave other poses than --jobs 1"
+# out2's second ran uninterrupted: the resumed one's records are the same, every field but "seconds".
+cmp <(poses_without_seconds "$T/out/second/poses.jsonl" "$T/out" X) <(poses_without_seconds "$T/out2/second/poses.jsonl" "$T/out2" X) ||
+  fail "the resumed poses differ from an uninterrupted run's"
+echo "resumed poses equal an uninterrupted run's records apart from \"seconds\" ($(lines "$T/out2/second/poses.jsonl") frames)"
 if "$K" batch --manifest "$T/m2.csv" --out "$T/out2" --merge -q; then fail "merge with a failed sequence exited 0"; fi
 grep -q '^broken,failed,0,.*broken.json' "$T/out2/summary.csv" || fail "summary row of the failure: $(cat "$T/out2/summary.csv")"
 
@@ -113,6 +124,14 @@ exec 9>&-
 grep -q "second FAILED: being run by another kcgmm batch" "$T/run4.txt" || fail "lock: $(cat "$T/run4.txt")"
 grep -q "first done: 8 frames" "$T/run4.txt" || fail "the unlocked sequence did not run"
 [[ ! -e $T/out4/second/status.json && ! -e $T/out4/second/poses.jsonl ]] || fail "wrote into a locked sequence"
+# --force: a finished sequence runs again from its first frame.
+head -n 2 "$T/m.csv" > "$T/first.csv"
+"$K" batch --manifest "$T/first.csv" --out "$T/out4" --threads 1 2> "$T/run5.txt" || fail "rerun: $(cat "$T/run5.txt")"
+grep -q "first skipped (done before)" "$T/run5.txt" || fail "not skipped without --force: $(cat "$T/run5.txt")"
+"$K" batch --manifest "$T/first.csv" --out "$T/out4" --threads 1 --force 2> "$T/run5.txt" || fail "--force: $(cat "$T/run5.txt")"
+grep -q "first done: 8 frames" "$T/run5.txt" || fail "--force did not run the finished sequence again: $(cat "$T/run5.txt")"
+[[ $(lines "$T/out4/first/poses.jsonl") == 8 ]] || fail "--force left $(lines "$T/out4/first/poses.jsonl") pose lines"
+if "$K" batch --manifest "$T/first.csv" --out "$T/out4" --merge --force 2> "$T/err.txt"; then fail "--merge --force accepted"; fi
 
 # 5. Bad manifests: refused before anything runs, exit 2, line named.
 cp "$T/m.csv" "$T/dup.csv"
