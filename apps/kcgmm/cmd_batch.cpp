@@ -32,12 +32,15 @@ void parse_shard(const std::string& text, BatchOptions& options) {
   } catch (const std::logic_error&) {
     throw OptionError("--shard '" + text + "': expected I/N with 0 <= I < N (0-based, e.g. 0/4 .. 3/4)");
   }
-  if (const std::string why = options.validate(); !why.empty()) throw OptionError("--shard '" + text + "': " + why);
+  BatchOptions shard_only;  // the other options are checked with their own names
+  shard_only.shard_index = options.shard_index;
+  shard_only.shard_count = options.shard_count;
+  if (const std::string why = shard_only.validate(); !why.empty()) throw OptionError("--shard '" + text + "': " + why);
 }
 
 void run(BatchArgs& a) {
   parse_shard(a.shard, a.options);
-  if (const std::string why = a.options.validate(); !why.empty()) throw OptionError(why);
+  if (const std::string why = a.options.validate(); !why.empty()) throw OptionError("batch: " + why);
   Manifest manifest;
   try {
     manifest = read_manifest(a.manifest);
@@ -109,9 +112,10 @@ void add_batch(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "batch",
       "Track every sequence of a manifest (CSV: name, model, frames or cameras + silhouettes or images + background,\n"
-      "init, optional truth and track options; docs/batch.md) into OUT/<name>/ (poses.jsonl, eval.json with truth,\n"
-      "status.json written last). A re-run skips finished sequences and resumes cut-off ones; a failed sequence is\n"
-      "recorded and the others go on. --shard I/N runs every N-th sequence from I (0-based: one Slurm array task).\n"
+      "optional init (else found from the voxels) and truth, track options; docs/batch.md) into OUT/<name>/\n"
+      "(poses.jsonl, eval.json with truth, status.json written last). A re-run skips finished sequences and resumes\n"
+      "cut-off ones; a failed sequence is recorded and the others go on. --shard I/N runs every N-th sequence (or\n"
+      "chunk, with --chunk) from I (0-based: one Slurm array task).\n"
       "--merge writes OUT/summary.csv and OUT/summary.html over all shards.\n"
       "Exit: 0 all done, 1 some sequence failed (with --merge: not all done), 2 bad manifest (nothing run).");
   cmd->add_option("--manifest", a->manifest, "Manifest CSV (relative paths are relative to its folder)")->required();

@@ -8,7 +8,8 @@
 #   2. with --jobs 2 in one process: the same records (apart from "seconds");
 # and checked: --check lists the chunks, the stitched poses hold every frame
 # once, in order, their accuracy (eval.json against the truth) within 2 cm of
-# one whole run's, a re-run skips everything, a later --merge sees it done.
+# one whole run's, a re-run skips everything, a later --merge sees it done; a
+# chunk whose left and right are exchanged is relabelled at the stitch.
 # Usage: batch_chunk_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$(realpath "$1")
@@ -75,4 +76,33 @@ PY
 ! grep -q "stitched" "$T/rerun.txt" || fail "re-run stitched again: $(cat "$T/rerun.txt")"
 "$K" batch --manifest "$T/m.csv" --out "$T/sharded" --merge -q || fail "merge"
 grep -q "^sample,done,40," "$T/sharded/summary.csv" || fail "summary: $(cat "$T/sharded/summary.csv")"
+# A chunk fitted with left and right exchanged (chunk 1's records relabelled by
+# hand, as a chunk started facing the other way would label them) is relabelled
+# back at the stitch: the stitched joints are the same as before.
+/usr/bin/python3 - "$T/sharded/sample" <<'PY'
+import json, sys
+d = sys.argv[1]
+def swap(n): return "right_" + n[5:] if n.startswith("left_") else "left_" + n[6:] if n.startswith("right_") else n
+lines = []
+for line in open(f"{d}/chunk-001/poses.jsonl"):
+    r = json.loads(line)
+    for key in ("joints", "segments", "weights", "residuals"):
+        if key in r: r[key] = {swap(k): v for k, v in r[key].items()}
+    lines.append(json.dumps(r))
+open(f"{d}/chunk-001/poses.jsonl", "w").write("\n".join(lines) + "\n")
+PY
+cp "$T/sharded/sample/poses.jsonl" "$T/before.jsonl"
+rm "$T/sharded/sample/status.json"
+# shellcheck disable=SC2086
+"$K" batch --manifest "$T/m.csv" --out "$T/sharded" $C 2> "$T/swap.txt" || fail "re-stitch: $(cat "$T/swap.txt")"
+grep -q "sample stitched from 3 chunks (1 relabelled left/right)" "$T/swap.txt" || fail "not relabelled: $(cat "$T/swap.txt")"
+grep -q "chunk 1: .*relabelled left<->right" "$T/sharded/sample/log.txt" || fail "log: $(cat "$T/sharded/sample/log.txt")"
+/usr/bin/python3 - "$T/before.jsonl" "$T/sharded/sample/poses.jsonl" <<'PY' || fail "relabelled stitch differs"
+import json, sys
+a = [json.loads(l) for l in open(sys.argv[1])]
+b = [json.loads(l) for l in open(sys.argv[2])]
+assert [r["frame"] for r in b] == list(range(40))
+assert all(x["joints"] == y["joints"] for x, y in zip(a, b)), "joints changed"
+print("a chunk with left and right exchanged: relabelled at the stitch, the stitched joints unchanged")
+PY
 echo "batch --chunk: all checks passed"
