@@ -5,7 +5,8 @@
 # initialisation), tracked
 #   1. by two shards in two processes at once (what two Slurm array tasks do),
 #      the one that completes the last chunk stitching;
-#   2. with --jobs 2 in one process: the same records (apart from "seconds");
+#   2. with --jobs 2 in one process, SIGKILLed in the middle of chunk 1 and run
+#      again (the chunk resumes): the same records (apart from "seconds");
 # and checked: --check lists the chunks, the stitched poses hold every frame
 # once, in order, their accuracy (eval.json against the truth) within 2 cm of
 # one whole run's, a re-run skips everything, a later --merge sees it done; a
@@ -15,7 +16,8 @@ set -euo pipefail
 K=$(realpath "$1")
 S=$PWD/data/capture-sample
 T=$(mktemp -d)
-trap '[[ -n ${KEEP:-} ]] || rm -rf "$T"' EXIT
+pid=
+trap '[[ -n $pid ]] && kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' "$1"; }
 
@@ -42,10 +44,27 @@ cat "$T/shard0.txt" "$T/shard1.txt" | grep -c "sample stitched from 3 chunks" | 
   fail "not stitched exactly once: $(cat "$T/shard0.txt" "$T/shard1.txt")"
 grep -q '"chunking": "chunk=16 overlap=6"' "$T/sharded/sample/status.json" || fail "marker: $(cat "$T/sharded/sample/status.json")"
 
-# 2. --jobs 2 in one process: the same stitched records.
+# 2. --jobs 2 in one process, SIGKILLed in the middle of chunk 1 and run again:
+# the cut chunk resumes, and the stitched records are the same as the shards'.
+lines() { [[ -f $1 ]] && wc -l < "$1" || echo 0; }
+# shellcheck disable=SC2086
+"$K" batch --manifest "$T/m.csv" --out "$T/jobs" $C --jobs 2 --threads 2 2> "$T/jobs1.txt" &
+pid=$!
+for _ in $(seq 1200); do
+  [[ $(lines "$T/jobs/sample/chunk-001/poses.jsonl") -ge 2 ]] && break
+  kill -0 $pid 2>/dev/null || break
+  sleep 0.05
+done
+kill -9 $pid 2>/dev/null || fail "the batch ended before it could be killed: $(cat "$T/jobs1.txt")"
+wait $pid 2>/dev/null || true
+pid=
+cut=$(lines "$T/jobs/sample/chunk-001/poses.jsonl")
+[[ $cut -ge 1 && $cut -lt 16 && ! -e $T/jobs/sample/status.json ]] || fail "not killed mid-chunk ($cut frames)"
 # shellcheck disable=SC2086
 "$K" batch --manifest "$T/m.csv" --out "$T/jobs" $C --jobs 2 --threads 2 2> "$T/jobs.txt" || fail "--jobs 2: $(cat "$T/jobs.txt")"
+grep -q "sample/chunk-001 resumed after $cut frames" "$T/jobs.txt" || fail "chunk 1 did not resume after $cut frames: $(cat "$T/jobs.txt")"
 grep -q "sample stitched from 3 chunks" "$T/jobs.txt" || fail "--jobs 2 did not stitch: $(cat "$T/jobs.txt")"
+echo "--jobs 2 killed after $cut frames of chunk 1, resumed, stitched"
 cmp <(without_seconds "$T/sharded/sample/poses.jsonl") <(without_seconds "$T/jobs/sample/poses.jsonl") ||
   fail "--jobs 2 stitched other records than two shards"
 
