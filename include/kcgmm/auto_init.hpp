@@ -50,6 +50,14 @@ struct AutoInitOptions {
   double explained_weight = 1.0;    // score = F/N + weight · explained share
   double min_height = 0.9, max_height = 2.5, max_width = 3.0;  // m: what a body can be
   bool scale_lengths = true;        // false: keep the model's segment lengths
+  // Length scales tried from the height's up (× each factor: a posed body is
+  // no taller than at rest, so the height's scale is a lower bound) and width
+  // factors of the cylinders (torso, limbs), each on the `scale_candidates`
+  // best hypotheses; the best score wins (both empty: the height's scale alone).
+  std::vector<double> scale_factors = {1.0, 1.03, 1.06, 1.09, 1.12, 1.15};
+  std::vector<double> width_factors = {1.0, 1.2, 1.4, 1.6, 1.8};
+  bool keep_widths = false;         // track with the found widths (else the model's)
+  int scale_candidates = 1;
   std::string validate() const;     // empty when valid, else the reason
 };
 
@@ -69,6 +77,9 @@ struct AutoInitReport {
   double hull_height = 0;           // m, median over the motion frames
   double model_height = 0;          // m, the model's rest height before scaling
   double scale = 1;                 // segment-length scale applied
+  double width_scale = 1;           // the cylinders' width factor that fit best (applied if keep_widths)
+  struct ScaleScore { double scale, width, score, objective_per_point, explained; };
+  std::vector<ScaleScore> scale_scores;  // each scale tried and its best score
   std::size_t hypotheses = 0;       // tried
   AutoInitHypothesis chosen;        // after the front/back test
   AutoInitHypothesis flipped;       // the one facing the other way it was tested against

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace kcgmm {
 
@@ -272,11 +273,15 @@ double rest_height(const Model& model) {
 
 // The whole model scaled by s about its root's rest centre: every segment's
 // shape (lengths and widths), joint anchors and sites — a smaller or larger body
-// of the same proportions.
-Model scaled_model(const Model& model, double s) {
+// of the same proportions; `width` also widens the cylinders (torso, limbs)
+// across their axis.
+Model scaled_model(const Model& model, double s, double width = 1) {
   Model out = model;
   for (Segment& seg : out.segments) {
     seg.shape.half_extents *= s;
+    if (seg.shape.type == ShapeType::cylinder)
+      for (int a = 0; a < 3; ++a)
+        if (a != seg.shape.axis) seg.shape.half_extents[a] *= width;
     seg.lambda = seg.shape.second_moments();
   }
   for (Joint& J : out.joints) {
@@ -287,6 +292,18 @@ Model scaled_model(const Model& model, double s) {
   out.compute_rest_centers(model.rest_centers[model.root]);
   out.validate();
   return out;
+}
+
+// `pose` of model `from` carried over to `to` (the same body at another
+// scale): the same joint angles and root turn, the lowest point on the hull's floor.
+Pose replaced(const Model& from, const Model& to, const Pose& pose, const Hull& hull) {
+  Pose p = forward_kinematics(to, joint_angles(from, pose));
+  const double dz = hull.min.z() - 0.5 * hull.voxel - z_range(to, p).first;
+  for (int i = 0; i < to.num_segments(); ++i) {
+    p.components[i].mu.z() += dz;
+    p.components[i].pi = pose.components[i].pi;
+  }
+  return p;
 }
 
 std::string describe_hull(const Hull& h, std::size_t points) {
@@ -342,27 +359,59 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
 
   // Front/back: the best against the best facing the other way (or the best turned).
   search.refine_limbs(all.front(), first);
-  // The hull is the posed body, and a bent one (a runner's knees, a lean) is
-  // shorter than its rest height: rescale so that the best fit's own pose spans
-  // the first frame's hull, and re-place and refit the kept hypotheses.
-  if (options.scale_lengths) {
-    const JointAngles q = joint_angles(out.model, all.front().pose);
-    const auto [lo, hi] = z_range(model, forward_kinematics(model, q));
-    const double s = hull.height() / (hi - lo);
-    if (std::abs(s / r.scale - 1) > 0.01) {
-      r.scale = s;
-      out.model = scaled_model(model, s);
-      const double floor = hull.min.z() - 0.5 * hull.voxel;
-      for (Candidate& c : all) {
-        Pose p = forward_kinematics(out.model, joint_angles(out.model, c.pose));
-        const double dz = floor - z_range(out.model, p).first;
-        for (int i = 0; i < out.model.num_segments(); ++i) {
-          p.components[i].mu.z() += dz;
-          p.components[i].pi = c.pose.components[i].pi;
-        }
-        c.pose = std::move(p);
-        search.score(c, first, options.refine_iterations);
+  // Size: the hull's height over the model's rest height is only a first
+  // guess, for a bent body (a runner's knees, a lean) is shorter than its rest
+  // height (the run's first hulls: 1.54 m, 0.92 from the height alone, where 1.0
+  // tracks), and a carved hull is wider than the body (a voxel's width on every
+  // side, ghost volumes beside the torso), which biases a size found by the fit
+  // towards too long a body when widths follow lengths. So length and width
+  // factors are searched apart, by coordinate ascent on the score (width at the
+  // height's length, then length at that width, then width again) over the
+  // `scale_candidates` best hypotheses re-placed at each size; then every kept
+  // hypothesis is re-placed at the chosen size.
+  if (options.scale_lengths && (!options.scale_factors.empty() || !options.width_factors.empty())) {
+    const double base = r.scale;
+    const std::size_t tried = std::min<std::size_t>(all.size(), static_cast<std::size_t>(options.scale_candidates));
+    const auto evaluate = [&](double s, double w) {
+      const Model m = scaled_model(model, s, w);
+      const Search at(m, options);
+      AutoInitHypothesis top;
+      top.score = -std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < tried; ++k) {
+        Candidate c = all[k];
+        c.pose = replaced(out.model, m, c.pose, hull);
+        at.score(c, first, options.refine_iterations);
+        if (c.info.score > top.score) top = c.info;
       }
+      r.scale_scores.push_back({s, w, top.score, top.objective_per_point, top.explained});
+      return top.score;
+    };
+    double best_s = base, best_w = 1, best_score = -std::numeric_limits<double>::infinity();
+    const auto sweep = [&](bool widths) {
+      const std::vector<double>& factors = widths ? options.width_factors : options.scale_factors;
+      const double s0 = best_s, w0 = best_w;
+      for (const double f : factors) {
+        const double s = widths ? s0 : base * f, w = widths ? f : w0;
+        if (!widths && s == s0 && best_score > -std::numeric_limits<double>::infinity()) continue;
+        if (widths && w == w0 && best_score > -std::numeric_limits<double>::infinity()) continue;
+        if (const double score = evaluate(s, w); score > best_score) {
+          best_score = score;
+          best_s = s;
+          best_w = w;
+        }
+      }
+    };
+    sweep(true);
+    sweep(false);
+    sweep(true);
+    r.width_scale = best_w;
+    const double track_w = options.keep_widths ? best_w : 1.0;
+    if (best_s != r.scale || track_w != 1) {
+      const Model m = scaled_model(model, best_s, track_w);
+      for (Candidate& c : all) c.pose = replaced(out.model, m, c.pose, hull);
+      r.scale = best_s;
+      out.model = m;
+      for (Candidate& c : all) search.score(c, first, options.refine_iterations);
       std::sort(all.begin(), all.end(), by_score);
     }
   }
@@ -403,6 +452,11 @@ std::string AutoInitOptions::validate() const {
   if (motion_frames < 1) return "motion_frames must be >= 1";
   if (!(min_height > 0 && max_height > min_height && max_width > 0)) return "need 0 < min_height < max_height, max_width > 0";
   if (!std::isfinite(explained_weight)) return "explained_weight must be finite";
+  for (const double f : scale_factors)
+    if (!(f >= 0.5 && f <= 2)) return "scale_factors must be in [0.5, 2]";
+  for (const double f : width_factors)
+    if (!(f >= 0.5 && f <= 3)) return "width_factors must be in [0.5, 3]";
+  if (scale_candidates < 1) return "scale_candidates must be >= 1";
   return em.validate();
 }
 
@@ -453,15 +507,25 @@ AutoInit auto_initialize(const Model& model, const PointSet& points, const AutoI
 std::string describe(const AutoInitReport& r) {
   char s[1024];
   std::snprintf(s, sizeof s,
-                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: scaled x%.3f; "
+                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: lengths x%.3f "
+                "(widths x%.2f fit the hull best); "
                 "%zu hypotheses in %.2f s\n"
                 "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
                 "front/back over %zu frames: summed objective %.6g vs %.6g for '%s' facing %.0f deg",
-                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.hypotheses, r.seconds,
+                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.width_scale, r.hypotheses, r.seconds,
                 r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score, r.chosen.objective_per_point,
                 100 * r.chosen.explained, r.motion_frames, r.motion_objective_chosen, r.motion_objective_flipped,
                 r.flipped.name.c_str(), r.flipped.facing_deg);
-  return s;
+  std::string out = s;
+  if (!r.scale_scores.empty()) {
+    out += "\nauto-init: size by score:";
+    for (const auto& [scale, width, score, objective, explained] : r.scale_scores) {
+      std::snprintf(s, sizeof s, " x%.3f/w%.2f %.4f (%.4f + %.3f)%s", scale, width, score, objective, explained,
+                    scale == r.scale && width == r.width_scale ? " best" : "");
+      out += s;
+    }
+  }
+  return out;
 }
 
 }  // namespace kcgmm

@@ -4,6 +4,7 @@
 //    also with its hulls turned about the vertical by arbitrary angles and moved
 //    across the capture volume (truth moved alike), so nothing relies on the
 //    clip's own heading or place;
+//  * a runner whose bent knees make the hull short: sized by the fit, not the height;
 //  * the shared capture sample (another tool's capsule body), without its init;
 //  * bad input: empty frames skipped, all empty, hulls too small and too large,
 //    a model that is not a body.
@@ -115,8 +116,27 @@ TEST_F(AutoInitWalk, WalkIsFoundAndTrackedWithoutAnyInit) {
   print("MakeHuman walk, auto-init", r);
   ASSERT_EQ(r.frames.evaluated.size(), 15u);
   EXPECT_EQ(report.frame, 0u);
-  EXPECT_NEAR(report.scale, 1.0, 0.08);  // the model was derived from this body
+  EXPECT_NEAR(report.scale, 1.0, 0.04);  // the model was derived from this body
   EXPECT_LT(r.joint_error.mean, 0.07);
+  EXPECT_EQ(r.lost_frames.size(), 0u);
+}
+
+// A runner's first hulls are 1.54 m tall, for the knees are bent: the height
+// alone sizes the model to 0.92 of the body it was derived from, and that small
+// model lost the legs (12.7 cm mean, 23 of 68 frames lost over the clip). The
+// size found by the fit (lengths and widths searched apart) is the body's.
+TEST(AutoInit, BentRunnerIsSizedByTheFitNotByTheHullHeight) {
+  test::ScratchDir dir("kcgmm_auto_init_run");
+  test::make_carved_walk(dir, 10, test::kRunMotion);
+  const std::vector<PointSet> frames = load_all(*open_frames(dir.file("frames")));
+  const std::vector<PoseRecord> truth = read_poses(dir.file("capture/truth.jsonl"));
+  AutoInitReport report;
+  const EvalReport r = auto_track_eval(MovedFrames(frames), truth, &report);
+  print("MakeHuman run, auto-init", r);
+  EXPECT_LT(report.hull_height / report.model_height, 0.95);  // the case is real: the height alone is short
+  EXPECT_NEAR(report.scale, 1.0, 0.04);
+  EXPECT_FALSE(report.scale_scores.empty());
+  EXPECT_LT(r.joint_error.mean, 0.06);
   EXPECT_EQ(r.lost_frames.size(), 0u);
 }
 

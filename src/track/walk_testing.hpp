@@ -10,12 +10,16 @@
 
 namespace kcgmm::test {
 
-// The first `frames` frames of the Bandai walk on the MakeHuman body in the
-// synthetic 4-camera rig (no colour images), written to DIR/capture (cameras,
-// silhouettes, truth.jsonl, init.json), and carved at 2 cm into DIR/frames.
-inline void make_carved_walk(const ScratchDir& dir, int frames) {
+inline constexpr const char* kWalkMotion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
+inline constexpr const char* kRunMotion = "data/mocap/bandai-namco/dataset-2_run_normal_001.bvh";
+
+// The first `frames` frames of a motion (default the Bandai walk) on the
+// MakeHuman body in the synthetic 4-camera rig (no colour images), written to
+// DIR/capture (cameras, silhouettes, truth.jsonl, init.json), and carved at 2 cm
+// into DIR/frames.
+inline void make_carved_walk(const ScratchDir& dir, int frames, const char* motion = kWalkMotion) {
   BodySynthOptions synth;
-  synth.motion = "data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh";
+  synth.motion = motion;
   synth.frames = frames;
   synth.images = false;
   synthesize_body(dir.file("capture"), synth);
