@@ -24,10 +24,9 @@ double responsibilities(const Model& model, const PointSet& points, const Pose& 
   std::vector<ComponentTerms> comp(K);
   for (int i = 0; i < K; ++i) {
     const ComponentState& c = pose.components[i];
-    const Vec3& lambda = model.segments[i].lambda;
     comp[i].mu = c.mu;
-    comp[i].precision = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
-    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+    comp[i].precision = precision(model.segments[i], c);
+    const double log_det = log_det_covariance(model.segments[i]);
     comp[i].log_norm = std::log(std::max(c.pi, 1e-300)) - 0.5 * log_det;
   }
   const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(points.size());

@@ -19,6 +19,11 @@ struct Pose {
   std::vector<ComponentState> components;  // index-aligned with Model::segments
 };
 
+// Σ_i⁻¹ = R_i Λ_i⁻¹ R_iᵀ, the precision of segment i's Gaussian at its state (eq. 5).
+Mat3 precision(const Segment& segment, const ComponentState& state);
+// ln det(2π Σ_i) = ln Π Λ_i + 3 ln 2π (independent of R_i): the normaliser of eq. 5's density.
+double log_det_covariance(const Segment& segment);
+
 // The model in its rest pose, moved rigidly by (R, t): x_world = R x_model + t.
 // Mixing weights proportional to segment volumes.
 Pose rest_pose(const Model& model, const Mat3& R = Mat3::Identity(), const Vec3& t = Vec3::Zero());

@@ -159,10 +159,9 @@ std::vector<ComponentTerms> component_terms(const Model& model, const Pose& pose
   std::vector<ComponentTerms> comp(model.segments.size());
   for (int i = 0; i < model.num_segments(); ++i) {
     const auto& c = pose.components[i];
-    const Vec3& lambda = model.segments[i].lambda;
-    const Mat3 P = c.R * lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    const Mat3 P = precision(model.segments[i], c);
     const Vec3 m = c.mu - ref;
-    const double log_det = std::log(lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+    const double log_det = log_det_covariance(model.segments[i]);
     comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
                float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
   }

@@ -10,12 +10,9 @@
 // Rotations move on SO(3), R ← R exp(ω̂), so there is no gimbal lock; the
 // normal equations are assembled block by block (each residual touches one or
 // two components) and solved by block elimination along the tree (TreeSolver).
-#include "fit/joint_limits.hpp"
+#include "fit/constraints.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
-#include "model/hardy_spicer_joint.hpp"
-#include "model/revolute_joint.hpp"
-#include "model/spherical_joint.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -99,40 +96,14 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
       g.segment<3>(6 * i) += s * s * (pose.components[i].mu - anchor->components[i].mu);
     }
   }
-  for (const LimitResidual& L : joint_limit_residuals(model, pose, limit_sigma)) {
-    Eigen::Matrix<double, 1, 6> Ja = Eigen::Matrix<double, 1, 6>::Zero(), Jb = Ja;
-    Ja.rightCols<3>() = L.J_head;
-    Jb.rightCols<3>() = L.J_tail;
-    add_pair<1>(H, g, L.head, L.tail, Eigen::Matrix<double, 1, 1>(L.r), Ja, Jb);
-  }
-  if (w <= 0) return;
-  for (const Joint& J : model.joints) {
-    const auto& h = pose.components[J.head];
-    const auto& t = pose.components[J.tail];
-    {
-      const double s = std::sqrt(w) / J.sigma_position;
-      const auto Js = spherical_joint::jacobians(J, h, t);
-      Eigen::Matrix<double, 3, 6> Ja, Jb;
-      Ja << Js.J_c_mu_head, Js.J_c_omega_head;
-      Jb << Js.J_c_mu_tail, Js.J_c_omega_tail;
-      add_pair<3>(H, g, J.head, J.tail, s * spherical_joint::residual(J, h, t), s * Ja, s * Jb);
-    }
-    const double s = std::sqrt(w) / J.sigma_axis;
-    if (J.type == JointType::hardy_spicer) {
-      const auto Jh = hardy_spicer_joint::jacobians(J, h, t);
-      Eigen::Matrix<double, 1, 6> Ja = Eigen::Matrix<double, 1, 6>::Zero(), Jb = Ja;
-      Ja.rightCols<3>() = s * Jh.J_c_omega_head;
-      Jb.rightCols<3>() = s * Jh.J_c_omega_tail;
-      Eigen::Matrix<double, 1, 1> r(s * hardy_spicer_joint::residual(J, h, t));
-      add_pair<1>(H, g, J.head, J.tail, r, Ja, Jb);
-    } else if (J.type == JointType::revolute) {
-      const auto Jr = revolute_joint::jacobians(J, h, t);
-      Eigen::Matrix<double, 3, 6> Ja = Eigen::Matrix<double, 3, 6>::Zero(), Jb = Ja;
-      Ja.rightCols<3>() = s * Jr.J_c_omega_head;
-      Jb.rightCols<3>() = s * Jr.J_c_omega_tail;
-      add_pair<3>(H, g, J.head, J.tail, Vec3(s * revolute_joint::residual(J, h, t)), Ja, Jb);
-    }
-  }
+  // Each constraint (whitened) touches its head and tail. The limits go in
+  // before the joint constraints: the sums' order is part of the result.
+  auto add = [&](int, const auto& c) {
+    const auto r = c.whitened();
+    add_pair<std::decay_t<decltype(c)>::dim>(H, g, c.head(), c.tail(), r.r, r.J_head, r.J_tail);
+  };
+  for_each_constraint(model, pose, {.limit_sigma = limit_sigma}, add);
+  for_each_constraint(model, pose, {.weight = w}, add);
 }
 
 // The normal equations have the sparsity of the kinematic tree: block (i, m) is

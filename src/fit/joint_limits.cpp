@@ -1,5 +1,7 @@
 #include "fit/joint_limits.hpp"
 
+#include "fit/constraints.hpp"
+
 #include <kcgmm/kinematics.hpp>
 #include <kcgmm/rotation.hpp>
 
@@ -34,59 +36,51 @@ double range_excess(double angle, double lo, double hi) {
   return above <= below ? above : -below;
 }
 
-double joint_limit_log_prior(const Model& model, const Pose& pose, double sigma) {
-  if (!(sigma > 0)) return 0.0;
-  double total = 0;
-  for (const Joint& J : model.joints) {
-    if (J.range.empty()) continue;
-    const Mat3 R = pose.components[J.head].R.transpose() * pose.components[J.tail].R;
-    for (const double e : excesses(J, R)) total -= 0.5 * (e / sigma) * (e / sigma);
-  }
-  return total;
+std::vector<LimitConstraint> limit_terms(const Joint& J, const Mat3& R_head, const Mat3& R_tail, double sigma) {
+  std::vector<LimitConstraint> out;
+  if (!(sigma > 0) || J.range.empty()) return out;
+  const std::vector<double> e = excesses(J, R_head.transpose() * R_tail);
+  for (std::size_t k = 0; k < e.size(); ++k)
+    if (e[k] != 0.0) out.emplace_back(J, R_head, R_tail, static_cast<int>(k), e[k], sigma);
+  return out;
 }
 
-std::vector<LimitResidual> joint_limit_residuals(const Model& model, const Pose& pose, double sigma) {
-  std::vector<LimitResidual> out;
-  if (!(sigma > 0)) return out;
-  constexpr double h = 1e-6;
-  for (int j = 0; j < model.num_joints(); ++j) {
-    const Joint& J = model.joints[j];
-    if (J.range.empty()) continue;
-    const Mat3& Rh = pose.components[J.head].R;
-    const Mat3& Rt = pose.components[J.tail].R;
-    const std::vector<double> e = excesses(J, Rh.transpose() * Rt);
-    bool active = false;
-    for (const double v : e) active = active || v != 0.0;
-    if (!active) continue;
-    // Central differences: R_head exp(±h e_d) and R_tail exp(±h e_d).
-    std::vector<std::array<double, 6>> d(e.size());
-    for (int c = 0; c < 6; ++c) {
-      Vec3 w = Vec3::Zero();
-      w[c % 3] = h;
-      const Mat3 plus = c < 3 ? Mat3((Rh * so3::exp(w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(w));
-      const Mat3 minus = c < 3 ? Mat3((Rh * so3::exp(-w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(-w));
-      const std::vector<double> ep = excesses(J, plus), em = excesses(J, minus);
-      for (std::size_t k = 0; k < e.size(); ++k) {
-        // Across a wrap of the angle the difference is meaningless: treat as 0.
-        const double diff = ep[k] - em[k];
-        d[k][c] = std::abs(diff) < 1e-2 ? diff / (2 * h) : 0.0;
-      }
-    }
-    for (std::size_t k = 0; k < e.size(); ++k) {
-      if (e[k] == 0.0) continue;
-      LimitResidual r;
-      r.joint = j;
-      r.head = J.head;
-      r.tail = J.tail;
-      r.r = e[k] / sigma;
-      for (int c = 0; c < 3; ++c) {
-        r.J_head(c) = d[k][c] / sigma;
-        r.J_tail(c) = d[k][c + 3] / sigma;
-      }
-      out.push_back(r);
-    }
+ConstraintJacobians<1> LimitConstraint::jacobians() const {
+  // Central differences: R_head exp(±h e_d) and R_tail exp(±h e_d).
+  constexpr double step = 1e-6;
+  ConstraintJacobians<1> out;
+  out.mu_head.setZero();
+  out.mu_tail.setZero();
+  for (int c = 0; c < 6; ++c) {
+    Vec3 w = Vec3::Zero();
+    w[c % 3] = step;
+    const Mat3 plus = c < 3 ? Mat3((Rh * so3::exp(w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(w));
+    const Mat3 minus = c < 3 ? Mat3((Rh * so3::exp(-w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(-w));
+    // Across a wrap of the angle the difference is meaningless: treat as 0.
+    const double diff = excesses(J, plus)[k] - excesses(J, minus)[k];
+    (c < 3 ? out.omega_head : out.omega_tail)(c % 3) = std::abs(diff) < 1e-2 ? diff / (2 * step) : 0.0;
   }
   return out;
+}
+
+WhitenedResidual<1> LimitConstraint::whitened() const {
+  const ConstraintJacobians<1> Jc = jacobians();
+  WhitenedResidual<1> out;
+  out.r = ConstraintVector<1>(e / sigma_);
+  out.J_head.setZero();
+  out.J_tail.setZero();
+  for (int c = 0; c < 3; ++c) {
+    out.J_head(3 + c) = Jc.omega_head(c) / sigma_;
+    out.J_tail(3 + c) = Jc.omega_tail(c) / sigma_;
+  }
+  return out;
+}
+
+double joint_limit_log_prior(const Model& model, const Pose& pose, double sigma) {
+  double total = 0;
+  for_each_constraint(model, pose, {.weight = 0, .limit_sigma = sigma},
+                      [&](int, const auto& c) { total += c.log_density(); });
+  return total;
 }
 
 }  // namespace kcgmm

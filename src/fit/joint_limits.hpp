@@ -16,6 +16,8 @@
 // angle function (smooth wherever e_k ≠ 0).
 #pragma once
 
+#include "model/joint_constraint.hpp"
+
 #include <kcgmm/model.hpp>
 #include <kcgmm/pose.hpp>
 
@@ -25,19 +27,45 @@
 
 namespace kcgmm {
 
-struct LimitResidual {
-  int joint = -1, head = -1, tail = -1;
-  double r = 0;                           // e_k / σ_lim
-  Eigen::Matrix<double, 1, 3> J_head, J_tail;  // ∂r/∂ω_head, ∂r/∂ω_tail
+// One active limit term (e_k ≠ 0) of joint J: the constraint interface of
+// model/joint_constraint.hpp (whitened residual e_k/σ_lim, ∂/∂ω by central
+// differences, no ∂/∂μ) minus the Euler Jacobian, which the paper's M-step (the
+// only user of Euler angles) does not need: it ignores the limits.
+class LimitConstraint {
+ public:
+  static constexpr int dim = 1;
+  static constexpr bool kinematic = false;
+
+  LimitConstraint(const Joint& joint, const Mat3& R_head, const Mat3& R_tail, int angle, double excess, double sigma)
+      : J(joint), Rh(R_head), Rt(R_tail), k(angle), e(excess), sigma_(sigma) {}
+
+  int head() const { return J.head; }
+  int tail() const { return J.tail; }
+  const Joint& joint() const { return J; }
+  int angle() const { return k; }  // index into joint_angles()
+
+  ConstraintVector<1> residual() const { return ConstraintVector<1>(e); }
+  double sigma() const { return sigma_; }
+  double log_density() const { return -(0.5 * (e / sigma_) * (e / sigma_)); }  // not normalised
+  ConstraintJacobians<1> jacobians() const;  // ∂e_k/∂ω of head and tail; ∂/∂μ = 0
+  WhitenedResidual<1> whitened() const;
+
+ private:
+  const Joint& J;
+  const Mat3& Rh;
+  const Mat3& Rt;
+  int k;
+  double e, sigma_;
 };
 
 // Signed distance of `angle` outside [lo, hi] on the circle (0 inside).
 double range_excess(double angle, double lo, double hi);
 
+// The active limit terms of one joint at rotations R_head, R_tail (none when
+// sigma <= 0 or the joint has no range); fit/constraints.hpp visits them.
+std::vector<LimitConstraint> limit_terms(const Joint& J, const Mat3& R_head, const Mat3& R_tail, double sigma);
+
 // −½ Σ (e_k/σ)² over every joint angle with a range; 0 when sigma <= 0.
 double joint_limit_log_prior(const Model& model, const Pose& pose, double sigma);
-
-// The active terms (e_k ≠ 0) with their Jacobians; none when sigma <= 0.
-std::vector<LimitResidual> joint_limit_residuals(const Model& model, const Pose& pose, double sigma);
 
 }  // namespace kcgmm

@@ -2,6 +2,7 @@
 // finite differences of the prior, and the default M-step pulling a pose back
 // into range.
 #include "fit/joint_limits.hpp"
+#include "fit/constraints.hpp"
 #include "fit/e_step.hpp"
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
@@ -19,6 +20,27 @@ using namespace kcgmm;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180;
+
+// The active limit terms as for_each_constraint hands them to the M-step.
+struct LimitResidual {
+  int joint = -1, head = -1, tail = -1;
+  double r = 0;                            // e_k / σ_lim
+  Eigen::Matrix<double, 1, 3> J_head, J_tail;  // ∂r/∂ω_head, ∂r/∂ω_tail
+};
+
+std::vector<LimitResidual> joint_limit_residuals(const Model& model, const Pose& pose, double sigma) {
+  std::vector<LimitResidual> out;
+  for_each_constraint(model, pose, {.limit_sigma = sigma}, [&](int j, const auto& c) {
+    if constexpr (std::decay_t<decltype(c)>::kinematic) {
+      ADD_FAILURE() << "weight 0 visits no joint constraint";
+    } else {
+      const WhitenedResidual<1> w = c.whitened();
+      out.push_back({j, c.head(), c.tail(), w.r[0], w.J_head.template rightCols<3>(), w.J_tail.template rightCols<3>()});
+      EXPECT_EQ(w.J_head.template leftCols<3>().norm() + w.J_tail.template leftCols<3>().norm(), 0.0);  // no ∂/∂μ
+    }
+  });
+  return out;
+}
 
 TEST(JointLimits, ExcessIsZeroInsideAndTheSignedDistanceToTheNearestEndOutside) {
   EXPECT_EQ(range_excess(0.0, -1.0, 1.0), 0.0);

@@ -2,9 +2,6 @@
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
-#include "model/hardy_spicer_joint.hpp"
-#include "model/revolute_joint.hpp"
-#include "model/spherical_joint.hpp"
 #include "model/testing.hpp"
 
 #include <Eigen/Dense>
@@ -25,17 +22,6 @@ Pose perturbed_pose(const Model& m, unsigned seed, double angle = 0.3, double sh
   return p;
 }
 
-// Numerical derivative of f along a right perturbation R ← R exp(h e_k) of one component.
-template <class F>
-auto rotation_fd(const Pose& p, int comp, int k, F f) {
-  const double h = 1e-6;
-  Pose a = p, b = p;
-  a.components[comp].R = p.components[comp].R * so3::exp(h * Vec3::Unit(k));
-  b.components[comp].R = p.components[comp].R * so3::exp(-h * Vec3::Unit(k));
-  const decltype(f(p)) d = (f(a) - f(b)) / (2 * h);
-  return d;
-}
-
 template <class F>
 auto mean_fd(const Pose& p, int comp, int k, F f) {
   const double h = 1e-6;
@@ -48,45 +34,7 @@ auto mean_fd(const Pose& p, int comp, int k, F f) {
 
 }  // namespace
 
-TEST(Constraints, SphericalJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 1);
-  const Joint& J = m.joints[0];
-  const auto Jc = spherical_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) -> Vec3 { return spherical_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
-    EXPECT_LT((mean_fd(p, J.head, k, c) - Jc.J_c_mu_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((mean_fd(p, J.tail, k, c) - Jc.J_c_mu_tail.col(k)).norm(), 1e-8);
-  }
-}
-
-TEST(Constraints, HardySpicerJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 2);
-  const Joint& J = m.joints[1];
-  ASSERT_EQ(J.type, JointType::hardy_spicer);
-  const auto Jc = hardy_spicer_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) { return hardy_spicer_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(rotation_fd(p, J.head, k, c), Jc.J_c_omega_head[k], 1e-8);
-    EXPECT_NEAR(rotation_fd(p, J.tail, k, c), Jc.J_c_omega_tail[k], 1e-8);
-  }
-}
-
-TEST(Constraints, RevoluteJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 3);
-  const Joint& J = m.joints[2];
-  ASSERT_EQ(J.type, JointType::revolute);
-  const auto Jc = revolute_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) -> Vec3 { return revolute_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
-  }
-}
+// The Jacobians of each constraint type: model/joint_constraint_test.cpp.
 
 TEST(PaperMStep, EulerGradientOfObjectiveMatchesFiniteDifferences) {
   // Covers eq. 19–20 (data) and eq. 21–26 (every constraint type) at once.

@@ -1,10 +1,8 @@
 // The paper's M-step (sec. 3.2–3.3): π by eq. 12, μ by eq. 16, θ by gradient
 // ascent (eq. 17) on the gradient of eq. 18–26, all from sufficient statistics.
+#include "fit/constraints.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
-#include "model/hardy_spicer_joint.hpp"
-#include "model/revolute_joint.hpp"
-#include "model/spherical_joint.hpp"
 
 namespace kcgmm {
 
@@ -24,24 +22,14 @@ Eigen::VectorXd orientation_gradient(const Model& model, const SufficientStatist
   }
   if (w <= 0) return g;
   // Eq. 21: ∇ ln N(c; 0, Σ) = −(∂c/∂θ)ᵀ Σ⁻¹ c, per constraint (eq. 22–26).
-  for (const Joint& J : model.joints) {
-    const auto& h = pose.components[J.head];
-    const auto& t = pose.components[J.tail];
-    const double Ps = w / (J.sigma_position * J.sigma_position);
-    const Vec3 cs = spherical_joint::residual(J, h, t);
-    g.segment<3>(3 * J.head) -= spherical_joint::euler_jacobian(J.a_head, dR[J.head], +1).transpose() * (Ps * cs);
-    g.segment<3>(3 * J.tail) -= spherical_joint::euler_jacobian(J.a_tail, dR[J.tail], -1).transpose() * (Ps * cs);
-    const double Pa = w / (J.sigma_axis * J.sigma_axis);
-    if (J.type == JointType::hardy_spicer) {
-      const double ch = hardy_spicer_joint::residual(J, h, t);
-      g.segment<3>(3 * J.head) -= Pa * ch * hardy_spicer_joint::euler_jacobian(J.q_head, dR[J.head], t.R * J.q_tail).transpose();
-      g.segment<3>(3 * J.tail) -= Pa * ch * hardy_spicer_joint::euler_jacobian(J.q_tail, dR[J.tail], h.R * J.q_head).transpose();
-    } else if (J.type == JointType::revolute) {
-      const Vec3 cr = revolute_joint::residual(J, h, t);
-      g.segment<3>(3 * J.head) -= revolute_joint::euler_jacobian(J.q_head, dR[J.head], +1).transpose() * (Pa * cr);
-      g.segment<3>(3 * J.tail) -= revolute_joint::euler_jacobian(J.q_tail, dR[J.tail], -1).transpose() * (Pa * cr);
+  for_each_constraint(model, pose, {.weight = w}, [&](int, const auto& c) {
+    if constexpr (std::decay_t<decltype(c)>::kinematic) {
+      const auto E = c.euler_jacobians(dR[c.head()], dR[c.tail()]);
+      const auto Pc = (c.information() * c.residual()).eval();
+      g.segment<3>(3 * c.head()) -= E.head.transpose() * Pc;
+      g.segment<3>(3 * c.tail()) -= E.tail.transpose() * Pc;
     }
-  }
+  });
   return g;
 }
 

@@ -24,7 +24,7 @@ void assemble_mean_system(const Model& model, const SufficientStatistics& stats,
   std::vector<Mat3> diagonal(K);
   for (int i = 0; i < K; ++i) {
     const auto& c = pose.components[i];
-    const Mat3 P = c.R * model.segments[i].lambda.cwiseInverse().asDiagonal() * c.R.transpose();
+    const Mat3 P = precision(model.segments[i], c);
     diagonal[i] = stats.components[i].N * P;
     b.segment<3>(3 * i) = P * stats.components[i].s;
   }

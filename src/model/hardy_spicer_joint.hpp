@@ -1,35 +1,36 @@
 // Hardy-Spicer (universal, 2-DOF) joint constraint, eq. 3:
-//     c_h = (R_i q_ij) · (R_j q_ji),   ln P(c_h) = ln N(c_h; 0, σ_a²),
+//     c_h = (R_i q_ij) · (R_j q_ji),   ln P(c_h) = ln N(c_h; 0, σ_a²/w),
 // zero when the head's axis stays perpendicular to the tail's. Eq. 24 is damaged
 // in the text (NOTES.md); these are the direct derivatives, checked against
-// finite differences in the tests.
+// finite differences in the tests. Interface: joint_constraint.hpp.
 #pragma once
 
-#include <kcgmm/model.hpp>
-#include <kcgmm/pose.hpp>
-
-#include <array>
+#include "model/joint_constraint.hpp"
 
 namespace kcgmm::hardy_spicer_joint {
 
-inline double residual(const Joint& J, const ComponentState& head, const ComponentState& tail) {
-  return (head.R * J.q_head).dot(tail.R * J.q_tail);
-}
+class Constraint : public JointConstraint<Constraint, 1> {
+ public:
+  using JointConstraint::JointConstraint;
+  static constexpr JointType type = JointType::hardy_spicer;
 
-struct Jacobians {
-  Eigen::RowVector3d J_c_omega_head, J_c_omega_tail;
+  ConstraintVector<1> residual() const { return ConstraintVector<1>((h.R * J.q_head).dot(t.R * J.q_tail)); }
+  double sigma() const { return J.sigma_axis; }
+  ConstraintJacobians<1> jacobians() const {
+    const Vec3 u = h.R * J.q_head, v = t.R * J.q_tail;
+    return {Eigen::RowVector3d::Zero(), -(v.transpose() * h.R * so3::hat(J.q_head)), Eigen::RowVector3d::Zero(),
+            -(u.transpose() * t.R * so3::hat(J.q_tail))};
+  }
+  // ∂c_h/∂θ_k of one side: (∂R/∂θ_k q_own) · (R_other q_other).
+  EulerJacobians<1> euler_jacobians(const std::array<Mat3, 3>& dR_head, const std::array<Mat3, 3>& dR_tail) const {
+    const Vec3 u = h.R * J.q_head, v = t.R * J.q_tail;
+    EulerJacobians<1> E;
+    for (int k = 0; k < 3; ++k) {
+      E.head[k] = (dR_head[k] * J.q_head).dot(v);
+      E.tail[k] = (dR_tail[k] * J.q_tail).dot(u);
+    }
+    return E;
+  }
 };
-
-inline Jacobians jacobians(const Joint& J, const ComponentState& head, const ComponentState& tail) {
-  const Vec3 u = head.R * J.q_head, v = tail.R * J.q_tail;
-  return {-(v.transpose() * head.R * so3::hat(J.q_head)), -(u.transpose() * tail.R * so3::hat(J.q_tail))};
-}
-
-// ∂c_h/∂θ_k of one side: (∂R/∂θ_k q_own) · (R_other q_other).
-inline Eigen::RowVector3d euler_jacobian(const Vec3& q_own, const std::array<Mat3, 3>& dR, const Vec3& other_axis_world) {
-  Eigen::RowVector3d g;
-  for (int k = 0; k < 3; ++k) g[k] = (dR[k] * q_own).dot(other_axis_world);
-  return g;
-}
 
 }  // namespace kcgmm::hardy_spicer_joint

@@ -1,6 +1,16 @@
 #include <kcgmm/pose.hpp>
 
+#include <cmath>
+
 namespace kcgmm {
+
+Mat3 precision(const Segment& segment, const ComponentState& state) {
+  return state.R * segment.lambda.cwiseInverse().asDiagonal() * state.R.transpose();
+}
+
+double log_det_covariance(const Segment& segment) {
+  return std::log(segment.lambda.prod()) + 3.0 * std::log(2.0 * M_PI);
+}
 
 Pose rest_pose(const Model& model, const Mat3& R, const Vec3& t) {
   Pose pose;

@@ -73,10 +73,7 @@ std::pair<double, double> z_range(const Model& model, const Pose& pose) {
 double explained_share(const Model& model, const PointSet& p, const Pose& pose) {
   if (p.empty()) return 0;
   std::vector<Mat3> precision;
-  for (int i = 0; i < model.num_segments(); ++i) {
-    const Mat3& R = pose.components[i].R;
-    precision.push_back(R * model.segments[i].lambda.cwiseInverse().asDiagonal() * R.transpose());
-  }
+  for (int i = 0; i < model.num_segments(); ++i) precision.push_back(kcgmm::precision(model.segments[i], pose.components[i]));
   std::size_t explained = 0;
   for (std::size_t n = 0; n < p.size(); ++n) {
     const Vec3 y(p.x[n], p.y[n], p.z[n]);
