@@ -84,6 +84,11 @@ add_subdirectory(src/report)
 add_subdirectory(src/export)
 add_subdirectory(src/batch)
 add_subdirectory(apps/kcgmm)
+# The layer check (docs/architecture.md): io includes nothing above it, and the
+# check fails on a planted upward include.
+add_test(NAME layers_test COMMAND /usr/bin/python3 scripts/check-layers.py WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME layers_self_test COMMAND /usr/bin/python3 scripts/check-layers.py --self-test
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 if(KCGMM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

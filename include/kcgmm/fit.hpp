@@ -25,6 +25,7 @@
 #include <kcgmm/model.hpp>
 #include <kcgmm/points.hpp>
 #include <kcgmm/pose.hpp>
+#include <kcgmm/poses.hpp>  // JointResidual
 
 #include <string>
 #include <vector>
@@ -84,11 +85,6 @@ struct EmOptions {
 
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
-};
-
-struct JointResidual {
-  double position = 0;  // ‖c_s‖ (m)
-  double axis = 0;      // |c_h| or ‖c_r‖ (dimensionless); 0 for spherical
 };
 
 struct EmReport {

@@ -6,8 +6,10 @@
 // file; the points it returns are finite.
 #pragma once
 
-#include <kcgmm/track.hpp>
+#include <kcgmm/points.hpp>
 #include <kcgmm/voxel_grid.hpp>
+
+#include <cstddef>
 
 #include <memory>
 #include <optional>
@@ -15,6 +17,19 @@
 #include <vector>
 
 namespace kcgmm {
+
+// A sequence of frames read lazily, one at a time (memory does not grow with
+// the sequence's length).
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  virtual std::size_t size() const = 0;
+  // The frame's name for messages (usually its file path).
+  virtual std::string name(std::size_t index) const = 0;
+  // Reads frame `index`; throws InputError for a missing or malformed frame.
+  virtual PointSet load(std::size_t index) const = 0;
+};
+
 
 struct FrameReadOptions {
   // Dense-grid formats without their own geometry (.npy grids): voxel edge

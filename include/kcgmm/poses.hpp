@@ -26,9 +26,7 @@
 // line).
 #pragma once
 
-#include <kcgmm/fit.hpp>
-#include <kcgmm/quality.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/pose.hpp>
 
 #include <fstream>
 #include <map>
@@ -39,6 +37,22 @@
 namespace kcgmm {
 
 inline constexpr const char* kPoseSchema = "kcgmm.pose/1";
+
+// A joint's constraint residuals at a pose (fit.hpp's joint_residuals, EmReport).
+struct JointResidual {
+  double position = 0;  // ‖c_s‖ (m)
+  double axis = 0;      // |c_h| or ‖c_r‖ (dimensionless); 0 for spherical
+};
+
+// The Mahalanobis distance within which a point counts as explained (quality.hpp).
+inline constexpr double kExplainedMahalanobis = 3.0;
+
+// A segment's support in a frame (quality.hpp): points it is the most likely
+// component of, against the count its volume predicts.
+struct SegmentSupport {
+  double points = 0;    // points whose most likely component is this segment
+  double expected = 0;  // from its volume and the voxel size / point density
+};
 
 struct SegmentRecord {
   Vec3 center = Vec3::Zero();
@@ -80,8 +94,7 @@ struct PoseRecord {
 
 // The record of a pose: joints and sites from named_points(), every segment.
 PoseRecord make_record(const Model& model, const Pose& pose, long frame);
-// Adds the diagnostics of a tracked frame.
-PoseRecord make_record(const Model& model, const FrameResult& result, long frame);
+// (The record of a tracked frame, with its diagnostics: track.hpp.)
 
 // Pose from a record's segments (weights when present, else by volume).
 // Throws InputError(file, ...) naming a missing segment or a non-rotation.

@@ -28,13 +28,12 @@
 #pragma once
 
 #include <kcgmm/fit.hpp>
+#include <kcgmm/poses.hpp>
 
 #include <string>
 #include <vector>
 
 namespace kcgmm {
-
-inline constexpr double kExplainedMahalanobis = 3.0;
 
 struct LostRule {
   double min_explained = 0.9;
@@ -44,10 +43,7 @@ struct LostRule {
   std::string validate() const;
 };
 
-struct SegmentSupport {
-  double points = 0;    // points whose most likely component is this segment
-  double expected = 0;  // from its volume and the voxel size / point density
-};
+// kExplainedMahalanobis and SegmentSupport: poses.hpp (the poses format stores them).
 
 struct FitQuality {
   double explained = 0;

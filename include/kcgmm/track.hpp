@@ -3,6 +3,7 @@
 #pragma once
 
 #include <kcgmm/fit.hpp>
+#include <kcgmm/frames.hpp>
 #include <kcgmm/quality.hpp>
 
 #include <cstddef>
@@ -11,18 +12,6 @@
 #include <string>
 
 namespace kcgmm {
-
-// A sequence of frames read lazily, one at a time (memory does not grow with
-// the sequence's length).
-class FrameSource {
- public:
-  virtual ~FrameSource() = default;
-  virtual std::size_t size() const = 0;
-  // The frame's name for messages (usually its file path).
-  virtual std::string name(std::size_t index) const = 0;
-  // Reads frame `index`; throws InputError for a missing or malformed frame.
-  virtual PointSet load(std::size_t index) const = 0;
-};
 
 // Recovery (beyond the paper; src/track/recovery.hpp): when a frame goes bad —
 // its penalised log-likelihood per point drops more than drop_per_point below
@@ -78,6 +67,11 @@ struct FrameResult {
   std::string recovery;      // which start won it, e.g. "last good pose turned 180 deg"
   std::size_t num_points = 0;
 };
+
+// The poses-file record of a tracked frame: make_record(model, pose, frame) of
+// poses.hpp plus the frame's diagnostics (EM report, residuals, quality,
+// source, recovery).
+PoseRecord make_record(const Model& model, const FrameResult& result, long frame);
 
 struct TrackSummary {
   std::size_t frames = 0;

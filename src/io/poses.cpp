@@ -426,37 +426,6 @@ PoseRecord make_record(const Model& model, const Pose& pose, long frame) {
   return r;
 }
 
-PoseRecord make_record(const Model& model, const FrameResult& result, long frame) {
-  PoseRecord r = make_record(model, result.pose, frame);
-  const EmReport& report = result.report;
-  r.iterations = report.iterations;
-  r.converged = report.converged;
-  r.objective = report.objective;
-  r.seconds = report.seconds;
-  const std::size_t n = std::min(report.residuals.size(), model.joints.size());
-  for (std::size_t j = 0; j < n; ++j) r.residuals[model.joints[j].name] = report.residuals[j];
-  r.warnings = report.warnings;
-  r.empty = result.empty;
-  r.recovered = result.recovered;
-  r.recovery = result.recovery;
-  r.points = long(result.num_points);
-  r.source = result.name;
-  const FitQuality& fq = result.quality;
-  QualityRecord q;
-  q.explained = fq.explained;
-  q.log_likelihood_per_point = fq.log_likelihood_per_point;
-  if (fq.has_outlier) {
-    q.outlier_weight = report.outlier_weight;
-    q.outlier_share = fq.outlier_share;
-  }
-  const std::size_t k = std::min(fq.support.size(), model.segments.size());
-  for (std::size_t i = 0; i < k; ++i) q.support[model.segments[i].name] = fq.support[i];
-  q.lost = fq.lost;
-  q.lost_reason = fq.lost_reason;
-  r.quality = std::move(q);
-  return r;
-}
-
 Pose pose_from_record(const Model& model, const PoseRecord& record, const std::string& file) {
   const int line = 0;
   const std::string prefix = "frame " + std::to_string(record.frame) + ": ";
