@@ -16,7 +16,9 @@ void update_weights(const SufficientStatistics& stats, Pose& pose);
 // Eq. 16 (NOTES.md's reading): for fixed rotations, the means maximising Q solve
 //   (N_i Σ_i⁻¹ + Σ_m S_im) μ_i − Σ_m S_im μ_m = Σ_i⁻¹ s_i + Σ_m S_im (p_m − p_i),
 // S_im = w/σ_s² I₃, p_i = R_i a_im. One sparse SPD 3K×3K system with the
-// sparsity of the kinematic tree, solved by sparse LDLᵀ.
+// sparsity of the kinematic tree, solved by sparse LDLᵀ. When that fails (or
+// gives a non-finite solution) the means are kept and a warning goes to stderr,
+// once per process.
 void assemble_mean_system(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w,
                           Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b);
 void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w);

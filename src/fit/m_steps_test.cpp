@@ -7,6 +7,9 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <string>
+
 using namespace kcgmm;
 
 namespace {
@@ -80,6 +83,27 @@ TEST(PaperMStep, MeanSolveMatchesDenseReferenceAndZeroesTheGradient) {
   auto Q = [&](const Pose& q) { return m_step_objective(m, st, q, 1.0); };
   for (int i = 0; i < m.num_segments(); ++i)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean_fd(solved, i, k, Q), 0.0, 1e-3) << "segment " << i;
+}
+
+TEST(PaperMStep, AFailedMeanSolveKeepsTheMeansAndWarnsOncePerRun) {
+  const Model m = test_models::chain_model();
+  const Pose p = perturbed_pose(m, 12);
+  const PointSet pts = test_models::sample_pose(m, p, 200, 13);
+  SufficientStatistics st = e_step(m, pts, p, 1);
+  st.components[1].N = std::numeric_limits<double>::quiet_NaN();  // poisoned statistics
+  st.components[1].s.setConstant(std::numeric_limits<double>::quiet_NaN());
+  Pose a = p, b = p;
+  testing::internal::CaptureStderr();
+  solve_means(m, st, a, 1.0);
+  solve_means(m, st, b, 1.0);
+  const std::string err = testing::internal::GetCapturedStderr();
+  for (int i = 0; i < m.num_segments(); ++i) {
+    EXPECT_EQ(a.components[i].mu, p.components[i].mu);
+    EXPECT_EQ(b.components[i].mu, p.components[i].mu);
+  }
+  const std::size_t first = err.find("eq. 16");
+  ASSERT_NE(first, std::string::npos) << err;
+  EXPECT_EQ(err.find("eq. 16", first + 1), std::string::npos) << "warned twice: " << err;
 }
 
 TEST(GaussNewtonMStep, NeverLowersTheMStepObjectiveAndBeatsThePaperStep) {

@@ -2,6 +2,9 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <atomic>
+#include <cstdio>
+
 namespace kcgmm {
 
 void update_weights(const SufficientStatistics& stats, Pose& pose) {
@@ -63,9 +66,18 @@ void solve_means(const Model& model, const SufficientStatistics& stats, Pose& po
   Eigen::VectorXd b;
   assemble_mean_system(model, stats, pose, w, A, b);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-  if (solver.info() != Eigen::Success) return;  // keep the means (cannot happen for SPD A)
-  const Eigen::VectorXd mu = solver.solve(b);
-  if (!mu.allFinite()) return;
+  // A is SPD by construction; a failure means non-finite statistics or a pose
+  // far out of range. The means are kept, and said so once per run (a failing
+  // sequence would otherwise print it every iteration of every frame).
+  const bool factored = solver.info() == Eigen::Success;
+  const Eigen::VectorXd mu = factored ? Eigen::VectorXd(solver.solve(b)) : Eigen::VectorXd();
+  if (!factored || !mu.allFinite()) {
+    static std::atomic<bool> warned{false};
+    if (!warned.exchange(true))
+      std::fprintf(stderr, "kcgmm: warning: eq. 16: %s; the means were kept (reported once per run)\n",
+                   factored ? "the mean system's solution is not finite" : "the LDLT factorisation of the mean system failed");
+    return;
+  }
   for (int i = 0; i < model.num_segments(); ++i) pose.components[i].mu = mu.segment<3>(3 * i);
 }
 
