@@ -2,13 +2,13 @@
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
-#include "model/hardy_spicer_joint.hpp"
-#include "model/revolute_joint.hpp"
-#include "model/spherical_joint.hpp"
 #include "model/testing.hpp"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
 
 using namespace kcgmm;
 
@@ -25,17 +25,6 @@ Pose perturbed_pose(const Model& m, unsigned seed, double angle = 0.3, double sh
   return p;
 }
 
-// Numerical derivative of f along a right perturbation R ← R exp(h e_k) of one component.
-template <class F>
-auto rotation_fd(const Pose& p, int comp, int k, F f) {
-  const double h = 1e-6;
-  Pose a = p, b = p;
-  a.components[comp].R = p.components[comp].R * so3::exp(h * Vec3::Unit(k));
-  b.components[comp].R = p.components[comp].R * so3::exp(-h * Vec3::Unit(k));
-  const decltype(f(p)) d = (f(a) - f(b)) / (2 * h);
-  return d;
-}
-
 template <class F>
 auto mean_fd(const Pose& p, int comp, int k, F f) {
   const double h = 1e-6;
@@ -48,45 +37,7 @@ auto mean_fd(const Pose& p, int comp, int k, F f) {
 
 }  // namespace
 
-TEST(Constraints, SphericalJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 1);
-  const Joint& J = m.joints[0];
-  const auto Jc = spherical_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) -> Vec3 { return spherical_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
-    EXPECT_LT((mean_fd(p, J.head, k, c) - Jc.J_c_mu_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((mean_fd(p, J.tail, k, c) - Jc.J_c_mu_tail.col(k)).norm(), 1e-8);
-  }
-}
-
-TEST(Constraints, HardySpicerJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 2);
-  const Joint& J = m.joints[1];
-  ASSERT_EQ(J.type, JointType::hardy_spicer);
-  const auto Jc = hardy_spicer_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) { return hardy_spicer_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(rotation_fd(p, J.head, k, c), Jc.J_c_omega_head[k], 1e-8);
-    EXPECT_NEAR(rotation_fd(p, J.tail, k, c), Jc.J_c_omega_tail[k], 1e-8);
-  }
-}
-
-TEST(Constraints, RevoluteJacobiansMatchFiniteDifferences) {
-  const Model m = test_models::chain_model();
-  const Pose p = perturbed_pose(m, 3);
-  const Joint& J = m.joints[2];
-  ASSERT_EQ(J.type, JointType::revolute);
-  const auto Jc = revolute_joint::jacobians(J, p.components[J.head], p.components[J.tail]);
-  auto c = [&](const Pose& q) -> Vec3 { return revolute_joint::residual(J, q.components[J.head], q.components[J.tail]); };
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_LT((rotation_fd(p, J.head, k, c) - Jc.J_c_omega_head.col(k)).norm(), 1e-8);
-    EXPECT_LT((rotation_fd(p, J.tail, k, c) - Jc.J_c_omega_tail.col(k)).norm(), 1e-8);
-  }
-}
+// The Jacobians of each constraint type: model/joint_constraint_test.cpp.
 
 TEST(PaperMStep, EulerGradientOfObjectiveMatchesFiniteDifferences) {
   // Covers eq. 19–20 (data) and eq. 21–26 (every constraint type) at once.
@@ -132,6 +83,27 @@ TEST(PaperMStep, MeanSolveMatchesDenseReferenceAndZeroesTheGradient) {
   auto Q = [&](const Pose& q) { return m_step_objective(m, st, q, 1.0); };
   for (int i = 0; i < m.num_segments(); ++i)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean_fd(solved, i, k, Q), 0.0, 1e-3) << "segment " << i;
+}
+
+TEST(PaperMStep, AFailedMeanSolveKeepsTheMeansAndWarnsOncePerRun) {
+  const Model m = test_models::chain_model();
+  const Pose p = perturbed_pose(m, 12);
+  const PointSet pts = test_models::sample_pose(m, p, 200, 13);
+  SufficientStatistics st = e_step(m, pts, p, 1);
+  st.components[1].N = std::numeric_limits<double>::quiet_NaN();  // poisoned statistics
+  st.components[1].s.setConstant(std::numeric_limits<double>::quiet_NaN());
+  Pose a = p, b = p;
+  testing::internal::CaptureStderr();
+  solve_means(m, st, a, 1.0);
+  solve_means(m, st, b, 1.0);
+  const std::string err = testing::internal::GetCapturedStderr();
+  for (int i = 0; i < m.num_segments(); ++i) {
+    EXPECT_EQ(a.components[i].mu, p.components[i].mu);
+    EXPECT_EQ(b.components[i].mu, p.components[i].mu);
+  }
+  const std::size_t first = err.find("eq. 16");
+  ASSERT_NE(first, std::string::npos) << err;
+  EXPECT_EQ(err.find("eq. 16", first + 1), std::string::npos) << "warned twice: " << err;
 }
 
 TEST(GaussNewtonMStep, NeverLowersTheMStepObjectiveAndBeatsThePaperStep) {
