@@ -95,9 +95,8 @@ endif()
 if(KCGMM_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
-if(KCGMM_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# The fuzz targets (KCGMM_FUZZ) or, with the tests, their regression replay.
+add_subdirectory(fuzz)
 
 install(TARGETS kcgmm EXPORT kcgmmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,46 +1,103 @@
 #!/usr/bin/env bash
-# Fuzzes every reader (fuzz/README.md) with libFuzzer + ASan + UBSan for SECONDS
-# seconds each (default 600, the 10 CPU-minutes per target of issue 12), one
-# target after another, and prints one line per target: executions, coverage
-# (edges "cov" and features "ft"), corpus size, findings.
+# Fuzzes every reader (fuzz/README.md) with libFuzzer + ASan + UBSan until each
+# target has used SECONDS of CPU time in total (default 600, the 10 CPU-minutes
+# per target of issue 12), and prints one line per target: executions,
+# coverage (edges "cov" and features "ft" of its last run), CPU seconds, runs,
+# corpus size, findings (reproduced: they fail again when run alone).
 #
-#   bash scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. bash scripts/fuzz.sh 60 binvox vdb
+#   bash scripts/fuzz.sh [--minimal] [--jobs N] [--fresh] [SECONDS] [TARGET...]
+#   e.g. nice -n 19 bash scripts/fuzz.sh --minimal --jobs 2 600
 #
-# Builds in build-fuzz/ with clang 14 (scripts/install-deps.sh --fuzz).
+# CPU time, not wall time: under `nice -n 19` on a busy machine a target gets
+# only idle CPU and its runs take longer on the clock. Totals accumulate across
+# calls (build-fuzz/totals/<target>): a call continues the last; --fresh starts
+# again. --jobs N fuzzes N targets at once (default 1).
+#
+# Default build: CMake in build-fuzz/ with clang 14 (scripts/install-deps.sh
+# --fuzz), the whole library instrumented (an hour on a loaded machine).
+# --minimal instead builds each target from only the library sources it needs
+# (listed below), straight with clang++ (through ccache when there), each
+# source compiled once and shared: minutes. Same sanitizers, limits and report.
+#
 # Seeds: real files of data/ and models/, and frames of every format made from
-# a synthetic hand frame (kcgmm synth, converted as docs/input-formats.md does).
-# Limits: -rss_limit_mb=2048 and -malloc_limit_mb=1024, so a memory bomb is a
-# finding; -timeout=10 s per input. Findings land in build-fuzz/findings/<target>/;
-# keep each as a regression test (fuzz/regressions/<target>/, run by CTest's
-# fuzz_regression_test).
-#
-#   bash scripts/fuzz.sh --minimal SECONDS TARGET...
-#
-# builds each target from only the library sources it needs (listed below;
-# binvox and bvh), straight with clang++, no CMake: minutes instead of an hour
-# on a loaded machine. Same sanitizers, limits and report.
+# a synthetic hand frame (kcgmm synth, converted as docs/input-formats.md does),
+# calibrations and manifests (scripts/fuzz_seeds.py). Limits: -rss_limit_mb=2048
+# and -malloc_limit_mb=1024, so a memory bomb is a finding; -timeout=10 s per
+# input. Findings land in build-fuzz/findings/<target>/; keep each as a
+# regression test in fuzz/regressions/<target>/ (CTest's fuzz_regression_test
+# replays them through the same target code).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-minimal=0
-if [[ "${1:-}" == "--minimal" ]]; then minimal=1; shift; fi
+minimal=0 jobs=1 fresh=0
+while [[ "${1:-}" == --* ]]; do
+  case $1 in
+    --minimal) minimal=1; shift ;;
+    --jobs) jobs=$2; shift 2 ;;
+    --fresh) fresh=1; shift ;;
+    *) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
 seconds=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(binvox npy ply xyz csv vdb bvh model cameras png poses)
+[ ${#targets[@]} -gt 0 ] || targets=(binvox npy ply xyz csv vdb bvh model cameras png poses toml easymocap manifest)
 if [ "$(id -u)" = 0 ]; then bash scripts/install-deps.sh --fuzz; fi
 B=build-fuzz
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1"
 if (( minimal )); then
+  # Each library source compiled once into $B/obj (through ccache when there),
+  # shared by the targets; each target linked from the objects it needs.
+  io="src/io/file_util.cpp"
+  frames="src/io/frames.cpp src/io/frame_readers.cpp src/io/binvox.cpp src/io/npy.cpp src/io/ply.cpp src/io/point_text.cpp src/io/vdb.cpp src/io/points.cpp $io"
+  model="src/model/model_file.cpp src/model/model.cpp src/model/shape.cpp src/model/kinematics.cpp src/model/rotation.cpp src/model/pose.cpp $io"
+  cameras="src/carve/camera.cpp src/carve/camera_files.cpp src/carve/camera_toml.cpp src/carve/camera_easymocap.cpp src/model/rotation.cpp $io"
   declare -A sources=(
-    [binvox]="src/io/binvox.cpp src/io/file_util.cpp src/io/points.cpp"
-    [bvh]="src/mocap/bvh_reader.cpp src/mocap/bvh_kinematics.cpp src/mocap/bvh_skeleton.cpp src/io/file_util.cpp src/model/rotation.cpp"
+    [binvox]="src/io/binvox.cpp src/io/points.cpp $io"
+    [npy]="$frames" [ply]="$frames" [xyz]="$frames" [csv]="$frames" [vdb]="$frames"
+    [bvh]="src/mocap/bvh_reader.cpp src/mocap/bvh_kinematics.cpp src/mocap/bvh_skeleton.cpp src/model/rotation.cpp $io"
+    [model]="$model"
+    [cameras]="$cameras"
+    [png]="src/carve/png.cpp $io"
+    [poses]="src/io/poses.cpp $model"
+    [toml]="$cameras"
+    [easymocap]="$cameras"
+    # read_manifest validates each row's track and carve options: the tracker's
+    # sources come with them (never run by the target).
+    [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp
+                src/fit/gauss_newton_m_step.cpp src/fit/joint_limits.cpp src/fit/outlier.cpp src/fit/paper_m_step.cpp
+                src/fit/prior.cpp src/fit/solve_means.cpp src/track/body_hypotheses.cpp src/track/quality.cpp
+                src/track/recovery.cpp src/track/track.cpp src/io/poses.cpp $frames $model $cameras"
   )
-  mkdir -p $B/fuzz
-  for t in "${targets[@]}"; do
-    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t (binvox, bvh)" >&2; exit 1; }
+  libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core -fopenmp=libomp"
+  defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'"
+  includes="-Iinclude -Isrc -I/usr/include/eigen3 -I/usr/include/opencv4"
+  cc="clang++-14"; command -v ccache > /dev/null && cc="ccache clang++-14"
+  mkdir -p $B/fuzz $B/obj
+  # One target, built inside its fuzzing job (so one target's build overlaps
+  # another's fuzzing); objects written under a temporary name and renamed, as
+  # two jobs may compile the same shared source at once.
+  build_one() {
+    local t=$1 s o main ext objects=()
+    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t" >&2; return 1; }
+    for s in $(tr -s ' \n' '\n\n' <<<"${sources[$t]}" | sort -u); do
+      o=$B/obj/$(tr / _ <<<"${s%.cpp}").o
+      # Always recompiled through ccache (a hit when unchanged); without ccache
+      # only when missing or older than its source or a header.
+      if [[ $cc == ccache* || ! -f $o || -n $(find "$s" include src -newer "$o" -name '*.[ch]pp' -print -quit) ]]; then
+        # shellcheck disable=SC2086
+        eval $cc -std=c++20 $flags $defines $includes -c "$s" -o "$o.$BASHPID.tmp" && mv -f "$o.$BASHPID.tmp" "$o" || return 1
+      fi
+      objects+=("$o")
+    done
+    main=fuzz/fuzz_$t.cpp ext=""
+    if [ ! -f "$main" ]; then main=fuzz/frame_target.cpp ext="-DKCGMM_FUZZ_EXTENSION='\".$t\"'"; fi
     # shellcheck disable=SC2086
-    clang++-14 -std=c++20 $flags -fsanitize=fuzzer -Iinclude -Isrc -I/usr/include/eigen3 \
-      fuzz/fuzz_$t.cpp ${sources[$t]} -o $B/fuzz/fuzz_$t
+    eval $cc -std=c++20 $flags $ext $includes -c "$main" -o $B/obj/fuzz_$t.o || return 1
+    # shellcheck disable=SC2086
+    clang++-14 -fsanitize=fuzzer,address,undefined $B/obj/fuzz_$t.o "${objects[@]}" $libs -o $B/fuzz/fuzz_$t
+  }
+  for t in "${targets[@]}"; do
+    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t" >&2; exit 1; }
   done
 else
   cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
@@ -56,7 +113,8 @@ if [ ! -d $seeds ]; then
   K=build/bin/kcgmm
   [ -x $K ] || { echo "fuzz.sh: needs the normal build's $K for the seed frames (bash scripts/build.sh)" >&2; exit 1; }
   $K synth hand --out $seeds/hand --frames 2 --voxel 0.008 -q
-  /usr/bin/python3 scripts/fuzz_seeds.py $seeds/hand/frames/000000.binvox $seeds
+  /usr/bin/python3 scripts/fuzz_seeds.py $seeds/hand/frames/000000.binvox data/capture-sample/cameras.json $seeds
+  cp data/real-footage/*.toml $seeds/toml/
   mkdir -p $seeds/binvox $seeds/bvh $seeds/model $seeds/cameras $seeds/png $seeds/poses
   cp $seeds/hand/frames/*.binvox $seeds/binvox/
   cp data/mocap/*/*.bvh $seeds/bvh/ 2>/dev/null || true
@@ -69,21 +127,84 @@ if [ ! -d $seeds ]; then
   cp $seeds/hand/init.json data/capture-sample/init_joints.json $seeds/poses/
 fi
 
+if (( fresh )); then
+  for t in "${targets[@]}"; do rm -rf $B/corpus/$t $B/findings/$t $B/totals/$t; done
+fi
 mkdir -p $B/corpus $B/findings
-printf '%-8s %10s %8s %8s %7s %s\n' target execs cov ft corpus findings
-for t in "${targets[@]}"; do
-  mkdir -p $B/corpus/$t $B/findings/$t
-  log=$B/fuzz_$t.log
-  ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-  LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
-    $B/fuzz/fuzz_$t $B/corpus/$t $seeds/$t -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-      -timeout=10 -max_len=1048576 -artifact_prefix=$B/findings/$t/ -print_final_stats=1 > "$log" 2>&1 || true
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
-  last=$(grep -E '^#[0-9]+' "$log" | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' <<<"$last" | grep -o '[0-9]*' || echo ?)
-  ft=$(grep -o 'ft: [0-9]*' <<<"$last" | grep -o '[0-9]*' || echo ?)
+# One target: libFuzzer runs on its corpus, each for the CPU time still missing
+# (at least 30 s, at most 120 s, so progress is saved often; wall time >= CPU
+# time, so a run never overshoots by much; under `nice` or on a loaded machine
+# it takes longer on the clock), until the target's total reaches SECONDS of
+# CPU (user + sys of the fuzzer and the children it forks, /usr/bin/time).
+# Totals (CPU s, executions, runs, last cov and ft) accumulate across calls in
+# $B/totals/<target>: a second call continues where the first stopped, and
+# `--fresh` starts again (corpora, findings and totals removed).
+fuzz_one() {
+  local t=$1 log=$B/fuzz_$1.log cpu=0 execs=0 runs=0 cov='?' ft='?'
+  if (( minimal )); then
+    build_one "$t" > $B/build_$t.log 2>&1 || { echo "fuzz.sh: building fuzz_$t failed: $B/build_$t.log" >&2; return 1; }
+  fi
+  mkdir -p $B/corpus/$t $B/findings/$t $B/totals
+  [ -f $B/totals/$t ] && read -r cpu execs runs cov ft < $B/totals/$t
+  : > "$log"
+  while (( cpu < seconds )); do
+    local chunk=$((seconds - cpu)) run_cpu last
+    (( chunk < 30 )) && chunk=30
+    (( chunk > 120 )) && chunk=120
+    ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+    LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
+      /usr/bin/time -f 'cpu_seconds %U %S' -o "$log.time" \
+      $B/fuzz/fuzz_$t $B/corpus/$t $seeds/$t -max_total_time=$chunk -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+        -timeout=10 -max_len=1048576 -artifact_prefix=$B/findings/$t/ -print_final_stats=1 > "$log.run" 2>&1 || true
+    cat "$log.run" >> "$log"
+    run_cpu=$(awk '/^cpu_seconds/ {printf "%d", $2 + $3 + 0.5}' "$log.time")
+    runs=$((runs + 1))
+    cpu=$((cpu + run_cpu))
+    # The fuzzer's own final statistics are the run's last (the VDB reader's
+    # forked child may print some before).
+    execs=$((execs + $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log.run" | tail -1 | grep -o '[0-9]*$' || echo 0)))
+    last=$(grep -E '^#[0-9]+' "$log.run" | tail -1 || true)
+    if [[ $last == *cov:* ]]; then
+      cov=$(grep -o 'cov: [0-9]*' <<<"$last" | grep -o '[0-9]*')
+      ft=$(grep -o 'ft: [0-9]*' <<<"$last" | grep -o '[0-9]*')
+    fi
+    echo "$cpu $execs $runs $cov $ft" > $B/totals/$t
+    # A run that stopped on a finding restarts (the finding is kept); one that
+    # stopped at once for another reason would loop: give up.
+    if ! grep -q 'stat::number_of_executed_units' "$log.run" && (( run_cpu < 2 )); then
+      echo "fuzz.sh: fuzz_$t stopped at once: $log" >&2
+      break
+    fi
+  done
+  rm -f "$log.time" "$log.run"
+  # A finding counts when it reproduces: run alone, the input fails again. One
+  # that does not (an oom- artifact of the VDB reader's forked child, which
+  # inherits libFuzzer's malloc hook: frame_target.cpp; a timeout of a loaded
+  # machine) goes to not-reproduced/.
+  local a scratch
+  scratch=$(mktemp -d)
+  for a in $B/findings/$t/*-*; do
+    [ -f "$a" ] || continue
+    if ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
+        $B/fuzz/fuzz_$t "$a" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 \
+        -artifact_prefix="$scratch/" > /dev/null 2>&1; then
+      mkdir -p $B/findings/$t/not-reproduced && mv "$a" $B/findings/$t/not-reproduced/
+    fi
+  done
+  rm -rf "$scratch"
+  local corpus findings
   corpus=$(ls $B/corpus/$t | wc -l)
-  findings=$(ls $B/findings/$t | wc -l)
-  printf '%-8s %10s %8s %8s %7s %s\n' "$t" "$execs" "$cov" "$ft" "$corpus" "$findings"
+  findings=$(find $B/findings/$t -maxdepth 1 -type f | wc -l)
+  printf '%-10s %10s %7s %7s %8s %5s %7s %s\n' "$t" "$execs" "$cov" "$ft" "$cpu" "$runs" "$corpus" "$findings" > $B/fuzz_$t.summary
+  cat $B/fuzz_$t.summary
+}
+
+printf '%-10s %10s %7s %7s %8s %5s %7s %s\n' target execs cov ft cpu_s runs corpus findings
+running=0
+for t in "${targets[@]}"; do
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if (( running >= jobs )); then wait -n || true; running=$((running - 1)); fi
 done
-echo "logs: $B/fuzz_<target>.log; findings: $B/findings/<target>/ (crash-*, leak-*, oom-*, timeout-*)"
+wait
+echo "logs: $B/fuzz_<target>.log; findings: $B/findings/<target>/ (crash-*, leak-*, oom-*, timeout-*, slow-unit-*)"

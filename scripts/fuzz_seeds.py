@@ -1,12 +1,17 @@
-"""Seed frames for scripts/fuzz.sh: one real binvox frame (kcgmm synth) written
-in every other frame format, as docs/input-formats.md's examples do.
+"""Seeds for scripts/fuzz.sh: one real binvox frame (kcgmm synth) written in
+every other frame format, as docs/input-formats.md's examples do; a real
+cameras.json written as a TOML calibration and as EasyMocap intri.yml/extri.yml
+(one input, split at "---extri---" as fuzz/fuzz_easymocap.cpp does); batch
+manifests naming the files fuzz/fuzz_manifest.cpp lays out.
 
-    /usr/bin/python3 scripts/fuzz_seeds.py FRAME.binvox SEEDS_DIR
+    /usr/bin/python3 scripts/fuzz_seeds.py FRAME.binvox CAMERAS.json SEEDS_DIR
 """
+import json
 import os
 import sys
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 def read_binvox(path):
@@ -32,8 +37,47 @@ def read_binvox(path):
     return grid.transpose(0, 2, 1), voxel, translate, points.astype(np.float32)
 
 
+def opencv_matrix(key, rows, cols, values):
+    data = ", ".join(repr(float(v)) for v in np.ravel(values))
+    return f"{key}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n   data: [ {data} ]\n"
+
+
+def calibrations(cameras_json, out):
+    cameras = json.load(open(cameras_json))["cameras"]
+    for d in ("toml", "easymocap", "manifest"):
+        os.makedirs(os.path.join(out, d), exist_ok=True)
+    toml = []
+    intri = ["%YAML:1.0\n---\nnames:\n"] + [f'   - "{c["name"]}"\n' for c in cameras]
+    extri = list(intri)
+    for c in cameras:
+        K, R, t, dist = np.array(c["K"]), np.array(c["R"]), np.array(c["t"]), c.get("dist", [0, 0, 0, 0, 0])
+        rvec = Rotation.from_matrix(R).as_rotvec()
+        toml.append(f'[{c["name"]}]\nname = "{c["name"]}"\nsize = [ {c["width"]}, {c["height"]}]\n'
+                    f"matrix = {[list(map(float, row)) for row in K]}\ndistortions = {list(map(float, dist[:4]))}\n"
+                    f"rotation = {list(map(float, rvec))}\ntranslation = {list(map(float, t))}\nfisheye = false\n\n")
+        intri += [opencv_matrix(f'K_{c["name"]}', 3, 3, K), opencv_matrix(f'dist_{c["name"]}', 1, len(dist), dist),
+                  f'H_{c["name"]}: {c["height"]}\nW_{c["name"]}: {c["width"]}\n']
+        extri += [opencv_matrix(f'R_{c["name"]}', 3, 1, rvec), opencv_matrix(f'Rot_{c["name"]}', 3, 3, R),
+                  opencv_matrix(f'T_{c["name"]}', 3, 1, t)]
+    toml.append("[metadata]\nadjusted = false\nerror = 0.0\n")
+    open(os.path.join(out, "toml", "cameras.toml"), "w").write("".join(toml))
+    open(os.path.join(out, "easymocap", "intri-extri.yml"), "w").write("".join(intri) + "---extri---\n" + "".join(extri))
+    open(os.path.join(out, "easymocap", "intri-only.yml"), "w").write("".join(intri))
+    manifests = {
+        "frames.csv": "# frames\nname,model,frames,init,truth,max-iterations,tolerance,no-calibrate,first,count\n"
+                      "a,hand,seq/frames,seq/init.json,seq/truth.jsonl,7,1e-5,true,0,10\n\"b\", body ,seq/frames,seq/init.json,,,,,,\n",
+        "carve.csv": "name,model,cameras,silhouettes,init,voxel,min-views,bounds\n"
+                     "c,hand,seq/cameras.json,seq/silhouettes,seq/init.json,0.01,2,\"-1,-1,0,1,1,2\"\n",
+        "options.csv": "name,model,frames,init,m-step,constraint-weight,joint-limit-sigma,temporal-sigma,max-points,voxel-size,relative-to\n"
+                       "d,hand,seq/frames/000000.xyz,seq/init.json,gauss-newton,10,0.1,0.05,5000,0.01,auto\n",
+    }
+    for name, text in manifests.items():
+        open(os.path.join(out, "manifest", name), "w").write(text)
+
+
 def main():
-    frame, out = sys.argv[1], sys.argv[2]
+    frame, cameras_json, out = sys.argv[1], sys.argv[2], sys.argv[3]
+    calibrations(cameras_json, out)
     grid, voxel, origin, points = read_binvox(frame)
     for d in ("npy", "ply", "xyz", "csv", "vdb"):
         os.makedirs(os.path.join(out, d), exist_ok=True)

@@ -12,10 +12,12 @@
 // header and grid descriptors are checked here, with bounds (magic, version,
 // string lengths, grid offsets inside the file): a truncated or garbled file is
 // "corrupt" before libopenvdb sees it. Then libopenvdb reads it in a forked
-// child process with an address-space limit, which sends the points back
-// through a pipe: whatever a hostile grid does to that child's heap, the
-// caller's process is untouched, and a crash or a memory bomb becomes an
-// InputError naming the file.
+// child process with an address-space limit and a CPU-time limit
+// (vdb_cpu_seconds, frame_readers.hpp), which sends the points back through a
+// pipe: whatever a hostile grid does to that child's heap, the caller's
+// process is untouched, and a crash, a memory bomb or an endless loop (found by
+// fuzz_vdb: a 722-byte file kept libopenvdb's readGrid busy for minutes)
+// becomes an InputError naming the file.
 #include "io/file_util.hpp"
 #include "io/frame_readers.hpp"
 
@@ -31,8 +33,10 @@
 #include <tbb/task_arena.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 
@@ -240,7 +244,7 @@ struct ChildHeader {
   double voxel_size = 0;
 };
 
-[[noreturn]] void run_child(int fd, const std::string& path, const FrameReadOptions& options) {
+[[noreturn]] void run_child(int fd, const std::string& path, const FrameReadOptions& options, double cpu_seconds) {
   // Bound the child's memory: what it maps now plus twice the budget.
   long pages = 0;
   if (std::ifstream statm("/proc/self/statm"); statm >> pages) {
@@ -248,6 +252,10 @@ struct ChildHeader {
     const rlimit r{limit, limit};
     setrlimit(RLIMIT_AS, &r);
   }
+  // SIGXCPU at the limit, SIGKILL a second later (the parent names both).
+  const rlim_t cpu = rlim_t(std::ceil(cpu_seconds));
+  const rlimit c{cpu, cpu + 1};
+  setrlimit(RLIMIT_CPU, &c);
   ChildHeader h;
   std::string message;
   PointSet points;
@@ -291,8 +299,18 @@ bool read_all(int fd, void* data, std::size_t n) {
 
 }  // namespace
 
+double vdb_cpu_seconds_override = 0;
+
+double vdb_cpu_seconds(std::uintmax_t file_bytes) {
+  if (vdb_cpu_seconds_override > 0) return vdb_cpu_seconds_override;
+  return 10.0 + double(file_bytes) / double(1 << 20);
+}
+
 PointSet read_vdb_points(const std::string& path, const FrameReadOptions& options) {
   check_header(path);
+  std::error_code size_error;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  const double cpu_seconds = vdb_cpu_seconds(size_error ? 0 : file_bytes);
   int fds[2];
   if (::pipe(fds) != 0) throw InputError(path, "cannot create a pipe for the OpenVDB reader: " + errno_text());
   const pid_t child = ::fork();
@@ -303,7 +321,7 @@ PointSet read_vdb_points(const std::string& path, const FrameReadOptions& option
   }
   if (child == 0) {
     ::close(fds[0]);
-    run_child(fds[1], path, options);
+    run_child(fds[1], path, options, cpu_seconds);
   }
   ::close(fds[1]);
   ChildHeader h;
@@ -330,6 +348,9 @@ PointSet read_vdb_points(const std::string& path, const FrameReadOptions& option
   int status = 0;
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
+  if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGXCPU || WTERMSIG(status) == SIGKILL))
+    throw InputError(path, "corrupt OpenVDB file: the OpenVDB reader ran over its CPU-time limit of " +
+                               format_double(std::ceil(cpu_seconds)) + " s on it");
   if (WIFSIGNALED(status))
     throw InputError(path, std::string("corrupt OpenVDB file: the OpenVDB reader crashed on it (") +
                                strsignal(WTERMSIG(status)) + ")");

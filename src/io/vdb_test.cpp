@@ -6,6 +6,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include "io/frame_readers.hpp"
 #include "io/test_scratch.hpp"
 
 #include <fstream>
@@ -175,6 +176,23 @@ TEST(VdbFrames, ByteMutatedFilesNeverCrashTheReader) {
   EXPECT_GT(errors, 0);
   // The process is intact: the original still reads the same.
   EXPECT_EQ(read_frame(scratch().file("sphere.vdb")).size(), want);
+}
+
+// A 722-byte file found by fuzz_vdb kept libopenvdb's readGrid looping for
+// minutes (the caller waited on the child): the child's CPU-time limit ends it.
+TEST(VdbFrames, EndlessReadIsStoppedByTheCpuLimit) {
+  const std::string path = "fuzz/regressions/vdb/timeout-67bfb3682c2aebbabf47a3be301e6c7dcd5e8d71.vdb";
+  EXPECT_EQ(io::vdb_cpu_seconds(0), 10.0);
+  EXPECT_EQ(io::vdb_cpu_seconds(std::uintmax_t(100) << 20), 110.0);
+  io::vdb_cpu_seconds_override = 1;
+  try {
+    read_frame(path);
+    ADD_FAILURE() << path << " was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.reason().find("ran over its CPU-time limit of 1 s"), std::string::npos) << e.what();
+  }
+  io::vdb_cpu_seconds_override = 0;
 }
 
 }  // namespace
