@@ -53,7 +53,7 @@ void ExportOptions::validate() const {
   if (!std::isfinite(frame_rate) || (frame_rate != 0 && (frame_rate < 1e-3 || frame_rate > 1e6)))
     throw OptionError("frame rate: must be between 0.001 and 1e6 Hz, or 0 for the records' \"time\" (got " + io::format_double(frame_rate) + ")");
   if (!std::isfinite(lowpass_hz) || lowpass_hz < 0)
-    throw OptionError("low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + std::to_string(lowpass_hz) + ")");
+    throw OptionError("low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + io::format_double(lowpass_hz) + ")");
   if (lowpass_order < 1 || lowpass_order > 8)
     throw OptionError("low-pass order: 1 to 8 (got " + std::to_string(lowpass_order) + ")");
   if (!std::isfinite(ellipsoid_sigmas) || ellipsoid_sigmas <= 0)

@@ -1,5 +1,7 @@
 // Retargeting a BVH clip onto the MakeHuman skeleton through anatomical segment
 // frames (body_synth.hpp explains the method).
+#include "io/file_util.hpp"
+
 #include <kcgmm/body_synth.hpp>
 #include <kcgmm/error.hpp>
 
@@ -281,7 +283,7 @@ const std::vector<std::string>& body_segment_names() {
 void RetargetOptions::validate() const {
   if (!(clip_scale >= 0) || !std::isfinite(clip_scale) || clip_scale > 1e3)
     throw OptionError("retarget clip_scale must be between 0 (0: guess) and 1000 metres per clip unit, got " +
-                      std::to_string(clip_scale));
+                      io::format_double(clip_scale));
 }
 
 BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, const RetargetOptions& options)

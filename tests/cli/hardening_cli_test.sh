@@ -42,6 +42,10 @@ head -c 300 <(sed -n 4p "$T/full.jsonl") >> "$T/part.jsonl"
 "$K" eval --truth "$S/truth.jsonl" --poses "$T/part.jsonl" --json > "$T/eval-torn.json" 2> "$T/err.txt" \
   || fail "eval rejected a poses file with a torn last line: $(cat "$T/err.txt")"
 grep -q "torn last line" "$T/err.txt" || fail "eval gave no warning about the torn line"
+"$K" report --poses "$T/part.jsonl" --out "$T/torn.html" -q 2> "$T/err.txt" || fail "report rejected a torn last line: $(cat "$T/err.txt")"
+grep -q "torn last line" "$T/err.txt" || fail "report gave no warning about the torn line"
+"$K" export --poses "$T/part.jsonl" --to csv --out "$T/torn.csv" -q 2> "$T/err.txt" || fail "export rejected a torn last line: $(cat "$T/err.txt")"
+[[ $(wc -l < "$T/torn.csv") == 4 ]] || fail "export of the torn file: expected a header and 3 rows"
 "$K" "${TRACK[@]}" --out "$T/part.jsonl" --resume 2> "$T/err.txt" || fail "resume: $(cat "$T/err.txt")"
 py "$T/full.jsonl" "$T/part.jsonl" <<'PY' || fail "the resumed file differs from the uninterrupted run"
 import json, sys
@@ -106,6 +110,22 @@ with open(sys.argv[1], "wb") as f:
 PY
 must_fail "binvox run-length bomb" "000000.binvox.*over the memory budget.*--max-memory" "$K" track --model hand --frames "$T/bomb" --init "$S/init.json" -q --out "$T/bomb.jsonl"
 must_fail "binvox bomb in report" "000000.binvox.*over the memory budget" "$K" report --poses "$T/full.jsonl" --frames "$T/bomb" --out "$T/bomb.html" -q
+must_fail "binvox bomb in render" "000000.binvox.*over the memory budget" "$K" render --poses "$T/full.jsonl" --frames "$T/bomb" --out "$T/bomb-render"
+# A 1.7 MB full 600^3 grid (2.6 GB of points) and a 16 MB empty 1x46340x46340 one (a 2 GB slab).
+mkdir -p "$T/bomb600" "$T/bombflat"
+py "$T/bomb600/000000.binvox" "$T/bombflat/000000.binvox" <<'PY'
+import sys
+def write(path, dims, value):
+    n = dims[0] * dims[1] * dims[2]
+    with open(path, "wb") as f:
+        f.write(b"#binvox 1\ndim %d %d %d\ntranslate 0 0 0\nscale 1\ndata\n" % tuple(dims))
+        f.write(bytes([value, 255]) * (n // 255) + (bytes([value, n % 255]) if n % 255 else b""))
+write(sys.argv[1], (600, 600, 600), 1)
+write(sys.argv[2], (1, 46340, 46340), 0)
+PY
+must_fail "binvox full 600^3" "000000.binvox.*over the memory budget" "$K" track --model hand --frames "$T/bomb600" --init "$S/init.json" -q --out "$T/bomb600.jsonl"
+must_fail "binvox empty 1x46340x46340" "000000.binvox.*(over the memory budget|no occupied|empty)" "$K" track --model hand --frames "$T/bombflat" --init "$S/init.json" -q --out "$T/bombflat.jsonl"
+[[ ! -s "$T/bombflat.jsonl" ]] || fail "a refused run left poses behind"
 
 # --- insane numbers that feed geometry
 must_fail "synth hand --voxel 10" "too coarse|voxel" "$K" synth hand --out "$T/coarse" --frames 2 --voxel 10 -q
@@ -117,11 +137,26 @@ c = json.load(open(sys.argv[1]))
 c["cameras"][0]["K"][0][0] = 1e300; json.dump(c, open(sys.argv[2], "w"))
 c = json.load(open(sys.argv[1]))
 c["cameras"][1]["dist"][0] = 1e300; json.dump(c, open(sys.argv[3], "w"))
+c = json.load(open(sys.argv[1]))
+c["cameras"][2]["K"][1][1] = 1e-300; json.dump(c, open(sys.argv[2].replace("fx", "fy-tiny"), "w"))
 open(sys.argv[4], "w").write(open(sys.argv[1]).read().replace("489.7596580444023", "1e999", 1))
 PY
 must_fail "camera fx 1e300" "cams-fx.json.*fx and fy" "$K" carve --cameras "$T/cams-fx.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+must_fail "camera fy 1e-300" "cams-fy-tiny.json.*fx and fy" "$K" carve --cameras "$T/cams-fy-tiny.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
 must_fail "camera distortion 1e300" "cams-dist.json.*dist" "$K" carve --cameras "$T/cams-dist.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
 must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-inf.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+BVH=data/mocap/bandai-namco/dataset-2_run_normal_001.bvh
+must_fail "synth body --clip-scale 1e300" "clip_scale must be between.*got 1e\+300$" "$K" synth body --motion $BVH --out "$T/clip" --frames 2 --clip-scale 1e300
+py $BVH "$T/huge.bvh" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().split("\n")
+first = lines.index("MOTION") + 3  # MOTION, Frames:, Frame Time:, then frame 0
+values = lines[first].split()
+values[1] = "1e300"
+lines[first] = " ".join(values)
+open(sys.argv[2], "w").write("\n".join(lines))
+PY
+must_fail "BVH value 1e300" "huge.bvh:[0-9]+: frame 0, value 2: '1e300' is out of range" "$K" synth body --motion "$T/huge.bvh" --out "$T/huge" --frames 2
 sed 's/radius: 0\.[0-9]*/radius: 1e300/' models/hand.yaml > "$T/huge-radius.yaml"
 must_fail "model radius 1e300" "huge-radius.yaml:[0-9]+: .*radius.*out of range" "$K" "${TRACK[@]}" --model "$T/huge-radius.yaml" --out "$T/r.jsonl"
 py "$T/deep.yaml" <<'PY'
