@@ -8,7 +8,9 @@ manifests naming the files fuzz/fuzz_manifest.cpp lays out.
 """
 import json
 import os
+import struct
 import sys
+import zlib
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -75,9 +77,42 @@ def calibrations(cameras_json, out):
         open(os.path.join(out, "manifest", name), "w").write(text)
 
 
+def png(path, width, height, colour_type, bit_depth, rows, palette=None, trns=None):
+    """A PNG written by hand (no imaging library in Debian's python3 here)."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+    raw = b"".join(b"\0" + row for row in rows)
+    out = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, colour_type, 0, 0, 0))
+    if palette:
+        out += chunk(b"PLTE", palette)
+    if trns:
+        out += chunk(b"tRNS", trns)
+    out += chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+    open(path, "wb").write(out)
+
+
+def images(out):
+    """PNGs of every colour type read_png meets: grey 1/8/16 bit, grey+alpha,
+    RGB, RGBA, palette with transparency; a disc on a plain background."""
+    d = os.path.join(out, "png")
+    os.makedirs(d, exist_ok=True)
+    w = h = 24
+    inside = [[(x - 12) ** 2 + (y - 12) ** 2 < 64 for x in range(w)] for y in range(h)]
+    grey = [bytes(255 if v else 0 for v in row) for row in inside]
+    png(os.path.join(d, "grey8.png"), w, h, 0, 8, grey)
+    png(os.path.join(d, "grey16.png"), w, h, 0, 16, [bytes(b for v in row for b in ((255, 255) if v else (0, 0))) for row in inside])
+    png(os.path.join(d, "grey1.png"), w, h, 0, 1, [bytes(int("".join("1" if v else "0" for v in row[i:i + 8]), 2) for i in range(0, w, 8)) for row in inside])
+    png(os.path.join(d, "grey-alpha.png"), w, h, 4, 8, [bytes(b for v in row for b in ((200, 255) if v else (0, 0))) for row in inside])
+    png(os.path.join(d, "rgb.png"), w, h, 2, 8, [bytes(b for v in row for b in ((250, 40, 30) if v else (10, 90, 10))) for row in inside])
+    png(os.path.join(d, "rgba.png"), w, h, 6, 8, [bytes(b for v in row for b in ((250, 40, 30, 255) if v else (10, 90, 10, 0))) for row in inside])
+    png(os.path.join(d, "palette.png"), w, h, 3, 8, [bytes(1 if v else 0 for v in row) for row in inside],
+        palette=bytes([0, 0, 0, 255, 255, 255]), trns=bytes([0]))
+
+
 def main():
     frame, cameras_json, out = sys.argv[1], sys.argv[2], sys.argv[3]
     calibrations(cameras_json, out)
+    images(out)
     grid, voxel, origin, points = read_binvox(frame)
     for d in ("npy", "ply", "xyz", "csv", "vdb"):
         os.makedirs(os.path.join(out, d), exist_ok=True)

@@ -1,26 +1,77 @@
 // EasyMocap's intri.yml + extri.yml (format: camera_files.hpp), read with
 // OpenCV's FileStorage (libopencv-core), as EasyMocap itself writes them.
+//
+// FileStorage throws cv::Exception (and std::length_error, std::bad_alloc) on
+// malformed input, at any lookup or conversion, and allocates whatever
+// rows × cols a matrix declares: fuzz_easymocap found both. So the file's size
+// is bounded before parsing, the root must be a map, a matrix's declared shape
+// is checked before it is read, and every OpenCV call is wrapped: any failure
+// is an InputError naming the file. OpenCV's YAML parser also loops forever on
+// some files with control bytes (fuzz_easymocap: a 578-byte file with NULs):
+// a calibration must be text, checked before OpenCV sees it.
+#include "io/file_util.hpp"
+
 #include <kcgmm/camera_files.hpp>
 #include <kcgmm/error.hpp>
 
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
 #include <set>
+#include <stdexcept>
 
 namespace kcgmm {
 namespace {
+
+constexpr std::uint64_t kMaxFileBytes = 16u << 20;  // a calibration is a few kB
+constexpr int kMaxMatrixSide = 16;                   // K is 3x3, dist at most 1x14
 
 struct YamlFile {
   std::string path;
   cv::FileStorage storage;
 
   explicit YamlFile(const std::string& p) : path(p) {
+    const std::uint64_t size = io::file_size_or_throw(path);
+    if (size > kMaxFileBytes)
+      throw InputError(path, "calibration file is " + std::to_string(size) + " bytes; at most " +
+                                 std::to_string(kMaxFileBytes) + " (a calibration is a few kB)");
+    std::ifstream in(path, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in.eof() && !in) throw InputError(path, "cannot read the file");
+    int line = 1;
+    for (const char c : text) {
+      const auto byte = static_cast<unsigned char>(c);
+      if (byte == '\n') ++line;
+      else if ((byte < 0x20 && byte != '\t' && byte != '\r') || byte == 0x7f)
+        throw InputError(path, "control byte " + std::to_string(byte) + " is not text (a calibration file is YAML text)", line);
+    }
     try {
       if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
         throw InputError(path, "cannot open (expected an OpenCV FileStorage YAML file)");
+      if (!storage.root().isMap()) throw InputError(path, "expected a map of keys (names, K_<camera>, ...) at the top");
     } catch (const cv::Exception& e) {
       throw InputError(path, "not a valid OpenCV FileStorage file: " + e.msg);
+    } catch (const std::length_error& e) {
+      throw InputError(path, std::string("not a valid OpenCV FileStorage file: ") + e.what());
+    }
+  }
+  // The opencv-matrix `node` (named `key`), its declared rows × cols checked
+  // before OpenCV allocates them.
+  cv::Mat read_matrix(const cv::FileNode& node, const std::string& camera, const std::string& key) const {
+    if (!node.isMap()) fail(camera, "\"" + key + "\" is not an opencv-matrix");
+    try {
+      const cv::FileNode rows = node["rows"], cols = node["cols"];
+      if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(cols) < 1 || int(rows) > kMaxMatrixSide ||
+          int(cols) > kMaxMatrixSide)
+        fail(camera, "\"" + key + "\" must be an opencv-matrix with rows and cols in 1.." + std::to_string(kMaxMatrixSide));
+      cv::Mat m;
+      node >> m;
+      return m;
+    } catch (const cv::Exception& e) {
+      fail(camera, "\"" + key + "\" is not an opencv-matrix: " + e.msg);
     }
   }
   [[noreturn]] void fail(const std::string& camera, const std::string& what) const {
@@ -52,12 +103,7 @@ struct YamlFile {
   cv::Mat matrix(const std::string& camera, const std::string& key, int rows, int cols, bool any_shape = false) const {
     const cv::FileNode node = storage[key];
     if (node.empty() || node.isNone()) fail(camera, "missing key \"" + key + "\"");
-    cv::Mat m;
-    try {
-      node >> m;
-    } catch (const cv::Exception& e) {
-      fail(camera, "\"" + key + "\" is not an opencv-matrix: " + e.msg);
-    }
+    const cv::Mat m = read_matrix(node, camera, key);
     if (m.empty()) fail(camera, "\"" + key + "\" is not an opencv-matrix");
     if (m.channels() != 1) fail(camera, "\"" + key + "\" must have one channel");
     cv::Mat d;
@@ -92,10 +138,8 @@ Vec3 to_vec3(const cv::Mat& m) {
   return Vec3(m.at<double>(0), m.at<double>(1), m.at<double>(2));
 }
 
-}  // namespace
-
-std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const std::string& extri_path,
-                                           const std::optional<std::array<int, 2>>& image_size) {
+std::vector<Camera> read_cameras(const std::string& intri_path, const std::string& extri_path,
+                                 const std::optional<std::array<int, 2>>& image_size) {
   const YamlFile intri(intri_path), extri(extri_path);
   const std::vector<std::string> names = intri.names();
   if (extri.has("names")) {
@@ -113,8 +157,7 @@ std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const 
     camera.K = to_mat3(intri.matrix(name, "K_" + name, 3, 3));
     const cv::FileNode dist_node = intri.storage["dist_" + name];
     if (dist_node.empty() || dist_node.isNone()) intri.fail(name, "missing key \"dist_" + name + "\"");
-    cv::Mat dist_raw;
-    dist_node >> dist_raw;
+    const cv::Mat dist_raw = intri.read_matrix(dist_node, name, "dist_" + name);
     const int n = static_cast<int>(dist_raw.total());
     if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
       intri.fail(name, "\"dist_" + name + "\" has " + std::to_string(n) + " values (expected 4 or 5: k1 k2 p1 p2 [k3])");
@@ -138,9 +181,7 @@ std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const 
     const bool has_rvec = extri.has("R_" + name), has_rot = extri.has("Rot_" + name);
     if (!has_rvec && !has_rot) extri.fail(name, "missing key \"R_" + name + "\" (Rodrigues vector) or \"Rot_" + name + "\" (3x3)");
     if (has_rvec) {
-      const cv::FileNode node = extri.storage["R_" + name];
-      cv::Mat raw;
-      node >> raw;
+      const cv::Mat raw = extri.read_matrix(extri.storage["R_" + name], name, "R_" + name);
       if (raw.total() != 3)
         extri.fail(name, "\"R_" + name + "\" is not a Rodrigues vector (3 values), it has " + std::to_string(raw.total()) +
                              (raw.total() == 9 ? " (a 3x3 matrix belongs in \"Rot_" + name + "\")" : std::string()));
@@ -158,6 +199,20 @@ std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const 
     cameras.push_back(std::move(camera));
   }
   return cameras;
+}
+
+}  // namespace
+
+std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const std::string& extri_path,
+                                           const std::optional<std::array<int, 2>>& image_size) {
+  // The net under the checks above: an OpenCV failure they did not foresee.
+  try {
+    return read_cameras(intri_path, extri_path, image_size);
+  } catch (const cv::Exception& e) {
+    throw InputError(intri_path + " + " + extri_path, "not a valid EasyMocap calibration: OpenCV: " + e.msg);
+  } catch (const std::length_error& e) {
+    throw InputError(intri_path + " + " + extri_path, std::string("not a valid EasyMocap calibration: ") + e.what());
+  }
 }
 
 }  // namespace kcgmm

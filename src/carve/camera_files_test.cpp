@@ -386,5 +386,36 @@ TEST(EasyMocapCameras, BadInputNamesTheFileAndTheCamera) {
   }
 }
 
+// Files fuzz_easymocap found (fuzz/regressions/easymocap holds them all): OpenCV
+// threw its own exceptions, allocated what a matrix declared, or looped forever.
+TEST(EasyMocapCameras, HostileFilesAreInputErrorsNamingTheFile) {
+  const std::string extri_text = "%YAML:1.0\nnames: [a]\nR_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n"
+                                 "  data: [0, 0, 0]\nT_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [0, 0, 2]\n";
+  const std::string head = "%YAML:1.0\nnames: [a]\nH_a: 480\nW_a: 640\n";
+  const std::string dist = "dist_a: !!opencv-matrix\n  rows: 1\n  cols: 5\n  dt: d\n  data: [0, 0, 0, 0, 0]\n";
+  TempDir dir;
+  const std::string extri = dir.write("extri.yml", extri_text);
+  auto intri_error = [&](const std::string& text, const std::vector<std::string>& parts) {
+    const std::string intri = dir.write("intri.yml", text);
+    expect_error([&] { read_easymocap_cameras(intri, extri); }, intri, parts);
+  };
+  // The good file first, so each case below fails for its own reason only.
+  const std::string good_k = "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
+  EXPECT_EQ(read_easymocap_cameras(dir.write("intri.yml", head + good_k + dist), extri).size(), 1u);
+  // A matrix declaring 100000 x 100000 doubles (80 GB).
+  intri_error(head + "K_a: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n  dt: d\n  data: [1]\n" + dist,
+              {"camera \"a\"", "\"K_a\" must be an opencv-matrix with rows and cols in 1..16"});
+  // Data shorter than rows x cols (OpenCV asserted: a cv::Exception escaped).
+  intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [1, 2]\n" + dist,
+              {"camera \"a\"", "\"K_a\" is not an opencv-matrix"});
+  // No dt (another OpenCV assertion).
+  intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n" + dist,
+              {"\"K_a\" is not an opencv-matrix"});
+  // A list at the top instead of a map (operator[] asserted).
+  intri_error("%YAML:1.0\n- 1\n- 2\n", {"expected a map of keys"});
+  // NUL bytes: OpenCV's parser looped forever on the file fuzz_easymocap found.
+  intri_error(head + std::string("K_a: \0\0\0\n", 9) + dist, {":5:", "control byte 0 is not text"});
+}
+
 }  // namespace
 }  // namespace kcgmm
