@@ -8,6 +8,7 @@
 #include <kcgmm/error.hpp>
 #include <kcgmm/model_file.hpp>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -549,19 +550,62 @@ void check_nesting(const Source& src, const std::string& text) {
   }
 }
 
+namespace {
+
+// Counts a file's YAML documents and keeps the line where the second one's
+// content starts. yaml-cpp 0.7's LoadAll loops forever, one more null document
+// each time, on a token it does not consume at the top level (a file holding
+// just "," took 9 GB in 30 s: fuzz_model); counting with the parser ourselves
+// stops at the second document.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  int documents = 0;
+  int second_line = 0;  // 1-based; 0: none
+  void OnDocumentStart(const YAML::Mark&) override { ++documents; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { node(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { node(m); }
+  void OnMapEnd() override {}
+
+ private:
+  void node(const YAML::Mark& m) {
+    if (documents == 2 && second_line == 0) second_line = m.is_null() ? 0 : m.line + 1;
+  }
+};
+
+}  // namespace
+
 Model parse_model(const std::string& yaml_text, const std::string& name) {
   const Source src(name);
   check_nesting(src, yaml_text);
-  std::vector<YAML::Node> docs;
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAll(yaml_text);
+    std::istringstream in(yaml_text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+    }
+    // A real second document starts after a "---" or "..." line; without one,
+    // the parser is stuck on a token it cannot place.
+    const bool marker = yaml_text.rfind("---", 0) == 0 || yaml_text.rfind("...", 0) == 0 ||
+                        yaml_text.find("\n---") != std::string::npos || yaml_text.find("\n...") != std::string::npos;
+    if (counter.documents > 1 && marker)
+      src.fail(counter.second_line, "a model file holds one YAML document, this one has more (another starts here)");
+    if (counter.documents > 1)
+      src.fail(counter.second_line, "YAML syntax error: a token yaml-cpp cannot place (a stray ',', ']' or '}'?)");
+    doc = YAML::Load(yaml_text);  // the first document only: one pass of the parser, no loop
   } catch (const YAML::Exception& e) {
     src.fail(e.mark.is_null() ? 0 : e.mark.line + 1, "YAML syntax error: " + e.msg);
   }
-  if (docs.empty() || docs[0].IsNull()) src.fail(0, "empty model file");
-  if (docs.size() > 1) src.fail(docs[1], "a model file holds one YAML document, this one has " + std::to_string(docs.size()));
+  if (!doc || doc.IsNull()) src.fail(0, "empty model file");
   try {
-    return read_model(src, docs[0]);
+    return read_model(src, doc);
   } catch (const YAML::Exception& e) {
     // A conversion yaml-cpp refused that the checks above did not foresee.
     src.fail(e.mark.is_null() ? 0 : e.mark.line + 1, e.msg);

@@ -270,6 +270,10 @@ TEST(ModelFileErrors, DocumentMustBeOneMapping) {
   expect_error("# only a comment\n", 0, "empty model file");
   expect_error("- a\n- b\n", 1, "must be a YAML mapping");
   expect_error(kValid + "---\nkcgmm_model: 1\n", line_of(kValid + "---\nkcgmm_model: 1\n", "---") + 1, "one YAML document");
+  // yaml-cpp's LoadAll looped forever, a null document more each time, on a
+  // stray top-level token (fuzz_model; a file of just "," took 9 GB in 30 s).
+  expect_error(",", 1, "a token yaml-cpp cannot place");
+  expect_error("name: x\n]\n", 2, "YAML syntax error");
 }
 
 TEST(ModelFileErrors, FormatVersionIsChecked) {
