@@ -12,14 +12,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 namespace kcgmm::fuzz {
 
 // The input written to one file per process and extension (the readers choose
-// the format by extension).
+// the format by extension), in $TMPDIR (scripts/fuzz.sh gives each target its
+// own and removes it).
 inline std::string as_file(const std::uint8_t* data, std::size_t size, const std::string& extension) {
-  const std::string path = "/tmp/kcgmm-fuzz-" + std::to_string(::getpid()) + extension;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("kcgmm-fuzz-" + std::to_string(::getpid()) + extension)).string();
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size && std::fwrite(data, 1, size, f) != size) std::abort();

@@ -4,6 +4,7 @@
 // target's rule holds: the reader returns or throws kcgmm::Error; a crash, a
 // sanitizer report (in the sanitizer build) or another exception fails.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -53,6 +54,13 @@ TEST(FuzzRegression, every_kept_input_is_handled_by_its_reader) {
     }
   }
   EXPECT_GT(replayed, 0u) << "no input under " << kRegressions << " (run from the source root)";
+  // The targets' scratch files (fuzz_input.hpp, fuzz_manifest.cpp): /tmp/kcgmm-fuzz-<pid>...
+  const std::string mine = "kcgmm-fuzz-" + std::to_string(::getpid());
+  const std::string manifest = "kcgmm-fuzz-manifest-" + std::to_string(::getpid());
+  for (const fs::directory_entry& e : fs::directory_iterator(fs::temp_directory_path())) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(mine, 0) == 0 || name == manifest) fs::remove_all(e.path());
+  }
 }
 
 TEST(FuzzRegression, every_regression_folder_names_a_target) {

@@ -66,7 +66,7 @@ if (( minimal )); then
     [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp
                 src/fit/gauss_newton_m_step.cpp src/fit/joint_limits.cpp src/fit/outlier.cpp src/fit/paper_m_step.cpp
                 src/fit/prior.cpp src/fit/solve_means.cpp src/track/body_hypotheses.cpp src/track/quality.cpp
-                src/track/recovery.cpp src/track/track.cpp src/io/poses.cpp $frames $model $cameras"
+                src/track/recovery.cpp src/track/track.cpp src/track/auto_init.cpp src/io/poses.cpp $frames $model $cameras"
   )
   libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core -fopenmp=libomp"
   defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'"
@@ -147,11 +147,14 @@ fuzz_one() {
   mkdir -p $B/corpus/$t $B/findings/$t $B/totals
   [ -f $B/totals/$t ] && read -r cpu execs runs cov ft < $B/totals/$t
   : > "$log"
+  # The targets' scratch files (fuzz_input.hpp) in a folder of the target's own, removed at the end.
+  local tmp=$PWD/$B/tmp/$t
+  mkdir -p "$tmp"
   while (( cpu < seconds )); do
     local chunk=$((seconds - cpu)) run_cpu last
     (( chunk < 30 )) && chunk=30
     (( chunk > 120 )) && chunk=120
-    ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+    TMPDIR=$tmp ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
     LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
       /usr/bin/time -f 'cpu_seconds %U %S' -o "$log.time" \
       $B/fuzz/fuzz_$t $B/corpus/$t $seeds/$t -max_total_time=$chunk -rss_limit_mb=2048 -malloc_limit_mb=1024 \
@@ -185,13 +188,13 @@ fuzz_one() {
   scratch=$(mktemp -d)
   for a in $B/findings/$t/*-*; do
     [ -f "$a" ] || continue
-    if ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
+    if TMPDIR=$tmp ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp" \
         $B/fuzz/fuzz_$t "$a" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 \
         -artifact_prefix="$scratch/" > /dev/null 2>&1; then
       mkdir -p $B/findings/$t/not-reproduced && mv "$a" $B/findings/$t/not-reproduced/
     fi
   done
-  rm -rf "$scratch"
+  rm -rf "$scratch" "$tmp"
   local corpus findings
   corpus=$(ls $B/corpus/$t | wc -l)
   findings=$(find $B/findings/$t -maxdepth 1 -type f | wc -l)
