@@ -3,18 +3,22 @@
 
 Truth-lost: kcgmm eval's per-frame mean joint error > 15 cm. The tracker's flag
 uses no truth: the share of voxels within 3 sigma of some segment ("explained")
-and each segment's support against its expected voxel count.
+and how far a joint is bent beyond its range of motion, as the displacement of
+its segment's end ("limit"; quality.hpp).
 
 Runs that lose track on purpose, per clip (the body clips of
 scripts/body-accuracy.sh, carved at 2 cm, and the shared capture sample):
   normal   - from the frame-0 joints (default options)
   turned   - the frame-0 joints turned 180 degrees about the vertical (pelvis)
   swapped  - the frame-0 joints with the left and right arm swapped
-  nolimits - the turned start with --joint-limit-sigma 0
+  nolimits - the turned start with --joint-limit-sigma 0 (not in the default
+             --scenarios: with the limits off, a limit criterion is trivially right)
 Every run writes its poses with quality blocks; the script reads them and the
 eval's per-frame errors, then
-  1. sweeps the rule's two thresholds (min_explained, min_support) on the TUNE
-     clips and picks the one with the best F1 (ties: the lower thresholds),
+  1. sweeps the rule's two thresholds (min_explained, max_limit_displacement) on
+     the TUNE clips and picks the one with the best Youden index J = TPR - FPR
+     (ties: the first found), which, unlike F1, does not reward flagging every
+     frame when most tuning frames are lost,
   2. reports precision and recall with counts of that frozen rule, and of the
      library's default rule, on the HOLD-OUT clips (never used to tune).
 
@@ -124,7 +128,8 @@ def track(clip, scenario, out, count, track_args):
         q = r["quality"]
         ratios = [s["points"] / s["expected"] for s in q["support"].values() if s["expected"] >= 10]
         rows.append({"error": errors[r["frame"]], "explained": q.get("explained", 0.0),
-                     "min_support": min(ratios) if ratios else math.inf, "flag": q["lost"]})
+                     "min_support": min(ratios) if ratios else math.inf, "flag": q["lost"],
+                     "limit": q.get("limit", {}).get("displacement", 0.0)})
     return rows
 
 
@@ -136,7 +141,8 @@ def score(rows, flag):
     precision = tp / (tp + fp) if tp + fp else float("nan")
     recall = tp / (tp + fn) if tp + fn else float("nan")
     f1 = 2 * tp / (2 * tp + fp + fn) if tp else 0.0
-    return dict(tp=tp, fp=fp, fn=fn, tn=tn, precision=precision, recall=recall, f1=f1)
+    j = (tp / (tp + fn) if tp + fn else 0.0) - (fp / (fp + tn) if fp + tn else 0.0)
+    return dict(tp=tp, fp=fp, fn=fn, tn=tn, precision=precision, recall=recall, f1=f1, j=j)
 
 
 def line(name, s):
@@ -149,7 +155,7 @@ def main():
     ap.add_argument("--out", default="lost-rule")
     ap.add_argument("--tune", default="walk run")
     ap.add_argument("--hold-out", default="kick cmu131 cmu01 capture")
-    ap.add_argument("--scenarios", default=" ".join(SCENARIOS))
+    ap.add_argument("--scenarios", default="normal turned swapped")
     ap.add_argument("--count", type=int, default=0, help="frames per run (0: all)")
     ap.add_argument("--track-args", default="")
     a = ap.parse_args()
@@ -165,14 +171,14 @@ def main():
     tune = [r for (c, _), rows in data.items() if c in a.tune.split() for r in rows]
     hold = [r for (c, _), rows in data.items() if c in a.hold_out.split() for r in rows]
     best = None
-    for e, s in itertools.product([0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97],
-                                  [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]):
-        sc = score(tune, lambda r: r["explained"] < e or r["min_support"] < s)
-        if best is None or sc["f1"] > best[2]["f1"] + 1e-12:
-            best = (e, s, sc)
-    e, s, _ = best
-    frozen = lambda r: r["explained"] < e or r["min_support"] < s  # noqa: E731
-    print(f"\nfrozen on {a.tune}: lost when explained < {e} or a segment's support < {s} of expected\n")
+    for e, d in itertools.product([0.0, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9],
+                                  [math.inf, 0.05, 0.08, 0.1, 0.12, 0.15, 0.2, 0.25, 0.3]):
+        sc = score(tune, lambda r: r["explained"] < e or r["limit"] > d)
+        if best is None or sc["j"] > best[2]["j"] + 1e-12:
+            best = (e, d, sc)
+    e, d, _ = best
+    frozen = lambda r: r["explained"] < e or r["limit"] > d  # noqa: E731
+    print(f"\nfrozen on {a.tune}: lost when explained < {e} or a joint's limit displacement > {d} m\n")
     print("| frames of | truth-lost | flagged | TP | FP | FN | TN | precision | recall |")
     print("|---|---|---|---|---|---|---|---|---|")
     print(line(f"tune ({a.tune}), frozen rule", score(tune, frozen)))

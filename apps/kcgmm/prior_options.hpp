@@ -66,6 +66,10 @@ inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
                   "Lost rule: a frame is lost when fewer than this share of its points lie within 3 sigma "
                   "(Mahalanobis) of some segment")
       ->capture_default_str();
+  cmd->add_option("--lost-max-limit", track.lost_rule.max_limit_displacement,
+                  "Lost rule: ... or when a joint is bent so far beyond its range of motion that its segment's "
+                  "end moves more than this (m; 0: not judged)")
+      ->capture_default_str();
   cmd->add_option("--lost-min-support", track.lost_rule.min_support,
                   "Lost rule: ... or when a segment holds fewer than this share of the points its volume predicts")
       ->capture_default_str();

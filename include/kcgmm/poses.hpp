@@ -11,6 +11,8 @@
 //    "quality": {"explained": 0.99, "explained_within": 3, "log_likelihood_per_point": 4.2,
 //                "outlier_weight": 0.01, "outlier_share": 0.008,          (outlier on only)
 //                "support": {"name": {"points": 812, "expected": 790}, ...},
+//                "limit": {"joint": "left_knee", "angle": "flexion", "excess_deg": 12.5,
+//                          "displacement": 0.083},          (a joint beyond its range only)
 //                "lost": false, "lost_reason": "..."}}                    (quality.hpp)
 //
 // Older files without "quality" read as before (PoseRecord::quality empty).
@@ -66,6 +68,9 @@ struct QualityRecord {
   double log_likelihood_per_point = 0;
   std::optional<double> outlier_weight, outlier_share;
   std::map<std::string, SegmentSupport> support;
+  // The joint angle furthest beyond its range (empty joint: none beyond).
+  std::string limit_joint, limit_angle;
+  double limit_excess_deg = 0, limit_displacement = 0;
   bool lost = false;
   std::string lost_reason;
 };

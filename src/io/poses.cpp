@@ -214,6 +214,17 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
         if (has(v, "expected")) sup.expected = finite_number(c, v.at("expected"), what + ".expected");
         q.support[name] = sup;
       }
+    if (has(qj, "limit")) {
+      const json& lj = object_member(c, qj, "limit");
+      for (const auto& [key, out] : {std::pair<const char*, std::string*>{"joint", &q.limit_joint}, {"angle", &q.limit_angle}})
+        if (has(lj, key)) {
+          if (!lj.at(key).is_string()) c.fail(std::string("quality.limit.") + key + " must be a string");
+          *out = lj.at(key).get<std::string>();
+        }
+      if (has(lj, "excess_deg")) q.limit_excess_deg = finite_number(c, lj.at("excess_deg"), "quality.limit.excess_deg");
+      if (has(lj, "displacement"))
+        q.limit_displacement = finite_number(c, lj.at("displacement"), "quality.limit.displacement");
+    }
     if (has(qj, "lost")) {
       if (!qj.at("lost").is_boolean()) c.fail("quality.lost must be true or false");
       q.lost = qj.at("lost").get<bool>();
@@ -316,6 +327,9 @@ std::string to_json_line(const PoseRecord& r) {
     ordered_json support = ordered_json::object();
     for (const auto& [name, sup] : q.support) support[name] = {{"points", sup.points}, {"expected", sup.expected}};
     qj["support"] = std::move(support);
+    if (!q.limit_joint.empty())
+      qj["limit"] = {{"joint", q.limit_joint}, {"angle", q.limit_angle}, {"excess_deg", q.limit_excess_deg},
+                     {"displacement", q.limit_displacement}};
     qj["lost"] = q.lost;
     if (!q.lost_reason.empty()) qj["lost_reason"] = q.lost_reason;
     j["quality"] = std::move(qj);

@@ -1,6 +1,7 @@
 // The poses-file record of a tracked frame (track.hpp): the io layer's pose
 // record (poses.hpp) plus what tracking measured. Lives in track so that the
 // poses format (io) knows nothing of FrameResult.
+#include <kcgmm/kinematics.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/track.hpp>
 
@@ -33,6 +34,13 @@ PoseRecord make_record(const Model& model, const FrameResult& result, long frame
   }
   const std::size_t k = std::min(fq.support.size(), model.segments.size());
   for (std::size_t i = 0; i < k; ++i) q.support[model.segments[i].name] = fq.support[i];
+  if (fq.limit.joint >= 0 && fq.limit.joint < model.num_joints()) {
+    q.limit_joint = model.joints[fq.limit.joint].name;
+    const auto names = angle_names(model, fq.limit.joint);
+    q.limit_angle = fq.limit.dof < static_cast<int>(names.size()) ? names[fq.limit.dof] : "";
+    q.limit_excess_deg = fq.limit.angle * 180 / EIGEN_PI;
+    q.limit_displacement = fq.limit.displacement;
+  }
   q.lost = fq.lost;
   q.lost_reason = fq.lost_reason;
   r.quality = std::move(q);

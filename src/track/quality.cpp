@@ -3,6 +3,7 @@
 #include "fit/e_step.hpp"
 
 #include <kcgmm/error.hpp>
+#include <kcgmm/kinematics.hpp>
 #include <kcgmm/quality.hpp>
 
 #include <algorithm>
@@ -21,9 +22,29 @@ constexpr std::size_t kBlock = 256;
 std::string LostRule::validate() const {
   if (!(min_explained >= 0 && min_explained <= 1)) return "min_explained must be in [0, 1]";
   if (!(min_support >= 0) || !std::isfinite(min_support)) return "min_support must be a finite number >= 0";
+  if (!(max_limit_displacement >= 0) || !std::isfinite(max_limit_displacement))
+    return "max_limit_displacement must be a finite number >= 0 (0: not judged)";
   if (!(min_expected_points >= 0) || !std::isfinite(min_expected_points))
     return "min_expected_points must be a finite number >= 0";
   return {};
+}
+
+LimitExcess limit_excess(const Model& model, const Pose& pose) {
+  LimitExcess worst;
+  const JointAngles q = joint_angles(model, pose);
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const Joint& J = model.joints[j];
+    Vec3 e = model.segments[J.tail].shape.half_extents;
+    std::sort(e.data(), e.data() + 3);
+    for (std::size_t d = 0; d < J.range.size() && d < q.angles[j].size(); ++d) {
+      const double a = q.angles[j][d];
+      const double over = std::max({0.0, J.range[d][0] - a, a - J.range[d][1]});
+      const bool twist = J.type == JointType::spherical && d == 2;
+      const double displacement = over * (twist ? e[1] : 2 * e[2]);
+      if (over > 0 && displacement > worst.displacement) worst = {j, static_cast<int>(d), over, displacement};
+    }
+  }
+  return worst;
 }
 
 void judge_lost(const Model& model, FitQuality& q, const LostRule& rule) {
@@ -32,6 +53,13 @@ void judge_lost(const Model& model, FitQuality& q, const LostRule& rule) {
   std::ostringstream why;
   if (q.explained < rule.min_explained) {
     why << "explained " << q.explained << " < " << rule.min_explained;
+  } else if (rule.max_limit_displacement > 0 && q.limit.joint >= 0 &&
+             q.limit.displacement > rule.max_limit_displacement) {
+    const auto names = angle_names(model, q.limit.joint);
+    why << "joint '" << model.joints[q.limit.joint].name << "' "
+        << (q.limit.dof < static_cast<int>(names.size()) ? names[q.limit.dof] : "angle") << " "
+        << q.limit.angle * 180 / EIGEN_PI << " deg beyond its range (" << q.limit.displacement << " m at the segment's end > "
+        << rule.max_limit_displacement << ")";
   } else {
     double worst = std::numeric_limits<double>::infinity();
     int worst_segment = -1;
@@ -121,6 +149,7 @@ FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& p
     q.support[i].expected = voxel > 0 ? volume / (voxel * voxel * voxel)
                                       : (total_volume > 0 ? double(N) * volume / total_volume : 0.0);
   }
+  q.limit = limit_excess(model, pose);
   judge_lost(model, q, rule);
   return q;
 }

@@ -78,8 +78,13 @@ TEST(Quality, SegmentLeftBehindIsLostByExplainedShare) {
   const PointSet pts = voxelize(m, truth, 0.004).to_points();
   Pose off = truth;
   for (int i = 1; i < 4; ++i) off.components[i].mu += Vec3(0.0, 0.0, 0.3);  // a limb far from its voxels
-  const FitQuality q = fit_quality(m, pts, off, report_for(pts));
+  // The chain's base holds most of its volume, so three limbs off leave ~0.8
+  // explained: lost under a 0.9 threshold (the default 0.75 catches collapses).
+  LostRule rule;
+  rule.min_explained = 0.9;
+  const FitQuality q = fit_quality(m, pts, off, report_for(pts), rule);
   EXPECT_LT(q.explained, 0.9);
+  EXPECT_GT(q.explained, 0.5);
   EXPECT_TRUE(q.lost);
   EXPECT_NE(q.lost_reason.find("explained"), std::string::npos) << q.lost_reason;
 }
@@ -135,4 +140,44 @@ TEST(Quality, EmptyFrameIsLostAndBadRuleRejected) {
   bad.min_explained = 1.5;
   EXPECT_FALSE(bad.validate().empty());
   EXPECT_THROW(fit_quality(m, PointSet{}, rest_pose(m), EmReport{}, bad), OptionError);
+}
+
+// The limit criterion: a joint beyond its range of motion, measured as the
+// displacement at its tail segment's far end (angle × length; a twist × width).
+TEST(Quality, JointBeyondItsRangeIsMeasuredAndLost) {
+  Model m = test_models::chain_model();
+  m.joints[2].range = {{{0.0, 0.5}}};                                  // revolute j2: pose has 0.9 rad
+  m.joints[0].range = {{{-1.0, 1.0}}, {{-1.0, 1.0}}, {{-0.2, 0.2}}};  // spherical j0: twist 0.5 rad
+  JointAngles a = zero_angles(m);
+  a.root_rotation = euler::to_matrix(Vec3(0.2, -0.1, 0.4));
+  a.angles[0] = {0.0, 0.0, 0.5};
+  a.angles[1] = {0.6, 0.3};
+  a.angles[2] = {0.9};
+  const Pose pose = forward_kinematics(m, a);
+  const PointSet pts = voxelize(m, pose, 0.004).to_points();
+  const LimitExcess e = limit_excess(m, pose);
+  // j2: 0.4 rad over × segment c's length 0.05 m = 0.02 m; j0's twist: 0.3 rad ×
+  // segment a's width (middle half extent 0.015 m) = 0.0045 m. The worst is j2.
+  EXPECT_EQ(e.joint, 2);
+  EXPECT_EQ(e.dof, 0);
+  EXPECT_NEAR(e.angle, 0.4, 1e-6);
+  EXPECT_NEAR(e.displacement, 0.02, 1e-6);
+  LostRule rule;
+  rule.max_limit_displacement = 0.01;
+  const FitQuality q = fit_quality(m, pts, pose, report_for(pts), rule);
+  EXPECT_GT(q.explained, 0.99);  // the data agree: only the limit says lost
+  EXPECT_TRUE(q.lost);
+  EXPECT_NE(q.lost_reason.find("joint 'j2'"), std::string::npos) << q.lost_reason;
+  EXPECT_NE(q.lost_reason.find("beyond its range"), std::string::npos) << q.lost_reason;
+  rule.max_limit_displacement = 0.03;
+  EXPECT_FALSE(fit_quality(m, pts, pose, report_for(pts), rule).lost);
+  rule.max_limit_displacement = 0;  // not judged
+  EXPECT_FALSE(fit_quality(m, pts, pose, report_for(pts), rule).lost);
+  // Within every range: no excess.
+  m.joints[2].range = {{{0.0, 1.0}}};
+  m.joints[0].range.clear();
+  EXPECT_EQ(limit_excess(m, pose).joint, -1);
+  LostRule negative;
+  negative.max_limit_displacement = -1;
+  EXPECT_FALSE(negative.validate().empty());
 }
