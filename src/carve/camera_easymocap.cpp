@@ -7,14 +7,19 @@
 // is bounded before parsing, the root must be a map, a matrix's declared shape
 // is checked before it is read, and every OpenCV call is wrapped: any failure
 // is an InputError naming the file. OpenCV's YAML parser also loops forever on
-// some files with control bytes (fuzz_easymocap: a 578-byte file with NULs):
-// a calibration must be text, checked before OpenCV sees it.
+// some files with control bytes (fuzz_easymocap: a 578-byte file with NULs)
+// and on some printable ones (a 447-byte file, minimal form "%YAML:1.cols: 5
+// ..."): a calibration must be text, and well-formed YAML to yaml-cpp (with
+// OpenCV's "%YAML:1.0" header line, which yaml-cpp does not know, checked
+// apart), before OpenCV sees it.
+#include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"
 
 #include <kcgmm/camera_files.hpp>
 #include <kcgmm/error.hpp>
 
 #include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdint>
@@ -28,6 +33,25 @@ namespace {
 
 constexpr std::uint64_t kMaxFileBytes = 16u << 20;  // a calibration is a few kB
 constexpr int kMaxMatrixSide = 16;                   // K is 3x3, dist at most 1x14
+
+// Whether yaml-cpp parses the text (one document), the OpenCV header line
+// "%YAML:1.0" (or "%YAML 1.0") first removed; an InputError with the line if not.
+void check_yaml(const std::string& path, std::string text) {
+  if (text.rfind("%YAML", 0) == 0) {
+    const std::size_t eol = text.find('\n');
+    std::string first = text.substr(0, eol);
+    if (!first.empty() && first.back() == '\r') first.pop_back();
+    if (first != "%YAML:1.0" && first != "%YAML 1.0" && first != "%YAML:1.2" && first != "%YAML 1.2")
+      throw InputError(path, "the first line must be the YAML header \"%YAML:1.0\" (OpenCV FileStorage), not \"" +
+                                 first.substr(0, 40) + "\"", 1);
+    text.replace(0, eol == std::string::npos ? text.size() : eol, "#");  // line numbers kept
+  }
+  try {
+    (void)YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, "not well-formed YAML: " + e.msg, e.mark.line >= 0 ? e.mark.line + 1 : 0);
+  }
+}
 
 struct YamlFile {
   std::string path;
@@ -48,6 +72,7 @@ struct YamlFile {
       else if ((byte < 0x20 && byte != '\t' && byte != '\r') || byte == 0x7f)
         throw InputError(path, "control byte " + std::to_string(byte) + " is not text (a calibration file is YAML text)", line);
     }
+    check_yaml(path, text);
     try {
       if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
         throw InputError(path, "cannot open (expected an OpenCV FileStorage YAML file)");
@@ -214,5 +239,20 @@ std::vector<Camera> read_easymocap_cameras(const std::string& intri_path, const 
     throw InputError(intri_path + " + " + extri_path, std::string("not a valid EasyMocap calibration: ") + e.what());
   }
 }
+
+namespace detail {
+
+bool easymocap_holds_intrinsics(const std::string& path) {
+  const YamlFile file(path);
+  try {
+    for (const std::string& key : file.storage.root().keys())
+      if (key.rfind("K_", 0) == 0) return true;
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "not a valid OpenCV FileStorage file: " + e.msg);
+  }
+  return false;
+}
+
+}  // namespace detail
 
 }  // namespace kcgmm

@@ -3,6 +3,7 @@
 #include <kcgmm/camera_files.hpp>
 #include <kcgmm/error.hpp>
 
+#include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"
 
 #include <opencv2/core.hpp>
@@ -61,18 +62,9 @@ std::map<std::string, std::string> parse_camera_map(const std::string& text) {
 
 namespace {
 
-// intri.yml holds K_<cam>, extri.yml T_<cam>: told apart by their keys.
-bool holds_intrinsics(const std::string& path) {
-  cv::FileStorage storage;
-  try {
-    if (!storage.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open (expected intri.yml or extri.yml)");
-  } catch (const cv::Exception& e) {
-    throw InputError(path, "not a valid OpenCV FileStorage file: " + e.msg);
-  }
-  for (const std::string& key : storage.root().keys())
-    if (key.rfind("K_", 0) == 0) return true;
-  return false;
-}
+// intri.yml holds K_<cam>, extri.yml T_<cam>: told apart by their keys (with
+// the EasyMocap reader's checks: OpenCV's parser must not see a hostile file).
+bool holds_intrinsics(const std::string& path) { return detail::easymocap_holds_intrinsics(path); }
 
 // The rotation C with X_kcgmm = C X_file.
 Mat3 up_rotation(const std::string& up) {
