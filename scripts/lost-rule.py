@@ -126,9 +126,8 @@ def track(clip, scenario, out, count, track_args):
         if r["frame"] not in errors or "quality" not in r:
             continue
         q = r["quality"]
-        ratios = [s["points"] / s["expected"] for s in q["support"].values() if s["expected"] >= 10]
         rows.append({"error": errors[r["frame"]], "explained": q.get("explained", 0.0),
-                     "min_support": min(ratios) if ratios else math.inf, "flag": q["lost"],
+                     "flag": q["lost"],
                      "limit": q.get("limit", {}).get("displacement", 0.0)})
     return rows
 

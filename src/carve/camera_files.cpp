@@ -6,7 +6,6 @@
 #include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"
 
-#include <opencv2/core.hpp>
 
 #include <cmath>
 #include <filesystem>

@@ -389,8 +389,7 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
       const double s0 = best_s, w0 = best_w;
       for (const double f : factors) {
         const double s = widths ? s0 : base * f, w = widths ? f : w0;
-        if (!widths && s == s0 && best_score > -std::numeric_limits<double>::infinity()) continue;
-        if (widths && w == w0 && best_score > -std::numeric_limits<double>::infinity()) continue;
+        if (s == s0 && w == w0 && best_score > -std::numeric_limits<double>::infinity()) continue;  // scored already
         if (const double score = evaluate(s, w); score > best_score) {
           best_score = score;
           best_s = s;

@@ -92,7 +92,7 @@ class AutoInitWalk : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::ScratchDir("kcgmm_auto_init_walk");
-    test::make_carved_walk(*dir_, 15);
+    test::make_carved_clip(*dir_, 15);
     frames_ = new std::vector<PointSet>(load_all(*open_frames(dir_->file("frames"))));
     truth_ = new std::vector<PoseRecord>(read_poses(dir_->file("capture/truth.jsonl")));
   }
@@ -127,7 +127,7 @@ TEST_F(AutoInitWalk, WalkIsFoundAndTrackedWithoutAnyInit) {
 // size found by the fit (lengths and widths searched apart) is the body's.
 TEST(AutoInit, BentRunnerIsSizedByTheFitNotByTheHullHeight) {
   test::ScratchDir dir("kcgmm_auto_init_run");
-  test::make_carved_walk(dir, 10, test::kRunMotion);
+  test::make_carved_clip(dir, 10, test::kRunMotion);
   const std::vector<PointSet> frames = load_all(*open_frames(dir.file("frames")));
   const std::vector<PoseRecord> truth = read_poses(dir.file("capture/truth.jsonl"));
   AutoInitReport report;

@@ -32,7 +32,7 @@ class RecoveryWalk : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::ScratchDir("kcgmm_recovery_walk");
-    test::make_carved_walk(*dir_, 15);
+    test::make_carved_clip(*dir_, 15);
   }
   static void TearDownTestSuite() { delete dir_; }
 

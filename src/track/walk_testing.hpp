@@ -17,7 +17,7 @@ inline constexpr const char* kRunMotion = "data/mocap/bandai-namco/dataset-2_run
 // MakeHuman body in the synthetic 4-camera rig (no colour images), written to
 // DIR/capture (cameras, silhouettes, truth.jsonl, init.json), and carved at 2 cm
 // into DIR/frames.
-inline void make_carved_walk(const ScratchDir& dir, int frames, const char* motion = kWalkMotion) {
+inline void make_carved_clip(const ScratchDir& dir, int frames, const char* motion = kWalkMotion) {
   BodySynthOptions synth;
   synth.motion = motion;
   synth.frames = frames;

@@ -19,6 +19,8 @@ T=$(mktemp -d)
 pid=
 trap '[[ -n $pid ]] && kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=kill_midway.sh
+. "$(dirname "$0")/kill_midway.sh"
 without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' "$1"; }
 
 "$K" carve --cameras "$S/cameras.json" --silhouettes "$S/silhouettes" --out "$T/frames" --threads 2 -q > /dev/null
@@ -46,18 +48,10 @@ grep -q '"chunking": "chunk=16 overlap=6"' "$T/sharded/sample/status.json" || fa
 
 # 2. --jobs 2 in one process, SIGKILLed in the middle of chunk 1 and run again:
 # the cut chunk resumes, and the stitched records are the same as the shards'.
-lines() { [[ -f $1 ]] && wc -l < "$1" || echo 0; }
 # shellcheck disable=SC2086
 "$K" batch --manifest "$T/m.csv" --out "$T/jobs" $C --jobs 2 --threads 2 2> "$T/jobs1.txt" &
 pid=$!
-for _ in $(seq 1200); do
-  [[ $(lines "$T/jobs/sample/chunk-001/poses.jsonl") -ge 2 ]] && break
-  kill -0 $pid 2>/dev/null || break
-  sleep 0.05
-done
-kill -9 $pid 2>/dev/null || fail "the batch ended before it could be killed: $(cat "$T/jobs1.txt")"
-wait $pid 2>/dev/null || true
-pid=
+kill_midway $pid "$T/jobs/sample/chunk-001/poses.jsonl" "$T/jobs1.txt"
 cut=$(lines "$T/jobs/sample/chunk-001/poses.jsonl")
 [[ $cut -ge 1 && $cut -lt 16 && ! -e $T/jobs/sample/status.json ]] || fail "not killed mid-chunk ($cut frames)"
 # shellcheck disable=SC2086

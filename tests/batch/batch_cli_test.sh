@@ -19,7 +19,8 @@ T=$(mktemp -d)
 pid=
 trap '[[ -n $pid ]] && kill -9 $pid 2>/dev/null; [[ -n ${KEEP:-} ]] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-lines() { [[ -f $1 ]] && wc -l < "$1" || echo 0; }
+# shellcheck source=kill_midway.sh
+. "$(dirname "$0")/kill_midway.sh"
 # The poses without the fields that differ between runs: the timing, and the
 # frame's path (each run carves into its own folder).
 poses_without_time() { sed -E -e 's/"seconds": ?[^,]*,//' -e 's/"source": ?"[^"]*"//' "$1"; }
@@ -37,14 +38,7 @@ CSV
 # 1. Kill in the middle of "second", resume.
 "$K" batch --manifest "$T/m.csv" --out "$T/out" --jobs 1 --threads 1 2> "$T/run1.txt" &
 pid=$!
-for _ in $(seq 1200); do
-  [[ $(lines "$T/out/second/poses.jsonl") -ge 2 ]] && break
-  kill -0 $pid 2>/dev/null || break
-  sleep 0.05
-done
-kill -9 $pid 2>/dev/null || fail "the batch ended before it could be killed: $(cat "$T/run1.txt")"
-wait $pid 2>/dev/null || true
-pid=
+kill_midway $pid "$T/out/second/poses.jsonl" "$T/run1.txt"
 cut=$(lines "$T/out/second/poses.jsonl")
 echo "killed with SIGKILL after $cut of 30 frames of 'second'"
 [[ $cut -ge 1 && $cut -lt 30 ]] || fail "not killed mid-sequence ($cut frames)"
