@@ -180,6 +180,34 @@ check("C3D: key 0x50, Intel parameters, one point per TRC marker, 30 frames",
       c3d[1] == 0x50 and c3d[512 * (c3d[0] - 1) + 3] == 84 and int.from_bytes(c3d[2:4], "little") == markers
       and int.from_bytes(c3d[8:10], "little") == 30)
 
+import re
+def bvh_offsets(path):
+    text = (exp / "body" / path).read_text()
+    return text, {n: np.array([float(v) for v in o.split()])
+                  for n, o in re.findall(r"(?:ROOT|JOINT) (\S+)\s*\{\s*OFFSET ([^\n]+)", text)}
+mixamo_text, mixamo = bvh_offsets("mixamo.bvh")
+unity_text, unity = bvh_offsets("unity.bvh")
+mixamo_bones = {"mixamorig:" + b for b in ("Hips", "Spine", "Neck", "Head", "LeftArm", "LeftForeArm", "LeftHand",
+                "RightArm", "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "RightUpLeg", "RightLeg", "RightFoot")}
+unity_bones = {"Hips", "Spine", "Neck", "Head", "LeftUpperArm", "LeftLowerArm", "LeftHand", "RightUpperArm", "RightLowerArm",
+               "RightHand", "LeftUpperLeg", "LeftLowerLeg", "LeftFoot", "RightUpperLeg", "RightLowerLeg", "RightFoot"}
+check("BVH --bone-names mixamo / unity: exactly the rig's bones, Hips the ROOT",
+      set(mixamo) == mixamo_bones and set(unity) == unity_bones
+      and "ROOT mixamorig:Hips" in mixamo_text and "ROOT Hips" in unity_text)
+def along(v, axis):
+    return np.linalg.norm(v / np.linalg.norm(v) - np.array(axis)) < 1e-9
+check("BVH T-pose rest: forearm and hand OFFSETs along +X (left) / -X (right), shin and foot OFFSETs along -Y",
+      all(along(unity[f"Left{b}"], (1, 0, 0)) and along(unity[f"Right{b}"], (-1, 0, 0)) for b in ("LowerArm", "Hand"))
+      and all(along(unity[f"{s}{b}"], (0, -1, 0)) for s in ("Left", "Right") for b in ("LowerLeg", "Foot")))
+hanging = bvh_offsets("hanging.bvh")[1]
+check("BVH --rest model: the arms hang (left_elbow OFFSET along -Y)", along(hanging["left_elbow"], (0, -1, 0)))
+glb = (exp / "body/unity.glb").read_bytes()
+length = int.from_bytes(glb[12:16], "little")
+doc = json.loads(glb[20:20 + length])
+names = {n.get("name") for n in doc["nodes"]}
+check("glTF --bone-names unity: nodes named as the rig's bones, one skin over them",
+      unity_bones <= names and len(doc["skins"]) == 1 and len(doc["skins"][0]["joints"]) == len(unity_bones))
+
 if failures:
     sys.exit(f"format-examples: {len(failures)} check(s) failed: {failures}")
 print("format-examples: every example ran and every check passed")

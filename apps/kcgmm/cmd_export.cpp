@@ -15,6 +15,7 @@ struct ExportArgs {
   std::string poses, to, out, model;
   ExportOptions options;
   std::string units = "m";
+  std::string bone_names = "kcgmm", rest = "auto";
   bool z_up = false;
   bool quiet = false, force = false;
 };
@@ -27,6 +28,8 @@ void run_export(const ExportArgs& a) {
   if (!a.force && std::filesystem::is_regular_file(a.out, ec))
     throw InputError(a.out, "exists: pass --force to overwrite it");
   options.millimetres = a.units == "mm";
+  options.bone_names = parse_bone_names(a.bone_names);
+  options.rest = parse_rest_pose(a.rest);
   const ExportReport report = export_poses(a.poses, parse_export_format(a.to), a.out, a.model, options);
   if (!a.quiet) {
     std::fprintf(stderr, "%zu frames of model '%s' at %.6g Hz -> %s (%s)", report.frames, report.model.c_str(),
@@ -42,7 +45,8 @@ void add_export(CLI::App& app) {
       "export",
       "Convert a poses file (kcgmm.pose/1 JSON lines: kcgmm track output or a truth.jsonl) to another format.\n"
       "  bvh:  the model's joint tree as a BVH skeleton (ROOT at the root segment's centre, a JOINT at every\n"
-      "        model joint, End Sites at the sites), channels Zrotation Yrotation Xrotation; metres, Y-up.\n"
+      "        model joint, End Sites at the sites), channels Zrotation Yrotation Xrotation; metres, Y-up;\n"
+      "        a body in a T-pose rest, facing +Z; --bone-names mixamo|unity names it for retargeting.\n"
       "  csv:  one row per frame: <point>_x,_y,_z (m) of every joint and site, <joint>_<angle> (degrees),\n"
       "        iterations and objective when present.\n"
       "  gltf: the fitted ellipsoids (--sigmas x sqrt(Lambda)) and the skeleton as nodes, animated at --fps;\n"
@@ -78,6 +82,17 @@ void add_export(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--sigmas", args->options.ellipsoid_sigmas,
                   "glTF ellipsoid semi-axes in standard deviations of each segment (x sqrt(Lambda))")
+      ->capture_default_str();
+  cmd->add_option("--bone-names", args->bone_names,
+                  "bvh, gltf: skeleton bone names: kcgmm (the model's joints), mixamo (mixamorig:Hips, "
+                  "mixamorig:LeftArm, ...) or unity (HumanBodyBones: Hips, LeftUpperArm, ...); mixamo and unity "
+                  "need a humanoid body model (body, body19)")
+      ->check(CLI::IsMember({"kcgmm", "mixamo", "unity"}))
+      ->capture_default_str();
+  cmd->add_option("--rest", args->rest,
+                  "bvh, gltf: the skeleton's rest pose: auto (T-pose for a humanoid body, else the model's rest), "
+                  "tpose (arms horizontal, legs straight) or model (the model's rest pose)")
+      ->check(CLI::IsMember({"auto", "tpose", "model"}))
       ->capture_default_str();
   cmd->add_flag("--z-up", args->z_up, "BVH/glTF/TRC: keep kcgmm's Z-up axes instead of converting to Y-up");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");

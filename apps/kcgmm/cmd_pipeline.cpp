@@ -81,6 +81,7 @@ void run_pipeline(PipelineArgs& a) {
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
     footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
+    if (a.track.frame_rate == 0) a.track.frame_rate = footage_frame_rate(footage);  // videos: "time" from their fps
     if (a.background == "median")  // no plate: each camera's temporal median
       for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));
     else
@@ -211,7 +212,8 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
       ->capture_default_str();
   cmd->add_option("--fps", a->track.frame_rate,
-                  "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: unknown, no time)")
+                  "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: the videos' frame rate, "
+                  "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
   cmd->add_flag("--report", a->report, "also write OUT/report.html");

@@ -12,7 +12,9 @@
 //     OFFSET_j = a_head(j) − anchor(parent),
 // anchor = 0 for the root (its centre) and a_tail of the parent's own joint
 // otherwise; its local rotation is the relative rotation of the two segments,
-//     R_local = R_headᵀ R_tail,
+//     R_local = R_headᵀ R_tail
+// (with the model's rest as the BVH rest; a body's T-pose rest turns OFFSETs
+// and channels, see BoneNames and BvhExportJoint below),
 // written as "Zrotation Yrotation Xrotation" (R = Rz Ry Rx, the convention of
 // euler::to_matrix, so the conversion is exact, gimbal lock included). The
 // BVH joint's 3 channels hold that rotation whatever the joint type: an
@@ -87,6 +89,29 @@ namespace kcgmm {
 
 enum class ExportFormat { bvh, csv, gltf, trc, mot, c3d, angles_csv };
 
+// BVH and glTF skeletons. Bone names: kcgmm's (the model's joints, the root
+// segment), or a humanoid rig's for retargeting without renaming: Mixamo's
+// ("mixamorig:Hips", "mixamorig:LeftArm", ...) or Unity's HumanBodyBones
+// ("Hips", "LeftUpperArm", ...); those two need a humanoid body model (body,
+// body19). Rest pose (all channels zero, the glTF nodes' own transforms):
+// automatic = the T-pose for a humanoid body, the model's rest for any other
+// model; t_pose = arms straight out to the sides, horizontal (palms down),
+// legs straight down, the body facing the file's front (+Z in Y-up files);
+// model = the model's rest pose (body: arms hanging). The rest pose changes the
+// OFFSETs and channels, never the joint positions they give.
+enum class BoneNames { kcgmm, mixamo, unity };
+enum class RestPose { automatic, t_pose, model };
+const char* to_string(BoneNames names);
+// "kcgmm", "mixamo", "unity"; OptionError otherwise.
+BoneNames parse_bone_names(const std::string& name);
+// "auto", "tpose", "model"; OptionError otherwise.
+RestPose parse_rest_pose(const std::string& name);
+// Whether the model is a humanoid body a rig can be built on: a root segment
+// carrying the neck, shoulders and hips; elbows, knees; wrists and ankles as
+// joints or sites on the forearms and shins; sites "pelvis" and "head". When
+// not, `why` (if given) says what is missing.
+bool is_humanoid(const Model& model, std::string* why = nullptr);
+
 const char* to_string(ExportFormat format);
 // "bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"; throws OptionError
 // for anything else.
@@ -104,6 +129,8 @@ struct ExportOptions {
   // angles (lowpass.hpp): cutoff Hz (0: off) and order.
   double lowpass_hz = 0.0;
   int lowpass_order = 4;
+  BoneNames bone_names = BoneNames::kcgmm;   // BVH and glTF skeletons
+  RestPose rest = RestPose::automatic;       // BVH and glTF skeletons
   // Throws OptionError naming the field (frame rate negative or not finite,
   // sigmas not finite and positive, a low-pass order outside 1..8).
   void validate() const;
@@ -128,16 +155,31 @@ PoseSequence make_pose_sequence(const Model& model, std::vector<PoseRecord> reco
 PoseSequence read_pose_sequence(const std::string& poses_path, const std::string& model = "");
 
 // The BVH skeleton's joints as written: depth-first, end sites included.
+// A BVH joint k moves with its segment s: its frame is F_k = R_s · restᵀ, so
+// at the skeleton's rest pose (every F = I) the segment is turned by `rest`
+// from the model's rest, and the written OFFSET is rest(parent) · offset. The
+// root's channels hold F_root, every other joint's F_parentᵀ F_k (with
+// rest = I: R_headᵀ R_tail), so the positions are the model's in every pose.
 struct BvhExportJoint {
-  std::string name;            // model joint, root segment, site, or "<segment>_end"
+  std::string name;            // as written: model joint, root segment, site, "<segment>_end", or a rig's bone
   int parent = -1;             // index in the list, −1 for the root
-  Vec3 offset = Vec3::Zero();  // from the parent, in the parent segment's frame (m, model axes)
-  int segment = -1;            // the segment this joint starts (for end sites: the parent's)
-  int joint = -1;              // the model joint (−1 for the root and end sites)
-  int site = -1;               // the model site (end sites made from sites)
+  Vec3 offset = Vec3::Zero();  // from the parent's point, in the parent segment's frame (m, model axes)
+  Vec3 anchor = Vec3::Zero();  // this joint's point in its segment's frame (the root: μ_root + R·anchor)
+  int segment = -1;            // the segment this joint moves with (for end sites: the parent's)
+  int joint = -1;              // the model joint at this point (−1: none)
+  int site = -1;               // the model site at this point (−1: none)
   bool end_site = false;
+  Mat3 rest = Mat3::Identity();  // the segment's rotation in the skeleton's rest pose (model axes)
 };
-std::vector<BvhExportJoint> bvh_skeleton(const Model& model);
+// The skeleton for options.bone_names and options.rest (OptionError naming
+// what is missing when a rig or the T-pose is asked of a model that is not
+// humanoid). kcgmm names: the model's joint tree as described above, the root
+// at the root segment's centre. Mixamo/Unity: Hips at the "pelvis" site (root),
+// a rigid Spine at the torso's centre, Neck at the neck joint and a rigid Head
+// halfway from it to the head's centre, the arms under the Spine and the legs
+// under the Hips; wrists and ankles that are sites (body19) become rigid
+// Hand/Foot bones with a short end stub. docs/export.md lists every name.
+std::vector<BvhExportJoint> bvh_skeleton(const Model& model, const ExportOptions& options = {});
 
 std::string bvh_text(const PoseSequence& sequence, const ExportOptions& options = {});
 std::string csv_text(const PoseSequence& sequence);

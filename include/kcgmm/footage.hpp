@@ -65,6 +65,13 @@ struct CameraFootage {
 std::vector<CameraFootage> find_footage(const std::string& dir, const std::vector<std::string>& cameras,
                                         const FootageOptions& options = {});
 
+// The capture rate of the footage (Hz): the videos' common frame rate, for
+// the pose records' "time" (track.hpp's TrackOptions::frame_rate) when no --fps
+// is given. 0 when no camera is a video or no video states its rate. Throws
+// InputError naming both files when two videos' rates differ by more than
+// 0.1 % (the cameras would not be synchronised frame by frame).
+double footage_frame_rate(const std::vector<CameraFootage>& footage);
+
 // Reads one camera's frames 0, 1, … in order (RGB, or grey with channels 1).
 class FootageReader {
  public:

@@ -6,6 +6,7 @@
 #include <kcgmm/video.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -237,6 +238,23 @@ Image FootageReader::read(long k) {
     grey.pixels[i] = static_cast<std::uint8_t>(
         (299 * rgb.pixels[3 * i] + 587 * rgb.pixels[3 * i + 1] + 114 * rgb.pixels[3 * i + 2] + 500) / 1000);
   return grey;
+}
+
+double footage_frame_rate(const std::vector<CameraFootage>& footage) {
+  const CameraFootage* first = nullptr;
+  for (const CameraFootage& f : footage) {
+    if (!f.video || !(f.fps > 0)) continue;
+    if (!first) {
+      first = &f;
+    } else if (std::abs(f.fps - first->fps) > 1e-3 * first->fps) {
+      char rates[128];
+      std::snprintf(rates, sizeof rates, "%.6g fps, but camera %s (%s) has %.6g fps", f.fps, first->camera.c_str(),
+                    first->path.c_str(), first->fps);
+      throw InputError(f.path, "camera " + f.camera + " runs at " + rates +
+                                   ": the videos must share one frame rate (re-encode one, or give --fps)");
+    }
+  }
+  return first ? first->fps : 0.0;
 }
 
 }  // namespace kcgmm

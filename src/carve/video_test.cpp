@@ -165,6 +165,32 @@ TEST(Footage, VideosWithCameraMapOffsetsAndFrameCounts) {
   EXPECT_THROW(parse_camera_map("ab"), OptionError);
 }
 
+TEST(Footage, FrameRateIsTheVideosCommonRate) {
+  // The capture rate the pose records' "time" comes from (pipeline --images
+  // with videos and no --fps): 25 fps videos give 25; PNG folders nothing; two
+  // rates are refused, naming both files.
+  test::ScratchDir dir("kcgmm_footage_rate");
+  VideoWriterOptions at25;
+  at25.fps = 25;
+  for (const char* name : {"cam01", "cam02"}) {
+    VideoWriter writer(dir.file(std::string(name) + ".mp4"), 96, 64, at25);
+    for (int k = 0; k < 4; ++k) writer.write(pattern(96, 64, k));
+    writer.close();
+  }
+  const auto footage = find_footage(dir.path().string(), {"cam01", "cam02"});
+  EXPECT_NEAR(footage[0].fps, 25, 1e-9);
+  EXPECT_NEAR(footage_frame_rate(footage), 25, 1e-9);
+  write_clip(dir.file("cam03.mp4"), 4);  // 30 fps
+  const std::string message =
+      input_error([&] { footage_frame_rate(find_footage(dir.path().string(), {"cam01", "cam03"})); });
+  EXPECT_NE(message.find("cam03.mp4"), std::string::npos) << message;
+  EXPECT_NE(message.find("cam01.mp4"), std::string::npos) << message;
+  EXPECT_NE(message.find("--fps"), std::string::npos) << message;
+  fs::create_directories(dir.path() / "png" / "C1");
+  for (int k = 0; k < 2; ++k) write_png(dir.file("png/C1/" + std::to_string(k) + ".png"), pattern(32, 16, k));
+  EXPECT_EQ(footage_frame_rate(find_footage(dir.file("png"), {})), 0.0);
+}
+
 TEST(Footage, PngFoldersKeepTheirFrameNamesAndAVideoBesideAFolderIsAmbiguous) {
   test::ScratchDir dir("kcgmm_footage_png");
   fs::create_directories(dir.path() / "C1");

@@ -73,6 +73,10 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
   if (lowpass && !needs_rate(format))
     throw OptionError(std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot and angles-csv, not ") +
                       to_string(format));
+  const bool skeleton = format == ExportFormat::bvh || format == ExportFormat::gltf;
+  if (!skeleton && (given.bone_names != BoneNames::kcgmm || given.rest != RestPose::automatic))
+    throw OptionError(std::string("--bone-names and --rest shape the skeleton: formats bvh and gltf, not ") +
+                      to_string(format));
   const PoseSequence sequence = read_pose_sequence(poses_path, model);
   ExportOptions options = given;
   ExportReport report;

@@ -15,4 +15,13 @@ inline double frame_rate_or_default(const ExportOptions& options) {
   return options.frame_rate > 0 ? options.frame_rate : kDefaultFrameRate;
 }
 
+// The BVH/glTF skeleton in a pose (skeleton.cpp, conventions in export.hpp):
+// joint k's frame F_k = R_segment · restᵀ (model axes); the rotation its
+// channels hold (F_root for the root, F_parentᵀ F_k otherwise); the root's
+// point μ + R·anchor; the OFFSET as written, rest(parent)·offset (0 for the root).
+Mat3 bvh_frame(const BvhExportJoint& joint, const Pose& pose);
+Mat3 bvh_local_rotation(const std::vector<BvhExportJoint>& skeleton, std::size_t k, const Pose& pose);
+Vec3 bvh_root_position(const BvhExportJoint& root, const Pose& pose);
+Vec3 bvh_rest_offset(const std::vector<BvhExportJoint>& skeleton, std::size_t k);
+
 }  // namespace kcgmm::exporting

@@ -238,6 +238,191 @@ TEST(ExportBvh, SkeletonHasAnEndSiteForEveryLeafSegmentWithoutSites) {
 }
 
 // ---------------------------------------------------------------------------
+// BVH rigs: T-pose rest, Mixamo and Unity names
+
+namespace {
+
+// Every bone of the Mixamo and Unity rigs with the model joint or site at its
+// head ("" for the rigid Spine and Head). Names from Mixamo's rig
+// (mixamorig:Hips, ..., LeftUpLeg, LeftLeg) and Unity's HumanBodyBones enum.
+struct RigBone {
+  const char* mixamo;
+  const char* unity;
+  const char* point;
+};
+constexpr RigBone kRig[] = {
+    {"mixamorig:Hips", "Hips", "pelvis"},
+    {"mixamorig:Spine", "Spine", ""},
+    {"mixamorig:Neck", "Neck", "neck"},
+    {"mixamorig:Head", "Head", ""},
+    {"mixamorig:LeftArm", "LeftUpperArm", "left_shoulder"},
+    {"mixamorig:LeftForeArm", "LeftLowerArm", "left_elbow"},
+    {"mixamorig:LeftHand", "LeftHand", "left_wrist"},
+    {"mixamorig:RightArm", "RightUpperArm", "right_shoulder"},
+    {"mixamorig:RightForeArm", "RightLowerArm", "right_elbow"},
+    {"mixamorig:RightHand", "RightHand", "right_wrist"},
+    {"mixamorig:LeftUpLeg", "LeftUpperLeg", "left_hip"},
+    {"mixamorig:LeftLeg", "LeftLowerLeg", "left_knee"},
+    {"mixamorig:LeftFoot", "LeftFoot", "left_ankle"},
+    {"mixamorig:RightUpLeg", "RightUpperLeg", "right_hip"},
+    {"mixamorig:RightLeg", "RightLowerLeg", "right_knee"},
+    {"mixamorig:RightFoot", "RightFoot", "right_ankle"},
+};
+
+const char* rig_name(const RigBone& b, BoneNames names) { return names == BoneNames::mixamo ? b.mixamo : b.unity; }
+
+// The first child that is a joint, else the first End Site.
+int bone_child(const BvhClip& clip, int j) {
+  int child = -1;
+  for (int c : clip.children(j))
+    if (child < 0 || (clip.joints[child].end_site && !clip.joints[c].end_site)) child = c;
+  return child;
+}
+
+}  // namespace
+
+TEST(ExportBvhRig, PosesFileExportedAndReadBackGivesEveryTrackedJoint) {
+  // Through the poses file, as `kcgmm export` runs: body (wrists and ankles are
+  // joints) and body19 (they are sites), every naming, both axis conventions.
+  test::ScratchDir dir("kcgmm_export_rig");
+  for (const char* model_name : {"body", "body19"}) {
+    const PoseSequence s = random_sequence(model_name, 6, 11);
+    std::string lines;
+    for (const PoseRecord& r : s.records) lines += to_json_line(r) + "\n";
+    const std::string poses = dir.write(std::string(model_name) + ".jsonl", lines);
+    for (BoneNames names : {BoneNames::kcgmm, BoneNames::mixamo, BoneNames::unity}) {
+      for (bool y_up : {true, false}) {
+        SCOPED_TRACE(std::string(model_name) + " " + to_string(names) + (y_up ? " y-up" : " z-up"));
+        ExportOptions options;
+        options.bone_names = names;
+        options.y_up = y_up;
+        const std::string out = dir.file(std::string(model_name) + "-" + to_string(names) + ".bvh");
+        export_poses(poses, ExportFormat::bvh, out, "", options);
+        const BvhClip clip = read_bvh(out);
+        ASSERT_EQ(clip.num_frames(), 6u);
+        std::set<std::string> got;
+        for (const BvhJoint& j : clip.joints)
+          if (!j.end_site) got.insert(j.name);
+        std::set<std::string> want;
+        if (names == BoneNames::kcgmm) {
+          want.insert("torso");
+          for (const Joint& j : s.model.joints) want.insert(j.name);
+        } else {
+          for (const RigBone& b : kRig) want.insert(rig_name(b, names));
+        }
+        EXPECT_EQ(got, want);
+        if (names != BoneNames::kcgmm) {
+          EXPECT_EQ(clip.joints[0].name, rig_name(kRig[0], names));
+        }
+        BvhFkOptions fk_options;
+        fk_options.z_up = y_up;
+        for (std::size_t f = 0; f < clip.num_frames(); ++f) {
+          const BvhPose fk = forward_kinematics(clip, f, fk_options);
+          const PoseRecord& r = s.records[f];
+          if (names != BoneNames::kcgmm) {
+            for (const RigBone& b : kRig) {
+              if (!*b.point) continue;
+              const int k = clip.find_joint(rig_name(b, names));
+              ASSERT_GE(k, 0) << rig_name(b, names);
+              EXPECT_LT((fk.positions[k] - r.joints.at(b.point)).norm(), 1e-6) << rig_name(b, names) << " frame " << f;
+            }
+          } else {
+            for (const Joint& j : s.model.joints)
+              EXPECT_LT((fk.positions[clip.find_joint(j.name)] - r.joints.at(j.name)).norm(), 1e-6) << j.name;
+          }
+          // Every joint and site of the record is a point of the skeleton.
+          for (const auto& [name, x] : r.joints) {
+            double best = 1e9;
+            for (const Vec3& p : fk.positions) best = std::min(best, (p - x).norm());
+            EXPECT_LT(best, 1e-6) << name << " frame " << f;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ExportBvhRig, RestPoseOfABodyIsATPoseFacingPlusZ) {
+  // All channels zero, in the file's own Y-up axes: arm bones along ±X
+  // (the character's left at +X), leg bones straight down −Y, the feet and
+  // the face toward +Z, the head above the hips.
+  for (const char* model_name : {"body", "body19"}) {
+    const Model model = resolve_model(model_name);
+    const PoseSequence s = random_sequence(model_name, 1, 5);
+    for (BoneNames names : {BoneNames::kcgmm, BoneNames::mixamo, BoneNames::unity}) {
+      SCOPED_TRACE(std::string(model_name) + " " + to_string(names));
+      ExportOptions options;
+      options.bone_names = names;
+      const BvhClip clip = parse_bvh(bvh_text(s, options), "tpose.bvh");
+      BvhFkOptions keep_axes;
+      keep_axes.z_up = false;
+      const BvhPose rest = rest_pose(clip, keep_axes);
+      auto bone_of = [&](const std::string& point) {
+        if (names == BoneNames::kcgmm) return clip.find_joint(point);
+        for (const RigBone& b : kRig)
+          if (point == b.point) return clip.find_joint(rig_name(b, names));
+        return -1;
+      };
+      int arm_bones = 0;
+      for (const std::string side : {"left_", "right_"}) {
+        const double outward = side == "left_" ? 1.0 : -1.0;
+        for (const char* p : {"shoulder", "elbow", "wrist"}) {
+          const int k = bone_of(side + p);
+          if (k < 0) continue;  // body19 kcgmm: the wrist is an End Site
+          const Vec3 d = rest.positions[bone_child(clip, k)] - rest.positions[k];
+          EXPECT_GT(d.norm(), 0.05) << side << p;
+          EXPECT_LT((d.normalized() - Vec3(outward, 0, 0)).norm(), 1e-9) << side << p << ": " << d.transpose();
+          ++arm_bones;
+        }
+        for (const char* p : {"hip", "knee"}) {
+          const int k = bone_of(side + p);
+          const Vec3 d = rest.positions[bone_child(clip, k)] - rest.positions[k];
+          EXPECT_LT((d.normalized() - Vec3(0, -1, 0)).norm(), 1e-9) << side << p << ": " << d.transpose();
+        }
+        // The left shoulder is at +X of the right one: facing +Z.
+        EXPECT_GT(outward * rest.positions[bone_of(side + "shoulder")].x(), 0.1);
+        const int ankle = bone_of(side + "ankle");
+        if (ankle >= 0) {
+          EXPECT_GT(rest.positions[bone_child(clip, ankle)].z() - rest.positions[ankle].z(), 0.05);
+        }
+      }
+      EXPECT_GE(arm_bones, 4);
+      EXPECT_GT(rest.positions[bone_of("neck")].y() - rest.positions[0].y(), 0.2);
+    }
+  }
+  // --rest model keeps the arms hanging, and other models keep their rest.
+  ExportOptions hanging;
+  hanging.rest = RestPose::model;
+  const BvhClip clip = parse_bvh(bvh_text(random_sequence("body", 1), hanging), "hanging.bvh");
+  BvhFkOptions keep_axes;
+  keep_axes.z_up = false;
+  const BvhPose rest = rest_pose(clip, keep_axes);
+  const int elbow = clip.find_joint("left_elbow");
+  EXPECT_LT((rest.positions[elbow] - rest.positions[clip.find_joint("left_shoulder")]).normalized().y(), -0.99);
+}
+
+TEST(ExportBvhRig, RigOrTPoseOfAModelThatIsNotHumanoidIsRefused) {
+  const PoseSequence hand = random_sequence("hand", 1);
+  std::string why;
+  EXPECT_FALSE(is_humanoid(hand.model, &why));
+  EXPECT_THAT(why, HasSubstr("hand"));
+  EXPECT_TRUE(is_humanoid(resolve_model("body")));
+  EXPECT_TRUE(is_humanoid(resolve_model("body19")));
+  ExportOptions options;
+  options.bone_names = BoneNames::unity;
+  EXPECT_THROW(bvh_text(hand, options), OptionError);
+  options.bone_names = BoneNames::kcgmm;
+  options.rest = RestPose::t_pose;
+  EXPECT_THROW(bvh_text(hand, options), OptionError);
+  EXPECT_EQ(parse_bone_names("mixamo"), BoneNames::mixamo);
+  EXPECT_THROW(parse_bone_names("fbx"), OptionError);
+  EXPECT_EQ(parse_rest_pose("tpose"), RestPose::t_pose);
+  EXPECT_THROW(parse_rest_pose("apose"), OptionError);
+  // The hand's skeleton is the one written before rigs existed (rest = I).
+  for (const BvhExportJoint& b : bvh_skeleton(hand.model)) EXPECT_TRUE(b.rest.isIdentity()) << b.name;
+}
+
+// ---------------------------------------------------------------------------
 // glTF
 
 namespace {
@@ -329,32 +514,72 @@ TEST(ExportGltf, ReadBackHasTheNodesSamplersAndFirstFramePoses) {
   }
 }
 
-TEST(ExportGltf, SkeletonNodesComposeToTheFirstFrameJointPositions) {
+TEST(ExportGltf, SkeletonNodesComposeToTheJointPositionsAndRestInATPose) {
   test::ScratchDir dir("kcgmm_export_gltf_skeleton");
-  const PoseSequence s = random_sequence("body", 2);
-  const std::string path = dir.file("body.gltf");
-  write_gltf(path, s);
-  const tinygltf::Model m = load_gltf(path);
-  // World transforms below the top node (kcgmm's frame) by walking parents.
-  std::vector<int> parent(m.nodes.size(), -1);
-  for (std::size_t i = 0; i < m.nodes.size(); ++i)
-    for (int c : m.nodes[i].children) parent[c] = static_cast<int>(i);
-  auto world = [&](int node) {
-    Mat3 R = Mat3::Identity();
-    Vec3 t = Vec3::Zero();
-    for (int n = node; m.nodes[n].name != "kcgmm"; n = parent[n]) {
-      const Mat3 Rn = rotation_of(m.nodes[n].rotation);
-      t = Rn * t + vector_of(m.nodes[n].translation);
-      R = Rn * R;
+  for (BoneNames names : {BoneNames::kcgmm, BoneNames::unity, BoneNames::mixamo}) {
+    SCOPED_TRACE(to_string(names));
+    const PoseSequence s = random_sequence("body", 3);
+    const std::string path = dir.file(std::string("body-") + to_string(names) + ".gltf");
+    ExportOptions options;
+    options.bone_names = names;
+    write_gltf(path, s, options);
+    const tinygltf::Model m = load_gltf(path);
+    std::vector<int> parent(m.nodes.size(), -1);
+    for (std::size_t i = 0; i < m.nodes.size(); ++i)
+      for (int c : m.nodes[i].children) parent[c] = static_cast<int>(i);
+    // Node transforms of frame f: the animation's keys where a channel targets them, else the node's own.
+    std::vector<std::vector<double>> translation(m.nodes.size()), rotation(m.nodes.size());
+    auto set_frame = [&](int f) {
+      for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+        translation[i] = m.nodes[i].translation;
+        rotation[i] = m.nodes[i].rotation;
+      }
+      for (const auto& ch : m.animations[0].channels) {
+        const std::vector<float> out = floats(m, m.animations[0].samplers[ch.sampler].output);
+        const int n = ch.target_path == "translation" ? 3 : 4;
+        auto& target = n == 3 ? translation[ch.target_node] : rotation[ch.target_node];
+        target.assign(out.begin() + n * f, out.begin() + n * (f + 1));
+      }
+    };
+    // World transforms below the top node (kcgmm's frame) by walking parents.
+    auto world = [&](int node) {
+      Mat3 R = Mat3::Identity();
+      Vec3 t = Vec3::Zero();
+      for (int n = node; m.nodes[n].name != "kcgmm"; n = parent[n]) {
+        const Mat3 Rn = rotation_of(rotation[n]);
+        t = Rn * t + vector_of(translation[n]);
+        R = Rn * R;
+      }
+      return std::make_pair(R, t);
+    };
+    auto node_of = [&](const std::string& point) {
+      if (names == BoneNames::kcgmm)
+        return s.model.joint_index(point) >= 0 ? node_named(m, "joint-" + point) : node_named(m, "site-" + point);
+      for (const RigBone& b : kRig)
+        if (point == b.point) return node_named(m, rig_name(b, names));
+      return node_named(m, "site-" + point);
+    };
+    for (int f = 0; f < 3; ++f) {
+      set_frame(f);
+      for (const auto& [name, x] : s.records[f].joints) {
+        if (names != BoneNames::kcgmm && name == "thorax") continue;  // the Neck's point, no node of its own
+        EXPECT_LT((world(node_of(name)).second - x).norm(), 2e-6) << name << " frame " << f;
+      }
     }
-    return std::make_pair(R, t);
-  };
-  for (const auto& [name, x] : s.records[0].joints) {
-    const int node = s.model.joint_index(name) >= 0 ? node_named(m, "joint-" + name) : node_named(m, "site-" + name);
-    EXPECT_LT((world(node).second - x).norm(), 1e-9) << name;
+    // Rest values: the T-pose (arms along the world's ±x, kcgmm's axes below the top node).
+    for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+      translation[i] = m.nodes[i].translation;
+      rotation[i] = m.nodes[i].rotation;
+    }
+    const Vec3 upper = world(node_of("left_elbow")).second - world(node_of("left_shoulder")).second;
+    const Vec3 lower = world(node_of("left_wrist")).second - world(node_of("left_elbow")).second;
+    EXPECT_LT((upper.normalized() - Vec3::UnitX()).norm(), 1e-9);
+    EXPECT_LT((lower.normalized() - Vec3::UnitX()).norm(), 1e-9);
+    // One skin over the skeleton's joints (Blender makes an armature of it).
+    ASSERT_EQ(m.skins.size(), 1u);
+    EXPECT_EQ(m.skins[0].joints.size(), names == BoneNames::kcgmm ? s.model.joints.size() + 1 : std::size(kRig));
+    EXPECT_EQ(m.accessors[m.skins[0].inverseBindMatrices].count, m.skins[0].joints.size());
   }
-  for (const Joint& j : s.model.joints)
-    EXPECT_LT((world(node_named(m, "joint-" + j.name)).first - s.poses[0].components[j.tail].R).norm(), 1e-9);
 }
 
 // ---------------------------------------------------------------------------

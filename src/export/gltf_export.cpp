@@ -37,16 +37,23 @@ class BufferBuilder {
     return static_cast<int>(m_.bufferViews.size()) - 1;
   }
 
-  // A FLOAT accessor of `components` per element (1 SCALAR, 3 VEC3, 4 VEC4)
-  // with its own view; min/max always written (required for POSITION and
-  // animation inputs, harmless elsewhere).
+  // A FLOAT accessor of `components` per element (1 SCALAR, 3 VEC3, 4 VEC4,
+  // 16 MAT4) with its own view; min/max written except for MAT4 (required for
+  // POSITION and animation inputs, harmless elsewhere).
   int add_floats(const std::vector<float>& values, int components, int target = 0) {
     const int view = add_view(values.data(), values.size() * sizeof(float), target);
     tinygltf::Accessor a;
     a.bufferView = view;
     a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
     a.count = values.size() / components;
-    a.type = components == 1 ? TINYGLTF_TYPE_SCALAR : components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4;
+    a.type = components == 1    ? TINYGLTF_TYPE_SCALAR
+             : components == 3  ? TINYGLTF_TYPE_VEC3
+             : components == 4  ? TINYGLTF_TYPE_VEC4
+                                : TINYGLTF_TYPE_MAT4;
+    if (components == 16) {  // inverse bind matrices: no bounds
+      m_.accessors.push_back(a);
+      return static_cast<int>(m_.accessors.size()) - 1;
+    }
     a.minValues.assign(components, std::numeric_limits<double>::infinity());
     a.maxValues.assign(components, -std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < values.size(); ++i) {
@@ -161,7 +168,7 @@ struct Track {
 
 tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& options) {
   const Model& model = sequence.model;
-  const std::vector<BvhExportJoint> skeleton = bvh_skeleton(model);
+  const std::vector<BvhExportJoint> skeleton = bvh_skeleton(model, options);
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "kcgmm export";
@@ -210,26 +217,33 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
     tracks.push_back(std::move(t));
   }
 
+  // The skeleton: node transforms are its rest pose (every joint rotation the
+  // identity: the T-pose for a humanoid body; the root at the first frame's
+  // position), the animation moves it.
+  const bool rig = options.bone_names != BoneNames::kcgmm;
   std::vector<int> skeleton_node(skeleton.size(), -1);
+  std::vector<Vec3> rest_position(skeleton.size(), Vec3::Zero());  // below the top node
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  std::vector<float> inverse_bind;
+  const Mat3 top_rotation = options.y_up ? Mat3(exporting::y_up_to_world(true).transpose()) : Mat3::Identity();
   for (std::size_t k = 0; k < skeleton.size(); ++k) {
     const BvhExportJoint& b = skeleton[k];
     if (b.end_site && b.site < 0) continue;  // BVH-only far ends
     tinygltf::Node node;
-    node.name = (b.end_site ? "site-" : "joint-") + b.name;
+    node.name = b.end_site ? "site-" + b.name : rig ? b.name : "joint-" + b.name;
     Track t;
     if (b.parent < 0) {
-      node.translation = vec(first.components[b.segment].mu);
-      node.rotation = quaternion(first.components[b.segment].R);
-      for (const Pose& p : sequence.poses) t.add(p.components[b.segment].mu, p.components[b.segment].R);
+      rest_position[k] = exporting::bvh_root_position(b, first);
+      node.translation = vec(rest_position[k]);
+      for (const Pose& p : sequence.poses) t.add(exporting::bvh_root_position(b, p), exporting::bvh_local_rotation(skeleton, k, p));
     } else {
-      node.translation = vec(b.offset);
-      if (!b.end_site) {
-        const int head = model.joints[b.joint].head;
-        node.rotation = quaternion(first.components[head].R.transpose() * first.components[b.segment].R);
-        t.translation = false;
-        for (const Pose& p : sequence.poses)
-          t.add(b.offset, p.components[head].R.transpose() * p.components[b.segment].R);
-      }
+      const Vec3 offset = exporting::bvh_rest_offset(skeleton, k);
+      rest_position[k] = rest_position[b.parent] + offset;
+      node.translation = vec(offset);
+      t.translation = false;
+      if (!b.end_site)
+        for (const Pose& p : sequence.poses) t.add(offset, exporting::bvh_local_rotation(skeleton, k, p));
     }
     node.mesh = marker_mesh;
     skeleton_node[k] = add_node(m, node);
@@ -240,8 +254,19 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
     if (!b.end_site) {
       t.node = skeleton_node[k];
       tracks.push_back(std::move(t));
+      // Inverse bind matrix: the inverse of the joint's rest transform in the
+      // scene, x ↦ top_rotation (x + rest_position): Mᵀ-rotation, −rest_position.
+      skin.joints.push_back(skeleton_node[k]);
+      Eigen::Matrix4d inverse = Eigen::Matrix4d::Identity();
+      inverse.topLeftCorner<3, 3>() = top_rotation.transpose();
+      inverse.topRightCorner<3, 1>() = -rest_position[k];
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) inverse_bind.push_back(static_cast<float>(inverse(r, c)));  // column-major
     }
   }
+  skin.skeleton = skeleton_node[0];
+  skin.inverseBindMatrices = buffer.add_floats(inverse_bind, 16);
+  m.skins.push_back(skin);
 
   std::vector<float> times;
   for (std::size_t f = 0; f < sequence.poses.size(); ++f)

@@ -3,7 +3,8 @@
 // installed by `npm ci` into the build tree). For each model it checks the
 // joint names, the frame count, and that three's own forward kinematics (the
 // AnimationMixer driving the Bones, then their world matrices) puts every
-// model joint and site where the poses file has it, within 1 mm.
+// model joint and site where the poses file has it, within 1 mm; for the body
+// also with Mixamo's and Unity's bone names (the T-pose rig).
 //
 //   node bvh_three_test.mjs --kcgmm BIN --fixture BIN --modules NODE_MODULES --work DIR [MODEL...]
 import { execFileSync } from 'node:child_process';
@@ -95,6 +96,59 @@ for (const name of args.models) {
   }
   console.log(`bvh_three_test: ${name}: ${joints.length} joints, ${endSites.length} End Sites, ${info.frames} frames; ` +
               `largest joint/site distance to the poses file ${worst.toExponential(2)} m (three r${THREE.REVISION}, node ${process.version})`);
+}
+// The humanoid rigs on the body (--bone-names mixamo|unity, T-pose rest): three's
+// forward kinematics puts every rig bone on the model joint or site at its head.
+const RIG = [  // [Mixamo, Unity, the model's point]
+  ['Hips', 'Hips', 'pelvis'], ['Neck', 'Neck', 'neck'],
+  ['LeftArm', 'LeftUpperArm', 'left_shoulder'], ['LeftForeArm', 'LeftLowerArm', 'left_elbow'],
+  ['LeftHand', 'LeftHand', 'left_wrist'], ['RightArm', 'RightUpperArm', 'right_shoulder'],
+  ['RightForeArm', 'RightLowerArm', 'right_elbow'], ['RightHand', 'RightHand', 'right_wrist'],
+  ['LeftUpLeg', 'LeftUpperLeg', 'left_hip'], ['LeftLeg', 'LeftLowerLeg', 'left_knee'],
+  ['LeftFoot', 'LeftFoot', 'left_ankle'], ['RightUpLeg', 'RightUpperLeg', 'right_hip'],
+  ['RightLeg', 'RightLowerLeg', 'right_knee'], ['RightFoot', 'RightFoot', 'right_ankle'],
+];
+if (args.models.includes('body')) {
+  const dir = join(args.work, 'body');
+  const poses = readFileSync(join(dir, 'poses.jsonl'), 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
+  for (const [rig, column] of [['mixamo', 0], ['unity', 1]]) {
+    const bvhPath = join(dir, `body-${rig}.bvh`);
+    execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'bvh', '--bone-names', rig,
+                              '--out', bvhPath, '--force', '--quiet'], { stdio: 'inherit' });
+    const { skeleton, clip } = new BVHLoader().parse(readFileSync(bvhPath, 'utf8'));
+    const prefix = rig === 'mixamo' ? 'mixamorig:' : '';
+    check(skeleton.bones[0].name === `${prefix}Hips`, `body ${rig}: root bone '${skeleton.bones[0].name}'`);
+    // three's PropertyBinding reserves ':' and cannot bind the BVHLoader's tracks
+    // ("mixamorig:Hips.position") of "mixamorig:..." bones: rename bones and
+    // tracks as GLTFLoader does with node names (sanitizeNodeName drops the ':').
+    const sanitize = THREE.PropertyBinding.sanitizeNodeName;
+    for (const b of skeleton.bones) b.name = sanitize(b.name);
+    for (const t of clip.tracks) t.name = t.name.replace(/^(.*)(\.position|\.quaternion)$/, (_, n, p) => sanitize(n) + p);
+    const byName = new Map(skeleton.bones.map((b) => [b.name, b]));
+    for (const bone of ['Spine', 'Head']) check(byName.has(sanitize(prefix + bone)), `body ${rig}: no bone ${prefix}${bone}`);
+    const mixer = new THREE.AnimationMixer(skeleton.bones[0]);
+    const action = mixer.clipAction(clip);
+    action.setLoop(THREE.LoopOnce, 1);
+    action.clampWhenFinished = true;
+    action.play();
+    const frameTime = clip.tracks[0].times[1] - clip.tracks[0].times[0];
+    const p = new THREE.Vector3();
+    let worst = 0;
+    for (let f = 0; f < poses.length; ++f) {
+      mixer.setTime(f * frameTime);
+      skeleton.bones[0].updateMatrixWorld(true);
+      for (const entry of RIG) {
+        const bone = byName.get(sanitize(prefix + entry[column]));
+        if (!bone) { check(false, `body ${rig}: no bone ${prefix}${entry[column]}`); continue; }
+        bone.getWorldPosition(p);
+        const e = Math.hypot(p.x - poses[f].joints[entry[2]][0], -p.z - poses[f].joints[entry[2]][1], p.y - poses[f].joints[entry[2]][2]);
+        worst = Math.max(worst, e);
+        check(e < TOLERANCE, `body ${rig} frame ${f}: ${bone.name} is ${(e * 1000).toFixed(3)} mm from ${entry[2]}`);
+      }
+    }
+    console.log(`bvh_three_test: body --bone-names ${rig}: ${RIG.length} rig bones, ${poses.length} frames; ` +
+                `largest distance to the poses file ${worst.toExponential(2)} m`);
+  }
 }
 if (failures) fail(`${failures} check(s) failed`);
 console.log('bvh_three_test: OK');

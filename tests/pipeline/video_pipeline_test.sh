@@ -9,6 +9,7 @@
 # joint by joint the runs differ by more than their accuracies do).
 # Then bad input: an undecodable video and a camera with fewer frames than the
 # others, each one error naming the file and the camera, no output left behind.
+# The records' "time" from the videos' 30 fps (PNG folders: none without --fps).
 # And `kcgmm render --cameras` over the videos: one overlay per camera and frame,
 # the IoU of the projected model with the silhouettes in iou.csv.
 # Usage: video_pipeline_test.sh KCGMM_BINARY   (run from the source root)
@@ -40,6 +41,11 @@ ev_mean, ep_mean = ev["joint_error"]["mean"], ep["joint_error"]["mean"]
 print(f"mean joint error against the truth: video run {100*ev_mean:.2f} cm, PNG run {100*ep_mean:.2f} cm; "
       f"the runs' joints differ by {100*mean:.2f} cm on average (max {100*worst:.1f} cm over {len(d)} joints)")
 assert abs(ev_mean - ep_mean) < 0.005, (ev_mean, ep_mean)
+# The capture rate comes from the videos (30 fps, the Bandai clip's rate) into
+# every record's "time"; PNG folders carry none (no --fps given).
+for r in video:
+    assert abs(r["time"] - r["frame"] / 30) < 1e-9, (r["frame"], r.get("time"))
+assert all("time" not in r for r in png), "PNG run without --fps has a time"
 assert mean < 0.03 and ev["lost_frames"] == 0, (mean, ev["lost_frames"])
 PY
 
