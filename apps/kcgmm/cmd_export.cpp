@@ -56,7 +56,8 @@ void add_export(CLI::App& app) {
       "  mot:  OpenSim joint angles (degrees; body model: hip_flexion_r, knee_angle_r, ... ISB-style Cardan\n"
       "        angles, see docs/export.md), with a time column.\n"
       "  angles-csv: the same angles as CSV (frame,time,...; empty cells where a frame has no pose).\n"
-      "  c3d:  C3D markers (Intel, float, POINT group), kcgmm's Z-up axes, --units m or mm.\n"
+      "  c3d:  C3D markers (Intel, float, POINT group) and segment poses (ROTATION group), kcgmm's Z-up axes,\n"
+      "        --units m or mm.\n"
       "trc, mot, c3d and angles-csv need the capture rate: the records' \"time\" (track/pipeline --fps, synth) or\n"
       "--fps. --lowpass HZ filters their trajectories/angles (zero-lag Butterworth, cutoff corrected for the\n"
       "two passes, gaps kept). Units: metres and degrees. See docs/export.md.");

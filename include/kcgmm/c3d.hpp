@@ -17,8 +17,16 @@
 //                          LABELS and DESCRIPTIONS (char, 32 × USED)
 //                   ANALOG: USED (0), RATE (= the frame rate)
 //                   TRIAL: ACTUAL_START_FIELD, ACTUAL_END_FIELD (int16 pairs)
+//                   ROTATION (C-Motion's segment-pose group, as ezc3d reads
+//                          it): USED (segments), FRAMES, DATA_START (the
+//                          block after the point data), RATIO (1), RATE,
+//                          LABELS and DESCRIPTIONS (char, 32 × USED)
 //   DATA_START..  per frame, per point X Y Z residual as float32; a gap is
 //                 0 0 0 with residual −1 (C3D's "invalid").
+//   ROTATION:DATA_START..  per frame, per segment the 4×4 pose [R t; 0 0 0 1]
+//                 (world from segment; t the segment's centre in POINT:UNITS)
+//                 as 16 float32 column by column, then a float32 residual
+//                 (0; −1 with a zero matrix for a gap). Not low-passed.
 // Coordinates: kcgmm's world, Z up (as most C3D producers), m or mm.
 // At most 65535 frames and 32767 points (the header's 16-bit words).
 #pragma once

@@ -202,11 +202,15 @@ struct Timeline {
 Timeline make_timeline(const PoseSequence& sequence, double frame_rate);
 
 // Every joint then every site of the model, per row of the timeline, in kcgmm's
-// world (m); NaN in every coordinate for a gap.
+// world (m); NaN in every coordinate for a gap. And every segment's pose (C3D's
+// ROTATION group): centre and rotation (world from segment), NaN for a gap.
 struct MarkerTrajectories {
   std::vector<std::string> names;
   Timeline timeline;
   std::vector<std::vector<Vec3>> positions;  // [row][marker]
+  std::vector<std::string> segments;
+  std::vector<std::vector<Vec3>> segment_centers;    // [row][segment]
+  std::vector<std::vector<Mat3>> segment_rotations;  // [row][segment]
 };
 MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timeline& timeline);
 

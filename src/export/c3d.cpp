@@ -120,6 +120,11 @@ void write_c3d(const std::string& path, const MarkerTrajectories& markers, const
   const float rate = static_cast<float>(markers.timeline.rate);
   const double unit = options.millimetres ? 1000.0 : 1.0;
 
+  const std::size_t segments = markers.segments.size();
+  if (segments > 32767) throw OptionError("C3D holds at most 32767 rotations, got " + std::to_string(segments));
+  // Point data blocks, then (ROTATION:DATA_START) the segment poses.
+  const std::size_t point_blocks = (frames * points * 16 + kBlock - 1) / kBlock;
+
   // Parameters first, with DATA_START patched once their size is known.
   auto parameters = [&](int data_start) {
     ParameterWriter p;
@@ -138,6 +143,16 @@ void write_c3d(const std::string& path, const MarkerTrajectories& markers, const
     p.group(3, "TRIAL", "trial");
     p.int16(3, "ACTUAL_START_FIELD", {1, 0}, false);
     p.int16(3, "ACTUAL_END_FIELD", {static_cast<int>(frames & 0xffff), static_cast<int>(frames >> 16)}, false);
+    if (segments) {
+      p.group(4, "ROTATION", "segment poses: 4x4 matrices");
+      p.int16(4, "USED", {static_cast<int>(segments)});
+      p.int16(4, "FRAMES", {static_cast<int>(frames)});
+      p.int16(4, "DATA_START", {data_start + static_cast<int>(point_blocks)});
+      p.int16(4, "RATIO", {1});  // one pose per point frame
+      p.float32(4, "RATE", rate);
+      p.strings(4, "LABELS", markers.segments, kLabelWidth);
+      p.strings(4, "DESCRIPTIONS", std::vector<std::string>(segments, "kcgmm segment: world from segment"), kLabelWidth);
+    }
     return p.finish();
   };
   std::vector<unsigned char> body = parameters(0);
@@ -175,6 +190,26 @@ void write_c3d(const std::string& path, const MarkerTrajectories& markers, const
       put_f32(file, 0.0f);
     }
   file.resize((file.size() + kBlock - 1) / kBlock * kBlock, 0);
+  // ROTATION: per frame and segment the 4x4 [R t; 0 0 0 1] column by column
+  // (t in the point units), then a residual (−1 and zeros for a gap).
+  if (segments) {
+    if (file.size() != static_cast<std::size_t>(data_start - 1 + point_blocks) * kBlock)
+      throw std::logic_error("write_c3d: ROTATION:DATA_START does not follow the point data");
+    for (std::size_t row = 0; row < frames; ++row)
+      for (std::size_t k = 0; k < segments; ++k) {
+        const Mat3& R = markers.segment_rotations[row][k];
+        const Vec3& t = markers.segment_centers[row][k];
+        const bool gap = !R.allFinite() || !t.allFinite();
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 4; ++r) {
+            double v = r == 3 ? (c == 3 ? 1.0 : 0.0) : c < 3 ? R(r, c) : unit * t[r];
+            if (gap) v = 0;
+            put_f32(file, static_cast<float>(v));
+          }
+        put_f32(file, gap ? -1.0f : 0.0f);
+      }
+    file.resize((file.size() + kBlock - 1) / kBlock * kBlock, 0);
+  }
   io::write_atomically(path, [&](std::ostream& s) { s.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size())); });
 }
 

@@ -163,6 +163,18 @@ MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timel
     const PoseRecord& r = sequence.records[static_cast<std::size_t>(timeline.record[row])];
     for (std::size_t k = 0; k < m.names.size(); ++k) m.positions[row][k] = r.joints.at(m.names[k]);
   }
+  for (const Segment& s : sequence.model.segments) m.segments.push_back(s.name);
+  m.segment_centers.assign(timeline.rows(), std::vector<Vec3>(m.segments.size(), gap));
+  m.segment_rotations.assign(timeline.rows(),
+                             std::vector<Mat3>(m.segments.size(), Mat3::Constant(std::numeric_limits<double>::quiet_NaN())));
+  for (std::size_t row = 0; row < timeline.rows(); ++row) {
+    if (timeline.record[row] < 0) continue;
+    const Pose& pose = sequence.poses[static_cast<std::size_t>(timeline.record[row])];
+    for (std::size_t k = 0; k < m.segments.size(); ++k) {
+      m.segment_centers[row][k] = pose.components[k].mu;
+      m.segment_rotations[row][k] = pose.components[k].R;
+    }
+  }
   return m;
 }
 

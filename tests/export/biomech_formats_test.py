@@ -214,6 +214,34 @@ def main():
     print("max |C3D - TRC| = %.3g mm" % diff)
     check(diff < 1e-3, "C3D points equal the TRC's within float precision (got %.3g mm)" % diff)
 
+    # ROTATION group (C-Motion's segment poses, the layout ezc3d reads): after
+    # the point data, per frame and segment a 4x4 matrix column by column and
+    # a residual; each equals the record's segment centre (mm) and rotation.
+    segments = list(records[0]["segments"])
+    S = len(segments)
+    check(p["ROTATION:USED"][0] == [S], "ROTATION:USED = %d segments" % S)
+    check(p["ROTATION:FRAMES"][0] == [90] and p["ROTATION:RATIO"][0] == [1], "ROTATION:FRAMES, RATIO")
+    check(abs(p["ROTATION:RATE"][0][0] - 30) < 1e-6, "ROTATION:RATE")
+    check(sorted(p["ROTATION:LABELS"][0]) == sorted(segments), "ROTATION:LABELS are the model's segments")
+    point_blocks = -(-90 * M * 16 // 512)
+    rot_start = p["ROTATION:DATA_START"][0][0]
+    check(rot_start == header["data_start"] + point_blocks, "ROTATION:DATA_START is the block after the point data")
+    with open(os.path.join(a.work, "walk.c3d"), "rb") as f:
+        raw_bytes = f.read()
+    check(len(raw_bytes) == (rot_start - 1 + -(-90 * S * 68 // 512)) * 512, "the file ends with the rotation blocks")
+    rot = np.frombuffer(raw_bytes, dtype="<f4", count=90 * S * 17, offset=(rot_start - 1) * 512).reshape(90, S, 17)
+    check(np.all(rot[40, :, 16] == -1) and np.all(rot[40, :, :16] == 0), "frame 40's rotations are invalid (residual -1)")
+    worst_t = worst_r = 0.0
+    for f in (k for k in range(90) if k != 40):
+        for k, label in enumerate(p["ROTATION:LABELS"][0]):
+            m = rot[f, k, :16].astype(float).reshape(4, 4).T  # column by column
+            seg = records[f]["segments"][label]
+            worst_t = max(worst_t, np.max(np.abs(m[:3, 3] - 1000 * np.array(seg["center"]))))
+            worst_r = max(worst_r, np.max(np.abs(m[:3, :3] - np.array(seg["rotation"]).reshape(3, 3))))
+            check(np.allclose(m[3], [0, 0, 0, 1]) and rot[f, k, 16] == 0, "frame %d %s: last row 0 0 0 1" % (f, label))
+    print("ROTATION vs the records: max |t - centre| %.3g mm, max |R - rotation| %.3g" % (worst_t, worst_r))
+    check(worst_t < 1e-3 and worst_r < 1e-6, "ROTATION matrices are the segments' poses within float precision")
+
     if failures:
         sys.exit("%d checks failed" % len(failures))
     print("all checks passed")
