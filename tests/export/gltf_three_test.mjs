@@ -4,7 +4,7 @@
 // model it checks the node names, the animation's tracks and key counts, and
 // that three's AnimationMixer, playing the animation, puts every segment node
 // at its segment's centre and every skeleton node at its joint or site, frame
-// by frame, within 1 mm.
+// by frame, within 1 mm; and the body's Mixamo and Unity rigs.
 //
 //   node gltf_three_test.mjs --kcgmm BIN --fixture BIN --modules NODE_MODULES --work DIR [MODEL...]
 import { execFileSync } from 'node:child_process';
@@ -103,6 +103,60 @@ for (const name of args.models) {
     }
     console.log(`gltf_three_test: ${label}: ${clip.tracks.length} tracks, ${info.frames} frames; largest distance ` +
                 `to the poses file ${worst.toExponential(2)} m (three r${THREE.REVISION}, node ${process.version})`);
+  }
+}
+// The body's humanoid rigs (--bone-names unity|mixamo, T-pose rest, one skin):
+// GLTFLoader makes the skin's joints Bones, named as the rig (the ':' of
+// "mixamorig:" dropped, as GLTFLoader sanitizes node names), and the animation
+// puts each on its model joint or site.
+const RIG = [  // [Mixamo, Unity, the model's point]
+  ['Hips', 'Hips', 'pelvis'], ['Neck', 'Neck', 'neck'],
+  ['LeftArm', 'LeftUpperArm', 'left_shoulder'], ['LeftForeArm', 'LeftLowerArm', 'left_elbow'],
+  ['LeftHand', 'LeftHand', 'left_wrist'], ['RightArm', 'RightUpperArm', 'right_shoulder'],
+  ['RightForeArm', 'RightLowerArm', 'right_elbow'], ['RightHand', 'RightHand', 'right_wrist'],
+  ['LeftUpLeg', 'LeftUpperLeg', 'left_hip'], ['LeftLeg', 'LeftLowerLeg', 'left_knee'],
+  ['LeftFoot', 'LeftFoot', 'left_ankle'], ['RightUpLeg', 'RightUpperLeg', 'right_hip'],
+  ['RightLeg', 'RightLowerLeg', 'right_knee'], ['RightFoot', 'RightFoot', 'right_ankle'],
+];
+{
+  const dir = join(args.work, 'body-rig');
+  mkdirSync(dir, { recursive: true });
+  execFileSync(args.fixture, ['body', '12', '9', dir], { stdio: 'inherit' });
+  const poses = readFileSync(join(dir, 'poses.jsonl'), 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
+  for (const [rig, column] of [['mixamo', 0], ['unity', 1]]) {
+    const out = join(dir, `body-${rig}.glb`);
+    execFileSync(args.kcgmm, ['export', '--poses', join(dir, 'poses.jsonl'), '--to', 'gltf', '--bone-names', rig, '--out', out,
+                              '--force', '--fps', '30', '--quiet'], { stdio: 'inherit' });
+    const gltf = await load(out);
+    const scene = gltf.scene;
+    const prefix = rig === 'mixamo' ? 'mixamorig' : '';
+    const mixer = new THREE.AnimationMixer(scene);
+    const action = mixer.clipAction(gltf.animations[0]);
+    action.setLoop(THREE.LoopOnce, 1);
+    action.clampWhenFinished = true;
+    action.play();
+    const p = new THREE.Vector3();
+    let worst = 0;
+    for (const entry of RIG) {
+      const bone = scene.getObjectByName(prefix + entry[column]);
+      check(bone !== undefined && bone.isBone, `body ${rig}: no Bone '${prefix + entry[column]}'`);
+    }
+    for (const n of ['Spine', 'Head']) check(scene.getObjectByName(prefix + n)?.isBone, `body ${rig}: no Bone '${prefix + n}'`);
+    for (let f = 0; f < poses.length; ++f) {
+      mixer.setTime(f / 30);
+      scene.updateMatrixWorld(true);
+      for (const entry of RIG) {
+        const bone = scene.getObjectByName(prefix + entry[column]);
+        if (!bone) continue;
+        bone.getWorldPosition(p);
+        const t = poses[f].joints[entry[2]];
+        const e = Math.hypot(p.x - t[0], -p.z - t[1], p.y - t[2]);
+        worst = Math.max(worst, e);
+        check(e < TOLERANCE, `body ${rig} frame ${f}: ${bone.name} is ${(e * 1000).toFixed(3)} mm from ${entry[2]}`);
+      }
+    }
+    console.log(`gltf_three_test: body --bone-names ${rig}: ${RIG.length} rig bones, ${poses.length} frames; ` +
+                `largest distance to the poses file ${worst.toExponential(2)} m`);
   }
 }
 if (failures) fail(`${failures} check(s) failed`);
