@@ -390,6 +390,30 @@ TEST(ExportBvhRig, RestPoseOfABodyIsATPoseFacingPlusZ) {
       EXPECT_GT(rest.positions[bone_of("neck")].y() - rest.positions[0].y(), 0.2);
     }
   }
+  // Palms down: the hand's forward axis (the palm side in the model's rest,
+  // −y) points down (−z, model axes) in the T-pose; the elbow's hinge axis is
+  // vertical (flexion swings the forearm forward, horizontally); legs unturned.
+  for (const char* model_name : {"body", "body19"}) {
+    const Model model = resolve_model(model_name);
+    const std::vector<BvhExportJoint> skeleton = bvh_skeleton(model);
+    int hands = 0;
+    for (const BvhExportJoint& b : skeleton) {
+      if (b.end_site) continue;
+      const std::string point = b.joint >= 0 ? model.joints[b.joint].name : b.site >= 0 ? model.sites[b.site].name : "";
+      if (point.find("wrist") != std::string::npos) {
+        EXPECT_LT((b.rest * Vec3(0, -1, 0) - Vec3(0, 0, -1)).norm(), 1e-12) << model_name << " " << point;
+        ++hands;
+      }
+      if (point.find("shoulder") != std::string::npos) {
+        const Joint& elbow = model.joints[model.joint_index(point.substr(0, point.find('_')) + "_elbow")];
+        EXPECT_NEAR(std::abs((b.rest * elbow.q_head).z()), 1.0, 1e-12) << "hinge not vertical: " << model_name << " " << point;
+      }
+      if (point.find("hip") != std::string::npos || point.find("knee") != std::string::npos) {
+        EXPECT_LT((b.rest - Mat3::Identity()).norm(), 1e-12) << model_name << " " << point;
+      }
+    }
+    EXPECT_EQ(hands, std::string(model_name) == "body" ? 2 : 0);  // body19: wrists are End Sites here
+  }
   // --rest model keeps the arms hanging, and other models keep their rest.
   ExportOptions hanging;
   hanging.rest = RestPose::model;

@@ -213,8 +213,9 @@ std::vector<BvhExportJoint> humanoid_skeleton(const Model& model, BoneNames name
 }
 
 // The T-pose: each arm bone turned (the shortest way) from its rest direction
-// to the horizontal line through the shoulders, outward; each leg bone to
-// straight down (kcgmm's −z). The rest of the body keeps the model's rest.
+// to the horizontal line through the shoulders, outward, the hand then rolled
+// about itself so that the palm faces down; each leg bone turned to straight down
+// (kcgmm's −z). The rest of the body keeps the model's rest.
 void make_t_pose(const Model& model, std::vector<BvhExportJoint>& skeleton) {
   // Every segment's rotation in the model's rest pose is the identity (model.hpp),
   // so rest directions are segment-frame vectors.
@@ -223,6 +224,8 @@ void make_t_pose(const Model& model, std::vector<BvhExportJoint>& skeleton) {
   Vec3 lateral = left_shoulder - right_shoulder;  // toward the body's left
   lateral.z() = 0;
   lateral.normalize();
+  const Vec3 forward = lateral.cross(Vec3::UnitZ());  // the way the body faces (body: −y)
+  auto is_hand = [](const std::string& point) { return point == "left_wrist" || point == "right_wrist"; };
   auto target_of = [&](const std::string& point) -> Vec3 {
     const bool left = point.rfind("left_", 0) == 0, right = point.rfind("right_", 0) == 0;
     if (!left && !right) return Vec3::Zero();
@@ -244,7 +247,16 @@ void make_t_pose(const Model& model, std::vector<BvhExportJoint>& skeleton) {
       if (skeleton[c].parent == static_cast<int>(k) && (child < 0 || (skeleton[child].end_site && !skeleton[c].end_site)))
         child = static_cast<int>(c);
     if (child < 0) continue;
-    b.rest = Eigen::Quaterniond::FromTwoVectors(skeleton[child].offset, target).toRotationMatrix();
+    const Mat3 onto = Eigen::Quaterniond::FromTwoVectors(skeleton[child].offset, target).toRotationMatrix();
+    b.rest = onto;
+    if (!is_hand(point)) continue;
+    // Hands: rolled about the bone so that the palms, forward in the model's
+    // rest (anatomical position), face down (a pronated forearm; the upper
+    // arm and forearm keep the elbow's hinge vertical, as in Mixamo's T-pose).
+    const Vec3 palm = onto * forward, down = -Vec3::UnitZ();
+    const Vec3 p = (palm - palm.dot(target) * target), d = (down - down.dot(target) * target);
+    const double angle = std::atan2(target.dot(p.cross(d)), p.dot(d));
+    b.rest = Eigen::AngleAxisd(angle, target).toRotationMatrix() * onto;
   }
 }
 
