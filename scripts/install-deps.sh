@@ -66,6 +66,12 @@ fi
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages=(clang-14 libclang-rt-14-dev libomp-14-dev)
 fi
+# scripts/blender-import-check.sh only (install-deps.sh --blender): Blender 3.4,
+# whose own BVH and glTF importers check the animation exports (Mixamo/Unity
+# rigs, T-pose rest); ~100 MB, so the suite and CI do not install it.
+if [[ "${1:-}" == "--blender" ]]; then
+  packages=(blender)
+fi
 export DEBIAN_FRONTEND=noninteractive
 # Install only when something is missing; a fresh machine has no package lists,
 # so a failed install is retried once after `apt-get update`.

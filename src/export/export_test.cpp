@@ -603,6 +603,16 @@ TEST(ExportGltf, SkeletonNodesComposeToTheJointPositionsAndRestInATPose) {
     ASSERT_EQ(m.skins.size(), 1u);
     EXPECT_EQ(m.skins[0].joints.size(), names == BoneNames::kcgmm ? s.model.joints.size() + 1 : std::size(kRig));
     EXPECT_EQ(m.accessors[m.skins[0].inverseBindMatrices].count, m.skins[0].joints.size());
+    // Each inverse bind matrix undoes its joint's rest placement below the top node.
+    const std::vector<float> ibm = floats(m, m.skins[0].inverseBindMatrices);
+    for (std::size_t j = 0; j < m.skins[0].joints.size(); ++j) {
+      const auto [R, t] = world(m.skins[0].joints[j]);
+      EXPECT_LT((R - Mat3::Identity()).norm(), 1e-9);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_NEAR(ibm[16 * j + 12 + r], -t[r], 1e-6);  // column-major: the translation is elements 12..14
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(ibm[16 * j + 4 * c + r], r == c ? 1.0 : 0.0, 1e-7);
+      }
+    }
   }
 }
 

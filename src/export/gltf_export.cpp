@@ -226,7 +226,6 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
   tinygltf::Skin skin;
   skin.name = "skeleton";
   std::vector<float> inverse_bind;
-  const Mat3 top_rotation = options.y_up ? Mat3(exporting::y_up_to_world(true).transpose()) : Mat3::Identity();
   for (std::size_t k = 0; k < skeleton.size(); ++k) {
     const BvhExportJoint& b = skeleton[k];
     if (b.end_site && b.site < 0) continue;  // BVH-only far ends
@@ -255,10 +254,10 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
       t.node = skeleton_node[k];
       tracks.push_back(std::move(t));
       // Inverse bind matrix: the inverse of the joint's rest transform in the
-      // scene, x ↦ top_rotation (x + rest_position): Mᵀ-rotation, −rest_position.
+      // space of the skeleton's parent (the top node: no skinned mesh gives
+      // another; Blender's importer reads it so), x ↦ x + rest_position.
       skin.joints.push_back(skeleton_node[k]);
       Eigen::Matrix4d inverse = Eigen::Matrix4d::Identity();
-      inverse.topLeftCorner<3, 3>() = top_rotation.transpose();
       inverse.topRightCorner<3, 1>() = -rest_position[k];
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) inverse_bind.push_back(static_cast<float>(inverse(r, c)));  // column-major
