@@ -14,6 +14,8 @@
 #include <tiny_gltf.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -339,6 +341,67 @@ TEST(ExportBvhRig, PosesFileExportedAndReadBackGivesEveryTrackedJoint) {
         }
       }
     }
+  }
+}
+
+TEST(ExportBvhRig, TrackedPosesAreReproducedWithinTheirJointResiduals) {
+  // A tracked pose does not meet its joints exactly: segment centres off by
+  // ~1 mm and rotations by ~0.3° (as EM leaves them, σ_s = 1 mm). The record's
+  // joint is the midpoint of its two anchor points H_j (head side) and T_j
+  // (tail side); the BVH chains from the root, so joint j lands at
+  // H_j + Σ_ancestors (H_i − T_i): off the record by at most
+  // Σ_ancestors |H_i − T_i| + |H_j − T_j| / 2 — the bound asserted, joint by joint.
+  const Model model = resolve_model("body");
+  std::mt19937 rng(17);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<PoseRecord> records;
+  std::vector<Pose> poses;
+  for (const JointAngles& angles : random_motion(model, 8, 23)) {
+    Pose pose = forward_kinematics(model, angles);
+    for (auto& c : pose.components) {
+      c.mu += 0.001 * Vec3(noise(rng), noise(rng), noise(rng));
+      c.R = c.R * so3::exp(0.005 * Vec3(noise(rng), noise(rng), noise(rng)));
+    }
+    records.push_back(make_record(model, pose, static_cast<long>(records.size())));
+    poses.push_back(pose);
+  }
+  const PoseSequence s = make_pose_sequence(model, records, "tracked.jsonl");
+  for (BoneNames names : {BoneNames::kcgmm, BoneNames::mixamo, BoneNames::unity}) {
+    SCOPED_TRACE(to_string(names));
+    ExportOptions options;
+    options.bone_names = names;
+    const BvhClip clip = parse_bvh(bvh_text(s, options), "tracked.bvh");
+    double worst = 0, worst_bound = 0;
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      const BvhPose fk = forward_kinematics(clip, f);
+      auto gap = [&](int j) {
+        const Joint& J = model.joints[j];
+        const ComponentState &h = poses[f].components[J.head], &t = poses[f].components[J.tail];
+        return ((h.mu + h.R * J.a_head) - (t.mu + t.R * J.a_tail)).norm();
+      };
+      for (int j = 0; j < model.num_joints(); ++j) {
+        double bound = 0.5 * gap(j);
+        for (int seg = model.joints[j].head; seg != model.root;) {  // the ancestors' joints
+          int parent = -1;
+          for (int i = 0; i < model.num_joints(); ++i)
+            if (model.joints[i].tail == seg) parent = i;
+          bound += gap(parent);
+          seg = model.joints[parent].head;
+        }
+        std::string bone = model.joints[j].name;
+        if (names != BoneNames::kcgmm)
+          for (const RigBone& b : kRig)
+            if (bone == b.point) bone = rig_name(b, names);
+        const double e = (fk.positions[clip.find_joint(bone)] - records[f].joints.at(model.joints[j].name)).norm();
+        EXPECT_LE(e, bound + 1e-9) << bone << " frame " << f;
+        worst = std::max(worst, e);
+        worst_bound = std::max(worst_bound, bound);
+      }
+    }
+    // The residuals are real (a test of exact poses would not need the bound).
+    EXPECT_GT(worst, 1e-4);
+    std::printf("[ tracked ] %s: largest joint distance %.2f mm (bound up to %.2f mm)\n", to_string(names),
+                1000 * worst, 1000 * worst_bound);
   }
 }
 
