@@ -98,6 +98,11 @@ fi
 cat "$T/full.jsonl" <(head -1 "$T/full.jsonl") > "$T/dup.jsonl"
 must_fail "export of duplicate frames" "frame 0.*more than once" "$K" export --poses "$T/dup.jsonl" --to csv --out "$T/dup.csv"
 must_fail "export --fps 1e-300" "frame rate" "$K" export --poses "$T/full.jsonl" --to gltf --out "$T/x.gltf" --fps 1e-300
+must_fail "export --bone-names mixamo of a hand" "model 'hand' is not a humanoid body" \
+  "$K" export --poses "$T/full.jsonl" --to bvh --bone-names mixamo --out "$T/rig.bvh"
+must_fail "export --bone-names unity to trc" "bvh and gltf, not trc" \
+  "$K" export --poses "$T/full.jsonl" --to trc --fps 30 --bone-names unity --out "$T/rig.trc"
+[[ ! -e "$T/rig.bvh" && ! -e "$T/rig.trc" ]] || fail "a refused --bone-names export left a file"
 
 # --- memory bombs: an 8 MB binvox file declaring a full 1024^3 grid
 mkdir -p "$T/bomb"
