@@ -73,8 +73,8 @@ void run_track(const TrackArgs& a) {
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume);
   char line[256];
-  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %zu flagged lost, %.2f s (%.1f frames/s) -> %s",
-                summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty, summary.lost_frames,
+  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations (%.1f E-steps), %zu warnings, %zu empty, %zu flagged lost, %.2f s (%.1f frames/s) -> %s",
+                summary.frames, summary.mean_objective, summary.mean_iterations, summary.mean_e_steps, summary.warnings, empty, summary.lost_frames,
                 summary.seconds, summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
   progress.summary(line);
 }
@@ -95,7 +95,6 @@ void add_track(CLI::App& app) {
       ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
   add_prior_options(cmd, args->options);
   cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
-  cmd->add_option("--tolerance", args->options.em.tolerance, "Converged when the relative change of the penalised log-likelihood is below this")->capture_default_str();
   cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
   cmd->add_option("--threads", args->options.em.threads, "Threads for the E-step (0: all)")->capture_default_str();
   cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);

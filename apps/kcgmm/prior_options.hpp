@@ -43,6 +43,18 @@ inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
 
 inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
   EmOptions& em = track.em;
+  cmd->add_option("--tolerance", em.tolerance,
+                  "Converged when one EM step changes the penalised log-likelihood by less than this times its value")
+      ->capture_default_str();
+  cmd->add_option("--parameter-tolerance", em.parameter_tolerance,
+                  "Also converged when one EM step moves every segment (centre and axis ends) by less than this many "
+                  "voxels (0: off)")
+      ->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--acceleration", [&em](const std::string& v) { em.acceleration = parse_acceleration(v); },
+         std::string("EM acceleration: 'squarem' (extrapolates every two EM steps, kept only when the objective "
+                     "does not fall) or 'none' (plain EM); default M-step only (default: ") +
+             to_string(em.acceleration) + ")");
   cmd->add_option("--joint-limit-sigma", em.joint_limit_sigma,
                   "Soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
                   "tail outside a range (0: off; default M-step only)")

@@ -37,11 +37,34 @@ const char* to_string(MStep m);
 // "paper" or "default"/"gauss-newton"; throws OptionError otherwise.
 MStep parse_m_step(const std::string& name);
 
+// Acceleration of the EM fixed-point iteration (beyond the paper).
+enum class Acceleration { none, squarem };
+const char* to_string(Acceleration a);
+// "none" or "squarem"; throws OptionError otherwise.
+Acceleration parse_acceleration(const std::string& name);
+
 struct EmOptions {
   MStep m_step = MStep::gauss_newton;
   int max_iterations = 100;       // EM iterations per frame
-  // Converged when |F_k − F_{k−1}| ≤ tolerance · |F_k|.
+  // Converged when one EM step changes F by |F_k − F_{k−1}| ≤ tolerance · |F_k|.
   double tolerance = 1e-7;
+  // Also converged when one EM step moves every segment (its centre and the
+  // ends of its principal axes at one standard deviation) by less than
+  // parameter_tolerance voxels (the points' voxel_size; metres when the points
+  // are not a grid). 0: off, the objective test alone.
+  double parameter_tolerance = 0;
+  // SQUAREM (Varadhan & Roland 2008, scheme S3, with the step-length cap of
+  // their R package): after two EM steps θ1 = M(θ0), θ2 = M(θ1), the centres
+  // and rotations jump to θ0 + 2a r + a² v (r = θ1 − θ0, v = θ2 − 2θ1 + θ0,
+  // a = min(cap, ‖r‖/‖v‖), rotations in the tangent space at θ0, scaled by
+  // each segment's length), then one stabilising EM step; that point is kept
+  // only when F there is not below F(θ2), else θ2: F never decreases. The cap
+  // starts at 1 (plain EM) and grows 4× whenever reached and kept. The
+  // convergence tests judge the plain EM steps, as without acceleration.
+  // Default M-step only; MStep::paper stays the paper's plain EM. Off by
+  // default: it cuts the E-steps per frame by a third on the body clips, but
+  // moves the tracks onto other optima (README, Speed).
+  Acceleration acceleration = Acceleration::none;
   // Multiplies every joint's constraint precision; 0 turns the model into an
   // ordinary Gaussian mixture with fixed shapes.
   double constraint_weight = 1.0;
@@ -82,13 +105,17 @@ struct EmOptions {
   double effective_outlier_weight() const {
     return m_step == MStep::paper && !outlier_with_paper_m_step ? 0.0 : outlier_weight;
   }
+  // The acceleration in effect (none for the paper's M-step).
+  Acceleration effective_acceleration() const { return m_step == MStep::gauss_newton ? acceleration : Acceleration::none; }
 
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
 };
 
 struct EmReport {
-  int iterations = 0;
+  int iterations = 0;         // EM steps (M-steps) taken
+  int e_steps = 0;            // E-steps evaluated (the cost: EM steps + SQUAREM jumps tried)
+  int accelerations = 0;      // SQUAREM jumps kept
   bool converged = false;
   double objective = 0;       // F at the returned pose
   double log_likelihood = 0;  // its data part

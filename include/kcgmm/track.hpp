@@ -80,7 +80,8 @@ struct TrackSummary {
   std::size_t recovered_frames = 0;
   std::size_t warnings = 0;
   double mean_objective = 0;
-  double mean_iterations = 0;
+  double mean_iterations = 0;  // EM steps per fitted frame
+  double mean_e_steps = 0;     // E-steps per fitted frame (EM steps + SQUAREM jumps tried)
   double seconds = 0;
 };
 

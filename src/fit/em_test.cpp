@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 using namespace kcgmm;
@@ -282,4 +283,60 @@ TEST(Em, OutlierOptionsAreValidatedAndPaperStaysThePapers) {
   EXPECT_EQ(opt.effective_outlier_weight(), 0.0);
   opt.outlier_with_paper_m_step = true;
   EXPECT_EQ(opt.effective_outlier_weight(), 0.05);
+}
+
+// SQUAREM (EmOptions::acceleration): the same optimum as plain EM, an objective
+// that never falls along the way, fewer E-steps on a fit that plain EM crawls.
+TEST(Em, SquaremReachesPlainEmsOptimumWithFewerESteps) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = test_models::sample_pose(m, truth, 800, 21);
+  EmOptions plain;
+  plain.max_iterations = 1000;
+  plain.tolerance = 1e-10;
+  EmOptions accelerated = plain;
+  accelerated.acceleration = Acceleration::squarem;
+  Pose a = nudged(truth, 0.5, 0.03), b = a;
+  const EmReport ra = fit(m, pts, a, plain);
+  const EmReport rb = fit(m, pts, b, accelerated);
+  ASSERT_TRUE(ra.converged);
+  ASSERT_TRUE(rb.converged);
+  EXPECT_EQ(ra.e_steps, ra.iterations + 1);
+  EXPECT_GT(rb.accelerations, 0);
+  EXPECT_LT(rb.e_steps, ra.e_steps);
+  // Jumps are kept only when F rises; plain steps may lose the float E-step's ~1e-7 noise.
+  for (std::size_t k = 1; k < rb.objective_history.size(); ++k)
+    EXPECT_GE(rb.objective_history[k], rb.objective_history[k - 1] - 1e-7 * std::abs(rb.objective_history[k - 1]))
+        << "step " << k;
+  EXPECT_NEAR(rb.objective, ra.objective, 1e-6 * std::abs(ra.objective));
+  for (int i = 0; i < m.num_segments(); ++i) {
+    EXPECT_LT((a.components[i].mu - b.components[i].mu).norm(), 1e-3) << "segment " << i;
+    EXPECT_LT(so3::geodesic_angle(a.components[i].R, b.components[i].R), 0.5 * M_PI / 180) << "segment " << i;
+  }
+  std::printf("plain: %d E-steps, F %.6f; squarem: %d E-steps (%d jumps kept), F %.6f\n", ra.e_steps, ra.objective,
+              rb.e_steps, rb.accelerations, rb.objective);
+  EmOptions paper = accelerated;  // the paper's M-step stays plain EM
+  paper.m_step = MStep::paper;
+  Pose c = nudged(truth, 0.2, 0.006);
+  EXPECT_EQ(fit(m, pts, c, paper).accelerations, 0);
+}
+
+TEST(Em, ParameterToleranceStopsWhenTheSegmentsStopMoving) {
+  const Model m = test_models::chain_model();
+  const Pose truth = truth_pose(m);
+  const PointSet pts = test_models::sample_pose(m, truth, 800, 22);
+  EmOptions strict;
+  strict.tolerance = 1e-15;  // the objective test (almost) never fires
+  strict.max_iterations = 300;
+  EmOptions moved = strict;
+  moved.parameter_tolerance = 1e-4;  // m (the points are not a grid)
+  Pose a = nudged(truth, 0.25, 0.008), b = a;
+  const EmReport ra = fit(m, pts, a, strict);
+  const EmReport rb = fit(m, pts, b, moved);
+  EXPECT_TRUE(rb.converged);
+  EXPECT_LT(rb.iterations, ra.iterations);
+  for (int i = 0; i < m.num_segments(); ++i) EXPECT_LT((a.components[i].mu - b.components[i].mu).norm(), 2e-3);
+  EmOptions bad;
+  bad.parameter_tolerance = -1;
+  EXPECT_FALSE(bad.validate().empty());
 }

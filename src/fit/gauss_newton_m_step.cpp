@@ -43,26 +43,67 @@ DataFactor data_factor(const ComponentStatistics& st) {
   return f;
 }
 
-// Adds a residual r with Jacobians Ja (wrt component a's 6 variables) and Jb (b's).
+// The normal equations H δ = −g. When the joints form a forest (every
+// constraint joins a segment to its parent) H is kept as its non-zero blocks:
+// the diagonal ones and, per segment, the block with its parent, H(c, parent);
+// otherwise dense. The blocks hold the same sums in the same order as the
+// dense matrix would.
+struct NormalEquations {
+  bool tree = false;
+  std::vector<Mat6> diagonal;   // H(i, i)        (tree)
+  std::vector<Mat6> to_parent;  // H(c, parent c) (tree)
+  Eigen::MatrixXd dense;        // H              (not a tree)
+  Eigen::VectorXd g;
+
+  void reset(int K) {
+    g.setZero(6 * K);
+    if (tree) {
+      diagonal.assign(K, Mat6::Zero());
+      to_parent.assign(K, Mat6::Zero());
+    } else {
+      dense.setZero(6 * K, 6 * K);
+    }
+  }
+  Eigen::Block<Eigen::MatrixXd, 6, 6> dense_block(int a, int b) { return dense.block<6, 6>(6 * a, 6 * b); }
+  void add_diagonal(int i, const Mat6& block) {
+    if (tree)
+      diagonal[i] += block;
+    else
+      dense_block(i, i) += block;
+  }
+  // H's diagonal, as a vector.
+  Eigen::VectorXd diagonal_vector() const {
+    if (!tree) return dense.diagonal();
+    Eigen::VectorXd d(6 * diagonal.size());
+    for (std::size_t i = 0; i < diagonal.size(); ++i) d.segment<6>(6 * i) = diagonal[i].diagonal();
+    return d;
+  }
+};
+
+// Adds a residual r with Jacobians Ja (wrt component a's 6 variables) and Jb
+// (b's); in a tree b is a's child.
 template <int D>
-void add_pair(Eigen::MatrixXd& H, Eigen::VectorXd& g, int a, int b, const Eigen::Matrix<double, D, 1>& r,
+void add_pair(NormalEquations& H, int a, int b, const Eigen::Matrix<double, D, 1>& r,
               const Eigen::Matrix<double, D, 6>& Ja, const Eigen::Matrix<double, D, 6>& Jb) {
-  H.block<6, 6>(6 * a, 6 * a) += Ja.transpose() * Ja;
-  H.block<6, 6>(6 * b, 6 * b) += Jb.transpose() * Jb;
+  H.add_diagonal(a, Ja.transpose() * Ja);
+  H.add_diagonal(b, Jb.transpose() * Jb);
   const Mat6 Hab = Ja.transpose() * Jb;
-  H.block<6, 6>(6 * a, 6 * b) += Hab;
-  H.block<6, 6>(6 * b, 6 * a) += Hab.transpose();
-  g.segment<6>(6 * a) += Ja.transpose() * r;
-  g.segment<6>(6 * b) += Jb.transpose() * r;
+  if (H.tree) {
+    H.to_parent[b] += Hab.transpose();
+  } else {
+    H.dense_block(a, b) += Hab;
+    H.dense_block(b, a) += Hab.transpose();
+  }
+  H.g.segment<6>(6 * a) += Ja.transpose() * r;
+  H.g.segment<6>(6 * b) += Jb.transpose() * r;
 }
 
 // Normal equations H δ = −g of E at `pose`.
 void linearise(const Model& model, const std::vector<DataFactor>& factors, const Pose& pose, double w,
-               double limit_sigma, const Pose* anchor, double temporal_sigma, Eigen::MatrixXd& H,
-               Eigen::VectorXd& g) {
+               double limit_sigma, const Pose* anchor, double temporal_sigma, NormalEquations& H) {
   const int K = model.num_segments();
-  H.setZero(6 * K, 6 * K);
-  g.setZero(6 * K);
+  H.reset(K);
+  Eigen::VectorXd& g = H.g;
   for (int i = 0; i < K; ++i) {
     const auto& c = pose.components[i];
     const DataFactor& f = factors[i];
@@ -86,13 +127,15 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
       Hi += J.transpose() * J;
       gi += J.transpose() * r;
     }
-    H.block<6, 6>(6 * i, 6 * i) += Hi;
+    H.add_diagonal(i, Hi);
     g.segment<6>(6 * i) += gi;
   }
   if (anchor && temporal_sigma > 0) {  // r = (μ_i − μ_i^anchor)/σ_t, ∂r/∂μ_i = I/σ_t
     const double s = 1.0 / temporal_sigma;
     for (int i = 0; i < K; ++i) {
-      H.block<3, 3>(6 * i, 6 * i).diagonal().array() += s * s;
+      Mat6 t = Mat6::Zero();
+      t.diagonal().head<3>().setConstant(s * s);
+      H.add_diagonal(i, t);
       g.segment<3>(6 * i) += s * s * (pose.components[i].mu - anchor->components[i].mu);
     }
   }
@@ -100,7 +143,7 @@ void linearise(const Model& model, const std::vector<DataFactor>& factors, const
   // before the joint constraints: the sums' order is part of the result.
   auto add = [&](int, const auto& c) {
     const auto r = c.whitened();
-    add_pair<std::decay_t<decltype(c)>::dim>(H, g, c.head(), c.tail(), r.r, r.J_head, r.J_tail);
+    add_pair<std::decay_t<decltype(c)>::dim>(H, c.head(), c.tail(), r.r, r.J_head, r.J_tail);
   };
   for_each_constraint(model, pose, {.limit_sigma = limit_sigma}, add);
   for_each_constraint(model, pose, {.weight = w}, add);
@@ -130,17 +173,21 @@ class TreeSolver {
     block_.resize(K_);
   }
 
+  // Block storage (NormalEquations::tree) exactly when the solve is by tree.
+  bool tree() const { return !order_.empty(); }
+
   // Solves (H + diag(shift)) δ = −g.
-  Eigen::VectorXd solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& shift, const Eigen::VectorXd& g) {
-    if (order_.empty()) {
-      Eigen::MatrixXd A = H;
+  Eigen::VectorXd solve(const NormalEquations& H, const Eigen::VectorXd& shift) {
+    if (!H.tree) {
+      Eigen::MatrixXd A = H.dense;
       A.diagonal() += shift;
-      return A.llt().solve(-g);
+      return A.llt().solve(-H.g);
     }
-    std::vector<Mat6> A(K_);
-    Eigen::VectorXd b = -g;
+    std::vector<Mat6>& A = work_;
+    A.resize(K_);
+    Eigen::VectorXd b = -H.g;
     for (int i = 0; i < K_; ++i) {
-      A[i] = H.block<6, 6>(6 * i, 6 * i);
+      A[i] = H.diagonal[i];
       A[i].diagonal() += shift.segment<6>(6 * i);
     }
     for (auto it = order_.rbegin(); it != order_.rend(); ++it) {  // leaves first
@@ -148,7 +195,7 @@ class TreeSolver {
       factor_[c].compute(A[c]);
       if (factor_[c].info() != Eigen::Success) return Eigen::VectorXd::Constant(6 * K_, NAN);
       if (p < 0) continue;
-      block_[c] = H.block<6, 6>(6 * c, 6 * p);
+      block_[c] = H.to_parent[c];
       const Mat6 X = factor_[c].solve(block_[c]);
       A[p] -= block_[c].transpose() * X;
       b.segment<6>(6 * p) -= X.transpose() * b.segment<6>(6 * c);
@@ -167,6 +214,7 @@ class TreeSolver {
   std::vector<int> parent_, order_;
   std::vector<Eigen::LLT<Mat6>> factor_;
   std::vector<Mat6> block_;  // H(c, parent(c))
+  std::vector<Mat6> work_;   // the diagonal blocks being eliminated
 };
 
 Pose retract(const Pose& pose, const Eigen::VectorXd& delta) {
@@ -204,15 +252,16 @@ int gauss_newton_m_step(const Model& model, const SufficientStatistics& stats, P
   double q = objective(pose);
   double lambda = 1e-6;
   int accepted = 0;
-  Eigen::MatrixXd H;
-  Eigen::VectorXd g;
   TreeSolver solver(model);
+  NormalEquations H;
+  H.tree = solver.tree();
   for (int step = 0; step < options.gauss_newton_steps; ++step) {
-    linearise(model, factors, pose, w, limit_sigma, anchor, options.temporal_sigma, H, g);
-    const Eigen::VectorXd diag = H.diagonal().cwiseMax(1e-9 * std::max(1.0, H.diagonal().maxCoeff()));
+    linearise(model, factors, pose, w, limit_sigma, anchor, options.temporal_sigma, H);
+    const Eigen::VectorXd h = H.diagonal_vector();
+    const Eigen::VectorXd diag = h.cwiseMax(1e-9 * std::max(1.0, h.maxCoeff()));
     bool improved = false;
     for (int tries = 0; tries < 12; ++tries) {
-      const Eigen::VectorXd delta = solver.solve(H, lambda * diag, g);
+      const Eigen::VectorXd delta = solver.solve(H, lambda * diag);
       if (!delta.allFinite()) {
         lambda *= 10;
         continue;

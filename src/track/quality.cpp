@@ -17,6 +17,51 @@ namespace {
 
 constexpr std::size_t kBlock = 256;
 
+// Per point: is some component within the explained distance, and which one
+// (or the outlier, -1) has the highest log-density; returns the explained
+// count and adds one to support[best]. One clone per instruction set, as the
+// E-step's (e_step.cpp): the same O(N·K) loop.
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+std::size_t count_explained(const PointSet& points, const Vec3& ref, const std::vector<ComponentTerms>& comp,
+                            float log_outlier, float explained_q, std::vector<double>& support) {
+  const std::size_t N = points.size();
+  const int K = static_cast<int>(comp.size());
+  std::size_t explained = 0;
+  alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], min_q[kBlock], best_lp[kBlock];
+  alignas(64) int best[kBlock];
+  const float rx = float(ref.x()), ry = float(ref.y()), rz = float(ref.z());
+  for (std::size_t b0 = 0; b0 < N; b0 += kBlock) {
+    const std::size_t B = std::min(kBlock, N - b0);
+    for (std::size_t n = 0; n < B; ++n) {
+      lx[n] = points.x[b0 + n] - rx;
+      ly[n] = points.y[b0 + n] - ry;
+      lz[n] = points.z[b0 + n] - rz;
+      min_q[n] = std::numeric_limits<float>::infinity();
+      best_lp[n] = log_outlier;
+      best[n] = -1;  // the outlier (or none)
+    }
+    for (int i = 0; i < K; ++i) {
+      const ComponentTerms& c = comp[i];
+#pragma omp simd
+      for (std::size_t n = 0; n < B; ++n) {
+        const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
+        const float d2 = c.p00 * dx * dx + c.p11 * dy * dy + c.p22 * dz * dz +
+                         2.f * (c.p01 * dx * dy + c.p02 * dx * dz + c.p12 * dy * dz);
+        const float lp = c.log_norm - 0.5f * d2;
+        min_q[n] = std::min(min_q[n], d2);
+        const bool better = lp > best_lp[n];
+        best_lp[n] = better ? lp : best_lp[n];
+        best[n] = better ? i : best[n];
+      }
+    }
+    for (std::size_t n = 0; n < B; ++n) {
+      explained += min_q[n] <= explained_q;
+      if (best[n] >= 0) support[best[n]] += 1;
+    }
+  }
+  return explained;
+}
+
 }  // namespace
 
 std::string LostRule::validate() const {
@@ -106,41 +151,9 @@ FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& p
   double total_volume = 0;
   for (int i = 0; i < K; ++i) total_volume += model.segments[i].shape.volume();
 
-  const float explained_q = float(kExplainedMahalanobis * kExplainedMahalanobis);
   std::vector<double> support(K, 0.0);
-  std::size_t explained = 0;
-  alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], min_q[kBlock], best_lp[kBlock];
-  alignas(64) int best[kBlock];
-  const float rx = float(ref.x()), ry = float(ref.y()), rz = float(ref.z());
-  for (std::size_t b0 = 0; b0 < N; b0 += kBlock) {
-    const std::size_t B = std::min(kBlock, N - b0);
-    for (std::size_t n = 0; n < B; ++n) {
-      lx[n] = points.x[b0 + n] - rx;
-      ly[n] = points.y[b0 + n] - ry;
-      lz[n] = points.z[b0 + n] - rz;
-      min_q[n] = std::numeric_limits<float>::infinity();
-      best_lp[n] = log_outlier;
-      best[n] = -1;  // the outlier (or none)
-    }
-    for (int i = 0; i < K; ++i) {
-      const ComponentTerms& c = comp[i];
-#pragma omp simd
-      for (std::size_t n = 0; n < B; ++n) {
-        const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
-        const float d2 = c.p00 * dx * dx + c.p11 * dy * dy + c.p22 * dz * dz +
-                         2.f * (c.p01 * dx * dy + c.p02 * dx * dz + c.p12 * dy * dz);
-        const float lp = c.log_norm - 0.5f * d2;
-        min_q[n] = std::min(min_q[n], d2);
-        const bool better = lp > best_lp[n];
-        best_lp[n] = better ? lp : best_lp[n];
-        best[n] = better ? i : best[n];
-      }
-    }
-    for (std::size_t n = 0; n < B; ++n) {
-      explained += min_q[n] <= explained_q;
-      if (best[n] >= 0) support[best[n]] += 1;
-    }
-  }
+  const std::size_t explained =
+      count_explained(points, ref, comp, log_outlier, float(kExplainedMahalanobis * kExplainedMahalanobis), support);
   q.explained = double(explained) / double(N);
   const double voxel = points.voxel_size;
   for (int i = 0; i < K; ++i) {

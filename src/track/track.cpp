@@ -60,7 +60,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
   Pose last_good = start;
   detail::RecoveryMonitor monitor(options.recovery);
-  double objective_sum = 0, iteration_sum = 0;
+  double objective_sum = 0, iteration_sum = 0, e_step_sum = 0;
   std::size_t fitted = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t index = first + k;
@@ -111,6 +111,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
       last_trusted = !result.quality.lost;
       objective_sum += result.report.objective;
       iteration_sum += result.report.iterations;
+      e_step_sum += result.report.e_steps;
       ++fitted;
     }
     if (result.quality.lost) ++summary.lost_frames;
@@ -122,6 +123,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   if (fitted > 0) {
     summary.mean_objective = objective_sum / fitted;
     summary.mean_iterations = iteration_sum / fitted;
+    summary.mean_e_steps = e_step_sum / fitted;
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
