@@ -83,6 +83,7 @@ add_subdirectory(src/carve)
 add_subdirectory(src/report)
 add_subdirectory(src/export)
 add_subdirectory(src/batch)
+add_subdirectory(src/pipeline)
 add_subdirectory(apps/kcgmm)
 # The layer check (docs/architecture.md): io includes nothing above it, and the
 # check fails on a planted upward include.

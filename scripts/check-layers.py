@@ -4,7 +4,7 @@
 Follows every #include of src/ and include/ transitively, starting from each
 file of the io layer (src/io/* and the public io headers below), and fails when
 one of them reaches, directly or through any chain of project headers, a file of
-a higher layer (fit, track, eval, report, export, carve, synth, mocap, batch,
+a higher layer (fit, track, eval, report, export, carve, synth, mocap, batch, pipeline,
 the apps). io may include io, model (the model, pose and rotation types) and the
 error hierarchy; system and third-party headers are not followed.
 
@@ -27,6 +27,7 @@ import tempfile
 # The layer of each public header: the folder of src/ that implements it.
 PUBLIC_LAYER = {
     "error.hpp": "io", "frames.hpp": "io", "points.hpp": "io", "poses.hpp": "io", "voxel_grid.hpp": "io",
+    "stream.hpp": "io",
     "model.hpp": "model", "model_file.hpp": "model", "pose.hpp": "model", "rotation.hpp": "model",
     "kinematics.hpp": "model",
     "fit.hpp": "fit", "benchmark.hpp": "fit",
@@ -40,6 +41,7 @@ PUBLIC_LAYER = {
     "synth.hpp": "synth", "body_synth.hpp": "synth",
     "bvh.hpp": "mocap",
     "batch.hpp": "batch",
+    "pipeline.hpp": "pipeline",
 }
 # What a file of each layer may include (io is the one checked here).
 ALLOWED = {"io": {"io", "model"}}

@@ -12,6 +12,10 @@ if(KCGMM_BUILD_TESTS)
   add_test(NAME pipeline_cli_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pipeline/pipeline_cli_test.sh $<TARGET_FILE:kcgmm-cli>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # Frame by frame in memory against --staged: identical poses; --stream, --timing.
+  add_test(NAME live_pipeline_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pipeline/live_pipeline_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # Video in (H.264 clips of the synthetic rig), bad videos, overlays with IoU.
   add_test(NAME video_pipeline_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pipeline/video_pipeline_test.sh $<TARGET_FILE:kcgmm-cli>

@@ -1,12 +1,16 @@
 // kcgmm pipeline: footage to poses in one command — silhouettes (HSI background
 // subtraction) → visual hull (carve) → tracking → poses, and with --truth the
-// evaluation, and with --report the HTML report.
+// evaluation, and with --report the HTML report. By default frame by frame in
+// memory with the stages overlapped (LiveFrames, pipeline.hpp); --staged runs
+// each stage over the whole sequence through files, as `kcgmm silhouettes`,
+// `carve` and `track` one after the other.
 #include "camera_options.hpp"
 #include "commands.hpp"
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
 #include "start_pose.hpp"
+#include "stream_options.hpp"
 
 #include <kcgmm/camera.hpp>
 #include <kcgmm/carve.hpp>
@@ -16,6 +20,7 @@
 #include <kcgmm/frames.hpp>
 #include <kcgmm/initialize.hpp>
 #include <kcgmm/model_file.hpp>
+#include <kcgmm/pipeline.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/report.hpp>
 #include <kcgmm/silhouette.hpp>
@@ -36,14 +41,15 @@ namespace fs = std::filesystem;
 
 struct PipelineArgs {
   CameraArgs cameras;
-  std::string images, background, silhouettes, init, out, truth;
+  std::string images, background, silhouettes, init, out, truth, stream, timing;
   std::string model = "body", m_step = "default", relative_to = "pelvis";
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
   TrackOptions track;
   FootageArgs footage;
-  bool report = false, quiet = false, no_calibrate = false, force = false;
+  LiveFramesOptions live;
+  bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
 };
 
 std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
@@ -54,45 +60,14 @@ std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
   return out;
 }
 
-void run_pipeline(PipelineArgs& a) {
+// The whole sequence stage by stage through files (what pipeline did before
+// the stages overlapped): OUT/silhouettes, then OUT/frames, then tracking.
+void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
+                const std::vector<Image>& backgrounds, const std::optional<Bounds>& bounds, StartingPoint& start,
+                PoseStream* stream) {
   const bool from_images = !a.images.empty();
-  if (from_images == !a.silhouettes.empty())
-    throw OptionError("give either --images with --background (silhouettes are extracted) or --silhouettes");
-  if (from_images && a.background.empty()) throw OptionError("--images needs --background");
-  a.track.em.m_step = parse_m_step(a.m_step);
-  if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
-  a.carve.validate();
-  a.silhouette.validate();
-  const std::optional<Bounds> bounds = parse_bounds(a.bounds);
-  // Everything that can fail on the inputs is read before any output is made.
-  const std::vector<Camera> cameras = a.cameras.read();
-  std::string why;
-  if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
-  // From the init file now, or from the voxels once they are carved.
-  StartingPoint start;
-  if (!is_auto_init(a.init)) start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
-  const Model& model = start.model;
-  std::optional<std::vector<PoseRecord>> truth;
-  if (!a.truth.empty()) truth = read_poses(a.truth);
-  if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
-  std::vector<CameraFootage> footage;
-  std::vector<Image> backgrounds;
-  if (from_images) {
-    std::vector<std::string> names;
-    for (const Camera& c : cameras) names.push_back(c.name);
-    footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
-    if (a.track.frame_rate == 0) a.track.frame_rate = footage_frame_rate(footage);  // videos: "time" from their fps
-    if (a.background == "median")  // no plate: each camera's temporal median
-      for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));
-    else
-      backgrounds = read_backgrounds(a.background, footage);
-  }
-
   const fs::path out(a.out);
   std::error_code error;
-  // A finished run's folder is not overwritten by accident.
-  if (!a.force && fs::exists(out / "poses.jsonl", error))
-    throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
   fs::create_directories(out, error);
   if (error) throw InputError(a.out, "cannot create output folder: " + error.message());
   char line[512];
@@ -130,6 +105,7 @@ void run_pipeline(PipelineArgs& a) {
   const fs::path poses = out / "poses.jsonl";
   TrackSummary summary;
   {
+    const Model& model = start.model;
     const auto frames = open_frames(frames_dir);
     if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
     Progress progress("track", a.quiet);
@@ -141,12 +117,124 @@ void run_pipeline(PipelineArgs& a) {
               if (r.empty || w.rfind("not converged", 0) != 0)
                 std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
         },
-        [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+        [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
     std::snprintf(line, sizeof line, "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                   summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
                   summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
     progress.summary(line);
   }
+
+}
+
+// Frame by frame in memory, the stages overlapped (LiveFrames); the files of
+// the staged route only with --keep-frames.
+void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
+              const std::vector<Image>& backgrounds, const std::optional<Bounds>& bounds, StartingPoint& start,
+              PoseStream* stream) {
+  const fs::path out(a.out);
+  MaskInput input;
+  if (a.images.empty()) input.silhouettes_dir = a.silhouettes;
+  else input.footage = footage, input.backgrounds = backgrounds;
+  LiveFramesOptions options = a.live;
+  options.frames_dir = (out / "frames").string();
+  options.silhouettes_out = (out / "silhouettes").string();
+  options.keep_frames = a.keep_frames;
+  LiveFrames frames(cameras, std::move(input), bounds, a.carve, a.silhouette, options);  // checks, then reads
+  for (const std::string& warning : frames.warnings()) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  std::error_code error;
+  fs::create_directories(out, error);
+  if (error) throw InputError(a.out, "cannot create output folder: " + error.message());
+  std::ofstream timing;
+  if (!a.timing.empty()) {
+    timing.open(a.timing);
+    if (!timing) throw InputError(a.timing, "cannot write the timing file");
+  }
+  if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
+  const fs::path poses = out / "poses.jsonl";
+  Progress progress("pipeline", a.quiet);
+  FrameTiming sum;
+  double latency_sum = 0, track_sum = 0;
+  const TrackSummary summary = track_to_file(
+      start.model, frames, start.pose, a.track, poses.string(),
+      [&](const FrameResult& r) {
+        const double written = frames.seconds();
+        const FrameTiming t = frames.timing(r.index);
+        frames.release_through(r.index);
+        sum.decode += t.decode, sum.segment += t.segment, sum.carve += t.carve, sum.write += t.write;
+        latency_sum += written - t.read_start;
+        track_sum += written - t.loaded;
+        if (timing.is_open()) {
+          timing << timing_json_line(r.index, r.name, t, written) << '\n';
+          if (!timing.flush()) throw InputError(a.timing, "write failed (disk full?)");
+        }
+        if (!a.quiet)
+          for (const auto& w : r.report.warnings)
+            if (r.empty || w.rfind("not converged", 0) != 0)
+              std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+      },
+      [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
+  const double n = summary.frames > 0 ? static_cast<double>(summary.frames) : 1.0, ms = 1e3 / n;
+  char line[640];
+  std::snprintf(line, sizeof line,
+                "%zu frames, grid %dx%dx%d%s, %s; per frame: decode %.2f ms, silhouettes %.2f ms, carve %.2f ms%s, track "
+                "%.2f ms (mean %.1f iterations), latency %.1f ms; %zu warnings, %zu empty; %.2f s of tracking (%.1f frames/s) -> %s",
+                summary.frames, frames.layout().dims[0], frames.layout().dims[1], frames.layout().dims[2],
+                frames.default_bounds() ? " (common view)" : "",
+                frames.workers() ? (std::to_string(frames.workers()) + " worker" + (frames.workers() > 1 ? "s" : "")).c_str() : "serial",
+                sum.decode * ms, sum.segment * ms, sum.carve * ms,
+                a.keep_frames ? (", writing " + std::to_string(sum.write * ms).substr(0, 5) + " ms").c_str() : "", track_sum * ms,
+                summary.mean_iterations, latency_sum * ms, summary.warnings, summary.empty_frames, summary.seconds,
+                summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
+  progress.summary(line);
+}
+
+void run_pipeline(PipelineArgs& a) {
+  const bool from_images = !a.images.empty();
+  if (from_images == !a.silhouettes.empty())
+    throw OptionError("give either --images with --background (silhouettes are extracted) or --silhouettes");
+  if (from_images && a.background.empty()) throw OptionError("--images needs --background");
+  a.track.em.m_step = parse_m_step(a.m_step);
+  if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
+  a.carve.validate();
+  a.silhouette.validate();
+  const std::optional<Bounds> bounds = parse_bounds(a.bounds);
+  // Everything that can fail on the inputs is read before any output is made.
+  const std::vector<Camera> cameras = a.cameras.read();
+  std::string why;
+  if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
+  // From the init file now, or from the voxels once they are carved.
+  StartingPoint start;
+  if (!is_auto_init(a.init)) start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
+  std::optional<std::vector<PoseRecord>> truth;
+  if (!a.truth.empty()) truth = read_poses(a.truth);
+  if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
+  if (a.report) a.keep_frames = true;  // the report shows the voxels
+  if (a.staged && !a.timing.empty()) throw OptionError("--timing needs the frame-by-frame pipeline (not --staged)");
+  std::vector<CameraFootage> footage;
+  std::vector<Image> backgrounds;
+  if (from_images) {
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
+    if (a.track.frame_rate == 0) a.track.frame_rate = footage_frame_rate(footage);  // videos: "time" from their fps
+    if (a.background == "median")  // no plate: each camera's temporal median
+      for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));
+    else
+      backgrounds = read_backgrounds(a.background, footage);
+  }
+
+  const fs::path out(a.out);
+  const std::string frames_dir = (out / "frames").string();
+  const fs::path poses = out / "poses.jsonl";
+  std::error_code error;
+  // A finished run's folder is not overwritten by accident.
+  if (!a.force && fs::exists(poses, error))
+    throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
+  const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
+  if (a.staged) run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
+  else run_live(a, cameras, footage, backgrounds, bounds, start, stream.get());
+  stream_summary(stream.get(), a.quiet);
+  const Model& model = start.model;
 
   // 4. Evaluation and report.
   const std::vector<PoseRecord> estimate = read_poses(poses.string());
@@ -184,9 +272,11 @@ void add_pipeline(CLI::App& app) {
       "pipeline",
       "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png or IMAGES/<camera>.mp4 (.avi) against\n"
       "BACKGROUND/<camera>.png (as `kcgmm silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
-      "tracking from --init or, without it, from the voxels (as `kcgmm track`). Writes OUT/silhouettes/, OUT/frames/<frame>.binvox,\n"
-      "OUT/poses.jsonl (streamed frame by frame); with --truth also OUT/eval.json and the table (absolute and\n"
-      "relative to --relative-to); with --report OUT/report.html.");
+      "tracking from --init or, without it, from the voxels (as `kcgmm track`). Frame by frame in memory, the stages of\n"
+      "successive frames overlapped on threads (the slowest sets the rate); writes OUT/poses.jsonl (streamed frame by\n"
+      "frame, also over UDP with --stream), with --keep-frames (or --report) also OUT/silhouettes/ and\n"
+      "OUT/frames/<frame>.binvox; with --truth OUT/eval.json and the table (absolute and relative to --relative-to);\n"
+      "with --report OUT/report.html (docs/pipeline.md).");
   add_camera_options(cmd, a->cameras);
   cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
   // --camera-map comes with the camera options (it renames the calibration's cameras to the footage's names).
@@ -216,7 +306,26 @@ void add_pipeline(CLI::App& app) {
                   "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
-  cmd->add_flag("--report", a->report, "also write OUT/report.html");
+  cmd->add_flag("--recovery", a->track.recovery.enabled, "as `kcgmm track --recovery` (the search tracks the next frames ahead)");
+  cmd->add_flag("--report", a->report, "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
+  cmd->add_flag("--keep-frames", a->keep_frames,
+                "also write the masks OUT/silhouettes/<camera>/<frame>.png (from --images) and the hulls "
+                "OUT/frames/<frame>.binvox (default: kept in memory only)");
+  cmd->add_flag("--staged", a->staged,
+                "each stage over the whole sequence through files, one after the other (silhouettes, carve, track: "
+                "the pipeline before the stages overlapped; writes the frames; same poses)");
+  cmd->add_flag("--serial", a->live.serial, "frame by frame in memory but without overlap: each frame read, segmented, "
+                "carved and tracked before the next (the baseline of the overlap)");
+  cmd->add_option("--workers", a->live.workers,
+                  "threads that segment and carve frames beside the reader and the tracker (0: hardware threads - 1)")
+      ->capture_default_str();
+  cmd->add_option("--depth", a->live.depth,
+                  "frames made ahead of the tracker at most (0: workers + 2; more smooths the rate, adds latency)")
+      ->capture_default_str();
+  add_stream_option(cmd, a->stream);
+  cmd->add_option("--timing", a->timing,
+                  "write one JSON line per frame: when its images were read, each stage's ms, when its pose was "
+                  "written, latency (docs/pipeline.md)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress or summaries on stderr");
   cmd->callback([a] {
     a->carve.threads = a->track.em.threads;

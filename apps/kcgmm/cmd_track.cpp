@@ -4,6 +4,7 @@
 #include "progress.hpp"
 #include "read_options.hpp"
 #include "start_pose.hpp"
+#include "stream_options.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
@@ -20,7 +21,7 @@ namespace kcgmm::cli {
 namespace {
 
 struct TrackArgs {
-  std::string model = "hand", frames, init, out, m_step = "default";
+  std::string model = "hand", frames, init, out, m_step = "default", stream;
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
@@ -38,6 +39,7 @@ void run_track(const TrackArgs& a) {
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
+  const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
@@ -71,12 +73,13 @@ void run_track(const TrackArgs& a) {
             if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
         }
       },
-      [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume);
+      [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume, stream.get());
   char line[256];
   std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations, %zu warnings, %zu empty, %zu flagged lost, %.2f s (%.1f frames/s) -> %s",
                 summary.frames, summary.mean_objective, summary.mean_iterations, summary.warnings, empty, summary.lost_frames,
                 summary.seconds, summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
   progress.summary(line);
+  stream_summary(stream.get(), a.quiet);
 }
 
 void add_track(CLI::App& app) {
@@ -88,6 +91,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--init", args->init, kInitHelp);
   cmd->add_option("--out", args->out, "Output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
   cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
+  add_stream_option(cmd, args->stream);
   cmd->add_flag("--resume", args->resume,
                 "Continue an interrupted run in --out: checks that its records are of this model, options and frames "
                 "(the last one is tracked again), cuts a torn last line, then appends the frames after it");

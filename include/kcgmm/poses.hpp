@@ -130,7 +130,8 @@ class PoseWriter {
   // so finished frames are never lost by accident; append: add to its end.
   enum class Mode { overwrite, create, append };
   explicit PoseWriter(const std::string& path, Mode mode = Mode::overwrite);
-  void write(const PoseRecord& record);
+  // Returns the line written (without its newline).
+  std::string write(const PoseRecord& record);
   const std::string& path() const { return path_; }
 
  private:

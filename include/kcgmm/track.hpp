@@ -13,6 +13,8 @@
 
 namespace kcgmm {
 
+class PoseStream;
+
 // Recovery (beyond the paper; src/track/recovery.hpp): when a frame goes bad —
 // its penalised log-likelihood per point drops more than drop_per_point below
 // the median of the last `window` frames —, on the first fitted frame
@@ -98,10 +100,12 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
 // JSON-lines file `out_path` as soon as the frame is done, and flushed, so an
 // interrupted run keeps every finished frame. The file is created (emptied)
 // before the first frame; `on_frame`, when given, is called after the frame's
-// line is written. What `kcgmm track`, `pipeline` and `batch` write.
+// line is written, and sent to `stream` when one is given (stream.hpp). What
+// `kcgmm track`, `pipeline` and `batch` write.
 TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
                            const TrackOptions& options, const std::string& out_path,
                            const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
-                           bool append = false);  // append: continue the file (track --resume)
+                           bool append = false,  // append: continue the file (track --resume)
+                           PoseStream* stream = nullptr);
 
 }  // namespace kcgmm

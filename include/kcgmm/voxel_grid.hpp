@@ -58,6 +58,11 @@ struct GridLimits {
 VoxelGrid read_binvox(const std::string& path, const GridLimits& limits = {});
 // Occupied voxel centres straight from the run lengths (no dense grid).
 PointSet read_binvox_points(const std::string& path, const GridLimits& limits = {});
+// The points read_binvox_points would give for the file write_binvox(grid)
+// writes, bit for bit, without the file: the voxel size as the file restores
+// it (scale / side, scale = voxel_size·side), the centres in VoxelGrid order.
+// What an in-memory pipeline hands the tracker in place of a binvox round trip.
+PointSet binvox_points(const VoxelGrid& grid, const std::string& source = "");
 // binvox needs a cube: the grid is padded to max(nx,ny,nz)³. Writes to
 // `path`.tmp and renames, so a failed write leaves no half file.
 void write_binvox(const std::string& path, const VoxelGrid& grid);

@@ -206,20 +206,23 @@ std::ifstream open_binary(const std::string& path) {
   return in;
 }
 
-}  // namespace
-
-PointSet VoxelGrid::to_points() const {
+// The centres of `grid`'s occupied voxels in VoxelGrid order, spaced `voxel_size`.
+PointSet centres(const VoxelGrid& grid, double voxel_size) {
   PointSet points;
   points.voxel_size = voxel_size;
-  points.reserve(std::size_t(std::count_if(occupied.begin(), occupied.end(), [](std::uint8_t v) { return v != 0; })));
-  for (int i = 0; i < dims[0]; ++i)
-    for (int j = 0; j < dims[1]; ++j)
-      for (int k = 0; k < dims[2]; ++k)
-        if (occupied[index(i, j, k)])
-          points.push_back(voxel_center(origin.x(), voxel_size, i), voxel_center(origin.y(), voxel_size, j),
-                           voxel_center(origin.z(), voxel_size, k));
+  points.reserve(std::size_t(std::count_if(grid.occupied.begin(), grid.occupied.end(), [](std::uint8_t v) { return v != 0; })));
+  for (int i = 0; i < grid.dims[0]; ++i)
+    for (int j = 0; j < grid.dims[1]; ++j)
+      for (int k = 0; k < grid.dims[2]; ++k)
+        if (grid.occupied[grid.index(i, j, k)])
+          points.push_back(voxel_center(grid.origin.x(), voxel_size, i), voxel_center(grid.origin.y(), voxel_size, j),
+                           voxel_center(grid.origin.z(), voxel_size, k));
   return points;
 }
+
+}  // namespace
+
+PointSet VoxelGrid::to_points() const { return centres(*this, voxel_size); }
 
 // A first pass over the runs: validates all of them and counts the occupied
 // voxels, so nothing is allocated for a file that turns out to be bad and the
@@ -311,6 +314,16 @@ PointSet read_binvox_points(const std::string& path, const GridLimits& limits) {
     });
   });
   flush();
+  return points;
+}
+
+PointSet binvox_points(const VoxelGrid& grid, const std::string& source) {
+  // write_binvox stores scale = voxel_size·side exactly (shortest round-trip
+  // text) and read_header divides it by the side again, which need not give
+  // voxel_size back to the last bit; the padding to a cube holds no voxel.
+  const double side = double(std::max({grid.dims[0], grid.dims[1], grid.dims[2]}));
+  PointSet points = centres(grid, grid.voxel_size * side / side);
+  points.source = source;
   return points;
 }
 

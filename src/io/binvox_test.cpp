@@ -143,6 +143,35 @@ TEST(Binvox, PointsStraightFromRunsEqualDenseGridPoints) {
   EXPECT_EQ(direct.voxel_size, dense.voxel_size);
 }
 
+TEST(Binvox, InMemoryPointsEqualAWriteThenReadBitForBit) {
+  // Voxel sizes and sides for which scale / side does not give the voxel size
+  // back exactly, origins off the lattice; and an empty grid.
+  int unequal = 0;
+  const double sizes[] = {0.02, 0.013, 0.1, 0.007};
+  for (double size : sizes)
+    for (int side : {3, 7, 37, 41}) {
+      VoxelGrid grid = random_grid({side, side / 2 + 1, side / 3 + 2}, 0.3, unsigned(side * 1000 * size));
+      grid.voxel_size = size;
+      grid.origin = Vec3(-1.234567, 0.1 * side, 2.0 / 3.0);
+      const std::string path = (temp_dir() / "in_memory.binvox").string();
+      write_binvox(path, grid);
+      const PointSet read = read_binvox_points(path), memory = binvox_points(grid, path);
+      ASSERT_EQ(read.size(), memory.size());
+      EXPECT_EQ(read.x, memory.x);
+      EXPECT_EQ(read.y, memory.y);
+      EXPECT_EQ(read.z, memory.z);
+      EXPECT_EQ(read.voxel_size, memory.voxel_size);
+      EXPECT_EQ(memory.source, path);
+      unequal += read.voxel_size != size;
+    }
+  EXPECT_GT(unequal, 0) << "no case where the file's voxel size differs from the grid's: the test shows nothing";
+  VoxelGrid empty;
+  empty.dims = {1, 1, 1};
+  empty.voxel_size = 0.02;
+  empty.occupied.assign(1, 0);
+  EXPECT_TRUE(binvox_points(empty).empty());
+}
+
 TEST(Binvox, EmptyGridGivesNoPoints) {
   VoxelGrid grid;
   grid.dims = {3, 4, 5};

@@ -58,4 +58,8 @@ bool parse_double(std::string_view token, double& value);
 // Shortest text that reads back as the same double.
 std::string format_double(double value);
 
+// Natural order: runs of digits compare by value ("f9" < "f10"), the rest
+// bytewise; ties broken bytewise so the order is total (how frame files sort).
+bool natural_less(const std::string& a, const std::string& b);
+
 }  // namespace kcgmm::io

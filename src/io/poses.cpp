@@ -418,10 +418,12 @@ PoseWriter::PoseWriter(const std::string& path, Mode mode) : path_(path) {
   if (!out_) throw InputError(path, "cannot open for writing: " + io::errno_text());
 }
 
-void PoseWriter::write(const PoseRecord& record) {
-  out_ << to_json_line(record) << '\n';
+std::string PoseWriter::write(const PoseRecord& record) {
+  std::string line = to_json_line(record);
+  out_ << line << '\n';
   out_.flush();
   if (!out_) throw InputError(path_, "write failed (disk full?)");
+  return line;
 }
 
 PoseRecord make_record(const Model& model, const Pose& pose, long frame) {

@@ -6,6 +6,7 @@
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/stream.hpp>
 #include <kcgmm/track.hpp>
 
 #include <chrono>
@@ -129,7 +130,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
 
 TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
                            const TrackOptions& options, const std::string& out_path, const FrameCallback& on_frame,
-                           const ProgressCallback& progress, bool append) {
+                           const ProgressCallback& progress, bool append, PoseStream* stream) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);
   PoseWriter writer(out_path, append ? PoseWriter::Mode::append : PoseWriter::Mode::overwrite);
   return track(
@@ -137,7 +138,8 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
       [&](const FrameResult& r) {
         PoseRecord record = make_record(model, r, static_cast<long>(r.index));
         if (options.frame_rate > 0) record.time = static_cast<double>(r.index) / options.frame_rate;
-        writer.write(record);
+        const std::string line = writer.write(record);
+        if (stream) stream->send(line);
         if (on_frame) on_frame(r);
       },
       progress);

@@ -1,0 +1,223 @@
+// LiveFrames (pipeline.hpp): a reader thread, segment-and-carve workers and
+// the made frames kept by index until released.
+#include "pipeline/bounded_queue.hpp"
+#include "pipeline/frame_maker.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/pipeline.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <thread>
+
+namespace kcgmm {
+
+void LiveFramesOptions::validate() const {
+  if (workers < 0) throw OptionError("pipeline workers must be >= 0 (0: hardware threads - 1)");
+  if (depth > 4096) throw OptionError("pipeline depth must be at most 4096 frames");
+  if (frames_dir.empty()) throw OptionError("pipeline frames_dir (the frames' names) must be given");
+  if (keep_frames && silhouettes_out.empty()) throw OptionError("pipeline keep_frames needs silhouettes_out");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Job {
+  std::size_t index = 0;
+  std::vector<Image> images;
+  FrameTiming timing;
+};
+
+struct Made {
+  PointSet points;
+  std::exception_ptr error;
+  FrameTiming timing;
+};
+
+}  // namespace
+
+struct LiveFrames::State {
+  detail::FrameMaker maker;
+  LiveFramesOptions options;
+  Clock::time_point start = Clock::now();
+  int workers = 0;
+  std::size_t depth = 0;
+
+  std::mutex mutex;
+  std::condition_variable changed;      // a frame made, released or asked for; stop
+  std::map<std::size_t, Made> made;     // made and not released
+  std::size_t floor = 0;                // the oldest frame not released
+  std::size_t wanted = 0;               // one past the furthest frame load() asked for
+  std::size_t next = 0;                 // serial: the next frame to make
+  std::optional<std::size_t> failed;    // the first frame with an error
+  bool stop = false;
+
+  detail::BoundedQueue<Job> queue;
+  std::thread reader;
+  std::vector<std::thread> pool;
+
+  State(const std::vector<Camera>& cameras, MaskInput input, const std::optional<Bounds>& bounds,
+        const CarveOptions& carve, const SilhouetteOptions& silhouette, const LiveFramesOptions& o)
+      : maker(cameras, std::move(input), bounds, carve, silhouette, o),
+        options(o),
+        workers(o.serial ? 0 : o.workers > 0 ? o.workers : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1)),
+        depth(o.depth > 0 ? o.depth : static_cast<std::size_t>(workers) + 2),
+        queue(static_cast<std::size_t>(std::max(1, workers))) {}  // one job waiting per worker
+
+  double now() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+  // Under the lock: the frame (or its error) joins the made ones.
+  void put(std::size_t index, Made m) {
+    if (m.error) failed = std::min(failed.value_or(index), index);
+    if (index >= floor) made[index] = std::move(m);
+    changed.notify_all();
+  }
+
+  void read_frames() {
+    for (std::size_t k = 0; k < maker.size(); ++k) {
+      {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return stop || failed || k < floor + depth || k < wanted; });
+        if (stop || failed) break;
+      }
+      Job job;
+      job.index = k;
+      job.timing.read_start = now();
+      try {
+        job.images = maker.read(k);
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        put(k, Made{{}, std::current_exception(), job.timing});
+        break;
+      }
+      job.timing.decode = now() - job.timing.read_start;
+      if (!queue.push(std::move(job))) break;
+    }
+    queue.close();
+  }
+
+  void make_frames() {
+    std::optional<Carver> carver;
+    while (std::optional<Job> job = queue.pop()) {
+      Made m;
+      m.timing = job->timing;
+      try {
+        if (!carver) carver.emplace(maker.carver());
+        m.points = maker.make(job->index, std::move(job->images), *carver, m.timing);
+      } catch (...) {
+        m.error = std::current_exception();
+      }
+      m.timing.ready = now();
+      std::lock_guard lock(mutex);
+      if (stop) break;
+      put(job->index, std::move(m));
+    }
+  }
+
+  // Serial: frames up to `index` made here, in order.
+  void make_through(std::size_t index) {
+    std::optional<Carver> carver;
+    while (next <= index && !failed) {
+      Made m;
+      m.timing.read_start = now();
+      try {
+        std::vector<Image> images = maker.read(next);
+        m.timing.decode = now() - m.timing.read_start;
+        if (!carver) carver.emplace(maker.carver());
+        m.points = maker.make(next, std::move(images), *carver, m.timing);
+      } catch (...) {
+        m.error = std::current_exception();
+      }
+      m.timing.ready = now();
+      put(next++, std::move(m));
+    }
+  }
+};
+
+LiveFrames::LiveFrames(const std::vector<Camera>& cameras, MaskInput input, const std::optional<Bounds>& bounds,
+                       const CarveOptions& carve, const SilhouetteOptions& silhouette, const LiveFramesOptions& options)
+    : state_(std::make_unique<State>(cameras, std::move(input), bounds, carve, silhouette, options)) {
+  State& s = *state_;
+  if (options.serial) return;
+  try {
+    s.reader = std::thread([&s] { s.read_frames(); });
+    for (int w = 0; w < s.workers; ++w) s.pool.emplace_back([&s] { s.make_frames(); });
+  } catch (...) {
+    {
+      std::lock_guard lock(s.mutex);
+      s.stop = true;
+      s.changed.notify_all();
+    }
+    s.queue.close();
+    if (s.reader.joinable()) s.reader.join();
+    for (std::thread& t : s.pool) t.join();
+    throw;
+  }
+}
+
+LiveFrames::~LiveFrames() {
+  State& s = *state_;
+  {
+    std::lock_guard lock(s.mutex);
+    s.stop = true;
+    s.changed.notify_all();
+  }
+  s.queue.close();
+  if (s.reader.joinable()) s.reader.join();
+  for (std::thread& t : s.pool) t.join();
+}
+
+std::size_t LiveFrames::size() const { return state_->maker.size(); }
+std::string LiveFrames::name(std::size_t index) const { return state_->maker.name(index); }
+
+PointSet LiveFrames::load(std::size_t index) const {
+  State& s = *state_;
+  if (index >= s.maker.size())
+    throw std::out_of_range("LiveFrames::load: frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
+  std::unique_lock lock(s.mutex);
+  if (index < s.floor) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " was released");
+  if (index + 1 > s.wanted) {
+    s.wanted = index + 1;
+    s.changed.notify_all();
+  }
+  if (s.options.serial) s.make_through(index);
+  s.changed.wait(lock, [&] { return s.made.count(index) || (s.failed && *s.failed <= index); });
+  // A frame after a failed one is that failure (no frame after it is made).
+  const auto it = s.made.find(s.failed && *s.failed < index ? *s.failed : index);
+  if (it == s.made.end()) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " lost");
+  if (it->second.error) std::rethrow_exception(it->second.error);
+  it->second.timing.loaded = s.now();
+  return it->second.points;
+}
+
+void LiveFrames::release_through(std::size_t index) {
+  State& s = *state_;
+  std::lock_guard lock(s.mutex);
+  if (index + 1 <= s.floor) return;
+  s.floor = index + 1;
+  // A failure is kept: later loads rethrow it.
+  for (auto it = s.made.begin(); it != s.made.end() && it->first < s.floor;)
+    it = (s.failed && it->first == *s.failed) ? std::next(it) : s.made.erase(it);
+  s.changed.notify_all();
+}
+
+FrameTiming LiveFrames::timing(std::size_t index) const {
+  State& s = *state_;
+  std::lock_guard lock(s.mutex);
+  const auto it = s.made.find(index);
+  return it == s.made.end() ? FrameTiming{} : it->second.timing;
+}
+
+const std::vector<std::string>& LiveFrames::warnings() const { return state_->maker.warnings(); }
+const Bounds& LiveFrames::bounds() const { return state_->maker.bounds(); }
+bool LiveFrames::default_bounds() const { return state_->maker.default_bounds(); }
+const VoxelGrid& LiveFrames::layout() const { return state_->maker.layout(); }
+int LiveFrames::workers() const { return state_->workers; }
+double LiveFrames::seconds() const { return state_->now(); }
+
+}  // namespace kcgmm
