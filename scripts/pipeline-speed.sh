@@ -61,11 +61,14 @@ done
 /usr/bin/python3 - "$OUT" "$RUNS" "$C" <<'PY'
 import json, os, statistics, sys
 out, runs, capture = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-def strip(v):
-    if isinstance(v, dict): return {k: strip(x) for k, x in v.items() if k != "seconds"}
-    if isinstance(v, list): return [strip(x) for x in v]
+import os
+def strip(v, run):
+    # "seconds" differ; "source" names the frame inside each run's own folder.
+    if isinstance(v, dict):
+        return {k: (os.path.relpath(x, run) if k == "source" else strip(x, run)) for k, x in v.items() if k != "seconds"}
+    if isinstance(v, list): return [strip(x, run) for x in v]
     return v
-def poses(d): return [strip(json.loads(l)) for l in open(f"{d}/poses.jsonl")]
+def poses(d): return [strip(json.loads(l), d) for l in open(f"{d}/poses.jsonl")]
 reference = poses(f"{out}/staged-1")
 frames = len(reference)
 print(f"{frames} frames of the synthetic walk, 4 cameras, from colour images (PNG), {capture}; best of {runs}")

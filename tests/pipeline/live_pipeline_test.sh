@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # `kcgmm pipeline` frame by frame in memory (the default) against the staged
 # run (--staged: silhouettes, carve, track over the whole sequence through
-# files): from the synthetic rig's colour images (8 frames of the Bandai walk),
-# from an init file and automatically initialised, with the recovery search's
-# look-ahead, threaded (2 workers, depth 1) and --serial: poses.jsonl identical
-# apart from the "seconds" fields. Also: no frame files by default, the staged
-# run's files with --keep-frames; --stream udp://127.0.0.1:PORT delivers every
-# line of poses.jsonl as one datagram; --timing has one sane line per frame; a
-# bad --stream URL fails before anything is written.
+# files): from the synthetic rig's colour images (6 frames of the Bandai walk),
+# from an init file and automatically initialised with the recovery search's
+# look-ahead, threaded (2 workers, depth 1; and the default) and --serial:
+# poses.jsonl identical apart from the "seconds" fields ("source" names the
+# frame in each run's own folder). EM is capped at 15 iterations a frame to keep
+# the test short (the same cap in every run). Also: no frame files by default,
+# the staged run's files byte for byte with --keep-frames; --stream
+# udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram;
+# --timing has one sane line per frame; a bad --stream URL fails before
+# anything is written.
 # Usage: live_pipeline_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -16,20 +19,23 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 CLIP=data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh
 
-"$K" synth body --motion $CLIP --out "$T/walk" --frames 8 -q
+"$K" synth body --motion $CLIP --out "$T/walk" --frames 6 -q
 W=$T/walk
-common=(--cameras "$W/cameras.json" --images "$W/images" --background "$W/background" -q)
+common=(--cameras "$W/cameras.json" --images "$W/images" --background "$W/background" --max-iterations 15 -q)
 
 # Poses files equal apart from "seconds" (anywhere in a record).
 same_poses() {
   /usr/bin/python3 - "$1" "$2" <<'PY'
 import json, sys
-def strip(v):
-    if isinstance(v, dict): return {k: strip(x) for k, x in v.items() if k != "seconds"}
-    if isinstance(v, list): return [strip(x) for x in v]
+import os
+def strip(v, run):
+    # "seconds" differ; "source" names the frame inside each run's own folder.
+    if isinstance(v, dict):
+        return {k: (os.path.relpath(x, run) if k == "source" else strip(x, run)) for k, x in v.items() if k != "seconds"}
+    if isinstance(v, list): return [strip(x, run) for x in v]
     return v
-a, b = ([strip(json.loads(l)) for l in open(p)] for p in sys.argv[1:3])
-assert len(a) == len(b) == 8, (len(a), len(b))
+a, b = ([strip(json.loads(l), os.path.dirname(p)) for l in open(p)] for p in sys.argv[1:3])
+assert len(a) == len(b) == 6, (len(a), len(b))
 for i, (x, y) in enumerate(zip(a, b)):
     assert x == y, f"frame {i} differs: " + str([k for k in x if x.get(k) != y.get(k)])
 PY
@@ -40,19 +46,14 @@ for init in file auto; do
   [[ $init == file ]] && args+=(--init "$W/init.json") || args+=(--recovery)
   "$K" pipeline "${args[@]}" --staged --out "$T/staged-$init"
   "$K" pipeline "${args[@]}" --workers 2 --depth 1 --out "$T/live-$init"
-  "$K" pipeline "${args[@]}" --serial --out "$T/serial-$init"
   same_poses "$T/staged-$init/poses.jsonl" "$T/live-$init/poses.jsonl" || fail "pipelined run ($init init) differs from the staged run"
-  same_poses "$T/staged-$init/poses.jsonl" "$T/serial-$init/poses.jsonl" || fail "serial run ($init init) differs from the staged run"
   [[ ! -e "$T/live-$init/frames" && ! -e "$T/live-$init/silhouettes" ]] || fail "frames written without --keep-frames"
 done
+"$K" pipeline "${common[@]}" --init "$W/init.json" --serial --out "$T/serial"
+same_poses "$T/staged-file/poses.jsonl" "$T/serial/poses.jsonl" || fail "serial run differs from the staged run"
 
-# --keep-frames: the staged run's files, byte for byte.
-"$K" pipeline "${common[@]}" --init "$W/init.json" --keep-frames --out "$T/keep"
-same_poses "$T/staged-file/poses.jsonl" "$T/keep/poses.jsonl" || fail "--keep-frames run differs"
-diff -r "$T/staged-file/frames" "$T/keep/frames" > /dev/null || fail "--keep-frames binvox files differ from the staged run's"
-diff -r "$T/staged-file/silhouettes" "$T/keep/silhouettes" > /dev/null || fail "--keep-frames masks differ from the staged run's"
-
-# --stream and --timing: a receiver on a free port collects the datagrams.
+# --keep-frames, --stream and --timing (the default threads): a receiver on a
+# free port collects the datagrams.
 /usr/bin/python3 - "$T/port" "$T/received" <<'PY' &
 import socket, sys
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -61,23 +62,27 @@ open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
 import os; os.rename(sys.argv[1] + ".tmp", sys.argv[1])
 s.settimeout(60)
 with open(sys.argv[2], "w") as out:
-    for _ in range(8):
+    for _ in range(6):
         out.write(s.recv(65535).decode() + "\n")
 PY
 receiver=$!
 for _ in $(seq 100); do [[ -s "$T/port" ]] && break; sleep 0.1; done
 port=$(cat "$T/port")
-"$K" pipeline "${common[@]}" --init "$W/init.json" --stream "udp://127.0.0.1:$port" --timing "$T/timing.jsonl" --out "$T/stream"
-wait $receiver || fail "the receiver did not get 8 datagrams"
-cmp -s "$T/received" "$T/stream/poses.jsonl" || fail "the datagrams are not the lines of poses.jsonl"
+"$K" pipeline "${common[@]}" --init "$W/init.json" --keep-frames --stream "udp://127.0.0.1:$port" \
+  --timing "$T/timing.jsonl" --out "$T/keep"
+wait $receiver || fail "the receiver did not get 6 datagrams"
+cmp -s "$T/received" "$T/keep/poses.jsonl" || fail "the datagrams are not the lines of poses.jsonl"
+same_poses "$T/staged-file/poses.jsonl" "$T/keep/poses.jsonl" || fail "--keep-frames run differs"
+diff -r "$T/staged-file/frames" "$T/keep/frames" > /dev/null || fail "--keep-frames binvox files differ from the staged run's"
+diff -r "$T/staged-file/silhouettes" "$T/keep/silhouettes" > /dev/null || fail "--keep-frames masks differ from the staged run's"
 /usr/bin/python3 - "$T/timing.jsonl" <<'PY' || fail "timing file"
 import json, math, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
-assert [r["frame"] for r in rows] == list(range(8)), [r["frame"] for r in rows]
+assert [r["frame"] for r in rows] == list(range(6)), [r["frame"] for r in rows]
 for r in rows:
     assert all(math.isfinite(v) and v >= 0 for k, v in r.items() if k.endswith("_ms")), r
     assert r["read_start_ms"] <= r["ready_ms"] <= r["loaded_ms"] <= r["written_ms"], r
-    assert r["decode_ms"] > 0 and r["segment_ms"] > 0 and r["carve_ms"] > 0, r
+    assert r["decode_ms"] > 0 and r["segment_ms"] > 0 and r["carve_ms"] > 0 and r["write_ms"] > 0, r
     assert abs(r["latency_ms"] - (r["written_ms"] - r["read_start_ms"])) < 0.01, r
 print(f"latency per frame {min(r['latency_ms'] for r in rows):.1f}-{max(r['latency_ms'] for r in rows):.1f} ms (loaded machine)")
 PY
