@@ -310,7 +310,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_flag("--report", a->report, "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,
                 "also write the masks OUT/silhouettes/<camera>/<frame>.png (from --images) and the hulls "
-                "OUT/frames/<frame>.binvox (default: kept in memory only)");
+                "OUT/frames/<frame>.binvox (default: kept in memory only; implied by --report, which reads them)");
   cmd->add_flag("--staged", a->staged,
                 "each stage over the whole sequence through files, one after the other (silhouettes, carve, track: "
                 "the pipeline before the stages overlapped; writes the frames; same poses)");

@@ -8,7 +8,7 @@
 // listening is no error; the kernel's "port unreachable" replies are counted
 // as refused). A datagram carries at most 65507 bytes (IPv4; the 8-byte UDP
 // and 20-byte IP headers of 65535): a longer record is not sent but counted as
-// too_big (a body record is about 5 KB, a hand's about 4 KB; on a network, as
+// too_big (a body record is about 7.7 KB, a hand's about 9.5 KB; on a network, as
 // opposed to this host, anything over the ~1472 bytes of one Ethernet frame
 // travels as IP fragments and is lost whole when one fragment is).
 #pragma once
