@@ -12,8 +12,8 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$K" pipeline --cameras $S/cameras.json --silhouettes $S/silhouettes --init $S/init_joints.json \
-  --out "$T/run" --truth $S/truth.jsonl -q > "$T/table.txt"
-[[ $(ls "$T/run/frames" | wc -l) == 40 ]] || fail "expected 40 binvox frames"
+  --out "$T/run" --truth $S/truth.jsonl --keep-frames -q > "$T/table.txt"
+[[ $(ls "$T/run/frames" | wc -l) == 40 ]] || fail "expected 40 binvox frames (--keep-frames)"
 [[ $(wc -l < "$T/run/poses.jsonl") == 40 ]] || fail "expected 40 pose lines"
 grep -q "HumanEva-style" "$T/table.txt" || fail "no HumanEva table printed"
 /usr/bin/python3 - "$T/run/eval.json" <<'PY' || fail "accuracy"

@@ -25,7 +25,7 @@ for c in $(ls "$T/walk/images"); do [[ -s "$T/walk/video/$c.mp4" ]] || fail "no 
 common=(--cameras "$T/walk/cameras.json" --background "$T/walk/background" --init "$T/walk/init.json"
         --truth "$T/walk/truth.jsonl" -q)
 "$K" pipeline "${common[@]}" --images "$T/walk/images" --out "$T/png" > /dev/null
-"$K" pipeline "${common[@]}" --images "$T/walk/video" --out "$T/video" > /dev/null
+"$K" pipeline "${common[@]}" --images "$T/walk/video" --out "$T/video" --keep-frames > /dev/null
 [[ $(ls "$T/video/silhouettes/C1" | wc -l) == 10 ]] || fail "expected 10 masks per camera from the videos"
 
 /usr/bin/python3 - "$T" <<'PY' || fail "video run differs from the PNG run"
