@@ -28,6 +28,8 @@ packages=(
   libopencv-imgproc-dev
   libopencv-calib3d406
   libpng-dev
+  # report/: the camera views embed JPEG pictures (libjpeg-turbo, ~1 MB; a photo is ~10x smaller than as PNG)
+  libjpeg62-turbo-dev
   # carve/: anipose/Pose2Sim TOML calibrations (toml++, a 0.8 MB shared library;
   # see src/carve/CMakeLists.txt for why not toml11).
   libtomlplusplus-dev

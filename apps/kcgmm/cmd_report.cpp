@@ -1,17 +1,24 @@
 // kcgmm report: one self-contained HTML page about a tracked sequence (summary
 // table against the paper, plots, 3-D viewer), see docs/report.md.
 #include "commands.hpp"
+#include "footage_options.hpp"
 #include "read_options.hpp"
 
+#include <kcgmm/camera.hpp>
 #include <kcgmm/error.hpp>
+#include <kcgmm/footage.hpp>
 #include <kcgmm/frames.hpp>
+#include <kcgmm/overlay.hpp>
 #include <kcgmm/poses.hpp>
 #include <kcgmm/report.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace {
 
@@ -20,7 +27,42 @@ struct ReportArgs {
   kcgmm::ReportOptions options;
   bool quiet = false;
   double max_memory_mb = 0;
+  // The camera views (as `kcgmm render --cameras`).
+  std::string cameras, images, silhouettes;
+  kcgmm::cli::FootageArgs footage;
+  kcgmm::CameraViewOptions views;
 };
+
+// --cameras: the model over each camera's frames, and the IoU per frame.
+std::optional<kcgmm::CameraViews> camera_views(const ReportArgs& args, const kcgmm::Model& model,
+                                               const std::vector<kcgmm::PoseRecord>& estimate) {
+  if (args.cameras.empty()) {
+    if (!args.images.empty() || !args.silhouettes.empty())
+      throw kcgmm::OptionError("--images and --silhouettes are the camera views' footage: they need --cameras");
+    return std::nullopt;
+  }
+  if (args.images.empty() && args.silhouettes.empty())
+    throw kcgmm::OptionError("--cameras needs --images (footage) or --silhouettes (masks), or both");
+  kcgmm::CameraViewOptions options = args.views;
+  options.overlay.sigma = args.options.ellipsoid_sigma;
+  if (const std::string why = options.validate(); !why.empty()) throw kcgmm::OptionError(why);
+  const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
+  std::vector<kcgmm::CameraFootage> footage;
+  if (!args.images.empty()) {
+    std::vector<std::string> names;
+    for (const auto& c : cameras) names.push_back(c.name);
+    footage = kcgmm::find_footage(args.images, names, args.footage.parse());
+  }
+  const bool progress_bar = !args.quiet && estimate.size() > 20;
+  kcgmm::CameraViews views = kcgmm::camera_views(model, estimate, args.poses, cameras, footage, args.silhouettes,
+                                                 options, [&](std::size_t done, std::size_t total) {
+                                                   if (progress_bar)
+                                                     std::fprintf(stderr, "\rkcgmm report: camera views %zu/%zu", done, total);
+                                                 });
+  if (progress_bar) std::fprintf(stderr, "\n");
+  for (const std::string& w : views.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  return views;
+}
 
 std::vector<kcgmm::PoseRecord> read_existing(const std::string& path) {
   std::error_code ec;
@@ -39,6 +81,8 @@ void run_report(const ReportArgs& args) {
   inputs.poses_name = args.poses;
   const kcgmm::Model model = kcgmm::model_for_poses(inputs.estimate, args.model, args.poses);
   inputs.model = &model;
+  const std::optional<kcgmm::CameraViews> views = camera_views(args, model, inputs.estimate);
+  if (views) inputs.camera_views = &*views;
   if (!args.truth.empty()) {
     inputs.truth = read_existing(args.truth);
     inputs.truth_name = args.truth;
@@ -62,6 +106,9 @@ void run_report(const ReportArgs& args) {
               double(s.voxel_bytes) / 1e6, s.frames);
   if (frames)
     std::printf(", %zu with voxels (%zu read, %zu shown)", s.frames_with_voxels, s.voxels_read, s.voxels_shown);
+  if (views)
+    std::printf(", camera views of %zu cameras (%zu pictures each, %.2f MB)", views->cameras.size(),
+                views->picture_records.size(), double(s.camera_bytes) / 1e6);
   std::printf(", %.1f s\n", seconds);
   if (s.records_without_frame)
     std::printf("note: %zu records matched no frame file in %s\n", s.records_without_frame, args.frames.c_str());
@@ -72,6 +119,18 @@ void run_report(const ReportArgs& args) {
     if (r.relative_joint_error)
       std::printf("; relative to %s: mean %.2f cm", r.relative_to.c_str(), 100 * r.relative_joint_error->mean);
     std::printf("; %zu lost\n", r.lost_frames.size());
+  }
+  if (views && !args.silhouettes.empty()) {
+    std::printf("IoU of the projected model (%.1f sigma) with the silhouette, per camera over %zu frames:\n",
+                args.options.ellipsoid_sigma, views->frames.size());
+    for (std::size_t c = 0; c < views->cameras.size(); ++c) {
+      double sum = 0, least = 1;
+      std::size_t n = 0;
+      for (const double v : views->iou[c])
+        if (std::isfinite(v)) sum += v, least = std::min(least, v), ++n;
+      std::printf("  %-16s mean %.3f  min %.3f  (%zu frames)\n", views->cameras[c].c_str(), n ? sum / double(n) : 0.0,
+                  n ? least : 0.0, n);
+    }
   }
 }
 
@@ -101,6 +160,19 @@ void add_report(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--up", args->options.up, "the world's up axis for the viewer (x, y, z, -x, -y, -z)")->capture_default_str();
   cmd->add_option("--sigma", args->options.ellipsoid_sigma, "initial ellipsoid size in the viewer: 1 or 2 (σ)")
+      ->capture_default_str();
+  cmd->add_option("--cameras", args->cameras,
+                  "cameras.json: adds the camera views (the model over each camera's frames, IoU per frame)");
+  cmd->add_option("--images", args->images, "with --cameras: footage <camera>/<frame>.png or <camera>.mp4/.avi");
+  cmd->add_option("--silhouettes", args->silhouettes,
+                  "with --cameras: masks <camera>/<frame>.png (k-th = frame k): tinted, and the IoU per frame");
+  kcgmm::cli::add_footage_options(cmd, args->footage, false);
+  cmd->add_option("--camera-every", args->views.every, "with --cameras: embed a picture of every N-th frame")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--camera-height", args->views.height, "with --cameras: picture height in pixels")
+      ->capture_default_str();
+  cmd->add_option("--camera-quality", args->views.jpeg_quality, "with --cameras: JPEG quality, 1-100")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "print nothing");
   cmd->callback([args] { run_report(*args); });

@@ -30,6 +30,7 @@
 #include <kcgmm/poses.hpp>
 #include <kcgmm/render.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -91,5 +92,36 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const RenderSelection& selection, const OverlayOptions& options,
                                      const std::string& out_dir,
                                      const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+// The report's camera views (report.hpp: ReportInputs.camera_views): for every
+// record, per camera, the IoU of the projected model with the silhouette (the
+// same number as render_camera_overlays' for that frame), and for every
+// every-th record (in frame order, from the first) the picture of
+// draw_overlay (without caption) scaled to `height`, as JPEG.
+struct CameraViewOptions {
+  long every = 10;        // a picture of every N-th record
+  int height = 360;       // picture height in pixels (never enlarged)
+  int jpeg_quality = 80;  // 1–100
+  OverlayOptions overlay;
+  std::string validate() const;
+};
+
+struct CameraViews {
+  std::vector<std::string> cameras;
+  std::vector<long> frames;                          // the records' frame numbers, in order
+  std::vector<std::vector<double>> iou;              // [camera][record]; NaN without silhouettes
+  std::vector<std::size_t> picture_records;          // indices into `frames` with a picture
+  std::vector<std::vector<std::vector<std::uint8_t>>> pictures;  // [camera][picture]: JPEG
+  std::vector<int> width;                            // per camera, of the pictures
+  int height = 0;
+  std::vector<std::string> warnings;                 // image sizes fitted (fit_camera_to_image)
+};
+
+// As render_camera_overlays, for every record (pictures of every
+// options.every-th); writes nothing. progress(done, total) per record.
+CameraViews camera_views(const Model& model, const std::vector<PoseRecord>& estimate, const std::string& poses_name,
+                         const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
+                         const std::string& silhouettes_dir, const CameraViewOptions& options,
+                         const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace kcgmm

@@ -19,6 +19,11 @@
 // per-frame, per-joint distances the viewer and the histograms need, with the
 // same definitions.
 //
+// Camera views (with ReportInputs.camera_views): a section with each camera's
+// picture of the nearest pictured frame at or before the slider's, the model
+// drawn over it, and the IoU per camera over the frames as a plot and in the
+// summary table (mean, min, the frame of the min). Pictures are JPEG, base64.
+//
 // Size: every pose of every frame is kept. Voxels are for display only: each
 // frame keeps its surface voxels (a voxel with all six face neighbours
 // occupied cannot be seen), and a frame whose surface still has more than
@@ -39,6 +44,8 @@
 #include <vector>
 
 namespace kcgmm {
+
+struct CameraViews;  // overlay.hpp
 
 struct ReportOptions {
   std::string title;  // empty: from the poses file's name
@@ -63,6 +70,10 @@ struct ReportInputs {
   std::vector<PoseRecord> estimate;
   std::optional<std::vector<PoseRecord>> truth;
   const FrameSource* frames = nullptr;  // optional
+  // Optional: the model over each camera's frames (overlay.hpp: camera_views,
+  // computed from these records): the page's "Camera views" section, its
+  // pictures following the frame slider, and the IoU per camera and frame.
+  const CameraViews* camera_views = nullptr;
   // Shown in the page and used in messages.
   std::string poses_name, truth_name, frames_name;
 };
@@ -75,6 +86,7 @@ struct ReportSummary {
   std::size_t voxels_shown = 0;    // all frames, as embedded
   std::size_t bytes = 0;           // size of the HTML file
   std::size_t voxel_bytes = 0;     // of which voxel data (base64)
+  std::size_t camera_bytes = 0;    // of which camera pictures (base64 JPEG)
   std::optional<EvalReport> evaluation;  // with truth
   std::string relative_to;         // the reference joint used ("" none)
 };

@@ -4,6 +4,10 @@ kcgmm_add_concept()
 # Voxels are embedded zlib-compressed (zlib1g-dev, also a dependency of libpng-dev).
 find_package(ZLIB REQUIRED)
 target_link_libraries(kcgmm PRIVATE ZLIB::ZLIB)
+# The report's camera views embed JPEG pictures (libjpeg62-turbo-dev, jpeg.cpp).
+find_package(JPEG REQUIRED)
+target_include_directories(kcgmm SYSTEM PRIVATE ${JPEG_INCLUDE_DIRS})
+target_link_libraries(kcgmm PRIVATE ${JPEG_LIBRARIES})
 
 # ---------------------------------------------------------------------------
 # The report front-end (web/): `npm ci` from web/package-lock.json into the

@@ -4,6 +4,7 @@
 #include <kcgmm/error.hpp>
 #include <kcgmm/overlay.hpp>
 
+#include "report/jpeg.hpp"
 #include "report/report_data.hpp"
 
 #include <opencv2/core.hpp>
@@ -194,6 +195,97 @@ Image draw_overlay(const Model& model, const Pose& pose, const std::map<std::str
   return out;
 }
 
+namespace {
+
+// The records of `estimate` in frame order.
+std::vector<const PoseRecord*> in_frame_order(const std::vector<PoseRecord>& estimate) {
+  std::vector<const PoseRecord*> order;
+  for (const PoseRecord& r : estimate) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->frame < b->frame; });
+  return order;
+}
+
+// What is drawn under the model and compared with it, per camera and frame:
+// the footage (or the silhouettes in grey) and the silhouettes. Checks the
+// records' frames against what there is and fits the cameras to the image
+// sizes (warnings); shared by render_camera_overlays and camera_views.
+class OverlaySources {
+ public:
+  OverlaySources(const std::vector<const PoseRecord*>& records, const std::string& poses_name,
+                 const std::vector<Camera>& input_cameras, const std::vector<CameraFootage>& footage,
+                 const std::string& silhouettes_dir)
+      : cameras_(input_cameras), footage_(footage), silhouettes_dir_(silhouettes_dir) {
+    if (footage.empty() && silhouettes_dir.empty()) throw OptionError("overlays need the footage or the silhouettes");
+    if (!footage.empty() && footage.size() != input_cameras.size())
+      throw OptionError("camera overlays: one footage per camera");
+    if (!silhouettes_dir.empty()) silhouette_names_ = list_silhouette_frames(silhouettes_dir, cameras_);
+    const long available = !footage.empty() ? footage.front().frames : static_cast<long>(silhouette_names_.size());
+    for (const PoseRecord* r : records)
+      if (r->frame < 0 || r->frame >= available)
+        throw InputError(poses_name, "record of frame " + std::to_string(r->frame) + " but the footage has frames 0–" +
+                                         std::to_string(available - 1));
+    if (!silhouette_names_.empty() && !footage.empty() && static_cast<long>(silhouette_names_.size()) != available)
+      throw InputError(silhouettes_dir, std::to_string(silhouette_names_.size()) +
+                                            " silhouette frames but the footage has " + std::to_string(available));
+    for (std::size_t c = 0; c < cameras_.size(); ++c) {
+      int w = 0, h = 0;
+      if (footage.empty()) {
+        const Image first = read_png(silhouette_path(c, 0), 1);
+        w = first.width;
+        h = first.height;
+      } else {
+        w = footage[c].width;
+        h = footage[c].height;
+      }
+      const std::string source = footage.empty() ? silhouettes_dir : footage[c].path;
+      if (std::string warning = fit_camera_to_image(cameras_[c], w, h, source); !warning.empty())
+        warnings_.push_back(std::move(warning));
+    }
+    for (const CameraFootage& f : footage) readers_.emplace_back(f);
+  }
+
+  const std::vector<Camera>& cameras() const { return cameras_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  bool has_silhouettes() const { return !silhouette_names_.empty(); }
+
+  std::optional<Image> silhouette(std::size_t c, long frame) {
+    if (silhouette_names_.empty()) return std::nullopt;
+    Image mask = read_png(silhouette_path(c, static_cast<std::size_t>(frame)), 1);
+    fit_camera_to_image(cameras_[c], mask.width, mask.height, mask.source);  // same size every frame
+    return mask;
+  }
+
+  // Frames must be asked for in increasing order per camera (FootageReader).
+  Image picture(std::size_t c, long frame, const std::optional<Image>& silhouette) {
+    if (!footage_.empty()) return readers_[c].read(frame);
+    Image grey(silhouette->width, silhouette->height, 3);
+    for (std::size_t i = 0; i < silhouette->pixels.size(); ++i)
+      grey.pixels[3 * i] = grey.pixels[3 * i + 1] = grey.pixels[3 * i + 2] = silhouette->pixels[i] >= 128 ? 150 : 60;
+    return grey;
+  }
+
+ private:
+  std::string silhouette_path(std::size_t c, std::size_t k) const {
+    return (fs::path(silhouettes_dir_) / cameras_[c].name / silhouette_names_[k]).string();
+  }
+
+  std::vector<Camera> cameras_;
+  const std::vector<CameraFootage>& footage_;
+  std::string silhouettes_dir_;
+  std::vector<std::string> silhouette_names_, warnings_;
+  std::vector<FootageReader> readers_;
+};
+
+cv::Mat downscaled(const Image& image, int height) {
+  cv::Mat out;
+  const double f = static_cast<double>(height) / image.height;
+  cv::resize(as_mat(const_cast<Image&>(image)), out,
+             cv::Size(std::max(1, static_cast<int>(std::lround(image.width * f))), height), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+}  // namespace
+
 OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseRecord>& estimate,
                                      const std::string& poses_name, const std::vector<Camera>& input_cameras,
                                      const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
@@ -202,14 +294,8 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const std::function<void(std::size_t, std::size_t)>& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (estimate.empty()) throw InputError(poses_name, "no pose records");
-  if (footage.empty() && silhouettes_dir.empty()) throw OptionError("overlays need the footage or the silhouettes");
-  if (!footage.empty() && footage.size() != input_cameras.size())
-    throw OptionError("render_camera_overlays: one footage per camera");
 
-  // Records in frame order, the selected ones.
-  std::vector<const PoseRecord*> order;
-  for (const PoseRecord& r : estimate) order.push_back(&r);
-  std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->frame < b->frame; });
+  const std::vector<const PoseRecord*> order = in_frame_order(estimate);
   std::vector<const PoseRecord*> chosen;
   if (selection.frame) {
     for (auto* r : order)
@@ -221,31 +307,14 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
   }
 
   OverlayReport report;
-  std::vector<Camera> cameras = input_cameras;
-  std::vector<std::string> silhouette_names;
-  if (!silhouettes_dir.empty()) silhouette_names = list_silhouette_frames(silhouettes_dir, cameras);
-  const long available = !footage.empty() ? footage.front().frames : static_cast<long>(silhouette_names.size());
-  for (const PoseRecord* r : chosen)
-    if (r->frame < 0 || r->frame >= available)
-      throw InputError(poses_name, "record of frame " + std::to_string(r->frame) + " but the footage has frames 0–" +
-                                       std::to_string(available - 1));
-  if (!silhouette_names.empty() && !footage.empty() && static_cast<long>(silhouette_names.size()) != available)
-    throw InputError(silhouettes_dir, std::to_string(silhouette_names.size()) + " silhouette frames but the footage has " +
-                                          std::to_string(available));
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    report.cameras.push_back(cameras[c].name);
-    const int w = footage.empty() ? read_png((fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[0]).string(), 1).width
-                                  : footage[c].width;
-    const int h = footage.empty() ? read_png((fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[0]).string(), 1).height
-                                  : footage[c].height;
-    const std::string source = footage.empty() ? silhouettes_dir : footage[c].path;
-    if (std::string warning = fit_camera_to_image(cameras[c], w, h, source); !warning.empty())
-      report.warnings.push_back(std::move(warning));
-    fs::create_directories(fs::path(out_dir) / cameras[c].name);
+  OverlaySources sources(chosen, poses_name, input_cameras, footage, silhouettes_dir);
+  const std::vector<Camera>& cameras = sources.cameras();
+  report.warnings = sources.warnings();
+  for (const Camera& camera : cameras) {
+    report.cameras.push_back(camera.name);
+    fs::create_directories(fs::path(out_dir) / camera.name);
   }
 
-  std::vector<FootageReader> readers;
-  for (const CameraFootage& f : footage) readers.emplace_back(f);
   std::vector<double> sum(cameras.size(), 0.0), least(cameras.size(), std::numeric_limits<double>::infinity());
   std::vector<std::size_t> counted(cameras.size(), 0);
   for (std::size_t k = 0; k < chosen.size(); ++k) {
@@ -253,20 +322,8 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
     const Pose pose = pose_from_record(model, record, poses_name);
     std::vector<cv::Mat> tiles;
     for (std::size_t c = 0; c < cameras.size(); ++c) {
-      std::optional<Image> silhouette;
-      if (!silhouette_names.empty()) {
-        silhouette = read_png(
-            (fs::path(silhouettes_dir) / cameras[c].name / silhouette_names[static_cast<std::size_t>(record.frame)]).string(), 1);
-        fit_camera_to_image(cameras[c], silhouette->width, silhouette->height, silhouette->source);  // same size every frame
-      }
-      Image picture;
-      if (!footage.empty()) {
-        picture = readers[c].read(record.frame);
-      } else {
-        picture = Image(silhouette->width, silhouette->height, 3);
-        for (std::size_t i = 0; i < silhouette->pixels.size(); ++i)
-          picture.pixels[3 * i] = picture.pixels[3 * i + 1] = picture.pixels[3 * i + 2] = silhouette->pixels[i] >= 128 ? 150 : 60;
-      }
+      const std::optional<Image> silhouette = sources.silhouette(c, record.frame);
+      const Image picture = sources.picture(c, record.frame, silhouette);
       double iou = std::numeric_limits<double>::quiet_NaN();
       const std::string caption = cameras[c].name + "  frame " + std::to_string(record.frame);
       const Image image = draw_overlay(model, pose, record.joints, cameras[c], picture,
@@ -275,14 +332,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
       std::snprintf(name, sizeof name, "frame_%06ld.png", record.frame);
       const std::string path = (fs::path(out_dir) / cameras[c].name / name).string();
       write_png(path, image);
-      if (options.montage_height > 0) {
-        cv::Mat tile;
-        const double f = static_cast<double>(options.montage_height) / image.height;
-        cv::resize(as_mat(const_cast<Image&>(image)), tile,
-                   cv::Size(std::max(1, static_cast<int>(std::lround(image.width * f))), options.montage_height), 0, 0,
-                   cv::INTER_AREA);
-        tiles.push_back(tile);
-      }
+      if (options.montage_height > 0) tiles.push_back(downscaled(image, options.montage_height));
       report.frames.push_back({record.frame, cameras[c].name, path, iou});
       if (std::isfinite(iou)) {
         sum[c] += iou;
@@ -308,7 +358,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
     report.mean_iou.push_back(counted[c] ? sum[c] / static_cast<double>(counted[c]) : nan);
     report.min_iou.push_back(counted[c] ? least[c] : nan);
   }
-  if (!silhouette_names.empty()) {
+  if (sources.has_silhouettes()) {
     report.iou_table = (fs::path(out_dir) / "iou.csv").string();
     const std::string tmp = report.iou_table + ".tmp";
     {
@@ -324,6 +374,59 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
     fs::rename(tmp, report.iou_table);
   }
   return report;
+}
+
+std::string CameraViewOptions::validate() const {
+  if (every < 1) return "CameraViewOptions.every must be ≥ 1";
+  if (height < 16 || height > 2160) return "CameraViewOptions.height must be in [16, 2160] pixels";
+  if (jpeg_quality < 1 || jpeg_quality > 100) return "CameraViewOptions.jpeg_quality must be in [1, 100]";
+  return overlay.validate();
+}
+
+CameraViews camera_views(const Model& model, const std::vector<PoseRecord>& estimate, const std::string& poses_name,
+                         const std::vector<Camera>& input_cameras, const std::vector<CameraFootage>& footage,
+                         const std::string& silhouettes_dir, const CameraViewOptions& options,
+                         const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
+  if (estimate.empty()) throw InputError(poses_name, "no pose records");
+  const std::vector<const PoseRecord*> order = in_frame_order(estimate);
+  OverlaySources sources(order, poses_name, input_cameras, footage, silhouettes_dir);
+  const std::vector<Camera>& cameras = sources.cameras();
+  CameraViews views;
+  views.warnings = sources.warnings();
+  for (const Camera& camera : cameras) views.cameras.push_back(camera.name);
+  views.iou.assign(cameras.size(), std::vector<double>(order.size(), std::numeric_limits<double>::quiet_NaN()));
+  views.pictures.assign(cameras.size(), {});
+  OverlayOptions overlay = options.overlay;
+  overlay.caption = false;  // the page writes the camera, the frame and the IoU beside the picture
+  overlay.montage_height = 0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const PoseRecord& record = *order[k];
+    views.frames.push_back(record.frame);
+    const bool pictured = k % static_cast<std::size_t>(options.every) == 0;
+    if (pictured) views.picture_records.push_back(k);
+    if (!pictured && !sources.has_silhouettes()) continue;
+    const Pose pose = pose_from_record(model, record, poses_name);
+    for (std::size_t c = 0; c < cameras.size(); ++c) {
+      const std::optional<Image> silhouette = sources.silhouette(c, record.frame);
+      if (!pictured) {  // the IoU only, as draw_overlay computes it
+        views.iou[c][k] = mask_iou(project_model_mask(model, pose, cameras[c], overlay.sigma), *silhouette);
+        continue;
+      }
+      const Image picture = sources.picture(c, record.frame, silhouette);
+      const Image image = draw_overlay(model, pose, record.joints, cameras[c], picture,
+                                       silhouette ? &*silhouette : nullptr, overlay, "", &views.iou[c][k]);
+      const cv::Mat small = downscaled(image, std::min(options.height, image.height));
+      Image tile(small.cols, small.rows, 3);
+      small.copyTo(as_mat(tile));
+      views.pictures[c].push_back(report::encode_jpeg(tile, options.jpeg_quality));
+      views.width.resize(cameras.size());
+      views.width[c] = tile.width;
+      views.height = tile.height;
+    }
+    if (progress) progress(k + 1, order.size());
+  }
+  return views;
 }
 
 }  // namespace kcgmm

@@ -9,6 +9,7 @@
 #include <kcgmm/error.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/model_file.hpp>
+#include <kcgmm/overlay.hpp>
 #include <kcgmm/report.hpp>
 
 #include "report/assets.hpp"
@@ -303,6 +304,71 @@ EncodedVoxels encode_frames(const std::vector<PoseRecord>& estimate, const Frame
   return out;
 }
 
+// The camera views as page data, and their summary table (per camera: mean
+// and least IoU over the frames that have one, the frame of the least).
+struct EncodedCameras {
+  json data;
+  std::string table;
+  std::size_t bytes = 0;
+};
+
+EncodedCameras encode_cameras(const CameraViews& views, const std::vector<PoseRecord>& estimate,
+                              const std::string& poses_name) {
+  std::map<long, std::size_t> index_of;
+  for (std::size_t f = 0; f < estimate.size(); ++f) index_of[estimate[f].frame] = f;
+  const std::size_t n = estimate.size(), C = views.cameras.size();
+  std::vector<std::size_t> record_of(views.frames.size());
+  for (std::size_t k = 0; k < views.frames.size(); ++k) {
+    const auto it = index_of.find(views.frames[k]);
+    if (it == index_of.end())
+      throw InputError(poses_name, "the camera views have frame " + std::to_string(views.frames[k]) +
+                                       ", which no record has");
+    record_of[k] = it->second;
+  }
+  EncodedCameras out;
+  json iou = json::array(), pictures = json::array();
+  std::ostringstream table;
+  table << "<table class=\"stats\" id=\"summary-cameras\"><caption>Camera views: IoU of the projected model with "
+           "the silhouette</caption>\n<thead><tr><th>Camera</th><th>Mean</th><th>Min</th><th>Frame of min</th>"
+           "<th>Frames</th></tr></thead><tbody>\n";
+  bool any_iou = false;
+  for (std::size_t c = 0; c < C; ++c) {
+    json row = json::array();
+    for (std::size_t f = 0; f < n; ++f) row.push_back(nullptr);
+    double sum = 0, least = std::numeric_limits<double>::infinity();
+    long least_frame = -1;
+    std::size_t counted = 0;
+    for (std::size_t k = 0; k < views.frames.size(); ++k) {
+      const double v = views.iou[c][k];
+      if (!std::isfinite(v)) continue;
+      row[record_of[k]] = v;
+      sum += v;
+      ++counted;
+      if (v < least) least = v, least_frame = views.frames[k];
+    }
+    any_iou = any_iou || counted > 0;
+    iou.push_back(row);
+    table << "<tr><th>" << html_escape(views.cameras[c]) << "</th><td>" << fixed(counted ? sum / double(counted) : std::numeric_limits<double>::quiet_NaN(), 3)
+          << "</td><td>" << fixed(counted ? least : std::numeric_limits<double>::quiet_NaN(), 3) << "</td><td>"
+          << (least_frame >= 0 ? std::to_string(least_frame) : "–") << "</td><td>" << counted << "</td></tr>\n";
+    json jpegs = json::array();
+    for (const auto& bytes : views.pictures[c]) {
+      jpegs.push_back(report::base64(bytes));
+      out.bytes += jpegs.back().get_ref<const std::string&>().size();
+    }
+    pictures.push_back(jpegs);
+  }
+  table << "</tbody></table>\n";
+  if (any_iou) out.table = table.str();
+  json records = json::array();
+  for (const std::size_t k : views.picture_records) records.push_back(record_of[k]);
+  out.data = {{"names", views.cameras},
+              {"iou", any_iou ? iou : json(nullptr)},
+              {"pictures", {{"records", records}, {"width", views.width}, {"height", views.height},
+                            {"format", "image/jpeg"}, {"data", pictures}}}};
+  return out;
+}
+
 void write_text_atomically(const std::string& path, const std::vector<std::string_view>& parts) {
   io::write_atomically(path, [&](std::ostream& out) {
     for (const std::string_view part : parts) out.write(part.data(), std::streamsize(part.size()));
@@ -483,6 +549,14 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
                        {"s2_rel_mean_cm", 15.3}, {"s4_rel_mean_cm", 17.7}};
   }
 
+  std::string camera_table;
+  if (inputs.camera_views) {
+    EncodedCameras cameras = encode_cameras(*inputs.camera_views, estimate, poses_name);
+    data["cameras"] = std::move(cameras.data);
+    camera_table = std::move(cameras.table);
+    summary.camera_bytes = cameras.bytes;
+  }
+
   EncodedVoxels voxels;
   voxels.lines.assign(frames, "");
   if (inputs.frames) {
@@ -514,7 +588,7 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
   if (inputs.truth) body << " · truth <code>" << html_escape(inputs.truth_name) << "</code>";
   if (inputs.frames) body << " · frames <code>" << html_escape(inputs.frames_name) << "</code>";
   body << "</p></header>\n<section id=\"summary\"><h2>Summary</h2>\n"
-       << summary_tables(model, evaluation, estimate)
+       << summary_tables(model, evaluation, estimate) << camera_table
        << "</section>\n<main id=\"app\"><noscript>The viewer and the plots need JavaScript.</noscript></main>\n"
           "<script type=\"application/json\" id=\"kcgmm-data\">"
        << script_safe(data.dump()) << "</script>\n<script type=\"text/plain\" id=\"kcgmm-voxels\">\n";

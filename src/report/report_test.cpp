@@ -5,7 +5,9 @@
 #include <kcgmm/eval.hpp>
 #include <kcgmm/kinematics.hpp>
 #include <kcgmm/model_file.hpp>
+#include <kcgmm/overlay.hpp>
 #include <kcgmm/report.hpp>
+#include <kcgmm/image.hpp>
 
 #include "report/encoding.hpp"
 #include "report/report_data.hpp"
@@ -360,6 +362,106 @@ TEST(Report, BadInputIsAnInputErrorNamingTheFile) {
   ReportOptions options;
   options.up = "sideways";
   EXPECT_THROW(write(make_sequence("body", 2, 0.05), false, false, "bad.html", options), OptionError);
+}
+
+// Two cameras 3 m from the body (front: on −y looking along +y; side: on +x
+// looking along −x), and silhouettes that are the truth's projected model: the
+// noisy estimate covers them only in part.
+std::vector<Camera> two_cameras() {
+  Camera front;
+  front.name = "front";
+  front.width = 480;
+  front.height = 600;
+  front.K << 450, 0, 239.5, 0, 450, 299.5, 0, 0, 1;
+  front.dist = {-0.05, 0.01, 0, 0, 0};
+  front.R << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  front.t = front.R * -Vec3(0, -3.0, 0);
+  Camera side = front;
+  side.name = "side";
+  side.R << 0, 1, 0, 0, 0, -1, -1, 0, 0;
+  side.t = side.R * -Vec3(3.0, 0, 0);
+  return {front, side};
+}
+
+TEST(ReportCameras, CameraViewsHoldTheIouOfRenderAndTheirPicturesAndThePageShowsThem) {
+  const Sequence s = make_sequence("body", 6, 0.04);  // frames 10–15
+  const std::vector<Camera> cameras = two_cameras();
+  const auto dir = std::filesystem::path(scratch_file("camera-silhouettes"));
+  std::filesystem::remove_all(dir);
+  for (const Camera& camera : cameras) {
+    std::filesystem::create_directories(dir / camera.name);
+    for (int k = 0; k < 16; ++k) {  // footage frame k; the records are frames 10–15
+      const PoseRecord& truth = s.truth[std::max(0, k - 10)];
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", k);
+      write_png((dir / camera.name / name).string(),
+                project_model_mask(s.model, pose_from_record(s.model, truth), camera, 2.0));
+    }
+  }
+  // What `kcgmm render --cameras --silhouettes` computes, every record.
+  const OverlayReport rendered = render_camera_overlays(s.model, s.estimate, "run/poses.jsonl", cameras, {},
+                                                        dir.string(), {}, {}, scratch_file("camera-render"));
+  ASSERT_EQ(rendered.frames.size(), 12u);
+  CameraViewOptions options;
+  options.every = 2;
+  const CameraViews views = camera_views(s.model, s.estimate, "run/poses.jsonl", cameras, {}, dir.string(), options);
+  ASSERT_EQ(views.cameras, (std::vector<std::string>{"front", "side"}));
+  ASSERT_EQ(views.frames, (std::vector<long>{10, 11, 12, 13, 14, 15}));
+  EXPECT_EQ(views.picture_records, (std::vector<std::size_t>{0, 2, 4}));
+  for (const OverlayFrame& f : rendered.frames) {
+    const std::size_t c = f.camera == "front" ? 0 : 1, k = std::size_t(f.frame - 10);
+    EXPECT_DOUBLE_EQ(views.iou[c][k], f.iou) << f.camera << " frame " << f.frame;
+    EXPECT_GT(f.iou, 0.3);   // the estimate is on the body...
+    EXPECT_LT(f.iou, 0.99);  // ...but not on the truth's silhouette exactly
+  }
+  for (std::size_t c = 0; c < 2; ++c) {
+    ASSERT_EQ(views.pictures[c].size(), 3u);
+    for (const auto& jpeg : views.pictures[c]) {
+      ASSERT_GT(jpeg.size(), 1000u);
+      EXPECT_EQ(jpeg[0], 0xFF);
+      EXPECT_EQ(jpeg[1], 0xD8);  // JPEG start of image
+    }
+    EXPECT_EQ(views.width[c], 288);  // 480×600 scaled to the 360-pixel height
+  }
+  EXPECT_EQ(views.height, 360);
+
+  ReportInputs inputs;
+  inputs.model = &s.model;
+  inputs.estimate = s.estimate;
+  inputs.poses_name = "run/poses.jsonl";
+  inputs.camera_views = &views;
+  const std::string path = scratch_file("cameras.html");
+  const ReportSummary summary = write_report(inputs, {}, path);
+  const std::string html = read_text(path);
+  const json data = json::parse(element_text(html, "kcgmm-data"));
+  ASSERT_TRUE(data.contains("cameras"));
+  const json& cams = data["cameras"];
+  EXPECT_EQ(cams["names"], json({"front", "side"}));
+  EXPECT_EQ(cams["pictures"]["records"], json({0, 2, 4}));
+  for (const OverlayFrame& f : rendered.frames) {
+    const std::size_t c = f.camera == "front" ? 0 : 1, k = std::size_t(f.frame - 10);
+    EXPECT_DOUBLE_EQ(cams["iou"][c][k].get<double>(), f.iou);
+  }
+  std::size_t bytes = 0;
+  for (std::size_t c = 0; c < 2; ++c)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::string text = cams["pictures"]["data"][c][k].get<std::string>();
+      EXPECT_EQ(report::base64_decode(text), views.pictures[c][k]);
+      bytes += text.size();
+    }
+  EXPECT_EQ(summary.camera_bytes, bytes);
+  // The summary table, readable without JavaScript: render's own mean per camera.
+  ASSERT_NE(html.find("id=\"summary-cameras\""), std::string::npos);
+  for (std::size_t c = 0; c < 2; ++c) {
+    char cell[64];
+    std::snprintf(cell, sizeof cell, "<th>%s</th><td>%.3f</td>", rendered.cameras[c].c_str(), rendered.mean_iou[c]);
+    EXPECT_NE(html.find(cell), std::string::npos) << cell;
+  }
+
+  // A record beyond the footage names the poses file.
+  std::vector<PoseRecord> late = s.estimate;
+  late.back().frame = 16;
+  EXPECT_THROW(camera_views(s.model, late, "run/poses.jsonl", cameras, {}, dir.string(), options), InputError);
 }
 
 TEST(ReportModel, RecordsNameTheirModelOrTheOverrideWins) {

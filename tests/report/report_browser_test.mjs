@@ -169,7 +169,7 @@ async function measure() {
       await page.screenshot({ path: join(args.screenshots, 'measure-page.png'), fullPage: false });
       await page.screenshot({ path: join(args.screenshots, 'measure-page-top.png'), fullPage: true, clip: await pageTop(page) });
       await page.locator('#viewer').screenshot({ path: join(args.screenshots, 'measure-viewer.png') });
-      for (const id of ['plot-error-time', 'plot-histograms', 'plot-per-joint', 'plot-diagnostics'])
+      for (const id of ['plot-error-time', 'plot-histograms', 'plot-per-joint', 'plot-diagnostics', 'camera-views'])
         if (await page.locator(`#${id}`).count()) await page.locator(`#${id}`).screenshot({ path: join(args.screenshots, `measure-${id}.png`) });
     }
     const result = { file, bytes: statSync(file).size, loadMs, readyMs, ...stats, consoleErrors: log.consoleErrors, requests: log.requests };

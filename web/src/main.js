@@ -4,6 +4,7 @@
 import { readData, VoxelFrames } from './data.js';
 import { Viewer, PALETTE } from './viewer.js';
 import { Plots } from './plots.js';
+import { CameraViews } from './cameras.js';
 
 function el(tag, attributes = {}, children = []) {
   const e = document.createElement(tag);
@@ -122,8 +123,12 @@ function start() {
   let current = 0;
   const viewer = new Viewer(viewport, data, voxels, (p) => showPick(p));
   lap('viewer');
+  // The camera views sit under the 3-D view; their IoU plot is a time chart of the plots.
+  const cameraParent = el('div', { id: 'camera-views-slot' });
+  app.appendChild(cameraParent);
   const plots = new Plots(app, data, (f) => setFrame(f));
   lap('plots');
+  const cameras = data.cameras ? new CameraViews(cameraParent, data, plots) : null;
 
   function showPick(p) {
     pickInfo.textContent = '';
@@ -175,6 +180,7 @@ function start() {
     frameLabel.textContent = `frame ${data.frames.number[current]}`;
     viewer.setFrame(current);
     plots.setFrame(current);
+    if (cameras) cameras.setFrame(current);
     showInfo(current);
     if (viewer.selected >= 0) showPick(viewer.selected);
     document.documentElement.dataset.frame = String(current);
@@ -216,7 +222,7 @@ function start() {
 
   // For tests and for the curious: the page's state from the console.
   window.kcgmmReport = {
-    data, viewer, plots, timings,
+    data, viewer, plots, cameras, timings,
     frameCount: n,
     get frame() { return current; },
     setFrame,
