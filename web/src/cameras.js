@@ -51,7 +51,7 @@ export class CameraViews {
     box.appendChild(canvas);
     this.section.appendChild(box);
     const datasets = this.names.map((name, c) => ({
-      label: name, borderColor: CAMERA_COLORS[c % CAMERA_COLORS.length], pointRadius: 0, borderWidth: 1.5,
+      label: name, borderColor: CAMERA_COLORS[c % CAMERA_COLORS.length], backgroundColor: CAMERA_COLORS[c % CAMERA_COLORS.length], pointRadius: 0, borderWidth: 1.5,
       data: this.iou[c].map((v, f) => ({ x: numbers[f], y: v === null ? null : v })),
     }));
     this.chart = plots.timeChart(canvas, {
