@@ -11,7 +11,8 @@
 # others, each one error naming the file and the camera, no output left behind.
 # The records' "time" from the videos' 30 fps (PNG folders: none without --fps).
 # And `kcgmm render --cameras` over the videos: one overlay per camera and frame,
-# the IoU of the projected model with the silhouettes in iou.csv.
+# the IoU of the projected model with the silhouettes in iou.csv; `kcgmm report --cameras` holds
+# the same IoU in its camera views.
 # Usage: video_pipeline_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -81,4 +82,29 @@ ious = [float(r["iou"]) for r in rows]
 print(f"IoU of the tracked model with the rendered masks: min {min(ious):.3f}, mean {sum(ious)/len(ious):.3f}")
 assert min(ious) > 0.6, min(ious)
 PY
+# The same in the HTML report's camera views: every frame's IoU, pictures of frames 0, 3, 6, 9,
+# equal to render's numbers on those frames.
+"$K" report --poses "$T/video/poses.jsonl" --cameras "$T/walk/cameras.json" --images "$T/walk/video" \
+  --silhouettes "$T/walk/silhouettes" --camera-every 3 --out "$T/report.html" > "$T/report.txt"
+grep -q "IoU of the projected model (2.0 sigma) with the silhouette, per camera over 10 frames" "$T/report.txt" \
+  || fail "report did not print the IoU: $(cat "$T/report.txt")"
+/usr/bin/python3 - "$T/report.html" "$T/overlay/iou.csv" <<'PY' || fail "report camera views"
+import csv, json, re, sys
+html = open(sys.argv[1]).read()
+data = json.loads(re.search(r'id="kcgmm-data">(.*?)</script>', html, re.S).group(1))
+cams = data["cameras"]
+assert cams["pictures"]["records"] == [0, 3, 6, 9], cams["pictures"]["records"]
+assert all(len(p) == 4 for p in cams["pictures"]["data"]), "four pictures per camera"
+assert all(v is not None for row in cams["iou"] for v in row), "an IoU for every camera and frame"
+assert 'id="summary-cameras"' in html and 'id="kcgmm-data"' in html
+for r in csv.DictReader(open(sys.argv[2])):
+    v = cams["iou"][cams["names"].index(r["camera"])][int(r["frame"])]
+    assert abs(v - float(r["iou"])) <= 5e-5, (r, v)  # iou.csv has 4 decimals
+print("report camera views: the IoU of render --cameras on frames 0, 3, 6, 9, pictures of those frames")
+PY
+if "$K" report --poses "$T/video/poses.jsonl" --images "$T/walk/video" --out "$T/bad.html" 2> "$T/err3.txt"; then
+  fail "report accepted --images without --cameras"
+fi
+grep -q "need --cameras" "$T/err3.txt" || fail "report --images without --cameras: $(cat "$T/err3.txt")"
+[[ ! -e "$T/bad.html" ]] || fail "report left a file behind"
 echo "video pipeline: all checks passed"
