@@ -356,11 +356,65 @@ async function testDemo() {
   }
 }
 
+// The camera views: a 4-frame synthetic body clip (synth body, carve, track),
+// its report with --cameras (pictures of frames 0 and 2): every camera's
+// picture loads, follows the slider to the nearest pictured frame at or
+// before it, its caption gives the IoU the page holds, and the IoU plot draws.
+async function testCameras() {
+  const work = resolve(args.work, 'cameras');
+  rmSync(work, { recursive: true, force: true });
+  const run = (...a) => execFileSync(args.kcgmm, a, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] });
+  run('synth', 'body', '--motion', 'data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh', '--out', work, '--frames', '4', '-q');
+  run('carve', '--cameras', `${work}/cameras.json`, '--silhouettes', `${work}/silhouettes`, '--voxel', '0.02', '--min-views', '4',
+    '--out', `${work}/frames`, '--quiet');
+  run('track', '--force', '--model', 'body', '--frames', `${work}/frames`, '--init', `${work}/init.json`, '--out', `${work}/poses.jsonl`, '-q');
+  const report = `${work}/report.html`;
+  run('report', '--poses', `${work}/poses.jsonl`, '--cameras', `${work}/cameras.json`, '--images', `${work}/images`,
+    '--silhouettes', `${work}/silhouettes`, '--camera-every', '2', '--out', report, '-q');
+  const { context, close } = await launch();
+  const log = { consoleErrors: [], requests: [] };
+  try {
+    const { page } = await openReport(context, report, log);
+    const at = (f) => page.evaluate((f) => {
+      window.kcgmmReport.setFrame(f);
+      const s = document.getElementById('camera-views');
+      const imgs = [...s.querySelectorAll('img')];
+      return { picture: s.dataset.pictureFrame, loaded: imgs.map((i) => i.complete && i.naturalWidth > 0),
+        src: imgs.map((i) => i.src.length), captions: [...s.querySelectorAll('figcaption')].map((c) => c.textContent),
+        iou: window.kcgmmReport.data.cameras.iou.map((row) => row[f]) };
+    }, f);
+    await at(0);
+    await page.waitForFunction(() => [...document.querySelectorAll('#camera-views img')].every((i) => i.complete && i.naturalWidth > 0));
+    const first = await at(0), later = await at(3);
+    check('camera views: a picture per camera, loaded', first.loaded.length === 4 && first.loaded.every(Boolean), first.loaded.join(' '));
+    check('camera views follow the slider to the nearest pictured frame at or before it',
+      first.picture === '0' && later.picture === '2', `${first.picture}, ${later.picture}`);
+    check('camera views change their pictures with the frame', first.src.join() !== later.src.join());
+    check('camera captions give the page\'s IoU of the pictured frame',
+      first.captions.every((c, k) => c.includes(`IoU ${first.iou[k].toFixed(3)}`)) && first.iou.every((v) => v > 0.5),
+      first.captions.join(' | '));
+    const plot = await page.evaluate(() => {
+      const c = window.kcgmmReport.cameras.chart.canvas;
+      const data = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let drawn = 0;
+      for (let i = 3; i < data.length; i += 4) if (data[i] > 0) drawn++;
+      return drawn / (c.width * c.height);
+    });
+    check('the camera IoU plot draws', plot > 0.02, plot.toFixed(3));
+    await page.locator('#camera-views').screenshot({ path: join(resolve(args.screenshots), 'camera-views.png') });
+    check('the camera report logs no console errors', log.consoleErrors.length === 0, log.consoleErrors.join(' | ').slice(0, 400));
+    check('the camera report makes no network requests', log.requests.length === 0, log.requests.join(' ').slice(0, 400));
+  } finally {
+    await close();
+  }
+}
+
 try {
   if (args.measure) await measure();
   else {
     await test();
     await testDemo();
+    await testCameras();
   }
 } catch (e) {
   console.error(e);
