@@ -42,7 +42,7 @@ namespace fs = std::filesystem;
 struct PipelineArgs {
   CameraArgs cameras;
   std::string images, background, silhouettes, init, out, truth, stream, timing;
-  std::string model = "body", m_step = "default", relative_to = "pelvis";
+  std::string model = "body", m_step = "default", relative_to = "pelvis", joint_convention = "init";
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
@@ -108,9 +108,11 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     const Model& model = start.model;
     const auto frames = open_frames(frames_dir);
     if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
+    TrackOptions track = a.track;
+    track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
     Progress progress("track", a.quiet);
     summary = track_to_file(
-        model, *frames, start.pose, a.track, poses.string(),
+        model, *frames, start.pose, track, poses.string(),
         [&](const FrameResult& r) {
           if (!a.quiet)
             for (const auto& w : r.report.warnings)
@@ -150,12 +152,14 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
     if (!timing) throw InputError(a.timing, "cannot write the timing file");
   }
   if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
+  TrackOptions track = a.track;
+  track.joint_convention = joint_convention(a.joint_convention, start, frames, track, a.quiet, "pipeline");
   const fs::path poses = out / "poses.jsonl";
   Progress progress("pipeline", a.quiet);
   FrameTiming sum;
   double latency_sum = 0, track_sum = 0;
   const TrackSummary summary = track_to_file(
-      start.model, frames, start.pose, a.track, poses.string(),
+      start.model, frames, start.pose, track, poses.string(),
       [&](const FrameResult& r) {
         const double written = frames.seconds();
         const FrameTiming t = frames.timing(r.index);
@@ -306,6 +310,8 @@ void add_pipeline(CLI::App& app) {
                   "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
+      ->check(CLI::IsMember({"model", "init", "init-pose"}));
   cmd->add_flag("--recovery", a->track.recovery.enabled, "as `kcgmm track --recovery` (the search tracks the next frames ahead)");
   cmd->add_flag("--report", a->report, "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,

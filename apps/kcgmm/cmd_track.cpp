@@ -21,7 +21,7 @@ namespace kcgmm::cli {
 namespace {
 
 struct TrackArgs {
-  std::string model = "hand", frames, init, out, m_step = "default", stream;
+  std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init";
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
@@ -45,6 +45,7 @@ void run_track(const TrackArgs& a) {
   else refuse_output_over_input(a.out, a.init, *frames);
   const StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
                                                    : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
+  options.joint_convention = joint_convention(a.joint_convention, start, *frames, options, a.quiet, "track");
   Pose start_pose = start.pose;
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
@@ -113,6 +114,8 @@ void add_track(CLI::App& app) {
                   "TRC/MOT/C3D exports then need their own --fps)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
+      ->check(CLI::IsMember({"model", "init", "init-pose"}));
   cmd->add_flag("--recovery", args->options.recovery.enabled,
                 "When a frame goes bad (objective per point drops), and on the first frame, refit from the last good pose "
                 "turned 180 deg and with the limbs swapped; keep the best (marked \"recovered\")");

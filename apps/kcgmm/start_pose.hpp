@@ -20,6 +20,12 @@ inline constexpr const char* kInitHelp =
 inline constexpr const char* kNoCalibrateHelp =
     "Keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
 
+inline constexpr const char* kJointConventionHelp =
+    "Convention of the reported joints: 'init' (default when --init has joints): each joint is moved by its offset "
+    "from the init's joint of that name, measured in its segment's frame on the first frame fitted from the init and "
+    "printed (offsets longer than 0.6 of the segment are refused); 'init-pose': the same offsets measured on the init "
+    "pose itself; 'model': the model's own joints. Without --init, always the model's";
+
 inline bool is_auto_init(const std::string& init) { return init.empty() || init == "auto"; }
 
 // From the init file; the model's lengths calibrated to a joints-only init.
@@ -44,7 +50,22 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
   auto_options.scale_lengths = calibrate;
   AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
   if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
-  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt};
+  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
+}
+
+// The reported joints' convention (joint_convention.hpp): `choice` "init" or
+// "init-pose" with an init that has joints, else the model's. The offsets are
+// printed unless quiet.
+inline JointConvention joint_convention(const std::string& choice, const StartingPoint& start, const FrameSource& frames,
+                                        const TrackOptions& options, bool quiet, const char* who) {
+  if (choice != "model" && choice != "init" && choice != "init-pose")
+    throw OptionError("--joint-convention: expected model, init or init-pose, got '" + choice + "'");
+  if (choice == "model" || start.joints.empty()) return {};
+  JointConvention convention = choice == "init-pose" ? estimate_joint_convention(start.model, start.pose, start.joints)
+                                                     : joint_convention_from_init(start.model, frames, start.pose,
+                                                                                  options, start.joints);
+  if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, convention).c_str());
+  return convention;
 }
 
 }  // namespace kcgmm::cli

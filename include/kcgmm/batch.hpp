@@ -17,7 +17,7 @@
 // and, optionally, any option of `kcgmm track` or `pipeline` by its flag name
 // without the dashes (m-step, max-iterations, tolerance, constraint-weight,
 // joint-limit-sigma, temporal-sigma, first, count, max-points, voxel-size,
-// vdb-grid, no-calibrate, voxel, min-views, bounds, relative-to); an empty cell
+// vdb-grid, no-calibrate, joint-convention, voxel, min-views, bounds, relative-to); an empty cell
 // keeps the default. Relative paths are relative to the manifest's folder.
 // read_manifest() checks every row before anything runs: a missing column, an
 // unknown column, a duplicate name, a path that does not exist, an unknown
@@ -74,6 +74,11 @@ struct BatchSequence {
   CarveOptions carve;
   std::optional<Bounds> bounds;
   bool calibrate = true;
+  // Joints in the init's convention (joint_convention.hpp) when the init has
+  // joints: column joint-convention, "init" (default) or "model". Every chunk
+  // applies the same offsets, measured on the sequence's first frame fitted
+  // from the init.
+  bool init_convention = true;
   // With truth: the reference joint of the relative error; "auto": pelvis
   // when every truth and estimated frame has it; "": none.
   std::string relative_to = "auto";

@@ -65,6 +65,7 @@ struct StartingPoint {
   Model model;
   Pose pose;
   std::optional<CalibrationReport> calibration;  // set when the lengths were calibrated
+  std::map<std::string, Vec3> joints;            // the init's joints (a joint convention's targets)
 };
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
                              bool calibrate = true);

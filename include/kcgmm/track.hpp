@@ -4,6 +4,7 @@
 
 #include <kcgmm/fit.hpp>
 #include <kcgmm/frames.hpp>
+#include <kcgmm/joint_convention.hpp>
 #include <kcgmm/quality.hpp>
 
 #include <cstddef>
@@ -51,6 +52,10 @@ struct TrackOptions {
   // The rule that marks a frame lost (quality.hpp); every frame's quality is
   // measured after EM.
   LostRule lost_rule;
+  // The reported joints' convention (joint_convention.hpp): empty, the
+  // model's; from an init of joints, the user's (joint_convention_from_init).
+  // Only the records' "joints" move; segments, EM and quality are the model's.
+  JointConvention joint_convention;
   std::string validate() const;
 };
 
@@ -72,8 +77,9 @@ struct FrameResult {
 
 // The poses-file record of a tracked frame: make_record(model, pose, frame) of
 // poses.hpp plus the frame's diagnostics (EM report, residuals, quality,
-// source, recovery).
-PoseRecord make_record(const Model& model, const FrameResult& result, long frame);
+// source, recovery), its joints in `convention` (joint_convention.hpp).
+PoseRecord make_record(const Model& model, const FrameResult& result, long frame,
+                       const JointConvention& convention = {});
 
 struct TrackSummary {
   std::size_t frames = 0;
@@ -108,5 +114,14 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
                            const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
                            bool append = false,  // append: continue the file (track --resume)
                            PoseStream* stream = nullptr);
+
+// The joint convention of an init of joints (joint_convention.hpp), its
+// reference pose the first frame (options.first_frame) fitted from `start` as
+// track() fits it, recovery off. Deterministic, so a resumed run and every
+// chunk of a batch that compute it from the same init and first frame get the
+// same offsets. Throws as track() and estimate_joint_convention().
+JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
+                                           const TrackOptions& options, const std::map<std::string, Vec3>& joints,
+                                           const JointConventionOptions& convention = {});
 
 }  // namespace kcgmm

@@ -87,16 +87,17 @@ void evaluate_into(const BatchSequence& s, const fs::path& dir, SequenceOutcome&
 // Runs one sequence (or chunk) into `dir`; throws on any failure (recorded by
 // the caller). Without an init the start is found from the voxels of its first
 // frame; `size_from` (chunks after the first) is the init whose calibrated
-// segment lengths that search keeps.
-void track_sequence(const BatchSequence& s, const std::string& size_from, const fs::path& dir, int threads,
-                    SequenceOutcome& outcome) {
+// segment lengths that search keeps and whose joint convention, measured on
+// the sequence's frame `first_of_sequence`, every chunk reports.
+void track_sequence(const BatchSequence& s, const std::string& size_from, std::size_t first_of_sequence,
+                    const fs::path& dir, int threads, SequenceOutcome& outcome) {
   const auto t0 = std::chrono::steady_clock::now();
   // Inputs first: a bad init or truth fails before anything is written.
   const Model base = resolve_model(s.model);
   std::optional<StartingPoint> given;
   if (!s.init.empty()) given = starting_point(base, read_pose_file(s.init), s.init, s.calibrate);
-  std::optional<Model> sized;
-  if (!size_from.empty()) sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate).model;
+  std::optional<StartingPoint> sized;
+  if (!size_from.empty()) sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate);
   if (!s.truth.empty()) read_poses(s.truth);
 
   // Carving (and silhouettes) are redone unless an earlier run finished them:
@@ -135,9 +136,17 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, const 
     AutoInitOptions automatic;
     automatic.em = options.em;
     automatic.scale_lengths = s.calibrate && !sized;
-    AutoInit found = auto_initialize(sized ? *sized : base, *source, options.first_frame, automatic);
+    AutoInit found = auto_initialize(sized ? sized->model : base, *source, options.first_frame, automatic);
     log << describe(found.report) << "\n";
-    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt};
+    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
+  }
+  // The init's joint convention, the same for the sequence and all its chunks.
+  if (const StartingPoint* init = given ? &*given : sized ? &*sized : nullptr; init && s.init_convention &&
+                                                                               !init->joints.empty()) {
+    TrackOptions first = options;
+    first.first_frame = given ? options.first_frame : first_of_sequence;
+    options.joint_convention = joint_convention_from_init(init->model, *source, init->pose, first, init->joints);
+    log << describe(init->model, options.joint_convention) << "\n";
   }
   // A cut-off run continues after its last complete frame when its records
   // check out against this run (resume.hpp, as `kcgmm track --resume`);
@@ -346,7 +355,7 @@ SequenceOutcome run_unit(const Unit& u, const fs::path& out_dir, int threads, co
     for (const char* stale : {"frames", "silhouettes"}) fs::remove_all(dir / stale, ignored);
   }
   try {
-    track_sequence(s, u.size_from, dir, threads, outcome);
+    track_sequence(s, u.size_from, u.whole->track.first_frame, dir, threads, outcome);
     outcome.status = SequenceStatus::done;
   } catch (const std::exception& e) {
     outcome.status = SequenceStatus::failed;

@@ -142,6 +142,11 @@ const std::map<std::string, Setter>& option_columns() {
       {"voxel-size", [](BatchSequence& s, const std::string& v) { s.read.voxel_size = number(v); }},
       {"vdb-grid", [](BatchSequence& s, const std::string& v) { s.read.vdb_grid = v; }},
       {"no-calibrate", [](BatchSequence& s, const std::string& v) { s.calibrate = !boolean(v); }},
+      {"joint-convention",
+       [](BatchSequence& s, const std::string& v) {
+         if (v != "model" && v != "init") throw OptionError("expected model or init, got '" + v + "'");
+         s.init_convention = v == "init";
+       }},
       {"voxel", [](BatchSequence& s, const std::string& v) { s.carve.voxel_size = number(v); }},
       {"min-views", [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
       {"relative-to", [](BatchSequence& s, const std::string& v) { s.relative_to = v; }},

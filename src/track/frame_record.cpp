@@ -9,8 +9,9 @@
 
 namespace kcgmm {
 
-PoseRecord make_record(const Model& model, const FrameResult& result, long frame) {
+PoseRecord make_record(const Model& model, const FrameResult& result, long frame, const JointConvention& convention) {
   PoseRecord r = make_record(model, result.pose, frame);
+  apply_joint_convention(model, result.pose, convention, r.joints);
   const EmReport& report = result.report;
   r.iterations = report.iterations;
   r.converged = report.converged;

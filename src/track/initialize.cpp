@@ -121,13 +121,14 @@ Pose initial_pose(const Model& model, const PoseRecord& record, const std::strin
 }
 
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file, bool calibrate) {
-  StartingPoint out{model, Pose{}, std::nullopt};
+  StartingPoint out{model, Pose{}, std::nullopt, {}};
   if (calibrate && needs_joint_fit(model, init)) {
     CalibrationReport report;
     out.model = calibrate_lengths(model, init.joints, {}, &report);
     out.calibration = std::move(report);
   }
   out.pose = initial_pose(out.model, init, file);
+  out.joints = init.joints;
   return out;
 }
 

@@ -40,7 +40,7 @@ ResumePoint check_resume(const Model& model, const FrameSource& frames, const Po
   again.first_frame = std::size_t(last.frame);
   again.max_frames = 1;
   PoseRecord redo;
-  track(model, frames, before, again, [&](const FrameResult& r) { redo = make_record(model, r, last.frame); });
+  track(model, frames, before, again, [&](const FrameResult& r) { redo = make_record(model, r, last.frame, options.joint_convention); });
   const std::string at = cannot + "the last record (frame " + std::to_string(last.frame) + ") ";
   if (last.points && redo.points && *last.points != *redo.points)
     throw InputError(file, at + "has " + std::to_string(*last.points) + " points, this run reads " +

@@ -138,7 +138,7 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
   return track(
       model, frames, start, options,
       [&](const FrameResult& r) {
-        PoseRecord record = make_record(model, r, static_cast<long>(r.index));
+        PoseRecord record = make_record(model, r, static_cast<long>(r.index), options.joint_convention);
         if (options.frame_rate > 0) record.time = static_cast<double>(r.index) / options.frame_rate;
         const std::string line = writer.write(record);
         if (stream) stream->send(line);

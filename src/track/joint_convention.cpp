@@ -1,0 +1,127 @@
+// A user's joint convention from an init of joints (joint_convention.hpp).
+#include <kcgmm/error.hpp>
+#include <kcgmm/joint_convention.hpp>
+#include <kcgmm/track.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace kcgmm {
+
+namespace {
+
+// The shape's longest extent (m): a cylinder's length or its diameter, an
+// ellipsoid's or a box's largest full axis.
+double segment_length(const Segment& segment) { return 2 * segment.shape.half_extents.maxCoeff(); }
+
+// The segments a named point moves with and its position, as named_points() has it.
+bool owners(const Model& model, const std::string& name, std::vector<int>& segments) {
+  for (const Joint& j : model.joints)
+    if (j.name == name) {
+      segments = {j.head, j.tail};
+      return true;
+    }
+  for (const Site& s : model.sites)
+    if (s.name == name) {
+      segments = {s.segment};
+      return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+std::string JointConventionOptions::validate() const {
+  if (!(max_fraction > 0) || !std::isfinite(max_fraction)) return "joint convention: max_fraction must be positive";
+  return "";
+}
+
+bool JointConvention::empty() const {
+  return std::none_of(offsets.begin(), offsets.end(), [](const JointOffset& o) { return !o.refused; });
+}
+
+JointConvention estimate_joint_convention(const Model& model, const Pose& reference,
+                                          const std::map<std::string, Vec3>& joints,
+                                          const JointConventionOptions& options) {
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
+  if (reference.components.size() != model.segments.size())
+    throw Error("estimate_joint_convention: the reference pose does not match model '" + model.name + "'");
+  const std::map<std::string, Vec3> model_points = named_points(model, reference);
+  JointConvention convention;
+  for (const auto& [name, u] : joints) {
+    JointOffset o;
+    o.name = name;
+    const auto p = model_points.find(name);
+    if (p == model_points.end() || !owners(model, name, o.segments) || !u.allFinite()) {
+      convention.unmatched.push_back(name);
+      continue;
+    }
+    const Vec3 delta = u - p->second;
+    o.length = delta.norm();
+    double shortest = segment_length(model.segments[o.segments[0]]);
+    for (int s : o.segments) {
+      o.local.push_back(reference.components[s].R.transpose() * delta);
+      shortest = std::min(shortest, segment_length(model.segments[s]));
+    }
+    o.bound = options.max_fraction * shortest;
+    o.refused = !(o.length <= o.bound);
+    convention.offsets.push_back(std::move(o));
+  }
+  return convention;
+}
+
+void apply_joint_convention(const Model& model, const Pose& pose, const JointConvention& convention,
+                            std::map<std::string, Vec3>& points) {
+  for (const JointOffset& o : convention.offsets) {
+    if (o.refused) continue;
+    const auto p = points.find(o.name);
+    if (p == points.end()) continue;
+    Vec3 shift = Vec3::Zero();
+    for (std::size_t k = 0; k < o.segments.size(); ++k)
+      if (o.segments[k] >= 0 && o.segments[k] < model.num_segments())
+        shift += pose.components[o.segments[k]].R * o.local[k];
+    p->second += shift / double(o.segments.size());
+  }
+}
+
+JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
+                                           const TrackOptions& options, const std::map<std::string, Vec3>& joints,
+                                           const JointConventionOptions& convention) {
+  TrackOptions first = options;
+  first.max_frames = 1;
+  first.recovery.enabled = false;  // the reference is EM's fit from the init, nothing searched
+  first.joint_convention = {};
+  Pose reference = start;
+  track(model, frames, start, first, [&](const FrameResult& r) { reference = r.pose; });
+  return estimate_joint_convention(model, reference, joints, convention);
+}
+
+std::string describe(const Model& model, const JointConvention& convention) {
+  std::string applied, refused;
+  char buffer[160];
+  for (const JointOffset& o : convention.offsets) {
+    std::string where = model.segments[o.segments[0]].name;
+    if (o.segments.size() > 1) where += "/" + model.segments[o.segments[1]].name;
+    if (o.refused) {
+      std::snprintf(buffer, sizeof buffer, " %s %.1f cm (> %.1f cm, %s)", o.name.c_str(), 100 * o.length,
+                    100 * o.bound, where.c_str());
+      refused += buffer;
+    } else {
+      const Vec3& d = o.local[0];  // in the first segment's frame
+      std::snprintf(buffer, sizeof buffer, " %s %.1f cm (%s: %+.1f %+.1f %+.1f)", o.name.c_str(), 100 * o.length,
+                    where.c_str(), 100 * d.x(), 100 * d.y(), 100 * d.z());
+      applied += buffer;
+    }
+  }
+  std::string line = "joint convention from the init (offset, in the segment's frame, cm):" +
+                     (applied.empty() ? std::string(" none") : applied);
+  if (!refused.empty()) line += "; refused as longer than the bound, kept in the model's convention:" + refused;
+  if (!convention.unmatched.empty()) {
+    line += "; not model points, ignored:";
+    for (const std::string& n : convention.unmatched) line += " " + n;
+  }
+  return line;
+}
+
+}  // namespace kcgmm

@@ -1,0 +1,195 @@
+// The joint convention from an init (joint_convention.hpp): offsets recovered
+// exactly on a posed model, refused beyond their bound, and, on a carved walk
+// whose truth and init joints carry a known constant offset in the torso's
+// frame, the reported joints follow the shifted convention.
+#include "walk_testing.hpp"
+
+#include <kcgmm/error.hpp>
+#include <kcgmm/eval.hpp>
+#include <kcgmm/frames.hpp>
+#include <kcgmm/initialize.hpp>
+#include <kcgmm/joint_convention.hpp>
+#include <kcgmm/kinematics.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/track.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+using namespace kcgmm;
+
+namespace {
+
+int segment_index(const Model& m, const std::string& name) {
+  for (int i = 0; i < m.num_segments(); ++i)
+    if (m.segments[i].name == name) return i;
+  return -1;
+}
+
+// The body rest pose with every joint angle set to `angle` (radians), turned and moved.
+Pose bent_pose(const Model& m, double angle, double yaw) {
+  JointAngles q = zero_angles(m);
+  q.root_rotation = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  q.root_center += Vec3(0.3, -1.2, 1.0);
+  for (auto& a : q.angles)
+    for (double& v : a) v = angle;
+  return forward_kinematics(m, q);
+}
+
+TEST(JointConvention, OffsetsInTheSegmentFrameAreRecoveredAndTurnWithTheSegments) {
+  const Model m = resolve_model("body");
+  const Pose reference = bent_pose(m, 0.1, 0.4);
+  // A site (pelvis on the torso, one frame) and a joint (left knee, between
+  // thigh and shin: the offset is averaged over both frames).
+  const int torso = segment_index(m, "torso");
+  const Vec3 pelvis_local(0.01, 0.05, -0.06), knee_world(0.02, -0.03, 0.01);
+  std::map<std::string, Vec3> init = named_points(m, reference);
+  init["pelvis"] += reference.components[torso].R * pelvis_local;
+  init["left_knee"] += knee_world;
+  init["not_a_model_point"] = Vec3(1, 2, 3);
+  const JointConvention c = estimate_joint_convention(m, reference, init);
+  EXPECT_FALSE(c.empty());
+  ASSERT_EQ(c.unmatched, std::vector<std::string>{"not_a_model_point"});
+  for (const JointOffset& o : c.offsets) {
+    EXPECT_FALSE(o.refused) << o.name;
+    if (o.name == "pelvis") {
+      ASSERT_EQ(o.segments, std::vector<int>{torso});
+      EXPECT_LT((o.local[0] - pelvis_local).norm(), 1e-12);
+    } else if (o.name == "left_knee") {
+      EXPECT_EQ(o.segments.size(), 2u);
+      EXPECT_NEAR(o.length, knee_world.norm(), 1e-12);
+    } else {
+      EXPECT_LT(o.length, 1e-9) << o.name;  // the model's own points: no offset
+    }
+  }
+  // At the reference the reported points are the init's.
+  std::map<std::string, Vec3> points = named_points(m, reference);
+  apply_joint_convention(m, reference, c, points);
+  for (const auto& [name, p] : points) EXPECT_LT((p - init.at(name)).norm(), 1e-12) << name;
+  // At another pose the offset turns with its segments: an independent
+  // computation of the pelvis (site offset + d in the torso frame) and the knee
+  // (the mean of both segments' turned world offsets).
+  const Pose other = bent_pose(m, -0.3, 2.0);
+  points = named_points(m, other);
+  apply_joint_convention(m, other, c, points);
+  const auto& t = other.components[torso];
+  const Site* pelvis = nullptr;
+  for (const Site& s : m.sites)
+    if (s.name == "pelvis") pelvis = &s;
+  ASSERT_NE(pelvis, nullptr);
+  EXPECT_LT((points.at("pelvis") - (t.mu + t.R * (pelvis->offset + pelvis_local))).norm(), 1e-12);
+  const int thigh = segment_index(m, "left_thigh"), shin = segment_index(m, "left_shin");
+  const Vec3 knee_shift = 0.5 * (other.components[thigh].R * reference.components[thigh].R.transpose() * knee_world +
+                                 other.components[shin].R * reference.components[shin].R.transpose() * knee_world);
+  EXPECT_LT((points.at("left_knee") - (named_points(m, other).at("left_knee") + knee_shift)).norm(), 1e-12);
+}
+
+TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {
+  const Model m = resolve_model("body");
+  const Pose reference = bent_pose(m, 0.0, 0.0);
+  std::map<std::string, Vec3> init = named_points(m, reference);
+  // The left wrist: the hand (17 cm long) is the shorter segment, bound 10.2 cm at 0.6.
+  init["left_wrist"] += Vec3(0.0, 0.0, -0.12);  // an arm fitted 12 cm off: not a convention
+  init["head"] += Vec3(0.0, 0.0, -0.05);
+  const JointConvention c = estimate_joint_convention(m, reference, init);
+  bool wrist_seen = false;
+  for (const JointOffset& o : c.offsets) {
+    if (o.name == "left_wrist") {
+      wrist_seen = true;
+      EXPECT_TRUE(o.refused);
+      EXPECT_NEAR(o.bound, 0.6 * 0.17, 1e-9);
+    } else {
+      EXPECT_FALSE(o.refused) << o.name;
+    }
+  }
+  EXPECT_TRUE(wrist_seen);
+  std::map<std::string, Vec3> points = named_points(m, reference);
+  apply_joint_convention(m, reference, c, points);
+  EXPECT_LT((points.at("left_wrist") - named_points(m, reference).at("left_wrist")).norm(), 1e-12);
+  EXPECT_LT((points.at("head") - init.at("head")).norm(), 1e-12);
+  const std::string line = describe(m, c);
+  EXPECT_NE(line.find("refused"), std::string::npos) << line;
+  EXPECT_NE(line.find("left_wrist 12.0 cm (> 10.2 cm"), std::string::npos) << line;
+  JointConventionOptions bad;
+  bad.max_fraction = 0;
+  EXPECT_THROW(estimate_joint_convention(m, reference, init, bad), OptionError);
+}
+
+// The torso's frame from a record's joints: z from the pelvis to the thorax, x
+// from the right hip to the left, orthogonalised.
+Mat3 torso_frame(const PoseRecord& r) {
+  const Vec3 z = (r.joints.at("thorax") - r.joints.at("pelvis")).normalized();
+  Vec3 x = r.joints.at("left_hip") - r.joints.at("right_hip");
+  x = (x - x.dot(z) * z).normalized();
+  Mat3 R;
+  R << x, z.cross(x), z;
+  return R;
+}
+
+// Every record's pelvis and thorax moved by a constant offset in the torso's frame.
+std::vector<PoseRecord> shifted(std::vector<PoseRecord> records, const Vec3& pelvis, const Vec3& thorax) {
+  for (PoseRecord& r : records) {
+    const Mat3 R = torso_frame(r);
+    r.joints.at("pelvis") += R * pelvis;
+    r.joints.at("thorax") += R * thorax;
+  }
+  return records;
+}
+
+struct Run {
+  double pelvis = 0, thorax = 0, mean = 0;
+};
+
+// Tracks the carved clip from `init` (calibrated as kcgmm track does) and
+// scores its joints against `truth` in the model's and in the init's convention.
+std::pair<Run, Run> track_both(const test::ScratchDir& dir, const PoseRecord& init, const std::vector<PoseRecord>& truth) {
+  const StartingPoint start = starting_point(resolve_model("body"), init);
+  const auto frames = open_frames(dir.file("frames"));
+  TrackOptions options;
+  const JointConvention convention = joint_convention_from_init(start.model, *frames, start.pose, options, start.joints);
+  std::printf("%s\n", describe(start.model, convention).c_str());
+  std::vector<PoseRecord> model_records, init_records;
+  track(start.model, *frames, start.pose, options, [&](const FrameResult& r) {
+    model_records.push_back(make_record(start.model, r, long(r.index)));
+    init_records.push_back(make_record(start.model, r, long(r.index), convention));
+  });
+  auto score = [&](const std::vector<PoseRecord>& estimate) {
+    const EvalReport e = evaluate(truth, estimate, EvalOptions{});
+    return Run{e.per_joint.at("pelvis").mean, e.per_joint.at("thorax").mean, e.joint_error.mean};
+  };
+  return {score(model_records), score(init_records)};
+}
+
+TEST(JointConvention, AKnownConstantOffsetOfTheTruthIsRecoveredOnACarvedWalk) {
+  test::ScratchDir dir("kcgmm_joint_convention");
+  test::make_carved_clip(dir, 12);
+  const std::vector<PoseRecord> truth = read_poses(dir.file("capture/truth.jsonl"));
+  PoseRecord init = read_pose_file(dir.file("capture/init.json"));
+  init.segments.clear();  // joints only, as a user's init
+  // Another lab's pelvis 8 cm forward and down of ours, its thorax 6 cm back.
+  const Vec3 pelvis_offset(0.0, 0.05, -0.06), thorax_offset(0.01, -0.06, 0.0);
+  const std::vector<PoseRecord> moved_truth = shifted(truth, pelvis_offset, thorax_offset);
+  PoseRecord moved_init = init;
+  moved_init.joints = shifted({init}, pelvis_offset, thorax_offset)[0].joints;
+
+  const auto [plain_model, plain_init] = track_both(dir, init, truth);
+  const auto [moved_model, moved_init_run] = track_both(dir, moved_init, moved_truth);
+  std::printf("pelvis / thorax / all mean error (cm): unshifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f; "
+              "shifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f\n",
+              100 * plain_model.pelvis, 100 * plain_model.thorax, 100 * plain_model.mean, 100 * plain_init.pelvis,
+              100 * plain_init.thorax, 100 * plain_init.mean, 100 * moved_model.pelvis, 100 * moved_model.thorax,
+              100 * moved_model.mean, 100 * moved_init_run.pelvis, 100 * moved_init_run.thorax, 100 * moved_init_run.mean);
+  // In the model's convention the shifted joints are off by about the offset.
+  EXPECT_GT(moved_model.pelvis, plain_model.pelvis + 0.04);
+  EXPECT_GT(moved_model.thorax, plain_model.thorax + 0.03);
+  // In the init's convention the offset is recovered: within 1 cm of the
+  // unshifted run's error on those joints.
+  EXPECT_LT(moved_init_run.pelvis, plain_init.pelvis + 0.01);
+  EXPECT_LT(moved_init_run.thorax, plain_init.thorax + 0.01);
+  EXPECT_LT(moved_init_run.pelvis, 0.03);
+  EXPECT_LT(moved_init_run.thorax, 0.03);
+}
+
+}  // namespace
