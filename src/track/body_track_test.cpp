@@ -23,10 +23,12 @@ using namespace kcgmm;
 
 namespace {
 
-// carve → track --model body --init INIT → eval, all through the public API.
+// carve → track --model body --init INIT → eval, all through the public API;
+// with `in_init_convention`, the same run's joints in the init's convention
+// (--joint-convention init, joint_convention.hpp) are scored into it.
 EvalReport carve_track_eval(const std::string& cameras_file, const std::string& silhouettes, const std::string& init,
                             const std::string& truth, const std::string& scratch, const std::optional<Bounds>& bounds,
-                            const TrackOptions& options = {}) {
+                            const TrackOptions& options = {}, EvalReport* in_init_convention = nullptr) {
   const std::vector<Camera> cameras = read_cameras(cameras_file);
   CarveOptions carve;
   carve.voxel_size = 0.02;
@@ -36,11 +38,15 @@ EvalReport carve_track_eval(const std::string& cameras_file, const std::string& 
   const Model body = calibrate_lengths(resolve_model("body"), init_record.joints);  // as kcgmm track does
   const auto frames = open_frames(scratch + "/frames");
   const Pose start = initial_pose(body, init_record, init);
-  std::vector<PoseRecord> estimate;
-  track(body, *frames, start, options,
-        [&](const FrameResult& r) { estimate.push_back(make_record(body, r, static_cast<long>(r.index))); });
+  const JointConvention convention = joint_convention_from_init(body, *frames, start, options, init_record.joints);
+  std::vector<PoseRecord> estimate, converted;
+  track(body, *frames, start, options, [&](const FrameResult& r) {
+    estimate.push_back(make_record(body, r, static_cast<long>(r.index)));
+    converted.push_back(make_record(body, r, static_cast<long>(r.index), convention));
+  });
   EvalOptions eval;
   eval.relative_to = "pelvis";
+  if (in_init_convention) *in_init_convention = evaluate(read_poses(truth), converted, eval);
   return evaluate(read_poses(truth), estimate, eval);
 }
 
@@ -72,12 +78,20 @@ TEST(BodyTracking, MakeHumanWalkInTheSyntheticRigIsTrackedWithinSevenCentimetres
 TEST(BodyTracking, SharedCaptureSampleWorksUnchangedFromJointsOnlyInit) {
   const std::string root = "data/capture-sample/";
   test::ScratchDir dir("kcgmm_body_sample");
+  EvalReport converted;
   const EvalReport r = carve_track_eval(root + "cameras.json", root + "silhouettes", root + "init_joints.json",
-                                        root + "truth.jsonl", dir.path().string(), std::nullopt);
+                                        root + "truth.jsonl", dir.path().string(), std::nullopt, {}, &converted);
   print("capture sample, 40 frames", r);
+  print("capture sample, 40 frames, in the init's joint convention", converted);
   ASSERT_EQ(r.frames.evaluated.size(), 40u);
   EXPECT_LT(r.joint_error.mean, 0.10);
   EXPECT_EQ(r.lost_frames.size(), 0u);
+  // The sample's head is the base of the skull, the model's the top of it
+  // (15 cm on that joint alone): learnt from the init (measured 6.44 -> 4.09 cm).
+  EXPECT_LT(converted.joint_error.mean, 0.045);
+  EXPECT_LT(converted.per_joint.at("head").mean, 0.05);
+  EXPECT_LT(converted.joint_error.mean, r.joint_error.mean - 0.015);
+  EXPECT_EQ(converted.lost_frames.size(), 0u);
 }
 
 }  // namespace
