@@ -21,7 +21,7 @@ inline constexpr const char* kNoCalibrateHelp =
     "Keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
 
 inline constexpr const char* kJointConventionHelp =
-    "Convention of the reported joints: 'init' (default when --init has joints): each joint is moved by its offset "
+    "Convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved by its offset "
     "from the init's joint of that name, measured in its segment's frame on the first frame fitted from the init and "
     "printed (offsets longer than 0.6 of the segment are refused); 'init-pose': the same offsets measured on the init "
     "pose itself; 'model': the model's own joints. Without --init, always the model's";
@@ -54,7 +54,8 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
 }
 
 // The reported joints' convention (joint_convention.hpp): `choice` "init" or
-// "init-pose" with an init that has joints, else the model's. The offsets are
+// "init-pose" with an init of joints only, else the model's (an init with every
+// segment is a pose of the model). The offsets are
 // printed unless quiet.
 inline JointConvention joint_convention(const std::string& choice, const StartingPoint& start, const FrameSource& frames,
                                         const TrackOptions& options, bool quiet, const char* who) {

@@ -65,7 +65,9 @@ struct StartingPoint {
   Model model;
   Pose pose;
   std::optional<CalibrationReport> calibration;  // set when the lengths were calibrated
-  std::map<std::string, Vec3> joints;            // the init's joints (a joint convention's targets)
+  // A joints-only init's joints (a joint convention's targets); empty for an
+  // init with every segment, a pose of the model whose joints are the model's.
+  std::map<std::string, Vec3> joints;
 };
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
                              bool calibrate = true);

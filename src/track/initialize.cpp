@@ -128,7 +128,7 @@ StartingPoint starting_point(const Model& model, const PoseRecord& init, const s
     out.calibration = std::move(report);
   }
   out.pose = initial_pose(out.model, init, file);
-  out.joints = init.joints;
+  if (needs_joint_fit(model, init)) out.joints = init.joints;
   return out;
 }
 

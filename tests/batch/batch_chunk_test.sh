@@ -7,7 +7,7 @@
 #      the one that completes the last chunk stitching;
 #   2. with --jobs 2 in one process, SIGKILLed in the middle of chunk 1 and run
 #      again (the chunk resumes): the same records (apart from "seconds");
-# and checked: --check lists the chunks, the stitched poses hold every frame
+# and checked: --check lists the chunks, every chunk the same joint convention, the stitched poses hold every frame
 # once, in order, their accuracy (eval.json against the truth) within 2 cm of
 # one whole run's, a re-run skips everything, a later --merge sees it done; a
 # chunk whose left and right are exchanged is relabelled at the stitch.
@@ -77,6 +77,11 @@ def acc(run):
 print(f"stitched from 3 chunks: 40 frames once each, mean joint error {100*m:.2f} cm, {lost} lost; "
       f"one whole run {100*w:.2f} cm, {wlost} lost")
 assert m < w + 0.02 and lost <= wlost + 2, "chunked accuracy too far from the whole run's"
+# Every chunk reports its joints in the init's convention, the same offsets
+# (measured on the sequence's first frame fitted from the init).
+conv = [[l for l in open(f"{T}/sharded/sample/chunk-{k:03d}/log.txt") if l.startswith("joint convention")] for k in range(3)]
+assert conv[0] and all(c and c[-1] == conv[0][-1] for c in conv), conv
+print("every chunk:", conv[0][-1].strip()[:100], "...")
 log = open(f"{T}/sharded/sample/log.txt").read()
 assert log.count("overlap frames") == 2, log
 print(log.strip())
