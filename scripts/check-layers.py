@@ -32,7 +32,7 @@ PUBLIC_LAYER = {
     "kinematics.hpp": "model",
     "fit.hpp": "fit", "benchmark.hpp": "fit",
     "track.hpp": "track", "quality.hpp": "track", "initialize.hpp": "track", "auto_init.hpp": "track",
-    "resume.hpp": "track",
+    "resume.hpp": "track", "joint_convention.hpp": "track",
     "eval.hpp": "eval",
     "report.hpp": "report", "render.hpp": "report", "overlay.hpp": "report",
     "export.hpp": "export", "c3d.hpp": "export",

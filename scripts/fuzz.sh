@@ -106,12 +106,16 @@ else
   cmake --build $B -j"$(nproc 2>/dev/null || echo 2)" --target $(printf 'fuzz_%s ' "${targets[@]}")
 fi
 
-# --- seed corpora
+# --- seed corpora, made in $B/seeds.new and renamed when complete (a run that
+# stopped half-way must not leave a seeds folder that the next run trusts)
 seeds=$B/seeds
 if [ ! -d $seeds ]; then
-  mkdir -p $seeds
   K=build/bin/kcgmm
   [ -x $K ] || { echo "fuzz.sh: needs the normal build's $K for the seed frames (bash scripts/build.sh)" >&2; exit 1; }
+  final=$seeds
+  seeds=$B/seeds.new
+  rm -rf $seeds
+  mkdir -p $seeds
   $K synth hand --out $seeds/hand --frames 2 --voxel 0.008 -q
   /usr/bin/python3 scripts/fuzz_seeds.py $seeds/hand/frames/000000.binvox data/capture-sample/cameras.json $seeds
   cp data/real-footage/*.toml $seeds/toml/
@@ -125,6 +129,8 @@ if [ ! -d $seeds ]; then
   head -c 200000 data/capture-sample/truth.jsonl > $seeds/poses/truth-head.jsonl
   cp $seeds/hand/truth.jsonl $seeds/poses/hand-truth.jsonl
   cp $seeds/hand/init.json data/capture-sample/init_joints.json $seeds/poses/
+  mv $seeds $final
+  seeds=$final
 fi
 
 if (( fresh )); then
