@@ -30,6 +30,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <memory>
 #include <optional>
 
@@ -235,8 +236,22 @@ void run_pipeline(PipelineArgs& a) {
   if (!a.force && fs::exists(poses, error))
     throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
-  if (a.staged) run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
-  else run_live(a, cameras, footage, backgrounds, bounds, start, stream.get());
+  if (a.staged) {
+    run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
+  } else {
+    // With --threads 0 the overlapped stages share the cores instead of each
+    // taking all of them: every worker carves on one thread and EM gets the
+    // cores the workers leave. OpenMP threads spin-wait on oversubscribed cores
+    // (2 cores, 1 worker: 14.9 frames/s with 2 EM and carve threads, 22.8 with 1;
+    // scripts/pipeline-speed.sh). Poses and hulls are the same at any thread count.
+    if (a.track.em.threads == 0 && !a.live.serial) {
+      const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+      const int workers = a.live.workers > 0 ? a.live.workers : std::max(1, cores - 1);
+      a.track.em.threads = std::max(1, cores - workers);
+      a.carve.threads = 1;
+    }
+    run_live(a, cameras, footage, backgrounds, bounds, start, stream.get());
+  }
   stream_summary(stream.get(), a.quiet);
   const Model& model = start.model;
 
