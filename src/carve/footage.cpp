@@ -50,7 +50,7 @@ std::vector<std::string> png_files(const fs::path& folder) {
   for (const auto& entry : fs::directory_iterator(folder))
     if (entry.is_regular_file() && io::lower_extension(entry.path().string()) == ".png")
       names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
+  std::sort(names.begin(), names.end(), io::natural_less);  // footage.hpp: natural order, as the frames'
   return names;
 }
 

@@ -194,14 +194,17 @@ TEST(Footage, FrameRateIsTheVideosCommonRate) {
 TEST(Footage, PngFoldersKeepTheirFrameNamesAndAVideoBesideAFolderIsAmbiguous) {
   test::ScratchDir dir("kcgmm_footage_png");
   fs::create_directories(dir.path() / "C1");
-  for (int k = 0; k < 3; ++k) write_png(dir.file("C1/frame_" + std::to_string(k) + ".png"), pattern(32, 16, k));
+  // Unpadded numbers: natural order (frame_2 before frame_10), as tracking's.
+  for (int k = 0; k < 12; ++k) write_png(dir.file("C1/frame_" + std::to_string(k) + ".png"), pattern(32, 16, k));
   const auto footage = find_footage(dir.path().string(), {});
   ASSERT_EQ(footage.size(), 1u);
   EXPECT_FALSE(footage[0].video);
-  EXPECT_EQ(footage[0].frames, 3);
+  EXPECT_EQ(footage[0].frames, 12);
   EXPECT_EQ(footage[0].frame_name(2), "frame_2.png");
+  EXPECT_EQ(footage[0].frame_name(10), "frame_10.png");
   EXPECT_EQ(FootageReader(footage[0]).read(1).pixels, pattern(32, 16, 1).pixels);  // lossless
-  write_clip(dir.file("C1.mp4"), 3);
+  EXPECT_EQ(FootageReader(footage[0]).read(10).pixels, pattern(32, 16, 10).pixels);
+  write_clip(dir.file("C1.mp4"), 12);
   EXPECT_NE(input_error([&] { find_footage(dir.path().string(), {"C1"}); }).find("both a video and a frame folder"),
             std::string::npos);
 }
