@@ -50,7 +50,9 @@ void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& p
   Eigen::VectorXd theta(3 * K);
   for (int i = 0; i < K; ++i) theta.segment<3>(3 * i) = euler::from_matrix(pose.components[i].R);
   double q = m_step_objective(model, stats, pose, w);
-  // Initial step: the inverse of a curvature bound, N_i/λ_min + Σ‖a‖²/σ² over components.
+  // Initial step: the inverse of the data term's curvature scale, max_i N_i λ_max/λ_min
+  // (the constraints' curvature is left to the backtracking). Each step first
+  // doubles the last accepted length, then halves it until the Armijo test holds.
   double curvature = 1e-12;
   for (int i = 0; i < K; ++i)
     curvature = std::max(curvature, stats.components[i].N * model.segments[i].lambda.maxCoeff() /
