@@ -218,9 +218,7 @@ void run_pipeline(PipelineArgs& a) {
   std::vector<CameraFootage> footage;
   std::vector<Image> backgrounds;
   if (from_images) {
-    std::vector<std::string> names;
-    for (const Camera& c : cameras) names.push_back(c.name);
-    footage = find_footage(a.images, names, a.footage.parse());  // opens every video, checks frame counts
+    footage = footage_of(a.images, cameras, a.footage.parse());  // opens every video, checks frame counts
     if (a.track.frame_rate == 0) a.track.frame_rate = footage_frame_rate(footage);  // videos: "time" from their fps
     if (a.background == "median")  // no plate: each camera's temporal median
       for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));

@@ -52,11 +52,7 @@ void run_camera_overlays(RenderArgs& args) {
   const kcgmm::Model model = kcgmm::model_for_poses(estimate, args.model, args.poses);
   const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
   std::vector<kcgmm::CameraFootage> footage;
-  if (!args.images.empty()) {
-    std::vector<std::string> names;
-    for (const auto& c : cameras) names.push_back(c.name);
-    footage = kcgmm::find_footage(args.images, names, args.footage.parse());
-  }
+  if (!args.images.empty()) footage = kcgmm::cli::footage_of(args.images, cameras, args.footage.parse());
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;

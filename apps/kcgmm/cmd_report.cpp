@@ -48,11 +48,7 @@ std::optional<kcgmm::CameraViews> camera_views(const ReportArgs& args, const kcg
   if (const std::string why = options.validate(); !why.empty()) throw kcgmm::OptionError(why);
   const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
   std::vector<kcgmm::CameraFootage> footage;
-  if (!args.images.empty()) {
-    std::vector<std::string> names;
-    for (const auto& c : cameras) names.push_back(c.name);
-    footage = kcgmm::find_footage(args.images, names, args.footage.parse());
-  }
+  if (!args.images.empty()) footage = kcgmm::cli::footage_of(args.images, cameras, args.footage.parse());
   const bool progress_bar = !args.quiet && estimate.size() > 20;
   kcgmm::CameraViews views = kcgmm::camera_views(model, estimate, args.poses, cameras, footage, args.silhouettes,
                                                  options, [&](std::size_t done, std::size_t total) {

@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace kcgmm::cli {
 
@@ -22,6 +23,14 @@ struct FootageArgs {
     return options;
   }
 };
+
+// The footage in `dir` of every camera of the calibration (find_footage).
+inline std::vector<CameraFootage> footage_of(const std::string& dir, const std::vector<Camera>& cameras,
+                                             const FootageOptions& options) {
+  std::vector<std::string> names;
+  for (const Camera& c : cameras) names.push_back(c.name);
+  return find_footage(dir, names, options);
+}
 
 // with_frames: also --frames N (not in `render`, whose --frames are the voxels).
 // with_camera_map: also --camera-map (not where the camera options of

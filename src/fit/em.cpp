@@ -177,6 +177,13 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     return jump;
   };
   const int K = model.num_segments();
+  // Rotations scaled by each segment's largest standard deviation (a
+  // displacement, like μ) in the SQUAREM step's norms.
+  Eigen::VectorXd scale(6 * K);
+  for (int i = 0; i < K; ++i) {
+    scale.segment<3>(6 * i).setOnes();
+    scale.segment<3>(6 * i + 3).setConstant(std::sqrt(model.segments[i].lambda.maxCoeff()));
+  }
   while (report.iterations < options.max_iterations) {
     if (!squarem) {
       if (!advance(s)) break;
@@ -186,9 +193,8 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     if (!advance(s) || report.iterations >= options.max_iterations) break;
     const State s1 = s;
     if (!advance(s)) break;
-    // s is θ2. The differences in the tangent space at θ0, rotations scaled
-    // by each segment's largest standard deviation (a displacement, like μ).
-    Eigen::VectorXd r(6 * K), v(6 * K), scale(6 * K);
+    // s is θ2. The differences in the tangent space at θ0.
+    Eigen::VectorXd r(6 * K), v(6 * K);
     for (int i = 0; i < K; ++i) {
       const auto& c0 = s0.pose.components[i];
       const auto& c1 = s1.pose.components[i];
@@ -198,8 +204,6 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
       v.segment<3>(6 * i) = c2.mu - 2 * c1.mu + c0.mu;
       r.segment<3>(6 * i + 3) = w1;
       v.segment<3>(6 * i + 3) = w2 - 2 * w1;
-      scale.segment<3>(6 * i).setOnes();
-      scale.segment<3>(6 * i + 3).setConstant(std::sqrt(model.segments[i].lambda.maxCoeff()));
     }
     const double nr = r.cwiseProduct(scale).norm(), nv = v.cwiseProduct(scale).norm();
     if (!(nv > 0) || !(nr > 0)) continue;

@@ -71,6 +71,18 @@ struct LiveFrames::State {
 
   double now() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+  // Stops the reader and the workers and waits for them (every thread started).
+  void shut_down() {
+    {
+      std::lock_guard lock(mutex);
+      stop = true;
+      changed.notify_all();
+    }
+    queue.close();
+    if (reader.joinable()) reader.join();
+    for (std::thread& t : pool) t.join();
+  }
+
   // Under the lock: the frame (or its error) joins the made ones.
   void put(std::size_t index, Made m) {
     if (m.error) failed = std::min(failed.value_or(index), index);
@@ -148,29 +160,12 @@ LiveFrames::LiveFrames(const std::vector<Camera>& cameras, MaskInput input, cons
     s.reader = std::thread([&s] { s.read_frames(); });
     for (int w = 0; w < s.workers; ++w) s.pool.emplace_back([&s] { s.make_frames(); });
   } catch (...) {
-    {
-      std::lock_guard lock(s.mutex);
-      s.stop = true;
-      s.changed.notify_all();
-    }
-    s.queue.close();
-    if (s.reader.joinable()) s.reader.join();
-    for (std::thread& t : s.pool) t.join();
+    s.shut_down();
     throw;
   }
 }
 
-LiveFrames::~LiveFrames() {
-  State& s = *state_;
-  {
-    std::lock_guard lock(s.mutex);
-    s.stop = true;
-    s.changed.notify_all();
-  }
-  s.queue.close();
-  if (s.reader.joinable()) s.reader.join();
-  for (std::thread& t : s.pool) t.join();
-}
+LiveFrames::~LiveFrames() { state_->shut_down(); }
 
 std::size_t LiveFrames::size() const { return state_->maker.size(); }
 std::string LiveFrames::name(std::size_t index) const { return state_->maker.name(index); }
