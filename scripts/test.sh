@@ -20,8 +20,12 @@ if [[ "${1:-}" == "--sanitize" ]]; then
   shift
   if [ "$(id -u)" = 0 ]; then bash scripts/install-deps.sh; fi
   flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1"
+  # The build type's own flags are replaced: RelWithDebInfo would append -O2
+  # (overriding -O1) and -DNDEBUG; without NDEBUG, Eigen's and the library's
+  # asserts (index bounds, sizes) stay on, which is what a sanitizer run wants.
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKCGMM_BUILD_PYTHON=OFF -DKCGMM_BUILD_BENCH=OFF \
-    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="" -DCMAKE_C_FLAGS_RELWITHDEBINFO="" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
   # With -R REGEX only the test programs it names are built (and the CLI for the
   # CLI tests), so a subset is quick; without it, everything.
   targets=()
