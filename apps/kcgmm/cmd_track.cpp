@@ -46,17 +46,17 @@ void run_track(const TrackArgs& a) {
   const StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
                                                    : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
   options.joint_convention = joint_convention(a.joint_convention, start, *frames, options, a.quiet, "track");
-  Pose start_pose = start.pose;
+  std::vector<PoseRecord> done;  // the records a resumed run continues after
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
-    const ResumePoint point = check_resume(start.model, *frames, start.pose, options, cut_torn_tail(a.out), a.out);
+    done = cut_torn_tail(a.out);
+    const ResumePoint point = check_resume(start.model, *frames, start.pose, options, done, a.out);
     const std::size_t end = options.max_frames > 0 ? std::min(frames->size(), options.first_frame + options.max_frames)
                                                    : frames->size();
     if (point.next_frame >= end) {
       if (!a.quiet) std::fprintf(stderr, "track: %s already holds every frame (%zu); nothing to resume\n", a.out.c_str(), point.done);
       return;
     }
-    start_pose = point.start;
     options.first_frame = point.next_frame;
     options.max_frames = end - point.next_frame;
     if (!a.quiet) std::fprintf(stderr, "track: resuming %s after %zu frames, at frame %zu\n", a.out.c_str(), point.done, point.next_frame);
@@ -66,7 +66,7 @@ void run_track(const TrackArgs& a) {
   Progress progress("track", a.quiet);
   std::size_t empty = 0;
   const TrackSummary summary = track_to_file(
-      start.model, *frames, start_pose, options, a.out,
+      start.model, *frames, TrackStart(start.pose, done, a.out), options, a.out,
       [&](const FrameResult& r) {
         if (r.empty) ++empty;
         if (!a.quiet) {

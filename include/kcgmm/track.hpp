@@ -5,11 +5,13 @@
 #include <kcgmm/fit.hpp>
 #include <kcgmm/frames.hpp>
 #include <kcgmm/joint_convention.hpp>
+#include <kcgmm/poses.hpp>
 #include <kcgmm/quality.hpp>
 
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 namespace kcgmm {
@@ -46,9 +48,10 @@ struct TrackOptions {
   // frame from the last estimate): each component is moved on by
   // motion_prediction times its motion between the last two fitted frames,
   //   μ ← μ_t + g (μ_t − μ_{t−1}),   R ← exp(g log(R_t R_{t−1}ᵀ)) R_t,
-  // g = motion_prediction (1: constant velocity; 0: off, the paper's start).
-  // Not applied after an empty or lost frame (its motion is not trusted).
-  double motion_prediction = 0;
+  // g = motion_prediction (1: constant velocity, the default by measurement:
+  // README "Speed"; 0: off, the paper's start). Not applied after an empty or
+  // lost frame (its motion is not trusted).
+  double motion_prediction = 1;
   // The rule that marks a frame lost (quality.hpp); every frame's quality is
   // measured after EM.
   LostRule lost_rule;
@@ -61,6 +64,24 @@ struct TrackOptions {
 
 // The start for the next frame from the last two estimates (motion_prediction).
 Pose predict_pose(const Pose& previous, const Pose& current, double gain);
+
+// Where a run starts: the start pose (an init, an auto-init, a chunk's start)
+// and, for a run continued after records it wrote earlier (track --resume, a
+// cut-off batch chunk: resume.hpp), those records: frames
+// first_frame − done.size() … first_frame − 1 in order, written by a run with
+// this start and these options. What tracking carries from frame to frame is
+// rebuilt from them — the last pose, motion prediction's last two estimates,
+// recovery's window of objectives and its last good pose — so the continued
+// frames are those the uninterrupted run would have given (bit for bit: the
+// records hold every number to round-trip precision).
+struct TrackStart {
+  TrackStart(Pose start) : pose(std::move(start)) {}  // a fresh start (implicit: a Pose is a start)
+  TrackStart(Pose start, std::span<const PoseRecord> records, std::string records_file = "")
+      : pose(std::move(start)), done(records), file(std::move(records_file)) {}
+  Pose pose;
+  std::span<const PoseRecord> done;  // not owned: outlives the track() call
+  std::string file;                  // the records' file, named in errors
+};
 
 struct FrameResult {
   std::size_t index = 0;     // position in the source
@@ -100,7 +121,7 @@ using ProgressCallback = std::function<void(std::size_t done, std::size_t total)
 // Tracks from `start`; `on_frame` is called as soon as each frame is done (the
 // caller streams it to disk). A frame that fails to load throws InputError
 // after every earlier frame has been handed out.
-TrackSummary track(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
+TrackSummary track(const Model& model, const FrameSource& frames, const TrackStart& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress = {});
 
 // track() with every frame's record (make_record of poses.hpp) appended to the
@@ -109,7 +130,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
 // before the first frame; `on_frame`, when given, is called after the frame's
 // line is written, and sent to `stream` when one is given (stream.hpp). What
 // `kcgmm track`, `pipeline` and `batch` write.
-TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
+TrackSummary track_to_file(const Model& model, const FrameSource& frames, const TrackStart& start,
                            const TrackOptions& options, const std::string& out_path,
                            const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
                            bool append = false,  // append: continue the file (track --resume)

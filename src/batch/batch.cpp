@@ -151,17 +151,17 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // A cut-off run continues after its last complete frame when its records
   // check out against this run (resume.hpp, as `kcgmm track --resume`);
   // otherwise the sequence starts again from its first frame.
-  Pose from = start.pose;
+  std::vector<PoseRecord> done;  // the records a resumed run continues after
   bool append = false;
   std::size_t end = source->size();
   if (options.max_frames > 0) end = std::min(end, options.first_frame + options.max_frames);
   if (fs::exists(poses)) {
     try {
-      const std::vector<PoseRecord> records = cut_torn_tail(poses.string());
+      std::vector<PoseRecord> records = cut_torn_tail(poses.string());
       if (!records.empty()) {
         const ResumePoint point = check_resume(start.model, *source, start.pose, options, records, poses.string());
         outcome.resumed_frames = point.done;
-        from = point.start;
+        done = std::move(records);
         options.max_frames = end > point.next_frame ? end - point.next_frame : 0;
         options.first_frame = point.next_frame;
         append = true;
@@ -175,7 +175,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   TrackSummary summary;
   if (!append || options.max_frames > 0)
     summary = track_to_file(
-        start.model, *source, from, options, poses.string(),
+        start.model, *source, TrackStart(start.pose, done, poses.string()), options, poses.string(),
         [&](const FrameResult& r) {
           for (const auto& w : r.report.warnings) log << r.name << ": " << w << "\n";
         },

@@ -86,7 +86,9 @@ TEST_F(RecoveryWalk, StartWithTheLimbsSwappedIsBackUnder8CmWithin10Frames) {
   print("limbs-swapped start, recovery on ", on);
   ASSERT_EQ(on.eval.per_frame_joint_error.size(), 15u);
   for (std::size_t k = 10; k < 15; ++k) EXPECT_LT(on.eval.per_frame_joint_error[k], 0.08) << "frame " << k;
-  EXPECT_LE(on.eval.joint_error.mean, off.eval.joint_error.mean);
+  // Not worse than without recovery (to 0.1 mm: when EM alone swaps the limbs
+  // back, the two runs differ only in rounding).
+  EXPECT_LE(on.eval.joint_error.mean, off.eval.joint_error.mean + 1e-4);
 }
 
 TEST(Recovery, RecoveredFramesRoundTripThroughThePosesFile) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace kcgmm {
 
@@ -35,12 +36,14 @@ ResumePoint check_resume(const Model& model, const FrameSource& frames, const Po
   }
   // The last record, tracked again with these options.
   const PoseRecord& last = records.back();
-  const Pose before = records.size() >= 2 ? pose_from_record(model, records[records.size() - 2], file) : start;
+  // From the records before it, as the run that wrote them carried them.
+  const std::span<const PoseRecord> before = std::span(records).first(records.size() - 1);
   TrackOptions again = options;
   again.first_frame = std::size_t(last.frame);
   again.max_frames = 1;
   PoseRecord redo;
-  track(model, frames, before, again, [&](const FrameResult& r) { redo = make_record(model, r, last.frame, options.joint_convention); });
+  track(model, frames, TrackStart(start, before, file), again,
+        [&](const FrameResult& r) { redo = make_record(model, r, last.frame, options.joint_convention); });
   const std::string at = cannot + "the last record (frame " + std::to_string(last.frame) + ") ";
   if (last.points && redo.points && *last.points != *redo.points)
     throw InputError(file, at + "has " + std::to_string(*last.points) + " points, this run reads " +
@@ -59,7 +62,6 @@ ResumePoint check_resume(const Model& model, const FrameSource& frames, const Po
   ResumePoint point;
   point.done = records.size();
   point.next_frame = std::size_t(last.frame) + 1;
-  point.start = pose_from_record(model, last, file);
   return point;
 }
 

@@ -10,7 +10,7 @@
 #include <kcgmm/track.hpp>
 
 #include <chrono>
-#include <cmath>
+#include <optional>
 
 namespace kcgmm {
 
@@ -44,7 +44,62 @@ Pose predict_pose(const Pose& previous, const Pose& current, double gain) {
   return p;
 }
 
-TrackSummary track(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
+namespace {
+
+// What the loop carries from one frame to the next besides the summary.
+struct Carry {
+  explicit Carry(const RecoveryOptions& recovery, const Pose& start) : pose(start), last_good(start), monitor(recovery) {}
+  Pose pose;                   // the last estimate (the start before the first frame)
+  Pose previous;               // the estimate before `pose`
+  bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
+  bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
+  Pose last_good;
+  detail::RecoveryMonitor monitor;
+};
+
+// The carry after the records of an earlier run (TrackStart::done), replayed
+// with the loop's own rules below: an empty frame breaks the chain; the
+// monitor's drop test is recomputed from the recorded objective (a frame it
+// flagged and the search left as it was is not a good pose), a recovered
+// frame searched and good.
+void replay(const Model& model, const TrackStart& start, const TrackOptions& options, Carry& c) {
+  if (start.done.empty()) return;
+  const long first = long(options.first_frame) - long(start.done.size());
+  std::optional<std::size_t> good;  // the record of the last good pose
+  for (std::size_t n = 0; n < start.done.size(); ++n) {
+    const PoseRecord& r = start.done[n];
+    if (r.frame != first + long(n))
+      throw OptionError("track: continuing after " + std::to_string(start.done.size()) + " records needs frames " +
+                        std::to_string(first) + ".." + std::to_string(options.first_frame - 1) + " in order; record " +
+                        std::to_string(n + 1) + " is frame " + std::to_string(r.frame));
+    if (r.empty) {
+      c.have_previous = c.last_trusted = false;
+      continue;
+    }
+    if (!r.objective || !r.points || *r.points <= 0)
+      throw InputError(start.file, "frame " + std::to_string(r.frame) +
+                                       ": a tracked record without \"objective\" and \"points\" cannot be continued");
+    const double per_point = *r.objective / double(*r.points);
+    const bool bad = options.recovery.enabled && c.monitor.needs_recovery(per_point);
+    const bool searched = bad || (options.recovery.enabled && c.monitor.search_due()) || r.recovered;
+    c.monitor.accept(per_point, searched);
+    if (!bad || r.recovered) {
+      good = n;
+    }
+    const bool lost = r.quality && r.quality->lost;
+    c.previous = std::move(c.pose);
+    c.pose = pose_from_record(model, r, start.file);
+    c.have_previous = c.last_trusted && !lost;
+    c.last_trusted = !lost;
+  }
+  // An empty last record carried the pose before it: its segments hold it.
+  c.pose = pose_from_record(model, start.done.back(), start.file);
+  if (good) c.last_good = pose_from_record(model, start.done[*good], start.file);
+}
+
+}  // namespace
+
+TrackSummary track(const Model& model, const FrameSource& frames, const TrackStart& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);
   const auto t0 = std::chrono::steady_clock::now();
@@ -53,14 +108,19 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   if (options.first_frame >= total)
     throw OptionError("track options: first_frame " + std::to_string(options.first_frame) + " is past the last frame (" +
                       std::to_string(total) + " frame" + (total == 1 ? "" : "s") + ", numbered from 0): nothing to track");
+  if (start.done.size() > options.first_frame)
+    throw OptionError("track: continuing after " + std::to_string(start.done.size()) + " records, but first_frame is " +
+                      std::to_string(options.first_frame));
   const std::size_t first = options.first_frame;
   const std::size_t count = options.max_frames > 0 ? std::min(options.max_frames, total - first) : total - first;
-  Pose pose = start;
-  Pose previous;               // the estimate before `pose`
-  bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
-  bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
-  Pose last_good = start;
-  detail::RecoveryMonitor monitor(options.recovery);
+  Carry c(options.recovery, start.pose);
+  replay(model, start, options, c);
+  Pose& pose = c.pose;
+  Pose& previous = c.previous;
+  bool& have_previous = c.have_previous;
+  bool& last_trusted = c.last_trusted;
+  Pose& last_good = c.last_good;
+  detail::RecoveryMonitor& monitor = c.monitor;
   double objective_sum = 0, iteration_sum = 0, e_step_sum = 0;
   std::size_t fitted = 0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -130,7 +190,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const Pose& st
   return summary;
 }
 
-TrackSummary track_to_file(const Model& model, const FrameSource& frames, const Pose& start,
+TrackSummary track_to_file(const Model& model, const FrameSource& frames, const TrackStart& start,
                            const TrackOptions& options, const std::string& out_path, const FrameCallback& on_frame,
                            const ProgressCallback& progress, bool append, PoseStream* stream) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);

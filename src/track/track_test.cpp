@@ -31,7 +31,7 @@ struct WaveRun {
   int flagged_lost = 0, predicted = 0;
 };
 
-WaveRun track_wave_run(MStep step, int every, int frames, double motion_prediction = 0) {
+WaveRun track_wave_run(MStep step, int every, int frames, double motion_prediction = TrackOptions{}.motion_prediction) {
   const Model hand = resolve_model("hand");
   const std::vector<JointAngles> wave = wave_motion(hand, 430);
   std::vector<JointAngles> motion;
@@ -67,7 +67,8 @@ TEST(TrackHand, DefaultMStepFollowsTheWaveWithinHalfAVoxel) {
 }
 
 TEST(TrackHand, PaperMStepMeetsThePapersFigures) {
-  const EvalReport r = track_wave(MStep::paper, 4, 30);
+  // The paper's tracking: each frame from the last estimate (no motion prediction).
+  const EvalReport r = track_wave_run(MStep::paper, 4, 30, 0.0).eval;
   EXPECT_LT(r.joint_error.mean, 0.005);        // paper: 0.5 cm
   EXPECT_LT(r.center_error->mean, 0.0033);     // paper: 0.33 cm
   EXPECT_LT(r.angle_error_deg->mean, 8.51);    // paper: 8.51°
@@ -109,7 +110,7 @@ TEST(TrackHand, WellTrackedFramesAreNotFlaggedLost) {
   const WaveRun run = track_wave_run(MStep::gauss_newton, 4, 30);
   EXPECT_LT(run.eval.joint_error.mean, 0.0025);
   EXPECT_EQ(run.flagged_lost, 0);
-  EXPECT_EQ(run.predicted, 0);
+  EXPECT_EQ(run.predicted, 28);  // motion prediction (the default) from the third frame on
 }
 
 TEST(TrackHand, ConstantVelocityPredictionStartsFromTheThirdFrameAndTracks) {

@@ -1,0 +1,119 @@
+// A run continued after its records (TrackStart, check_resume) gives the frames
+// the uninterrupted run gave, bit for bit: with motion prediction (its last two
+// estimates come from the records), recovery's periodic search (its monitor is
+// replayed) and an empty frame in the middle (which breaks the prediction's
+// chain); and check_resume refuses records that another run wrote.
+#include <kcgmm/error.hpp>
+#include <kcgmm/model_file.hpp>
+#include <kcgmm/poses.hpp>
+#include <kcgmm/resume.hpp>
+#include <kcgmm/synth.hpp>
+#include <kcgmm/track.hpp>
+
+#include <gtest/gtest.h>
+
+using namespace kcgmm;
+
+namespace {
+
+// Every 6th frame of the wave, voxelised on demand; frame `empty` has no voxels.
+class WaveFrames : public FrameSource {
+ public:
+  WaveFrames(const Model& m, std::size_t count, std::size_t empty) : m_(m), empty_(empty) {
+    const std::vector<JointAngles> wave = wave_motion(m, 430);
+    for (std::size_t k = 0; k < count; ++k) motion_.push_back(wave[k * 6]);
+  }
+  std::size_t size() const override { return motion_.size(); }
+  std::string name(std::size_t i) const override { return "frame " + std::to_string(i); }
+  PointSet load(std::size_t i) const override {
+    if (i == empty_) return {};
+    return voxelize(m_, forward_kinematics(m_, motion_[i]), 0.005).to_points();
+  }
+  Pose truth(std::size_t i) const { return forward_kinematics(m_, motion_[i]); }
+
+ private:
+  const Model& m_;
+  std::size_t empty_;
+  std::vector<JointAngles> motion_;
+};
+
+// The records as a poses file holds them (through JSON and back), "seconds" cleared.
+std::vector<PoseRecord> run(const Model& hand, const WaveFrames& frames, const TrackStart& start,
+                            const TrackOptions& options) {
+  std::vector<PoseRecord> out;
+  track(hand, frames, start, options, [&](const FrameResult& r) {
+    PoseRecord rec = parse_pose_json(to_json_line(make_record(hand, r, long(r.index))));
+    rec.seconds.reset();
+    out.push_back(std::move(rec));
+  });
+  return out;
+}
+
+TrackOptions options_with_history() {
+  TrackOptions options;
+  options.motion_prediction = 1;
+  options.recovery.enabled = true;
+  options.recovery.check_every = 4;  // the monitor's count matters
+  options.recovery.lookahead = 1;
+  return options;
+}
+
+}  // namespace
+
+TEST(Resume, ContinuedRunIsTheUninterruptedRunBitForBit) {
+  const Model hand = resolve_model("hand");
+  const WaveFrames frames(hand, 14, 7);
+  const TrackOptions options = options_with_history();
+  const Pose start = frames.truth(0);
+  const std::vector<PoseRecord> whole = run(hand, frames, start, options);
+  ASSERT_EQ(whole.size(), 14u);
+  ASSERT_TRUE(whole[7].empty);
+  for (std::size_t cut : {1u, 2u, 5u, 7u, 8u, 9u, 13u}) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " records");
+    const std::vector<PoseRecord> done(whole.begin(), whole.begin() + long(cut));
+    const ResumePoint point = check_resume(hand, frames, start, options, done, "poses.jsonl");
+    EXPECT_EQ(point.done, cut);
+    ASSERT_EQ(point.next_frame, cut);
+    TrackOptions rest = options;
+    rest.first_frame = point.next_frame;
+    const std::vector<PoseRecord> continued = run(hand, frames, TrackStart(start, done, "poses.jsonl"), rest);
+    ASSERT_EQ(continued.size(), whole.size() - cut);
+    for (std::size_t k = 0; k < continued.size(); ++k)
+      EXPECT_EQ(to_json_line(continued[k]), to_json_line(whole[cut + k])) << "frame " << cut + k;
+  }
+}
+
+TEST(Resume, WithoutTheHistoryPredictionWouldDiffer) {
+  // The check above can fail: a start from the last record alone (the history
+  // dropped) changes the next frame when motion prediction is on.
+  const Model hand = resolve_model("hand");
+  const WaveFrames frames(hand, 6, 99);
+  const TrackOptions options = options_with_history();
+  const Pose start = frames.truth(0);
+  const std::vector<PoseRecord> whole = run(hand, frames, start, options);
+  TrackOptions rest = options;
+  rest.first_frame = 3;
+  const std::vector<PoseRecord> bare = run(hand, frames, pose_from_record(hand, whole[2]), rest);
+  ASSERT_EQ(bare.size(), 3u);
+  EXPECT_NE(to_json_line(bare[0]), to_json_line(whole[3]));
+}
+
+TEST(Resume, RefusesRecordsOfAnotherRun) {
+  const Model hand = resolve_model("hand");
+  const WaveFrames frames(hand, 6, 99);
+  const Pose start = frames.truth(0);
+  TrackOptions unpredicted;
+  unpredicted.motion_prediction = 0;
+  const std::vector<PoseRecord> plain = run(hand, frames, start, unpredicted);
+  // Written without prediction, continued with it: the last record is not reproduced.
+  TrackOptions predicted = options_with_history();
+  const std::vector<PoseRecord> done(plain.begin(), plain.begin() + 4);
+  EXPECT_THROW(check_resume(hand, frames, start, predicted, done, "poses.jsonl"), InputError);
+  // Records out of order.
+  std::vector<PoseRecord> shuffled = {plain[0], plain[2]};
+  EXPECT_THROW(check_resume(hand, frames, start, unpredicted, shuffled, "poses.jsonl"), InputError);
+  // A continuation whose records do not end just before first_frame.
+  TrackOptions wrong;
+  wrong.first_frame = 5;
+  EXPECT_THROW(track(hand, frames, TrackStart(start, done), wrong, [](const FrameResult&) {}), OptionError);
+}
