@@ -8,8 +8,11 @@
 #   bash scripts/em-variants.sh DIR [--threads N] [--clips "walk run ..."] [--variants "NAME=ARGS;..."]
 #
 # DIR: the clip folders of `bash scripts/body-accuracy.sh --prepare-only --out DIR`
-# (DIR/<clip>/frames, init.json, truth.jsonl). Default variants: plain EM
-# (the default options), SQUAREM, motion prediction, both, the parameter test.
+# (DIR/<clip>/frames, init.json, truth.jsonl). Default variants: the default
+# options (motion prediction on), the paper's start (prediction off), SQUAREM
+# with and without prediction, the parameter test. Joints are scored in the
+# model's convention (--joint-convention model), as the README's tables of
+# this comparison are: the convention moves reported joints only, not the fit.
 # One thread by default so that a loaded machine's spin-waits do not distort
 # frames/s; compare frames/s only within one run on a quiet machine.
 set -euo pipefail
@@ -18,7 +21,7 @@ dir=${1:?usage: em-variants.sh DIR [--threads N] [--clips LIST] [--variants LIST
 shift
 threads=1
 clips="walk run kick cmu131 cmu01"
-variants="default=;squarem=--acceleration squarem;prediction=--motion-prediction 1;squarem+prediction=--acceleration squarem --motion-prediction 1;parameter-0.05=--parameter-tolerance 0.05"
+variants="default=;no-prediction=--motion-prediction 0;squarem=--acceleration squarem;squarem-no-prediction=--acceleration squarem --motion-prediction 0;parameter-0.05=--parameter-tolerance 0.05"
 while [ $# -gt 0 ]; do
   case $1 in
     --threads) threads=$2; shift 2 ;;
@@ -42,7 +45,7 @@ for v in "${list[@]}"; do
     [ -d "$d/frames" ] || { echo "em-variants.sh: no $d/frames (body-accuracy.sh --prepare-only --out $dir)" >&2; exit 2; }
     # shellcheck disable=SC2086
     "$kcgmm" track --model body --frames "$d/frames" --init "$d/init.json" --out "$out/$c.jsonl" --force \
-      --threads "$threads" $args > "$out/$c.log" 2>&1
+      --joint-convention model --threads "$threads" $args > "$out/$c.log" 2>&1
     "$kcgmm" eval --truth "$d/truth.jsonl" --poses "$out/$c.jsonl" > "$out/$c.eval"
     summary=$(grep -o "mean [0-9.]* iterations ([0-9.]* E-steps).*frames/s)" "$out/$c.log" | tail -1)
     steps=$(sed -E 's/^mean ([0-9.]+) iterations \(([0-9.]+) E-steps\).*\(([0-9.]+) frames\/s\)$/\1 | \2 | \3/' <<< "$summary")

@@ -15,6 +15,13 @@
 #
 #   bash scripts/pipeline-speed.sh [--out DIR] [--frames N] [--runs 3] [--args "--workers 2"]
 #
+# --plate-free also times the plate-free route's segmentation (issue 14 asks
+# its own figure): `kcgmm silhouettes --seed-poses` (model-seeded GrabCut,
+# docs/footage.md) on the same images, seeded by the staged run's poses (a
+# live loop seeds each frame with the previous pose: the same work), best of
+# RUNS, in ms per frame with decoding; with the serial run's carve and track
+# ms it gives the route's one-core bound in frames/s.
+#
 # Needs a built ./build/bin/kcgmm. Quote what it prints with the machine's load.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,13 +30,15 @@ OUT=${TMPDIR:-/tmp}/kcgmm-pipeline-speed
 FRAMES=0
 RUNS=3
 ARGS=""
+PLATE_FREE=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) OUT="$2"; shift ;;
     --frames) FRAMES="$2"; shift ;;
     --runs) RUNS="$2"; shift ;;
     --args) ARGS="$2"; shift ;;
-    *) echo "usage: $0 [--out DIR] [--frames N] [--runs 3] [--args \"PIPELINE ARGS\"]" >&2; exit 2 ;;
+    --plate-free) PLATE_FREE=1 ;;
+    *) echo "usage: $0 [--out DIR] [--frames N] [--runs 3] [--args \"PIPELINE ARGS\"] [--plate-free]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -58,9 +67,19 @@ for way in staged serial pipelined; do
     echo "$(date +%s.%N) - $start" | bc > "$d.seconds"
   done
 done
-/usr/bin/python3 - "$OUT" "$RUNS" "$C" <<'PY'
+if (( PLATE_FREE )); then
+  for run in $(seq "$RUNS"); do
+    d=$OUT/seeded-$run
+    rm -rf "$d"
+    start=$(date +%s.%N)
+    "$K" silhouettes --images "$C/images" --cameras "$C/cameras.json" --seed-poses "$OUT/staged-1/poses.jsonl" \
+      --out "$d" -q
+    echo "$(date +%s.%N) - $start" | bc > "$d.seconds"
+  done
+fi
+/usr/bin/python3 - "$OUT" "$RUNS" "$C" "$PLATE_FREE" <<'PY'
 import json, os, statistics, sys
-out, runs, capture = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+out, runs, capture, plate_free = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4] == "1"
 import os
 def strip(v, run):
     # "seconds" differ; "source" names the frame inside each run's own folder.
@@ -92,4 +111,12 @@ for way in ("staged", "serial", "pipelined"):
     else:
         cells += ["(whole sequence first)", "", "", "", ""]
     print("| " + " | ".join(cells) + " |")
+if plate_free:
+    seconds = min(float(open(f"{out}/seeded-{r}.seconds").read()) for r in range(1, runs + 1))
+    t = [json.loads(l) for l in open(f"{out}/serial-1.timing.jsonl")]
+    rest = statistics.mean(r["carve_ms"] + r["track_ms"] for r in t)
+    seg = 1000 * seconds / frames
+    print(f"plate-free segmentation (silhouettes --seed-poses, decode included): {seg:.0f} ms per frame "
+          f"({frames / seconds:.2f} frames/s), best of {runs}; with the serial run's carve + track ({rest:.1f} ms) "
+          f"the route's one-core bound is {1000 / (seg + rest):.2f} frames/s")
 PY
