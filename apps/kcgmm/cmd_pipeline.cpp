@@ -325,7 +325,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
-  cmd->add_flag("--recovery", a->track.recovery.enabled, "as `kcgmm track --recovery` (the search tracks the next frames ahead)");
+  add_recovery_options(cmd, a->track.recovery);
   cmd->add_flag("--report", a->report, "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,
                 "also write the masks OUT/silhouettes/<camera>/<frame>.png (from --images) and the hulls "

@@ -116,9 +116,7 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
-  cmd->add_flag("--recovery", args->options.recovery.enabled,
-                "When a frame goes bad (objective per point drops), and on the first frame, refit from the last good pose "
-                "turned 180 deg and with the limbs swapped; keep the best (marked \"recovered\")");
+  add_recovery_options(cmd, args->options.recovery);
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

@@ -53,6 +53,7 @@ struct Carry {
   Pose previous;               // the estimate before `pose`
   bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
   bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
+  bool last_flagged = false;   // the lost rule flagged the last frame (empty ones included)
   Pose last_good;
   detail::RecoveryMonitor monitor;
 };
@@ -72,25 +73,30 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
       throw OptionError("track: continuing after " + std::to_string(start.done.size()) + " records needs frames " +
                         std::to_string(first) + ".." + std::to_string(options.first_frame - 1) + " in order; record " +
                         std::to_string(n + 1) + " is frame " + std::to_string(r.frame));
+    const bool lost = r.quality && r.quality->lost;
     if (r.empty) {
       c.have_previous = c.last_trusted = false;
+      c.last_flagged = lost;
       continue;
     }
     if (!r.objective || !r.points || *r.points <= 0)
       throw InputError(start.file, "frame " + std::to_string(r.frame) +
                                        ": a tracked record without \"objective\" and \"points\" cannot be continued");
     const double per_point = *r.objective / double(*r.points);
-    const bool bad = options.recovery.enabled && c.monitor.needs_recovery(per_point);
+    // (A recovered record's quality and objective are the recovered pose's; it
+    // was searched and is good whatever its first fit gave.)
+    const bool bad = options.recovery.enabled &&
+                     (c.monitor.needs_recovery(per_point) || (options.recovery.on_lost && lost && !c.last_flagged));
     const bool searched = bad || (options.recovery.enabled && c.monitor.search_due()) || r.recovered;
     c.monitor.accept(per_point, searched);
     if (!bad || r.recovered) {
       good = n;
     }
-    const bool lost = r.quality && r.quality->lost;
     c.previous = std::move(c.pose);
     c.pose = pose_from_record(model, r, start.file);
     c.have_previous = c.last_trusted && !lost;
     c.last_trusted = !lost;
+    c.last_flagged = lost;
   }
   // An empty last record carried the pose before it: its segments hold it.
   c.pose = pose_from_record(model, start.done.back(), start.file);
@@ -144,8 +150,11 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
         result.predicted = true;
       }
       result.report = fit(model, points, pose, options.em);
+      result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
       const double n = static_cast<double>(points.size());
-      const bool bad = options.recovery.enabled && monitor.needs_recovery(result.report.objective / n);
+      const bool bad = options.recovery.enabled &&
+                       (monitor.needs_recovery(result.report.objective / n) ||
+                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
       const bool search = bad || (options.recovery.enabled && monitor.search_due());
       if (search) {
         std::vector<PointSet> lookahead;  // the next non-empty frames of the range
@@ -160,13 +169,13 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           result.report = std::move(r->report);
           result.recovered = true;
           result.recovery = std::move(r->from);
+          result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
           ++summary.recovered_frames;
         }
       }
       monitor.accept(result.report.objective / n, search);
       if (!bad || result.recovered) last_good = pose;  // a bad frame left as it is is not good
       result.pose = pose;
-      result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
       previous = last;
       have_previous = last_trusted && !result.quality.lost;
       last_trusted = !result.quality.lost;
@@ -175,6 +184,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       e_step_sum += result.report.e_steps;
       ++fitted;
     }
+    c.last_flagged = result.quality.lost;
     if (result.quality.lost) ++summary.lost_frames;
     summary.warnings += result.report.warnings.size();
     ++summary.frames;
