@@ -90,11 +90,12 @@ inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
 // --recovery and its trigger, shared by track and pipeline.
 inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
   cmd->add_flag("--recovery", recovery.enabled,
-                "When a frame goes bad (objective per point drops, or the lost rule flags it after an unflagged frame), "
-                "and on the first frame, refit from the last good pose turned 180 deg and with the limbs swapped; "
-                "keep the best over the next frames (marked \"recovered\")");
+                "When a frame goes bad (objective per point drops), and on the first frame, refit from the last good "
+                "pose turned 180 deg and with the limbs swapped; keep the best over the next frames (marked "
+                "\"recovered\")");
   cmd->add_flag("--recovery-on-lost,!--no-recovery-on-lost", recovery.on_lost,
-                "With --recovery: also search where the lost rule starts flagging frames (default: on)");
+                "With --recovery: also search where the lost rule starts flagging frames (default: off; measured "
+                "worse on well-tracked clips, README)");
 }
 
 }  // namespace kcgmm::cli

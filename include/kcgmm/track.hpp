@@ -20,8 +20,8 @@ class PoseStream;
 
 // Recovery (beyond the paper; src/track/recovery.hpp): when a frame goes bad —
 // its penalised log-likelihood per point drops more than drop_per_point below
-// the median of the last `window` frames, or (on_lost) the lost rule flags it
-// after a frame it did not flag —, on the first fitted frame
+// the median of the last `window` frames, or (on_lost, off by default) the
+// lost rule flags it after a frame it did not flag —, on the first fitted frame
 // (check_first), and every check_every frames (0: never) EM is rerun from the look-alikes of the last good pose and of
 // the current estimate (for a body: turned 180° about the vertical, limbs
 // swapped left/right, both); the best few and the current estimate are tracked
@@ -34,7 +34,9 @@ struct RecoveryOptions {
   bool check_first = true;      // search on the first fitted frame too (a wrong start)
   int check_every = 0;          // frames; 0: only on a drop (and the first frame)
   int lookahead = 5;            // next frames tracked to rank the best starts (0: this frame only)
-  bool on_lost = true;          // also search where a flagged stretch starts (quality.hpp's lost rule)
+  // Also search where a flagged stretch starts (quality.hpp's lost rule). Off:
+  // measured on the well-tracked clips it picks mirror images (README).
+  bool on_lost = false;
   std::string validate() const;
 };
 

@@ -54,6 +54,7 @@ TrackOptions options_with_history() {
   options.motion_prediction = 1;
   options.recovery.enabled = true;
   options.recovery.check_every = 4;  // the monitor's count matters
+  options.recovery.on_lost = true;   // and the lost-flag trigger is replayed
   options.recovery.lookahead = 1;
   return options;
 }
