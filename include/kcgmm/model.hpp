@@ -88,6 +88,27 @@ struct Site {
   Vec3 offset = Vec3::Zero();  // in the segment's frame (m)
 };
 
+// The tree the joints form, derived from them once (Model::compute_tree) and
+// read by everything that walks it: forward kinematics, the default M-step's
+// block elimination, the skeletons drawn and exported, the model file's checks.
+// In general a forest (a model without joints is K roots); a valid model
+// (Model::validate) is one tree rooted at Model::root.
+struct KinematicTree {
+  std::vector<int> parent_joint;               // per segment: the joint whose tail it is; -1 for a root
+  std::vector<int> parent;                     // per segment: that joint's head; -1 for a root
+  std::vector<std::vector<int>> child_joints;  // per segment: the joints whose head it is, in the model's order
+  // Parents before children: the roots in index order, then breadth first
+  // (each segment's children in child_joints' order). Misses the segments on a
+  // cycle.
+  std::vector<int> segment_order;
+  // The joints in segment_order's order (each segment's parent joint): every
+  // head is placed before its tail. Forward kinematics walks it.
+  std::vector<int> joint_order;
+  // Every joint joins two different existing segments, no segment has two
+  // parents, no cycle: segment_order holds every segment.
+  bool forest = false;
+};
+
 struct Model {
   std::string name;
   std::vector<Segment> segments;
@@ -106,14 +127,30 @@ struct Model {
   // Total degrees of freedom: 6 for the root plus each joint's.
   int degrees_of_freedom() const;
   // The joints in an order where every head comes before its tail's own joints
-  // (root first); the order forward kinematics walks.
+  // (roots first); the order forward kinematics walks: tree().joint_order.
   std::vector<int> topological_joint_order() const;
-  // Fills rest_centers: the root at `root_center`, every tail at
-  // head centre + a_head − a_tail (all rest rotations are the identity).
+  // The tree of the joints, stored once. Throws OptionError when it is not the
+  // tree of the segments and joints as they are now (compute_tree was not
+  // called after they last changed): a stale tree is never used.
+  const KinematicTree& tree() const;
+  // Derives and stores the tree from the joints (compute_rest_centers calls it).
+  // Accepts any joints (a joint naming a missing segment is left out, and the
+  // tree is then not a forest); validate() says what is wrong with them.
+  void compute_tree();
+  // Fills the tree (compute_tree) and rest_centers: the root at `root_center`,
+  // every tail at head centre + a_head − a_tail (all rest rotations are the
+  // identity).
   void compute_rest_centers(const Vec3& root_center = Vec3::Zero());
   // Throws OptionError when the model is structurally inconsistent (a tree with
-  // one root, unit axes, valid indices, positive sizes).
+  // one root, unit axes, valid indices, positive sizes, the stored tree and
+  // rest_centers up to date).
   void validate() const;
+
+ private:
+  KinematicTree tree_;
+  // What tree_ was derived from: the number of segments and each joint's (head, tail).
+  int tree_segments_ = -1;
+  std::vector<std::array<int, 2>> tree_joints_;
 };
 
 }  // namespace kcgmm

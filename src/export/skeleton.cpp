@@ -34,9 +34,8 @@ void add_segment(const Model& model, int node, std::vector<BvhExportJoint>& out)
   const int segment = out[node].segment;
   const Vec3 anchor = out[node].anchor;
   bool has_child = false;
-  for (int j = 0; j < model.num_joints(); ++j) {
+  for (int j : model.tree().child_joints[segment]) {
     const Joint& J = model.joints[j];
-    if (J.head != segment) continue;
     BvhExportJoint b;
     b.name = J.name;
     b.parent = node;

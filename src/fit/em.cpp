@@ -1,6 +1,7 @@
 // EM for one frame (sec. 3): E-step (eq. 9) → M-step → until the penalised
 // log-likelihood F (eq. 6/8) changes by less than tolerance·|F|.
 #include "fit/e_step.hpp"
+#include "fit/em_workspace.hpp"
 #include "fit/joint_limits.hpp"
 #include "fit/m_steps.hpp"
 #include "fit/outlier.hpp"
@@ -58,12 +59,18 @@ ObjectiveTerms penalized_log_likelihood(const Model& model, const PointSet& poin
 }
 
 EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOptions& options) {
+  EmWorkspace workspace(model);
+  return fit(model, points, pose, options, workspace);
+}
+
+EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOptions& options, EmWorkspace& workspace) {
   const auto start = std::chrono::steady_clock::now();
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("EM options: " + why);
   if (pose.components.size() != model.segments.size())
     throw OptionError("pose has " + std::to_string(pose.components.size()) + " components, model '" + model.name +
                       "' has " + std::to_string(model.segments.size()));
   check_finite(points);
+  workspace.check(model);
   EmReport report;
   const double w = options.constraint_weight;
   const double limit_sigma = options.effective_joint_limit_sigma();
@@ -111,9 +118,9 @@ EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOpt
     State s{from.pose, from.outlier, {}, 0};
     if (estimate_outlier) s.outlier.weight = update_outlier_weight(from.stats.outlier_N, double(points.size()));
     if (options.m_step == MStep::paper) {
-      paper_m_step(model, from.stats, s.pose, options);
+      paper_m_step(model, from.stats, s.pose, options, workspace);
     } else {
-      gauss_newton_m_step(model, from.stats, s.pose, options, &anchor);
+      gauss_newton_m_step(model, from.stats, s.pose, options, &anchor, workspace);
     }
     evaluate(s);
     return s;

@@ -70,6 +70,7 @@ BlobProblem make_blob_problem(const BlobOptions& options) {
     p.model.rest_centers.push_back(c.mu);
   }
   p.model.root = 0;
+  p.model.compute_tree();  // K roots: no joints
 
   const std::size_t N = options.points;
   p.points.reserve(N);
@@ -111,15 +112,16 @@ EmBenchResult benchmark_em(const BlobProblem& problem, const EmBenchOptions& opt
   r.instruction_set = e_step_instruction_set();
 
   Pose pose = problem.start;
+  EmWorkspace workspace(model);  // as a fit keeps it: built once, reused every iteration
   SufficientStatistics stats = e_step(model, problem.points, pose, options.threads);
   r.log_likelihood_start = stats.log_likelihood;
   double e_seconds = 0, m_seconds = 0, best = std::numeric_limits<double>::infinity();
   for (int it = 0; it < options.iterations; ++it) {
     const auto t0 = clock::now();
     if (options.m_step == MStep::paper) {
-      paper_m_step(model, stats, pose, em);
+      paper_m_step(model, stats, pose, em, workspace);
     } else {
-      gauss_newton_m_step(model, stats, pose, em);
+      gauss_newton_m_step(model, stats, pose, em, nullptr, workspace);
     }
     const auto t1 = clock::now();
     stats = e_step(model, problem.points, pose, options.threads);

@@ -123,6 +123,7 @@ TEST(Em, BothMStepsRecoverTheTruePoseFromANearbyStart) {
 TEST(Em, ZeroConstraintWeightReducesToFixedShapeGaussianMixture) {
   Model m = test_models::chain_model();
   m.joints.clear();
+  m.compute_tree();  // the stored tree follows the joints
   const Pose truth = truth_pose(test_models::chain_model());
   const PointSet pts = test_models::sample_pose(m, truth, 1000, 15);
 

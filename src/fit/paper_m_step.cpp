@@ -41,10 +41,12 @@ Pose with_angles(const Pose& pose, const Eigen::VectorXd& theta) {
 }
 }  // namespace
 
-void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options) {
+void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options,
+                  EmWorkspace& workspace) {
+  workspace.check(model);
   const double w = options.constraint_weight;
   if (options.update_weights) update_weights(stats, pose);
-  solve_means(model, stats, pose, w);  // eq. 16
+  solve_means(model, stats, pose, w, workspace.means);  // eq. 16
 
   const int K = model.num_segments();
   Eigen::VectorXd theta(3 * K);
@@ -78,6 +80,11 @@ void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& p
     if (!accepted) break;
   }
   pose = with_angles(pose, theta);
+}
+
+void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& pose, const EmOptions& options) {
+  EmWorkspace workspace(model);
+  paper_m_step(model, stats, pose, options, workspace);
 }
 
 }  // namespace kcgmm

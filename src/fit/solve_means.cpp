@@ -2,6 +2,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 
@@ -18,20 +19,27 @@ void update_weights(const SufficientStatistics& stats, Pose& pose) {
   for (auto& c : pose.components) c.pi /= total;
 }
 
-void assemble_mean_system(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w,
-                          Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b) {
+namespace {
+
+// A's entries (as triplets, in a fixed order) and b into `system`.
+void assemble_entries(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w,
+                      MeanSystem& system) {
   const int K = model.num_segments();
-  std::vector<Eigen::Triplet<double>> triplets;
+  std::vector<Eigen::Triplet<double>>& triplets = system.triplets;
+  triplets.clear();
   triplets.reserve(9 * (K + 4 * model.num_joints()));
-  b = Eigen::VectorXd::Zero(3 * K);
-  std::vector<Mat3> diagonal(K);
+  Eigen::VectorXd& b = system.b;
+  b.setZero(3 * K);
+  std::vector<Mat3>& diagonal = system.diagonal;
+  diagonal.resize(K);
   for (int i = 0; i < K; ++i) {
     const auto& c = pose.components[i];
     const Mat3 P = precision(model.segments[i], c);
     diagonal[i] = stats.components[i].N * P;
     b.segment<3>(3 * i) = P * stats.components[i].s;
   }
-  std::vector<bool> joined(K, false);
+  std::vector<bool>& joined = system.joined;
+  joined.assign(K, false);
   if (w > 0) {
     for (const Joint& J : model.joints) {
       const double S = w / (J.sigma_position * J.sigma_position);  // S_im = Σ_cs⁻¹
@@ -57,20 +65,49 @@ void assemble_mean_system(const Model& model, const SufficientStatistics& stats,
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * i + r, 3 * i + c, diagonal[i](r, c));
   }
-  A.resize(3 * K, 3 * K);
-  A.setFromTriplets(triplets.begin(), triplets.end());
 }
 
-void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w) {
-  Eigen::SparseMatrix<double> A;
-  Eigen::VectorXd b;
-  assemble_mean_system(model, stats, pose, w, A, b);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+}  // namespace
+
+void assemble_mean_system(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w,
+                          Eigen::SparseMatrix<double>& A, Eigen::VectorXd& b) {
+  MeanSystem system;
+  assemble_entries(model, stats, pose, w, system);
+  const int K = model.num_segments();
+  A.resize(3 * K, 3 * K);
+  A.setFromTriplets(system.triplets.begin(), system.triplets.end());
+  b = std::move(system.b);
+}
+
+void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w, MeanSystem& system) {
+  assemble_entries(model, stats, pose, w, system);
+  const auto& triplets = system.triplets;
+  Eigen::SparseMatrix<double>& A = system.A;
+  const Eigen::Index n = 3 * model.num_segments();
+  // The pattern depends on the model and on whether the joints couple the
+  // means (w > 0) only: built and analysed (AMD ordering, elimination tree)
+  // once; later calls write the values in place and factorise.
+  if (!system.analysed || system.coupled != (w > 0) || A.rows() != n) {
+    A.resize(n, n);
+    A.setFromTriplets(triplets.begin(), triplets.end());
+    system.slot.resize(triplets.size());
+    for (std::size_t t = 0; t < triplets.size(); ++t)
+      system.slot[t] = &A.coeffRef(triplets[t].row(), triplets[t].col()) - A.valuePtr();
+    system.solver.analyzePattern(A);
+    system.analysed = true;
+    system.coupled = w > 0;
+  }
+  // Duplicates (two joints between one pair of segments) summed in triplet
+  // order, as setFromTriplets does.
+  double* values = A.valuePtr();
+  std::fill(values, values + A.nonZeros(), 0.0);
+  for (std::size_t t = 0; t < triplets.size(); ++t) values[system.slot[t]] += triplets[t].value();
+  system.solver.factorize(A);
   // A is SPD by construction; a failure means non-finite statistics or a pose
   // far out of range. The means are kept, and said so once per run (a failing
   // sequence would otherwise print it every iteration of every frame).
-  const bool factored = solver.info() == Eigen::Success;
-  const Eigen::VectorXd mu = factored ? Eigen::VectorXd(solver.solve(b)) : Eigen::VectorXd();
+  const bool factored = system.solver.info() == Eigen::Success;
+  const Eigen::VectorXd mu = factored ? Eigen::VectorXd(system.solver.solve(system.b)) : Eigen::VectorXd();
   if (!factored || !mu.allFinite()) {
     static std::atomic<bool> warned{false};
     if (!warned.exchange(true))
@@ -79,6 +116,11 @@ void solve_means(const Model& model, const SufficientStatistics& stats, Pose& po
     return;
   }
   for (int i = 0; i < model.num_segments(); ++i) pose.components[i].mu = mu.segment<3>(3 * i);
+}
+
+void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w) {
+  MeanSystem system;
+  solve_means(model, stats, pose, w, system);
 }
 
 }  // namespace kcgmm

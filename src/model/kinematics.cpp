@@ -38,7 +38,7 @@ Pose forward_kinematics(const Model& model, const JointAngles& q) {
   auto& root = pose.components[model.root];
   root.R = q.root_rotation;
   root.mu = q.root_center;
-  for (int j : model.topological_joint_order()) {
+  for (int j : model.tree().joint_order) {
     const Joint& J = model.joints[j];
     const auto& h = pose.components[J.head];
     auto& t = pose.components[J.tail];

@@ -42,33 +42,15 @@ int Model::degrees_of_freedom() const {
   return dof;
 }
 
-std::vector<int> Model::topological_joint_order() const {
-  std::vector<int> order;
-  std::vector<bool> placed(segments.size(), false), used(joints.size(), false);
-  if (root >= 0 && root < num_segments()) placed[root] = true;
-  bool progress = true;
-  while (progress) {
-    progress = false;
-    for (int j = 0; j < num_joints(); ++j) {
-      if (used[j]) continue;
-      const Joint& J = joints[j];
-      if (J.head >= 0 && J.head < num_segments() && placed[J.head]) {
-        used[j] = true;
-        order.push_back(j);
-        if (J.tail >= 0 && J.tail < num_segments()) placed[J.tail] = true;
-        progress = true;
-      }
-    }
-  }
-  return order;
-}
+std::vector<int> Model::topological_joint_order() const { return tree().joint_order; }
 
 void Model::compute_rest_centers(const Vec3& root_center) {
+  compute_tree();
   rest_centers.assign(segments.size(), Vec3::Zero());
   if (root >= 0 && root < num_segments()) rest_centers[root] = root_center;
-  for (int j : topological_joint_order()) {
+  for (int j : tree_.joint_order) {  // only joints between existing segments
     const Joint& J = joints[j];
-    if (J.tail >= 0 && J.tail < num_segments()) rest_centers[J.tail] = rest_centers[J.head] + J.a_head - J.a_tail;
+    rest_centers[J.tail] = rest_centers[J.head] + J.a_head - J.a_tail;
   }
 }
 
@@ -105,7 +87,7 @@ void Model::validate() const {
     if (!j.range.empty() && static_cast<int>(j.range.size()) != kcgmm::degrees_of_freedom(j.type))
       fail(where + " range needs one [lo, hi] per degree of freedom");
   }
-  if (topological_joint_order().size() != joints.size() ||
+  if (tree().joint_order.size() != joints.size() ||
       static_cast<int>(joints.size()) != num_segments() - 1)
     fail("joints must form one tree over all segments, rooted at '" + segments[root].name + "'");
   for (const auto& s : sites)

@@ -424,22 +424,22 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
   model.root = 0;
   if (auto r = top.optional("root")) model.root = lookup_segment(src, segment_names, *r, "root");
   const int K = model.num_segments();
-  std::vector<int> parent_joint(K, -1);
+  model.compute_tree();
+  const KinematicTree& tree = model.tree();
+  const std::vector<int>& parent_joint = tree.parent_joint;  // the first joint into each segment
   for (int j = 0; j < model.num_joints(); ++j) {
     const Joint& J = model.joints[j];
     const int line = line_of(joint_nodes[j]);
     if (J.tail == model.root)
       src.fail(line, "joint " + in_quotes(J.name) + " makes the root segment " + in_quotes(model.segments[J.tail].name) +
                          " a tail; the root has no parent (swap head and tail, or choose another 'root')");
-    if (parent_joint[J.tail] >= 0)
+    if (parent_joint[J.tail] != j)
       src.fail(line, "segment " + in_quotes(model.segments[J.tail].name) + " has two parents: it is the tail of joint " +
                          in_quotes(model.joints[parent_joint[J.tail]].name) + " (line " +
                          std::to_string(line_of(joint_nodes[parent_joint[J.tail]])) + ") and of joint " + in_quotes(J.name));
-    parent_joint[J.tail] = j;
   }
   std::vector<bool> reached(K, false);
-  reached[model.root] = true;
-  for (int j : model.topological_joint_order()) reached[model.joints[j].tail] = true;
+  for (int i : tree.segment_order) reached[i] = i == model.root || (tree.parent[i] >= 0 && reached[tree.parent[i]]);
   for (int i = 0; i < K; ++i) {
     if (reached[i]) continue;
     // Walk up the parents: either a segment without one (a second tree) or a loop.

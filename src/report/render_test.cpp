@@ -68,6 +68,7 @@ Model two_balls() {
     model.segments.push_back(s);
   }
   model.rest_centers = {Vec3::Zero(), Vec3::Zero()};
+  model.compute_tree();  // no joints: two roots
   return model;
 }
 

@@ -53,14 +53,11 @@ std::vector<std::string> point_names(const Model& model) {
 std::vector<std::pair<int, int>> skeleton_edges(const Model& model) {
   const int num_joints = model.num_joints();
   const int num_points = num_joints + static_cast<int>(model.sites.size());
+  const KinematicTree& tree = model.tree();
   std::vector<std::pair<int, int>> edges;
   for (int s = 0; s < model.num_segments(); ++s) {
-    int parent = -1;
-    std::vector<int> attached;
-    for (int j = 0; j < num_joints; ++j) {
-      if (model.joints[j].tail == s) parent = j;
-      else if (model.joints[j].head == s) attached.push_back(j);
-    }
+    const int parent = tree.parent_joint[s];
+    std::vector<int> attached = tree.child_joints[s];
     for (int k = 0; k < static_cast<int>(model.sites.size()); ++k)
       if (model.sites[k].segment == s) attached.push_back(num_joints + k);
     const int from = parent >= 0 ? parent : num_points + s;

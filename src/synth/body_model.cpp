@@ -266,7 +266,7 @@ Pose pose_model_from_joints(const Model& model, const std::map<std::string, Vec3
   pose.components.resize(model.num_segments());
   for (int s = 0; s < model.num_segments(); ++s) pose.components[s].R = R[s];
   pose.components[torso].mu = joint("pelvis") - R[torso] * pelvis->offset;
-  for (int k : model.topological_joint_order()) {
+  for (int k : model.tree().joint_order) {
     const Joint& j = model.joints[k];
     pose.components[j.tail].mu = pose.components[j.head].mu + R[j.head] * j.a_head - R[j.tail] * j.a_tail;
   }

@@ -1,5 +1,6 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate),
 // optionally moved on by motion prediction; every frame's quality measured.
+#include "fit/em_workspace.hpp"
 #include "track/recovery.hpp"
 
 #include <cmath>
@@ -129,6 +130,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
   detail::RecoveryMonitor& monitor = c.monitor;
   double objective_sum = 0, iteration_sum = 0, e_step_sum = 0;
   std::size_t fitted = 0;
+  EmWorkspace workspace(model);  // the M-steps' structures, built once for the whole run
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t index = first + k;
     FrameResult result;
@@ -149,7 +151,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
         pose = predict_pose(previous, pose, options.motion_prediction);
         result.predicted = true;
       }
-      result.report = fit(model, points, pose, options.em);
+      result.report = fit(model, points, pose, options.em, workspace);
       result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
       const double n = static_cast<double>(points.size());
       const bool bad = options.recovery.enabled &&
