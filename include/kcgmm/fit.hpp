@@ -143,8 +143,9 @@ ObjectiveTerms penalized_log_likelihood(const Model& model, const PointSet& poin
 std::vector<JointResidual> joint_residuals(const Model& model, const Pose& pose);
 
 // EM from `pose` (in: the start; out: the estimate). Throws OptionError for
-// invalid options and InputError for non-finite points; an empty point set
-// returns the start unchanged with a warning.
+// invalid options, for a model whose stored tree is not its joints' (Model::tree)
+// and, with the default M-step, for joints that are not a forest; InputError for
+// non-finite points; an empty point set returns the start unchanged with a warning.
 EmReport fit(const Model& model, const PointSet& points, Pose& pose, const EmOptions& options = {});
 
 }  // namespace kcgmm
