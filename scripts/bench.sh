@@ -34,7 +34,7 @@ done
 echo "== 4. carving: kcgmm carve on data/capture-sample, 2 cm voxels, 3 m x 3 m x 2.2 m"
 D=data/capture-sample
 if [ -d "$D" ]; then
-  "$K" carve --cameras "$D/cameras.json" --silhouettes "$D/silhouettes" --voxel 0.02 \
+  "$K" carve --cameras "$D/cameras.json" --silhouettes "$D/silhouettes" --voxel-size 0.02 \
     --bounds -1.5 3.6 0 1.5 6.6 2.2 --out "$OUT/carve" --quiet | sed 's/^/  /'
 else
   echo "  skipped: $D not found"

@@ -12,7 +12,7 @@ build=$(cd "${1:-$root/build}" && pwd)
 command -v blender > /dev/null || { echo "blender-import-check: no blender (bash scripts/install-deps.sh --blender)"; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$build/bin/kcgmm" synth hand --model body --motion random --frames 10 --voxel 0.03 --out "$work/body" -q
+"$build/bin/kcgmm" synth hand --model body --motion random --count 10 --voxel-size 0.03 --out "$work/body" -q
 "$build/bin/kcgmm" export --poses "$work/body/truth.jsonl" --to bvh --bone-names mixamo --fps 30 --out "$work/mixamo.bvh" -q
 "$build/bin/kcgmm" export --poses "$work/body/truth.jsonl" --to gltf --bone-names unity --fps 30 --out "$work/unity.glb" -q
 cp "$work/body/truth.jsonl" "$work/truth.jsonl"

@@ -90,7 +90,7 @@ for clip in $CLIPS; do
     rm -rf "$d"
     # shellcheck disable=SC2086
     "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-}
-    "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
+    "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel-size 0.02 --out "$d/frames" --quiet > "$d/carve.txt"
   fi
   [[ $PREPARE == 1 ]] && continue
   start=$(date +%s.%N)

@@ -116,7 +116,7 @@ if [ ! -d $seeds ]; then
   seeds=$B/seeds.new
   rm -rf $seeds
   mkdir -p $seeds
-  $K synth hand --out $seeds/hand --frames 2 --voxel 0.008 -q
+  $K synth hand --out $seeds/hand --count 2 --voxel-size 0.008 -q
   /usr/bin/python3 scripts/fuzz_seeds.py $seeds/hand/frames/000000.binvox data/capture-sample/cameras.json $seeds
   cp data/real-footage/*.toml $seeds/toml/
   mkdir -p $seeds/binvox $seeds/bvh $seeds/model $seeds/cameras $seeds/png $seeds/poses

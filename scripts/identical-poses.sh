@@ -32,7 +32,7 @@ if [[ ! -d $IN/hand/frames ]]; then
 fi
 if [[ ! -d $IN/cs/frames ]]; then
   "$K" carve --cameras data/capture-sample/cameras.json --silhouettes data/capture-sample/silhouettes \
-    --voxel 0.02 --out "$IN/cs/frames" >/dev/null
+    --voxel-size 0.02 --out "$IN/cs/frames" >/dev/null
 fi
 
 if [[ $MODE == --save ]]; then OUT=$REF/poses; else OUT=$(mktemp -d); trap 'rm -rf "$OUT"' EXIT; fi

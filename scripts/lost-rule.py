@@ -67,14 +67,14 @@ def prepare(clip, out):
         frames = os.path.join(d, "frames")
         if not os.path.isdir(frames):
             os.makedirs(d, exist_ok=True)
-            run([K, "carve", "--cameras", f"{cs}/cameras.json", "--silhouettes", f"{cs}/silhouettes", "--voxel", "0.02",
+            run([K, "carve", "--cameras", f"{cs}/cameras.json", "--silhouettes", f"{cs}/silhouettes", "--voxel-size", "0.02",
                  "--out", frames, "--quiet"])
         joints = json.load(open(f"{cs}/init_joints.json"))["joints"]
         return frames, f"{cs}/truth.jsonl", joints
     if not os.path.isfile(os.path.join(d, "carve.txt")):
         bvh, extra = CLIPS[clip]
         run([K, "synth", "body", "--motion", bvh, "--out", d, "--no-images", "-q", *extra])
-        carve = run([K, "carve", "--cameras", f"{d}/cameras.json", "--silhouettes", f"{d}/silhouettes", "--voxel", "0.02",
+        carve = run([K, "carve", "--cameras", f"{d}/cameras.json", "--silhouettes", f"{d}/silhouettes", "--voxel-size", "0.02",
                      "--out", f"{d}/frames", "--quiet"])
         open(os.path.join(d, "carve.txt"), "w").write(carve)
     init = json.load(open(os.path.join(d, "init.json")))

@@ -48,7 +48,7 @@ C=$OUT/capture-$FRAMES
 if [[ ! -s $C/init.json ]]; then
   rm -rf "$C"
   frames=()
-  [[ $FRAMES != 0 ]] && frames=(--frames "$FRAMES")
+  [[ $FRAMES != 0 ]] && frames=(--count "$FRAMES")
   "$K" synth body --motion $CLIP --out "$C" "${frames[@]}" -q
 fi
 common=(--force --cameras "$C/cameras.json" --images "$C/images" --background "$C/background" --init "$C/init.json" -q)

@@ -18,7 +18,7 @@ mkdir -p "$OUT"
 for clip in dataset-2_walk_normal_001 dataset-1_kick_normal_001; do
   W="$OUT/$clip"
   echo "== $clip ($FRAMES frames)"
-  "$K" synth body --motion data/mocap/bandai-namco/$clip.bvh --out "$W/rig" --frames $FRAMES -q
+  "$K" synth body --motion data/mocap/bandai-namco/$clip.bvh --out "$W/rig" --count $FRAMES -q
   echo "-- plate";  "$K" silhouettes --images "$W/rig/images" --background "$W/rig/background" --out "$W/plate" \
                       --truth "$W/rig/silhouettes" -q
   echo "-- median"; "$K" silhouettes --images "$W/rig/images" --background median --out "$W/median" \

@@ -43,7 +43,7 @@ bounds=()
 echo "== 1. silhouettes against the temporal median"
 "$K" silhouettes "${footage[@]}" --background median --out "$OUT/sil-median" -q
 echo "== 2. hull, track (init: $INIT)"
-"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-median" --voxel $VOXEL "${bounds[@]}" \
+"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-median" --voxel-size $VOXEL "${bounds[@]}" \
   --out "$OUT/frames-median" -q
 init=()
 if [[ $INIT == seed ]]; then
@@ -67,7 +67,7 @@ if [[ $SEEDED == 1 ]]; then
 echo "== 3. model-seeded GrabCut, hull, track"
 "$K" silhouettes "${footage[@]}" --seed-poses "$OUT/poses-median.jsonl" --prior "$OUT/sil-median" \
   --out "$OUT/sil-seeded" -q
-"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-seeded" --voxel $VOXEL "${bounds[@]}" \
+"$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-seeded" --voxel-size $VOXEL "${bounds[@]}" \
   --out "$OUT/frames-seeded" -q
 "$K" track --force --model body --frames "$OUT/frames-seeded" "${init[@]}" --out "$OUT/poses-seeded.jsonl" -q
 lost_frames "$OUT/poses-seeded.jsonl"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The pictures of the demo's report and of a body clip's report in docs/images/.
 #  1. Runs the headless-Chromium report test (CTest report_browser_test): it
-#     runs `kcgmm demo --frames 60`, opens the demo's report in Debian's
+#     runs `kcgmm demo --count 60`, opens the demo's report in Debian's
 #     chromium (--headless --no-sandbox --disable-gpu
 #     --disable-background-networking --disable-component-update --disable-sync
 #     --no-first-run, a fresh user-data-dir; driven by playwright-core) and
@@ -44,8 +44,8 @@ cd "$root"
 clip=$work/body
 rm -rf "$clip"
 "$k" synth body --motion data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh --out "$clip" \
-    --frames 10 --no-images -q
-"$k" carve --cameras "$clip/cameras.json" --silhouettes "$clip/silhouettes" --voxel 0.02 --min-views 4 \
+    --count 10 --no-images -q
+"$k" carve --cameras "$clip/cameras.json" --silhouettes "$clip/silhouettes" --voxel-size 0.02 --min-views 4 \
     --out "$clip/frames" --quiet
 "$k" track --force --model body --frames "$clip/frames" --init "$clip/init.json" --out "$clip/poses.jsonl" -q
 "$k" report --poses "$clip/poses.jsonl" --truth "$clip/truth.jsonl" --frames "$clip/frames" \

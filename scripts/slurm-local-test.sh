@@ -69,7 +69,7 @@ for clip in walk run kick cmu131 cmu01; do
   extra=()
   [[ $clip == cmu01 ]] && extra=(--first 1)  # CMU 01_01's frame 0 is the converter's T-pose
   [[ $clip == walk ]] || extra+=(--no-images)
-  [[ -f $d/truth.jsonl ]] || "$K" synth body --motion "${CLIP[$clip]}" --out "$d" --frames "$FRAMES" -q "${extra[@]}"
+  [[ -f $d/truth.jsonl ]] || "$K" synth body --motion "${CLIP[$clip]}" --out "$d" --count "$FRAMES" -q "${extra[@]}"
   echo "$clip,body,$d/cameras.json,$d/silhouettes,,,$d/init.json,$d/truth.jsonl" >> "$manifest"
 done
 d=$W/clips/walk

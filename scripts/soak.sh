@@ -23,7 +23,7 @@ peak_of() {
 
 echo "soak: $frames frames of the synthetic hand (random motion, 0.5 cm voxels) in $W"
 t0=$(date +%s)
-"$K" synth hand --out "$W/seq" --motion random --seed 5 --frames "$frames" -q
+"$K" synth hand --out "$W/seq" --motion random --seed 5 --count "$frames" -q
 echo "synth: $(( $(date +%s) - t0 )) s"
 t0=$(date +%s)
 /usr/bin/time -f %M -o "$W/track.time" \

@@ -45,3 +45,11 @@ if(KCGMM_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/hardening_cli_test.sh $<TARGET_FILE:kcgmm-cli>
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+
+# One flag vocabulary (docs/cli.md): the shared options, lower-case help, the old
+# spellings hidden, working and warning once (tests/cli/vocabulary_test.py).
+if(KCGMM_BUILD_TESTS)
+  add_test(NAME cli_vocabulary_test
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/cli/vocabulary_test.py $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -118,25 +118,25 @@ void add_batch(CLI::App& app) {
       "chunk, with --chunk) from I (0-based: one Slurm array task).\n"
       "--merge writes OUT/summary.csv and OUT/summary.html over all shards.\n"
       "Exit: 0 all done, 1 some sequence failed (with --merge: not all done), 2 bad manifest (nothing run).");
-  cmd->add_option("--manifest", a->manifest, "Manifest CSV (relative paths are relative to its folder)")->required();
-  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--manifest", a->manifest, "manifest CSV (relative paths are relative to its folder)")->required();
+  cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_option("--shard", a->shard, "I/N: this run takes sequences I, I+N, I+2N, ... (0-based)")->capture_default_str();
-  cmd->add_option("--jobs", a->options.jobs, "Sequences tracked side by side")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", a->options.threads, "Threads in all, split between the jobs (0: all)")
+  cmd->add_option("--jobs", a->options.jobs, "sequences tracked side by side")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", a->options.threads, "threads in all, split between the jobs (0: all)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--force", a->options.force,
-                "Track every sequence of this shard again from its first frame, finished ones too (their earlier "
+                "track every sequence of this shard again from its first frame, finished ones too (their earlier "
                 "outputs in OUT/<name>/ are removed first); without it a re-run skips and resumes");
   cmd->add_option("--chunk", a->options.chunk,
-                  "Split each voxel-frame sequence longer than this into overlapping chunks tracked on their own (each "
+                  "split each voxel-frame sequence longer than this into overlapping chunks tracked on their own (each "
                   "from the automatic initialisation; chunk 0 from the init) and stitched at the overlaps; the chunks "
                   "are what --shard and --jobs share out (0: whole sequences)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--overlap", a->options.overlap, "Frames that consecutive chunks share (below --chunk)")
+  cmd->add_option("--overlap", a->options.overlap, "frames that consecutive chunks share (below --chunk)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--merge", a->merge, "Only merge: write OUT/summary.csv and OUT/summary.html");
-  cmd->add_flag("--check", a->check, "Only check the manifest and list this shard's sequences (nothing is written)");
-  cmd->add_flag("--quiet,-q", a->quiet, "No progress lines on stderr");
+  cmd->add_flag("--merge", a->merge, "only merge: write OUT/summary.csv and OUT/summary.html");
+  cmd->add_flag("--check", a->check, "only check the manifest and list this shard's sequences (nothing is written)");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress lines on stderr");
   cmd->callback([a] { run(*a); });
 }
 

@@ -1,6 +1,7 @@
 // kcgmm bench: speed of EM on a plain Gaussian mixture (K elongated blobs, no
 // joints) — the table of issue 5, or one configuration with `kcgmm bench em`.
 #include "commands.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/benchmark.hpp>
 #include <kcgmm/error.hpp>
@@ -137,7 +138,7 @@ void add_bench(CLI::App& app) {
       "peak memory.");
   cmd->require_subcommand(0, 1);
   cmd->add_option("--threads", args->table_threads, "threads for the table")->capture_default_str();
-  cmd->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str();
+  kcgmm::cli::add_m_step_option(cmd, args->m_step);
   cmd->add_option("--seed", args->seed, "seed of the blobs")->capture_default_str();
   cmd->add_flag("--json", args->table_json, "print the table as a JSON array instead");
 
@@ -148,7 +149,7 @@ void add_bench(CLI::App& app) {
   em->add_option("--components", args->components, "K, number of blobs / components (1..1024)")->capture_default_str();
   em->add_option("--iterations", args->iterations, "EM iterations timed")->capture_default_str();
   em->add_option("--threads", args->threads, "threads for the E-step (0: all)")->capture_default_str();
-  em->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str();
+  kcgmm::cli::add_m_step_option(em, args->m_step);
   em->add_option("--seed", args->seed, "seed of the blobs")->capture_default_str();
   em->add_option("--save", args->save,
                  "also write DIR/points.npy (N x 3 float32) and DIR/start.json (start means, covariances, weights)");

@@ -1,6 +1,7 @@
 // kcgmm carve: visual hull of silhouette sequences, one binvox per frame.
 #include "camera_options.hpp"
 #include "commands.hpp"
+#include "vocabulary.hpp"
 #include "progress.hpp"
 
 #include <kcgmm/camera.hpp>
@@ -77,7 +78,8 @@ void add_carve(CLI::App& app) {
   kcgmm::cli::add_camera_options(cmd, args->cameras);
   cmd->add_option("--silhouettes", args->silhouettes, "silhouette folder: <camera name>/<frame>.png")->required();
   cmd->add_option("--out", args->out, "output folder for <frame>.binvox")->required();
-  cmd->add_option("--voxel", args->options.voxel_size, "voxel edge (m)")->capture_default_str();
+  kcgmm::cli::deprecated_alias(
+      cmd, "--voxel", cmd->add_option("--voxel-size", args->options.voxel_size, "voxel edge (m)")->capture_default_str());
   cmd->add_option("--bounds", args->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
   cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel (0: all; see docs)")->capture_default_str();

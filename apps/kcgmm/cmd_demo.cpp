@@ -5,6 +5,7 @@
 // plots, 3-D viewer with the truth and the voxels) and a rendered frame
 // (render.hpp) and prints their absolute paths.
 #include "commands.hpp"
+#include "vocabulary.hpp"
 #include "progress.hpp"
 
 #include <kcgmm/error.hpp>
@@ -140,16 +141,21 @@ void add_demo(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("demo", "The built-in demo: synthesise the paper's hand sequence (430 frames, 0.5 cm voxels),\n"
                                              "track it, evaluate it and print the errors beside the paper's figures (cm, degrees);\n"
                                              "write its HTML report (OUT/report-MSTEP.html) and a rendered frame (OUT/render-MSTEP/).");
-  cmd->add_option("--out", args->out, "Output directory (an earlier demo's poses there are refused unless --force)")->capture_default_str();
-  cmd->add_flag("--force", args->force, "Overwrite an earlier demo's results in --out");
-  cmd->add_option("--frames", args->frames, "Frames of the wave sequence")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str()->check(CLI::IsMember({"default", "paper"}));
-  cmd->add_option("--report-voxels", args->report_voxels,
-                  "Display cap of voxels per frame in the report (surface voxels; coarser above it; 0: no cap)")
-      ->capture_default_str();
-  cmd->add_option("--render-frame", args->render_frame, "Frame number of the rendered PNG (default: the frame a sixth into the sequence)");
-  cmd->add_flag("--no-report", args->no_report, "Write no HTML report and no rendered frame");
-  cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  cmd->add_option("--out", args->out, "output directory (an earlier demo's poses there are refused unless --force)")->capture_default_str();
+  cmd->add_flag("--force", args->force, "overwrite an earlier demo's results in --out");
+  deprecated_alias(cmd, "--frames",
+                   cmd->add_option("--count", args->frames, "frames of the wave sequence")
+                       ->capture_default_str()
+                       ->check(CLI::PositiveNumber));
+  add_m_step_option(cmd, args->m_step);
+  deprecated_alias(cmd, "--report-voxels",
+                   cmd->add_option("--max-voxels", args->report_voxels,
+                                   "display cap of voxels per frame in the report (surface voxels; coarser above it; "
+                                   "0: no cap)")
+                       ->capture_default_str());
+  cmd->add_option("--render-frame", args->render_frame, "frame number of the rendered PNG (default: the frame a sixth into the sequence)");
+  cmd->add_flag("--no-report", args->no_report, "write no HTML report and no rendered frame");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
   cmd->callback([args] { run_demo(*args); });
 }
 

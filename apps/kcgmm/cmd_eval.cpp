@@ -1,5 +1,6 @@
 // kcgmm eval: error of estimated poses against ground truth (paper, section 4).
 #include "commands.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/eval.hpp>
@@ -13,11 +14,12 @@
 namespace {
 
 struct EvalArgs {
-  std::string truth, poses, relative_to, out;
+  std::string truth, poses, relative_to = "auto", out;
   bool json = false;
-  long skip = 0, first = 0, last = 0;
+  long skip = 0, first = 0, count = 0, last = 0;
   double lost_threshold = kcgmm::EvalOptions{}.lost_threshold;
   CLI::Option* first_option = nullptr;
+  CLI::Option* count_option = nullptr;
   CLI::Option* last_option = nullptr;
 };
 
@@ -34,6 +36,10 @@ void run_eval(const EvalArgs& args) {
   options.lost_threshold = args.lost_threshold;
   options.skip = args.skip;
   if (args.first_option->count()) options.first_frame = args.first;
+  if (args.count_option->count()) {
+    if (args.count < 1) throw kcgmm::OptionError("--count must be at least 1, got " + std::to_string(args.count));
+    options.last_frame = args.first + args.count - 1;
+  }
   if (args.last_option->count()) options.last_frame = args.last;
   options.truth_name = args.truth;
   options.estimate_name = args.poses;
@@ -66,11 +72,16 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1), e.g. from kcgmm track")
       ->required();
   cmd->add_flag("--json", args->json, "print the report as JSON (metres, degrees) instead of the table");
-  cmd->add_option("--relative-to", args->relative_to,
-                  "also report the joint error relative to this joint (e.g. pelvis), subtracted per frame");
+  cmd->add_option("--relative-to", args->relative_to, kcgmm::cli::kRelativeToHelp)->capture_default_str();
   cmd->add_option("--skip", args->skip, "leave out the first N frames in common (e.g. the initialisation frame)");
-  args->first_option = cmd->add_option("--first", args->first, "first frame number to evaluate (inclusive)");
-  args->last_option = cmd->add_option("--last", args->last, "last frame number to evaluate (inclusive)");
+  args->first_option = cmd->add_option("--first", args->first, "first frame number to evaluate (default: the first)");
+  args->count_option = cmd->add_option("--count", args->count,
+                                       "evaluate the N frame numbers from --first (0 without it) on (default: all)");
+  // The range's end as a frame number: the old spelling, kept working.
+  args->last_option = cmd->add_option("--last", args->last)->group("")->each([cmd](const std::string&) {
+    kcgmm::cli::warn_deprecated(cmd, "--last", "--count N (frame numbers --first .. --first + N - 1)");
+  });
+  args->last_option->excludes(args->count_option);
   cmd->add_option("--lost-threshold", args->lost_threshold,
                   "a frame whose mean joint error exceeds this is lost (m)")
       ->capture_default_str();

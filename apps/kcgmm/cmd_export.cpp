@@ -1,6 +1,7 @@
 // kcgmm export: a poses file as BVH, CSV or glTF (docs/export.md).
 #include "commands.hpp"
 #include "read_options.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/export.hpp>
 
@@ -16,13 +17,13 @@ struct ExportArgs {
   ExportOptions options;
   std::string units = "m";
   std::string bone_names = "kcgmm", rest = "auto";
-  bool z_up = false;
+  std::string up = "y";
   bool quiet = false, force = false;
 };
 
 void run_export(const ExportArgs& a) {
   ExportOptions options = a.options;
-  options.y_up = !a.z_up;
+  options.y_up = a.up == "y";
   refuse_output_over_input(a.out, a.poses);
   std::error_code ec;
   if (!a.force && std::filesystem::is_regular_file(a.out, ec))
@@ -49,10 +50,10 @@ void add_export(CLI::App& app) {
       "        a body in a T-pose rest, facing +Z; --bone-names mixamo|unity names it for retargeting.\n"
       "  csv:  one row per frame: <point>_x,_y,_z (m) of every joint and site, <joint>_<angle> (degrees),\n"
       "        iterations and objective when present.\n"
-      "  gltf: the fitted ellipsoids (--sigmas x sqrt(Lambda)) and the skeleton as nodes, animated at --fps;\n"
+      "  gltf: the fitted ellipsoids (--sigma x sqrt(Lambda)) and the skeleton as nodes, animated at --fps;\n"
       "        an --out ending in .glb is binary glTF, otherwise .gltf with the buffer embedded.\n"
       "  trc:  OpenSim markers (every joint and site), Y-up OpenSim ground axes (X = the body's rest facing\n"
-      "        direction) unless --z-up, --units m or mm.\n"
+      "        direction) unless --up z, --units m or mm.\n"
       "  mot:  OpenSim joint angles (degrees; body model: hip_flexion_r, knee_angle_r, ... ISB-style Cardan\n"
       "        angles, see docs/export.md), with a time column.\n"
       "  angles-csv: the same angles as CSV (frame,time,...; empty cells where a frame has no pose).\n"
@@ -61,16 +62,16 @@ void add_export(CLI::App& app) {
       "trc, mot, c3d and angles-csv need the capture rate: the records' \"time\" (track/pipeline --fps, synth) or\n"
       "--fps. --lowpass HZ filters their trajectories/angles (zero-lag Butterworth, cutoff corrected for the\n"
       "two passes, gaps kept). Units: metres and degrees. See docs/export.md.");
-  cmd->add_option("--poses", args->poses, "Poses file (JSON lines)")->required();
-  cmd->add_option("--to", args->to, "Output format: bvh, csv, gltf, trc, mot, c3d or angles-csv")
+  cmd->add_option("--poses", args->poses, "poses file (JSON lines)")->required();
+  cmd->add_option("--to", args->to, "output format: bvh, csv, gltf, trc, mot, c3d or angles-csv")
       ->required()
       ->check(CLI::IsMember({"bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"}));
-  cmd->add_option("--out", args->out, "Output file (an existing file is refused unless --force)")->required();
-  cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
+  cmd->add_option("--out", args->out, "output file (an existing file is refused unless --force)")->required();
+  cmd->add_flag("--force", args->force, "overwrite an existing --out file");
   cmd->add_option("--model", args->model,
-                  "Built-in model name or model file (default: the poses file's \"model\" field)");
+                  "built-in model name or model file (default: the poses file's \"model\" field)");
   cmd->add_option("--fps", args->options.frame_rate,
-                  "Capture rate (Hz), overriding the records' \"time\" (0: from \"time\"; BVH/glTF/CSV then fall "
+                  "capture rate (Hz), overriding the records' \"time\" (0: from \"time\"; BVH/glTF/CSV then fall "
                   "back to 60)")
       ->capture_default_str();
   cmd->add_option("--units", args->units, "trc, c3d: length unit, m or mm")
@@ -81,9 +82,10 @@ void add_export(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--lowpass-order", args->options.lowpass_order, "order of the low-pass (per pass)")
       ->capture_default_str();
-  cmd->add_option("--sigmas", args->options.ellipsoid_sigmas,
-                  "glTF ellipsoid semi-axes in standard deviations of each segment (x sqrt(Lambda))")
-      ->capture_default_str();
+  deprecated_alias(cmd, "--sigmas",
+                   cmd->add_option("--sigma", args->options.ellipsoid_sigmas,
+                                   "glTF ellipsoid semi-axes in standard deviations of each segment (x sqrt(Lambda))")
+                       ->capture_default_str());
   cmd->add_option("--bone-names", args->bone_names,
                   "bvh, gltf: skeleton bone names: kcgmm (the model's joints), mixamo (mixamorig:Hips, "
                   "mixamorig:LeftArm, ...) or unity (HumanBodyBones: Hips, LeftUpperArm, ...); mixamo and unity "
@@ -95,8 +97,14 @@ void add_export(CLI::App& app) {
                   "tpose (arms horizontal, legs straight) or model (the model's rest pose)")
       ->check(CLI::IsMember({"auto", "tpose", "model"}))
       ->capture_default_str();
-  cmd->add_flag("--z-up", args->z_up, "BVH/glTF/TRC: keep kcgmm's Z-up axes instead of converting to Y-up");
-  cmd->add_flag("--quiet,-q", args->quiet, "No summary on stderr");
+  deprecated_flag(cmd, "--z-up",
+                  cmd->add_option("--up", args->up,
+                                  "BVH/glTF/TRC: the written file's up axis: y (the formats' usual axes) or z "
+                                  "(kcgmm's own axes)")
+                      ->check(CLI::IsMember({"y", "z"}))
+                      ->capture_default_str(),
+                  "z");
+  cmd->add_flag("--quiet,-q", args->quiet, "no summary on stderr");
   cmd->callback([args] { run_export(*args); });
 }
 

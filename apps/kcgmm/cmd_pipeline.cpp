@@ -6,6 +6,7 @@
 // `carve` and `track` one after the other.
 #include "camera_options.hpp"
 #include "commands.hpp"
+#include "vocabulary.hpp"
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
@@ -43,7 +44,7 @@ namespace fs = std::filesystem;
 struct PipelineArgs {
   CameraArgs cameras;
   std::string images, background, silhouettes, init, out, truth, stream, timing;
-  std::string model = "body", m_step = "default", relative_to = "pelvis", joint_convention = "init";
+  std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init";
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
@@ -305,19 +306,18 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")->required();
   cmd->add_flag("--force", a->force, "overwrite the results of an earlier run in --out");
   cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
-  cmd->add_option("--voxel", a->carve.voxel_size, "voxel edge (m)")->capture_default_str();
+  deprecated_alias(cmd, "--voxel", cmd->add_option("--voxel-size", a->carve.voxel_size, "voxel edge (m)")->capture_default_str());
   cmd->add_option("--bounds", a->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
-  cmd->add_option("--m-step", a->m_step, "M-step: 'default' or 'paper'")->capture_default_str();
+  add_m_step_option(cmd, a->m_step);
   add_prior_options(cmd, a->track);
   cmd->add_option("--max-iterations", a->track.em.max_iterations, "EM iterations per frame at most")
       ->capture_default_str();
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
-  cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
-      ->capture_default_str();
+  cmd->add_option("--relative-to", a->relative_to, kRelativeToHelp)->capture_default_str();
   cmd->add_option("--fps", a->track.frame_rate,
                   "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: the videos' frame rate, "
                   "none for PNG folders)")

@@ -145,8 +145,7 @@ void add_report(CLI::App& app) {
   cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
   cmd->add_option("--out", args->out, "the HTML file to write")->required();
   cmd->add_option("--title", args->options.title, "page title (default: from the poses file name)");
-  cmd->add_option("--relative-to", args->options.relative_to,
-                  "reference joint of the relative (HumanEva) error; 'auto': pelvis when present; '' for none")
+  cmd->add_option("--relative-to", args->options.relative_to, kcgmm::cli::kRelativeToHelp)
       ->capture_default_str();
   cmd->add_option("--skip", args->options.skip, "leave out the first N frames in common from the statistics");
   cmd->add_option("--lost-threshold", args->options.lost_threshold, "a frame whose mean joint error exceeds this is lost (m)")

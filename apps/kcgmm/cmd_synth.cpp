@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "progress.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/synth.hpp>
@@ -57,15 +58,19 @@ void add_synth_hand(CLI::App& synth) {
       "Motions: wave (fingers bend 0-90 degrees in a wave while the palm rotates +-40 degrees; fist twice),\n"
       "random (smooth random motion within each joint's range, from --seed), or a ManipNet hand BVH file\n"
       "(e.g. data/hand/manipnet/cup1_rightHand.bvh) retargeted onto the model.");
-  cmd->add_option("--out", args->out, "Output directory (created if needed)")->required();
-  cmd->add_option("--frames", args->options.frames,
-                  "Number of frames (default: 430 for wave and random; all frames of a BVH clip, else its first N)");
-  cmd->add_option("--voxel", args->options.voxel_size, "Voxel edge length in metres (the paper: 0.005)")
-      ->capture_default_str();
+  cmd->add_option("--out", args->out, "output directory (created if needed)")->required();
+  CLI::Option* count = cmd->add_option(
+      "--count", args->options.frames,
+      "number of frames (default: 430 for wave and random; all frames of a BVH clip, else its first N)");
+  deprecated_alias(cmd, "--frames", count);
+  CLI::Option* voxel_size = cmd->add_option("--voxel-size", args->options.voxel_size,
+                                            "voxel edge length in metres (the paper: 0.005)")
+                                ->capture_default_str();
+  deprecated_alias(cmd, "--voxel", voxel_size);
   cmd->add_option("--motion", args->options.motion, "wave, random, or the path of a .bvh file")->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Seed of the random motion")->capture_default_str();
-  cmd->add_option("--model", args->options.model, "Built-in model name or model file (YAML)")->capture_default_str();
-  cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
+  cmd->add_option("--seed", args->options.seed, "seed of the random motion")->capture_default_str();
+  cmd->add_option("--model", args->options.model, "built-in model name or model file (YAML)")->capture_default_str();
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");
   cmd->callback([args] { run_synth_hand(*args); });
 }
 

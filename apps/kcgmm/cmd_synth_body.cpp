@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "progress.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/body_synth.hpp>
 #include <kcgmm/error.hpp>
@@ -84,39 +85,42 @@ void add_synth_body(CLI::App& app) {
       "skeleton) or model (the body model's own cylinders posed from the clip's joints; truth = the model's).\n"
       "Frame numbers are output indices. CMU 01_01's frame 0 is the converter's T-pose: use --first 1.");
   cmd->add_option("--motion", args->options.motion, "BVH clip")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "Output directory (created if needed)")->required();
-  cmd->add_option("--cameras", args->options.rig.cameras, "Number of cameras, evenly around")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+  cmd->add_option("--out", args->out, "output directory (created if needed)")->required();
+  CLI::Option* camera_count = cmd->add_option("--camera-count", args->options.rig.cameras, "number of cameras, evenly around")
+                                  ->capture_default_str()
+                                  ->check(CLI::Range(1, 64));
+  deprecated_alias(cmd, "--cameras", camera_count);
   cmd->add_option("--body", args->body, "mesh (MakeHuman) or model (the body model's shapes)")
       ->capture_default_str()
       ->check(CLI::IsMember({"mesh", "model"}));
   cmd->add_option("--every", args->options.every,
-                  "Keep every N-th clip frame (default: clip rate / 60 Hz rounded, i.e. 2 for 120 Hz CMU, 1 for 30 Hz "
+                  "keep every N-th clip frame (default: clip rate / 60 Hz rounded, i.e. 2 for 120 Hz CMU, 1 for 30 Hz "
                   "Bandai)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--frames", args->options.frames, "Number of output frames (default: all)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--first", args->options.first, "First clip frame")->capture_default_str()->check(CLI::NonNegativeNumber);
+  CLI::Option* count =
+      cmd->add_option("--count", args->options.frames, "number of output frames (default: all)")->check(CLI::NonNegativeNumber);
+  deprecated_alias(cmd, "--frames", count);
+  cmd->add_option("--first", args->options.first, "first clip frame")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--makehuman", args->options.makehuman, "MakeHuman folder (base.obj, default.mhskel, default_weights.mhw)")
       ->capture_default_str();
-  cmd->add_option("--model", args->options.model, "Body model for --body model (built-in name or YAML file)")
+  cmd->add_option("--model", args->options.model, "body model for --body model (built-in name or YAML file)")
       ->capture_default_str();
   cmd->add_option("--calibration", args->calibration,
-                  "How segment twist is calibrated: auto (rest pose when it stands, else the clip's average), rest, average")
+                  "how segment twist is calibrated: auto (rest pose when it stands, else the clip's average), rest, average")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "rest", "average"}));
-  cmd->add_option("--clip-scale", args->options.retarget.clip_scale, "Metres per clip unit (default: guessed)");
+  cmd->add_option("--clip-scale", args->options.retarget.clip_scale, "metres per clip unit (default: guessed)");
   cmd->add_option("--distortion", args->distortion, "k1 k2 p1 p2 k3 for every camera (default: none)")->expected(5);
-  cmd->add_option("--noise", args->options.scene.image_noise, "Uniform noise on the colour frames (+- grey levels)")
+  cmd->add_option("--noise", args->options.scene.image_noise, "uniform noise on the colour frames (+- grey levels)")
       ->capture_default_str();
-  cmd->add_option("--threads", args->options.threads, "Threads over frames (default: all)")->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--no-images", args->no_images, "Silhouettes, cameras and truth only (no colour images)");
+  cmd->add_option("--threads", args->options.threads, "threads over frames (default: all)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--no-images", args->no_images, "silhouettes, cameras and truth only (no colour images)");
   cmd->add_flag("--video", args->video,
-                "Also encode each camera's colour images as OUT/video/<camera>.mp4 (H.264 yuv420p)");
+                "also encode each camera's colour images as OUT/video/<camera>.mp4 (H.264 yuv420p)");
   cmd->add_option("--video-crf", args->video_crf, "x264 constant rate factor of --video (0 lossless ... 51; 23 default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 51));
-  cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");
   cmd->callback([args] { run_synth_body(*args); });
 }
 

@@ -1,5 +1,6 @@
 // kcgmm track: fit the model to every frame of a sequence, streaming poses.
 #include "commands.hpp"
+#include "vocabulary.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
 #include "read_options.hpp"
@@ -87,37 +88,36 @@ void add_track(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand("track", "Track a sequence of frames: each frame's EM starts from the previous estimate.\n"
                                               "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
-  cmd->add_option("--model", args->model, "Built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
-  cmd->add_option("--frames", args->frames, "Directory of frame files (sorted by name) or a glob")->required();
+  cmd->add_option("--model", args->model, "built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
+  cmd->add_option("--frames", args->frames, "directory of frame files (sorted by name) or a glob")->required();
   cmd->add_option("--init", args->init, kInitHelp);
-  cmd->add_option("--out", args->out, "Output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
-  cmd->add_flag("--force", args->force, "Overwrite an existing --out file");
+  cmd->add_option("--out", args->out, "output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
+  cmd->add_flag("--force", args->force, "overwrite an existing --out file");
   add_stream_option(cmd, args->stream);
   cmd->add_flag("--resume", args->resume,
-                "Continue an interrupted run in --out: checks that its records are of this model, options and frames "
+                "continue an interrupted run in --out: checks that its records are of this model, options and frames "
                 "(the last one is tracked again), cuts a torn last line, then appends the frames after it");
-  cmd->add_option("--m-step", args->m_step, "M-step: 'default' (Levenberg-Marquardt on SO(3)) or 'paper' (eq. 16 + gradient ascent)")
-      ->capture_default_str()->check(CLI::IsMember({"default", "paper", "gauss-newton"}));
+  add_m_step_option(cmd, args->m_step);
   add_prior_options(cmd, args->options);
   cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
-  cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "Multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
-  cmd->add_option("--threads", args->options.em.threads, "Threads for the E-step (0: all)")->capture_default_str();
-  cmd->add_option("--first", args->options.first_frame, "Index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--count", args->options.max_frames, "Number of frames to track (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--max-points", args->read.max_points, "Subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
+  cmd->add_option("--threads", args->options.em.threads, "threads for the E-step (0: all)")->capture_default_str();
+  cmd->add_option("--first", args->options.first_frame, "index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count", args->options.max_frames, "number of frames to track (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-points", args->read.max_points, "subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str()->check(CLI::NonNegativeNumber);
   add_max_memory_option(cmd, args->max_memory_mb);
-  cmd->add_option("--voxel-size", args->read.voxel_size, "Voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
-  cmd->add_option("--origin", args->origin, "Origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
-  cmd->add_option("--vdb-grid", args->read.vdb_grid, "Name of the grid to read from .vdb frames (default: the first float/bool grid)");
+  cmd->add_option("--voxel-size", args->read.voxel_size, "voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
+  cmd->add_option("--origin", args->origin, "origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
+  cmd->add_option("--vdb-grid", args->read.vdb_grid, "name of the grid to read from .vdb frames (default: the first float/bool grid)");
   cmd->add_option("--fps", args->options.frame_rate,
-                  "Capture rate (Hz): each record gets \"time\" = frame index / fps (0: unknown, no time; the "
+                  "capture rate (Hz): each record gets \"time\" = frame index / fps (0: unknown, no time; the "
                   "TRC/MOT/C3D exports then need their own --fps)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, args->options.recovery);
-  cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }
 

@@ -12,7 +12,10 @@ int main(int argc, char** argv) {
   CLI::App app{"kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
                "Units: metres and degrees throughout."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "kcgmm 0.1.0");
+  // Help in one voice (docs/cli.md): every description starts in lower case;
+  // the subcommands inherit this flag.
+  app.set_help_flag("-h,--help", "print this help message and exit");
+  app.set_version_flag("--version", "kcgmm 0.1.0", "display the program's version and exit");
   for (auto& [name, add] : kcgmm::cli::registry()) add(app);
   try {
     app.parse(argc, argv);

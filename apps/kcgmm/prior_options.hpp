@@ -44,10 +44,10 @@ inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
 inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
   EmOptions& em = track.em;
   cmd->add_option("--tolerance", em.tolerance,
-                  "Converged when one EM step changes the penalised log-likelihood by less than this times its value")
+                  "converged when one EM step changes the penalised log-likelihood by less than this times its value")
       ->capture_default_str();
   cmd->add_option("--parameter-tolerance", em.parameter_tolerance,
-                  "Also converged when one EM step moves every segment (centre and axis ends) by less than this many "
+                  "also converged when one EM step moves every segment (centre and axis ends) by less than this many "
                   "voxels (0: off)")
       ->capture_default_str();
   cmd->add_option_function<std::string>(
@@ -56,45 +56,45 @@ inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
                      "does not fall) or 'none' (plain EM); default M-step only (default: ") +
              to_string(em.acceleration) + ")");
   cmd->add_option("--joint-limit-sigma", em.joint_limit_sigma,
-                  "Soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
+                  "soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
                   "tail outside a range (0: off; default M-step only)")
       ->capture_default_str();
   cmd->add_option("--temporal-sigma", em.temporal_sigma,
-                  "Temporal prior: std. dev. (m) of each segment centre's move from the previous frame's estimate "
+                  "temporal prior: std. dev. (m) of each segment centre's move from the previous frame's estimate "
                   "(0: off; default M-step only)")
       ->capture_default_str();
   const std::string outlier_default =
       em.outlier_weight == 0 ? "0" : (em.estimate_outlier_weight ? "auto:" : "") + std::to_string(em.outlier_weight);
   cmd->add_option_function<std::string>(
          "--outlier-weight", [&em](const std::string& v) { parse_outlier_weight(v, em); },
-         "Outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
+         "outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
          "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
          "(default: " + outlier_default + ")");
   cmd->add_option("--motion-prediction", track.motion_prediction,
-                  "Warm start moved on by this times each segment's motion between the last two frames "
+                  "warm start moved on by this times each segment's motion between the last two frames "
                   "(1: constant velocity, 0: off, the paper's start)")
       ->capture_default_str();
   cmd->add_option("--lost-min-explained", track.lost_rule.min_explained,
-                  "Lost rule: a frame is lost when fewer than this share of its points lie within 3 sigma "
+                  "lost rule: a frame is lost when fewer than this share of its points lie within 3 sigma "
                   "(Mahalanobis) of some segment")
       ->capture_default_str();
   cmd->add_option("--lost-max-limit", track.lost_rule.max_limit_displacement,
-                  "Lost rule: ... or when a joint is bent so far beyond its range of motion that its segment's "
+                  "lost rule: ... or when a joint is bent so far beyond its range of motion that its segment's "
                   "end moves more than this (m; 0: not judged)")
       ->capture_default_str();
   cmd->add_option("--lost-min-support", track.lost_rule.min_support,
-                  "Lost rule: ... or when a segment holds fewer than this share of the points its volume predicts")
+                  "lost rule: ... or when a segment holds fewer than this share of the points its volume predicts")
       ->capture_default_str();
 }
 
 // --recovery and its trigger, shared by track and pipeline.
 inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
   cmd->add_flag("--recovery", recovery.enabled,
-                "When a frame goes bad (objective per point drops), and on the first frame, refit from the last good "
+                "when a frame goes bad (objective per point drops), and on the first frame, refit from the last good "
                 "pose turned 180 deg and with the limbs swapped; keep the best over the next frames (marked "
                 "\"recovered\")");
   cmd->add_flag("--recovery-on-lost,!--no-recovery-on-lost", recovery.on_lost,
-                "With --recovery: also search where the lost rule starts flagging frames (default: off; measured "
+                "with --recovery: also search where the lost rule starts flagging frames (default: off; measured "
                 "worse on well-tracked clips, README)");
 }
 

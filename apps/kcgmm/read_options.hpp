@@ -16,7 +16,7 @@ namespace kcgmm::cli {
 
 inline void add_max_memory_option(CLI::App* cmd, double& megabytes) {
   cmd->add_option("--max-memory", megabytes,
-                  "Memory budget (MiB) for reading one frame: grids, slabs and points are checked against it before "
+                  "memory budget (MiB) for reading one frame: grids, slabs and points are checked against it before "
                   "they are allocated (default " + std::to_string(GridLimits{}.max_bytes >> 20) + ")")
       ->check(CLI::PositiveNumber);
 }

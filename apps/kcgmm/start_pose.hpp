@@ -14,14 +14,14 @@
 namespace kcgmm::cli {
 
 inline constexpr const char* kInitHelp =
-    "Start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only "
+    "start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only "
     "\"joints\" (the model is placed on them); 'auto' or left out: found from the voxels (human body models; "
     "docs/auto-init.md)";
 inline constexpr const char* kNoCalibrateHelp =
-    "Keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
+    "keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
 
 inline constexpr const char* kJointConventionHelp =
-    "Convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved by its offset "
+    "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved by its offset "
     "from the init's joint of that name, measured in its segment's frame on the first frame fitted from the init and "
     "printed (offsets longer than 0.6 of the segment are refused); 'init-pose': the same offsets measured on the init "
     "pose itself; 'model': the model's own joints. Without --init, always the model's";

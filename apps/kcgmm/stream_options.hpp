@@ -15,7 +15,7 @@ namespace kcgmm::cli {
 
 inline void add_stream_option(CLI::App* cmd, std::string& url) {
   cmd->add_option("--stream", url,
-                  "Also send each frame's pose record (its poses.jsonl line) as one UDP datagram to udp://HOST:PORT as "
+                  "also send each frame's pose record (its poses.jsonl line) as one UDP datagram to udp://HOST:PORT as "
                   "soon as it is written (README, Streaming; scripts/receive-poses.py)");
 }
 

@@ -117,7 +117,7 @@
 //
 // Frames: --first F is the first clip frame, --every N keeps every N-th frame
 // (0: round(rate/60 Hz), HumanEva's rate: 2 for the 120 Hz CMU clips, 1 for the
-// 30 Hz Bandai clips), --frames M the number of output frames (0: all).
+// 30 Hz Bandai clips), --count M the number of output frames (0: all).
 #pragma once
 
 #include <kcgmm/bvh.hpp>

@@ -78,7 +78,7 @@ struct EvalOptions {
   // joint error (e.g. "pelvis"; table 1's torso point). Empty: absolute only.
   // When set, the joint must be present on both sides of every evaluated frame.
   // The reference joint itself (error identically 0) is left out of the
-  // relative statistics.
+  // relative statistics. "auto": auto_reference_joint(truth, estimate).
   std::string relative_to;
   // A frame whose mean joint error exceeds this (m) is lost (absolute error).
   double lost_threshold = 0.15;
@@ -156,6 +156,11 @@ struct EvalReport {
   };
   std::optional<FlagAgreement> lost_flags;
 };
+
+// The reference joint EvalOptions::relative_to "auto" stands for: "pelvis" when
+// every record of both sides has that joint (the human body models), else ""
+// (none; e.g. the hand).
+std::string auto_reference_joint(const std::vector<PoseRecord>& truth, const std::vector<PoseRecord>& estimate);
 
 // Throws OptionError for invalid options and InputError (naming truth_name or
 // estimate_name) when: a frame number appears twice on one side; no frame is in

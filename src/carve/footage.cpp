@@ -187,7 +187,7 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
       if (f.frames < longest->frames)
         throw InputError(f.path, "camera " + f.camera + " has " + described(f) + " but camera " + longest->camera +
                                      " has " + described(*longest) +
-                                     " (synchronise with --frame-offset, or use the first N frames with --frames N)");
+                                     " (synchronise with --frame-offset, or use the first N frames with --count N)");
   }
   return out;
 }

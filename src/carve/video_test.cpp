@@ -140,7 +140,7 @@ TEST(Footage, VideosWithCameraMapOffsetsAndFrameCounts) {
   EXPECT_LT(mean_abs_difference(third, pattern(96, 64, 5)), mean_abs_difference(third, pattern(96, 64, 3)));
   EXPECT_NE(input_error([&] { reader.read(1); }).find("read in order"), std::string::npos);
 
-  // --frames N: the first N of each, every camera must have them.
+  // --count N: the first N of each, every camera must have them.
   FootageOptions first;
   first.frames = 8;
   EXPECT_EQ(find_footage(root, {"cam01", "cam02"}, first)[0].frames, 8);

@@ -4,6 +4,7 @@
 #include <kcgmm/eval.hpp>
 #include <kcgmm/rotation.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -72,6 +73,13 @@ Mat3 checked_rotation(const Mat3& R, const std::string& side, long frame, const 
 
 }  // namespace
 
+std::string auto_reference_joint(const std::vector<PoseRecord>& truth, const std::vector<PoseRecord>& estimate) {
+  const auto every_record_has_pelvis = [](const std::vector<PoseRecord>& records) {
+    return std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.joints.count("pelvis") > 0; });
+  };
+  return !truth.empty() && every_record_has_pelvis(truth) && every_record_has_pelvis(estimate) ? "pelvis" : "";
+}
+
 void EvalOptions::validate() const {
   if (!(std::isfinite(lost_threshold) && lost_threshold > 0))
     throw OptionError("EvalOptions.lost_threshold must be a positive number of metres, got " +
@@ -89,7 +97,9 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
   const std::string& estimate_name = options.estimate_name;
 
   EvalReport report;
-  report.relative_to = options.relative_to;
+  const std::string reference =
+      options.relative_to == "auto" ? auto_reference_joint(truth, estimate) : options.relative_to;
+  report.relative_to = reference;
   report.lost_threshold = options.lost_threshold;
   FrameMatch& frames = report.frames;
 
@@ -155,17 +165,17 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
     }
     report.per_frame_joint_error.push_back(frame_sum / static_cast<double>(pairs.size()));
 
-    if (!options.relative_to.empty()) {
-      const auto t_ref = t.joints.find(options.relative_to);
-      const auto e_ref = e.joints.find(options.relative_to);
+    if (!reference.empty()) {
+      const auto t_ref = t.joints.find(reference);
+      const auto e_ref = e.joints.find(reference);
       if (t_ref == t.joints.end() || e_ref == e.joints.end())
         throw InputError(t_ref == t.joints.end() ? truth_name : estimate_name,
-                         "frame " + std::to_string(frame) + " has no joint \"" + options.relative_to +
+                         "frame " + std::to_string(frame) + " has no joint \"" + reference +
                              "\" (the reference joint for the relative error)");
-      require_finite(t_ref->second, truth_name, frame, "joint", options.relative_to);
-      require_finite(e_ref->second, estimate_name, frame, "joint", options.relative_to);
+      require_finite(t_ref->second, truth_name, frame, "joint", reference);
+      require_finite(e_ref->second, estimate_name, frame, "joint", reference);
       for (std::size_t j = 0; j < pairs.size(); ++j) {
-        if (*names[j] == options.relative_to) continue;
+        if (*names[j] == reference) continue;
         relative_errors.push_back(
             ((*pairs[j].first - t_ref->second) - (*pairs[j].second - e_ref->second)).norm());
       }
@@ -201,7 +211,7 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
   for (const std::string& name : estimate_joint_names)
     if (!per_joint.count(name)) report.estimate_only_joints.push_back(name);
 
-  if (!options.relative_to.empty()) report.relative_joint_error = summarize(std::move(relative_errors));
+  if (!reference.empty()) report.relative_joint_error = summarize(std::move(relative_errors));
 
   if (!center_errors.empty()) {
     report.center_error = summarize(std::move(center_errors));

@@ -16,7 +16,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # Three body sequences carved from silhouettes and one hand sequence of voxel
 # frames (synthesised here): shard 0 gets part0 and hand.
-"$K" synth hand --out "$T/hand" --frames 6 -q
+"$K" synth hand --out "$T/hand" --count 6 -q
 {
   echo "name,model,cameras,silhouettes,frames,init,truth,first,count"
   for k in 0 1 2; do echo "part$k,body,$S/cameras.json,$S/silhouettes,,$S/init_joints.json,$S/truth.jsonl,0,$((4 + k))"; done

@@ -20,7 +20,7 @@ must_fail() {
 py() { /usr/bin/python3 - "$@"; }
 
 S=$T/seq
-"$K" synth hand --out "$S" --frames 6 -q
+"$K" synth hand --out "$S" --count 6 -q
 TRACK=(track --frames "$S/frames" --init "$S/init.json" -q)  # --model hand is the default
 
 # --- success with nothing done
@@ -133,9 +133,9 @@ must_fail "binvox empty 1x46340x46340" "000000.binvox.*(over the memory budget|n
 [[ ! -s "$T/bombflat.jsonl" ]] || fail "a refused run left poses behind"
 
 # --- insane numbers that feed geometry
-must_fail "synth hand --voxel 10" "too coarse|voxel" "$K" synth hand --out "$T/coarse" --frames 2 --voxel 10 -q
+must_fail "synth hand --voxel-size 10" "too coarse|voxel" "$K" synth hand --out "$T/coarse" --count 2 --voxel-size 10 -q
 C=data/capture-sample
-must_fail "carve --voxel 1e300" "voxel_size" "$K" carve --cameras $C/cameras.json --silhouettes $C/silhouettes --voxel 1e300 --out "$T/carve"
+must_fail "carve --voxel-size 1e300" "voxel_size" "$K" carve --cameras $C/cameras.json --silhouettes $C/silhouettes --voxel-size 1e300 --out "$T/carve"
 py $C/cameras.json "$T/cams-fx.json" "$T/cams-dist.json" "$T/cams-inf.json" <<'PY'
 import json, sys
 c = json.load(open(sys.argv[1]))
@@ -146,12 +146,12 @@ c = json.load(open(sys.argv[1]))
 c["cameras"][2]["K"][1][1] = 1e-300; json.dump(c, open(sys.argv[2].replace("fx", "fy-tiny"), "w"))
 open(sys.argv[4], "w").write(open(sys.argv[1]).read().replace("489.7596580444023", "1e999", 1))
 PY
-must_fail "camera fx 1e300" "cams-fx.json.*fx and fy" "$K" carve --cameras "$T/cams-fx.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
-must_fail "camera fy 1e-300" "cams-fy-tiny.json.*fx and fy" "$K" carve --cameras "$T/cams-fy-tiny.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
-must_fail "camera distortion 1e300" "cams-dist.json.*dist" "$K" carve --cameras "$T/cams-dist.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
-must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-inf.json" --silhouettes $C/silhouettes --voxel 0.05 --out "$T/carve"
+must_fail "camera fx 1e300" "cams-fx.json.*fx and fy" "$K" carve --cameras "$T/cams-fx.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
+must_fail "camera fy 1e-300" "cams-fy-tiny.json.*fx and fy" "$K" carve --cameras "$T/cams-fy-tiny.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
+must_fail "camera distortion 1e300" "cams-dist.json.*dist" "$K" carve --cameras "$T/cams-dist.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
+must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-inf.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
 BVH=data/mocap/bandai-namco/dataset-2_run_normal_001.bvh
-must_fail "synth body --clip-scale 1e300" "clip_scale must be between.*got 1e\+300$" "$K" synth body --motion $BVH --out "$T/clip" --frames 2 --clip-scale 1e300
+must_fail "synth body --clip-scale 1e300" "clip_scale must be between.*got 1e\+300$" "$K" synth body --motion $BVH --out "$T/clip" --count 2 --clip-scale 1e300
 py $BVH "$T/huge.bvh" <<'PY'
 import sys
 lines = open(sys.argv[1]).read().split("\n")
@@ -161,7 +161,7 @@ values[1] = "1e300"
 lines[first] = " ".join(values)
 open(sys.argv[2], "w").write("\n".join(lines))
 PY
-must_fail "BVH value 1e300" "huge.bvh:[0-9]+: frame 0, value 2: '1e300' is out of range" "$K" synth body --motion "$T/huge.bvh" --out "$T/huge" --frames 2
+must_fail "BVH value 1e300" "huge.bvh:[0-9]+: frame 0, value 2: '1e300' is out of range" "$K" synth body --motion "$T/huge.bvh" --out "$T/huge" --count 2
 sed 's/radius: 0\.[0-9]*/radius: 1e300/' models/hand.yaml > "$T/huge-radius.yaml"
 must_fail "model radius 1e300" "huge-radius.yaml:[0-9]+: .*radius.*out of range" "$K" "${TRACK[@]}" --model "$T/huge-radius.yaml" --out "$T/r.jsonl"
 py "$T/deep.yaml" <<'PY'

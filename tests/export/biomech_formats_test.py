@@ -6,7 +6,7 @@ the specs (not kcgmm's code):
     parameter section at the block the header names (its 4-byte header, every
     group and parameter walked by its offsets), POINT USED/FRAMES/LABELS/UNITS/
     RATE/SCALE/DATA_START, the float data at DATA_START, a gap's residual -1;
-    the points equal the TRC's (--z-up, same units) to float precision.
+    the points equal the TRC's (--up z, same units) to float precision.
   * low-pass: kcgmm's --lowpass equals scipy.signal.filtfilt(b, a, x) with
     (b, a) = scipy.signal.butter(order, Wn) at the two-pass-corrected cutoff,
     run separately on the runs between gaps (padlen = min(3 (order + 1), n - 1));
@@ -151,8 +151,8 @@ def main():
         return path
 
     # ---- low-pass against scipy -------------------------------------------
-    names, times, raw = read_trc(export("trc", "raw.trc", "--z-up"))
-    _, _, filtered = read_trc(export("trc", "low.trc", "--z-up", "--lowpass", str(cutoff)))
+    names, times, raw = read_trc(export("trc", "raw.trc", "--up", "z"))
+    _, _, filtered = read_trc(export("trc", "low.trc", "--up", "z", "--lowpass", str(cutoff)))
     check(np.allclose(times, np.arange(90) / rate, atol=1e-12), "TRC Time column is frame / 30 Hz from \"time\"")
     check(np.all(np.isnan(raw[40])) and np.all(np.isnan(filtered[40])), "the empty frame 40 stays a gap")
     # The cutoff corrected for two passes: tan(w_c/2) = tan(pi fc/fs) / (sqrt(2)-1)^(1/(2N)).
@@ -176,7 +176,7 @@ def main():
     with open(poses, "w") as f:
         for r in records:
             f.write(json.dumps(r) + "\n")
-    _, _, base = read_trc(export("trc", "base_low.trc", "--z-up", "--lowpass", str(cutoff)))
+    _, _, base = read_trc(export("trc", "base_low.trc", "--up", "z", "--lowpass", str(cutoff)))
     middle = slice(57, 74)
     wave = filtered[middle, 0, 0] - base[middle, 0, 0]
     t = times[middle]
@@ -186,7 +186,7 @@ def main():
     check(abs(gain - 1 / math.sqrt(2)) < 0.01, "two-pass gain at the cutoff is -3 dB (got %.4f)" % gain)
 
     # ---- C3D read from the spec --------------------------------------------
-    _, _, trc_mm = read_trc(export("trc", "mm.trc", "--z-up", "--units", "mm"))
+    _, _, trc_mm = read_trc(export("trc", "mm.trc", "--up", "z", "--units", "mm"))
     header, section, p, words = read_c3d(export("c3d", "walk.c3d", "--units", "mm"))
     M = len(names)
     check(header["parameter_block"] == 2, "header byte 0: parameters start in block 2")

@@ -19,7 +19,7 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 CLIP=data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh
 
-"$K" synth body --motion $CLIP --out "$T/walk" --frames 6 -q
+"$K" synth body --motion $CLIP --out "$T/walk" --count 6 -q
 W=$T/walk
 common=(--cameras "$W/cameras.json" --images "$W/images" --background "$W/background" --max-iterations 15 -q)
 

@@ -21,7 +21,7 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 CLIP=data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh
 
-"$K" synth body --motion $CLIP --out "$T/walk" --frames 10 --video --video-crf 18 -q
+"$K" synth body --motion $CLIP --out "$T/walk" --count 10 --video --video-crf 18 -q
 for c in $(ls "$T/walk/images"); do [[ -s "$T/walk/video/$c.mp4" ]] || fail "no video for camera $c"; done
 common=(--cameras "$T/walk/cameras.json" --background "$T/walk/background" --init "$T/walk/init.json"
         --truth "$T/walk/truth.jsonl" -q)
@@ -59,16 +59,16 @@ grep -q "$T/bad1/C3.mp4" "$T/err1.txt" && grep -q "camera C3" "$T/err1.txt" || f
 [[ ! -e "$T/out1" ]] || fail "left an output folder behind after an undecodable video"
 
 # A camera with fewer frames than the others.
-"$K" synth body --motion $CLIP --out "$T/short" --frames 8 --video -q --cameras 4
+"$K" synth body --motion $CLIP --out "$T/short" --count 8 --video -q --camera-count 4
 mkdir -p "$T/bad2"
 cp "$T/walk/video/"*.mp4 "$T/bad2/"
 cp "$T/short/video/C2.mp4" "$T/bad2/C2.mp4"
 if "$K" pipeline "${common[@]}" --images "$T/bad2" --out "$T/out2" 2> "$T/err2.txt"; then fail "accepted a short video"; fi
 grep -q "$T/bad2/C2.mp4: camera C2 has 8 frames but camera C1 has 10" "$T/err2.txt" || fail "short video: $(cat "$T/err2.txt")"
 [[ ! -e "$T/out2" ]] || fail "left an output folder behind after a short video"
-# ... which --frames 8 accepts (the first 8 of every camera).
-"$K" silhouettes --images "$T/bad2" --background "$T/walk/background" --out "$T/sil8" --frames 8 -q > /dev/null
-[[ $(ls "$T/sil8/C1" | wc -l) == 8 ]] || fail "--frames 8 did not give 8 masks"
+# ... which --count 8 accepts (the first 8 of every camera).
+"$K" silhouettes --images "$T/bad2" --background "$T/walk/background" --out "$T/sil8" --count 8 -q > /dev/null
+[[ $(ls "$T/sil8/C1" | wc -l) == 8 ]] || fail "--count 8 did not give 8 masks"
 
 # The model over the camera frames, and the IoU with the silhouettes.
 "$K" render --poses "$T/video/poses.jsonl" --cameras "$T/walk/cameras.json" --images "$T/walk/video" \

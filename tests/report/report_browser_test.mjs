@@ -302,7 +302,7 @@ async function testDemo() {
   const work = resolve(args.work, 'demo');
   const shots = resolve(args.screenshots);
   const frames = Number(args['demo-frames'] || 60);
-  const stdout = execFileSync(args.kcgmm, ['demo', '--force', '--frames', String(frames), '--out', work, '-q'], { encoding: 'utf8' });
+  const stdout = execFileSync(args.kcgmm, ['demo', '--force', '--count', String(frames), '--out', work, '-q'], { encoding: 'utf8' });
   process.stdout.write(stdout);
   const reportLine = stdout.match(/^Report: (.*)$/m), renderLine = stdout.match(/^Rendered frame (\d+): (.*)$/m);
   check('demo prints the absolute path of its report', !!reportLine && reportLine[1].startsWith('/') && reportLine[1].endsWith('.html'),
@@ -364,8 +364,8 @@ async function testCameras() {
   const work = resolve(args.work, 'cameras');
   rmSync(work, { recursive: true, force: true });
   const run = (...a) => execFileSync(args.kcgmm, a, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] });
-  run('synth', 'body', '--motion', 'data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh', '--out', work, '--frames', '4', '-q');
-  run('carve', '--cameras', `${work}/cameras.json`, '--silhouettes', `${work}/silhouettes`, '--voxel', '0.02', '--min-views', '4',
+  run('synth', 'body', '--motion', 'data/mocap/bandai-namco/dataset-2_walk_normal_001.bvh', '--out', work, '--count', '4', '-q');
+  run('carve', '--cameras', `${work}/cameras.json`, '--silhouettes', `${work}/silhouettes`, '--voxel-size', '0.02', '--min-views', '4',
     '--out', `${work}/frames`, '--quiet');
   run('track', '--force', '--model', 'body', '--frames', `${work}/frames`, '--init', `${work}/init.json`, '--out', `${work}/poses.jsonl`, '-q');
   const report = `${work}/report.html`;
