@@ -6,6 +6,7 @@
 // (render.hpp) and prints their absolute paths.
 #include "commands.hpp"
 #include "vocabulary.hpp"
+#include "prior_options.hpp"
 #include "progress.hpp"
 
 #include <kcgmm/error.hpp>
@@ -31,6 +32,7 @@ struct DemoArgs {
   std::string out = "demo-out";
   int frames = 430;
   std::string m_step = "default";
+  TrackOptions options;
   std::size_t report_voxels = 4000;  // display cap of the report's voxels per frame
   long render_frame = -1;            // -1: the frame at a sixth of the sequence
   bool no_report = false;
@@ -45,6 +47,9 @@ struct PaperFigure {
 
 void run_demo(const DemoArgs& a) {
   namespace fs = std::filesystem;
+  TrackOptions options = a.options;
+  options.em.m_step = parse_m_step(a.m_step);
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);  // before anything is written
   const fs::path out(a.out);
   std::error_code ec;
   if (!a.force && fs::exists(out / ("poses-" + a.m_step + ".jsonl"), ec))
@@ -66,8 +71,6 @@ void run_demo(const DemoArgs& a) {
   synth_progress.summary(line);
 
   const Model model = resolve_model("hand");
-  TrackOptions options;
-  options.em.m_step = parse_m_step(a.m_step);
   const auto frames = open_frames((sequence / "frames").string());
   const Pose start = pose_from_record(model, read_pose_file((sequence / "init.json").string()));
   const fs::path poses_path = out / ("poses-" + a.m_step + ".jsonl");
@@ -147,7 +150,7 @@ void add_demo(CLI::App& app) {
                    cmd->add_option("--count", args->frames, "frames of the wave sequence")
                        ->capture_default_str()
                        ->check(CLI::PositiveNumber));
-  add_m_step_option(cmd, args->m_step);
+  add_em_options(cmd, args->options, args->m_step);
   deprecated_alias(cmd, "--report-voxels",
                    cmd->add_option("--max-voxels", args->report_voxels,
                                    "display cap of voxels per frame in the report (surface voxels; coarser above it; "

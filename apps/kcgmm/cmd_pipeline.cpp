@@ -108,7 +108,9 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
   TrackSummary summary;
   {
     const Model& model = start.model;
-    const auto frames = open_frames(frames_dir);
+    FrameReadOptions read;
+    read.max_points = a.live.max_points;
+    const auto frames = open_frames(frames_dir, read);
     if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
     TrackOptions track = a.track;
     track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
@@ -311,10 +313,12 @@ void add_pipeline(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
-  add_m_step_option(cmd, a->m_step);
-  add_prior_options(cmd, a->track);
-  cmd->add_option("--max-iterations", a->track.em.max_iterations, "EM iterations per frame at most")
-      ->capture_default_str();
+  add_em_options(cmd, a->track, a->m_step);
+  cmd->add_option("--max-points", a->live.max_points,
+                  "subsample each carved frame to at most this many points before tracking (0: all; see "
+                  "docs/input-formats.md)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
   cmd->add_option("--relative-to", a->relative_to, kRelativeToHelp)->capture_default_str();

@@ -97,10 +97,7 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--resume", args->resume,
                 "continue an interrupted run in --out: checks that its records are of this model, options and frames "
                 "(the last one is tracked again), cuts a torn last line, then appends the frames after it");
-  add_m_step_option(cmd, args->m_step);
-  add_prior_options(cmd, args->options);
-  cmd->add_option("--max-iterations", args->options.em.max_iterations, "EM iterations per frame at most")->capture_default_str();
-  cmd->add_option("--constraint-weight", args->options.em.constraint_weight, "multiplies every joint constraint's precision (0: plain GMM)")->capture_default_str();
+  add_em_options(cmd, args->options, args->m_step);
   cmd->add_option("--threads", args->options.em.threads, "threads for the E-step (0: all)")->capture_default_str();
   cmd->add_option("--first", args->options.first_frame, "index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--count", args->options.max_frames, "number of frames to track (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);

@@ -1,7 +1,10 @@
-// The tracking options beyond the paper (joint limits, temporal prior, outlier
-// component, motion prediction, lost rule), shared by the commands that track:
-// one definition of their flags and help.
+// The EM and tracking options (M-step, iterations, convergence, constraint
+// weight, joint limits, temporal prior, outlier component, motion prediction,
+// lost rule), shared by every command that tracks (track, pipeline, demo): one
+// definition of their flags, help and defaults (TrackOptions'). docs/cli.md.
 #pragma once
+
+#include "vocabulary.hpp"
 
 #include <kcgmm/error.hpp>
 #include <kcgmm/track.hpp>
@@ -41,14 +44,21 @@ inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
   em.outlier_with_paper_m_step = true;  // asked explicitly: also with --m-step paper
 }
 
-inline void add_prior_options(CLI::App* cmd, TrackOptions& track) {
+// `m_step` is parsed into track.em.m_step by the command (parse_m_step) once
+// the options are read.
+inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_step) {
   EmOptions& em = track.em;
+  add_m_step_option(cmd, m_step);
+  cmd->add_option("--max-iterations", em.max_iterations, "EM iterations per frame at most")->capture_default_str();
   cmd->add_option("--tolerance", em.tolerance,
                   "converged when one EM step changes the penalised log-likelihood by less than this times its value")
       ->capture_default_str();
   cmd->add_option("--parameter-tolerance", em.parameter_tolerance,
                   "also converged when one EM step moves every segment (centre and axis ends) by less than this many "
                   "voxels (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--constraint-weight", em.constraint_weight,
+                  "multiplies every joint constraint's precision (0: plain GMM)")
       ->capture_default_str();
   cmd->add_option_function<std::string>(
          "--acceleration", [&em](const std::string& v) { em.acceleration = parse_acceleration(v); },

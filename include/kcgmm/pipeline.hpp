@@ -57,6 +57,10 @@ struct LiveFramesOptions {
   int workers = 0;        // segment-and-carve threads (0: hardware threads − 1, at least 1)
   std::size_t depth = 0;  // frames made ahead of the oldest unreleased one (0: workers + 2)
   bool serial = false;    // no threads: each frame made in load()
+  // 0: every carved voxel. Otherwise load() hands out at most this many points
+  // (subsample_points, as FrameReadOptions::max_points does for frame files);
+  // the frames kept on disk stay whole.
+  std::size_t max_points = 0;
   // The names of the frames (FRAMES_DIR/<frame stem>.binvox), and with
   // keep_frames the folder the binvox files are written to, beside the masks
   // in silhouettes_out/<camera>/<frame>.png (colour footage only).

@@ -54,6 +54,31 @@ TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
   EXPECT_NE(m.sequences[0].fingerprint, m.sequences[1].fingerprint);
 }
 
+// The EM and tracking options of `kcgmm track` beyond the paper, as columns.
+TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
+  const std::string path = dir.write("m.csv",
+                                     "name,model,frames,init,parameter-tolerance,acceleration,motion-prediction,"
+                                     "lost-min-explained,lost-max-limit,lost-min-support\n"
+                                     "a,hand,seq/frames,seq/init.json,0.5,squarem,1,0.6,0.1,0.2\n"
+                                     "b,hand,seq/frames,seq/init.json,,,,,,\n");
+  const Manifest m = read_manifest(path);
+  ASSERT_EQ(m.sequences.size(), 2u);
+  const TrackOptions& a = m.sequences[0].track;
+  EXPECT_DOUBLE_EQ(a.em.parameter_tolerance, 0.5);
+  EXPECT_EQ(a.em.acceleration, Acceleration::squarem);
+  EXPECT_DOUBLE_EQ(a.motion_prediction, 1.0);
+  EXPECT_DOUBLE_EQ(a.lost_rule.min_explained, 0.6);
+  EXPECT_DOUBLE_EQ(a.lost_rule.max_limit_displacement, 0.1);
+  EXPECT_DOUBLE_EQ(a.lost_rule.min_support, 0.2);
+  const TrackOptions& b = m.sequences[1].track;  // empty cells: TrackOptions' defaults
+  EXPECT_EQ(b.em.acceleration, TrackOptions{}.em.acceleration);
+  EXPECT_DOUBLE_EQ(b.motion_prediction, TrackOptions{}.motion_prediction);
+  EXPECT_DOUBLE_EQ(b.lost_rule.min_explained, TrackOptions{}.lost_rule.min_explained);
+  EXPECT_NE(m.sequences[0].fingerprint, m.sequences[1].fingerprint);
+  EXPECT_NE(error_of("name,model,frames,init,acceleration\na,hand,seq/frames,seq/init.json,fast\n")
+                .find("m.csv:2:"), std::string::npos);
+}
+
 TEST_F(ManifestTest, missing_column_is_named_on_the_header_line) {
   const std::string e = error_of("name,frames,init\na,seq/frames,seq/init.json\n");
   EXPECT_NE(e.find("m.csv:1: missing column 'model'"), std::string::npos) << e;

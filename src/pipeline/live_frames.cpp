@@ -187,7 +187,7 @@ PointSet LiveFrames::load(std::size_t index) const {
   if (it == s.made.end()) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " lost");
   if (it->second.error) std::rethrow_exception(it->second.error);
   it->second.timing.loaded = s.now();
-  return it->second.points;
+  return s.options.max_points > 0 ? subsample_points(it->second.points, s.options.max_points) : it->second.points;
 }
 
 void LiveFrames::release_through(std::size_t index) {

@@ -9,7 +9,7 @@
 # the test short (the same cap in every run). Also: no frame files by default,
 # the staged run's files byte for byte with --keep-frames; --stream
 # udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram;
-# --timing has one sane line per frame; a bad --stream URL fails before
+# --timing has one sane line per frame; --max-points subsamples alike in both routes; a bad --stream URL fails before
 # anything is written.
 # Usage: live_pipeline_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
@@ -51,6 +51,11 @@ for init in file auto; do
 done
 "$K" pipeline "${common[@]}" --init "$W/init.json" --serial --out "$T/serial"
 same_poses "$T/staged-file/poses.jsonl" "$T/serial/poses.jsonl" || fail "serial run differs from the staged run"
+# --max-points: the carved frames subsampled alike by both routes (and so not the full fit).
+"$K" pipeline "${common[@]}" --init "$W/init.json" --max-points 1500 --staged --out "$T/staged-few"
+"$K" pipeline "${common[@]}" --init "$W/init.json" --max-points 1500 --workers 2 --out "$T/live-few"
+same_poses "$T/staged-few/poses.jsonl" "$T/live-few/poses.jsonl" || fail "--max-points: pipelined run differs from staged"
+! same_poses "$T/staged-file/poses.jsonl" "$T/live-few/poses.jsonl" 2>/dev/null || fail "--max-points 1500 changed nothing"
 
 # --keep-frames, --stream and --timing (the default threads): a receiver on a
 # free port collects the datagrams.
