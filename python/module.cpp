@@ -25,13 +25,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace py = pybind11;
@@ -360,19 +363,96 @@ py::dict named_points_dict(const Model& model, const Pose& pose) {
 // ---------------------------------------------------------------------------
 // Fitting
 
-EmOptions em_options(const std::string& m_step, int max_iterations, double tolerance, double constraint_weight,
-                     bool update_weights, int threads, int paper_orientation_steps, int gauss_newton_steps) {
-  EmOptions o;
-  o.m_step = parse_m_step(m_step);
-  o.max_iterations = max_iterations;
-  o.tolerance = tolerance;
-  o.constraint_weight = constraint_weight;
-  o.update_weights = update_weights;
-  o.threads = threads;
-  o.paper_orientation_steps = paper_orientation_steps;
-  o.gauss_newton_steps = gauss_newton_steps;
-  if (const std::string why = o.validate(); !why.empty()) throw OptionError(why);
+// Every option of EmOptions, TrackOptions and FrameReadOptions is a keyword of
+// fit()/objective() (the EM ones) and track() (all), its default the library's
+// (default_options()): one table, so a field the library adds is one line here
+// and no default is copied.
+struct Options {
+  TrackOptions track;
+  FrameReadOptions read;
+};
+
+struct Keyword {
+  const char* name;
+  bool em;  // an EmOptions field (fit, objective); else tracking or reading (track only)
+  std::function<void(Options&, py::handle)> set;
+  std::function<py::object(const Options&)> get;
+};
+
+#define KCGMM_FIELD(key, em, member)                                                                              \
+  Keyword {                                                                                                      \
+    key, em, [](Options& o, py::handle v) { o.member = v.cast<std::decay_t<decltype(o.member)>>(); },          \
+        [](const Options& o) { return py::cast(o.member); }                                                     \
+  }
+
+const std::vector<Keyword>& keywords() {
+  static const std::vector<Keyword> table = {
+      {"m_step", true, [](Options& o, py::handle v) { o.track.em.m_step = parse_m_step(v.cast<std::string>()); },
+       [](const Options& o) { return py::cast(o.track.em.m_step == MStep::paper ? "paper" : "default"); }},
+      KCGMM_FIELD("max_iterations", true, track.em.max_iterations),
+      KCGMM_FIELD("tolerance", true, track.em.tolerance),
+      KCGMM_FIELD("parameter_tolerance", true, track.em.parameter_tolerance),
+      {"acceleration", true,
+       [](Options& o, py::handle v) { o.track.em.acceleration = parse_acceleration(v.cast<std::string>()); },
+       [](const Options& o) { return py::cast(std::string(to_string(o.track.em.acceleration))); }},
+      KCGMM_FIELD("constraint_weight", true, track.em.constraint_weight),
+      KCGMM_FIELD("update_weights", true, track.em.update_weights),
+      KCGMM_FIELD("threads", true, track.em.threads),
+      KCGMM_FIELD("paper_orientation_steps", true, track.em.paper_orientation_steps),
+      KCGMM_FIELD("gauss_newton_steps", true, track.em.gauss_newton_steps),
+      KCGMM_FIELD("joint_limit_sigma", true, track.em.joint_limit_sigma),
+      KCGMM_FIELD("temporal_sigma", true, track.em.temporal_sigma),
+      KCGMM_FIELD("outlier_weight", true, track.em.outlier_weight),
+      KCGMM_FIELD("estimate_outlier_weight", true, track.em.estimate_outlier_weight),
+      KCGMM_FIELD("outlier_with_paper_m_step", true, track.em.outlier_with_paper_m_step),
+      KCGMM_FIELD("first_frame", false, track.first_frame),
+      KCGMM_FIELD("max_frames", false, track.max_frames),
+      KCGMM_FIELD("frame_rate", false, track.frame_rate),
+      KCGMM_FIELD("motion_prediction", false, track.motion_prediction),
+      KCGMM_FIELD("lost_min_explained", false, track.lost_rule.min_explained),
+      KCGMM_FIELD("lost_max_limit", false, track.lost_rule.max_limit_displacement),
+      KCGMM_FIELD("lost_min_support", false, track.lost_rule.min_support),
+      KCGMM_FIELD("recovery", false, track.recovery.enabled),
+      KCGMM_FIELD("max_points", false, read.max_points),
+      KCGMM_FIELD("voxel_size", false, read.voxel_size),
+  };
+  return table;
+}
+
+#undef KCGMM_FIELD
+
+// The options of `kwargs` over the library's defaults, validated; an unknown
+// keyword is a TypeError as for any Python function.
+Options options_from(const py::kwargs& kwargs, bool tracking, const char* function) {
+  Options o;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key);
+    const auto& table = keywords();
+    const auto k = std::find_if(table.begin(), table.end(), [&](const Keyword& w) { return name == w.name; });
+    if (k == table.end() || (!k->em && !tracking))
+      throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" + name + "'");
+    try {
+      k->set(o, value);
+    } catch (const py::cast_error&) {
+      throw py::type_error(std::string(function) + "(): " + name + " = " + py::repr(value).cast<std::string>() +
+                           ": expected " + py::str(py::type::of(k->get(Options{}))).cast<std::string>());
+    }
+  }
+  if (const std::string why = tracking ? o.track.validate() : o.track.em.validate(); !why.empty()) throw OptionError(why);
+  if (tracking)
+    if (const std::string why = o.read.validate(); !why.empty()) throw OptionError(why);
   return o;
+}
+
+// "m_step='default', max_iterations=100, ...": the keywords and their defaults,
+// for the docstrings.
+std::string keyword_list(bool tracking) {
+  const Options defaults;
+  std::string out;
+  for (const Keyword& k : keywords())
+    if (k.em || tracking)
+      out += (out.empty() ? "" : ", ") + std::string(k.name) + "=" + py::repr(k.get(defaults)).cast<std::string>();
+  return out;
 }
 
 py::dict report_dict(const Model& model, const EmReport& r) {
@@ -398,7 +478,9 @@ py::dict report_dict(const Model& model, const EmReport& r) {
 // time when the tracker asks for them (it runs without the GIL).
 class PythonFrameSource : public FrameSource {
  public:
-  explicit PythonFrameSource(py::list frames) : frames_(std::move(frames)), size_(py::len(frames_)) {}
+  // max_points as FrameReadOptions::max_points does for frame files.
+  PythonFrameSource(py::list frames, std::size_t max_points)
+      : frames_(std::move(frames)), size_(py::len(frames_)), max_points_(max_points) {}
   ~PythonFrameSource() override {
     py::gil_scoped_acquire gil;
     frames_ = py::list();
@@ -408,13 +490,13 @@ class PythonFrameSource : public FrameSource {
   PointSet load(std::size_t index) const override {
     py::gil_scoped_acquire gil;
     py::handle h = frames_[index];
-    if (py::isinstance<PointSet>(h)) return h.cast<const PointSet&>();
-    return points_from_array(h, name(index));
+    PointSet points = py::isinstance<PointSet>(h) ? h.cast<const PointSet&>() : points_from_array(h, name(index));
+    return max_points_ > 0 ? subsample_points(points, max_points_) : points;
   }
 
  private:
   py::list frames_;
-  std::size_t size_;
+  std::size_t size_, max_points_;
 };
 
 bool is_path(py::handle h) { return py::isinstance<py::str>(h) || py::hasattr(h, "__fspath__"); }
@@ -438,7 +520,7 @@ std::unique_ptr<FrameSource> frame_source(py::handle frames, const FrameReadOpti
     for (py::handle item : items) paths.push_back(fspath(item));
     return std::make_unique<FileFrameSource>(std::move(paths), read);
   }
-  return std::make_unique<PythonFrameSource>(std::move(items));
+  return std::make_unique<PythonFrameSource>(std::move(items), read.max_points);
 }
 
 }  // namespace
@@ -676,11 +758,8 @@ PYBIND11_MODULE(kcgmm, m) {
         "One frame file (.binvox, ...) as a PointSet; max_points > 0 subsamples deterministically.");
 
   // ---- Fitting
-  m.def("fit", [](const Model& md, py::handle points, const Pose& start, const std::string& m_step, int max_iterations,
-                  double tolerance, double constraint_weight, bool update_weights, int threads,
-                  int paper_orientation_steps, int gauss_newton_steps) {
-    const EmOptions o = em_options(m_step, max_iterations, tolerance, constraint_weight, update_weights, threads,
-                                   paper_orientation_steps, gauss_newton_steps);
+  m.def("fit", [](const Model& md, py::handle points, const Pose& start, const py::kwargs& kwargs) {
+    const EmOptions o = options_from(kwargs, false, "fit").track.em;
     check_pose(md, start);
     const PointsArg pts = points_arg(points);
     Pose pose = start;
@@ -690,13 +769,12 @@ PYBIND11_MODULE(kcgmm, m) {
       report = fit(md, pts.get(), pose, o);
     }
     return py::make_tuple(pose, report_dict(md, report));
-  }, "model"_a, "points"_a, "pose"_a, py::kw_only(), "m_step"_a = "default", "max_iterations"_a = 100,
-        "tolerance"_a = 1e-7, "constraint_weight"_a = 1.0, "update_weights"_a = true, "threads"_a = 0,
-        "paper_orientation_steps"_a = 20, "gauss_newton_steps"_a = 5,
-        "EM from `pose` on one frame of points ((N, 3) array or PointSet). Returns (new Pose, report)\n"
-        "with report keys iterations, converged, objective, log_likelihood, log_prior,\n"
-        "objective_history (array, F_0 first), residuals {joint: {position, axis}}, warnings, seconds.\n"
-        "The GIL is released while EM runs.");
+  }, "model"_a, "points"_a, "pose"_a,
+        ("EM from `pose` on one frame of points ((N, 3) array or PointSet). Returns (new Pose, report)\n"
+         "with report keys iterations, converged, objective, log_likelihood, log_prior,\n"
+         "objective_history (array, F_0 first), residuals {joint: {position, axis}}, warnings, seconds.\n"
+         "The GIL is released while EM runs. Keywords: every EmOptions field, the library's defaults:\n" +
+         keyword_list(false)).c_str());
 
   m.def("e_step", [](const Model& md, py::handle points, const Pose& pose, int threads) {
     check_pose(md, pose);
@@ -726,19 +804,35 @@ PYBIND11_MODULE(kcgmm, m) {
   }, "model"_a, "points"_a, "pose"_a, py::kw_only(), "threads"_a = 0,
         "The data log-likelihood as EM computes it (the library's float32 E-step, double sums).");
 
-  m.def("objective", [](const Model& md, py::handle points, const Pose& pose, double constraint_weight, int threads) {
+  m.def("objective", [](const Model& md, py::handle points, const Pose& pose, const py::kwargs& kwargs) {
+    const EmOptions o = options_from(kwargs, false, "objective").track.em;
     check_pose(md, pose);
-    if (threads < 0) throw OptionError("threads must be >= 0");
-    if (!(constraint_weight >= 0) || !std::isfinite(constraint_weight)) throw OptionError("constraint_weight must be >= 0");
+    // F as fit() reports it: the joint limits with fit's σ (off with the paper's
+    // M-step). The outlier component and the temporal prior (which needs the
+    // previous frame) are not terms of penalized_log_likelihood: refused, not
+    // left out silently.
+    if (o.effective_outlier_weight() > 0)
+      throw OptionError("objective(): the outlier component is not part of this objective (outlier_weight = 0)");
+    if (o.m_step == MStep::gauss_newton && o.temporal_sigma > 0)
+      throw OptionError("objective(): the temporal prior needs the previous frame (temporal_sigma = 0)");
     const PointsArg pts = points_arg(points);
     ObjectiveTerms t;
     {
       py::gil_scoped_release release;
-      t = penalized_log_likelihood(md, pts.get(), pose, constraint_weight, threads);
+      t = penalized_log_likelihood(md, pts.get(), pose, o.constraint_weight, o.threads, o.effective_joint_limit_sigma());
     }
     return py::dict("objective"_a = t.total(), "log_likelihood"_a = t.log_likelihood, "log_prior"_a = t.log_prior);
-  }, "model"_a, "points"_a, "pose"_a, py::kw_only(), "constraint_weight"_a = 1.0, "threads"_a = 0,
-        "The penalised log-likelihood F of eq. 6/8: {objective, log_likelihood, log_prior}.");
+  }, "model"_a, "points"_a, "pose"_a,
+        "The penalised log-likelihood F of eq. 6/8 as fit() reports it (its joint-limit term included):\n"
+        "{objective, log_likelihood, log_prior}. Keywords: fit()'s, with the same defaults.");
+
+  m.def("default_options", [] {
+    const Options defaults;
+    py::dict d;
+    for (const Keyword& k : keywords()) d[py::str(k.name)] = k.get(defaults);
+    return d;
+  }, "{keyword: default} of fit(), objective() and track() (the first 15, EmOptions', are fit's): the\n"
+     "library's EmOptions, TrackOptions and FrameReadOptions defaults.");
 
   m.def("joint_residuals", [](const Model& md, const Pose& pose) {
     check_pose(md, pose);
@@ -751,17 +845,10 @@ PYBIND11_MODULE(kcgmm, m) {
 
   // ---- Tracking
   m.def("track", [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out,
-                    const std::string& m_step, int max_iterations, double tolerance, double constraint_weight,
-                    bool update_weights, int threads, std::size_t first_frame, std::size_t max_frames,
-                    std::size_t max_points, double voxel_size, py::handle on_frame) {
-    TrackOptions o;
-    o.em = em_options(m_step, max_iterations, tolerance, constraint_weight, update_weights, threads, 20, 5);
-    o.first_frame = first_frame;
-    o.max_frames = max_frames;
-    FrameReadOptions read;
-    read.max_points = max_points;
-    read.voxel_size = voxel_size;
-    if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
+                    py::handle on_frame, const py::kwargs& kwargs) {
+    const Options options = options_from(kwargs, true, "track");
+    const TrackOptions& o = options.track;
+    const FrameReadOptions& read = options.read;
     check_pose(*md, start);
     if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
     std::unique_ptr<PoseWriter> writer;
@@ -794,15 +881,14 @@ PYBIND11_MODULE(kcgmm, m) {
       source.reset();
     }
     return results;
-  }, "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "m_step"_a = "default",
-        "max_iterations"_a = 100, "tolerance"_a = 1e-7, "constraint_weight"_a = 1.0, "update_weights"_a = true,
-        "threads"_a = 0, "first_frame"_a = 0, "max_frames"_a = 0, "max_points"_a = 0, "voxel_size"_a = 0.0,
-        "on_frame"_a = py::none(),
-        "Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
-        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
-        "of (Pose, report) per frame (report as fit's plus frame, name, empty, points). With out= every\n"
-        "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
-        "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).");
+  }, "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
+        ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
+         "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
+         "of (Pose, report) per frame (report as fit's plus frame, name, empty, points). With out= every\n"
+         "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
+         "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+         "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
+         keyword_list(true)).c_str());
 
   // ---- Pose records and files
   m.def("make_record", [](const Model& md, const Pose& pose, long frame) {
