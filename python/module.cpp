@@ -851,15 +851,14 @@ PYBIND11_MODULE(kcgmm, m) {
     const FrameReadOptions& read = options.read;
     check_pose(*md, start);
     if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
-    std::unique_ptr<PoseWriter> writer;
-    if (!out.is_none()) writer = std::make_unique<PoseWriter>(fspath(out));
+    const std::string out_path = out.is_none() ? std::string() : fspath(out);
     std::unique_ptr<FrameSource> source = frame_source(frames, read);
     py::list results;
     py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
     {
       py::gil_scoped_release release;
-      track(*md, *source, start, o, [&](const FrameResult& r) {
-        if (writer) writer->write(make_record(*md, r, static_cast<long>(r.index)));
+      // With out=, each record is written (and flushed) by track_to_file, as `kcgmm track` writes it.
+      const FrameCallback per_frame = [&](const FrameResult& r) {
         py::gil_scoped_acquire gil;
         py::dict report = report_dict(*md, r.report);
         report["frame"] = r.index;
@@ -874,7 +873,9 @@ PYBIND11_MODULE(kcgmm, m) {
         results.append(py::make_tuple(pose, report));
         if (!on_frame.is_none()) on_frame(pose, report);
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C between frames
-      });
+      };
+      if (out_path.empty()) track(*md, *source, start, o, per_frame);
+      else track_to_file(*md, *source, start, o, out_path, per_frame);
     }
     {
       // The source may hold Python objects: release it with the GIL held.

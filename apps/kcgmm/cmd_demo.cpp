@@ -74,12 +74,9 @@ void run_demo(const DemoArgs& a) {
   const auto frames = open_frames((sequence / "frames").string());
   const Pose start = pose_from_record(model, read_pose_file((sequence / "init.json").string()));
   const fs::path poses_path = out / ("poses-" + a.m_step + ".jsonl");
-  PoseWriter writer(poses_path.string());
   Progress progress("track", a.quiet);
-  const TrackSummary summary = track(
-      model, *frames, start, options,
-      [&](const FrameResult& r) { writer.write(make_record(model, r, static_cast<long>(r.index))); },
-      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  const TrackSummary summary = track_to_file(model, *frames, start, options, poses_path.string(), {},
+                                             [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   std::snprintf(line, sizeof line, "%zu frames, %.1f EM iterations per frame, %.2f s (%.1f frames/s) -> %s", summary.frames,
                 summary.mean_iterations, summary.seconds, summary.frames / std::max(summary.seconds, 1e-9),
                 poses_path.c_str());
