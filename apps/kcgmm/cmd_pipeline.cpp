@@ -117,12 +117,7 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     Progress progress("track", a.quiet);
     summary = track_to_file(
         model, *frames, start.pose, track, poses.string(),
-        [&](const FrameResult& r) {
-          if (!a.quiet)
-            for (const auto& w : r.report.warnings)
-              if (r.empty || w.rfind("not converged", 0) != 0)
-                std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
-        },
+        [&](const FrameResult& r) { print_frame_warnings(r, a.quiet); },
         [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
     std::snprintf(line, sizeof line, "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                   summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
@@ -175,10 +170,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
           timing << timing_json_line(r.index, r.name, t, written) << '\n';
           if (!timing.flush()) throw InputError(a.timing, "write failed (disk full?)");
         }
-        if (!a.quiet)
-          for (const auto& w : r.report.warnings)
-            if (r.empty || w.rfind("not converged", 0) != 0)
-              std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+        print_frame_warnings(r, a.quiet);
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
   const double n = summary.frames > 0 ? static_cast<double>(summary.frames) : 1.0, ms = 1e3 / n;

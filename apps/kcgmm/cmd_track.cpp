@@ -70,10 +70,7 @@ void run_track(const TrackArgs& a) {
       start.model, *frames, TrackStart(start.pose, done, a.out), options, a.out,
       [&](const FrameResult& r) {
         if (r.empty) ++empty;
-        if (!a.quiet) {
-          for (const auto& w : r.report.warnings)
-            if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
-        }
+        print_frame_warnings(r, a.quiet);
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume, stream.get());
   char line[256];

@@ -2,6 +2,8 @@
 // a plain line every few seconds when it is not, nothing when quiet.
 #pragma once
 
+#include <kcgmm/track.hpp>
+
 #include <unistd.h>
 
 #include <chrono>
@@ -65,5 +67,14 @@ class Progress {
   bool quiet_, tty_;
   std::chrono::steady_clock::time_point start_, last_;
 };
+
+// A tracked frame's warnings on stderr, unless quiet: all of them for an empty
+// frame, else all but "not converged" (common, and counted in the summary).
+// What track and pipeline print per frame.
+inline void print_frame_warnings(const FrameResult& r, bool quiet) {
+  if (quiet) return;
+  for (const std::string& w : r.report.warnings)
+    if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+}
 
 }  // namespace kcgmm::cli
