@@ -946,7 +946,7 @@ PYBIND11_MODULE(kcgmm, m) {
     o.first_frame = first_frame;
     o.last_frame = last_frame;
     o.skip = skip;
-    o.validate();
+    throw_if_invalid(o.validate());
     const std::vector<PoseRecord> t = records_arg(truth, md, "truth", o.truth_name);
     const std::vector<PoseRecord> e = records_arg(estimate, md, "estimate", o.estimate_name);
     std::string json;

@@ -26,7 +26,7 @@ import tempfile
 
 # The layer of each public header: the folder of src/ that implements it.
 PUBLIC_LAYER = {
-    "error.hpp": "io", "frames.hpp": "io", "points.hpp": "io", "poses.hpp": "io", "voxel_grid.hpp": "io",
+    "error.hpp": "io", "progress.hpp": "io", "frames.hpp": "io", "points.hpp": "io", "poses.hpp": "io", "voxel_grid.hpp": "io",
     "stream.hpp": "io",
     "model.hpp": "model", "model_file.hpp": "model", "pose.hpp": "model", "rotation.hpp": "model",
     "kinematics.hpp": "model",

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <kcgmm/camera_files.hpp>
+#include <kcgmm/error.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -23,7 +24,7 @@ struct CameraArgs {
     o.up = up;
     o.camera_map = parse_camera_map(map);
     if (!image_size.empty()) o.image_size = std::array<int, 2>{image_size[0], image_size[1]};
-    o.validate();
+    throw_if_invalid(o.validate());
     return o;
   }
   std::vector<Camera> read() const { return read_camera_files(files, options()); }

@@ -20,18 +20,20 @@ struct BatchArgs {
 
 // "I/N", 0 <= I < N.
 void parse_shard(const std::string& text, BatchOptions& options) {
+  const OptionError bad("--shard '" + text + "': expected I/N with 0 <= I < N (0-based, e.g. 0/4 .. 3/4)");
   const auto slash = text.find('/');
+  if (slash == std::string::npos) throw bad;
+  const std::string i = text.substr(0, slash), n = text.substr(slash + 1);
   std::size_t used_i = 0, used_n = 0;
+  long index = -1, count = 0;
   try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    const std::string i = text.substr(0, slash), n = text.substr(slash + 1);
-    const long index = std::stol(i, &used_i), count = std::stol(n, &used_n);
-    if (used_i != i.size() || used_n != n.size() || index < 0 || count < 1) throw std::invalid_argument(text);
-    options.shard_index = static_cast<std::size_t>(index);
-    options.shard_count = static_cast<std::size_t>(count);
-  } catch (const std::logic_error&) {
-    throw OptionError("--shard '" + text + "': expected I/N with 0 <= I < N (0-based, e.g. 0/4 .. 3/4)");
+    index = std::stol(i, &used_i), count = std::stol(n, &used_n);
+  } catch (const std::logic_error&) {  // std::stol: not a number, or out of range
+    throw bad;
   }
+  if (used_i != i.size() || used_n != n.size() || index < 0 || count < 1) throw bad;
+  options.shard_index = static_cast<std::size_t>(index);
+  options.shard_count = static_cast<std::size_t>(count);
   BatchOptions shard_only;  // the other options are checked with their own names
   shard_only.shard_index = options.shard_index;
   shard_only.shard_count = options.shard_count;

@@ -25,7 +25,7 @@ struct CarveArgs {
 };
 
 void run_carve(const CarveArgs& args) {
-  args.options.validate();
+  kcgmm::throw_if_invalid(args.options.validate());
   const std::vector<kcgmm::Camera> cameras = args.cameras.read();
   std::optional<kcgmm::Bounds> bounds;
   if (!args.bounds.empty()) {

@@ -43,7 +43,7 @@ void run_eval(const EvalArgs& args) {
   if (args.last_option->count()) options.last_frame = args.last;
   options.truth_name = args.truth;
   options.estimate_name = args.poses;
-  options.validate();
+  kcgmm::throw_if_invalid(options.validate());
 
   const std::vector<kcgmm::PoseRecord> truth = read_existing(args.truth);
   const std::vector<kcgmm::PoseRecord> poses = read_existing(args.poses);

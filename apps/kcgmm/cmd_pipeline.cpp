@@ -195,8 +195,8 @@ void run_pipeline(PipelineArgs& a) {
   if (from_images && a.background.empty()) throw OptionError("--images needs --background");
   a.track.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
-  a.carve.validate();
-  a.silhouette.validate();
+  throw_if_invalid(a.carve.validate());
+  throw_if_invalid(a.silhouette.validate());
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
   const std::vector<Camera> cameras = a.cameras.read();

@@ -75,7 +75,7 @@ void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
 }
 
 void run_silhouettes(const SilhouettesArgs& args) {
-  args.options.validate();
+  kcgmm::throw_if_invalid(args.options.validate());
   const kcgmm::FootageOptions footage_options = args.footage.parse();
   if (!args.seed_poses.empty()) return run_seeded(args, footage_options);
   if (args.background.empty()) throw kcgmm::OptionError("give --background DIR, --background median, or --seed-poses");

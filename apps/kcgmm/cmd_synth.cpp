@@ -34,7 +34,7 @@ struct SynthHandArgs {
 };
 
 void run_synth_hand(const SynthHandArgs& a) {
-  a.options.validate();
+  throw_if_invalid(a.options.validate());
   Progress progress("synth hand", a.quiet);
   const SynthReport report = synthesize(a.out, a.options, [&](const SynthFrame&, std::size_t done, std::size_t total) {
     progress.update(done, total);

@@ -37,7 +37,7 @@ void run_synth_body(SynthBodyArgs& a) {
   for (std::size_t k = 0; k < a.distortion.size() && k < 5; ++k) a.options.rig.distortion[k] = a.distortion[k];
   a.options.images = !a.no_images;
   if (a.video && a.no_images) throw OptionError("--video encodes the colour images: not with --no-images");
-  a.options.validate();
+  throw_if_invalid(a.options.validate());
   Progress progress("synth body", a.quiet);
   const BodySynthReport r =
       synthesize_body(a.out, a.options, [&](std::size_t done, std::size_t total) { progress.update(done, total); });

@@ -125,6 +125,7 @@
 #include <kcgmm/carve.hpp>
 #include <kcgmm/model.hpp>
 #include <kcgmm/pose.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/silhouette.hpp>
 
 #include <array>
@@ -204,7 +205,7 @@ enum class RetargetCalibration { automatic, rest, average };
 struct RetargetOptions {
   RetargetCalibration calibration = RetargetCalibration::automatic;
   double clip_scale = 0;  // metres per clip unit; 0: guess_scale(clip)
-  void validate() const;
+  [[nodiscard]] std::string validate() const;
 };
 
 // The anatomical segments, in this order.
@@ -289,7 +290,7 @@ struct SceneOptions {
   double image_noise = 0.0;            // ± grey levels of uniform noise on frames
   double tile = 0.5;                   // floor tile (m)
   Bounds room;                         // floor (min z), walls and ceiling; synthesize_body sets it
-  void validate() const;
+  [[nodiscard]] std::string validate() const;
 };
 
 // The empty room seen by `renderer`'s camera; `floor` (optional) gets 255
@@ -308,7 +309,7 @@ struct RigOptions {
   double min_side = 3.0;            // m, the smallest square
   double image_margin = 0.05;       // fraction of the half-image kept free
   std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3 for every camera
-  void validate() const;
+  [[nodiscard]] std::string validate() const;
 };
 
 // Cameras around `subject` (the box the subject moves in, metres, Z up).
@@ -333,7 +334,7 @@ struct BodySynthOptions {
   SceneOptions scene;
   bool images = true;                    // colour frames and backgrounds too
   int threads = 0;                       // OpenMP threads over frames, 0: the default
-  void validate() const;
+  [[nodiscard]] std::string validate() const;
 };
 
 struct BodySynthReport {
@@ -358,13 +359,12 @@ struct BodySynthReport {
   std::vector<std::string> warnings;
 };
 
-using BodySynthProgress = std::function<void(std::size_t done, std::size_t total)>;
 
 // Writes the whole layout (see the top) into `directory` (created if needed).
 // Stale frame files of a longer earlier run (six-digit PNG names beyond the new
 // count) are removed. Throws OptionError for bad options, InputError for an
 // unreadable clip/mesh/model or an unwritable file.
 BodySynthReport synthesize_body(const std::string& directory, const BodySynthOptions& options,
-                                const BodySynthProgress& progress = {});
+                                const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -100,8 +100,8 @@ struct BvhFkOptions {
   double scale = 1.0;   // metres per file unit
   bool z_up = true;     // (x, y, z)_bvh → (x, −z, y); false keeps the file's Y-up axes
   BvhPositionMode position_mode = BvhPositionMode::replace;
-  // Throws OptionError when scale is not finite and positive.
-  void validate() const;
+  // Why the options are invalid (scale not finite and positive); empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 // World positions (metres after scale) and orientations of every joint and end

@@ -56,9 +56,9 @@ struct CameraFileOptions {
   // EasyMocap files without H_/W_: the image size of every camera (pixels).
   std::optional<std::array<int, 2>> image_size;
 
-  // Throws OptionError for units other than m/mm, another up axis, an empty or
+  // Why the options are invalid, empty when valid: units other than m/mm, another up axis, an empty or
   // duplicate target name in camera_map.
-  void validate() const;
+  [[nodiscard]] std::string validate() const;
 };
 
 // "m" → 1, "mm" → 0.001; OptionError otherwise.

@@ -66,8 +66,8 @@ struct CarveOptions {
   double near = 0.01;                          // m in front of a camera to count as seen (>= 1e-3)
   std::size_t max_voxels = std::size_t(1) << 30;  // grid size limit, checked before allocating
   int threads = 0;                             // OpenMP threads, 0: the default
-  // Throws OptionError naming the field.
-  void validate() const;
+  // The reason the options are invalid, naming the field; empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 // The box around the region every camera sees (see above), not snapped.

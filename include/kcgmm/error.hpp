@@ -43,10 +43,19 @@ class InputError : public Error {
   int line_;
 };
 
-// An options struct failed validate(); what() says which field and why.
+// Bad options or arguments: an options struct failed validate(), or a call's
+// arguments do not fit the model, clip or source (sizes, an index out of
+// range); what() says which and why.
 class OptionError : public Error {
  public:
   using Error::Error;
 };
+
+// The one validate() contract (STYLE.md): an options struct's validate()
+// returns the reason it is invalid, naming the field, and "" when it is valid;
+// where a call needs valid options it throws that reason as an OptionError.
+inline void throw_if_invalid(const std::string& why) {
+  if (!why.empty()) throw OptionError(why);
+}
 
 }  // namespace kcgmm

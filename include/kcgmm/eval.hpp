@@ -93,8 +93,8 @@ struct EvalOptions {
   std::string truth_name = "truth";
   std::string estimate_name = "estimate";
 
-  // Throws OptionError naming the field.
-  void validate() const;
+  // The reason the options are invalid, naming the field; empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 struct SegmentErrors {

@@ -28,6 +28,7 @@
 #include <kcgmm/model.hpp>
 #include <kcgmm/pose.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/render.hpp>
 
 #include <cstdint>
@@ -91,7 +92,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
                                      const RenderSelection& selection, const OverlayOptions& options,
                                      const std::string& out_dir,
-                                     const std::function<void(std::size_t, std::size_t)>& progress = {});
+                                     const ProgressCallback& progress = {});
 
 // The report's camera views (report.hpp: ReportInputs.camera_views): for every
 // record, per camera, the IoU of the projected model with the silhouette (the
@@ -122,6 +123,6 @@ struct CameraViews {
 CameraViews camera_views(const Model& model, const std::vector<PoseRecord>& estimate, const std::string& poses_name,
                          const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
                          const std::string& silhouettes_dir, const CameraViewOptions& options,
-                         const std::function<void(std::size_t, std::size_t)>& progress = {});
+                         const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -67,8 +67,8 @@ struct LiveFramesOptions {
   std::string frames_dir;
   bool keep_frames = false;
   std::string silhouettes_out;
-  // Throws OptionError naming the field.
-  void validate() const;
+  // The reason the options are invalid, naming the field; empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 // Per frame (seconds; the times since the source was made, the durations of

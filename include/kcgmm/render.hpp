@@ -32,6 +32,7 @@
 #include <kcgmm/points.hpp>
 #include <kcgmm/pose.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/silhouette.hpp>
 #include <kcgmm/track.hpp>
 
@@ -106,6 +107,6 @@ std::vector<RenderedFrame> render_poses(const Model& model, const std::vector<Po
                                         const std::vector<PoseRecord>* truth, const FrameSource* frames,
                                         const RenderSelection& selection, const RenderOptions& options,
                                         const std::string& out_dir,
-                                        const std::function<void(std::size_t, std::size_t)>& progress = {});
+                                        const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -35,6 +35,7 @@
 #include <kcgmm/eval.hpp>
 #include <kcgmm/model.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/track.hpp>
 
 #include <cstddef>
@@ -92,7 +93,6 @@ struct ReportSummary {
 };
 
 // Called after each frame's voxels are encoded with (done, total).
-using ReportProgress = std::function<void(std::size_t done, std::size_t total)>;
 
 // Writes the page to `out_path` (through `out_path`.tmp, renamed at the end).
 // Throws OptionError for invalid options; InputError naming the file for an
@@ -101,7 +101,7 @@ using ReportProgress = std::function<void(std::size_t done, std::size_t total)>;
 // load, and whatever evaluate() rejects; kcgmm::Error when this build has no
 // front-end (report_frontend_available() is false).
 ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& options, const std::string& out_path,
-                           const ReportProgress& progress = {});
+                           const ProgressCallback& progress = {});
 
 // Whether the front-end bundle was embedded at build time.
 bool report_frontend_available();

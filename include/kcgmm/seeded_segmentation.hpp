@@ -30,6 +30,7 @@
 #include <kcgmm/image.hpp>
 #include <kcgmm/model.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/progress.hpp>
 
 #include <functional>
 #include <string>
@@ -62,6 +63,6 @@ std::vector<double> refine_silhouettes(const Model& model, const std::vector<Pos
                                        const std::string& poses_name, const std::vector<Camera>& cameras,
                                        const std::vector<CameraFootage>& footage, const std::string& prior_dir,
                                        const std::string& out_dir, const SeededSegmentationOptions& options,
-                                       const std::function<void(std::size_t, std::size_t)>& progress = {});
+                                       const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -28,6 +28,7 @@
 
 #include <kcgmm/footage.hpp>
 #include <kcgmm/image.hpp>
+#include <kcgmm/progress.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -49,8 +50,8 @@ struct SilhouetteOptions {
   int max_components = 3;             // keep at most this many components (0: all)
   double min_component_fraction = 0.1;  // of the largest component's area
   int min_component_area = 50;        // pixels
-  // Throws OptionError naming the field.
-  void validate() const;
+  // The reason the options are invalid, naming the field; empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 struct SilhouetteReport {
@@ -93,13 +94,13 @@ struct SilhouetteSequenceReport {
 };
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
                                              const std::string& out_dir, const SilhouetteOptions& options,
-                                             const std::function<void(std::size_t, std::size_t)>& progress = {},
+                                             const ProgressCallback& progress = {},
                                              const FootageOptions& footage_options = {},
                                              const std::vector<std::string>& cameras = {});
 // The same on footage already found, with one background image per camera.
 SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
                                              const std::string& out_dir, const SilhouetteOptions& options,
-                                             const std::function<void(std::size_t, std::size_t)>& progress = {});
+                                             const ProgressCallback& progress = {});
 // A background plate made from the footage: per pixel and channel, the median
 // of `samples` frames spread evenly over the sequence (all when fewer). Right
 // where the subject moves on (each pixel uncovered in more than half the

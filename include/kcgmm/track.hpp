@@ -6,6 +6,7 @@
 #include <kcgmm/frames.hpp>
 #include <kcgmm/joint_convention.hpp>
 #include <kcgmm/poses.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/quality.hpp>
 
 #include <cstddef>
@@ -120,7 +121,6 @@ struct TrackSummary {
 
 using FrameCallback = std::function<void(const FrameResult&)>;
 // Called after each frame with (frames done, frames total).
-using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
 // Tracks from `start`; `on_frame` is called as soon as each frame is done (the
 // caller streams it to disk). A frame that fails to load throws InputError

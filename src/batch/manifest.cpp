@@ -297,11 +297,7 @@ Manifest read_manifest(const std::string& path) {
     }
     std::string why = s.track.validate();
     if (why.empty()) why = s.read.validate();
-    if (why.empty()) try {
-        s.carve.validate();
-      } catch (const OptionError& e) {
-        why = e.what();
-      }
+    if (why.empty()) why = s.carve.validate();
     if (!why.empty()) fail(why);
     // The frames exist and hold at least one frame file (listed, not read).
     if (!s.frames.empty()) try {

@@ -24,17 +24,18 @@ const char* to_string(CameraFileFormat format) {
   return "?";
 }
 
-void CameraFileOptions::validate() const {
+std::string CameraFileOptions::validate() const {
   if (units_to_metres != 1.0 && units_to_metres != 0.001)
-    throw OptionError("camera units: 1 (m) or 0.001 (mm), got " + std::to_string(units_to_metres));
-  if (up != "z" && up != "y" && up != "-y") throw OptionError("--up: 'z', 'y' or '-y', got '" + up + "'");
+    return "camera units: 1 (m) or 0.001 (mm), got " + std::to_string(units_to_metres);
+  if (up != "z" && up != "y" && up != "-y") return "--up: 'z', 'y' or '-y', got '" + up + "'";
   std::set<std::string> targets;
   for (const auto& [from, to] : camera_map) {
-    if (from.empty() || to.empty()) throw OptionError("--camera-map: empty name in '" + from + "=" + to + "'");
-    if (!targets.insert(to).second) throw OptionError("--camera-map: two cameras renamed to '" + to + "'");
+    if (from.empty() || to.empty()) return "--camera-map: empty name in '" + from + "=" + to + "'";
+    if (!targets.insert(to).second) return "--camera-map: two cameras renamed to '" + to + "'";
   }
   if (image_size && ((*image_size)[0] <= 0 || (*image_size)[1] <= 0))
-    throw OptionError("--image-size: width and height must be positive");
+    return "--image-size: width and height must be positive";
+  return {};
 }
 
 double parse_camera_units(const std::string& units) {
@@ -98,7 +99,7 @@ CameraFileFormat camera_file_format(const std::vector<std::string>& paths) {
 
 std::vector<Camera> apply_camera_file_options(std::vector<Camera> cameras, const CameraFileOptions& options,
                                               const std::string& source) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const Mat3 C = up_rotation(options.up);
   std::set<std::string> used;
   for (Camera& camera : cameras) {
@@ -131,7 +132,7 @@ std::vector<Camera> apply_camera_file_options(std::vector<Camera> cameras, const
 }
 
 std::vector<Camera> read_camera_files(const std::vector<std::string>& paths, const CameraFileOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const CameraFileFormat format = camera_file_format(paths);
   std::vector<Camera> cameras;
   std::string source = paths[0];

@@ -28,16 +28,14 @@ constexpr int kTaskLevel = 4;    // cells of 16³ voxels are the units of parall
 
 }  // namespace
 
-void CarveOptions::validate() const {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw OptionError(std::string("CarveOptions: ") + what);
-  };
-  require(std::isfinite(voxel_size) && voxel_size >= 1e-5 && voxel_size <= 10,
-          "voxel_size must be between 1e-5 and 10 metres");
-  require(min_views >= 0, "min_views must be >= 0 (0: every camera)");
-  require(std::isfinite(near) && near >= 1e-3, "near must be >= 0.001 m");
-  require(max_voxels > 0, "max_voxels must be positive");
-  require(threads >= 0, "threads must be >= 0");
+std::string CarveOptions::validate() const {
+  if (!(std::isfinite(voxel_size) && voxel_size >= 1e-5 && voxel_size <= 10))
+    return "CarveOptions: voxel_size must be between 1e-5 and 10 metres";
+  if (!(min_views >= 0)) return "CarveOptions: min_views must be >= 0 (0: every camera)";
+  if (!(std::isfinite(near) && near >= 1e-3)) return "CarveOptions: near must be >= 0.001 m";
+  if (!(max_voxels > 0)) return "CarveOptions: max_voxels must be positive";
+  if (!(threads >= 0)) return "CarveOptions: threads must be >= 0";
+  return {};
 }
 
 Bounds snap_outward(const Bounds& bounds, double voxel_size) {
@@ -50,7 +48,7 @@ Bounds snap_outward(const Bounds& bounds, double voxel_size) {
 }
 
 VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   VoxelGrid grid;
   double total = 1;
   for (int a = 0; a < 3; ++a) {
@@ -184,7 +182,7 @@ Carver& Carver::operator=(Carver&&) noexcept = default;
 
 Carver::Carver(std::vector<Camera> cameras, const Bounds& bounds, const CarveOptions& options)
     : cameras_(std::move(cameras)), options_(options) {
-  options_.validate();
+  throw_if_invalid(options_.validate());
   if (cameras_.empty()) throw OptionError("Carver: no cameras");
   if (cameras_.size() > static_cast<std::size_t>(kMaxCameras))
     throw OptionError("Carver: at most " + std::to_string(kMaxCameras) + " cameras");

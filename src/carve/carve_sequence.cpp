@@ -82,7 +82,7 @@ CarveSequenceReport carve_sequence(const std::vector<Camera>& input_cameras, con
                                    const CarveOptions& options,
                                    const std::function<void(const CarveFrameReport&, std::size_t, std::size_t)>& on_frame) {
   const auto start = std::chrono::steady_clock::now();
-  options.validate();
+  throw_if_invalid(options.validate());
   CarveSequenceReport report;
   report.default_bounds = !bounds.has_value();
   report.bounds =

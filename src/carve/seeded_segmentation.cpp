@@ -114,7 +114,7 @@ std::vector<double> refine_silhouettes(const Model& model, const std::vector<Pos
                                        const std::string& poses_name, const std::vector<Camera>& input_cameras,
                                        const std::vector<CameraFootage>& footage, const std::string& prior_dir,
                                        const std::string& out_dir, const SeededSegmentationOptions& options,
-                                       const std::function<void(std::size_t, std::size_t)>& progress) {
+                                       const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("SeededSegmentationOptions: " + why);
   if (footage.size() != input_cameras.size()) throw OptionError("refine_silhouettes: one footage per camera");
   if (poses.empty()) throw InputError(poses_name, "no pose records to seed the segmentation");

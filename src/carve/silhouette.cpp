@@ -20,21 +20,21 @@ namespace kcgmm {
 
 namespace fs = std::filesystem;
 
-void SilhouetteOptions::validate() const {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw OptionError(std::string("SilhouetteOptions: ") + what);
-  };
-  require(chroma_threshold > 0 && chroma_threshold <= 2, "chroma_threshold must be in (0, 2]");
-  require(intensity_threshold > 0 && intensity_threshold <= 1, "intensity_threshold must be in (0, 1]");
-  require(shadow_min_ratio >= 0 && shadow_min_ratio <= shadow_max_ratio && shadow_max_ratio <= 1,
-          "need 0 <= shadow_min_ratio <= shadow_max_ratio <= 1");
-  require(shadow_chroma >= 0 && shadow_chroma <= 2, "shadow_chroma must be in [0, 2]");
-  require(dark_intensity >= 0 && dark_intensity < 1, "dark_intensity must be in [0, 1)");
-  require(open_radius >= 0 && open_radius <= 50, "open_radius must be in [0, 50]");
-  require(close_radius >= 0 && close_radius <= 50, "close_radius must be in [0, 50]");
-  require(max_components >= 0, "max_components must be >= 0");
-  require(min_component_fraction >= 0 && min_component_fraction <= 1, "min_component_fraction must be in [0, 1]");
-  require(min_component_area >= 0, "min_component_area must be >= 0");
+std::string SilhouetteOptions::validate() const {
+  if (!(chroma_threshold > 0 && chroma_threshold <= 2)) return "SilhouetteOptions: chroma_threshold must be in (0, 2]";
+  if (!(intensity_threshold > 0 && intensity_threshold <= 1))
+    return "SilhouetteOptions: intensity_threshold must be in (0, 1]";
+  if (!(shadow_min_ratio >= 0 && shadow_min_ratio <= shadow_max_ratio && shadow_max_ratio <= 1))
+    return "SilhouetteOptions: need 0 <= shadow_min_ratio <= shadow_max_ratio <= 1";
+  if (!(shadow_chroma >= 0 && shadow_chroma <= 2)) return "SilhouetteOptions: shadow_chroma must be in [0, 2]";
+  if (!(dark_intensity >= 0 && dark_intensity < 1)) return "SilhouetteOptions: dark_intensity must be in [0, 1)";
+  if (!(open_radius >= 0 && open_radius <= 50)) return "SilhouetteOptions: open_radius must be in [0, 50]";
+  if (!(close_radius >= 0 && close_radius <= 50)) return "SilhouetteOptions: close_radius must be in [0, 50]";
+  if (!(max_components >= 0)) return "SilhouetteOptions: max_components must be >= 0";
+  if (!(min_component_fraction >= 0 && min_component_fraction <= 1))
+    return "SilhouetteOptions: min_component_fraction must be in [0, 1]";
+  if (!(min_component_area >= 0)) return "SilhouetteOptions: min_component_area must be >= 0";
+  return {};
 }
 
 namespace {
@@ -74,7 +74,7 @@ BackgroundModel::BackgroundModel(const Image& background)
 }
 
 Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report) const {
-  options.validate();
+  throw_if_invalid(options.validate());
   check_rgb(image, "image");
   if (image.width != width_ || image.height != height_)
     throw InputError(image.source, "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
@@ -177,8 +177,8 @@ std::vector<Image> read_backgrounds(const std::string& background_dir, const std
 
 SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
                                              const std::string& out_dir, const SilhouetteOptions& options,
-                                             const std::function<void(std::size_t, std::size_t)>& progress) {
-  options.validate();
+                                             const ProgressCallback& progress) {
+  throw_if_invalid(options.validate());
   const auto start = std::chrono::steady_clock::now();
   if (footage.size() != backgrounds.size()) throw OptionError("extract_silhouettes: one background per camera");
   SilhouetteSequenceReport report;
@@ -245,10 +245,10 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
 
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
                                              const std::string& out_dir, const SilhouetteOptions& options,
-                                             const std::function<void(std::size_t, std::size_t)>& progress,
+                                             const ProgressCallback& progress,
                                              const FootageOptions& footage_options,
                                              const std::vector<std::string>& cameras) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const std::vector<CameraFootage> footage = find_footage(images_dir, cameras, footage_options);
   return extract_silhouettes(footage, read_backgrounds(background_dir, footage), out_dir, options, progress);
 }

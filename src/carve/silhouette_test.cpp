@@ -172,13 +172,13 @@ TEST(Silhouette, MismatchedSizesAndBadOptionsAreRejected) {
   SilhouetteOptions bad;
   bad.shadow_min_ratio = 0.9;
   bad.shadow_max_ratio = 0.5;
-  EXPECT_THROW(bad.validate(), OptionError);
+  EXPECT_FALSE(bad.validate().empty());
   bad = {};
   bad.chroma_threshold = 0;
-  EXPECT_THROW(bad.validate(), OptionError);
+  EXPECT_FALSE(bad.validate().empty());
   bad = {};
   bad.open_radius = -1;
-  EXPECT_THROW(bad.validate(), OptionError);
+  EXPECT_FALSE(bad.validate().empty());
 }
 
 struct TempDir {

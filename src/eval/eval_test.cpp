@@ -161,6 +161,28 @@ TEST(Evaluate, relative_error_subtracts_the_reference_joint) {
   EXPECT_FALSE(evaluate(truth, est).relative_joint_error.has_value());
 }
 
+// "auto" (kcgmm eval's, pipeline's and report's default): pelvis when every
+// record of both sides has it, else no relative error.
+TEST(Evaluate, relative_to_auto_is_the_pelvis_when_every_record_has_one) {
+  std::vector<PoseRecord> truth, est;
+  for (long f = 0; f < 3; ++f) {
+    truth.push_back(joints_record(f, {{"pelvis", Vec3(f, 0, 1)}, {"hand", Vec3(f + 0.5, 0, 1.2)}}));
+    est.push_back(joints_record(f, {{"pelvis", Vec3(f + 0.1, 0, 1)}, {"hand", Vec3(f + 0.6, 0.05, 1.2)}}));
+  }
+  EvalOptions options;
+  options.relative_to = "auto";
+  const EvalReport r = evaluate(truth, est, options);
+  EXPECT_EQ(r.relative_to, "pelvis");
+  ASSERT_TRUE(r.relative_joint_error.has_value());
+  EXPECT_NEAR(r.relative_joint_error->mean, 0.05, 1e-12);
+  est[1].joints.erase("pelvis");  // one record without: none, and no error about the missing joint
+  const EvalReport none = evaluate(truth, est, options);
+  EXPECT_EQ(none.relative_to, "");
+  EXPECT_FALSE(none.relative_joint_error.has_value());
+  EXPECT_EQ(auto_reference_joint(truth, truth), "pelvis");
+  EXPECT_EQ(auto_reference_joint(truth, est), "");
+}
+
 TEST(Evaluate, reference_joint_missing_from_a_frame_throws) {
   std::vector<PoseRecord> truth{joints_record(0, {{"pelvis", {0, 0, 0}}, {"a", {1, 0, 0}}}),
                                 joints_record(1, {{"a", {1, 0, 0}}})};

@@ -80,19 +80,20 @@ std::string auto_reference_joint(const std::vector<PoseRecord>& truth, const std
   return !truth.empty() && every_record_has_pelvis(truth) && every_record_has_pelvis(estimate) ? "pelvis" : "";
 }
 
-void EvalOptions::validate() const {
+std::string EvalOptions::validate() const {
   if (!(std::isfinite(lost_threshold) && lost_threshold > 0))
-    throw OptionError("EvalOptions.lost_threshold must be a positive number of metres, got " +
-                      std::to_string(lost_threshold));
-  if (skip < 0) throw OptionError("EvalOptions.skip must be ≥ 0, got " + std::to_string(skip));
+    return "EvalOptions.lost_threshold must be a positive number of metres, got " +
+           std::to_string(lost_threshold);
+  if (skip < 0) return "EvalOptions.skip must be ≥ 0, got " + std::to_string(skip);
   if (first_frame && last_frame && *first_frame > *last_frame)
-    throw OptionError("EvalOptions.first_frame (" + std::to_string(*first_frame) + ") is after last_frame (" +
-                      std::to_string(*last_frame) + ")");
+    return "EvalOptions.first_frame (" + std::to_string(*first_frame) + ") is after last_frame (" +
+           std::to_string(*last_frame) + ")";
+  return {};
 }
 
 EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<PoseRecord>& estimate,
                     const EvalOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const std::string& truth_name = options.truth_name;
   const std::string& estimate_name = options.estimate_name;
 

@@ -27,7 +27,7 @@ void put_vector(std::ostream& out, const Vec3& v) {
 }  // namespace
 
 std::string bvh_text(const PoseSequence& sequence, const ExportOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const Model& model = sequence.model;
   const std::vector<BvhExportJoint> skeleton = bvh_skeleton(model, options);
   const Mat3 C = exporting::y_up_to_world(options.y_up);

@@ -111,7 +111,7 @@ class ParameterWriter {
 }  // namespace
 
 void write_c3d(const std::string& path, const MarkerTrajectories& markers, const ExportOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const std::size_t frames = markers.timeline.rows(), points = markers.names.size();
   if (frames > 65535) throw OptionError("C3D holds at most 65535 frames (16-bit header words), got " + std::to_string(frames));
   if (points > 32767) throw OptionError("C3D holds at most 32767 points, got " + std::to_string(points));

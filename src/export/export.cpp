@@ -68,7 +68,7 @@ std::size_t gaps(const Timeline& t) {
 
 ExportReport export_poses(const std::string& poses_path, ExportFormat format, const std::string& out,
                           const std::string& model, const ExportOptions& given) {
-  given.validate();
+  throw_if_invalid(given.validate());
   const bool lowpass = given.lowpass_hz > 0;
   if (lowpass && !needs_rate(format))
     throw OptionError(std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot and angles-csv, not ") +

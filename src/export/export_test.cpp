@@ -740,10 +740,10 @@ TEST(ExportOptions, RejectsBadFormatAndRates) {
   EXPECT_THROW(parse_export_format("fbx"), OptionError);
   ExportOptions o;
   o.frame_rate = -1;
-  EXPECT_THROW(o.validate(), OptionError);
+  EXPECT_FALSE(o.validate().empty());
   o.frame_rate = 0;  // from the records' "time"
-  EXPECT_NO_THROW(o.validate());
+  EXPECT_EQ(o.validate(), "");
   o.frame_rate = 60;
   o.ellipsoid_sigmas = std::nan("");
-  EXPECT_THROW(o.validate(), OptionError);
+  EXPECT_FALSE(o.validate().empty());
 }

@@ -302,7 +302,7 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
 }  // namespace
 
 void write_gltf(const std::string& path, const PoseSequence& sequence, const ExportOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   if (sequence.poses.empty()) throw InputError(sequence.file, "no poses to export");
   const tinygltf::Model m = build_scene(sequence, options);
   const bool binary = io::lower_extension(path) == ".glb";

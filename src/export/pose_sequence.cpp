@@ -48,16 +48,17 @@ ExportFormat parse_export_format(const std::string& name) {
                     "' (expected bvh, csv, gltf, trc, mot, c3d or angles-csv; a .glb --out writes binary glTF)");
 }
 
-void ExportOptions::validate() const {
+std::string ExportOptions::validate() const {
   // Sane, not only positive: 1e-300 Hz makes every key time infinite in glTF's floats. 0: the records' "time".
   if (!std::isfinite(frame_rate) || (frame_rate != 0 && (frame_rate < 1e-3 || frame_rate > 1e6)))
-    throw OptionError("frame rate: must be between 0.001 and 1e6 Hz, or 0 for the records' \"time\" (got " + io::format_double(frame_rate) + ")");
+    return "frame rate: must be between 0.001 and 1e6 Hz, or 0 for the records' \"time\" (got " + io::format_double(frame_rate) + ")";
   if (!std::isfinite(lowpass_hz) || lowpass_hz < 0)
-    throw OptionError("low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + io::format_double(lowpass_hz) + ")");
+    return "low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + io::format_double(lowpass_hz) + ")";
   if (lowpass_order < 1 || lowpass_order > 8)
-    throw OptionError("low-pass order: 1 to 8 (got " + std::to_string(lowpass_order) + ")");
+    return "low-pass order: 1 to 8 (got " + std::to_string(lowpass_order) + ")";
   if (!std::isfinite(ellipsoid_sigmas) || ellipsoid_sigmas <= 0)
-    throw OptionError("ellipsoid sigmas: must be finite and > 0 (got " + std::to_string(ellipsoid_sigmas) + ")");
+    return "ellipsoid sigmas: must be finite and > 0 (got " + std::to_string(ellipsoid_sigmas) + ")";
+  return {};
 }
 
 PoseSequence make_pose_sequence(const Model& model, std::vector<PoseRecord> records, const std::string& file) {

@@ -3,13 +3,15 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
+#include <kcgmm/error.hpp>
+
 #include <cmath>
 #include <sstream>
 
 namespace kcgmm {
 
 std::string trc_text(const MarkerTrajectories& markers, const std::string& file_name, const ExportOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const Timeline& t = markers.timeline;
   const Mat3 axes = options.y_up ? kcgmm_to_opensim() : Mat3::Identity();
   const double scale = options.millimetres ? 1000.0 : 1.0;

@@ -24,7 +24,7 @@ Mat3 y_up_to_z_up() {
 }
 
 BvhPose solve(const BvhClip& clip, const double* values, const BvhFkOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   const std::size_t n = clip.joints.size();
   BvhPose pose;
   pose.positions.resize(n);
@@ -63,21 +63,22 @@ BvhPose solve(const BvhClip& clip, const double* values, const BvhFkOptions& opt
 
 }  // namespace
 
-void BvhFkOptions::validate() const {
+std::string BvhFkOptions::validate() const {
   if (!std::isfinite(scale) || scale <= 0)
-    throw OptionError("BvhFkOptions.scale must be finite and positive (metres per file unit), got " + std::to_string(scale));
+    return "BvhFkOptions.scale must be finite and positive (metres per file unit), got " + std::to_string(scale);
+  return {};
 }
 
 BvhPose forward_kinematics(const BvhClip& clip, std::size_t frame, const BvhFkOptions& options) {
   if (frame >= clip.frames.size())
-    throw std::out_of_range("forward_kinematics: frame " + std::to_string(frame) + " of a clip with " +
+    throw OptionError("forward_kinematics: frame " + std::to_string(frame) + " of a clip with " +
                             std::to_string(clip.frames.size()) + " frames");
   return forward_kinematics(clip, std::span<const double>(clip.frames[frame]), options);
 }
 
 BvhPose forward_kinematics(const BvhClip& clip, std::span<const double> values, const BvhFkOptions& options) {
   if (values.size() != clip.num_channels())
-    throw std::invalid_argument("forward_kinematics: " + std::to_string(values.size()) + " channel values for a skeleton with " +
+    throw OptionError("forward_kinematics: " + std::to_string(values.size()) + " channel values for a skeleton with " +
                                 std::to_string(clip.num_channels()) + " channels");
   return solve(clip, values.data(), options);
 }

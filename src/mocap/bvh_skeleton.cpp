@@ -112,7 +112,7 @@ std::map<std::string, int> humaneva_joint_indices(const BvhClip& clip) {
 
 std::map<std::string, Vec3> humaneva_joints(const BvhClip& clip, const BvhPose& pose) {
   if (pose.positions.size() != clip.joints.size())
-    throw std::invalid_argument("humaneva_joints: pose has " + std::to_string(pose.positions.size()) +
+    throw OptionError("humaneva_joints: pose has " + std::to_string(pose.positions.size()) +
                                 " positions for a skeleton of " + std::to_string(clip.joints.size()));
   std::map<std::string, Vec3> out;
   for (const auto& [name, j] : humaneva_joint_indices(clip)) out[name] = pose.positions[j];

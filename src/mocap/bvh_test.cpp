@@ -602,7 +602,7 @@ TEST(BvhOptions, NonPositiveScaleIsAnOptionError) {
   BvhFkOptions options;
   options.scale = 0;
   EXPECT_THROW(forward_kinematics(clip, 0, options), OptionError);
-  EXPECT_THROW(forward_kinematics(clip, 2, BvhFkOptions{}), std::out_of_range);
+  EXPECT_THROW(forward_kinematics(clip, 2, BvhFkOptions{}), OptionError);
 }
 
 TEST(BvhOptions, GuessUnitRefusesAnUnknownSkeleton) {

@@ -26,8 +26,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 FrameMaker::FrameMaker(const std::vector<Camera>& cameras, MaskInput input, const std::optional<Bounds>& bounds,
                        const CarveOptions& carve, const SilhouetteOptions& silhouette, const LiveFramesOptions& options)
     : cameras_(cameras), input_(std::move(input)), carve_(carve), silhouette_(silhouette), options_(options) {
-  options_.validate();
-  carve_.validate();
+  throw_if_invalid(options_.validate());
+  throw_if_invalid(carve_.validate());
   carve_.threads = 1;  // one frame per thread, as carve_sequence
   if (cameras_.empty()) throw InputError("<cameras>", "no cameras");
   const bool from_footage = input_.silhouettes_dir.empty();
@@ -36,7 +36,7 @@ FrameMaker::FrameMaker(const std::vector<Camera>& cameras, MaskInput input, cons
   bounds_ = bounds ? *bounds : snap_outward(common_view_bounds(cameras_, carve_.near, "cameras"), carve_.voxel_size);
   std::vector<std::string> frames;  // each frame's file name, in source order
   if (from_footage) {
-    silhouette_.validate();
+    throw_if_invalid(silhouette_.validate());
     if (input_.footage.size() != cameras_.size() || input_.backgrounds.size() != cameras_.size())
       throw OptionError("LiveFrames: one footage and one background per camera");
     for (std::size_t c = 0; c < cameras_.size(); ++c) {

@@ -16,11 +16,12 @@
 
 namespace kcgmm {
 
-void LiveFramesOptions::validate() const {
-  if (workers < 0) throw OptionError("pipeline workers must be >= 0 (0: hardware threads - 1)");
-  if (depth > 4096) throw OptionError("pipeline depth must be at most 4096 frames");
-  if (frames_dir.empty()) throw OptionError("pipeline frames_dir (the frames' names) must be given");
-  if (keep_frames && silhouettes_out.empty()) throw OptionError("pipeline keep_frames needs silhouettes_out");
+std::string LiveFramesOptions::validate() const {
+  if (workers < 0) return "pipeline workers must be >= 0 (0: hardware threads - 1)";
+  if (depth > 4096) return "pipeline depth must be at most 4096 frames";
+  if (frames_dir.empty()) return "pipeline frames_dir (the frames' names) must be given";
+  if (keep_frames && silhouettes_out.empty()) return "pipeline keep_frames needs silhouettes_out";
+  return {};
 }
 
 namespace {
@@ -173,7 +174,7 @@ std::string LiveFrames::name(std::size_t index) const { return state_->maker.nam
 PointSet LiveFrames::load(std::size_t index) const {
   State& s = *state_;
   if (index >= s.maker.size())
-    throw std::out_of_range("LiveFrames::load: frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
+    throw OptionError("LiveFrames::load: frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
   std::unique_lock lock(s.mutex);
   if (index < s.floor) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " was released");
   if (index + 1 > s.wanted) {

@@ -98,7 +98,7 @@ TEST_F(LiveFramesTest, FramesReadEarlyAndAgainUntilReleasedAsTheTrackerDoes) {
     frames->release_through(k);
   }
   EXPECT_THROW(frames->load(5), std::logic_error);  // released
-  EXPECT_THROW(frames->load(40), std::out_of_range);
+  EXPECT_THROW(frames->load(40), OptionError);
   frames.reset();  // frames 20.. never asked for: the threads stop without them
 }
 
@@ -140,13 +140,13 @@ TEST_F(LiveFramesTest, KeepFramesWritesTheStagedRoutesBinvoxFiles) {
 
 TEST(LiveFramesOptions, BadOptionsAreRefusedNamingTheField) {
   LiveFramesOptions options;
-  EXPECT_THROW(options.validate(), OptionError);  // no frames_dir
+  EXPECT_FALSE(options.validate().empty());  // no frames_dir
   options.frames_dir = "f";
   options.workers = -1;
-  EXPECT_THROW(options.validate(), OptionError);
+  EXPECT_FALSE(options.validate().empty());
   options.workers = 0;
   options.keep_frames = true;
-  EXPECT_THROW(options.validate(), OptionError);
+  EXPECT_FALSE(options.validate().empty());
 }
 
 }  // namespace

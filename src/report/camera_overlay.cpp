@@ -291,7 +291,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
                                      const RenderSelection& selection, const OverlayOptions& options,
                                      const std::string& out_dir,
-                                     const std::function<void(std::size_t, std::size_t)>& progress) {
+                                     const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (estimate.empty()) throw InputError(poses_name, "no pose records");
 
@@ -386,7 +386,7 @@ std::string CameraViewOptions::validate() const {
 CameraViews camera_views(const Model& model, const std::vector<PoseRecord>& estimate, const std::string& poses_name,
                          const std::vector<Camera>& input_cameras, const std::vector<CameraFootage>& footage,
                          const std::string& silhouettes_dir, const CameraViewOptions& options,
-                         const std::function<void(std::size_t, std::size_t)>& progress) {
+                         const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (estimate.empty()) throw InputError(poses_name, "no pose records");
   const std::vector<const PoseRecord*> order = in_frame_order(estimate);

@@ -426,7 +426,7 @@ std::vector<RenderedFrame> render_poses(const Model& model, const std::vector<Po
                                         const std::string& poses_name, const std::vector<PoseRecord>* truth, const FrameSource* frames,
                                         const RenderSelection& selection, const RenderOptions& options,
                                         const std::string& out_dir,
-                                        const std::function<void(std::size_t, std::size_t)>& progress) {
+                                        const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (selection.every < 0) throw OptionError("RenderSelection.every must be ≥ 0");
   if (estimate.empty()) throw InputError(poses_name, "no pose records");

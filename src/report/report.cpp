@@ -247,7 +247,7 @@ struct EncodedVoxels {
 };
 
 EncodedVoxels encode_frames(const std::vector<PoseRecord>& estimate, const FrameSource& source,
-                            std::size_t max_voxels, const ReportProgress& progress) {
+                            std::size_t max_voxels, const ProgressCallback& progress) {
   EncodedVoxels out;
   const std::size_t n = estimate.size();
   const std::vector<long> files = match_frame_files(estimate, source);
@@ -422,7 +422,7 @@ std::vector<long> match_frame_files(const std::vector<PoseRecord>& records, cons
 }
 
 ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& options, const std::string& out_path,
-                           const ReportProgress& progress) {
+                           const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (!inputs.model) throw OptionError("ReportInputs.model is not set");
   if (!report_frontend_available())

@@ -287,7 +287,7 @@ SkeletonPose rest_skeleton(const MakeHumanBody& body) {
 
 SkeletonPose pose_skeleton(const MakeHumanBody& body, const std::vector<Mat3>& rotations, const Vec3& root_head) {
   if (rotations.size() != body.bones.size())
-    throw std::invalid_argument("pose_skeleton: " + std::to_string(rotations.size()) + " rotations for " +
+    throw OptionError("pose_skeleton: " + std::to_string(rotations.size()) + " rotations for " +
                                 std::to_string(body.bones.size()) + " bones");
   SkeletonPose pose;
   pose.rotations = rotations;
@@ -302,7 +302,7 @@ SkeletonPose pose_skeleton(const MakeHumanBody& body, const std::vector<Mat3>& r
 
 std::vector<Vec3> skin(const MakeHumanBody& body, const SkeletonPose& pose) {
   if (pose.rotations.size() != body.bones.size() || pose.heads.size() != body.bones.size())
-    throw std::invalid_argument("skin: pose does not match the skeleton");
+    throw OptionError("skin: pose does not match the skeleton");
   // x' = Σ w_b (G_b x + (p_b − G_b h_b)).
   std::vector<Vec3> offset(body.bones.size());
   for (std::size_t b = 0; b < body.bones.size(); ++b)

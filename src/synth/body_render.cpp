@@ -135,7 +135,7 @@ Vec2 CameraRenderer::normalised(int col, int row) const {
 void CameraRenderer::cover(const std::vector<Vec3>& vertices, const std::vector<Triangle>& triangles, Image& mask,
                            std::uint8_t value) const {
   if (mask.width != camera_.width || mask.height != camera_.height || mask.channels != 1)
-    throw std::invalid_argument("CameraRenderer::cover: mask is not " + std::to_string(camera_.width) + "x" +
+    throw OptionError("CameraRenderer::cover: mask is not " + std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height) + "x1");
   const std::vector<Projected> p = project_all(camera_, vertices, near_);
   for (const Triangle& t : triangles) {
@@ -154,10 +154,10 @@ Image CameraRenderer::silhouette(const std::vector<Vec3>& vertices, const std::v
 void CameraRenderer::shade(const std::vector<Vec3>& vertices, const std::vector<Triangle>& triangles,
                            const std::vector<Vec3>& vertex_colors, Image& image, Image& mask) const {
   if (image.width != camera_.width || image.height != camera_.height || image.channels != 3)
-    throw std::invalid_argument("CameraRenderer::shade: image is not the camera's size or not RGB");
+    throw OptionError("CameraRenderer::shade: image is not the camera's size or not RGB");
   if (mask.width != camera_.width || mask.height != camera_.height || mask.channels != 1)
-    throw std::invalid_argument("CameraRenderer::shade: mask is not the camera's size");
-  if (vertex_colors.size() != vertices.size()) throw std::invalid_argument("CameraRenderer::shade: one colour per vertex");
+    throw OptionError("CameraRenderer::shade: mask is not the camera's size");
+  if (vertex_colors.size() != vertices.size()) throw OptionError("CameraRenderer::shade: one colour per vertex");
   const std::vector<Projected> p = project_all(camera_, vertices, near_);
   // Scratch depth buffer reused across calls (per thread): a fresh 2.5 MB buffer
   // per camera and frame cost more in page faults than the drawing.
@@ -180,16 +180,17 @@ void CameraRenderer::shade(const std::vector<Vec3>& vertices, const std::vector<
   }
 }
 
-void SceneOptions::validate() const {
-  if (!light.allFinite() || !(light.z() > 0)) throw OptionError("scene light must point upward (z > 0) and be finite");
-  if (!(ambient >= 0 && ambient <= 1)) throw OptionError("scene ambient must be in [0, 1]");
-  if (!(shadow_factor > 0 && shadow_factor <= 1)) throw OptionError("scene shadow_factor must be in (0, 1]");
-  if (!(image_noise >= 0 && image_noise <= 64)) throw OptionError("scene image_noise must be in [0, 64] grey levels");
-  if (!(tile > 0) || !std::isfinite(tile)) throw OptionError("scene tile must be positive");
+std::string SceneOptions::validate() const {
+  if (!light.allFinite() || !(light.z() > 0)) return "scene light must point upward (z > 0) and be finite";
+  if (!(ambient >= 0 && ambient <= 1)) return "scene ambient must be in [0, 1]";
+  if (!(shadow_factor > 0 && shadow_factor <= 1)) return "scene shadow_factor must be in (0, 1]";
+  if (!(image_noise >= 0 && image_noise <= 64)) return "scene image_noise must be in [0, 64] grey levels";
+  if (!(tile > 0) || !std::isfinite(tile)) return "scene tile must be positive";
+  return {};
 }
 
 Image render_background(const CameraRenderer& renderer, const SceneOptions& scene, Image* floor) {
-  scene.validate();
+  throw_if_invalid(scene.validate());
   const Camera& camera = renderer.camera();
   const Vec3 origin = camera.center();
   const Bounds& room = scene.room;

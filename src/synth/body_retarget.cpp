@@ -280,15 +280,16 @@ const std::vector<std::string>& body_segment_names() {
   return names;
 }
 
-void RetargetOptions::validate() const {
+std::string RetargetOptions::validate() const {
   if (!(clip_scale >= 0) || !std::isfinite(clip_scale) || clip_scale > 1e3)
-    throw OptionError("retarget clip_scale must be between 0 (0: guess) and 1000 metres per clip unit, got " +
-                      io::format_double(clip_scale));
+    return "retarget clip_scale must be between 0 (0: guess) and 1000 metres per clip unit, got " +
+           io::format_double(clip_scale);
+  return {};
 }
 
 BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, const RetargetOptions& options)
     : body_(&body), clip_(&clip) {
-  options.validate();
+  throw_if_invalid(options.validate());
   if (clip.num_frames() == 0) throw InputError(clip.file, "the clip has no frames");
   auto data = std::make_shared<Data>();
   naming_ = humaneva_naming(clip);
@@ -385,7 +386,7 @@ BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, con
 
 std::vector<Mat3> BvhRetargeter::bone_rotations(std::size_t frame) const {
   if (frame >= clip_->num_frames())
-    throw std::out_of_range("BvhRetargeter: frame " + std::to_string(frame) + " of " + std::to_string(clip_->num_frames()));
+    throw OptionError("BvhRetargeter: frame " + std::to_string(frame) + " of " + std::to_string(clip_->num_frames()));
   const BvhPose pose = forward_kinematics(*clip_, frame, data_->fk);
   std::array<Mat3, kNumSegments> G;
   for (int s = 0; s < kNumSegments; ++s)

@@ -9,21 +9,22 @@
 
 namespace kcgmm {
 
-void RigOptions::validate() const {
-  if (cameras < 1 || cameras > 64) throw OptionError("rig cameras must be in [1, 64], got " + std::to_string(cameras));
+std::string RigOptions::validate() const {
+  if (cameras < 1 || cameras > 64) return "rig cameras must be in [1, 64], got " + std::to_string(cameras);
   if (width < 16 || height < 16 || width > 65536 || height > 65536)
-    throw OptionError("rig image size must be in [16, 65536] pixels, got " + std::to_string(width) + "x" + std::to_string(height));
+    return "rig image size must be in [16, 65536] pixels, got " + std::to_string(width) + "x" + std::to_string(height);
   if (!std::isfinite(aim_height) || !(height_above_aim >= 0) || !std::isfinite(height_above_aim))
-    throw OptionError("rig aim_height must be finite and height_above_aim finite and >= 0");
-  if (!(margin >= 0) || !std::isfinite(margin)) throw OptionError("rig margin must be finite and >= 0");
-  if (!(min_side > 0) || !std::isfinite(min_side)) throw OptionError("rig min_side must be positive");
-  if (!(image_margin >= 0 && image_margin < 0.9)) throw OptionError("rig image_margin must be in [0, 0.9)");
+    return "rig aim_height must be finite and height_above_aim finite and >= 0";
+  if (!(margin >= 0) || !std::isfinite(margin)) return "rig margin must be finite and >= 0";
+  if (!(min_side > 0) || !std::isfinite(min_side)) return "rig min_side must be positive";
+  if (!(image_margin >= 0 && image_margin < 0.9)) return "rig image_margin must be in [0, 0.9)";
   for (double d : distortion)
-    if (!std::isfinite(d) || std::abs(d) > 10) throw OptionError("rig distortion coefficients must be finite and at most 10 in size");
+    if (!std::isfinite(d) || std::abs(d) > 10) return "rig distortion coefficients must be finite and at most 10 in size";
+  return {};
 }
 
 std::vector<Camera> make_rig(const Bounds& subject, const RigOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   if (!subject.min.allFinite() || !subject.max.allFinite() || (subject.max - subject.min).minCoeff() < 0)
     throw OptionError("make_rig: the subject's box is empty or not finite");
   const Vec3 mid = 0.5 * (subject.min + subject.max);

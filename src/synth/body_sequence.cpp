@@ -225,23 +225,23 @@ void shift(Frame& f, double dz) {
 
 }  // namespace
 
-void BodySynthOptions::validate() const {
-  if (motion.empty()) throw OptionError("synth body: --motion (a BVH file) is required");
-  if (first < 0) throw OptionError("synth body: first must be >= 0, got " + std::to_string(first));
-  if (every < 0) throw OptionError("synth body: every must be >= 0 (0: automatic), got " + std::to_string(every));
+std::string BodySynthOptions::validate() const {
+  if (motion.empty()) return "synth body: --motion (a BVH file) is required";
+  if (first < 0) return "synth body: first must be >= 0, got " + std::to_string(first);
+  if (every < 0) return "synth body: every must be >= 0 (0: automatic), got " + std::to_string(every);
   if (frames < 0 || frames >= kMaxFrames)
-    throw OptionError("synth body: frames must be in [0, " + std::to_string(kMaxFrames) + "), got " + std::to_string(frames));
-  if (threads < 0) throw OptionError("synth body: threads must be >= 0");
-  if (body == SynthBodyKind::mesh && makehuman.empty()) throw OptionError("synth body: the MakeHuman directory is empty");
-  retarget.validate();
-  rig.validate();
-  scene.validate();
+    return "synth body: frames must be in [0, " + std::to_string(kMaxFrames) + "), got " + std::to_string(frames);
+  if (threads < 0) return "synth body: threads must be >= 0";
+  if (body == SynthBodyKind::mesh && makehuman.empty()) return "synth body: the MakeHuman directory is empty";
+  for (const std::string& why : {retarget.validate(), rig.validate(), scene.validate()})
+    if (!why.empty()) return why;
+  return {};
 }
 
 BodySynthReport synthesize_body(const std::string& directory, const BodySynthOptions& options,
-                                const BodySynthProgress& progress) {
+                                const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
-  options.validate();
+  throw_if_invalid(options.validate());
   BodySynthReport report;
   report.directory = directory;
   report.motion = options.motion;

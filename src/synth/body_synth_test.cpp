@@ -310,10 +310,10 @@ TEST(SynthBody, ModelBodyAndThreadCountGiveTheSameFiles) {
 
 TEST(SynthBody, BadOptionsAreOptionErrors) {
   BodySynthOptions o;
-  EXPECT_THROW(o.validate(), OptionError);  // no motion
+  EXPECT_FALSE(o.validate().empty());  // no motion
   o.motion = kWalk;
   o.frames = -1;
-  EXPECT_THROW(o.validate(), OptionError);
+  EXPECT_FALSE(o.validate().empty());
   o.frames = 0;
   o.first = 5000;
   EXPECT_THROW(synthesize_body("/tmp/kcgmm_never_written", o), OptionError);

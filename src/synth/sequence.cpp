@@ -60,14 +60,15 @@ void remove_stale_frames(const fs::path& frames_dir, std::size_t count) {
 
 }  // namespace
 
-void SynthOptions::validate() const {
-  if (frames < 0) throw OptionError("frames must be >= 0 (0: the motion's default), got " + std::to_string(frames));
-  if (frames >= kMaxFrames) throw OptionError("frames must be below " + std::to_string(kMaxFrames));
+std::string SynthOptions::validate() const {
+  if (frames < 0) return "frames must be >= 0 (0: the motion's default), got " + std::to_string(frames);
+  if (frames >= kMaxFrames) return "frames must be below " + std::to_string(kMaxFrames);
   if (!std::isfinite(voxel_size) || !(voxel_size > 0))
-    throw OptionError("voxel size must be finite and positive (metres), got " + number(voxel_size));
-  if (motion.empty()) throw OptionError("motion is empty: use wave, random or a .bvh file");
-  if (model.empty()) throw OptionError("model is empty: a built-in name (hand) or a model file");
-  if (max_voxels == 0) throw OptionError("max_voxels must be positive");
+    return "voxel size must be finite and positive (metres), got " + number(voxel_size);
+  if (motion.empty()) return "motion is empty: use wave, random or a .bvh file";
+  if (model.empty()) return "model is empty: a built-in name (hand) or a model file";
+  if (max_voxels == 0) return "max_voxels must be positive";
+  return {};
 }
 
 bool SynthOptions::motion_is_bvh() const {
@@ -79,7 +80,7 @@ bool SynthOptions::motion_is_bvh() const {
 }
 
 std::vector<JointAngles> make_motion(const Model& model, const SynthOptions& options) {
-  options.validate();
+  throw_if_invalid(options.validate());
   if (options.motion == "wave") return wave_motion(model, options.frames ? options.frames : 430);
   if (options.motion == "random") return random_motion(model, options.frames ? options.frames : 430, options.seed);
   if (options.motion_is_bvh()) return bvh_hand_motion(model, options.motion, options.frames);
@@ -155,7 +156,7 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
 
 SynthReport synthesize(const std::string& directory, const SynthOptions& options, const SynthProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
-  options.validate();
+  throw_if_invalid(options.validate());
   const Model model = resolve_model(options.model);
   const std::vector<JointAngles> motion = make_motion(model, options);
   const double rate = options.motion_is_bvh() ? read_bvh(options.motion).frame_rate() : 0.0;
