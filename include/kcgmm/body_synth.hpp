@@ -187,7 +187,7 @@ struct SkeletonPose {
 // Every rotation the identity, every head at rest.
 SkeletonPose rest_skeleton(const MakeHumanBody& body);
 // Rigid forward kinematics (see above): rotations[b] for every bone, the root
-// bone's head placed at `root_head`. Throws std::invalid_argument for a size
+// bone's head placed at `root_head`. Throws OptionError for a size
 // mismatch.
 SkeletonPose pose_skeleton(const MakeHumanBody& body, const std::vector<Mat3>& rotations, const Vec3& root_head);
 // Linear blend skinning of the skin vertices.
@@ -205,7 +205,7 @@ enum class RetargetCalibration { automatic, rest, average };
 struct RetargetOptions {
   RetargetCalibration calibration = RetargetCalibration::automatic;
   double clip_scale = 0;  // metres per clip unit; 0: guess_scale(clip)
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // The anatomical segments, in this order.
@@ -218,7 +218,7 @@ class BvhRetargeter {
   BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, const RetargetOptions& options = {});
 
   // MakeHuman's skeleton for a clip frame: pelvis point at scale()·(the clip's
-  // hip midpoint), no ground correction. Throws std::out_of_range for a bad frame.
+  // hip midpoint), no ground correction. Throws OptionError for a bad frame.
   SkeletonPose pose(std::size_t frame) const;
   // Every MakeHuman bone's world rotation for the frame (before FK).
   std::vector<Mat3> bone_rotations(std::size_t frame) const;
@@ -290,7 +290,7 @@ struct SceneOptions {
   double image_noise = 0.0;            // ± grey levels of uniform noise on frames
   double tile = 0.5;                   // floor tile (m)
   Bounds room;                         // floor (min z), walls and ceiling; synthesize_body sets it
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // The empty room seen by `renderer`'s camera; `floor` (optional) gets 255
@@ -309,7 +309,7 @@ struct RigOptions {
   double min_side = 3.0;            // m, the smallest square
   double image_margin = 0.05;       // fraction of the half-image kept free
   std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3 for every camera
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // Cameras around `subject` (the box the subject moves in, metres, Z up).
@@ -334,7 +334,7 @@ struct BodySynthOptions {
   SceneOptions scene;
   bool images = true;                    // colour frames and backgrounds too
   int threads = 0;                       // OpenMP threads over frames, 0: the default
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 struct BodySynthReport {

@@ -111,7 +111,7 @@ struct BvhPose {
   std::vector<Mat3> rotations;
 };
 
-// Forward kinematics of one frame. Throws std::out_of_range for a bad frame index.
+// Forward kinematics of one frame. Throws OptionError for a bad frame index.
 BvhPose forward_kinematics(const BvhClip& clip, std::size_t frame, const BvhFkOptions& options = {});
 // The same for explicit channel values (values.size() == clip.num_channels()).
 BvhPose forward_kinematics(const BvhClip& clip, std::span<const double> values, const BvhFkOptions& options = {});

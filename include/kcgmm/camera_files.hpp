@@ -56,8 +56,8 @@ struct CameraFileOptions {
   // EasyMocap files without H_/W_: the image size of every camera (pixels).
   std::optional<std::array<int, 2>> image_size;
 
-  // Why the options are invalid, empty when valid: units other than m/mm, another up axis, an empty or
-  // duplicate target name in camera_map.
+  // Why the options are invalid (units other than m/mm, another up axis, an
+  // empty or duplicate target name in camera_map); empty when valid.
   [[nodiscard]] std::string validate() const;
 };
 

@@ -131,8 +131,9 @@ struct ExportOptions {
   int lowpass_order = 4;
   BoneNames bone_names = BoneNames::kcgmm;   // BVH and glTF skeletons
   RestPose rest = RestPose::automatic;       // BVH and glTF skeletons
-  // The reason the options are invalid, naming the field; empty when valid (frame rate negative or not finite,
-  // sigmas not finite and positive, a low-pass order outside 1..8).
+  // The reason the options are invalid, naming the field (frame rate negative or
+  // not finite, sigmas not finite and positive, a low-pass order outside 1..8);
+  // empty when valid.
   [[nodiscard]] std::string validate() const;
 };
 

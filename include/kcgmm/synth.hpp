@@ -95,8 +95,9 @@ struct SynthOptions {
   std::string model = "hand";  // built-in model name or model file (see model_file.hpp)
   std::size_t max_voxels = kMaxSynthVoxels;  // per frame, see voxelize()
 
-  // The reason the options are invalid, naming the field; empty when valid (frames < 0 or ≥ 100000, voxel size not
-  // finite and positive, empty motion or model).
+  // The reason the options are invalid, naming the field (frames < 0 or
+  // ≥ 100000, voxel size not finite and positive, empty motion or model); empty
+  // when valid.
   [[nodiscard]] std::string validate() const;
   // Whether `motion` names a BVH file rather than a built-in motion.
   bool motion_is_bvh() const;
