@@ -413,6 +413,12 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("lost_max_limit", false, track.lost_rule.max_limit_displacement),
       KCGMM_FIELD("lost_min_support", false, track.lost_rule.min_support),
       KCGMM_FIELD("recovery", false, track.recovery.enabled),
+      KCGMM_FIELD("recovery_drop_per_point", false, track.recovery.drop_per_point),
+      KCGMM_FIELD("recovery_window", false, track.recovery.window),
+      KCGMM_FIELD("recovery_check_first", false, track.recovery.check_first),
+      KCGMM_FIELD("recovery_check_every", false, track.recovery.check_every),
+      KCGMM_FIELD("recovery_lookahead", false, track.recovery.lookahead),
+      KCGMM_FIELD("recovery_on_lost", false, track.recovery.on_lost),
       KCGMM_FIELD("max_points", false, read.max_points),
       KCGMM_FIELD("voxel_size", false, read.voxel_size),
   };

@@ -54,9 +54,10 @@ def options(text):
     body = text.split("Options:")[1].split("Subcommands:")[0]
     found, last = {}, None
     for line in body.split("\n"):
-        m = re.match(r"  ((?:-\w,)?--[\w-]+)(\s.*)?$", line)
+        m = re.match(r"  (-\S+)(\s.*)?$", line)  # "-q,--quiet", "--on,--no-on{false}"
         if m:
-            last = m.group(1).split(",")[-1]
+            names = re.findall(r"--[\w-]+", m.group(1))
+            last = names[0]
             rest = (m.group(2) or "").strip()
             # "TEXT:{a,b}=x   description": the description after the type column, or on the
             # next line when the type column is full.
@@ -67,8 +68,11 @@ def options(text):
                 found[last] = ""
             else:
                 found[last] = rest
+            for other in names[1:]:
+                found[other] = found[last]
         elif last and line.strip() and not found[last]:
-            found[last] = line.strip()
+            for name in names:
+                found[name] = line.strip()
     return found
 
 
