@@ -5,6 +5,8 @@
 // plots, 3-D viewer with the truth and the voxels) and a rendered frame
 // (render.hpp) and prints their absolute paths.
 #include "commands.hpp"
+#include "vocabulary.hpp"
+#include "prior_options.hpp"
 #include "progress.hpp"
 
 #include <kcgmm/error.hpp>
@@ -30,6 +32,7 @@ struct DemoArgs {
   std::string out = "demo-out";
   int frames = 430;
   std::string m_step = "default";
+  TrackOptions options;
   std::size_t report_voxels = 4000;  // display cap of the report's voxels per frame
   long render_frame = -1;            // -1: the frame at a sixth of the sequence
   bool no_report = false;
@@ -44,6 +47,9 @@ struct PaperFigure {
 
 void run_demo(const DemoArgs& a) {
   namespace fs = std::filesystem;
+  TrackOptions options = a.options;
+  options.em.m_step = parse_m_step(a.m_step);
+  if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);  // before anything is written
   const fs::path out(a.out);
   std::error_code ec;
   if (!a.force && fs::exists(out / ("poses-" + a.m_step + ".jsonl"), ec))
@@ -65,17 +71,12 @@ void run_demo(const DemoArgs& a) {
   synth_progress.summary(line);
 
   const Model model = resolve_model("hand");
-  TrackOptions options;
-  options.em.m_step = parse_m_step(a.m_step);
   const auto frames = open_frames((sequence / "frames").string());
   const Pose start = pose_from_record(model, read_pose_file((sequence / "init.json").string()));
   const fs::path poses_path = out / ("poses-" + a.m_step + ".jsonl");
-  PoseWriter writer(poses_path.string());
   Progress progress("track", a.quiet);
-  const TrackSummary summary = track(
-      model, *frames, start, options,
-      [&](const FrameResult& r) { writer.write(make_record(model, r, static_cast<long>(r.index))); },
-      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  const TrackSummary summary = track_to_file(model, *frames, start, options, poses_path.string(), {},
+                                             [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   std::snprintf(line, sizeof line, "%zu frames, %.1f EM iterations per frame, %.2f s (%.1f frames/s) -> %s", summary.frames,
                 summary.mean_iterations, summary.seconds, summary.frames / std::max(summary.seconds, 1e-9),
                 poses_path.c_str());
@@ -140,16 +141,21 @@ void add_demo(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("demo", "The built-in demo: synthesise the paper's hand sequence (430 frames, 0.5 cm voxels),\n"
                                              "track it, evaluate it and print the errors beside the paper's figures (cm, degrees);\n"
                                              "write its HTML report (OUT/report-MSTEP.html) and a rendered frame (OUT/render-MSTEP/).");
-  cmd->add_option("--out", args->out, "Output directory (an earlier demo's poses there are refused unless --force)")->capture_default_str();
-  cmd->add_flag("--force", args->force, "Overwrite an earlier demo's results in --out");
-  cmd->add_option("--frames", args->frames, "Frames of the wave sequence")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--m-step", args->m_step, "M-step: default or paper")->capture_default_str()->check(CLI::IsMember({"default", "paper"}));
-  cmd->add_option("--report-voxels", args->report_voxels,
-                  "Display cap of voxels per frame in the report (surface voxels; coarser above it; 0: no cap)")
-      ->capture_default_str();
-  cmd->add_option("--render-frame", args->render_frame, "Frame number of the rendered PNG (default: the frame a sixth into the sequence)");
-  cmd->add_flag("--no-report", args->no_report, "Write no HTML report and no rendered frame");
-  cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  cmd->add_option("--out", args->out, "output directory (an earlier demo's poses there are refused unless --force)")->capture_default_str();
+  cmd->add_flag("--force", args->force, "overwrite an earlier demo's results in --out");
+  deprecated_alias(cmd, "--frames",
+                   cmd->add_option("--count", args->frames, "frames of the wave sequence")
+                       ->capture_default_str()
+                       ->check(CLI::PositiveNumber));
+  add_em_options(cmd, args->options, args->m_step);
+  deprecated_alias(cmd, "--report-voxels",
+                   cmd->add_option("--max-voxels", args->report_voxels,
+                                   "display cap of voxels per frame in the report (surface voxels; coarser above it; "
+                                   "0: no cap)")
+                       ->capture_default_str());
+  cmd->add_option("--render-frame", args->render_frame, "frame number of the rendered PNG (default: the frame a sixth into the sequence)");
+  cmd->add_flag("--no-report", args->no_report, "write no HTML report and no rendered frame");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress on stderr");
   cmd->callback([args] { run_demo(*args); });
 }
 

@@ -6,6 +6,7 @@
 // `carve` and `track` one after the other.
 #include "camera_options.hpp"
 #include "commands.hpp"
+#include "vocabulary.hpp"
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
@@ -43,7 +44,7 @@ namespace fs = std::filesystem;
 struct PipelineArgs {
   CameraArgs cameras;
   std::string images, background, silhouettes, init, out, truth, stream, timing;
-  std::string model = "body", m_step = "default", relative_to = "pelvis", joint_convention = "init";
+  std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init";
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
@@ -107,19 +108,16 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
   TrackSummary summary;
   {
     const Model& model = start.model;
-    const auto frames = open_frames(frames_dir);
+    FrameReadOptions read;
+    read.max_points = a.live.max_points;
+    const auto frames = open_frames(frames_dir, read);
     if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
     TrackOptions track = a.track;
     track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
     Progress progress("track", a.quiet);
     summary = track_to_file(
         model, *frames, start.pose, track, poses.string(),
-        [&](const FrameResult& r) {
-          if (!a.quiet)
-            for (const auto& w : r.report.warnings)
-              if (r.empty || w.rfind("not converged", 0) != 0)
-                std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
-        },
+        [&](const FrameResult& r) { print_frame_warnings(r, a.quiet); },
         [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
     std::snprintf(line, sizeof line, "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                   summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
@@ -172,10 +170,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
           timing << timing_json_line(r.index, r.name, t, written) << '\n';
           if (!timing.flush()) throw InputError(a.timing, "write failed (disk full?)");
         }
-        if (!a.quiet)
-          for (const auto& w : r.report.warnings)
-            if (r.empty || w.rfind("not converged", 0) != 0)
-              std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+        print_frame_warnings(r, a.quiet);
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
   const double n = summary.frames > 0 ? static_cast<double>(summary.frames) : 1.0, ms = 1e3 / n;
@@ -200,8 +195,8 @@ void run_pipeline(PipelineArgs& a) {
   if (from_images && a.background.empty()) throw OptionError("--images needs --background");
   a.track.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
-  a.carve.validate();
-  a.silhouette.validate();
+  throw_if_invalid(a.carve.validate());
+  throw_if_invalid(a.silhouette.validate());
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
   // Everything that can fail on the inputs is read before any output is made.
   const std::vector<Camera> cameras = a.cameras.read();
@@ -305,19 +300,20 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")->required();
   cmd->add_flag("--force", a->force, "overwrite the results of an earlier run in --out");
   cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
-  cmd->add_option("--voxel", a->carve.voxel_size, "voxel edge (m)")->capture_default_str();
+  deprecated_alias(cmd, "--voxel", cmd->add_option("--voxel-size", a->carve.voxel_size, "voxel edge (m)")->capture_default_str());
   cmd->add_option("--bounds", a->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
-  cmd->add_option("--m-step", a->m_step, "M-step: 'default' or 'paper'")->capture_default_str();
-  add_prior_options(cmd, a->track);
-  cmd->add_option("--max-iterations", a->track.em.max_iterations, "EM iterations per frame at most")
-      ->capture_default_str();
+  add_em_options(cmd, a->track, a->m_step);
+  cmd->add_option("--max-points", a->live.max_points,
+                  "subsample each carved frame to at most this many points before tracking (0: all; see "
+                  "docs/input-formats.md)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", a->track.em.threads, "threads (0: all)")->capture_default_str();
   cmd->add_option("--truth", a->truth, "true joints per frame (JSON lines): evaluate");
-  cmd->add_option("--relative-to", a->relative_to, "reference joint of the relative error (\"\": none)")
-      ->capture_default_str();
+  cmd->add_option("--relative-to", a->relative_to, kRelativeToHelp)->capture_default_str();
   cmd->add_option("--fps", a->track.frame_rate,
                   "capture rate (Hz): each pose record gets \"time\" = frame index / fps (0: the videos' frame rate, "
                   "none for PNG folders)")

@@ -117,7 +117,7 @@
 //
 // Frames: --first F is the first clip frame, --every N keeps every N-th frame
 // (0: round(rate/60 Hz), HumanEva's rate: 2 for the 120 Hz CMU clips, 1 for the
-// 30 Hz Bandai clips), --frames M the number of output frames (0: all).
+// 30 Hz Bandai clips), --count M the number of output frames (0: all).
 #pragma once
 
 #include <kcgmm/bvh.hpp>
@@ -125,6 +125,7 @@
 #include <kcgmm/carve.hpp>
 #include <kcgmm/model.hpp>
 #include <kcgmm/pose.hpp>
+#include <kcgmm/progress.hpp>
 #include <kcgmm/silhouette.hpp>
 
 #include <array>
@@ -186,7 +187,7 @@ struct SkeletonPose {
 // Every rotation the identity, every head at rest.
 SkeletonPose rest_skeleton(const MakeHumanBody& body);
 // Rigid forward kinematics (see above): rotations[b] for every bone, the root
-// bone's head placed at `root_head`. Throws std::invalid_argument for a size
+// bone's head placed at `root_head`. Throws OptionError for a size
 // mismatch.
 SkeletonPose pose_skeleton(const MakeHumanBody& body, const std::vector<Mat3>& rotations, const Vec3& root_head);
 // Linear blend skinning of the skin vertices.
@@ -204,7 +205,7 @@ enum class RetargetCalibration { automatic, rest, average };
 struct RetargetOptions {
   RetargetCalibration calibration = RetargetCalibration::automatic;
   double clip_scale = 0;  // metres per clip unit; 0: guess_scale(clip)
-  void validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // The anatomical segments, in this order.
@@ -217,7 +218,7 @@ class BvhRetargeter {
   BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, const RetargetOptions& options = {});
 
   // MakeHuman's skeleton for a clip frame: pelvis point at scale()·(the clip's
-  // hip midpoint), no ground correction. Throws std::out_of_range for a bad frame.
+  // hip midpoint), no ground correction. Throws OptionError for a bad frame.
   SkeletonPose pose(std::size_t frame) const;
   // Every MakeHuman bone's world rotation for the frame (before FK).
   std::vector<Mat3> bone_rotations(std::size_t frame) const;
@@ -289,7 +290,7 @@ struct SceneOptions {
   double image_noise = 0.0;            // ± grey levels of uniform noise on frames
   double tile = 0.5;                   // floor tile (m)
   Bounds room;                         // floor (min z), walls and ceiling; synthesize_body sets it
-  void validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // The empty room seen by `renderer`'s camera; `floor` (optional) gets 255
@@ -308,7 +309,7 @@ struct RigOptions {
   double min_side = 3.0;            // m, the smallest square
   double image_margin = 0.05;       // fraction of the half-image kept free
   std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3 for every camera
-  void validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 // Cameras around `subject` (the box the subject moves in, metres, Z up).
@@ -333,7 +334,7 @@ struct BodySynthOptions {
   SceneOptions scene;
   bool images = true;                    // colour frames and backgrounds too
   int threads = 0;                       // OpenMP threads over frames, 0: the default
-  void validate() const;
+  [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 struct BodySynthReport {
@@ -358,13 +359,12 @@ struct BodySynthReport {
   std::vector<std::string> warnings;
 };
 
-using BodySynthProgress = std::function<void(std::size_t done, std::size_t total)>;
 
 // Writes the whole layout (see the top) into `directory` (created if needed).
 // Stale frame files of a longer earlier run (six-digit PNG names beyond the new
 // count) are removed. Throws OptionError for bad options, InputError for an
 // unreadable clip/mesh/model or an unwritable file.
 BodySynthReport synthesize_body(const std::string& directory, const BodySynthOptions& options,
-                                const BodySynthProgress& progress = {});
+                                const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -100,8 +100,8 @@ struct BvhFkOptions {
   double scale = 1.0;   // metres per file unit
   bool z_up = true;     // (x, y, z)_bvh → (x, −z, y); false keeps the file's Y-up axes
   BvhPositionMode position_mode = BvhPositionMode::replace;
-  // Throws OptionError when scale is not finite and positive.
-  void validate() const;
+  // Why the options are invalid (scale not finite and positive); empty when valid.
+  [[nodiscard]] std::string validate() const;
 };
 
 // World positions (metres after scale) and orientations of every joint and end
@@ -111,7 +111,7 @@ struct BvhPose {
   std::vector<Mat3> rotations;
 };
 
-// Forward kinematics of one frame. Throws std::out_of_range for a bad frame index.
+// Forward kinematics of one frame. Throws OptionError for a bad frame index.
 BvhPose forward_kinematics(const BvhClip& clip, std::size_t frame, const BvhFkOptions& options = {});
 // The same for explicit channel values (values.size() == clip.num_channels()).
 BvhPose forward_kinematics(const BvhClip& clip, std::span<const double> values, const BvhFkOptions& options = {});

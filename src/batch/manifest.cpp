@@ -136,6 +136,13 @@ const std::map<std::string, Setter>& option_columns() {
       {"constraint-weight", [](BatchSequence& s, const std::string& v) { s.track.em.constraint_weight = number(v); }},
       {"joint-limit-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.joint_limit_sigma = number(v); }},
       {"temporal-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.temporal_sigma = number(v); }},
+      {"parameter-tolerance", [](BatchSequence& s, const std::string& v) { s.track.em.parameter_tolerance = number(v); }},
+      {"acceleration", [](BatchSequence& s, const std::string& v) { s.track.em.acceleration = parse_acceleration(v); }},
+      {"motion-prediction", [](BatchSequence& s, const std::string& v) { s.track.motion_prediction = number(v); }},
+      {"lost-min-explained", [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_explained = number(v); }},
+      {"lost-max-limit",
+       [](BatchSequence& s, const std::string& v) { s.track.lost_rule.max_limit_displacement = number(v); }},
+      {"lost-min-support", [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_support = number(v); }},
       {"first", [](BatchSequence& s, const std::string& v) { s.track.first_frame = integer(v, 0); }},
       {"count", [](BatchSequence& s, const std::string& v) { s.track.max_frames = integer(v, 0); }},
       {"max-points", [](BatchSequence& s, const std::string& v) { s.read.max_points = integer(v, 0); }},
@@ -290,11 +297,7 @@ Manifest read_manifest(const std::string& path) {
     }
     std::string why = s.track.validate();
     if (why.empty()) why = s.read.validate();
-    if (why.empty()) try {
-        s.carve.validate();
-      } catch (const OptionError& e) {
-        why = e.what();
-      }
+    if (why.empty()) why = s.carve.validate();
     if (!why.empty()) fail(why);
     // The frames exist and hold at least one frame file (listed, not read).
     if (!s.frames.empty()) try {
