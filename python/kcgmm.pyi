@@ -194,7 +194,7 @@ def track(
     recovery_check_first: bool = True,
     recovery_check_every: int = 0,
     recovery_lookahead: int = 5,
-    recovery_on_lost: bool = True,
+    recovery_on_lost: bool = False,
     max_points: int = 0,
     voxel_size: float = 0.0,
 ) -> list[tuple[Pose, _Report]]: ...
