@@ -49,7 +49,7 @@ if (( minimal )); then
   # shared by the targets; each target linked from the objects it needs.
   io="src/io/file_util.cpp"
   frames="src/io/frames.cpp src/io/frame_readers.cpp src/io/binvox.cpp src/io/npy.cpp src/io/ply.cpp src/io/point_text.cpp src/io/vdb.cpp src/io/points.cpp $io"
-  model="src/model/model_file.cpp src/model/model.cpp src/model/shape.cpp src/model/kinematics.cpp src/model/rotation.cpp src/model/pose.cpp $io"
+  model="src/model/model_file.cpp src/model/model.cpp src/model/kinematic_tree.cpp src/model/shape.cpp src/model/kinematics.cpp src/model/rotation.cpp src/model/pose.cpp $io"
   cameras="src/carve/camera.cpp src/carve/camera_files.cpp src/carve/camera_toml.cpp src/carve/camera_easymocap.cpp src/model/rotation.cpp $io"
   declare -A sources=(
     [binvox]="src/io/binvox.cpp src/io/points.cpp $io"
