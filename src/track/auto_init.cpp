@@ -137,6 +137,9 @@ class Search {
   void score(Candidate& c, const PointSet& points, int iterations) const {
     EmOptions em = options_.em;
     em.max_iterations = iterations;
+    // Plain EM for the few iterations that score a hypothesis: SQUAREM's jumps
+    // over so short a run rank the hypotheses differently (measured, README).
+    em.acceleration = Acceleration::none;
     const EmReport r = fit(model_, points, c.pose, em);
     c.info.objective_per_point = r.objective / points.size();
     c.info.explained = explained_share(model_, points, c.pose);
