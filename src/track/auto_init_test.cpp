@@ -156,6 +156,29 @@ TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
   }
 }
 
+// The search scores each hypothesis by a few EM iterations: with SQUAREM's
+// jumps over so short a run it ranked them differently and picked worse starts
+// (README: kick 7.14 against 4.84 cm), so it scores with plain EM whatever the
+// tracking's acceleration: every score it computed is the same as without it.
+TEST_F(AutoInitWalk, SearchScoresWithPlainEmWhateverTheTrackingAccelerates) {
+  const MovedFrames frames(*frames_);
+  const Model body = resolve_model("body");
+  AutoInitOptions squarem;
+  squarem.em.acceleration = Acceleration::squarem;
+  const AutoInitReport plain = auto_initialize(body, frames).report;
+  const AutoInitReport accelerated = auto_initialize(body, frames, 0, squarem).report;
+  ASSERT_EQ(plain.scale_scores.size(), accelerated.scale_scores.size());
+  ASSERT_FALSE(plain.scale_scores.empty());
+  for (std::size_t i = 0; i < plain.scale_scores.size(); ++i) {
+    EXPECT_EQ(plain.scale_scores[i].score, accelerated.scale_scores[i].score) << i;
+    EXPECT_EQ(plain.scale_scores[i].scale, accelerated.scale_scores[i].scale) << i;
+  }
+  EXPECT_EQ(plain.scale, accelerated.scale);
+  EXPECT_EQ(plain.chosen.name, accelerated.chosen.name);
+  EXPECT_EQ(plain.chosen.score, accelerated.chosen.score);
+  EXPECT_EQ(plain.flipped.score, accelerated.flipped.score);
+}
+
 TEST_F(AutoInitWalk, EmptyFirstFramesAreSkippedAndNamed) {
   std::vector<PointSet> frames(3);  // three empty frames, then the walk
   for (const auto& p : *frames_) frames.push_back(p);
