@@ -63,7 +63,7 @@ if (( minimal )); then
     [easymocap]="$cameras"
     # read_manifest validates each row's track and carve options: the tracker's
     # sources come with them (never run by the target).
-    [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp
+    [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp src/fit/em_workspace.cpp src/fit/tree_solver.cpp
                 src/fit/gauss_newton_m_step.cpp src/fit/joint_limits.cpp src/fit/outlier.cpp src/fit/paper_m_step.cpp
                 src/fit/prior.cpp src/fit/solve_means.cpp src/track/body_hypotheses.cpp src/track/quality.cpp
                 src/track/recovery.cpp src/track/track.cpp src/track/auto_init.cpp src/io/poses.cpp $frames $model $cameras"

@@ -21,8 +21,15 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -36,6 +43,41 @@ constexpr int kMaxMatrixSide = 16;                   // K is 3x3, dist at most 1
 
 // Whether yaml-cpp parses the text (one document), the OpenCV header line
 // "%YAML:1.0" (or "%YAML 1.0") first removed; an InputError with the line if not.
+// OpenCV's FileStorage YAML parser loops forever on some files that yaml-cpp
+// parses (fuzz_easymocap found two after the check_yaml gate; kept in
+// fuzz/regressions/easymocap/timeout-*). So the file is first parsed by OpenCV
+// in a forked child under a CPU-time limit (and an alarm, should the fork have
+// caught a lock another thread held), and refused when the child does not
+// finish; a calibration takes milliseconds.
+constexpr unsigned kParseSeconds = 2;
+
+void check_opencv_finishes(const std::string& path) {
+  const pid_t child = ::fork();
+  if (child < 0) throw InputError(path, std::string("cannot start the OpenCV FileStorage check: ") + std::strerror(errno));
+  if (child == 0) {
+    const rlimit cpu{kParseSeconds, kParseSeconds + 1};
+    ::setrlimit(RLIMIT_CPU, &cpu);
+    ::alarm(5 * kParseSeconds);
+    try {
+      cv::FileStorage storage(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
+    } catch (...) {
+      // Errors are the parent's to report, with their messages, when it opens the file.
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    if (sig == SIGXCPU || sig == SIGKILL || sig == SIGALRM)
+      throw InputError(path, "not a valid OpenCV FileStorage file: OpenCV's parser did not finish on it within " +
+                                 std::to_string(kParseSeconds) + " s (a calibration takes milliseconds)");
+    throw InputError(path, std::string("not a valid OpenCV FileStorage file: OpenCV's parser crashed on it (") +
+                               strsignal(sig) + ")");
+  }
+}
+
 void check_yaml(const std::string& path, std::string text) {
   if (text.rfind("%YAML", 0) == 0) {
     const std::size_t eol = text.find('\n');
@@ -73,6 +115,7 @@ struct YamlFile {
         throw InputError(path, "control byte " + std::to_string(byte) + " is not text (a calibration file is YAML text)", line);
     }
     check_yaml(path, text);
+    check_opencv_finishes(path);
     try {
       if (!storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
         throw InputError(path, "cannot open (expected an OpenCV FileStorage YAML file)");
