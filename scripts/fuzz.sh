@@ -66,7 +66,7 @@ if (( minimal )); then
     [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp src/fit/em_workspace.cpp src/fit/tree_solver.cpp
                 src/fit/gauss_newton_m_step.cpp src/fit/joint_limits.cpp src/fit/outlier.cpp src/fit/paper_m_step.cpp
                 src/fit/prior.cpp src/fit/solve_means.cpp src/track/body_hypotheses.cpp src/track/quality.cpp
-                src/track/recovery.cpp src/track/track.cpp src/track/auto_init.cpp src/io/poses.cpp $frames $model $cameras"
+                src/track/recovery.cpp src/track/track.cpp src/track/frame_record.cpp src/track/joint_convention.cpp src/io/pose_stream.cpp src/track/auto_init.cpp src/io/poses.cpp $frames $model $cameras"
   )
   libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core -fopenmp=libomp"
   defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'"
