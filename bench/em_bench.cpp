@@ -3,10 +3,10 @@
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 
-#include <kcgmm/benchmark.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/synth.hpp>
+#include <kcgmm/core/benchmark.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -72,7 +72,7 @@ void BM_MStep(benchmark::State& state) {
 BENCHMARK(BM_MStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // One EM iteration (default M-step, then E-step with statistics) of a plain
-// Gaussian mixture: N points from 16 elongated blobs (kcgmm/benchmark.hpp).
+// Gaussian mixture: N points from 16 elongated blobs (kcgmm/core/benchmark.hpp).
 void BM_EmIterationBlobs(benchmark::State& state) {
   static const BlobProblem p = make_blob_problem({100'000, 16, 1});
   EmBenchOptions o;

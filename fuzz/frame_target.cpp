@@ -2,7 +2,7 @@
 // program is built with (KCGMM_FUZZ_EXTENSION: fuzz_npy, fuzz_ply, fuzz_xyz,
 // fuzz_csv, fuzz_vdb), the memory budget lowered to fit the fuzzer's limits.
 //
-// The VDB reader runs libopenvdb in a forked child (src/io/vdb.cpp), whose
+// The VDB reader runs libopenvdb in a forked child (src/vdb/vdb.cpp), whose
 // failure the parent reports as an InputError: a contained failure, not a
 // finding. The child inherits libFuzzer's death callback, which would write a
 // crash artifact and final statistics for it; a fork handler replaces that
@@ -12,9 +12,11 @@
 // does not reproduce, and scripts/fuzz.sh sets such artifacts apart.)
 #include "fuzz_input.hpp"
 
-#include <kcgmm/frames.hpp>
+#include <kcgmm/core/frames.hpp>
 
-#include "io/frame_readers.hpp"  // the VDB reader's CPU-time limit
+#include <kcgmm/vdb/vdb.hpp>
+
+#include "vdb/vdb_reader.hpp"  // the VDB reader's CPU-time limit
 
 #include <pthread.h>
 
@@ -39,6 +41,7 @@ const int registered = pthread_atfork(nullptr, nullptr, after_fork_in_child);
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   (void)registered;
+  kcgmm::register_vdb_frames();
   kcgmm::io::vdb_cpu_seconds_override = 2;  // inside scripts/fuzz.sh's -timeout
   const std::string path = kcgmm::fuzz::as_file(data, size, KCGMM_FUZZ_EXTENSION);
   kcgmm::FrameReadOptions options;

@@ -1,7 +1,7 @@
 // binvox frames: the run-length reader, as points and as a dense grid.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = kcgmm::fuzz::as_file(data, size, ".binvox");

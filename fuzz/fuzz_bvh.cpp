@@ -1,7 +1,7 @@
 // BVH motion capture: hierarchy and motion, then forward kinematics of a frame.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/bvh.hpp>
+#include <kcgmm/core/bvh.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = kcgmm::fuzz::as_text(data, size);

@@ -1,7 +1,7 @@
 // cameras.json: parsed and every camera validated.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/camera.hpp>
+#include <kcgmm/carve/camera.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = kcgmm::fuzz::as_text(data, size);

@@ -4,7 +4,7 @@
 // scripts/fuzz.sh).
 #include "fuzz_input.hpp"
 
-#include <kcgmm/camera_files.hpp>
+#include <kcgmm/carve/camera_files.hpp>
 
 #include <array>
 #include <optional>

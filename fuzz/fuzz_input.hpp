@@ -5,7 +5,7 @@
 // -rss_limit_mb / -malloc_limit_mb of scripts/fuzz.sh) is a finding.
 #pragma once
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <unistd.h>
 

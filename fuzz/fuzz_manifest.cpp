@@ -5,7 +5,7 @@
 // existence check to the option parsers.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/batch.hpp>
+#include <kcgmm/batch/batch.hpp>
 
 #include <unistd.h>
 

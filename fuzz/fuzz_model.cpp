@@ -1,7 +1,7 @@
 // Model files (YAML): parsed and validated.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = kcgmm::fuzz::as_text(data, size);

@@ -1,7 +1,7 @@
 // PNG silhouettes and colour images (libpng's simplified API behind read_png).
 #include "fuzz_input.hpp"
 
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = kcgmm::fuzz::as_file(data, size, ".png");

@@ -2,8 +2,8 @@
 // included) and, for the hand model, the pose of each record.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const kcgmm::Model hand = kcgmm::resolve_model("hand");

@@ -2,7 +2,7 @@
 // camera validated.
 #include "fuzz_input.hpp"
 
-#include <kcgmm/camera_files.hpp>
+#include <kcgmm/carve/camera_files.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = kcgmm::fuzz::as_text(data, size);

@@ -9,16 +9,17 @@
 // file would be. docs/python.md is the user's reference; kcgmm.pyi the editors'.
 #include "responsibilities.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/fit.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/points.hpp>
-#include <kcgmm/pose.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/fit.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/points.hpp>
+#include <kcgmm/core/pose.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
+#include <kcgmm/vdb/vdb.hpp>
 
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
@@ -536,6 +537,7 @@ std::unique_ptr<FrameSource> frame_source(py::handle frames, const FrameReadOpti
 PYBIND11_MODULE(kcgmm, m) {
   using namespace kcgmm;
   using namespace kcgmm::python;
+  register_vdb_frames();  // .vdb frames, as the command line
   m.doc() =
       "Kinematically constrained Gaussian mixture (Cheng & Trivedi): fit an articulated body\n"
       "model to 3-D points (voxel centres), track sequences, evaluate against truth.\n"

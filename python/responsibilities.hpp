@@ -10,9 +10,9 @@
 // π_i is clamped below at 1e-300 exactly as the library does.
 #pragma once
 
-#include <kcgmm/model.hpp>
-#include <kcgmm/points.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/points.hpp>
+#include <kcgmm/core/pose.hpp>
 
 namespace kcgmm::python {
 

@@ -15,9 +15,10 @@
 #
 # Default build: CMake in build-fuzz/ with clang 14 (scripts/install-deps.sh
 # --fuzz), the whole library instrumented (an hour on a loaded machine).
-# --minimal instead builds each target from only the library sources it needs
-# (listed below), straight with clang++ (through ccache when there), each
-# source compiled once and shared: minutes. Same sanitizers, limits and report.
+# --minimal instead compiles straight with clang++ (through ccache when there)
+# the folders of the readers' areas into one archive each, every source once,
+# and links each target against them: the linker takes what the target needs.
+# Same sanitizers, limits and report.
 #
 # Seeds: real files of data/ and models/, and frames of every format made from
 # a synthetic hand frame (kcgmm synth, converted as docs/input-formats.md does),
@@ -45,60 +46,67 @@ if [ "$(id -u)" = 0 ]; then bash scripts/install-deps.sh --fuzz; fi
 B=build-fuzz
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1"
 if (( minimal )); then
-  # Each library source compiled once into $B/obj (through ccache when there),
-  # shared by the targets; each target linked from the objects it needs.
-  io="src/io/file_util.cpp"
-  frames="src/io/frames.cpp src/io/frame_readers.cpp src/io/binvox.cpp src/io/npy.cpp src/io/ply.cpp src/io/point_text.cpp src/io/vdb.cpp src/io/points.cpp $io"
-  model="src/model/model_file.cpp src/model/model.cpp src/model/kinematic_tree.cpp src/model/shape.cpp src/model/kinematics.cpp src/model/rotation.cpp src/model/pose.cpp $io"
-  cameras="src/carve/camera.cpp src/carve/camera_files.cpp src/carve/camera_toml.cpp src/carve/camera_easymocap.cpp src/model/rotation.cpp $io"
-  declare -A sources=(
-    [binvox]="src/io/binvox.cpp src/io/points.cpp $io"
-    [npy]="$frames" [ply]="$frames" [xyz]="$frames" [csv]="$frames" [vdb]="$frames"
-    [bvh]="src/mocap/bvh_reader.cpp src/mocap/bvh_kinematics.cpp src/mocap/bvh_skeleton.cpp src/model/rotation.cpp $io"
-    [model]="$model"
-    [cameras]="$cameras"
-    [png]="src/carve/png.cpp $io"
-    [poses]="src/io/poses.cpp $model"
-    [toml]="$cameras"
-    [easymocap]="$cameras"
-    # read_manifest validates each row's track and carve options: the tracker's
-    # sources come with them (never run by the target).
-    [manifest]="src/batch/manifest.cpp src/carve/carve.cpp src/fit/e_step.cpp src/fit/em.cpp src/fit/em_workspace.cpp src/fit/tree_solver.cpp
-                src/fit/gauss_newton_m_step.cpp src/fit/joint_limits.cpp src/fit/outlier.cpp src/fit/paper_m_step.cpp
-                src/fit/prior.cpp src/fit/solve_means.cpp src/track/body_hypotheses.cpp src/track/quality.cpp
-                src/track/recovery.cpp src/track/track.cpp src/track/frame_record.cpp src/track/joint_convention.cpp src/io/pose_stream.cpp src/track/auto_init.cpp src/io/poses.cpp $frames $model $cameras"
-  )
-  libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core -fopenmp=libomp"
+  # The library's sources as CMake takes them (kcgmm_add_concept: every .cpp
+  # of a concept folder but its *_test.cpp), each folder compiled once into a
+  # static archive $B/lib/libfuzz_<folder>.a (objects through ccache when
+  # there); every target is linked against the archives, so the linker takes
+  # only the objects its reader needs and no list can go stale when a source
+  # is added. The folders: the readers' areas (core, vdb, carve) and batch
+  # (the manifest reader).
+  folders=(model io fit track eval mocap vdb carve batch)
+  libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core
+        -lavformat -lavcodec -lavutil -lswscale -fopenmp=libomp"
   defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'"
   includes="-Iinclude -Isrc -I/usr/include/eigen3 -I/usr/include/opencv4"
   cc="clang++-14"; command -v ccache > /dev/null && cc="ccache clang++-14"
-  mkdir -p $B/fuzz $B/obj
-  # One target, built inside its fuzzing job (so one target's build overlaps
-  # another's fuzzing); objects written under a temporary name and renamed, as
-  # two jobs may compile the same shared source at once.
-  build_one() {
-    local t=$1 s o main ext objects=()
-    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t" >&2; return 1; }
-    for s in $(tr -s ' \n' '\n\n' <<<"${sources[$t]}" | sort -u); do
+  mkdir -p $B/fuzz $B/obj $B/lib
+  # Objects written under a temporary name and renamed; an archive rebuilt
+  # when one of its objects is newer.
+  build_folder() {
+    local d=$1 s o objects=()
+    rm -f $B/lib/fuzz_$d.ok
+    for s in $(ls src/$d/*.cpp | grep -v '_test\.cpp$'); do
       o=$B/obj/$(tr / _ <<<"${s%.cpp}").o
       # Always recompiled through ccache (a hit when unchanged); without ccache
       # only when missing or older than its source or a header.
       if [[ $cc == ccache* || ! -f $o || -n $(find "$s" include src -newer "$o" -name '*.[ch]pp' -print -quit) ]]; then
         # shellcheck disable=SC2086
-        eval $cc -std=c++20 $flags $defines $includes -c "$s" -o "$o.$BASHPID.tmp" && mv -f "$o.$BASHPID.tmp" "$o" || return 1
+        eval $cc -std=c++20 $flags $defines $includes -c "$s" -o "$o.tmp" && mv -f "$o.tmp" "$o" || return 1
       fi
       objects+=("$o")
     done
+    if [[ ! -f $B/lib/libfuzz_$d.a || -n $(find "${objects[@]}" -newer $B/lib/libfuzz_$d.a -print -quit) ]]; then
+      rm -f $B/lib/libfuzz_$d.a.tmp && ar rcs $B/lib/libfuzz_$d.a.tmp "${objects[@]}" && mv -f $B/lib/libfuzz_$d.a.tmp $B/lib/libfuzz_$d.a || return 1
+    fi
+    touch $B/lib/fuzz_$d.ok
+  }
+  # The folders compiled side by side, one per core.
+  cores=$(nproc 2>/dev/null || echo 2)
+  for d in "${folders[@]}"; do
+    build_folder "$d" > $B/build_folder_$d.log 2>&1 &
+    while (( $(jobs -rp | wc -l) >= cores )); do wait -n || true; done
+  done
+  wait || true
+  failed=0
+  for d in "${folders[@]}"; do
+    if [[ ! -f $B/lib/fuzz_$d.ok ]]; then
+      echo "fuzz.sh: compiling src/$d failed: $B/build_folder_$d.log" >&2
+      failed=1
+    fi
+  done
+  (( failed == 0 )) || exit 1
+  archives="-Wl,--start-group $(printf "$B/lib/libfuzz_%s.a " "${folders[@]}") -Wl,--end-group"
+  # One target, built inside its fuzzing job (so one target's link overlaps
+  # another's fuzzing).
+  build_one() {
+    local t=$1 main ext
     main=fuzz/fuzz_$t.cpp ext=""
     if [ ! -f "$main" ]; then main=fuzz/frame_target.cpp ext="-DKCGMM_FUZZ_EXTENSION='\".$t\"'"; fi
     # shellcheck disable=SC2086
     eval $cc -std=c++20 $flags $ext $includes -c "$main" -o $B/obj/fuzz_$t.o || return 1
     # shellcheck disable=SC2086
-    clang++-14 -fsanitize=fuzzer,address,undefined $B/obj/fuzz_$t.o "${objects[@]}" $libs -o $B/fuzz/fuzz_$t
+    clang++-14 -fsanitize=fuzzer,address,undefined $B/obj/fuzz_$t.o $archives $libs -o $B/fuzz/fuzz_$t
   }
-  for t in "${targets[@]}"; do
-    [[ -n "${sources[$t]:-}" ]] || { echo "fuzz.sh --minimal: no source list for $t" >&2; exit 1; }
-  done
 else
   cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
     -DKCGMM_FUZZ=ON -DKCGMM_BUILD_TESTS=OFF -DKCGMM_BUILD_PYTHON=OFF -DKCGMM_BUILD_BENCH=OFF -DKCGMM_BUILD_REPORT=OFF \

@@ -37,7 +37,7 @@ packages=(
   # headless-browser test (driven by playwright-core from npm: no browser download).
   zlib1g-dev
   chromium
-  # io/: .vdb frames (pulls libtbb-dev, blosc, Imath, log4cplus; ~60 MB).
+  # src/vdb (kcgmm::vdb): .vdb frames (pulls libtbb-dev, blosc, Imath, log4cplus; ~60 MB).
   libopenvdb-dev
   # export/: glTF writing and reading (tinygltf as a shared library; pulls libstb0).
   libtinygltf-dev

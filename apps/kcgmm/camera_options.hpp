@@ -1,10 +1,10 @@
 // --cameras and the options that say how to read it (units, up axis, renaming),
 // shared by every command that reads a calibration: one definition of their
-// flags and help. Formats: include/kcgmm/camera_files.hpp, docs/input-formats.md.
+// flags and help. Formats: include/kcgmm/carve/camera_files.hpp, docs/input-formats.md.
 #pragma once
 
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <CLI/CLI.hpp>
 

@@ -2,8 +2,8 @@
 // --merge: one summary table of all shards.
 #include "commands.hpp"
 
-#include <kcgmm/batch.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/batch/batch.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cstdio>
 #include <memory>

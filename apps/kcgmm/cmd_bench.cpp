@@ -3,9 +3,9 @@
 #include "commands.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/benchmark.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/fit.hpp>
+#include <kcgmm/core/benchmark.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/fit.hpp>
 
 #include <nlohmann/json.hpp>
 

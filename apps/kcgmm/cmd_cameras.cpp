@@ -3,7 +3,7 @@
 #include "camera_options.hpp"
 #include "commands.hpp"
 
-#include <kcgmm/camera_files.hpp>
+#include <kcgmm/carve/camera_files.hpp>
 
 #include <cstdio>
 #include <memory>

@@ -4,9 +4,9 @@
 #include "vocabulary.hpp"
 #include "progress.hpp"
 
-#include <kcgmm/camera.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <cstdio>

@@ -9,15 +9,15 @@
 #include "prior_options.hpp"
 #include "progress.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/render.hpp>
-#include <kcgmm/report.hpp>
-#include <kcgmm/synth.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/render.hpp>
+#include <kcgmm/report/report.hpp>
+#include <kcgmm/synth/hand.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <cstdio>
 #include <filesystem>

@@ -2,9 +2,9 @@
 #include "commands.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <filesystem>
 #include <fstream>

@@ -3,7 +3,7 @@
 #include "read_options.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/export.hpp>
+#include <kcgmm/export/export.hpp>
 
 #include <cstdio>
 #include <memory>

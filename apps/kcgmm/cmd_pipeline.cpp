@@ -13,19 +13,19 @@
 #include "start_pose.hpp"
 #include "stream_options.hpp"
 
-#include <kcgmm/camera.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/pipeline.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/report.hpp>
-#include <kcgmm/silhouette.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/report.hpp>
+#include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <algorithm>
 #include <cstdio>

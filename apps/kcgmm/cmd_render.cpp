@@ -4,14 +4,14 @@
 #include "footage_options.hpp"
 #include "read_options.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/camera.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/render.hpp>
-#include <kcgmm/report.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/render.hpp>
+#include <kcgmm/report/report.hpp>
 
 #include <cmath>
 #include <cstdio>

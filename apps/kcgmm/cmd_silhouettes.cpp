@@ -3,15 +3,15 @@
 #include "footage_options.hpp"
 #include "progress.hpp"
 
-#include <kcgmm/camera.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/report.hpp>
-#include <kcgmm/seeded_segmentation.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/report.hpp>
+#include <kcgmm/carve/seeded_segmentation.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <algorithm>
 #include <cmath>

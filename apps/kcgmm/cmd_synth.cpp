@@ -6,8 +6,8 @@
 #include "progress.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/synth.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <cstdio>
 #include <memory>

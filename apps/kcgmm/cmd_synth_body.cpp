@@ -6,9 +6,9 @@
 #include "progress.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/body_synth.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/video.hpp>
+#include <kcgmm/synth/body.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/video.hpp>
 
 #include <filesystem>
 

@@ -7,12 +7,12 @@
 #include "start_pose.hpp"
 #include "stream_options.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/resume.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/resume.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <cstdio>
 #include <memory>

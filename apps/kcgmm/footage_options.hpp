@@ -5,8 +5,8 @@
 #include "vocabulary.hpp"
 
 #include <CLI/CLI.hpp>
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/footage.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/carve/footage.hpp>
 
 #include <memory>
 #include <string>

@@ -2,13 +2,15 @@
 // Gaussian mixture (Cheng & Trivedi). Units: metres and degrees throughout.
 #include "commands.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/vdb/vdb.hpp>
 
 #include <cstdio>
 #include <exception>
 #include <iostream>
 
 int main(int argc, char** argv) {
+  kcgmm::register_vdb_frames();  // .vdb frames for every command
   CLI::App app{"kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
                "Units: metres and degrees throughout."};
   app.require_subcommand(1);

@@ -6,8 +6,8 @@
 
 #include "vocabulary.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <CLI/CLI.hpp>
 

@@ -2,7 +2,7 @@
 // a plain line every few seconds when it is not, nothing when quiet.
 #pragma once
 
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <unistd.h>
 

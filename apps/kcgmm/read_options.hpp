@@ -5,8 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
 
 #include <cmath>
 #include <filesystem>

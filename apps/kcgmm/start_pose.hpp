@@ -3,10 +3,10 @@
 // one, found from the voxels by auto_initialize(). One definition of both.
 #pragma once
 
-#include <kcgmm/auto_init.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <cstdio>
 #include <string>

@@ -3,7 +3,7 @@
 // option, of opening it before any output and of the closing summary.
 #pragma once
 
-#include <kcgmm/stream.hpp>
+#include <kcgmm/core/stream.hpp>
 
 #include <CLI/CLI.hpp>
 

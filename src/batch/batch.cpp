@@ -5,17 +5,17 @@
 #include "batch/stitch.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/auto_init.hpp>
-#include <kcgmm/batch.hpp>
-#include <kcgmm/camera.hpp>
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/resume.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/batch/batch.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/resume.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <fcntl.h>
 #include <omp.h>

@@ -1,10 +1,10 @@
 // The batch manifest (batch.hpp): CSV rows checked in full before anything runs.
 #include "io/file_util.hpp"
 
-#include <kcgmm/auto_init.hpp>
-#include <kcgmm/batch.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/batch/batch.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <algorithm>
 #include <cctype>

@@ -2,8 +2,8 @@
 // InputError naming the manifest file and line.
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/batch.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/batch/batch.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <nlohmann/json.hpp>
 

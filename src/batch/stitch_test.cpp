@@ -5,7 +5,7 @@
 
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

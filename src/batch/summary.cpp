@@ -4,8 +4,8 @@
 #include "io/file_util.hpp"
 #include "report/encoding.hpp"
 
-#include <kcgmm/batch.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/batch/batch.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -1,5 +1,5 @@
-# src/carve: every .cpp here is in the library, every _test.cpp a test.
-kcgmm_add_concept()
+# src/carve: every .cpp here is in kcgmm_carve, every _test.cpp a test.
+kcgmm_add_concept(kcgmm_carve)
 
 # OpenCV, only the modules used, from Debian's per-module packages
 # (libopencv-core-dev, libopencv-imgproc-dev: ~35 MB, not libopencv-dev):
@@ -10,8 +10,8 @@ find_library(KCGMM_OPENCV_IMGPROC opencv_imgproc REQUIRED)
 # PNG through libpng (already installed) rather than opencv imgcodecs, whose
 # -dev package pulls ~140 MB of codecs and GDAL.
 find_package(PNG REQUIRED)
-target_include_directories(kcgmm SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR} ${PNG_INCLUDE_DIRS})
-target_link_libraries(kcgmm PRIVATE ${KCGMM_OPENCV_IMGPROC} ${KCGMM_OPENCV_CORE} ${PNG_LIBRARIES})
+target_include_directories(kcgmm_carve SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR} ${PNG_INCLUDE_DIRS})
+target_link_libraries(kcgmm_carve PRIVATE ${KCGMM_OPENCV_IMGPROC} ${KCGMM_OPENCV_CORE} ${PNG_LIBRARIES})
 
 # TOML calibrations (anipose, Pose2Sim, ...) through toml++ (libtomlplusplus-dev,
 # Debian's build is a shared library: the two files that include it define
@@ -20,8 +20,8 @@ target_link_libraries(kcgmm PRIVATE ${KCGMM_OPENCV_IMGPROC} ${KCGMM_OPENCV_CORE}
 # TOML 1.0 support and for the line of every node, which the errors cite.
 find_path(KCGMM_TOMLPLUSPLUS_INCLUDE_DIR toml++/toml.h REQUIRED)
 find_library(KCGMM_TOMLPLUSPLUS_LIBRARY tomlplusplus REQUIRED)
-target_include_directories(kcgmm SYSTEM PRIVATE ${KCGMM_TOMLPLUSPLUS_INCLUDE_DIR})
-target_link_libraries(kcgmm PRIVATE ${KCGMM_TOMLPLUSPLUS_LIBRARY})
+target_include_directories(kcgmm_carve SYSTEM PRIVATE ${KCGMM_TOMLPLUSPLUS_INCLUDE_DIR})
+target_link_libraries(kcgmm_carve PRIVATE ${KCGMM_TOMLPLUSPLUS_LIBRARY})
 
 # camera_test checks our projection against cv::projectPoints. Debian's
 # libopencv-calib3d-dev depends on features2d-dev → highgui-dev → videoio,
@@ -59,5 +59,5 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(KCGMM_FFMPEG REQUIRED libavformat libavcodec libavutil libswscale)
 # Full library paths, not an imported target, so the installed export set stays self-contained.
-target_include_directories(kcgmm SYSTEM PRIVATE ${KCGMM_FFMPEG_INCLUDE_DIRS})
-target_link_libraries(kcgmm PRIVATE ${KCGMM_FFMPEG_LINK_LIBRARIES})
+target_include_directories(kcgmm_carve SYSTEM PRIVATE ${KCGMM_FFMPEG_INCLUDE_DIRS})
+target_link_libraries(kcgmm_carve PRIVATE ${KCGMM_FFMPEG_LINK_LIBRARIES})

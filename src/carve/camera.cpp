@@ -1,6 +1,6 @@
 // Camera projection (camera.hpp) and cameras.json.
-#include <kcgmm/camera.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include "carve/projection.hpp"
 #include "io/file_util.hpp"

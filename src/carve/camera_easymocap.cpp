@@ -15,8 +15,8 @@
 #include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>

@@ -1,7 +1,7 @@
 // Calibration files of every format (camera_files.hpp): which format, the
 // options applied after reading, and the summary `kcgmm cameras show` prints.
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"

@@ -1,8 +1,8 @@
 // Peer calibrations (camera_files.hpp): the TOML of anipose/Pose2Sim and
 // EasyMocap's intri/extri.yml projected exactly as OpenCV projects the files' own
 // parameters, through cameras.json and back; units, up axis, renaming; bad input.
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>

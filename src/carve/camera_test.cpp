@@ -1,6 +1,6 @@
 // Camera projection against OpenCV, the pixel convention, cameras.json.
-#include <kcgmm/camera.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

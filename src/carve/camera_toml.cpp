@@ -1,7 +1,7 @@
 // The TOML calibration of anipose / aniposelib / Pose2Sim / FreeMoCap / caliscope
 // (format: camera_files.hpp), parsed with toml++ (libtomlplusplus-dev).
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
 
 // Debian's toml++ is a shared library (its pkg-config Cflags say so).
 #define TOML_HEADER_ONLY 0

@@ -1,6 +1,6 @@
 // Visual-hull carving, coarse to fine (carve.hpp).
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include "carve/projection.hpp"
 

@@ -1,8 +1,8 @@
 // Silhouette sequences on disk and carving them to binvox frames (carve.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <atomic>

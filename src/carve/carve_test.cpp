@@ -1,7 +1,7 @@
 // Visual-hull carving: octree = per-voxel rule, analytic shapes, the
 // visibility rule, errors, the real capture sample.
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,9 +1,9 @@
 // Per-camera footage from PNG folders or video files (footage.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/video.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/carve/video.hpp>
 
 #include <algorithm>
 #include <cmath>

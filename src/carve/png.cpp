@@ -4,8 +4,8 @@
 // here, while libopencv-imgcodecs-dev pulls in ~140 MB (GDAL, codecs).
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <png.h>
 

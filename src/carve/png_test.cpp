@@ -1,10 +1,10 @@
 // PNG reading (issue 12): sizes refused from the header before decoding,
 // grey+alpha masks composited (a fully transparent one named), upper-case
 // .PNG silhouettes found.
-#include <kcgmm/camera.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <gtest/gtest.h>
 #include <png.h>

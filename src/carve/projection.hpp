@@ -10,7 +10,7 @@
 // values, not only for the exact ones.
 #pragma once
 
-#include <kcgmm/camera.hpp>
+#include <kcgmm/carve/camera.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Model-seeded GrabCut silhouettes (seeded_segmentation.hpp).
-#include <kcgmm/error.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/seeded_segmentation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/model_mask.hpp>
+#include <kcgmm/carve/seeded_segmentation.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

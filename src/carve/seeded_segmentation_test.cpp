@@ -1,8 +1,8 @@
 // Model-seeded GrabCut: from a seed smaller than the subject, the cut finds the
 // subject's outline, and leaves out another figure outside the padded box.
-#include <kcgmm/error.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/seeded_segmentation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/carve/seeded_segmentation.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Background subtraction in HSI with shadow suppression (silhouette.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>

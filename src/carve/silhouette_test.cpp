@@ -1,7 +1,7 @@
 // Silhouette extraction on a synthetic scene with a cast shadow; PNG files;
 // the directory layout of `kcgmm silhouettes`.
-#include <kcgmm/error.hpp>
-#include <kcgmm/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Video decoding through FFmpeg's libavformat/libavcodec/libswscale (video.hpp).
-#include <kcgmm/error.hpp>
-#include <kcgmm/video.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/video.hpp>
 
 extern "C" {
 #include <libavcodec/avcodec.h>

@@ -1,11 +1,11 @@
 // Video in: H.264 clips written by VideoWriter read back by VideoReader, and the
 // footage of several cameras (PNG folders, videos, offsets, camera map, frame
 // counts) with its errors.
-#include <kcgmm/camera_files.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/footage.hpp>
-#include <kcgmm/silhouette.hpp>
-#include <kcgmm/video.hpp>
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/carve/video.hpp>
 
 #include "io/test_scratch.hpp"
 

@@ -1,2 +1,2 @@
-# src/eval: every .cpp here is in the library, every _test.cpp a test.
-kcgmm_add_concept()
+# src/eval: every .cpp here is in kcgmm_core, every _test.cpp a test.
+kcgmm_add_concept(kcgmm_core)

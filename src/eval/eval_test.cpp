@@ -1,8 +1,8 @@
 // Tests of the evaluation: statistics against hand-computed values, errors of
 // known poses, frame matching, and the JSON and table output.
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

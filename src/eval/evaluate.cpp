@@ -1,8 +1,8 @@
 // Joint, segment-centre and segment-angle error of estimated poses against
 // ground truth, frames matched by number (paper, section 4).
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // EvalReport as a readable table (cm, degrees) and as JSON (m, degrees).
-#include <kcgmm/eval.hpp>
+#include <kcgmm/core/eval.hpp>
 
 #include <nlohmann/json.hpp>
 

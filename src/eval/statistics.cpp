@@ -1,7 +1,7 @@
 // Summary statistics of error samples (paper, section 4: mean absolute, RMS,
-// median, mode, 95th percentile). Definitions in include/kcgmm/eval.hpp.
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
+// median, mode, 95th percentile). Definitions in include/kcgmm/core/eval.hpp.
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
 
 #include <algorithm>
 #include <cmath>

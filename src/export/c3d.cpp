@@ -2,8 +2,8 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/c3d.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/export/c3d.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cmath>
 #include <cstring>

@@ -3,7 +3,7 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/kinematics.hpp>
+#include <kcgmm/core/kinematics.hpp>
 
 #include <sstream>
 

@@ -3,8 +3,8 @@
 #include "export/lowpass.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/c3d.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/export/c3d.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cmath>
 #include <filesystem>

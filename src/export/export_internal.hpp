@@ -1,7 +1,7 @@
 // Shared by the exporters (private).
 #pragma once
 
-#include <kcgmm/export.hpp>
+#include <kcgmm/export/export.hpp>
 
 namespace kcgmm::exporting {
 

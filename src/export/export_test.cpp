@@ -2,12 +2,12 @@
 // forward kinematics, glTF read back with tinygltf; bad poses files.
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/bvh.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/export.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/pose.hpp>
-#include <kcgmm/synth.hpp>
+#include <kcgmm/core/bvh.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/export/export.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/pose.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

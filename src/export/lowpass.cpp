@@ -2,7 +2,7 @@
 // butter / lfilter_zi / lfilter / filtfilt.
 #include "export/lowpass.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <Eigen/Dense>
 

@@ -16,8 +16,8 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -2,9 +2,9 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 // Unity bone names), with the model's rest pose or a T-pose (export.hpp).
 #include "export/export_internal.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <Eigen/Geometry>
 

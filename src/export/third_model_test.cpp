@@ -5,12 +5,12 @@
 // frame-0 truth within half a voxel.
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/eval.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/synth.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/synth/hand.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

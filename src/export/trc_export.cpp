@@ -3,7 +3,7 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cmath>
 #include <sstream>

@@ -4,9 +4,9 @@
 #include "fit/outlier.hpp"
 #include "fit/statistics.hpp"
 
-#include <kcgmm/model.hpp>
-#include <kcgmm/points.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/points.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <vector>
 

@@ -7,9 +7,9 @@
 #include "fit/outlier.hpp"
 #include "fit/prior.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/fit.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/fit.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <chrono>
 #include <cmath>

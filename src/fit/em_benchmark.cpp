@@ -1,10 +1,10 @@
-// kcgmm/benchmark.hpp: blob problems and the timed EM loop behind `kcgmm bench`.
+// kcgmm/core/benchmark.hpp: blob problems and the timed EM loop behind `kcgmm bench`.
 #include "fit/e_step.hpp"
 #include "fit/fast_exp.hpp"
 #include "fit/m_steps.hpp"
 
-#include <kcgmm/benchmark.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/benchmark.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <nlohmann/json.hpp>
 #include <omp.h>

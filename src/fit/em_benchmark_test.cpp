@@ -1,6 +1,6 @@
-#include <kcgmm/benchmark.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
+#include <kcgmm/core/benchmark.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
 
 #include <gtest/gtest.h>
 

@@ -5,8 +5,8 @@
 #include "fit/prior.hpp"
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/fit.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/fit.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>

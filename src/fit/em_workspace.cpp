@@ -1,6 +1,6 @@
 #include "fit/em_workspace.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 namespace kcgmm {
 

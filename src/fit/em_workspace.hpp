@@ -13,7 +13,7 @@
 
 #include "fit/tree_solver.hpp"
 
-#include <kcgmm/fit.hpp>
+#include <kcgmm/core/fit.hpp>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>

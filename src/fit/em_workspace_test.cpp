@@ -4,9 +4,9 @@
 #include "fit/m_steps.hpp"
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <gtest/gtest.h>
 

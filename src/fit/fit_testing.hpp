@@ -2,8 +2,8 @@
 // solid at a pose (what a perfect voxel carving of the model would give).
 #pragma once
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/points.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/points.hpp>
 
 #include <random>
 

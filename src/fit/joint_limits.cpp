@@ -2,8 +2,8 @@
 
 #include "fit/constraints.hpp"
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <cmath>
 #include <numbers>

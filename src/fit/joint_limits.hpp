@@ -18,8 +18,8 @@
 
 #include "model/joint_constraint.hpp"
 
-#include <kcgmm/model.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <Eigen/Core>
 

@@ -7,8 +7,8 @@
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include "fit/em_workspace.hpp"
 #include "fit/statistics.hpp"
 
-#include <kcgmm/fit.hpp>
+#include <kcgmm/core/fit.hpp>
 
 #include <Eigen/Sparse>
 

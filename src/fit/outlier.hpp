@@ -10,7 +10,7 @@
 // N_0 ln w + (N − N_0) ln(1 − w), so EM still never lowers F).
 #pragma once
 
-#include <kcgmm/points.hpp>
+#include <kcgmm/core/points.hpp>
 
 #include <cmath>
 #include <limits>

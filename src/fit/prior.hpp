@@ -1,7 +1,7 @@
 // The kinematic prior ln P(c | Θ) (eq. 1, 6): one Gaussian per constraint.
 #pragma once
 
-#include <kcgmm/fit.hpp>
+#include <kcgmm/core/fit.hpp>
 
 namespace kcgmm {
 

@@ -3,7 +3,7 @@
 // Every M-step reads only these (NOTES.md on eq. 19–20), never the voxels.
 #pragma once
 
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <vector>
 

@@ -1,6 +1,6 @@
 #include "fit/tree_solver.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 namespace kcgmm {
 

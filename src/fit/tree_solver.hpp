@@ -10,7 +10,7 @@
 // costs O(K·6³), not the dense O((6K)³).
 #pragma once
 
-#include <kcgmm/model.hpp>
+#include <kcgmm/core/model.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>

@@ -1,8 +1,8 @@
 #include "fit/tree_solver.hpp"
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

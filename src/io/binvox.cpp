@@ -5,8 +5,8 @@
 // covers at most 255 voxels), so a hostile header cannot make us allocate.
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <cctype>

@@ -1,7 +1,7 @@
 // Small helpers shared by the readers and writers in io/ (private).
 #pragma once
 
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <cstdint>
 #include <functional>

@@ -2,7 +2,7 @@
 // devices, pipes and symlink targets are written in place, never replaced.
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // .npy, .ply, .xyz and .csv frames: known content and malformed files.
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <gtest/gtest.h>
 

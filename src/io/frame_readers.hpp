@@ -4,7 +4,7 @@
 // is used to allocate. Formats: docs/input-formats.md.
 #pragma once
 
-#include <kcgmm/frames.hpp>
+#include <kcgmm/core/frames.hpp>
 
 #include <cstdint>
 #include <string>
@@ -12,7 +12,8 @@
 
 namespace kcgmm::io {
 
-// Every extension read_frame_by_extension accepts, lower case with the dot.
+// Every extension read_frame_by_extension accepts, lower case with the dot:
+// the built-in readers, then the registered ones in registration order.
 std::vector<std::string> frame_reader_extensions();
 // `ext` is lower case with the dot; throws InputError for an unknown one.
 PointSet read_frame_by_extension(const std::string& path, const std::string& ext, const FrameReadOptions& options);
@@ -25,13 +26,5 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
 // Text point lists (.xyz, .csv): one point per line, whitespace or comma
 // separated, optional header line naming the columns, '#' comments.
 PointSet read_text_points(const std::string& path, const FrameReadOptions& options);
-// OpenVDB .vdb: the active voxels (a level set's interior) of a float/double/bool grid.
-PointSet read_vdb_points(const std::string& path, const FrameReadOptions& options);
-// The CPU time (s) libopenvdb may take on a file of `file_bytes` in the VDB
-// reader's sandbox: 10 s + 1 s per MiB (a real frame takes milliseconds to a
-// few seconds; a hostile one can loop for minutes), or `vdb_cpu_seconds_override`
-// when positive (tests and the fuzz targets lower it).
-double vdb_cpu_seconds(std::uintmax_t file_bytes);
-extern double vdb_cpu_seconds_override;
 
 }  // namespace kcgmm::io

@@ -3,8 +3,8 @@
 #include "io/file_util.hpp"
 #include "io/frame_readers.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
 
 #include <glob.h>
 
@@ -53,10 +53,7 @@ std::string FrameReadOptions::validate() const {
   return {};
 }
 
-const std::vector<std::string>& frame_extensions() {
-  static const std::vector<std::string> extensions = io::frame_reader_extensions();
-  return extensions;
-}
+std::vector<std::string> frame_extensions() { return io::frame_reader_extensions(); }
 
 PointSet read_frame(const std::string& path, const FrameReadOptions& options) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("frame options: " + why);

@@ -1,6 +1,6 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <gtest/gtest.h>
 

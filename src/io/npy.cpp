@@ -11,7 +11,7 @@
 #include "io/file_util.hpp"
 #include "io/frame_readers.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -4,7 +4,7 @@
 #include "io/file_util.hpp"
 #include "io/frame_readers.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <bit>
 #include <cmath>

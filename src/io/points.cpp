@@ -1,6 +1,6 @@
 // PointSet checks shared by every reader and by fit().
-#include <kcgmm/error.hpp>
-#include <kcgmm/points.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/points.hpp>
 
 #include <cmath>
 #include <sstream>

@@ -2,8 +2,8 @@
 // the file itself, so that the records appended next start on a line of their own.
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <algorithm>
 #include <cctype>

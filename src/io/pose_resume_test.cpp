@@ -1,8 +1,8 @@
 // Torn poses files (issue 12): a partial last line after a disk-full or a
 // kill is left out by every reader with a warning, cut by cut_torn_tail
 // before --resume appends; PoseWriter's create mode never truncates a file.
-#include <kcgmm/error.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // PoseStream (stream.hpp): records as UDP datagrams on a connected socket.
-#include <kcgmm/error.hpp>
-#include <kcgmm/stream.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/stream.hpp>
 
 #include <cerrno>
 #include <charconv>

@@ -1,8 +1,8 @@
 // PoseStream: a record arrives whole as one datagram at a local receiver, in
 // order; bad URLs are refused saying why; an oversized record is counted, not
 // sent; no receiver is no error.
-#include <kcgmm/error.hpp>
-#include <kcgmm/stream.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/stream.hpp>
 
 #include <gtest/gtest.h>
 

@@ -5,9 +5,9 @@
 // from newer writers or other tools still read.
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/pose.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/pose.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -1,6 +1,6 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/pose.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/pose.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

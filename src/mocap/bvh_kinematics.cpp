@@ -1,6 +1,6 @@
 // Forward kinematics of a BVH skeleton (the conventions are in bvh.hpp).
-#include <kcgmm/bvh.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/bvh.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cmath>
 #include <numbers>

@@ -4,8 +4,8 @@
 // against the bytes left before allocating.
 #include "io/file_util.hpp"
 
-#include <kcgmm/bvh.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/bvh.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <cctype>

@@ -1,7 +1,7 @@
 // What a BVH skeleton is: its HumanEva joints under the known namings, and its
 // length unit guessed from its size.
-#include <kcgmm/bvh.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/bvh.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <array>

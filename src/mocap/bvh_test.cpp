@@ -1,7 +1,7 @@
 // Tests of the BVH reader, forward kinematics, units and HumanEva joints, on the
 // real clips in data and on small hand-written files.
-#include <kcgmm/bvh.hpp>
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/bvh.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

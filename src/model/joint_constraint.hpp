@@ -18,8 +18,8 @@
 // fit/constraints.hpp's for_each_constraint visits them joint by joint.
 #pragma once
 
-#include <kcgmm/model.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <array>
 #include <cmath>

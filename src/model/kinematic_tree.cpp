@@ -1,7 +1,7 @@
 // The model's kinematic tree (model.hpp: KinematicTree), derived from the
 // joints once and checked against them on every read.
-#include <kcgmm/error.hpp>
-#include <kcgmm/model.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model.hpp>
 
 namespace kcgmm {
 

@@ -1,7 +1,7 @@
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <gtest/gtest.h>
 

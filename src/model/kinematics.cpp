@@ -1,4 +1,4 @@
-#include <kcgmm/kinematics.hpp>
+#include <kcgmm/core/kinematics.hpp>
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 #include "model/testing.hpp"
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/model.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model.hpp>
 
 #include <cmath>
 #include <set>

@@ -5,8 +5,8 @@
 // file, the 1-based line of the offending YAML node and the reason. Only then is
 // the tree checked (each segment one parent, no cycle, all reached from the root)
 // and the Model filled: Λ from the shapes, rest centres from the joints.
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>

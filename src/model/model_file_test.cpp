@@ -1,7 +1,7 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <gtest/gtest.h>
 

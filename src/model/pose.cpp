@@ -1,4 +1,4 @@
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <Eigen/SVD>
 #include <cmath>

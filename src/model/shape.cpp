@@ -1,4 +1,4 @@
-#include <kcgmm/model.hpp>
+#include <kcgmm/core/model.hpp>
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 // Small models built in code for tests (not part of the public API).
 #pragma once
 
-#include <kcgmm/model.hpp>
+#include <kcgmm/core/model.hpp>
 
 namespace kcgmm::test_models {
 

@@ -1,3 +1,3 @@
 # src/pipeline: footage to poses frame by frame (stages overlapped on threads)
-# and the poses streamed out. Every .cpp here is in the library, every _test.cpp a test.
-kcgmm_add_concept()
+# and the poses streamed out. Every .cpp here is in kcgmm_pipeline, every _test.cpp a test.
+kcgmm_add_concept(kcgmm_pipeline)

@@ -3,8 +3,8 @@
 
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -4,7 +4,7 @@
 // checked in the constructor.
 #pragma once
 
-#include <kcgmm/pipeline.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
 
 #include <cstddef>
 #include <string>

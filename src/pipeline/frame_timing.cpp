@@ -1,5 +1,5 @@
 // The --timing file's line of a frame (pipeline.hpp).
-#include <kcgmm/pipeline.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -3,8 +3,8 @@
 #include "pipeline/bounded_queue.hpp"
 #include "pipeline/frame_maker.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/pipeline.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -2,11 +2,11 @@
 // files read back by open_frames), on the capture sample's masks: the same
 // names and bit-identical points, serial and threaded; the tracker's access
 // pattern (look-ahead, frames read early and again); a bad frame.
-#include <kcgmm/camera.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/pipeline.hpp>
+#include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
 
 #include <gtest/gtest.h>
 

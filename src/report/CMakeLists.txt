@@ -1,13 +1,16 @@
-# src/report: every .cpp here is in the library, every _test.cpp a test.
-kcgmm_add_concept()
+# src/report: every .cpp here is in kcgmm_report, every _test.cpp a test.
+kcgmm_add_concept(kcgmm_report)
 
+# The camera overlays draw with OpenCV's imgproc (found by src/carve).
+target_include_directories(kcgmm_report SYSTEM PRIVATE ${KCGMM_OPENCV_INCLUDE_DIR})
+target_link_libraries(kcgmm_report PRIVATE ${KCGMM_OPENCV_IMGPROC} ${KCGMM_OPENCV_CORE})
 # Voxels are embedded zlib-compressed (zlib1g-dev, also a dependency of libpng-dev).
 find_package(ZLIB REQUIRED)
-target_link_libraries(kcgmm PRIVATE ZLIB::ZLIB)
+target_link_libraries(kcgmm_report PRIVATE ZLIB::ZLIB)
 # The report's camera views embed JPEG pictures (libjpeg62-turbo-dev, jpeg.cpp).
 find_package(JPEG REQUIRED)
-target_include_directories(kcgmm SYSTEM PRIVATE ${JPEG_INCLUDE_DIRS})
-target_link_libraries(kcgmm PRIVATE ${JPEG_LIBRARIES})
+target_include_directories(kcgmm_report SYSTEM PRIVATE ${JPEG_INCLUDE_DIRS})
+target_link_libraries(kcgmm_report PRIVATE ${JPEG_LIBRARIES})
 
 # ---------------------------------------------------------------------------
 # The report front-end (web/): `npm ci` from web/package-lock.json into the
@@ -67,8 +70,8 @@ std::string_view report_style() { return {}; }
   configure_file(${report_assets}.in ${report_assets} COPYONLY)
 endif()
 add_custom_target(kcgmm_report_assets DEPENDS ${report_assets})
-add_dependencies(kcgmm kcgmm_report_assets)
-target_sources(kcgmm PRIVATE ${report_assets})
+add_dependencies(kcgmm_report kcgmm_report_assets)
+target_sources(kcgmm_report PRIVATE ${report_assets})
 
 # ---------------------------------------------------------------------------
 # Tests beyond the glob: the fixture generator (synthetic sequences with truth,

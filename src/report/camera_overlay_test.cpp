@@ -1,10 +1,10 @@
 // Overlays: the projected model's mask against an independent ray cast, the
 // IoU against a hand count, and a drawing that changes the frame only near the
 // model.
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/core/pose.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Encodings of the report's embedded data (encoding.hpp).
 #include "report/encoding.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <zlib.h>
 

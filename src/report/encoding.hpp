@@ -8,8 +8,8 @@
 // fflate (web/src/data.js).
 #pragma once
 
-#include <kcgmm/points.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/points.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <array>
 #include <cstdint>

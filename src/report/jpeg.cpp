@@ -1,7 +1,7 @@
 // JPEG in memory through libjpeg-turbo's jpeg_mem_dest (jpeg.hpp).
 #include "report/jpeg.hpp"
 
-#include <kcgmm/error.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <cstdio>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // report embeds: a photo is ~10× smaller as JPEG than as PNG.
 #pragma once
 
-#include <kcgmm/image.hpp>
+#include <kcgmm/carve/image.hpp>
 
 #include <cstdint>
 #include <vector>

@@ -1,9 +1,9 @@
 // The software renderer (render.hpp): orthographic, z-buffered triangles with
 // flat (voxel faces) or Gouraud (ellipsoids) shading, layers composited, lines
 // and disks for the skeleton, a box filter down from the supersampled buffer.
-#include <kcgmm/error.hpp>
-#include <kcgmm/render.hpp>
-#include <kcgmm/report.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/report/render.hpp>
+#include <kcgmm/report/report.hpp>
 
 #include "report/report_data.hpp"
 

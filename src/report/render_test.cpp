@@ -1,10 +1,10 @@
 // The software renderer: views point where render.hpp says, the picture is not
 // blank, and the fitted ellipsoids land on the voxels they were fitted to.
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/render.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/report/render.hpp>
 
 #include "report/report_testing.hpp"
 

@@ -6,11 +6,11 @@
 // front-end bundle and its style sheet, inlined.
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/report.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/report/report.hpp>
 
 #include "report/assets.hpp"
 #include "report/encoding.hpp"

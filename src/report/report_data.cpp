@@ -1,8 +1,8 @@
 // The report's per-frame numbers (report_data.hpp).
 #include "report/report_data.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/rotation.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/rotation.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -9,9 +9,9 @@
 // is NaN.
 #pragma once
 
-#include <kcgmm/eval.hpp>
-#include <kcgmm/model.hpp>
-#include <kcgmm/poses.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/poses.hpp>
 
 #include <optional>
 #include <string>

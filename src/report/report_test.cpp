@@ -1,13 +1,13 @@
 // The HTML report: self-contained (no external URL), holding the data it was
 // given (poses, statistics from evaluate(), voxels) in the encodings the page
 // decodes; the numbers behind its plots agree with evaluate().
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/overlay.hpp>
-#include <kcgmm/report.hpp>
-#include <kcgmm/image.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/report/report.hpp>
+#include <kcgmm/carve/image.hpp>
 
 #include "report/encoding.hpp"
 #include "report/report_data.hpp"

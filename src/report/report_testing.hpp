@@ -3,10 +3,10 @@
 // ranges by forward kinematics, voxelised by point-in-solid tests.
 #pragma once
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model.hpp>
-#include <kcgmm/points.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/points.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include <algorithm>
 #include <cmath>

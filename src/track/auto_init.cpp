@@ -1,10 +1,10 @@
 // Automatic initialisation of a body from the voxels alone (auto_init.hpp).
 #include "track/body_hypotheses.hpp"
 
-#include <kcgmm/auto_init.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/kinematics.hpp>
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/kinematics.hpp>
 
 #include <Eigen/Eigenvalues>
 

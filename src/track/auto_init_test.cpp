@@ -11,15 +11,15 @@
 #include "io/test_scratch.hpp"
 #include "track/walk_testing.hpp"
 
-#include <kcgmm/auto_init.hpp>
-#include <kcgmm/body_synth.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/synth/body.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 // swapped — shared by the automatic initialisation and the recovery.
 #pragma once
 
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/pose.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/pose.hpp>
 
 namespace kcgmm::detail {
 

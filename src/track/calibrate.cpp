@@ -1,6 +1,6 @@
 // Segment lengths from one frame's joints (initialize.hpp, calibrate_lengths).
-#include <kcgmm/error.hpp>
-#include <kcgmm/initialize.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/initialize.hpp>
 
 #include <algorithm>
 #include <cmath>

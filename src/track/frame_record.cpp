@@ -1,9 +1,9 @@
 // The poses-file record of a tracked frame (track.hpp): the io layer's pose
 // record (poses.hpp) plus what tracking measured. Lives in track so that the
 // poses format (io) knows nothing of FrameResult.
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <algorithm>
 

@@ -1,7 +1,7 @@
 // make_record of a tracked frame (track.hpp): every diagnostic reaches the
 // poses file and reads back.
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

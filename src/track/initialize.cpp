@@ -1,5 +1,5 @@
-#include <kcgmm/error.hpp>
-#include <kcgmm/initialize.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/initialize.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>

@@ -1,8 +1,8 @@
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/model_file.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/model_file.hpp>
 
 #include <gtest/gtest.h>
 

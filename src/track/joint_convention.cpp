@@ -1,7 +1,7 @@
 // A user's joint convention from an init of joints (joint_convention.hpp).
-#include <kcgmm/error.hpp>
-#include <kcgmm/joint_convention.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/joint_convention.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <algorithm>
 #include <cmath>

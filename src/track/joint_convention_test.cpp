@@ -4,15 +4,15 @@
 // frame, the reported joints follow the shifted convention.
 #include "walk_testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/joint_convention.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/joint_convention.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

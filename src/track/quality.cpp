@@ -2,9 +2,9 @@
 // each point's smallest Mahalanobis distance and most likely component.
 #include "fit/e_step.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/quality.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/quality.hpp>
 
 #include <algorithm>
 #include <cmath>

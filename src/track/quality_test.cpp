@@ -1,9 +1,9 @@
 #include "model/testing.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/quality.hpp>
-#include <kcgmm/synth.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/quality.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <gtest/gtest.h>
 

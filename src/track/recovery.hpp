@@ -12,7 +12,7 @@
 // image can fit one frame better) and the best summed objective wins.
 #pragma once
 
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <deque>
 #include <optional>

@@ -6,14 +6,14 @@
 #include "track/walk_testing.hpp"
 #include "track/body_hypotheses.hpp"
 
-#include <kcgmm/body_synth.hpp>
-#include <kcgmm/carve.hpp>
-#include <kcgmm/eval.hpp>
-#include <kcgmm/frames.hpp>
-#include <kcgmm/initialize.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/synth/body.hpp>
+#include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

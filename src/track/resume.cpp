@@ -1,8 +1,8 @@
 // kcgmm track --resume: the existing records checked against the run (resume.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/resume.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/resume.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -3,12 +3,12 @@
 // estimates come from the records), recovery's periodic search (its monitor is
 // replayed) and an empty frame in the middle (which breaks the prediction's
 // chain); and check_resume refuses records that another run wrote.
-#include <kcgmm/error.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/resume.hpp>
-#include <kcgmm/synth.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/resume.hpp>
+#include <kcgmm/synth/hand.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include <kcgmm/error.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/stream.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/stream.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <chrono>
 #include <optional>

@@ -1,10 +1,10 @@
 // End to end on a short synthetic hand sequence: synthesise (the paper's wave,
 // 0.5 cm voxels), track from the frame-0 pose, evaluate against the exact truth.
-#include <kcgmm/eval.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/synth.hpp>
-#include <kcgmm/track.hpp>
+#include <kcgmm/core/eval.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/synth/hand.hpp>
+#include <kcgmm/core/track.hpp>
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/body_synth.hpp>
-#include <kcgmm/carve.hpp>
+#include <kcgmm/synth/body.hpp>
+#include <kcgmm/carve/carve.hpp>
 
 #include <optional>
 

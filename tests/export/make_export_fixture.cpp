@@ -3,9 +3,9 @@
 //   kcgmm-export-fixture MODEL FRAMES SEED OUTDIR
 // writes OUTDIR/poses.jsonl (kcgmm.pose/1 lines) and OUTDIR/model.json
 // {"name", "root", "segments": [...], "joints": [...], "sites": [...], "frames"}.
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/synth.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <cstdio>
 #include <exception>

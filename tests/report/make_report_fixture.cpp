@@ -6,11 +6,11 @@
 //   kcgmm-report-fixture --model body --frames 3000 --voxel 0.015 --out /tmp/seq
 //
 // writes /tmp/seq/frames/NNNNNN.binvox, /tmp/seq/truth.jsonl, /tmp/seq/poses.jsonl.
-#include <kcgmm/error.hpp>
-#include <kcgmm/kinematics.hpp>
-#include <kcgmm/model_file.hpp>
-#include <kcgmm/poses.hpp>
-#include <kcgmm/voxel_grid.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 
 #include "report/report_testing.hpp"
 

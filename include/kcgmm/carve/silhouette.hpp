@@ -1,0 +1,116 @@
+// Silhouette extraction by background subtraction (images and PNG files: image.hpp).
+//
+// Silhouettes are 8-bit masks, 255 = subject, 0 = not; a reader of a mask
+// counts every value ≥ 128 as subject.
+//
+// Extraction works in HSI colour space (Gonzalez & Woods):
+//     I = (R + G + B)/3,  S = 1 − min(R, G, B)/I,  H = atan2(√3 (G − B), 2R − G − B)
+// (that atan2 is exactly the textbook arccos form). Hue and saturation are
+// compared as one chroma vector c = S·(cos H, sin H), so that the hue of an
+// almost grey pixel, which is noise, weighs nothing:
+//     Δc = |c − c_b|,  ΔI = I − I_b   (I in [0, 1]; b: the background pixel),
+// and Δc is taken as 0 where I or I_b is below dark_intensity (the hue and
+// saturation of a near-black pixel are noise).
+// A pixel is
+//   - shadow, when it is darker than the background by a bounded factor but has
+//     the background's hue and saturation:
+//         shadow_min_ratio ≤ I/I_b ≤ shadow_max_ratio  and  Δc ≤ shadow_chroma;
+//   - subject, when it is not shadow and differs from the background:
+//         Δc > chroma_threshold  or  |ΔI| > intensity_threshold;
+//   - background otherwise.
+// Then the mask is cleaned: a morphological opening (radius open_radius) drops
+// speckle, a closing (close_radius) fills pinholes and cracks, and only the
+// largest 8-connected components are kept (at most max_components, each at
+// least min_component_fraction of the largest and min_component_area pixels).
+// Limitation: subject parts with the background's colour that are darker by a
+// shadow's factor are taken for shadow; the thresholds are the trade-off.
+#pragma once
+
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/carve/image.hpp>
+#include <kcgmm/core/progress.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+struct SilhouetteOptions {
+  double chroma_threshold = 0.12;     // Δc above this: subject (colour changed)
+  double intensity_threshold = 0.12;  // |ΔI| above this: subject (brightness changed)
+  double shadow_min_ratio = 0.35;     // I/I_b of the darkest shadow
+  double shadow_max_ratio = 0.97;     // I/I_b of the faintest shadow
+  double shadow_chroma = 0.08;        // Δc of a shadow at most this
+  double dark_intensity = 0.08;       // below this I (either image), Δc is not used
+  int open_radius = 1;                // pixels, 0: no opening
+  int close_radius = 2;               // pixels, 0: no closing
+  int max_components = 3;             // keep at most this many components (0: all)
+  double min_component_fraction = 0.1;  // of the largest component's area
+  int min_component_area = 50;        // pixels
+  // The reason the options are invalid, naming the field; empty when valid.
+  [[nodiscard]] std::string validate() const;
+};
+
+struct SilhouetteReport {
+  std::size_t subject_pixels = 0;      // in the final mask
+  std::size_t shadow_pixels = 0;       // classified shadow
+  std::size_t changed_pixels = 0;      // subject before the cleanup
+  int components_found = 0, components_kept = 0;
+};
+
+// 8-bit mask (channels 1, 255 = subject) of `image` against `background`
+// (both RGB, same size, else InputError naming image.source).
+Image extract_silhouette(const Image& image, const Image& background, const SilhouetteOptions& options,
+                         SilhouetteReport* report = nullptr);
+
+// Background-model HSI per pixel, computed once per camera and reused by every
+// frame (extract_silhouette computes it each call).
+class BackgroundModel {
+ public:
+  explicit BackgroundModel(const Image& background);
+  Image extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report = nullptr) const;
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::string source_;
+  std::vector<float> intensity_, chroma_x_, chroma_y_;
+};
+
+// A directory tree: images_dir/<camera>/<frame>.png or images_dir/<camera>.mp4
+// (footage.hpp: find_footage with `footage_options`, of `cameras` or, when
+// empty, of everything in images_dir), background_dir/<camera>.png →
+// out_dir/<camera>/<frame>.png. Frames are processed in parallel (OpenMP;
+// a video's frames in order by one thread); `progress` is called under a lock.
+struct SilhouetteSequenceReport {
+  std::vector<std::string> cameras;
+  std::size_t frames = 0;          // images written
+  double mean_subject_fraction = 0;
+  double seconds = 0;
+};
+SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
+                                             const std::string& out_dir, const SilhouetteOptions& options,
+                                             const ProgressCallback& progress = {},
+                                             const FootageOptions& footage_options = {},
+                                             const std::vector<std::string>& cameras = {});
+// The same on footage already found, with one background image per camera.
+SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
+                                             const std::string& out_dir, const SilhouetteOptions& options,
+                                             const ProgressCallback& progress = {});
+// A background plate made from the footage: per pixel and channel, the median
+// of `samples` frames spread evenly over the sequence (all when fewer). Right
+// where the subject moves on (each pixel uncovered in more than half the
+// frames); where the subject stays, it becomes part of the "background" and
+// falls out of the silhouettes (the model-seeded refinement, grabcut.hpp, is
+// for that case).
+Image median_background(const CameraFootage& footage, int samples = 25);
+
+// background_dir/<camera>.png (or <file>.png, the footage's file name) for
+// every camera, each checked against its footage's frame size.
+std::vector<Image> read_backgrounds(const std::string& background_dir, const std::vector<CameraFootage>& footage);
+
+}  // namespace kcgmm

@@ -1,0 +1,75 @@
+// Initialisation: placing the model for the first frame.
+//
+// The paper sizes and places the model by hand over the first frame. Users with
+// one annotated frame have joint positions instead (HumanEva's 15 joints, a
+// motion-capture frame, clicks in a viewer): pose_from_points() finds the joint
+// angles whose forward kinematics put the model's named points (joints and
+// sites, named_points() in pose.hpp) closest to them — a Levenberg–Marquardt fit
+// over the root rotation and translation and every joint angle, started from a
+// rigid (Kabsch) alignment of the rest pose.
+#pragma once
+
+#include <kcgmm/core/kinematics.hpp>
+#include <kcgmm/core/poses.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+
+namespace kcgmm {
+
+struct PointFitReport {
+  double rms_error = 0;       // m, over the matched names
+  std::size_t matched = 0;    // names present in both the model and the targets
+  int iterations = 0;
+};
+
+// Throws OptionError when fewer than 3 target names match the model's joints
+// and sites (the rigid alignment needs three).
+Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& targets,
+                      PointFitReport* report = nullptr);
+
+// The start pose an init file describes: its segments when it has every one of
+// the model's segments, otherwise its joints through pose_from_points(). Throws
+// InputError(file, ...) when it has neither.
+Pose initial_pose(const Model& model, const PoseRecord& record, const std::string& file = "");
+
+// Whether initial_pose() places the model from the record's joints (it lacks
+// some segment and has joints).
+bool needs_joint_fit(const Model& model, const PoseRecord& record);
+
+// Segment-length calibration from one frame's joints (beyond the paper, which
+// sizes the model by hand). For every segment, the two of its named points
+// (joint anchors, sites) that have targets and lie farthest apart along its long
+// axis give the scale s = target distance / model distance; the segment's shape
+// along that axis, its anchors and sites are scaled by s (clamped), so a model
+// derived from one body fits another's proportions — e.g. the capture sample's
+// torso is 41 cm from pelvis to thorax where the MakeHuman-derived body model's
+// is 54 cm. Segments with fewer than two such points keep their size.
+struct CalibrationOptions {
+  double min_scale = 0.6, max_scale = 1.5;
+  double min_separation = 0.05;  // m along the axis for a usable pair
+};
+struct CalibrationReport {
+  std::vector<double> scale;         // per segment (1: unchanged)
+  std::vector<std::string> pairs;    // "segment: point-point" used
+};
+Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
+                        const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+
+// The model and first-frame pose an init file gives, as `kcgmm track` uses
+// them: with an init of joints only (needs_joint_fit) and `calibrate`, the
+// segment lengths are first scaled to those joints (calibrate_lengths); then
+// initial_pose() places the model. Throws as initial_pose().
+struct StartingPoint {
+  Model model;
+  Pose pose;
+  std::optional<CalibrationReport> calibration;  // set when the lengths were calibrated
+  // A joints-only init's joints (a joint convention's targets); empty for an
+  // init with every segment, a pose of the model whose joints are the model's.
+  std::map<std::string, Vec3> joints;
+};
+StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
+                             bool calibrate = true);
+
+}  // namespace kcgmm

@@ -1,0 +1,72 @@
+// A user's joint convention (beyond the paper; issue 11 item 6).
+//
+// Another lab's "pelvis" or "head" is not the model's: the capture sample's
+// head is the base of the skull where the body model's `head` is the top of
+// it, its pelvis sits centimetres from the midpoint of the model's hips. Such a
+// difference is a fixed offset in the frame of the segment the point moves with.
+// As OpenSim's scaling registers markers on a body, an init of joints gives it:
+// each init joint u against the model's point p of the same name at a reference
+// pose, the difference δ = u − p expressed in the frame of every segment the
+// point belongs to — a joint both of its segments (joint_position() averages
+// their two ends), a site its own —, d_o = R_oᵀ δ. Every reported point is then
+//
+//   p' = p + (1/n) Σ_o R_o d_o,
+//
+// which is u at the reference pose and turns with the segments afterwards.
+//
+// The reference pose is the first frame fitted by EM from the init (where the
+// model really sits on the voxels; what `kcgmm track` uses), or the init pose
+// itself (pose_from_points(): only what the kinematic fit cannot absorb).
+//
+// A wrong reference (the first frame fitted into a ghost volume, an arm
+// swapped) must not bake in a wrong offset: an offset longer than max_fraction
+// times its segment's length (a joint: the shorter of its two segments; the
+// length is the shape's longest extent) is refused — that point stays in the
+// model's convention — and the report says so.
+#pragma once
+
+#include <kcgmm/core/pose.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+struct JointConventionOptions {
+  double max_fraction = 0.6;  // of the segment's length: longer offsets are refused
+  std::string validate() const;
+};
+
+// One reported point's offset.
+struct JointOffset {
+  std::string name;           // the joint or site (named_points())
+  std::vector<int> segments;  // its segments: a joint's head and tail, a site's one
+  std::vector<Vec3> local;    // d_o, the offset in each segment's frame (m)
+  double length = 0;          // |δ| at the reference pose (m)
+  double bound = 0;           // max_fraction × the segment's length (m)
+  bool refused = false;       // length > bound: not applied
+};
+
+// The offsets of every init joint that names a model point (refused ones
+// included, for the report). Empty: the model's convention.
+struct JointConvention {
+  std::vector<JointOffset> offsets;
+  std::vector<std::string> unmatched;  // init joints that name no model point (ignored)
+  bool empty() const;                  // nothing applied
+};
+
+// δ of every init joint at `reference`. Throws OptionError on bad options.
+JointConvention estimate_joint_convention(const Model& model, const Pose& reference,
+                                          const std::map<std::string, Vec3>& joints,
+                                          const JointConventionOptions& options = {});
+
+// Moves `points` (named_points() of `pose`, by name) into the convention.
+void apply_joint_convention(const Model& model, const Pose& pose, const JointConvention& convention,
+                            std::map<std::string, Vec3>& points);
+
+// One line for stderr: every offset in cm with its segment, the refused ones
+// with their bound.
+std::string describe(const Model& model, const JointConvention& convention);
+
+}  // namespace kcgmm

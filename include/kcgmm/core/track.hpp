@@ -1,0 +1,152 @@
+// Tracking a sequence: each frame's EM starts from the previous frame's estimate
+// (the paper's warm start), results are handed out frame by frame.
+#pragma once
+
+#include <kcgmm/core/fit.hpp>
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/joint_convention.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/progress.hpp>
+#include <kcgmm/core/quality.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace kcgmm {
+
+class PoseStream;
+
+// Recovery (beyond the paper; src/track/recovery.hpp): when a frame goes bad —
+// its penalised log-likelihood per point drops more than drop_per_point below
+// the median of the last `window` frames, or (on_lost, off by default) the
+// lost rule flags it after a frame it did not flag —, on the first fitted frame
+// (check_first), and every check_every frames (0: never) EM is rerun from the look-alikes of the last good pose and of
+// the current estimate (for a body: turned 180° about the vertical, limbs
+// swapped left/right, both); the best few and the current estimate are tracked
+// over the next `lookahead` frames (a mirror image can fit one frame better)
+// and the best summed objective is kept; a change marks the frame recovered.
+struct RecoveryOptions {
+  bool enabled = false;         // off by default until measured on every clip
+  double drop_per_point = 0.5;  // nats per point
+  int window = 10;              // frames
+  bool check_first = true;      // search on the first fitted frame too (a wrong start)
+  int check_every = 0;          // frames; 0: only on a drop (and the first frame)
+  int lookahead = 5;            // next frames tracked to rank the best starts (0: this frame only)
+  // Also search where a flagged stretch starts (quality.hpp's lost rule). Off:
+  // measured on the well-tracked clips it picks mirror images (README).
+  bool on_lost = false;
+  std::string validate() const;
+};
+
+struct TrackOptions {
+  EmOptions em;
+  RecoveryOptions recovery;
+  std::size_t first_frame = 0;
+  std::size_t max_frames = 0;  // 0: all
+  // Capture rate (Hz): track_to_file gives each record "time" = index /
+  // frame_rate (poses.hpp). 0: unknown, no time.
+  double frame_rate = 0;
+  // Motion prediction for the warm start (beyond the paper, which starts each
+  // frame from the last estimate): each component is moved on by
+  // motion_prediction times its motion between the last two fitted frames,
+  //   μ ← μ_t + g (μ_t − μ_{t−1}),   R ← exp(g log(R_t R_{t−1}ᵀ)) R_t,
+  // g = motion_prediction (1: constant velocity, the default by measurement:
+  // README "Speed"; 0: off, the paper's start). Not applied after an empty or
+  // lost frame (its motion is not trusted).
+  double motion_prediction = 1;
+  // The rule that marks a frame lost (quality.hpp); every frame's quality is
+  // measured after EM.
+  LostRule lost_rule;
+  // The reported joints' convention (joint_convention.hpp): empty, the
+  // model's; from an init of joints, the user's (joint_convention_from_init).
+  // Only the records' "joints" move; segments, EM and quality are the model's.
+  JointConvention joint_convention;
+  std::string validate() const;
+};
+
+// The start for the next frame from the last two estimates (motion_prediction).
+Pose predict_pose(const Pose& previous, const Pose& current, double gain);
+
+// Where a run starts: the start pose (an init, an auto-init, a chunk's start)
+// and, for a run continued after records it wrote earlier (track --resume, a
+// cut-off batch chunk: resume.hpp), those records: frames
+// first_frame − done.size() … first_frame − 1 in order, written by a run with
+// this start and these options. What tracking carries from frame to frame is
+// rebuilt from them — the last pose, motion prediction's last two estimates,
+// recovery's window of objectives and its last good pose — so the continued
+// frames are those the uninterrupted run would have given (bit for bit: the
+// records hold every number to round-trip precision).
+struct TrackStart {
+  TrackStart(Pose start) : pose(std::move(start)) {}  // a fresh start (implicit: a Pose is a start)
+  TrackStart(Pose start, std::span<const PoseRecord> records, std::string records_file = "")
+      : pose(std::move(start)), done(records), file(std::move(records_file)) {}
+  Pose pose;
+  std::span<const PoseRecord> done;  // not owned: outlives the track() call
+  std::string file;                  // the records' file, named in errors
+};
+
+struct FrameResult {
+  std::size_t index = 0;     // position in the source
+  std::string name;
+  Pose pose;
+  EmReport report;
+  FitQuality quality;        // measured after EM (quality.hpp)
+  bool predicted = false;    // the start was moved by motion prediction
+  bool empty = false;        // no voxels: previous pose carried forward
+  bool recovered = false;    // the pose came from the recovery search (RecoveryOptions)
+  std::string recovery;      // which start won it, e.g. "last good pose turned 180 deg"
+  std::size_t num_points = 0;
+};
+
+// The poses-file record of a tracked frame: make_record(model, pose, frame) of
+// poses.hpp plus the frame's diagnostics (EM report, residuals, quality,
+// source, recovery), its joints in `convention` (joint_convention.hpp).
+PoseRecord make_record(const Model& model, const FrameResult& result, long frame,
+                       const JointConvention& convention = {});
+
+struct TrackSummary {
+  std::size_t frames = 0;
+  std::size_t empty_frames = 0;
+  std::size_t lost_frames = 0;  // frames the lost rule flagged (empty ones included)
+  std::size_t recovered_frames = 0;
+  std::size_t warnings = 0;
+  double mean_objective = 0;
+  double mean_iterations = 0;  // EM steps per fitted frame
+  double mean_e_steps = 0;     // E-steps per fitted frame (EM steps + SQUAREM jumps tried)
+  double seconds = 0;
+};
+
+using FrameCallback = std::function<void(const FrameResult&)>;
+// Called after each frame with (frames done, frames total).
+
+// Tracks from `start`; `on_frame` is called as soon as each frame is done (the
+// caller streams it to disk). A frame that fails to load throws InputError
+// after every earlier frame has been handed out.
+TrackSummary track(const Model& model, const FrameSource& frames, const TrackStart& start, const TrackOptions& options,
+                   const FrameCallback& on_frame, const ProgressCallback& progress = {});
+
+// track() with every frame's record (make_record of poses.hpp) appended to the
+// JSON-lines file `out_path` as soon as the frame is done, and flushed, so an
+// interrupted run keeps every finished frame. The file is created (emptied)
+// before the first frame; `on_frame`, when given, is called after the frame's
+// line is written, and sent to `stream` when one is given (stream.hpp). What
+// `kcgmm track`, `pipeline` and `batch` write.
+TrackSummary track_to_file(const Model& model, const FrameSource& frames, const TrackStart& start,
+                           const TrackOptions& options, const std::string& out_path,
+                           const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
+                           bool append = false,  // append: continue the file (track --resume)
+                           PoseStream* stream = nullptr);
+
+// The joint convention of an init of joints (joint_convention.hpp), its
+// reference pose the first frame (options.first_frame) fitted from `start` as
+// track() fits it, recovery off. Deterministic, so a resumed run and every
+// chunk of a batch that compute it from the same init and first frame get the
+// same offsets. Throws as track() and estimate_joint_convention().
+JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
+                                           const TrackOptions& options, const std::map<std::string, Vec3>& joints,
+                                           const JointConventionOptions& convention = {});
+
+}  // namespace kcgmm
