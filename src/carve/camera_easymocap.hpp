@@ -6,9 +6,9 @@
 
 namespace kcgmm::detail {
 
-// Whether the OpenCV FileStorage file holds a K_<camera> key (an intri.yml),
-// after the reader's own checks (size, text, well-formed YAML): an InputError
-// naming the file otherwise.
+// Whether the OpenCV FileStorage YAML file holds a K_<camera> key (an
+// intri.yml), after the reader's own checks (size, text, nesting, well-formed
+// YAML, a map at the top): an InputError naming the file otherwise.
 bool easymocap_holds_intrinsics(const std::string& path);
 
 }  // namespace kcgmm::detail

@@ -63,7 +63,7 @@ std::map<std::string, std::string> parse_camera_map(const std::string& text) {
 namespace {
 
 // intri.yml holds K_<cam>, extri.yml T_<cam>: told apart by their keys (with
-// the EasyMocap reader's checks: OpenCV's parser must not see a hostile file).
+// the EasyMocap reader's checks).
 bool holds_intrinsics(const std::string& path) { return detail::easymocap_holds_intrinsics(path); }
 
 // The rotation C with X_kcgmm = C X_file.

@@ -11,9 +11,11 @@
 #define TOML_SHARED_LIB 1
 #include <toml++/toml.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <unistd.h>
 
@@ -415,6 +417,25 @@ TEST(EasyMocapCameras, HostileFilesAreInputErrorsNamingTheFile) {
   intri_error("%YAML:1.0\n- 1\n- 2\n", {"expected a map of keys"});
   // NUL bytes: OpenCV's parser looped forever on the file fuzz_easymocap found.
   intri_error(head + std::string("K_a: \0\0\0\n", 9) + dist, {":5:", "control byte 0 is not text"});
+  // Deep nesting: yaml-cpp recurses once per bracket.
+  intri_error(head + "K_a: " + std::string(100000, '[') + "\n" + dist, {":5:", "nested deeper than 64 levels"});
+  // Three channels per element: not a camera matrix.
+  intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: 3d\n  data: [1, 2, 3]\n" + dist,
+              {"\"K_a\" must have one channel"});
+  // A data entry that is not a number.
+  intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, x, 240, 0, 0, 1]\n" + dist,
+              {"\"K_a\"", "data entry 4 is not a number"});
+  // The two files on which OpenCV's FileStorage parser looped for ever
+  // (fuzz/regressions/easymocap/timeout-*): read in milliseconds now, and refused.
+  for (const auto& entry : fs::directory_iterator(KCGMM_SOURCE_DIR "/fuzz/regressions/easymocap")) {
+    if (entry.path().filename().string().rfind("timeout-", 0) != 0) continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string intri = dir.write("intri.yml", text);
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_THROW(read_easymocap_cameras(intri, extri), InputError) << entry.path();
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0) << entry.path();
+  }
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 
+#include "model/yaml_nesting.hpp"
+
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
@@ -508,48 +510,6 @@ bool looks_like_path(const std::string& s) {
 
 }  // namespace
 
-// yaml-cpp parses nesting by recursion: thousands of '[' overflow its stack or
-// end in an unhelpful message. A model file is a few levels deep; deeper
-// nesting (flow brackets or indentation) is refused with its line first.
-void check_nesting(const Source& src, const std::string& text) {
-  constexpr int kMaxDepth = 64;
-  constexpr std::size_t kMaxIndent = 256;
-  int depth = 0, line = 1;
-  char quote = 0;
-  bool comment = false, line_start = true;
-  std::size_t indent = 0;
-  for (const char c : text) {
-    if (c == '\n') {
-      ++line;
-      comment = false;
-      line_start = true;
-      indent = 0;
-      if (quote == '\'') quote = 0;
-      continue;
-    }
-    if (line_start) {
-      if (c == ' ') {
-        if (++indent > kMaxIndent) src.fail(line, "nested deeper than YAML model files go (indented over 256 spaces)");
-        continue;
-      }
-      line_start = false;
-    }
-    if (comment) continue;
-    if (quote) {
-      if (c == quote) quote = 0;
-      continue;
-    }
-    if (c == '"' || c == '\'') quote = c;
-    else if (c == '#') comment = true;
-    else if (c == '[' || c == '{') {
-      if (++depth > kMaxDepth)
-        src.fail(line, "nested deeper than " + std::to_string(kMaxDepth) + " levels of [ ] or { }: not a model file");
-    } else if (c == ']' || c == '}') {
-      depth = std::max(0, depth - 1);
-    }
-  }
-}
-
 namespace {
 
 // Counts a file's YAML documents and keeps the line where the second one's
@@ -583,7 +543,7 @@ class DocumentCounter : public YAML::EventHandler {
 
 Model parse_model(const std::string& yaml_text, const std::string& name) {
   const Source src(name);
-  check_nesting(src, yaml_text);
+  check_yaml_nesting(src.file(), yaml_text, "model file");
   YAML::Node doc;
   try {
     std::istringstream in(yaml_text);

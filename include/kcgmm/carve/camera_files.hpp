@@ -16,7 +16,7 @@
 // fisheye is required.
 //
 // EasyMocap: a folder holding intri.yml and extri.yml, OpenCV FileStorage files
-// (read with cv::FileStorage). intri.yml: `names` (the camera list), `K_<cam>`
+// (read with yaml-cpp, the opencv-matrix maps decoded by kcgmm). intri.yml: `names` (the camera list), `K_<cam>`
 // (3×3), `dist_<cam>` (4 or 5 values; more only when the extra rational/prism
 // terms are 0), `H_<cam>` and `W_<cam>` (image size, written by EasyMocap when it
 // knows it; otherwise CameraFileOptions::image_size). extri.yml: `names` (when
