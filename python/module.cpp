@@ -834,13 +834,19 @@ PYBIND11_MODULE(kcgmm, m) {
         "The penalised log-likelihood F of eq. 6/8 as fit() reports it (its joint-limit term included):\n"
         "{objective, log_likelihood, log_prior}. Keywords: fit()'s, with the same defaults.");
 
+  // The docstring counts the EmOptions keywords from the table (they come first).
+  static const std::string default_options_doc = [] {
+    std::size_t em = 0;
+    while (em < keywords().size() && keywords()[em].em) ++em;
+    return "{keyword: default} of fit(), objective() and track() (the first " + std::to_string(em) +
+           ", EmOptions', are fit's): the\nlibrary's EmOptions, TrackOptions and FrameReadOptions defaults.";
+  }();
   m.def("default_options", [] {
     const Options defaults;
     py::dict d;
     for (const Keyword& k : keywords()) d[py::str(k.name)] = k.get(defaults);
     return d;
-  }, "{keyword: default} of fit(), objective() and track() (the first 15, EmOptions', are fit's): the\n"
-     "library's EmOptions, TrackOptions and FrameReadOptions defaults.");
+  }, default_options_doc.c_str());
 
   m.def("joint_residuals", [](const Model& md, const Pose& pose) {
     check_pose(md, pose);

@@ -1,6 +1,9 @@
 """fit(), objective() and track() take every EmOptions/TrackOptions field, with the library's
 defaults, and objective() is the objective fit() reports."""
 
+import pathlib
+import re
+
 import numpy as np
 import pytest
 
@@ -54,6 +57,21 @@ def test_every_option_is_accepted_with_its_default(bent, tmp_path):
     t1 = kcgmm.track(hand, frames, start, **defaults)
     t2 = kcgmm.track(hand, frames, start)
     assert [r["objective"] for _, r in t1] == [r["objective"] for _, r in t2]
+
+
+def test_fit_takes_exactly_the_first_keywords_the_docs_count(bent):
+    # default_options()'s docstring and docs/python.md say how many keywords
+    # (EmOptions') fit() takes: the first N of default_options(), no other.
+    hand, points, start = bent
+    n = int(re.search(r"the first (\d+), EmOptions'", kcgmm.default_options.__doc__).group(1))
+    docs = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    assert f"(the first {n}, `EmOptions`')" in docs
+    keys = list(kcgmm.default_options())
+    for key in keys[:n]:
+        kcgmm.fit(hand, points, start, **{key: kcgmm.default_options()[key]})
+    for key in keys[n:]:
+        with pytest.raises(TypeError):
+            kcgmm.fit(hand, points, start, **{key: kcgmm.default_options()[key]})
 
 
 def test_options_the_old_module_could_not_set_change_the_fit(bent):
