@@ -34,10 +34,16 @@ void BM_EStep(benchmark::State& state) {
   const Pose pose = rest_pose(hand());
   const int threads = static_cast<int>(state.range(1));
   for (auto _ : state) benchmark::DoNotOptimize(e_step(hand(), pts, pose, threads));
-  state.counters["ns_per_pair"] = benchmark::Counter(
-      static_cast<double>(pts.size()) * hand().num_segments(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair"] =
+      benchmark::Counter(static_cast<double>(pts.size()) * hand().num_segments(),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EStep)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_EStep)
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 // The same with the outlier component on (one more log-sum-exp term per point).
 void BM_EStepOutlier(benchmark::State& state) {
@@ -46,10 +52,16 @@ void BM_EStepOutlier(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   const OutlierComponent outlier{0.01, occupied_box_volume(pts)};
   for (auto _ : state) benchmark::DoNotOptimize(e_step(hand(), pts, pose, threads, outlier));
-  state.counters["ns_per_pair"] = benchmark::Counter(
-      static_cast<double>(pts.size()) * hand().num_segments(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair"] =
+      benchmark::Counter(static_cast<double>(pts.size()) * hand().num_segments(),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EStepOutlier)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_EStepOutlier)
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_MStep(benchmark::State& state) {
   const PointSet& pts = hand_points(20000);

@@ -28,7 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string intri_path = kcgmm::fuzz::as_file(i, intri.size(), "-intri.yml");
   const std::string extri_path = kcgmm::fuzz::as_file(e, extri.size(), "-extri.yml");
   kcgmm::fuzz::expect_result_or_error([&] { kcgmm::read_easymocap_cameras(intri_path, extri_path); });
-  kcgmm::fuzz::expect_result_or_error(
-      [&] { kcgmm::read_easymocap_cameras(intri_path, extri_path, std::array<int, 2>{640, 480}); });
+  kcgmm::fuzz::expect_result_or_error([&] {
+    kcgmm::read_easymocap_cameras(intri_path, extri_path, std::array<int, 2>{640, 480});
+  });
   return 0;
 }

@@ -173,8 +173,7 @@ Mat3 to_mat3_rotation(py::handle h, const std::string& what) {
 // no NumPy memory can be used in place).
 PointSet points_from_array(py::handle h, const std::string& source = "points") {
   const auto a = as_array<float>(h, "points");
-  if (a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error("points must have shape (N, 3), got " + shape_text(a));
+  if (a.ndim() != 2 || a.shape(1) != 3) throw py::value_error("points must have shape (N, 3), got " + shape_text(a));
   PointSet points;
   points.source = source;
   const std::size_t n = static_cast<std::size_t>(a.shape(0));
@@ -257,8 +256,7 @@ py::object json_module() { return py::module_::import("json"); }
 py::dict record_to_dict(const PoseRecord& r) { return json_module().attr("loads")(to_json_line(r)); }
 
 PoseRecord record_from_dict(py::handle h, const std::string& name) {
-  if (!py::isinstance<py::dict>(h))
-    throw py::type_error(name + ": a pose record must be a dict, got " + type_name(h));
+  if (!py::isinstance<py::dict>(h)) throw py::type_error(name + ": a pose record must be a dict, got " + type_name(h));
   // NumPy arrays and scalars in a record become lists and numbers.
   py::cpp_function fallback([](py::handle o) -> py::object {
     if (py::hasattr(o, "tolist")) return o.attr("tolist")();
@@ -380,10 +378,10 @@ struct Keyword {
   std::function<py::object(const Options&)> get;
 };
 
-#define KCGMM_FIELD(key, em, member)                                                                              \
-  Keyword {                                                                                                      \
-    key, em, [](Options& o, py::handle v) { o.member = v.cast<std::decay_t<decltype(o.member)>>(); },          \
-        [](const Options& o) { return py::cast(o.member); }                                                     \
+#define KCGMM_FIELD(key, em, member)                                                                  \
+  Keyword {                                                                                           \
+    key, em, [](Options& o, py::handle v) { o.member = v.cast<std::decay_t<decltype(o.member)>>(); }, \
+        [](const Options& o) { return py::cast(o.member); }                                           \
   }
 
 const std::vector<Keyword>& keywords() {
@@ -445,7 +443,8 @@ Options options_from(const py::kwargs& kwargs, bool tracking, const char* functi
                            ": expected " + py::str(py::type::of(k->get(Options{}))).cast<std::string>());
     }
   }
-  if (const std::string why = tracking ? o.track.validate() : o.track.em.validate(); !why.empty()) throw OptionError(why);
+  if (const std::string why = tracking ? o.track.validate() : o.track.em.validate(); !why.empty())
+    throw OptionError(why);
   if (tracking)
     if (const std::string why = o.read.validate(); !why.empty()) throw OptionError(why);
   return o;
@@ -469,8 +468,8 @@ py::dict report_dict(const Model& model, const EmReport& r) {
   d["objective"] = r.objective;
   d["log_likelihood"] = r.log_likelihood;
   d["log_prior"] = r.log_prior;
-  d["objective_history"] = py::array_t<double>(static_cast<py::ssize_t>(r.objective_history.size()),
-                                               r.objective_history.data());
+  d["objective_history"] =
+      py::array_t<double>(static_cast<py::ssize_t>(r.objective_history.size()), r.objective_history.data());
   py::dict residuals;
   for (std::size_t j = 0; j < r.residuals.size() && j < model.joints.size(); ++j)
     residuals[py::str(model.joints[j].name)] =
@@ -552,10 +551,9 @@ PYBIND11_MODULE(kcgmm, m) {
                                 "'file:line: reason'; attributes file, reason, line (0 when unknown).");
   g_option_error = new_exception(m, "OptionError", py::make_tuple(py::handle(g_error), py::handle(PyExc_ValueError)),
                                  "An invalid option (str() names the field and why).");
-  g_missing_file_error =
-      new_exception(m, "MissingFileError",
-                    py::make_tuple(py::handle(g_input_error), py::handle(PyExc_FileNotFoundError)),
-                    "An InputError for a file (or built-in model) that does not exist; also a FileNotFoundError.");
+  g_missing_file_error = new_exception(
+      m, "MissingFileError", py::make_tuple(py::handle(g_input_error), py::handle(PyExc_FileNotFoundError)),
+      "An InputError for a file (or built-in model) that does not exist; also a FileNotFoundError.");
   py::register_exception_translator(&translate_exception);
 
   // ---- PointSet
@@ -574,30 +572,44 @@ PYBIND11_MODULE(kcgmm, m) {
            "Copies an (N, 3) array (any real dtype; converted to float32) into structure-of-arrays storage.")
       .def("__len__", &PointSet::size)
       .def_property_readonly(
-          "x", [](py::object self) { const auto& p = self.cast<const PointSet&>(); return frozen(py::array_t<float>(p.x.size(), p.x.data(), self)); },
+          "x",
+          [](py::object self) {
+            const auto& p = self.cast<const PointSet&>();
+            return frozen(py::array_t<float>(p.x.size(), p.x.data(), self));
+          },
           "x coordinates, a read-only float32 view (no copy).")
       .def_property_readonly(
-          "y", [](py::object self) { const auto& p = self.cast<const PointSet&>(); return frozen(py::array_t<float>(p.y.size(), p.y.data(), self)); },
+          "y",
+          [](py::object self) {
+            const auto& p = self.cast<const PointSet&>();
+            return frozen(py::array_t<float>(p.y.size(), p.y.data(), self));
+          },
           "y coordinates, a read-only float32 view (no copy).")
       .def_property_readonly(
-          "z", [](py::object self) { const auto& p = self.cast<const PointSet&>(); return frozen(py::array_t<float>(p.z.size(), p.z.data(), self)); },
+          "z",
+          [](py::object self) {
+            const auto& p = self.cast<const PointSet&>();
+            return frozen(py::array_t<float>(p.z.size(), p.z.data(), self));
+          },
           "z coordinates, a read-only float32 view (no copy).")
-      .def("to_numpy",
-           [](const PointSet& p) {
-             py::array_t<float> a({static_cast<py::ssize_t>(p.size()), py::ssize_t(3)});
-             auto w = a.mutable_unchecked<2>();
-             for (std::size_t n = 0; n < p.size(); ++n) {
-               w(n, 0) = p.x[n];
-               w(n, 1) = p.y[n];
-               w(n, 2) = p.z[n];
-             }
-             return a;
-           },
-           "The points as a new (N, 3) float32 array.")
+      .def(
+          "to_numpy",
+          [](const PointSet& p) {
+            py::array_t<float> a({static_cast<py::ssize_t>(p.size()), py::ssize_t(3)});
+            auto w = a.mutable_unchecked<2>();
+            for (std::size_t n = 0; n < p.size(); ++n) {
+              w(n, 0) = p.x[n];
+              w(n, 1) = p.y[n];
+              w(n, 2) = p.z[n];
+            }
+            return a;
+          },
+          "The points as a new (N, 3) float32 array.")
       .def_readonly("voxel_size", &PointSet::voxel_size, "Voxel edge length (m); 0 when the points are not a grid.")
       .def_readonly("source", &PointSet::source, "Where the points came from (for messages).")
       .def("__repr__", [](const PointSet& p) {
-        return "PointSet(" + std::to_string(p.size()) + " points" + (p.source.empty() ? "" : ", source='" + p.source + "'") + ")";
+        return "PointSet(" + std::to_string(p.size()) + " points" +
+               (p.source.empty() ? "" : ", source='" + p.source + "'") + ")";
       });
 
   // ---- Pose
@@ -608,44 +620,60 @@ PYBIND11_MODULE(kcgmm, m) {
            "A pose from arrays. Rotations are checked (tolerance 1e-4) and projected onto SO(3);\n"
            "weights must be >= 0 and are normalised to sum to 1 (None: uniform).")
       .def("__len__", [](const Pose& p) { return p.components.size(); })
-      .def_property_readonly("centers", [](const Pose& p) {
-        py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3)});
-        auto w = a.mutable_unchecked<2>();
-        for (std::size_t i = 0; i < p.components.size(); ++i)
-          for (int k = 0; k < 3; ++k) w(i, k) = p.components[i].mu[k];
-        return frozen(a);
-      }, "Component centres μ_i, (K, 3) float64, metres (read-only copy).")
-      .def_property_readonly("rotations", [](const Pose& p) {
-        py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3), py::ssize_t(3)});
-        auto w = a.mutable_unchecked<3>();
-        for (std::size_t i = 0; i < p.components.size(); ++i)
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) w(i, r, c) = p.components[i].R(r, c);
-        return frozen(a);
-      }, "Component rotations R_i, (K, 3, 3) float64 (read-only copy).")
-      .def_property_readonly("weights", [](const Pose& p) {
-        py::array_t<double> a(static_cast<py::ssize_t>(p.components.size()));
-        for (std::size_t i = 0; i < p.components.size(); ++i) a.mutable_at(i) = p.components[i].pi;
-        return frozen(a);
-      }, "Mixing weights π_i, (K,) float64 (read-only copy).")
-      .def("covariances", [](const Pose& p, const Model& model) {
-        check_pose(model, p);
-        py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3), py::ssize_t(3)});
-        auto w = a.mutable_unchecked<3>();
-        for (std::size_t i = 0; i < p.components.size(); ++i) {
-          const Mat3 S = p.components[i].R * model.segments[i].lambda.asDiagonal() * p.components[i].R.transpose();
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) w(i, r, c) = S(r, c);
-        }
-        return a;
-      }, "model"_a, "Σ_i = R_i Λ_i R_iᵀ for every component, (K, 3, 3) float64 (m²).")
-      .def("joint_positions", [](const Pose& p, const Model& model) {
-        check_pose(model, p);
-        return named_points_dict(model, p);
-      }, "model"_a, "Every joint and site of the model by name -> position (3,) in metres.")
+      .def_property_readonly(
+          "centers",
+          [](const Pose& p) {
+            py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3)});
+            auto w = a.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < p.components.size(); ++i)
+              for (int k = 0; k < 3; ++k) w(i, k) = p.components[i].mu[k];
+            return frozen(a);
+          },
+          "Component centres μ_i, (K, 3) float64, metres (read-only copy).")
+      .def_property_readonly(
+          "rotations",
+          [](const Pose& p) {
+            py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3), py::ssize_t(3)});
+            auto w = a.mutable_unchecked<3>();
+            for (std::size_t i = 0; i < p.components.size(); ++i)
+              for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) w(i, r, c) = p.components[i].R(r, c);
+            return frozen(a);
+          },
+          "Component rotations R_i, (K, 3, 3) float64 (read-only copy).")
+      .def_property_readonly(
+          "weights",
+          [](const Pose& p) {
+            py::array_t<double> a(static_cast<py::ssize_t>(p.components.size()));
+            for (std::size_t i = 0; i < p.components.size(); ++i) a.mutable_at(i) = p.components[i].pi;
+            return frozen(a);
+          },
+          "Mixing weights π_i, (K,) float64 (read-only copy).")
+      .def(
+          "covariances",
+          [](const Pose& p, const Model& model) {
+            check_pose(model, p);
+            py::array_t<double> a({static_cast<py::ssize_t>(p.components.size()), py::ssize_t(3), py::ssize_t(3)});
+            auto w = a.mutable_unchecked<3>();
+            for (std::size_t i = 0; i < p.components.size(); ++i) {
+              const Mat3 S = p.components[i].R * model.segments[i].lambda.asDiagonal() * p.components[i].R.transpose();
+              for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) w(i, r, c) = S(r, c);
+            }
+            return a;
+          },
+          "model"_a, "Σ_i = R_i Λ_i R_iᵀ for every component, (K, 3, 3) float64 (m²).")
+      .def(
+          "joint_positions",
+          [](const Pose& p, const Model& model) {
+            check_pose(model, p);
+            return named_points_dict(model, p);
+          },
+          "model"_a, "Every joint and site of the model by name -> position (3,) in metres.")
       .def("copy", [](const Pose& p) { return Pose(p); })
       .def("__copy__", [](const Pose& p) { return Pose(p); })
-      .def("__deepcopy__", [](const Pose& p, py::handle) { return Pose(p); }, "memo"_a)
+      .def(
+          "__deepcopy__", [](const Pose& p, py::handle) { return Pose(p); }, "memo"_a)
       .def(py::pickle(
           [](py::object self) {
             return py::make_tuple(self.attr("centers"), self.attr("rotations"), self.attr("weights"));
@@ -662,177 +690,217 @@ PYBIND11_MODULE(kcgmm, m) {
       .def_property_readonly("num_segments", &Model::num_segments)
       .def_property_readonly("num_joints", &Model::num_joints)
       .def_property_readonly("num_dof", &Model::degrees_of_freedom, "6 for the root plus each joint's.")
-      .def_property_readonly("root", [](const Model& md) { return md.segments.at(md.root).name; },
-                             "Name of the root segment (the 6 free DOF).")
-      .def_property_readonly("segment_names", [](const Model& md) {
-        std::vector<std::string> n;
-        for (const auto& s : md.segments) n.push_back(s.name);
-        return n;
-      }, "Segment (component) names in component order.")
-      .def_property_readonly("joint_names", [](const Model& md) {
-        std::vector<std::string> n;
-        for (const auto& j : md.joints) n.push_back(j.name);
-        return n;
-      })
-      .def_property_readonly("site_names", [](const Model& md) {
-        std::vector<std::string> n;
-        for (const auto& s : md.sites) n.push_back(s.name);
-        return n;
-      })
+      .def_property_readonly(
+          "root", [](const Model& md) { return md.segments.at(md.root).name; },
+          "Name of the root segment (the 6 free DOF).")
+      .def_property_readonly(
+          "segment_names",
+          [](const Model& md) {
+            std::vector<std::string> n;
+            for (const auto& s : md.segments) n.push_back(s.name);
+            return n;
+          },
+          "Segment (component) names in component order.")
+      .def_property_readonly("joint_names",
+                             [](const Model& md) {
+                               std::vector<std::string> n;
+                               for (const auto& j : md.joints) n.push_back(j.name);
+                               return n;
+                             })
+      .def_property_readonly("site_names",
+                             [](const Model& md) {
+                               std::vector<std::string> n;
+                               for (const auto& s : md.sites) n.push_back(s.name);
+                               return n;
+                             })
       .def_property_readonly("segments", &segments_info,
                              "Per segment: name, shape {type, half_extents, axis, volume}, second_moments (Λ_i, m²).")
       .def_property_readonly("joints", &joints_info,
                              "Per joint: name, type, dof, head, tail, head_anchor, tail_anchor, head_axis/tail_axis\n"
                              "(not for spherical), sigma_position, sigma_axis, angle_names, range_deg.")
-      .def_property_readonly("rest_centers", [](const Model& md) {
-        py::array_t<double> a({static_cast<py::ssize_t>(md.rest_centers.size()), py::ssize_t(3)});
-        auto w = a.mutable_unchecked<2>();
-        for (std::size_t i = 0; i < md.rest_centers.size(); ++i)
-          for (int k = 0; k < 3; ++k) w(i, k) = md.rest_centers[i][k];
-        return a;
-      }, "Rest-pose centre of every segment (K, 3), model frame, metres.")
-      .def("rest_pose", [](const Model& md, py::handle rotation, py::handle translation) {
-        const Mat3 R = rotation.is_none() ? Mat3::Identity() : to_mat3_rotation(rotation, "rotation");
-        const Vec3 t = translation.is_none() ? Vec3::Zero() : to_vec3(translation, "translation");
-        return rest_pose(md, R, t);
-      }, "rotation"_a = py::none(), "translation"_a = py::none(),
-         "The rest pose moved rigidly: x_world = rotation @ x_model + translation; weights by volume.")
+      .def_property_readonly(
+          "rest_centers",
+          [](const Model& md) {
+            py::array_t<double> a({static_cast<py::ssize_t>(md.rest_centers.size()), py::ssize_t(3)});
+            auto w = a.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < md.rest_centers.size(); ++i)
+              for (int k = 0; k < 3; ++k) w(i, k) = md.rest_centers[i][k];
+            return a;
+          },
+          "Rest-pose centre of every segment (K, 3), model frame, metres.")
+      .def(
+          "rest_pose",
+          [](const Model& md, py::handle rotation, py::handle translation) {
+            const Mat3 R = rotation.is_none() ? Mat3::Identity() : to_mat3_rotation(rotation, "rotation");
+            const Vec3 t = translation.is_none() ? Vec3::Zero() : to_vec3(translation, "translation");
+            return rest_pose(md, R, t);
+          },
+          "rotation"_a = py::none(), "translation"_a = py::none(),
+          "The rest pose moved rigidly: x_world = rotation @ x_model + translation; weights by volume.")
       .def("__repr__", [](const Model& md) {
         return "Model('" + md.name + "', " + std::to_string(md.num_segments()) + " segments, " +
                std::to_string(md.num_joints()) + " joints, " + std::to_string(md.degrees_of_freedom()) + " DOF)";
       });
 
-  m.def("load_model", [](py::handle name_or_path) {
-    const std::string s = is_path(name_or_path) ? fspath(name_or_path) : name_or_path.cast<std::string>();
-    return std::make_shared<Model>(resolve_model(s));
-  }, "name_or_path"_a,
-        "A built-in model by name ('hand', 'body', ...) or a model file (YAML). Raises MissingFileError\n"
-        "(a FileNotFoundError) when neither exists, InputError naming file:line for a bad file.");
-  m.def("parse_model", [](const std::string& text, const std::string& name) {
-    return std::make_shared<Model>(parse_model(text, name));
-  }, "text"_a, "name"_a = "<model>", "A model from YAML text (name is used in error messages).");
+  m.def(
+      "load_model",
+      [](py::handle name_or_path) {
+        const std::string s = is_path(name_or_path) ? fspath(name_or_path) : name_or_path.cast<std::string>();
+        return std::make_shared<Model>(resolve_model(s));
+      },
+      "name_or_path"_a,
+      "A built-in model by name ('hand', 'body', ...) or a model file (YAML). Raises MissingFileError\n"
+      "(a FileNotFoundError) when neither exists, InputError naming file:line for a bad file.");
+  m.def(
+      "parse_model",
+      [](const std::string& text, const std::string& name) { return std::make_shared<Model>(parse_model(text, name)); },
+      "text"_a, "name"_a = "<model>", "A model from YAML text (name is used in error messages).");
   m.def("builtin_model_names", &builtin_model_names, "Names load_model accepts without a path.");
 
   // ---- Kinematics
-  m.def("forward_kinematics", [](const Model& md, py::handle angles, py::handle root_rotation, py::handle root_center) {
-    JointAngles q = zero_angles(md);
-    if (!root_rotation.is_none()) q.root_rotation = to_mat3_rotation(root_rotation, "root_rotation");
-    if (!root_center.is_none()) q.root_center = to_vec3(root_center, "root_center");
-    if (!angles.is_none()) {
-      if (!py::isinstance<py::dict>(angles)) throw py::type_error("angles must be a dict joint name -> angles (degrees)");
-      for (auto [key, value] : angles.cast<py::dict>()) {
-        const std::string name = py::str(key);
-        const int j = md.joint_index(name);
-        if (j < 0) throw py::value_error("model '" + md.name + "' has no joint '" + name + "'");
-        const auto a = as_array<double>(value, ("angles['" + name + "']").c_str());
-        const int dof = degrees_of_freedom(md.joints[j].type);
-        if (a.ndim() > 1 || a.size() != dof)
-          throw py::value_error("angles['" + name + "']: a " + std::string(to_string(md.joints[j].type)) + " joint has " +
-                                std::to_string(dof) + " angle(s), got shape " + shape_text(a));
-        for (int k = 0; k < dof; ++k) {
-          const double deg = a.data()[k];
-          if (!std::isfinite(deg)) throw py::value_error("angles['" + name + "'] is not finite");
-          q.angles[j][k] = deg * M_PI / 180.0;
+  m.def(
+      "forward_kinematics",
+      [](const Model& md, py::handle angles, py::handle root_rotation, py::handle root_center) {
+        JointAngles q = zero_angles(md);
+        if (!root_rotation.is_none()) q.root_rotation = to_mat3_rotation(root_rotation, "root_rotation");
+        if (!root_center.is_none()) q.root_center = to_vec3(root_center, "root_center");
+        if (!angles.is_none()) {
+          if (!py::isinstance<py::dict>(angles))
+            throw py::type_error("angles must be a dict joint name -> angles (degrees)");
+          for (auto [key, value] : angles.cast<py::dict>()) {
+            const std::string name = py::str(key);
+            const int j = md.joint_index(name);
+            if (j < 0) throw py::value_error("model '" + md.name + "' has no joint '" + name + "'");
+            const auto a = as_array<double>(value, ("angles['" + name + "']").c_str());
+            const int dof = degrees_of_freedom(md.joints[j].type);
+            if (a.ndim() > 1 || a.size() != dof)
+              throw py::value_error("angles['" + name + "']: a " + std::string(to_string(md.joints[j].type)) +
+                                    " joint has " + std::to_string(dof) + " angle(s), got shape " + shape_text(a));
+            for (int k = 0; k < dof; ++k) {
+              const double deg = a.data()[k];
+              if (!std::isfinite(deg)) throw py::value_error("angles['" + name + "'] is not finite");
+              q.angles[j][k] = deg * M_PI / 180.0;
+            }
+          }
         }
-      }
-    }
-    return forward_kinematics(md, q);
-  }, "model"_a, "angles"_a = py::none(), "root_rotation"_a = py::none(), "root_center"_a = py::none(),
-        "The pose at the given joint angles (dict joint name -> angles in degrees, see Model.joints[j]\n"
-        "['angle_names']; missing joints are 0), root rotation and root centre (default: rest centre).\n"
-        "Every constraint holds exactly.");
-  m.def("joint_angles", [](const Model& md, const Pose& pose) {
-    check_pose(md, pose);
-    const JointAngles q = joint_angles(md, pose);
-    py::dict d;
-    for (int j = 0; j < md.num_joints(); ++j) {
-      py::array_t<double> a(static_cast<py::ssize_t>(q.angles[j].size()));
-      for (std::size_t k = 0; k < q.angles[j].size(); ++k) a.mutable_at(k) = q.angles[j][k] * 180.0 / M_PI;
-      d[py::str(md.joints[j].name)] = a;
-    }
-    return py::make_tuple(d, to_numpy(q.root_rotation), to_numpy(q.root_center));
-  }, "model"_a, "pose"_a,
-        "Least-squares joint angles of a pose: (dict joint name -> degrees, root_rotation, root_center).");
+        return forward_kinematics(md, q);
+      },
+      "model"_a, "angles"_a = py::none(), "root_rotation"_a = py::none(), "root_center"_a = py::none(),
+      "The pose at the given joint angles (dict joint name -> angles in degrees, see Model.joints[j]\n"
+      "['angle_names']; missing joints are 0), root rotation and root centre (default: rest centre).\n"
+      "Every constraint holds exactly.");
+  m.def(
+      "joint_angles",
+      [](const Model& md, const Pose& pose) {
+        check_pose(md, pose);
+        const JointAngles q = joint_angles(md, pose);
+        py::dict d;
+        for (int j = 0; j < md.num_joints(); ++j) {
+          py::array_t<double> a(static_cast<py::ssize_t>(q.angles[j].size()));
+          for (std::size_t k = 0; k < q.angles[j].size(); ++k) a.mutable_at(k) = q.angles[j][k] * 180.0 / M_PI;
+          d[py::str(md.joints[j].name)] = a;
+        }
+        return py::make_tuple(d, to_numpy(q.root_rotation), to_numpy(q.root_center));
+      },
+      "model"_a, "pose"_a,
+      "Least-squares joint angles of a pose: (dict joint name -> degrees, root_rotation, root_center).");
 
   // ---- Points
-  m.def("read_frame", [](py::handle path, std::size_t max_points, double voxel_size) {
-    FrameReadOptions o;
-    o.max_points = max_points;
-    o.voxel_size = voxel_size;
-    const std::string p = fspath(path);
-    py::gil_scoped_release release;
-    return read_frame(p, o);
-  }, "path"_a, "max_points"_a = 0, "voxel_size"_a = 0.0,
-        "One frame file (.binvox, ...) as a PointSet; max_points > 0 subsamples deterministically.");
+  m.def(
+      "read_frame",
+      [](py::handle path, std::size_t max_points, double voxel_size) {
+        FrameReadOptions o;
+        o.max_points = max_points;
+        o.voxel_size = voxel_size;
+        const std::string p = fspath(path);
+        py::gil_scoped_release release;
+        return read_frame(p, o);
+      },
+      "path"_a, "max_points"_a = 0, "voxel_size"_a = 0.0,
+      "One frame file (.binvox, ...) as a PointSet; max_points > 0 subsamples deterministically.");
 
   // ---- Fitting
-  m.def("fit", [](const Model& md, py::handle points, const Pose& start, const py::kwargs& kwargs) {
-    const EmOptions o = options_from(kwargs, false, "fit").track.em;
-    check_pose(md, start);
-    const PointsArg pts = points_arg(points);
-    Pose pose = start;
-    EmReport report;
-    {
-      py::gil_scoped_release release;
-      report = fit(md, pts.get(), pose, o);
-    }
-    return py::make_tuple(pose, report_dict(md, report));
-  }, "model"_a, "points"_a, "pose"_a,
-        ("EM from `pose` on one frame of points ((N, 3) array or PointSet). Returns (new Pose, report)\n"
-         "with report keys iterations, converged, objective, log_likelihood, log_prior,\n"
-         "objective_history (array, F_0 first), residuals {joint: {position, axis}}, warnings, seconds.\n"
-         "The GIL is released while EM runs. Keywords: every EmOptions field, the library's defaults:\n" +
-         keyword_list(false)).c_str());
+  m.def(
+      "fit",
+      [](const Model& md, py::handle points, const Pose& start, const py::kwargs& kwargs) {
+        const EmOptions o = options_from(kwargs, false, "fit").track.em;
+        check_pose(md, start);
+        const PointsArg pts = points_arg(points);
+        Pose pose = start;
+        EmReport report;
+        {
+          py::gil_scoped_release release;
+          report = fit(md, pts.get(), pose, o);
+        }
+        return py::make_tuple(pose, report_dict(md, report));
+      },
+      "model"_a, "points"_a, "pose"_a,
+      ("EM from `pose` on one frame of points ((N, 3) array or PointSet). Returns (new Pose, report)\n"
+       "with report keys iterations, converged, objective, log_likelihood, log_prior,\n"
+       "objective_history (array, F_0 first), residuals {joint: {position, axis}}, warnings, seconds.\n"
+       "The GIL is released while EM runs. Keywords: every EmOptions field, the library's defaults:\n" +
+       keyword_list(false))
+          .c_str());
 
-  m.def("e_step", [](const Model& md, py::handle points, const Pose& pose, int threads) {
-    check_pose(md, pose);
-    if (threads < 0) throw OptionError("threads must be >= 0");
-    const PointsArg pts = points_arg(points);
-    const std::size_t N = pts.get().size(), K = md.segments.size();
-    if (K > 0 && N > std::numeric_limits<py::ssize_t>::max() / sizeof(double) / K)
-      throw py::value_error("N x K responsibilities do not fit in memory");
-    py::array_t<double> alpha({static_cast<py::ssize_t>(N), static_cast<py::ssize_t>(K)});
-    double* out = alpha.mutable_data();
-    double ll;
-    {
-      py::gil_scoped_release release;
-      ll = responsibilities(md, pts.get(), pose, out, threads);
-    }
-    return py::make_tuple(alpha, ll);
-  }, "model"_a, "points"_a, "pose"_a, py::kw_only(), "threads"_a = 0,
-        "The E-step (eq. 9) in double precision: (responsibilities (N, K) float64, rows sum to 1;\n"
-        "log-likelihood Σ_n ln Σ_i π_i N(y_n | μ_i, R_i Λ_i R_iᵀ)).");
+  m.def(
+      "e_step",
+      [](const Model& md, py::handle points, const Pose& pose, int threads) {
+        check_pose(md, pose);
+        if (threads < 0) throw OptionError("threads must be >= 0");
+        const PointsArg pts = points_arg(points);
+        const std::size_t N = pts.get().size(), K = md.segments.size();
+        if (K > 0 && N > std::numeric_limits<py::ssize_t>::max() / sizeof(double) / K)
+          throw py::value_error("N x K responsibilities do not fit in memory");
+        py::array_t<double> alpha({static_cast<py::ssize_t>(N), static_cast<py::ssize_t>(K)});
+        double* out = alpha.mutable_data();
+        double ll;
+        {
+          py::gil_scoped_release release;
+          ll = responsibilities(md, pts.get(), pose, out, threads);
+        }
+        return py::make_tuple(alpha, ll);
+      },
+      "model"_a, "points"_a, "pose"_a, py::kw_only(), "threads"_a = 0,
+      "The E-step (eq. 9) in double precision: (responsibilities (N, K) float64, rows sum to 1;\n"
+      "log-likelihood Σ_n ln Σ_i π_i N(y_n | μ_i, R_i Λ_i R_iᵀ)).");
 
-  m.def("log_likelihood", [](const Model& md, py::handle points, const Pose& pose, int threads) {
-    check_pose(md, pose);
-    if (threads < 0) throw OptionError("threads must be >= 0");
-    const PointsArg pts = points_arg(points);
-    py::gil_scoped_release release;
-    return penalized_log_likelihood(md, pts.get(), pose, 0.0, threads).log_likelihood;
-  }, "model"_a, "points"_a, "pose"_a, py::kw_only(), "threads"_a = 0,
-        "The data log-likelihood as EM computes it (the library's float32 E-step, double sums).");
+  m.def(
+      "log_likelihood",
+      [](const Model& md, py::handle points, const Pose& pose, int threads) {
+        check_pose(md, pose);
+        if (threads < 0) throw OptionError("threads must be >= 0");
+        const PointsArg pts = points_arg(points);
+        py::gil_scoped_release release;
+        return penalized_log_likelihood(md, pts.get(), pose, 0.0, threads).log_likelihood;
+      },
+      "model"_a, "points"_a, "pose"_a, py::kw_only(), "threads"_a = 0,
+      "The data log-likelihood as EM computes it (the library's float32 E-step, double sums).");
 
-  m.def("objective", [](const Model& md, py::handle points, const Pose& pose, const py::kwargs& kwargs) {
-    const EmOptions o = options_from(kwargs, false, "objective").track.em;
-    check_pose(md, pose);
-    // F as fit() reports it: the joint limits with fit's σ (off with the paper's
-    // M-step). The outlier component and the temporal prior (which needs the
-    // previous frame) are not terms of penalized_log_likelihood: refused, not
-    // left out silently.
-    if (o.effective_outlier_weight() > 0)
-      throw OptionError("objective(): the outlier component is not part of this objective (outlier_weight = 0)");
-    if (o.m_step == MStep::gauss_newton && o.temporal_sigma > 0)
-      throw OptionError("objective(): the temporal prior needs the previous frame (temporal_sigma = 0)");
-    const PointsArg pts = points_arg(points);
-    ObjectiveTerms t;
-    {
-      py::gil_scoped_release release;
-      t = penalized_log_likelihood(md, pts.get(), pose, o.constraint_weight, o.threads, o.effective_joint_limit_sigma());
-    }
-    return py::dict("objective"_a = t.total(), "log_likelihood"_a = t.log_likelihood, "log_prior"_a = t.log_prior);
-  }, "model"_a, "points"_a, "pose"_a,
-        "The penalised log-likelihood F of eq. 6/8 as fit() reports it (its joint-limit term included):\n"
-        "{objective, log_likelihood, log_prior}. Keywords: fit()'s, with the same defaults.");
+  m.def(
+      "objective",
+      [](const Model& md, py::handle points, const Pose& pose, const py::kwargs& kwargs) {
+        const EmOptions o = options_from(kwargs, false, "objective").track.em;
+        check_pose(md, pose);
+        // F as fit() reports it: the joint limits with fit's σ (off with the paper's
+        // M-step). The outlier component and the temporal prior (which needs the
+        // previous frame) are not terms of penalized_log_likelihood: refused, not
+        // left out silently.
+        if (o.effective_outlier_weight() > 0)
+          throw OptionError("objective(): the outlier component is not part of this objective (outlier_weight = 0)");
+        if (o.m_step == MStep::gauss_newton && o.temporal_sigma > 0)
+          throw OptionError("objective(): the temporal prior needs the previous frame (temporal_sigma = 0)");
+        const PointsArg pts = points_arg(points);
+        ObjectiveTerms t;
+        {
+          py::gil_scoped_release release;
+          t = penalized_log_likelihood(md, pts.get(), pose, o.constraint_weight, o.threads,
+                                       o.effective_joint_limit_sigma());
+        }
+        return py::dict("objective"_a = t.total(), "log_likelihood"_a = t.log_likelihood, "log_prior"_a = t.log_prior);
+      },
+      "model"_a, "points"_a, "pose"_a,
+      "The penalised log-likelihood F of eq. 6/8 as fit() reports it (its joint-limit term included):\n"
+      "{objective, log_likelihood, log_prior}. Keywords: fit()'s, with the same defaults.");
 
   // The docstring counts the EmOptions keywords from the table (they come first).
   static const std::string default_options_doc = [] {
@@ -841,137 +909,164 @@ PYBIND11_MODULE(kcgmm, m) {
     return "{keyword: default} of fit(), objective() and track() (the first " + std::to_string(em) +
            ", EmOptions', are fit's): the\nlibrary's EmOptions, TrackOptions and FrameReadOptions defaults.";
   }();
-  m.def("default_options", [] {
-    const Options defaults;
-    py::dict d;
-    for (const Keyword& k : keywords()) d[py::str(k.name)] = k.get(defaults);
-    return d;
-  }, default_options_doc.c_str());
+  m.def(
+      "default_options",
+      [] {
+        const Options defaults;
+        py::dict d;
+        for (const Keyword& k : keywords()) d[py::str(k.name)] = k.get(defaults);
+        return d;
+      },
+      default_options_doc.c_str());
 
-  m.def("joint_residuals", [](const Model& md, const Pose& pose) {
-    check_pose(md, pose);
-    const std::vector<JointResidual> r = joint_residuals(md, pose);
-    py::dict d;
-    for (std::size_t j = 0; j < r.size(); ++j)
-      d[py::str(md.joints[j].name)] = py::dict("position"_a = r[j].position, "axis"_a = r[j].axis);
-    return d;
-  }, "model"_a, "pose"_a, "Constraint residuals per joint: {position: ‖c_s‖ (m), axis: |c_h| or ‖c_r‖}.");
+  m.def(
+      "joint_residuals",
+      [](const Model& md, const Pose& pose) {
+        check_pose(md, pose);
+        const std::vector<JointResidual> r = joint_residuals(md, pose);
+        py::dict d;
+        for (std::size_t j = 0; j < r.size(); ++j)
+          d[py::str(md.joints[j].name)] = py::dict("position"_a = r[j].position, "axis"_a = r[j].axis);
+        return d;
+      },
+      "model"_a, "pose"_a, "Constraint residuals per joint: {position: ‖c_s‖ (m), axis: |c_h| or ‖c_r‖}.");
 
   // ---- Tracking
-  m.def("track", [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out,
-                    py::handle on_frame, const py::kwargs& kwargs) {
-    const Options options = options_from(kwargs, true, "track");
-    const TrackOptions& o = options.track;
-    const FrameReadOptions& read = options.read;
-    check_pose(*md, start);
-    if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
-    const std::string out_path = out.is_none() ? std::string() : fspath(out);
-    std::unique_ptr<FrameSource> source = frame_source(frames, read);
-    py::list results;
-    py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
-    {
-      py::gil_scoped_release release;
-      // With out=, each record is written (and flushed) by track_to_file, as `kcgmm track` writes it.
-      const FrameCallback per_frame = [&](const FrameResult& r) {
-        py::gil_scoped_acquire gil;
-        py::dict report = report_dict(*md, r.report);
-        report["frame"] = r.index;
-        report["name"] = r.name;
-        report["empty"] = r.empty;
-        report["points"] = r.num_points;
-        logger.attr("debug")("%s: %d points, %d iterations, objective %.6g", r.name, r.num_points,
-                             r.report.iterations, r.report.objective);
-        for (const auto& w : r.report.warnings)
-          logger.attr(w.rfind("not converged", 0) == 0 ? "info" : "warning")("%s: %s", r.name, w);
-        py::object pose = py::cast(r.pose);
-        results.append(py::make_tuple(pose, report));
-        if (!on_frame.is_none()) on_frame(pose, report);
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C between frames
-      };
-      if (out_path.empty()) track(*md, *source, start, o, per_frame);
-      else track_to_file(*md, *source, start, o, out_path, per_frame);
-    }
-    {
-      // The source may hold Python objects: release it with the GIL held.
-      source.reset();
-    }
-    return results;
-  }, "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
-        ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
-         "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
-         "of (Pose, report) per frame (report as fit's plus frame, name, empty, points). With out= every\n"
-         "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
-         "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
-         "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
-         keyword_list(true)).c_str());
+  m.def(
+      "track",
+      [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out, py::handle on_frame,
+         const py::kwargs& kwargs) {
+        const Options options = options_from(kwargs, true, "track");
+        const TrackOptions& o = options.track;
+        const FrameReadOptions& read = options.read;
+        check_pose(*md, start);
+        if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
+        const std::string out_path = out.is_none() ? std::string() : fspath(out);
+        std::unique_ptr<FrameSource> source = frame_source(frames, read);
+        py::list results;
+        py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
+        {
+          py::gil_scoped_release release;
+          // With out=, each record is written (and flushed) by track_to_file, as `kcgmm track` writes it.
+          const FrameCallback per_frame = [&](const FrameResult& r) {
+            py::gil_scoped_acquire gil;
+            py::dict report = report_dict(*md, r.report);
+            report["frame"] = r.index;
+            report["name"] = r.name;
+            report["empty"] = r.empty;
+            report["points"] = r.num_points;
+            logger.attr("debug")("%s: %d points, %d iterations, objective %.6g", r.name, r.num_points,
+                                 r.report.iterations, r.report.objective);
+            for (const auto& w : r.report.warnings)
+              logger.attr(w.rfind("not converged", 0) == 0 ? "info" : "warning")("%s: %s", r.name, w);
+            py::object pose = py::cast(r.pose);
+            results.append(py::make_tuple(pose, report));
+            if (!on_frame.is_none()) on_frame(pose, report);
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C between frames
+          };
+          if (out_path.empty()) track(*md, *source, start, o, per_frame);
+          else track_to_file(*md, *source, start, o, out_path, per_frame);
+        }
+        {
+          // The source may hold Python objects: release it with the GIL held.
+          source.reset();
+        }
+        return results;
+      },
+      "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
+      ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
+       "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
+       "of (Pose, report) per frame (report as fit's plus frame, name, empty, points). With out= every\n"
+       "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
+       "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+       "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
+       keyword_list(true))
+          .c_str());
 
   // ---- Pose records and files
-  m.def("make_record", [](const Model& md, const Pose& pose, long frame) {
-    check_pose(md, pose);
-    return record_to_dict(make_record(md, pose, frame));
-  }, "model"_a, "pose"_a, "frame"_a = 0, "The pose-file record (dict, schema kcgmm.pose/1) of a pose.");
-  m.def("pose_from_record", [](const Model& md, py::handle record) {
-    return pose_from_record(md, record_from_dict(record, "record"), "record");
-  }, "model"_a, "record"_a, "The Pose of a record's segments (weights when present, else by volume).");
-  m.def("read_pose", [](py::handle path, std::shared_ptr<Model> md) {
-    const std::string p = fspath(path);
-    PoseRecord r;
-    {
-      py::gil_scoped_release release;
-      r = read_pose_file(p);
-    }
-    if (!md) {
-      if (r.model.empty()) throw InputError(p, "the record names no \"model\": pass model=");
-      md = std::make_shared<Model>(resolve_model(r.model));
-    }
-    return pose_from_record(*md, r, p);
-  }, "path"_a, "model"_a = nullptr,
-        "The Pose in a pose file (a JSON object, or the first line of a JSON-lines file). Without model=\n"
-        "the model named in the record is loaded.");
-  m.def("read_poses", [](py::handle path) {
-    const std::string p = fspath(path);
-    std::vector<PoseRecord> records;
-    {
-      py::gil_scoped_release release;
-      records = read_poses(p);
-    }
-    py::list out;
-    for (const auto& r : records) out.append(record_to_dict(r));
-    return out;
-  }, "path"_a, "Every record of a JSON-lines poses file, as dicts.");
-  m.def("write_poses", [](py::handle path, py::handle records, std::shared_ptr<Model> md) {
-    std::string name;
-    const std::vector<PoseRecord> rs = records_arg(records, md, "records", name);
-    PoseWriter writer(fspath(path));
-    py::gil_scoped_release release;
-    for (const auto& r : rs) writer.write(r);
-  }, "path"_a, "records"_a, "model"_a = nullptr,
-        "Writes a JSON-lines poses file: records are dicts, or Poses / (Pose, report) pairs when model= is\n"
-        "given (frame = the report's 'frame', else the position in the list). Every record is validated\n"
-        "before the file is opened.");
+  m.def(
+      "make_record",
+      [](const Model& md, const Pose& pose, long frame) {
+        check_pose(md, pose);
+        return record_to_dict(make_record(md, pose, frame));
+      },
+      "model"_a, "pose"_a, "frame"_a = 0, "The pose-file record (dict, schema kcgmm.pose/1) of a pose.");
+  m.def(
+      "pose_from_record",
+      [](const Model& md, py::handle record) {
+        return pose_from_record(md, record_from_dict(record, "record"), "record");
+      },
+      "model"_a, "record"_a, "The Pose of a record's segments (weights when present, else by volume).");
+  m.def(
+      "read_pose",
+      [](py::handle path, std::shared_ptr<Model> md) {
+        const std::string p = fspath(path);
+        PoseRecord r;
+        {
+          py::gil_scoped_release release;
+          r = read_pose_file(p);
+        }
+        if (!md) {
+          if (r.model.empty()) throw InputError(p, "the record names no \"model\": pass model=");
+          md = std::make_shared<Model>(resolve_model(r.model));
+        }
+        return pose_from_record(*md, r, p);
+      },
+      "path"_a, "model"_a = nullptr,
+      "The Pose in a pose file (a JSON object, or the first line of a JSON-lines file). Without model=\n"
+      "the model named in the record is loaded.");
+  m.def(
+      "read_poses",
+      [](py::handle path) {
+        const std::string p = fspath(path);
+        std::vector<PoseRecord> records;
+        {
+          py::gil_scoped_release release;
+          records = read_poses(p);
+        }
+        py::list out;
+        for (const auto& r : records) out.append(record_to_dict(r));
+        return out;
+      },
+      "path"_a, "Every record of a JSON-lines poses file, as dicts.");
+  m.def(
+      "write_poses",
+      [](py::handle path, py::handle records, std::shared_ptr<Model> md) {
+        std::string name;
+        const std::vector<PoseRecord> rs = records_arg(records, md, "records", name);
+        PoseWriter writer(fspath(path));
+        py::gil_scoped_release release;
+        for (const auto& r : rs) writer.write(r);
+      },
+      "path"_a, "records"_a, "model"_a = nullptr,
+      "Writes a JSON-lines poses file: records are dicts, or Poses / (Pose, report) pairs when model= is\n"
+      "given (frame = the report's 'frame', else the position in the list). Every record is validated\n"
+      "before the file is opened.");
 
   // ---- Evaluation
-  m.def("evaluate", [](py::handle truth, py::handle estimate, py::object relative_to, double lost_threshold,
-                       std::optional<long> first_frame, std::optional<long> last_frame, long skip,
-                       std::shared_ptr<Model> md) {
-    EvalOptions o;
-    if (!relative_to.is_none()) o.relative_to = relative_to.cast<std::string>();
-    o.lost_threshold = lost_threshold;
-    o.first_frame = first_frame;
-    o.last_frame = last_frame;
-    o.skip = skip;
-    throw_if_invalid(o.validate());
-    const std::vector<PoseRecord> t = records_arg(truth, md, "truth", o.truth_name);
-    const std::vector<PoseRecord> e = records_arg(estimate, md, "estimate", o.estimate_name);
-    std::string json;
-    {
-      py::gil_scoped_release release;
-      json = to_json(evaluate(t, e, o));
-    }
-    return json_module().attr("loads")(json);
-  }, "truth"_a, "estimate"_a, py::kw_only(), "relative_to"_a = py::none(), "lost_threshold"_a = 0.15,
-        "first_frame"_a = py::none(), "last_frame"_a = py::none(), "skip"_a = 0, "model"_a = nullptr,
-        "Joint, segment-centre and angle errors of estimate against truth, frames matched by number.\n"
-        "Each side is a poses file path or a list of records (dicts; Poses or (Pose, report) with\n"
-        "model=). Returns the report of `kcgmm eval --json` as a dict (metres, degrees).");
+  m.def(
+      "evaluate",
+      [](py::handle truth, py::handle estimate, py::object relative_to, double lost_threshold,
+         std::optional<long> first_frame, std::optional<long> last_frame, long skip, std::shared_ptr<Model> md) {
+        EvalOptions o;
+        if (!relative_to.is_none()) o.relative_to = relative_to.cast<std::string>();
+        o.lost_threshold = lost_threshold;
+        o.first_frame = first_frame;
+        o.last_frame = last_frame;
+        o.skip = skip;
+        throw_if_invalid(o.validate());
+        const std::vector<PoseRecord> t = records_arg(truth, md, "truth", o.truth_name);
+        const std::vector<PoseRecord> e = records_arg(estimate, md, "estimate", o.estimate_name);
+        std::string json;
+        {
+          py::gil_scoped_release release;
+          json = to_json(evaluate(t, e, o));
+        }
+        return json_module().attr("loads")(json);
+      },
+      "truth"_a, "estimate"_a, py::kw_only(), "relative_to"_a = py::none(), "lost_threshold"_a = 0.15,
+      "first_frame"_a = py::none(), "last_frame"_a = py::none(), "skip"_a = 0, "model"_a = nullptr,
+      "Joint, segment-centre and angle errors of estimate against truth, frames matched by number.\n"
+      "Each side is a poses file path or a list of records (dicts; Poses or (Pose, report) with\n"
+      "model=). Returns the report of `kcgmm eval --json` as a dict (metres, degrees).");
 }

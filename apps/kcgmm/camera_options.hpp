@@ -40,8 +40,9 @@ inline void add_camera_file_options(CLI::App* cmd, CameraArgs& args) {
   cmd->add_option("--camera-units", args.units, "unit of the calibration's translations: m or mm (anipose often mm)")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
-  cmd->add_option("--up", args.up,
-                  "the calibration's world up axis: z (kcgmm), y (mapped (x,y,z) -> (x,-z,y)) or -y ((x,y,z) -> (x,z,-y))")
+  cmd->add_option(
+         "--up", args.up,
+         "the calibration's world up axis: z (kcgmm), y (mapped (x,y,z) -> (x,-z,y)) or -y ((x,y,z) -> (x,z,-y))")
       ->check(CLI::IsMember({"z", "y", "-y"}))
       ->capture_default_str();
   cmd->add_option("--camera-map", args.map, "rename cameras: <name in file>=<name>,... (e.g. int_cam01_img=cam01)");

@@ -51,7 +51,8 @@ void run(BatchArgs& a) {
     std::fprintf(stderr, "kcgmm: error: %s\n", e.what());
     throw CLI::RuntimeError(2);
   }
-  if ((a.check || a.merge) && a.options.force) throw OptionError("--force goes with tracking, not with --check or --merge");
+  if ((a.check || a.merge) && a.options.force)
+    throw OptionError("--force goes with tracking, not with --check or --merge");
   const std::vector<std::string> units = batch_units(manifest, a.options);
   if (a.check) {
     std::printf("%s: %zu sequences, valid; shard %zu/%zu takes:", a.manifest.c_str(), manifest.sequences.size(),
@@ -70,42 +71,48 @@ void run(BatchArgs& a) {
   }
   std::size_t finished = 0;
   const std::size_t mine = units.size();
-  const BatchReport report = run_batch(manifest, a.out, a.options, [&](const BatchSequence& s, const SequenceOutcome* o) {
-    if (a.quiet) return;
-    if (!o) {
-      std::fprintf(stderr, "batch: %s (line %d) started\n", s.name.c_str(), s.line);
-      return;
-    }
-    char accuracy[64] = "";
-    if (o->joint_mean)
-      std::snprintf(accuracy, sizeof accuracy, ", mean joint error %.2f cm, %zu lost", 100 * *o->joint_mean, o->lost_frames);
-    if (o->chunks > 0) {
-      // A sequence stitched from its chunks.
-      if (o->status == SequenceStatus::failed)
-        std::fprintf(stderr, "batch: %s stitch FAILED: %s\n", s.name.c_str(), o->error.c_str());
-      else
-        std::fprintf(stderr, "batch: %s stitched from %zu chunks (%zu relabelled left/right): %zu frames%s\n",
-                     s.name.c_str(), o->chunks, o->relabelled, o->frames, accuracy);
-      std::fflush(stderr);
-      return;
-    }
-    ++finished;
-    if (o->status == SequenceStatus::failed)
-      std::fprintf(stderr, "batch: [%zu/%zu] %s FAILED: %s\n", finished, mine, s.name.c_str(), o->error.c_str());
-    else
-      std::fprintf(stderr, "batch: [%zu/%zu] %s %s: %zu frames, %.1f frames/s%s, %.2f s\n", finished, mine,
-                   s.name.c_str(), o->status == SequenceStatus::skipped ? "skipped (done before)" : "done", o->frames,
-                   o->track_seconds > 0 ? (o->frames - o->resumed_frames) / o->track_seconds : 0.0, accuracy, o->seconds);
-    if (o->status == SequenceStatus::done && o->resumed_frames > 0)
-      std::fprintf(stderr, "batch: %s resumed after %zu frames kept from the cut-off run\n", s.name.c_str(), o->resumed_frames);
-    std::fflush(stderr);
-  });
+  const BatchReport report =
+      run_batch(manifest, a.out, a.options, [&](const BatchSequence& s, const SequenceOutcome* o) {
+        if (a.quiet) return;
+        if (!o) {
+          std::fprintf(stderr, "batch: %s (line %d) started\n", s.name.c_str(), s.line);
+          return;
+        }
+        char accuracy[64] = "";
+        if (o->joint_mean)
+          std::snprintf(accuracy, sizeof accuracy, ", mean joint error %.2f cm, %zu lost", 100 * *o->joint_mean,
+                        o->lost_frames);
+        if (o->chunks > 0) {
+          // A sequence stitched from its chunks.
+          if (o->status == SequenceStatus::failed)
+            std::fprintf(stderr, "batch: %s stitch FAILED: %s\n", s.name.c_str(), o->error.c_str());
+          else
+            std::fprintf(stderr, "batch: %s stitched from %zu chunks (%zu relabelled left/right): %zu frames%s\n",
+                         s.name.c_str(), o->chunks, o->relabelled, o->frames, accuracy);
+          std::fflush(stderr);
+          return;
+        }
+        ++finished;
+        if (o->status == SequenceStatus::failed)
+          std::fprintf(stderr, "batch: [%zu/%zu] %s FAILED: %s\n", finished, mine, s.name.c_str(), o->error.c_str());
+        else
+          std::fprintf(stderr, "batch: [%zu/%zu] %s %s: %zu frames, %.1f frames/s%s, %.2f s\n", finished, mine,
+                       s.name.c_str(), o->status == SequenceStatus::skipped ? "skipped (done before)" : "done",
+                       o->frames, o->track_seconds > 0 ? (o->frames - o->resumed_frames) / o->track_seconds : 0.0,
+                       accuracy, o->seconds);
+        if (o->status == SequenceStatus::done && o->resumed_frames > 0)
+          std::fprintf(stderr, "batch: %s resumed after %zu frames kept from the cut-off run\n", s.name.c_str(),
+                       o->resumed_frames);
+        std::fflush(stderr);
+      });
   if (!a.quiet)
-    std::fprintf(stderr, "batch: shard %zu/%zu: %zu %s, %zu done, %zu skipped, %zu failed; %zu jobs x %d threads, %.2f s -> %s\n",
-                 a.options.shard_index, a.options.shard_count, report.sequences.size(),
-                 a.options.chunk > 0 ? "chunks and sequences" : "sequences", report.done, report.skipped,
-                 report.failed, std::min(a.options.jobs, std::max<std::size_t>(1, mine)),
-                 report.threads_per_job, report.seconds, a.out.c_str());
+    std::fprintf(
+        stderr,
+        "batch: shard %zu/%zu: %zu %s, %zu done, %zu skipped, %zu failed; %zu jobs x %d threads, %.2f s -> %s\n",
+        a.options.shard_index, a.options.shard_count, report.sequences.size(),
+        a.options.chunk > 0 ? "chunks and sequences" : "sequences", report.done, report.skipped, report.failed,
+        std::min(a.options.jobs, std::max<std::size_t>(1, mine)), report.threads_per_job, report.seconds,
+        a.out.c_str());
   if (report.failed > 0) throw CLI::RuntimeError(1);
 }
 
@@ -122,10 +129,14 @@ void add_batch(CLI::App& app) {
       "Exit: 0 all done, 1 some sequence failed (with --merge: not all done), 2 bad manifest (nothing run).");
   cmd->add_option("--manifest", a->manifest, "manifest CSV (relative paths are relative to its folder)")->required();
   cmd->add_option("--out", a->out, "output folder")->required();
-  cmd->add_option("--shard", a->shard, "I/N: this run takes sequences I, I+N, I+2N, ... (0-based)")->capture_default_str();
-  cmd->add_option("--jobs", a->options.jobs, "sequences tracked side by side")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", a->shard, "I/N: this run takes sequences I, I+N, I+2N, ... (0-based)")
+      ->capture_default_str();
+  cmd->add_option("--jobs", a->options.jobs, "sequences tracked side by side")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", a->options.threads, "threads in all, split between the jobs (0: all)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--force", a->options.force,
                 "track every sequence of this shard again from its first frame, finished ones too (their earlier "
                 "outputs in OUT/<name>/ are removed first); without it a re-run skips and resumes");
@@ -133,9 +144,11 @@ void add_batch(CLI::App& app) {
                   "split each voxel-frame sequence longer than this into overlapping chunks tracked on their own (each "
                   "from the automatic initialisation; chunk 0 from the init) and stitched at the overlaps; the chunks "
                   "are what --shard and --jobs share out (0: whole sequences)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--overlap", a->options.overlap, "frames that consecutive chunks share (below --chunk)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--merge", a->merge, "only merge: write OUT/summary.csv and OUT/summary.html");
   cmd->add_flag("--check", a->check, "only check the manifest and list this shard's sequences (nothing is written)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines on stderr");

@@ -74,11 +74,12 @@ void run_em(const BenchArgs& a) {
     std::cout << j.dump() << "\n";
     return;
   }
-  std::printf("EM on %zu points, %d blobs (no joints), %s M-step, %d thread(s), E-step %s\n", r.points,
-              r.components, a.m_step.c_str(), r.threads, r.instruction_set.c_str());
-  std::printf("  %.3f ms per iteration (E-step + statistics %.3f ms, M-step %.3f ms), %.3f ns per (point, component); "
-              "fastest iteration %.3f ms\n",
-              r.ms_per_iteration, r.e_step_ms, r.m_step_ms, r.ns_per_pair, r.best_ms_per_iteration);
+  std::printf("EM on %zu points, %d blobs (no joints), %s M-step, %d thread(s), E-step %s\n", r.points, r.components,
+              a.m_step.c_str(), r.threads, r.instruction_set.c_str());
+  std::printf(
+      "  %.3f ms per iteration (E-step + statistics %.3f ms, M-step %.3f ms), %.3f ns per (point, component); "
+      "fastest iteration %.3f ms\n",
+      r.ms_per_iteration, r.e_step_ms, r.m_step_ms, r.ns_per_pair, r.best_ms_per_iteration);
   std::printf("  log-likelihood %.6g -> %.6g over %d iterations; max centre error %.3g m; peak RSS %.1f MiB\n",
               r.log_likelihood_start, r.log_likelihood_end, r.iterations, r.max_center_error,
               mib(kcgmm::peak_resident_bytes()));
@@ -97,9 +98,10 @@ void run_table(const BenchArgs& a) {
     return kcgmm::benchmark_em(problem, o);
   };
   if (!a.table_json)
-    std::printf("EM iteration (E-step + statistics + %s M-step), K blobs without joints, %d thread(s)\n"
-                "%9s %4s %10s %10s %10s %10s %9s %12s\n",
-                a.m_step.c_str(), a.table_threads, "N", "K", "ms/iter", "best ms", "E ms", "M ms", "ns/pair", "peak RSS MiB");
+    std::printf(
+        "EM iteration (E-step + statistics + %s M-step), K blobs without joints, %d thread(s)\n"
+        "%9s %4s %10s %10s %10s %10s %9s %12s\n",
+        a.m_step.c_str(), a.table_threads, "N", "K", "ms/iter", "best ms", "E ms", "M ms", "ns/pair", "peak RSS MiB");
   std::string isa;
   for (std::size_t N : {1'000, 10'000, 100'000, 1'000'000}) {
     for (int K : {4, 8, 16, 32}) {
@@ -121,11 +123,11 @@ void run_table(const BenchArgs& a) {
     std::cout << rows.dump() << "\n";
     return;
   }
-  std::printf("threads at N=100000, K=16, %d iterations: 1 thread %.3f ms (fastest %.3f), 2 threads %.3f ms (fastest %.3f) "
-              "per iteration: %.2fx (fastest: %.2fx)\n",
-              one.iterations, one.ms_per_iteration, one.best_ms_per_iteration, two.ms_per_iteration,
-              two.best_ms_per_iteration, one.ms_per_iteration / two.ms_per_iteration,
-              one.best_ms_per_iteration / two.best_ms_per_iteration);
+  std::printf(
+      "threads at N=100000, K=16, %d iterations: 1 thread %.3f ms (fastest %.3f), 2 threads %.3f ms (fastest %.3f) "
+      "per iteration: %.2fx (fastest: %.2fx)\n",
+      one.iterations, one.ms_per_iteration, one.best_ms_per_iteration, two.ms_per_iteration, two.best_ms_per_iteration,
+      one.ms_per_iteration / two.ms_per_iteration, one.best_ms_per_iteration / two.best_ms_per_iteration);
   std::printf("E-step instruction set: %s; points take 12 bytes each (3 float32)\n", isa.c_str());
 }
 
@@ -143,8 +145,9 @@ void add_bench(CLI::App& app) {
   cmd->add_flag("--json", args->table_json, "print the table as a JSON array instead");
 
   CLI::App* em = cmd->add_subcommand(
-      "em", "Runs I EM iterations on N points drawn from K elongated blobs (deterministic seed) and prints "
-            "ms per iteration (E-step + statistics + M-step) and ns per (point, component).");
+      "em",
+      "Runs I EM iterations on N points drawn from K elongated blobs (deterministic seed) and prints "
+      "ms per iteration (E-step + statistics + M-step) and ns per (point, component).");
   em->add_option("--points", args->points, "N, number of points (1..50000000)")->capture_default_str();
   em->add_option("--components", args->components, "K, number of blobs / components (1..1024)")->capture_default_str();
   em->add_option("--iterations", args->iterations, "EM iterations timed")->capture_default_str();

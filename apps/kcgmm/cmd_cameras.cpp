@@ -47,8 +47,7 @@ void add_cameras(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
   CLI::App* c = cmd->add_subcommand("convert", "Write a calibration as cameras.json (metres, Z up, renamed)");
-  c->add_option("--from", convert->files,
-                "calibration file or folder; twice for EasyMocap's intri.yml and extri.yml")
+  c->add_option("--from", convert->files, "calibration file or folder; twice for EasyMocap's intri.yml and extri.yml")
       ->required()
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);

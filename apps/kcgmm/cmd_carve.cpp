@@ -1,8 +1,8 @@
 // kcgmm carve: visual hull of silhouette sequences, one binvox per frame.
 #include "camera_options.hpp"
 #include "commands.hpp"
-#include "vocabulary.hpp"
 #include "progress.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/carve.hpp>
@@ -63,8 +63,9 @@ void run_carve(const CarveArgs& args) {
   const double median = carve_times[carve_times.size() / 2];
   std::printf("carve per frame (one thread each): median %.3f ms (%.0f frames/s), min %.3f ms, mean %.3f ms\n",
               1e3 * median, 1 / median, 1e3 * carve_times.front(), 1e3 * carve / n);
-  std::printf("per frame also: read PNGs %.3f ms, write binvox %.3f ms; whole run %.2f s on %d threads (%.1f frames/s)\n",
-              1e3 * read / n, 1e3 * write / n, report.seconds, report.threads, n / report.seconds);
+  std::printf(
+      "per frame also: read PNGs %.3f ms, write binvox %.3f ms; whole run %.2f s on %d threads (%.1f frames/s)\n",
+      1e3 * read / n, 1e3 * write / n, report.seconds, report.threads, n / report.seconds);
 }
 
 void add_carve(CLI::App& app) {
@@ -79,10 +80,12 @@ void add_carve(CLI::App& app) {
   cmd->add_option("--silhouettes", args->silhouettes, "silhouette folder: <camera name>/<frame>.png")->required();
   cmd->add_option("--out", args->out, "output folder for <frame>.binvox")->required();
   kcgmm::cli::deprecated_alias(
-      cmd, "--voxel", cmd->add_option("--voxel-size", args->options.voxel_size, "voxel edge (m)")->capture_default_str());
+      cmd, "--voxel",
+      cmd->add_option("--voxel-size", args->options.voxel_size, "voxel edge (m)")->capture_default_str());
   cmd->add_option("--bounds", args->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
-  cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel (0: all; see docs)")->capture_default_str();
+  cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel (0: all; see docs)")
+      ->capture_default_str();
   cmd->add_option("--near", args->options.near, "a point nearer than this to a camera (m) is not seen by it")
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "OpenMP threads (0: default)")->capture_default_str();

@@ -82,8 +82,7 @@ void add_eval(CLI::App& app) {
     kcgmm::cli::warn_deprecated(cmd, "--last", "--count N (frame numbers --first .. --first + N - 1)");
   });
   args->last_option->excludes(args->count_option);
-  cmd->add_option("--lost-threshold", args->lost_threshold,
-                  "a frame whose mean joint error exceeds this is lost (m)")
+  cmd->add_option("--lost-threshold", args->lost_threshold, "a frame whose mean joint error exceeds this is lost (m)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "write the report to FILE instead of standard output");
   cmd->callback([args] { run_eval(*args); });

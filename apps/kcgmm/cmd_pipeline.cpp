@@ -6,34 +6,34 @@
 // `carve` and `track` one after the other.
 #include "camera_options.hpp"
 #include "commands.hpp"
-#include "vocabulary.hpp"
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
 #include "start_pose.hpp"
 #include "stream_options.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/carve.hpp>
+#include <kcgmm/carve/footage.hpp>
+#include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
-#include <kcgmm/carve/footage.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/initialize.hpp>
 #include <kcgmm/core/model_file.hpp>
-#include <kcgmm/pipeline/pipeline.hpp>
 #include <kcgmm/core/poses.hpp>
-#include <kcgmm/report/report.hpp>
-#include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/pipeline/pipeline.hpp>
+#include <kcgmm/report/report.hpp>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 #include <memory>
 #include <optional>
+#include <thread>
 
 namespace kcgmm::cli {
 
@@ -90,10 +90,9 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
   const std::string frames_dir = (out / "frames").string();
   {
     Progress progress("carve", a.quiet);
-    const auto r = carve_sequence(cameras, silhouettes, frames_dir, bounds, a.carve,
-                                  [&](const CarveFrameReport&, std::size_t done, std::size_t total) {
-                                    progress.update(done, total);
-                                  });
+    const auto r = carve_sequence(
+        cameras, silhouettes, frames_dir, bounds, a.carve,
+        [&](const CarveFrameReport&, std::size_t done, std::size_t total) { progress.update(done, total); });
     for (const std::string& warning : r.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
     double voxels = 0;
     for (const auto& f : r.frames) voxels += static_cast<double>(f.carve.occupied_voxels);
@@ -111,7 +110,8 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     FrameReadOptions read;
     read.max_points = a.live.max_points;
     const auto frames = open_frames(frames_dir, read);
-    if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
+    if (is_auto_init(a.init))
+      start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
     TrackOptions track = a.track;
     track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
     Progress progress("track", a.quiet);
@@ -119,12 +119,12 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
         model, *frames, start.pose, track, poses.string(),
         [&](const FrameResult& r) { print_frame_warnings(r, a.quiet); },
         [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
-    std::snprintf(line, sizeof line, "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
+    std::snprintf(line, sizeof line,
+                  "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                   summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
                   summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
     progress.summary(line);
   }
-
 }
 
 // Frame by frame in memory, the stages overlapped (LiveFrames); the files of
@@ -150,7 +150,8 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
     timing.open(a.timing);
     if (!timing) throw InputError(a.timing, "cannot write the timing file");
   }
-  if (is_auto_init(a.init)) start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
+  if (is_auto_init(a.init))
+    start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
   TrackOptions track = a.track;
   track.joint_convention = joint_convention(a.joint_convention, start, frames, track, a.quiet, "pipeline");
   const fs::path poses = out / "poses.jsonl";
@@ -175,16 +176,19 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
   const double n = summary.frames > 0 ? static_cast<double>(summary.frames) : 1.0, ms = 1e3 / n;
   char line[640];
-  std::snprintf(line, sizeof line,
-                "%zu frames, grid %dx%dx%d%s, %s; per frame: decode %.2f ms, silhouettes %.2f ms, carve %.2f ms%s, track "
-                "%.2f ms (mean %.1f iterations), latency %.1f ms; %zu warnings, %zu empty; %.2f s of tracking (%.1f frames/s) -> %s",
-                summary.frames, frames.layout().dims[0], frames.layout().dims[1], frames.layout().dims[2],
-                frames.default_bounds() ? " (common view)" : "",
-                frames.workers() ? (std::to_string(frames.workers()) + " worker" + (frames.workers() > 1 ? "s" : "")).c_str() : "serial",
-                sum.decode * ms, sum.segment * ms, sum.carve * ms,
-                a.keep_frames ? (", writing " + std::to_string(sum.write * ms).substr(0, 5) + " ms").c_str() : "", track_sum * ms,
-                summary.mean_iterations, latency_sum * ms, summary.warnings, summary.empty_frames, summary.seconds,
-                summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
+  std::snprintf(
+      line, sizeof line,
+      "%zu frames, grid %dx%dx%d%s, %s; per frame: decode %.2f ms, silhouettes %.2f ms, carve %.2f ms%s, track "
+      "%.2f ms (mean %.1f iterations), latency %.1f ms; %zu warnings, %zu empty; %.2f s of tracking (%.1f frames/s) -> "
+      "%s",
+      summary.frames, frames.layout().dims[0], frames.layout().dims[1], frames.layout().dims[2],
+      frames.default_bounds() ? " (common view)" : "",
+      frames.workers() ? (std::to_string(frames.workers()) + " worker" + (frames.workers() > 1 ? "s" : "")).c_str()
+                       : "serial",
+      sum.decode * ms, sum.segment * ms, sum.carve * ms,
+      a.keep_frames ? (", writing " + std::to_string(sum.write * ms).substr(0, 5) + " ms").c_str() : "", track_sum * ms,
+      summary.mean_iterations, latency_sum * ms, summary.warnings, summary.empty_frames, summary.seconds,
+      summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
   progress.summary(line);
 }
 
@@ -204,11 +208,12 @@ void run_pipeline(PipelineArgs& a) {
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
-  if (!is_auto_init(a.init)) start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
+  if (!is_auto_init(a.init))
+    start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
   if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
-  if (a.report) a.keep_frames = true;  // the report shows the voxels
+  if (a.report) a.keep_frames = true;                                // the report shows the voxels
   if (a.staged && !a.timing.empty()) throw OptionError("--timing needs the frame-by-frame pipeline (not --staged)");
   std::vector<CameraFootage> footage;
   std::vector<Image> backgrounds;
@@ -217,8 +222,7 @@ void run_pipeline(PipelineArgs& a) {
     if (a.track.frame_rate == 0) a.track.frame_rate = footage_frame_rate(footage);  // videos: "time" from their fps
     if (a.background == "median")  // no plate: each camera's temporal median
       for (const CameraFootage& f : footage) backgrounds.push_back(median_background(f));
-    else
-      backgrounds = read_backgrounds(a.background, footage);
+    else backgrounds = read_backgrounds(a.background, footage);
   }
 
   const fs::path out(a.out);
@@ -283,24 +287,29 @@ void add_pipeline(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "pipeline",
       "Footage to poses: silhouettes from IMAGES/<camera>/<frame>.png or IMAGES/<camera>.mp4 (.avi) against\n"
-      "BACKGROUND/<camera>.png (as `kcgmm silhouettes`; or given masks with --silhouettes), the visual hull of every frame (as `kcgmm carve`), then\n"
-      "tracking from --init or, without it, from the voxels (as `kcgmm track`). Frame by frame in memory, the stages of\n"
+      "BACKGROUND/<camera>.png (as `kcgmm silhouettes`; or given masks with --silhouettes), the visual hull of every "
+      "frame (as `kcgmm carve`), then\n"
+      "tracking from --init or, without it, from the voxels (as `kcgmm track`). Frame by frame in memory, the stages "
+      "of\n"
       "successive frames overlapped on threads (the slowest sets the rate); writes OUT/poses.jsonl (streamed frame by\n"
       "frame, also over UDP with --stream), with --keep-frames (or --report) also OUT/silhouettes/ and\n"
       "OUT/frames/<frame>.binvox; with --truth OUT/eval.json and the table (absolute and relative to --relative-to);\n"
       "with --report OUT/report.html (docs/pipeline.md).");
   add_camera_options(cmd, a->cameras);
-  cmd->add_option("--images", a->images, "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
+  cmd->add_option("--images", a->images,
+                  "colour frames: <camera>/<frame>.png, or one video <camera>.mp4/.avi per camera");
   // --camera-map comes with the camera options (it renames the calibration's cameras to the footage's names).
   add_footage_options(cmd, a->footage, true, false);
   cmd->add_option("--background", a->background,
                   "empty-scene images: <camera>.png; or 'median': each camera's temporal median (no plate)");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
   cmd->add_option("--init", a->init, kInitHelp);
-  cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")->required();
+  cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")
+      ->required();
   cmd->add_flag("--force", a->force, "overwrite the results of an earlier run in --out");
   cmd->add_option("--model", a->model, "built-in model name or model file (YAML)")->capture_default_str();
-  deprecated_alias(cmd, "--voxel", cmd->add_option("--voxel-size", a->carve.voxel_size, "voxel edge (m)")->capture_default_str());
+  deprecated_alias(cmd, "--voxel",
+                   cmd->add_option("--voxel-size", a->carve.voxel_size, "voxel edge (m)")->capture_default_str());
   cmd->add_option("--bounds", a->bounds, "xmin ymin zmin xmax ymax zmax (m); default: the cameras' common view")
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
@@ -322,14 +331,16 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, a->track.recovery);
-  cmd->add_flag("--report", a->report, "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
+  cmd->add_flag("--report", a->report,
+                "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,
                 "also write the masks OUT/silhouettes/<camera>/<frame>.png (from --images) and the hulls "
                 "OUT/frames/<frame>.binvox (default: kept in memory only; implied by --report, which reads them)");
   cmd->add_flag("--staged", a->staged,
                 "each stage over the whole sequence through files, one after the other (silhouettes, carve, track: "
                 "the pipeline before the stages overlapped; writes the frames; same poses)");
-  cmd->add_flag("--serial", a->live.serial, "frame by frame in memory but without overlap: each frame read, segmented, "
+  cmd->add_flag("--serial", a->live.serial,
+                "frame by frame in memory but without overlap: each frame read, segmented, "
                 "carved and tracked before the next (the baseline of the overlap)");
   cmd->add_option("--workers", a->live.workers,
                   "threads that segment and carve frames beside the reader and the tracker (0: hardware threads - 1)")

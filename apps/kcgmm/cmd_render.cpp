@@ -4,12 +4,12 @@
 #include "footage_options.hpp"
 #include "read_options.hpp"
 
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/footage.hpp>
+#include <kcgmm/core/error.hpp>
 #include <kcgmm/core/frames.hpp>
-#include <kcgmm/report/overlay.hpp>
 #include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/overlay.hpp>
 #include <kcgmm/report/render.hpp>
 #include <kcgmm/report/report.hpp>
 
@@ -56,11 +56,12 @@ void run_camera_overlays(RenderArgs& args) {
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;
-  const kcgmm::OverlayReport report = kcgmm::render_camera_overlays(
-      model, estimate, args.poses, cameras, footage, args.silhouettes, selection, options, args.out,
-      [&](std::size_t done, std::size_t total) {
-        if (!args.quiet && total > 1) std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
-      });
+  const kcgmm::OverlayReport report =
+      kcgmm::render_camera_overlays(model, estimate, args.poses, cameras, footage, args.silhouettes, selection, options,
+                                    args.out, [&](std::size_t done, std::size_t total) {
+                                      if (!args.quiet && total > 1)
+                                        std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
+                                    });
   if (!args.quiet && report.frames.size() > report.cameras.size()) std::fprintf(stderr, "\n");
   for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (args.quiet) return;
@@ -106,16 +107,14 @@ void run_render(RenderArgs& args) {
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;
-  const auto rendered = kcgmm::render_poses(model, estimate, args.poses, args.truth.empty() ? nullptr : &truth,
-                                            frames.get(), selection, options, args.out,
-                                            [&](std::size_t done, std::size_t total) {
-                                              if (!args.quiet && total > 1)
-                                                std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
-                                            });
+  const auto rendered =
+      kcgmm::render_poses(model, estimate, args.poses, args.truth.empty() ? nullptr : &truth, frames.get(), selection,
+                          options, args.out, [&](std::size_t done, std::size_t total) {
+                            if (!args.quiet && total > 1) std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
+                          });
   if (!args.quiet && rendered.size() > 1) std::fprintf(stderr, "\n");
   if (args.quiet) return;
-  if (rendered.size() == 1)
-    std::printf("wrote %s\n", rendered.front().path.c_str());
+  if (rendered.size() == 1) std::printf("wrote %s\n", rendered.front().path.c_str());
   else
     std::printf("wrote %zu images to %s (frames %ld–%ld)\n", rendered.size(), args.out.c_str(), rendered.front().frame,
                 rendered.back().frame);
@@ -136,9 +135,11 @@ void add_render(CLI::App& app) {
   cmd->add_option("--truth", args->truth, "ground-truth poses: their skeleton drawn in green");
   cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
   args->frame_option = cmd->add_option("--frame", args->frame, "render the record with this frame number");
-  cmd->add_option("--every", args->every, "render every K-th record (default: every record)")->check(CLI::PositiveNumber);
+  cmd->add_option("--every", args->every, "render every K-th record (default: every record)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--out", args->out, "output directory")->required();
-  cmd->add_option("--view", args->view, "front, back, side (= left), right, top, bottom, or AZIMUTH,ELEVATION in degrees")
+  cmd->add_option("--view", args->view,
+                  "front, back, side (= left), right, top, bottom, or AZIMUTH,ELEVATION in degrees")
       ->capture_default_str();
   cmd->add_option("--up", args->options.up, "the world's up axis (x, y, z, -x, -y, -z)")->capture_default_str();
   cmd->add_option("--size", args->size, "image size WIDTHxHEIGHT in pixels")->capture_default_str();

@@ -5,11 +5,11 @@
 #include "read_options.hpp"
 
 #include <kcgmm/carve/camera.hpp>
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/footage.hpp>
+#include <kcgmm/core/error.hpp>
 #include <kcgmm/core/frames.hpp>
-#include <kcgmm/report/overlay.hpp>
 #include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/overlay.hpp>
 #include <kcgmm/report/report.hpp>
 
 #include <algorithm>
@@ -50,11 +50,11 @@ std::optional<kcgmm::CameraViews> camera_views(const ReportArgs& args, const kcg
   std::vector<kcgmm::CameraFootage> footage;
   if (!args.images.empty()) footage = kcgmm::cli::footage_of(args.images, cameras, args.footage.parse());
   const bool progress_bar = !args.quiet && estimate.size() > 20;
-  kcgmm::CameraViews views = kcgmm::camera_views(model, estimate, args.poses, cameras, footage, args.silhouettes,
-                                                 options, [&](std::size_t done, std::size_t total) {
-                                                   if (progress_bar)
-                                                     std::fprintf(stderr, "\rkcgmm report: camera views %zu/%zu", done, total);
-                                                 });
+  kcgmm::CameraViews views =
+      kcgmm::camera_views(model, estimate, args.poses, cameras, footage, args.silhouettes, options,
+                          [&](std::size_t done, std::size_t total) {
+                            if (progress_bar) std::fprintf(stderr, "\rkcgmm report: camera views %zu/%zu", done, total);
+                          });
   if (progress_bar) std::fprintf(stderr, "\n");
   for (const std::string& w : views.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return views;
@@ -92,9 +92,10 @@ void run_report(const ReportArgs& args) {
     inputs.frames_name = args.frames;
   }
   const bool progress_bar = !args.quiet && frames && frames->size() > 100;
-  const kcgmm::ReportSummary s = kcgmm::write_report(inputs, args.options, args.out, [&](std::size_t done, std::size_t total) {
-    if (progress_bar) std::fprintf(stderr, "\rkcgmm report: voxels of %zu/%zu frames", done, total);
-  });
+  const kcgmm::ReportSummary s =
+      kcgmm::write_report(inputs, args.options, args.out, [&](std::size_t done, std::size_t total) {
+        if (progress_bar) std::fprintf(stderr, "\rkcgmm report: voxels of %zu/%zu frames", done, total);
+      });
   if (progress_bar) std::fprintf(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (args.quiet) return;
@@ -138,22 +139,24 @@ void add_report(CLI::App& app) {
       "beside the paper's numbers, error over time, histograms, per-joint and per-segment statistics, tracking "
       "diagnostics, and a 3-D viewer of voxels, fitted ellipsoids, skeleton and truth with a frame slider. "
       "See docs/report.md.");
-  cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1), e.g. from kcgmm track")->required();
+  cmd->add_option("--poses", args->poses, "estimated poses (JSON lines, kcgmm.pose/1), e.g. from kcgmm track")
+      ->required();
   cmd->add_option("--truth", args->truth, "ground-truth poses (JSON lines): adds the error statistics and plots");
   cmd->add_option("--frames", args->frames, "the voxel frames: a directory, a glob or one file (shown in the viewer)");
   kcgmm::cli::add_max_memory_option(cmd, args->max_memory_mb);
   cmd->add_option("--model", args->model, "model name or file (default: the poses' \"model\" field)");
   cmd->add_option("--out", args->out, "the HTML file to write")->required();
   cmd->add_option("--title", args->options.title, "page title (default: from the poses file name)");
-  cmd->add_option("--relative-to", args->options.relative_to, kcgmm::cli::kRelativeToHelp)
-      ->capture_default_str();
+  cmd->add_option("--relative-to", args->options.relative_to, kcgmm::cli::kRelativeToHelp)->capture_default_str();
   cmd->add_option("--skip", args->options.skip, "leave out the first N frames in common from the statistics");
-  cmd->add_option("--lost-threshold", args->options.lost_threshold, "a frame whose mean joint error exceeds this is lost (m)")
+  cmd->add_option("--lost-threshold", args->options.lost_threshold,
+                  "a frame whose mean joint error exceeds this is lost (m)")
       ->capture_default_str();
   cmd->add_option("--max-voxels", args->options.max_voxels_per_frame,
                   "display cap of voxels per frame after hidden ones are dropped (coarser grid above it; 0: no cap)")
       ->capture_default_str();
-  cmd->add_option("--up", args->options.up, "the world's up axis for the viewer (x, y, z, -x, -y, -z)")->capture_default_str();
+  cmd->add_option("--up", args->options.up, "the world's up axis for the viewer (x, y, z, -x, -y, -z)")
+      ->capture_default_str();
   cmd->add_option("--sigma", args->options.ellipsoid_sigma, "initial ellipsoid size in the viewer: 1 or 2 (σ)")
       ->capture_default_str();
   cmd->add_option("--cameras", args->cameras,

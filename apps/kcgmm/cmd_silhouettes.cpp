@@ -4,14 +4,14 @@
 #include "progress.hpp"
 
 #include <kcgmm/carve/camera.hpp>
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/footage.hpp>
-#include <kcgmm/core/model_file.hpp>
-#include <kcgmm/report/overlay.hpp>
-#include <kcgmm/core/poses.hpp>
-#include <kcgmm/report/report.hpp>
 #include <kcgmm/carve/seeded_segmentation.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model_file.hpp>
+#include <kcgmm/core/poses.hpp>
+#include <kcgmm/report/overlay.hpp>
+#include <kcgmm/report/report.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -64,9 +64,9 @@ void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
   for (const auto& c : cameras) names.push_back(c.name);
   const auto footage = kcgmm::find_footage(args.images, names, footage_options);
   kcgmm::cli::Progress progress("silhouettes", args.quiet);
-  const std::vector<double> agreement = kcgmm::refine_silhouettes(
-      model, poses, args.seed_poses, cameras, footage, args.prior, args.out, args.seeded,
-      [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  const std::vector<double> agreement =
+      kcgmm::refine_silhouettes(model, poses, args.seed_poses, cameras, footage, args.prior, args.out, args.seeded,
+                                [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   std::printf("%zu cameras x %ld frames -> %s (model-seeded GrabCut); IoU of the masks with the seeding model:",
               cameras.size(), footage.front().frames, args.out.c_str());
   for (std::size_t c = 0; c < cameras.size(); ++c) std::printf(" %s %.3f", cameras[c].name.c_str(), agreement[c]);
@@ -96,8 +96,9 @@ void run_silhouettes(const SilhouettesArgs& args) {
     backgrounds = kcgmm::read_backgrounds(args.background, footage);
   }
   kcgmm::cli::Progress progress("silhouettes", args.quiet);
-  const auto report = kcgmm::extract_silhouettes(footage, backgrounds, args.out, args.options,
-                                                 [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  const auto report =
+      kcgmm::extract_silhouettes(footage, backgrounds, args.out, args.options,
+                                 [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   std::printf("%zu cameras, %zu masks -> %s, subject covers %.2f %% of a frame on average, %.1f ms per image\n",
               report.cameras.size(), report.frames, args.out.c_str(), 100 * report.mean_subject_fraction,
               report.frames ? 1e3 * report.seconds / static_cast<double>(report.frames) : 0.0);

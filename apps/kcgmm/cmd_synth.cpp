@@ -19,8 +19,9 @@ CLI::App& synth_command(CLI::App& app) {
   const auto found = app.get_subcommands([](CLI::App* c) { return c->get_name() == "synth"; });
   if (!found.empty()) return *found.front();
   CLI::App* synth = app.add_subcommand(
-      "synth", "Make synthetic voxel sequences with exact ground truth (frames/*.binvox, truth.jsonl, init.json).\n"
-               "Units: metres and degrees.");
+      "synth",
+      "Make synthetic voxel sequences with exact ground truth (frames/*.binvox, truth.jsonl, init.json).\n"
+      "Units: metres and degrees.");
   synth->require_subcommand(1);
   return *synth;
 }
@@ -36,9 +37,8 @@ struct SynthHandArgs {
 void run_synth_hand(const SynthHandArgs& a) {
   throw_if_invalid(a.options.validate());
   Progress progress("synth hand", a.quiet);
-  const SynthReport report = synthesize(a.out, a.options, [&](const SynthFrame&, std::size_t done, std::size_t total) {
-    progress.update(done, total);
-  });
+  const SynthReport report = synthesize(
+      a.out, a.options, [&](const SynthFrame&, std::size_t done, std::size_t total) { progress.update(done, total); });
   char line[512];
   std::snprintf(line, sizeof line,
                 "%zu frames of model '%s', motion %s, voxel %.4g m; occupied voxels per frame min %zu, mean %.0f, max "
@@ -63,9 +63,9 @@ void add_synth_hand(CLI::App& synth) {
       "--count", args->options.frames,
       "number of frames (default: 430 for wave and random; all frames of a BVH clip, else its first N)");
   deprecated_alias(cmd, "--frames", count);
-  CLI::Option* voxel_size = cmd->add_option("--voxel-size", args->options.voxel_size,
-                                            "voxel edge length in metres (the paper: 0.005)")
-                                ->capture_default_str();
+  CLI::Option* voxel_size =
+      cmd->add_option("--voxel-size", args->options.voxel_size, "voxel edge length in metres (the paper: 0.005)")
+          ->capture_default_str();
   deprecated_alias(cmd, "--voxel", voxel_size);
   cmd->add_option("--motion", args->options.motion, "wave, random, or the path of a .bvh file")->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "seed of the random motion")->capture_default_str();

@@ -6,9 +6,9 @@
 #include "progress.hpp"
 #include "vocabulary.hpp"
 
-#include <kcgmm/synth/body.hpp>
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/video.hpp>
+#include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <filesystem>
 
@@ -43,17 +43,18 @@ void run_synth_body(SynthBodyArgs& a) {
       synthesize_body(a.out, a.options, [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   const Camera& c = r.cameras.front();
   char line[1024];
-  std::snprintf(line, sizeof line,
-                "%zu frames (clip %s, %s naming, frames %d.. every %d: %.0f Hz -> %.0f Hz) of the %s body, scale %.3f%s, "
-                "lifted %.3f m (lowest point per frame %+.3f..%+.3f m); %zu cameras %dx%d f=%.1f px around x [%.2f, %.2f] y [%.2f, %.2f] m; subject %.2f%% of "
-                "the image; %.2f s, %.2f frames/s -> %s",
-                r.frames, r.motion.c_str(), r.naming.c_str(), r.first, r.every, r.clip_rate, r.output_rate,
-                r.body.c_str(), r.scale,
-                r.body == "mesh" ? (r.rest_calibrated ? ", twist from the rest pose" : ", twist from the clip average")
-                                 : "",
-                r.ground_shift, r.lowest_range[0], r.lowest_range[1], r.cameras.size(), c.width, c.height, c.fx(), r.subject.min.x(), r.subject.max.x(),
-                r.subject.min.y(), r.subject.max.y(), 100 * r.mean_subject_fraction, r.seconds,
-                r.seconds > 0 ? r.frames / r.seconds : 0.0, r.directory.c_str());
+  std::snprintf(
+      line, sizeof line,
+      "%zu frames (clip %s, %s naming, frames %d.. every %d: %.0f Hz -> %.0f Hz) of the %s body, scale %.3f%s, "
+      "lifted %.3f m (lowest point per frame %+.3f..%+.3f m); %zu cameras %dx%d f=%.1f px around x [%.2f, %.2f] y "
+      "[%.2f, %.2f] m; subject %.2f%% of "
+      "the image; %.2f s, %.2f frames/s -> %s",
+      r.frames, r.motion.c_str(), r.naming.c_str(), r.first, r.every, r.clip_rate, r.output_rate, r.body.c_str(),
+      r.scale,
+      r.body == "mesh" ? (r.rest_calibrated ? ", twist from the rest pose" : ", twist from the clip average") : "",
+      r.ground_shift, r.lowest_range[0], r.lowest_range[1], r.cameras.size(), c.width, c.height, c.fx(),
+      r.subject.min.x(), r.subject.max.x(), r.subject.min.y(), r.subject.max.y(), 100 * r.mean_subject_fraction,
+      r.seconds, r.seconds > 0 ? r.frames / r.seconds : 0.0, r.directory.c_str());
   progress.summary(line);
   if (a.video) {
     // Each camera's colour frames as OUT/video/<camera>.mp4, H.264 yuv420p (lossy, as a phone records).
@@ -65,7 +66,8 @@ void run_synth_body(SynthBodyArgs& a) {
     for (const Camera& camera : r.cameras)
       encode_png_folder((fs::path(a.out) / "images" / camera.name).string(),
                         (fs::path(a.out) / "video" / (camera.name + ".mp4")).string(), video);
-    if (!a.quiet) std::fprintf(stderr, "%zu videos (H.264, crf %d) -> %s/video\n", r.cameras.size(), video.crf, a.out.c_str());
+    if (!a.quiet)
+      std::fprintf(stderr, "%zu videos (H.264, crf %d) -> %s/video\n", r.cameras.size(), video.crf, a.out.c_str());
   }
   if (!a.quiet)
     for (const std::string& w : r.warnings) std::fprintf(stderr, "kcgmm: warning: %s\n", w.c_str());
@@ -86,9 +88,10 @@ void add_synth_body(CLI::App& app) {
       "Frame numbers are output indices. CMU 01_01's frame 0 is the converter's T-pose: use --first 1.");
   cmd->add_option("--motion", args->options.motion, "BVH clip")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output directory (created if needed)")->required();
-  CLI::Option* camera_count = cmd->add_option("--camera-count", args->options.rig.cameras, "number of cameras, evenly around")
-                                  ->capture_default_str()
-                                  ->check(CLI::Range(1, 64));
+  CLI::Option* camera_count =
+      cmd->add_option("--camera-count", args->options.rig.cameras, "number of cameras, evenly around")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 64));
   deprecated_alias(cmd, "--cameras", camera_count);
   cmd->add_option("--body", args->body, "mesh (MakeHuman) or model (the body model's shapes)")
       ->capture_default_str()
@@ -97,27 +100,33 @@ void add_synth_body(CLI::App& app) {
                   "keep every N-th clip frame (default: clip rate / 60 Hz rounded, i.e. 2 for 120 Hz CMU, 1 for 30 Hz "
                   "Bandai)")
       ->check(CLI::NonNegativeNumber);
-  CLI::Option* count =
-      cmd->add_option("--count", args->options.frames, "number of output frames (default: all)")->check(CLI::NonNegativeNumber);
+  CLI::Option* count = cmd->add_option("--count", args->options.frames, "number of output frames (default: all)")
+                           ->check(CLI::NonNegativeNumber);
   deprecated_alias(cmd, "--frames", count);
-  cmd->add_option("--first", args->options.first, "first clip frame")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--makehuman", args->options.makehuman, "MakeHuman folder (base.obj, default.mhskel, default_weights.mhw)")
+  cmd->add_option("--first", args->options.first, "first clip frame")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--makehuman", args->options.makehuman,
+                  "MakeHuman folder (base.obj, default.mhskel, default_weights.mhw)")
       ->capture_default_str();
   cmd->add_option("--model", args->options.model, "body model for --body model (built-in name or YAML file)")
       ->capture_default_str();
-  cmd->add_option("--calibration", args->calibration,
-                  "how segment twist is calibrated: auto (rest pose when it stands, else the clip's average), rest, average")
+  cmd->add_option(
+         "--calibration", args->calibration,
+         "how segment twist is calibrated: auto (rest pose when it stands, else the clip's average), rest, average")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "rest", "average"}));
   cmd->add_option("--clip-scale", args->options.retarget.clip_scale, "metres per clip unit (default: guessed)");
   cmd->add_option("--distortion", args->distortion, "k1 k2 p1 p2 k3 for every camera (default: none)")->expected(5);
   cmd->add_option("--noise", args->options.scene.image_noise, "uniform noise on the colour frames (+- grey levels)")
       ->capture_default_str();
-  cmd->add_option("--threads", args->options.threads, "threads over frames (default: all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->options.threads, "threads over frames (default: all)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-images", args->no_images, "silhouettes, cameras and truth only (no colour images)");
   cmd->add_flag("--video", args->video,
                 "also encode each camera's colour images as OUT/video/<camera>.mp4 (H.264 yuv420p)");
-  cmd->add_option("--video-crf", args->video_crf, "x264 constant rate factor of --video (0 lossless ... 51; 23 default)")
+  cmd->add_option("--video-crf", args->video_crf,
+                  "x264 constant rate factor of --video (0 lossless ... 51; 23 default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 51));
   cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");

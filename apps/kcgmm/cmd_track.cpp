@@ -1,11 +1,11 @@
 // kcgmm track: fit the model to every frame of a sequence, streaming poses.
 #include "commands.hpp"
-#include "vocabulary.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
 #include "read_options.hpp"
 #include "start_pose.hpp"
 #include "stream_options.hpp"
+#include "vocabulary.hpp"
 
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/frames.hpp>
@@ -44,23 +44,28 @@ void run_track(const TrackArgs& a) {
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
-  const StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
-                                                   : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
+  const StartingPoint start = is_auto_init(a.init)
+                                  ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
+                                  : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
   options.joint_convention = joint_convention(a.joint_convention, start, *frames, options, a.quiet, "track");
   std::vector<PoseRecord> done;  // the records a resumed run continues after
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
     done = cut_torn_tail(a.out);
     const ResumePoint point = check_resume(start.model, *frames, start.pose, options, done, a.out);
-    const std::size_t end = options.max_frames > 0 ? std::min(frames->size(), options.first_frame + options.max_frames)
-                                                   : frames->size();
+    const std::size_t end =
+        options.max_frames > 0 ? std::min(frames->size(), options.first_frame + options.max_frames) : frames->size();
     if (point.next_frame >= end) {
-      if (!a.quiet) std::fprintf(stderr, "track: %s already holds every frame (%zu); nothing to resume\n", a.out.c_str(), point.done);
+      if (!a.quiet)
+        std::fprintf(stderr, "track: %s already holds every frame (%zu); nothing to resume\n", a.out.c_str(),
+                     point.done);
       return;
     }
     options.first_frame = point.next_frame;
     options.max_frames = end - point.next_frame;
-    if (!a.quiet) std::fprintf(stderr, "track: resuming %s after %zu frames, at frame %zu\n", a.out.c_str(), point.done, point.next_frame);
+    if (!a.quiet)
+      std::fprintf(stderr, "track: resuming %s after %zu frames, at frame %zu\n", a.out.c_str(), point.done,
+                   point.next_frame);
   } else if (!a.force) {
     PoseWriter refuse_existing(a.out, PoseWriter::Mode::create);  // an existing poses file: refused
   }
@@ -74,21 +79,29 @@ void run_track(const TrackArgs& a) {
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume, stream.get());
   char line[256];
-  std::snprintf(line, sizeof line, "%zu frames, mean objective %.6g, mean %.1f iterations (%.1f E-steps), %zu warnings, %zu empty, %zu flagged lost, %.2f s (%.1f frames/s) -> %s",
-                summary.frames, summary.mean_objective, summary.mean_iterations, summary.mean_e_steps, summary.warnings, empty, summary.lost_frames,
-                summary.seconds, summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
+  std::snprintf(line, sizeof line,
+                "%zu frames, mean objective %.6g, mean %.1f iterations (%.1f E-steps), %zu warnings, %zu empty, %zu "
+                "flagged lost, %.2f s (%.1f frames/s) -> %s",
+                summary.frames, summary.mean_objective, summary.mean_iterations, summary.mean_e_steps, summary.warnings,
+                empty, summary.lost_frames, summary.seconds,
+                summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
   progress.summary(line);
   stream_summary(stream.get(), a.quiet);
 }
 
 void add_track(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
-  CLI::App* cmd = app.add_subcommand("track", "Track a sequence of frames: each frame's EM starts from the previous estimate.\n"
-                                              "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
-  cmd->add_option("--model", args->model, "built-in model name (hand, body, ...) or a model file (YAML)")->capture_default_str();
+  CLI::App* cmd =
+      app.add_subcommand("track",
+                         "Track a sequence of frames: each frame's EM starts from the previous estimate.\n"
+                         "Writes one JSON line per frame (schema kcgmm.pose/1, metres) as soon as it is done.");
+  cmd->add_option("--model", args->model, "built-in model name (hand, body, ...) or a model file (YAML)")
+      ->capture_default_str();
   cmd->add_option("--frames", args->frames, "directory of frame files (sorted by name) or a glob")->required();
   cmd->add_option("--init", args->init, kInitHelp);
-  cmd->add_option("--out", args->out, "output poses, JSON lines (an existing file is refused unless --force or --resume)")->required();
+  cmd->add_option("--out", args->out,
+                  "output poses, JSON lines (an existing file is refused unless --force or --resume)")
+      ->required();
   cmd->add_flag("--force", args->force, "overwrite an existing --out file");
   add_stream_option(cmd, args->stream);
   cmd->add_flag("--resume", args->resume,
@@ -96,13 +109,23 @@ void add_track(CLI::App& app) {
                 "(the last one is tracked again), cuts a torn last line, then appends the frames after it");
   add_em_options(cmd, args->options, args->m_step);
   cmd->add_option("--threads", args->options.em.threads, "threads for the E-step (0: all)")->capture_default_str();
-  cmd->add_option("--first", args->options.first_frame, "index of the first frame to track")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--count", args->options.max_frames, "number of frames to track (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--max-points", args->read.max_points, "subsample each frame to at most this many points (0: all; see docs/input-formats.md)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--first", args->options.first_frame, "index of the first frame to track")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count", args->options.max_frames, "number of frames to track (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-points", args->read.max_points,
+                  "subsample each frame to at most this many points (0: all; see docs/input-formats.md)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   add_max_memory_option(cmd, args->max_memory_mb);
-  cmd->add_option("--voxel-size", args->read.voxel_size, "voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
-  cmd->add_option("--origin", args->origin, "origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")->expected(3);
-  cmd->add_option("--vdb-grid", args->read.vdb_grid, "name of the grid to read from .vdb frames (default: the first float/bool grid)");
+  cmd->add_option("--voxel-size", args->read.voxel_size,
+                  "voxel size (m) of .npy occupancy grids, overriding their sidecar JSON");
+  cmd->add_option("--origin", args->origin, "origin x y z (m) of .npy occupancy grids, overriding their sidecar JSON")
+      ->expected(3);
+  cmd->add_option("--vdb-grid", args->read.vdb_grid,
+                  "name of the grid to read from .vdb frames (default: the first float/bool grid)");
   cmd->add_option("--fps", args->options.frame_rate,
                   "capture rate (Hz): each record gets \"time\" = frame index / fps (0: unknown, no time; the "
                   "TRC/MOT/C3D exports then need their own --fps)")

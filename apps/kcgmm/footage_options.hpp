@@ -40,8 +40,8 @@ inline std::vector<CameraFootage> footage_of(const std::string& dir, const std::
 inline void add_footage_options(CLI::App* cmd, FootageArgs& args, bool with_count = true, bool with_camera_map = true) {
   if (with_camera_map)
     cmd->add_option("--camera-map", args.camera_map,
-                  "calibration camera name = footage file name, e.g. int_cam01_img=cam01,int_cam02_img=cam02 "
-                  "(default: the same name)");
+                    "calibration camera name = footage file name, e.g. int_cam01_img=cam01,int_cam02_img=cam02 "
+                    "(default: the same name)");
   cmd->add_option("--frame-offset", args.frame_offsets,
                   "frames to skip at the start of a camera's footage, to synchronise: cam01=3,cam03=1 (default 0)");
   if (with_count)

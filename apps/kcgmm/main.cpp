@@ -11,8 +11,9 @@
 
 int main(int argc, char** argv) {
   kcgmm::register_vdb_frames();  // .vdb frames for every command
-  CLI::App app{"kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
-               "Units: metres and degrees throughout."};
+  CLI::App app{
+      "kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
+      "Units: metres and degrees throughout."};
   app.require_subcommand(1);
   // Help in one voice (docs/cli.md): every description starts in lower case;
   // the subcommands inherit this flag.

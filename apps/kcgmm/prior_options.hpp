@@ -61,10 +61,10 @@ inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_st
                   "multiplies every joint constraint's precision (0: plain GMM)")
       ->capture_default_str();
   cmd->add_option_function<std::string>(
-         "--acceleration", [&em](const std::string& v) { em.acceleration = parse_acceleration(v); },
-         std::string("EM acceleration: 'squarem' (extrapolates every two EM steps, kept only when the objective "
-                     "does not fall) or 'none' (plain EM); default M-step only (default: ") +
-             to_string(em.acceleration) + ")");
+      "--acceleration", [&em](const std::string& v) { em.acceleration = parse_acceleration(v); },
+      std::string("EM acceleration: 'squarem' (extrapolates every two EM steps, kept only when the objective "
+                  "does not fall) or 'none' (plain EM); default M-step only (default: ") +
+          to_string(em.acceleration) + ")");
   cmd->add_option("--joint-limit-sigma", em.joint_limit_sigma,
                   "soft joint range-of-motion limits from the model's range_deg: std. dev. (radians) of the Gaussian "
                   "tail outside a range (0: off; default M-step only)")
@@ -76,10 +76,11 @@ inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_st
   const std::string outlier_default =
       em.outlier_weight == 0 ? "0" : (em.estimate_outlier_weight ? "auto:" : "") + std::to_string(em.outlier_weight);
   cmd->add_option_function<std::string>(
-         "--outlier-weight", [&em](const std::string& v) { parse_outlier_weight(v, em); },
-         "outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
-         "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
-         "(default: " + outlier_default + ")");
+      "--outlier-weight", [&em](const std::string& v) { parse_outlier_weight(v, em); },
+      "outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
+      "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
+      "(default: " +
+          outlier_default + ")");
   cmd->add_option("--motion-prediction", track.motion_prediction,
                   "warm start moved on by this times each segment's motion between the last two frames "
                   "(1: constant velocity, 0: off, the paper's start)")

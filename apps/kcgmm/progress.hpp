@@ -15,8 +15,11 @@ namespace kcgmm::cli {
 class Progress {
  public:
   Progress(std::string label, bool quiet)
-      : label_(std::move(label)), quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+      : label_(std::move(label)),
+        quiet_(quiet),
+        tty_(isatty(STDERR_FILENO) != 0),
+        start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
 
   void update(std::size_t done, std::size_t total) {
     if (quiet_) return;
@@ -47,9 +50,7 @@ class Progress {
     if (!quiet_) std::fprintf(stderr, "%s: %s\n", label_.c_str(), line.c_str());
   }
 
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
   static std::string format_seconds(double s) {
     char buf[32];
@@ -74,7 +75,8 @@ class Progress {
 inline void print_frame_warnings(const FrameResult& r, bool quiet) {
   if (quiet) return;
   for (const std::string& w : r.report.warnings)
-    if (r.empty || w.rfind("not converged", 0) != 0) std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+    if (r.empty || w.rfind("not converged", 0) != 0)
+      std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
 }
 
 }  // namespace kcgmm::cli

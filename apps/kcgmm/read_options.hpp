@@ -17,7 +17,8 @@ namespace kcgmm::cli {
 inline void add_max_memory_option(CLI::App* cmd, double& megabytes) {
   cmd->add_option("--max-memory", megabytes,
                   "memory budget (MiB) for reading one frame: grids, slabs and points are checked against it before "
-                  "they are allocated (default " + std::to_string(GridLimits{}.max_bytes >> 20) + ")")
+                  "they are allocated (default " +
+                      std::to_string(GridLimits{}.max_bytes >> 20) + ")")
       ->check(CLI::PositiveNumber);
 }
 
@@ -45,8 +46,9 @@ inline void refuse_output_over_input(const std::string& out, const std::string& 
   if (!std::filesystem::exists(out, ec)) return;
   for (std::size_t n = 0; n < frames.size(); ++n)
     if (same_file(out, frames.name(n)))
-      throw InputError(out, "--out is frame " + std::to_string(n) + " of the input sequence: it would be overwritten; "
-                            "choose another path");
+      throw InputError(out, "--out is frame " + std::to_string(n) +
+                                " of the input sequence: it would be overwritten; "
+                                "choose another path");
 }
 
 }  // namespace kcgmm::cli

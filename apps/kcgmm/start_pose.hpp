@@ -21,7 +21,8 @@ inline constexpr const char* kNoCalibrateHelp =
     "keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
 
 inline constexpr const char* kJointConventionHelp =
-    "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved by its offset "
+    "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved "
+    "by its offset "
     "from the init's joint of that name, measured in its segment's frame on the first frame fitted from the init and "
     "printed (offsets longer than 0.6 of the segment are refused); 'init-pose': the same offsets measured on the init "
     "pose itself; 'model': the model's own joints. Without --init, always the model's";
@@ -37,7 +38,8 @@ inline StartingPoint start_from_file(const Model& model, const std::string& init
     for (int i = 0; i < start.model.num_segments(); ++i)
       if (start.calibration->scale[i] != 1.0)
         scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
-    std::fprintf(stderr, "%s: segment lengths calibrated to the init joints:%s\n", who, scales.empty() ? " unchanged" : scales.c_str());
+    std::fprintf(stderr, "%s: segment lengths calibrated to the init joints:%s\n", who,
+                 scales.empty() ? " unchanged" : scales.c_str());
   }
   return start;
 }
@@ -57,14 +59,15 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
 // "init-pose" with an init of joints only, else the model's (an init with every
 // segment is a pose of the model). The offsets are
 // printed unless quiet.
-inline JointConvention joint_convention(const std::string& choice, const StartingPoint& start, const FrameSource& frames,
-                                        const TrackOptions& options, bool quiet, const char* who) {
+inline JointConvention joint_convention(const std::string& choice, const StartingPoint& start,
+                                        const FrameSource& frames, const TrackOptions& options, bool quiet,
+                                        const char* who) {
   if (choice != "model" && choice != "init" && choice != "init-pose")
     throw OptionError("--joint-convention: expected model, init or init-pose, got '" + choice + "'");
   if (choice == "model" || start.joints.empty()) return {};
-  JointConvention convention = choice == "init-pose" ? estimate_joint_convention(start.model, start.pose, start.joints)
-                                                     : joint_convention_from_init(start.model, frames, start.pose,
-                                                                                  options, start.joints);
+  JointConvention convention = choice == "init-pose"
+                                   ? estimate_joint_convention(start.model, start.pose, start.joints)
+                                   : joint_convention_from_init(start.model, frames, start.pose, options, start.joints);
   if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, convention).c_str());
   return convention;
 }

@@ -30,8 +30,9 @@ inline void stream_summary(const PoseStream* stream, bool quiet) {
     std::fprintf(stderr, "warning: --stream %s: %zu records over the %zu bytes of a UDP datagram were not sent\n",
                  stream->url().c_str(), stream->too_big(), PoseStream::kMaxDatagram);
   if (!quiet)
-    std::fprintf(stderr, "stream: %zu records sent to %s%s\n", stream->sent(), stream->url().c_str(),
-                 stream->refused() ? (", " + std::to_string(stream->refused()) + " refused (no receiver?)").c_str() : "");
+    std::fprintf(
+        stderr, "stream: %zu records sent to %s%s\n", stream->sent(), stream->url().c_str(),
+        stream->refused() ? (", " + std::to_string(stream->refused()) + " refused (no receiver?)").c_str() : "");
 }
 
 }  // namespace kcgmm::cli

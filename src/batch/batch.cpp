@@ -5,17 +5,17 @@
 #include "batch/stitch.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/batch/batch.hpp>
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/initialize.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/resume.hpp>
-#include <kcgmm/carve/silhouette.hpp>
 
 #include <fcntl.h>
 #include <omp.h>
@@ -50,9 +50,12 @@ std::string BatchOptions::validate() const {
 
 const char* to_string(SequenceStatus s) {
   switch (s) {
-    case SequenceStatus::done: return "done";
-    case SequenceStatus::skipped: return "skipped";
-    case SequenceStatus::failed: return "failed";
+    case SequenceStatus::done:
+      return "done";
+    case SequenceStatus::skipped:
+      return "skipped";
+    case SequenceStatus::failed:
+      return "failed";
   }
   return "?";
 }
@@ -63,7 +66,8 @@ std::string choose_relative_to(const std::string& option, const std::vector<Pose
                                const std::vector<PoseRecord>& estimate) {
   if (option != "auto") return option;
   auto all_have = [](const std::vector<PoseRecord>& records) {
-    return std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.joints.count("pelvis") > 0; });
+    return std::all_of(records.begin(), records.end(),
+                       [](const PoseRecord& r) { return r.joints.count("pelvis") > 0; });
   };
   return all_have(truth) && all_have(estimate) ? "pelvis" : "";
 }
@@ -141,8 +145,10 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
     start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
   }
   // The init's joint convention, the same for the sequence and all its chunks.
-  if (const StartingPoint* init = given ? &*given : sized ? &*sized : nullptr; init && s.init_convention &&
-                                                                               !init->joints.empty()) {
+  if (const StartingPoint* init = given   ? &*given
+                                  : sized ? &*sized
+                                          : nullptr;
+      init && s.init_convention && !init->joints.empty()) {
     TrackOptions first = options;
     first.first_frame = given ? options.first_frame : first_of_sequence;
     options.joint_convention = joint_convention_from_init(init->model, *source, init->pose, first, init->joints);
@@ -397,8 +403,8 @@ std::optional<SequenceOutcome> stitch_if_complete(const std::vector<const Unit*>
   fs::remove(dir / "eval.json", ignored);
   try {
     const batch::StitchReport report = batch::stitch_chunks(files, (dir / "poses.jsonl").string());
-    std::ofstream((dir / "log.txt").string()) << "stitched from " << chunks.size() << " chunks (" << chunking
-                                              << ")\n" << batch::describe(report);
+    std::ofstream((dir / "log.txt").string()) << "stitched from " << chunks.size() << " chunks (" << chunking << ")\n"
+                                              << batch::describe(report);
     outcome.frames = report.frames;
     outcome.relabelled = report.relabelled;
     outcome.track_seconds = track_seconds;
@@ -420,7 +426,8 @@ std::vector<std::string> batch_units(const Manifest& manifest, const BatchOption
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("batch: " + why);
   const std::vector<Unit> units = all_units(manifest, options);
   std::vector<std::string> names;
-  for (std::size_t i = options.shard_index; i < units.size(); i += options.shard_count) names.push_back(units[i].seq.name);
+  for (std::size_t i = options.shard_index; i < units.size(); i += options.shard_count)
+    names.push_back(units[i].seq.name);
   return names;
 }
 

@@ -1,8 +1,8 @@
 // The batch manifest (batch.hpp): CSV rows checked in full before anything runs.
 #include "io/file_util.hpp"
 
-#include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/batch/batch.hpp>
+#include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 
@@ -101,7 +101,8 @@ std::string normalise_column(std::string name) {
 }
 
 const std::vector<std::string>& path_columns() {
-  static const std::vector<std::string> names = {"frames", "cameras", "silhouettes", "images", "background", "init", "truth"};
+  static const std::vector<std::string> names = {"frames",     "cameras", "silhouettes", "images",
+                                                 "background", "init",    "truth"};
   return names;
 }
 
@@ -131,15 +132,18 @@ bool boolean(const std::string& v) {
 const std::map<std::string, Setter>& option_columns() {
   static const std::map<std::string, Setter> setters = {
       {"m-step", [](BatchSequence& s, const std::string& v) { s.track.em.m_step = parse_m_step(v); }},
-      {"max-iterations", [](BatchSequence& s, const std::string& v) { s.track.em.max_iterations = static_cast<int>(integer(v, 1)); }},
+      {"max-iterations",
+       [](BatchSequence& s, const std::string& v) { s.track.em.max_iterations = static_cast<int>(integer(v, 1)); }},
       {"tolerance", [](BatchSequence& s, const std::string& v) { s.track.em.tolerance = number(v); }},
       {"constraint-weight", [](BatchSequence& s, const std::string& v) { s.track.em.constraint_weight = number(v); }},
       {"joint-limit-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.joint_limit_sigma = number(v); }},
       {"temporal-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.temporal_sigma = number(v); }},
-      {"parameter-tolerance", [](BatchSequence& s, const std::string& v) { s.track.em.parameter_tolerance = number(v); }},
+      {"parameter-tolerance",
+       [](BatchSequence& s, const std::string& v) { s.track.em.parameter_tolerance = number(v); }},
       {"acceleration", [](BatchSequence& s, const std::string& v) { s.track.em.acceleration = parse_acceleration(v); }},
       {"motion-prediction", [](BatchSequence& s, const std::string& v) { s.track.motion_prediction = number(v); }},
-      {"lost-min-explained", [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_explained = number(v); }},
+      {"lost-min-explained",
+       [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_explained = number(v); }},
       {"lost-max-limit",
        [](BatchSequence& s, const std::string& v) { s.track.lost_rule.max_limit_displacement = number(v); }},
       {"lost-min-support", [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_support = number(v); }},
@@ -155,7 +159,8 @@ const std::map<std::string, Setter>& option_columns() {
          s.init_convention = v == "init";
        }},
       {"voxel", [](BatchSequence& s, const std::string& v) { s.carve.voxel_size = number(v); }},
-      {"min-views", [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
+      {"min-views",
+       [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
       {"relative-to", [](BatchSequence& s, const std::string& v) { s.relative_to = v; }},
       {"bounds",
        [](BatchSequence& s, const std::string& v) {
@@ -206,14 +211,20 @@ Manifest read_manifest(const std::string& path) {
   }
   for (const char* required : {"name", "model"})
     if (!index.count(required))
-      throw InputError(path, std::string("missing column '") + required + "' (header: " + [&] {
-                         std::string h;
-                         for (const auto& c : header.cells) h += (h.empty() ? "" : ",") + c;
-                         return h;
-                       }() + ")", header.line);
+      throw InputError(
+          path,
+          std::string("missing column '") + required + "' (header: " +
+              [&] {
+                std::string h;
+                for (const auto& c : header.cells) h += (h.empty() ? "" : ",") + c;
+                return h;
+              }() +
+              ")",
+          header.line);
   if (!index.count("frames") && !index.count("cameras"))
-    throw InputError(path, "missing column 'frames' (voxel frames) or 'cameras' (with 'silhouettes' or 'images' and 'background')",
-                     header.line);
+    throw InputError(
+        path, "missing column 'frames' (voxel frames) or 'cameras' (with 'silhouettes' or 'images' and 'background')",
+        header.line);
 
   const fs::path base = fs::path(path).parent_path();
   auto resolve = [&](const std::string& p) {

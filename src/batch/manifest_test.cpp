@@ -75,8 +75,8 @@ TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
   EXPECT_DOUBLE_EQ(b.motion_prediction, TrackOptions{}.motion_prediction);
   EXPECT_DOUBLE_EQ(b.lost_rule.min_explained, TrackOptions{}.lost_rule.min_explained);
   EXPECT_NE(m.sequences[0].fingerprint, m.sequences[1].fingerprint);
-  EXPECT_NE(error_of("name,model,frames,init,acceleration\na,hand,seq/frames,seq/init.json,fast\n")
-                .find("m.csv:2:"), std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init,acceleration\na,hand,seq/frames,seq/init.json,fast\n").find("m.csv:2:"),
+            std::string::npos);
 }
 
 TEST_F(ManifestTest, missing_column_is_named_on_the_header_line) {
@@ -99,7 +99,8 @@ TEST_F(ManifestTest, duplicate_name_names_both_lines) {
 }
 
 TEST_F(ManifestTest, path_that_does_not_exist_is_named_with_its_line) {
-  const std::string e = error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,hand,seq/frames,seq/nope.json\n");
+  const std::string e =
+      error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,hand,seq/frames,seq/nope.json\n");
   EXPECT_NE(e.find("m.csv:3: init '"), std::string::npos) << e;
   EXPECT_NE(e.find("seq/nope.json' does not exist"), std::string::npos) << e;
   const std::string f = error_of("name,model,frames,init\na,hand,seq/empty,seq/init.json\n");
@@ -107,26 +108,31 @@ TEST_F(ManifestTest, path_that_does_not_exist_is_named_with_its_line) {
 }
 
 TEST_F(ManifestTest, unknown_model_is_named_with_its_line) {
-  const std::string e = error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,octopus,seq/frames,seq/init.json\n");
+  const std::string e =
+      error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json\nb,octopus,seq/frames,seq/init.json\n");
   EXPECT_NE(e.find("m.csv:3: unknown model 'octopus'"), std::string::npos) << e;
 }
 
 TEST_F(ManifestTest, bad_rows_are_named) {
-  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json,extra\n").find("m.csv:2: 5 fields where the header has 4"),
+  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,seq/init.json,extra\n")
+                .find("m.csv:2: 5 fields where the header has 4"),
             std::string::npos);
   EXPECT_NE(error_of("name,model,frames,init,tolerance\na,hand,seq/frames,seq/init.json,abc\n")
                 .find("m.csv:2: column 'tolerance': 'abc' is not a number"),
             std::string::npos);
-  EXPECT_NE(error_of("name,model,frames,init\n../a,hand,seq/frames,seq/init.json\n").find("m.csv:2: name '../a' is not a folder name"),
+  EXPECT_NE(error_of("name,model,frames,init\n../a,hand,seq/frames,seq/init.json\n")
+                .find("m.csv:2: name '../a' is not a folder name"),
             std::string::npos);
   EXPECT_NE(error_of("name,model,frames,cameras,init\na,hand,seq/frames,seq/init.json,seq/init.json\n")
                 .find("m.csv:2: both frames and cameras given"),
             std::string::npos);
   // No init: found from the voxels, which a hand model cannot be.
-  EXPECT_NE(error_of("name,model,frames,init\na,hand,seq/frames,\n").find("m.csv:2: no init, and model 'hand' cannot be"),
-            std::string::npos)
+  EXPECT_NE(
+      error_of("name,model,frames,init\na,hand,seq/frames,\n").find("m.csv:2: no init, and model 'hand' cannot be"),
+      std::string::npos)
       << error_of("name,model,frames,init\na,hand,seq/frames,\n");
-  EXPECT_NE(error_of("name,model,frames,init\n\"a,hand,seq/frames,seq/init.json\n").find("m.csv:2: unterminated quoted field"),
+  EXPECT_NE(error_of("name,model,frames,init\n\"a,hand,seq/frames,seq/init.json\n")
+                .find("m.csv:2: unterminated quoted field"),
             std::string::npos);
 }
 

@@ -28,9 +28,9 @@ struct Status {
   std::optional<double> joint_mean;  // m
   std::size_t lost_frames = 0;
   int threads = 0;
-  std::string host, finished;  // filled by write_status when empty
-  std::string fingerprint;     // the manifest row it was run for
-  std::string chunking;        // "chunk=C overlap=O" when stitched from chunks, else ""
+  std::string host, finished;              // filled by write_status when empty
+  std::string fingerprint;                 // the manifest row it was run for
+  std::string chunking;                    // "chunk=C overlap=O" when stitched from chunks, else ""
   std::size_t chunks = 0, relabelled = 0;  // stitched: chunks, of which relabelled left/right
 };
 

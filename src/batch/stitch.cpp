@@ -40,14 +40,16 @@ Chunk read_chunk(const ChunkFile& file) {
       throw InputError(file.poses, "not a pose record", number);
     const long expected = static_cast<long>(file.first + chunk.records.size());
     if (j["frame"].get<long>() != expected)
-      throw InputError(file.poses, "frame " + std::to_string(j["frame"].get<long>()) + " where frame " +
-                                       std::to_string(expected) + " was expected", number);
+      throw InputError(file.poses,
+                       "frame " + std::to_string(j["frame"].get<long>()) + " where frame " + std::to_string(expected) +
+                           " was expected",
+                       number);
     chunk.records.push_back({std::move(line), std::move(j)});
   }
   if (chunk.records.size() != file.end - file.first)
-    throw InputError(file.poses, std::to_string(chunk.records.size()) + " records for frames " + std::to_string(file.first) +
-                                     "-" + std::to_string(file.end - 1) + " (" + std::to_string(file.end - file.first) +
-                                     " expected)");
+    throw InputError(file.poses, std::to_string(chunk.records.size()) + " records for frames " +
+                                     std::to_string(file.first) + "-" + std::to_string(file.end - 1) + " (" +
+                                     std::to_string(file.end - file.first) + " expected)");
   return chunk;
 }
 

@@ -25,17 +25,17 @@
 namespace kcgmm::batch {
 
 struct ChunkFile {
-  std::string poses;  // the chunk's poses.jsonl
+  std::string poses;               // the chunk's poses.jsonl
   std::size_t first = 0, end = 0;  // frames [first, end)
 };
 
 struct SeamReport {
-  std::size_t chunk = 0;       // B's index (≥ 1)
-  std::size_t overlap = 0;     // frames in the overlap
+  std::size_t chunk = 0;         // B's index (≥ 1)
+  std::size_t overlap = 0;       // frames in the overlap
   double same = 0, swapped = 0;  // m: mean joint distance A–B, A–B swapped (NaN without joints)
   bool relabelled = false;
-  std::size_t seam = 0;        // B's first frame in the output
-  double seam_distance = 0;    // m, A–B at the seam frame
+  std::size_t seam = 0;      // B's first frame in the output
+  double seam_distance = 0;  // m, A–B at the seam frame
 };
 
 struct StitchReport {

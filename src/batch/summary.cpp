@@ -42,7 +42,8 @@ bool read_evaluation(const fs::path& path, SummaryRow& row) {
     row.relative_mean = number_at(j, "relative_joint_error", "mean");
     row.relative_rms = number_at(j, "relative_joint_error", "rms");
     row.relative_p95 = number_at(j, "relative_joint_error", "p95");
-    if (j.contains("lost_frames") && j["lost_frames"].is_number()) row.lost_frames = j["lost_frames"].get<std::size_t>();
+    if (j.contains("lost_frames") && j["lost_frames"].is_number())
+      row.lost_frames = j["lost_frames"].get<std::size_t>();
     if (j.contains("per_frame_joint_error") && j.contains("frames") && j["frames"].contains("evaluated_list")) {
       row.plot_values = j["per_frame_joint_error"].get<std::vector<double>>();
       row.plot_frames = j["frames"]["evaluated_list"].get<std::vector<long>>();
@@ -159,15 +160,16 @@ void write_html(std::ostream& out, const Manifest& manifest, const MergeReport& 
          ".caption,.none{color:#555;margin:0 0 1.5em}h2{font-size:1.1em;margin:1.5em 0 .3em}"
       << "</style></head><body>\n<h1>kcgmm batch</h1>\n<p>Manifest " << html_escape(manifest.path) << ": "
       << m.rows.size() << " sequences, " << m.done << " done, " << m.failed << " failed, " << m.incomplete
-      << " incomplete, " << m.missing << " missing. Joint errors in cm (relative: with the reference joint, usually "
+      << " incomplete, " << m.missing
+      << " missing. Joint errors in cm (relative: with the reference joint, usually "
          "the pelvis, subtracted), lost = frames with a mean joint error over 15 cm.</p>\n";
   out << "<table><tr><th class=\"l\">sequence</th><th class=\"l\">status</th><th>frames</th><th>mean</th><th>RMS</th>"
          "<th>95th</th><th>rel. mean</th><th>rel. RMS</th><th>rel. 95th</th><th>lost</th><th>frames/s</th>"
          "<th>seconds</th><th class=\"l\">error</th></tr>\n";
   for (const SummaryRow& r : m.rows) {
-    out << "<tr class=\"" << html_escape(r.status) << "\"><td class=\"l\"><a href=\"#" << html_escape(r.name)
-        << "\">" << html_escape(r.name) << "</a></td><td class=\"l\">" << html_escape(r.status) << "</td><td>"
-        << r.frames << "</td>";
+    out << "<tr class=\"" << html_escape(r.status) << "\"><td class=\"l\"><a href=\"#" << html_escape(r.name) << "\">"
+        << html_escape(r.name) << "</a></td><td class=\"l\">" << html_escape(r.status) << "</td><td>" << r.frames
+        << "</td>";
     for (const auto& v : {r.joint_mean, r.joint_rms, r.joint_p95, r.relative_mean, r.relative_rms, r.relative_p95})
       out << "<td>" << format(v, 100, "%.2f") << "</td>";
     out << "<td>" << (r.lost_frames ? std::to_string(*r.lost_frames) : "") << "</td><td>" << format(r.fps, 1, "%.1f")
@@ -177,7 +179,8 @@ void write_html(std::ostream& out, const Manifest& manifest, const MergeReport& 
   out << "</table>\n";
   for (const SummaryRow& r : m.rows)
     out << "<h2 id=\"" << html_escape(r.name) << "\">" << html_escape(r.name) << " (" << html_escape(r.status)
-        << ")</h2>\n" << svg_plot(r) << "\n";
+        << ")</h2>\n"
+        << svg_plot(r) << "\n";
   out << "</body></html>\n";
 }
 

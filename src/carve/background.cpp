@@ -1,7 +1,7 @@
 // A background plate from the footage itself: the per-pixel temporal median
 // (silhouette.hpp, median_background).
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 

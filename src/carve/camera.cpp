@@ -132,13 +132,15 @@ std::string fit_camera_to_image(Camera& camera, int width, int height, const std
   if (std::abs(width - camera.width) > kMaxImageSizeSlack || std::abs(height - camera.height) > kMaxImageSizeSlack)
     throw InputError(source, "image is " + sizes + " (more than " + std::to_string(kMaxImageSizeSlack) +
                                  " pixels off: another camera or a resized video?)");
-  const bool inside = camera.cx() >= -0.5 && camera.cx() < width - 0.5 && camera.cy() >= -0.5 && camera.cy() < height - 0.5;
+  const bool inside =
+      camera.cx() >= -0.5 && camera.cx() < width - 0.5 && camera.cy() >= -0.5 && camera.cy() < height - 0.5;
   if (!inside)
     throw InputError(source, "image is " + sizes + " and the principal point (" + std::to_string(camera.cx()) + ", " +
                                  std::to_string(camera.cy()) + ") lies outside it");
   camera.width = width;
   camera.height = height;
-  return source + ": image is " + sizes + "; the principal point lies inside, so the calibration is used as is with the image's size";
+  return source + ": image is " + sizes +
+         "; the principal point lies inside, so the calibration is used as is with the image's size";
 }
 
 void validate_camera(const Camera& camera, const std::string& source, int index) {
@@ -158,10 +160,11 @@ void validate_camera(const Camera& camera, const std::string& source, int index)
   // Sane as well as finite: a focal length of 1e300 or 1e-300 pixels, or a
   // distortion of 1e300, projects everything to one pixel or to nowhere.
   if (K(0, 0) < kMinFocal || K(1, 1) < kMinFocal || K(0, 0) > kMaxFocal || K(1, 1) > kMaxFocal)
-    fail("K: fx and fy must be between " + format_number(kMinFocal) + " and " + format_number(kMaxFocal) + " pixels (got " +
-         format_number(K(0, 0)) + ", " + format_number(K(1, 1)) + ")");
+    fail("K: fx and fy must be between " + format_number(kMinFocal) + " and " + format_number(kMaxFocal) +
+         " pixels (got " + format_number(K(0, 0)) + ", " + format_number(K(1, 1)) + ")");
   if (std::abs(K(0, 2)) > kMaxImageSide * 16.0 || std::abs(K(1, 2)) > kMaxImageSide * 16.0)
-    fail("K: the principal point (" + format_number(K(0, 2)) + ", " + format_number(K(1, 2)) + ") is far outside the image");
+    fail("K: the principal point (" + format_number(K(0, 2)) + ", " + format_number(K(1, 2)) +
+         ") is far outside the image");
   for (double d : camera.dist) {
     if (!std::isfinite(d)) fail("dist has a non-finite entry");
     if (std::abs(d) > kMaxDistortion)
@@ -209,7 +212,8 @@ struct FieldReader {
     if (!value.is_number_integer()) fail(std::string("\"") + key + "\" must be an integer");
     const auto v = value.get<std::int64_t>();
     if (v <= 0) fail(std::string("\"") + key + "\" = " + std::to_string(v) + " is not positive");
-    if (v > kMaxImageSide) fail(std::string("\"") + key + "\" = " + std::to_string(v) + " exceeds " + std::to_string(kMaxImageSide));
+    if (v > kMaxImageSide)
+      fail(std::string("\"") + key + "\" = " + std::to_string(v) + " exceeds " + std::to_string(kMaxImageSide));
     return static_cast<int>(v);
   }
   template <int N>
@@ -227,7 +231,8 @@ struct FieldReader {
     for (int i = 0; i < 3; ++i) {
       if (!value[i].is_array() || value[i].size() != 3)
         fail(what + " row " + std::to_string(i) + " must be an array of 3 numbers");
-      for (int j = 0; j < 3; ++j) m(i, j) = number(value[i][j], what + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      for (int j = 0; j < 3; ++j)
+        m(i, j) = number(value[i][j], what + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
     }
     return m;
   }
@@ -240,7 +245,8 @@ std::vector<Camera> parse_cameras(const std::string& text, const std::string& so
   try {
     document = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw InputError(source, std::string("not valid JSON: ") + e.what(), line_of_byte(text, e.byte == 0 ? 0 : e.byte - 1));
+    throw InputError(source, std::string("not valid JSON: ") + e.what(),
+                     line_of_byte(text, e.byte == 0 ? 0 : e.byte - 1));
   } catch (const json::exception& e) {
     // e.g. out_of_range.406 "number overflow parsing '1e999'".
     throw InputError(source, std::string("not valid JSON: ") + e.what());

@@ -37,7 +37,7 @@ namespace kcgmm {
 namespace {
 
 constexpr std::uint64_t kMaxFileBytes = 16u << 20;  // a calibration is a few kB
-constexpr int kMaxMatrixSide = 16;                   // K is 3x3, dist at most 1x14
+constexpr int kMaxMatrixSide = 16;                  // K is 3x3, dist at most 1x14
 
 // The text with OpenCV's header line "%YAML:1.0" (or "%YAML 1.0", 1.2) made a
 // comment (line numbers kept), parsed by yaml-cpp; an InputError with the line
@@ -48,8 +48,10 @@ YAML::Node parse_yaml(const std::string& path, std::string text) {
     std::string first = text.substr(0, eol);
     if (!first.empty() && first.back() == '\r') first.pop_back();
     if (first != "%YAML:1.0" && first != "%YAML 1.0" && first != "%YAML:1.2" && first != "%YAML 1.2")
-      throw InputError(path, "the first line must be the YAML header \"%YAML:1.0\" (OpenCV FileStorage), not \"" +
-                                 first.substr(0, 40) + "\"", 1);
+      throw InputError(path,
+                       "the first line must be the YAML header \"%YAML:1.0\" (OpenCV FileStorage), not \"" +
+                           first.substr(0, 40) + "\"",
+                       1);
     text.replace(0, eol == std::string::npos ? text.size() : eol, "#");
   }
   check_yaml_nesting(path, text, "calibration file");
@@ -94,7 +96,8 @@ struct YamlFile {
       const auto byte = static_cast<unsigned char>(c);
       if (byte == '\n') ++line;
       else if ((byte < 0x20 && byte != '\t' && byte != '\r') || byte == 0x7f)
-        throw InputError(path, "control byte " + std::to_string(byte) + " is not text (a calibration file is YAML text)", line);
+        throw InputError(
+            path, "control byte " + std::to_string(byte) + " is not text (a calibration file is YAML text)", line);
     }
     root = parse_yaml(path, text);
     if (!root.IsMap()) throw InputError(path, "expected a map of keys (names, K_<camera>, ...) at the top");
@@ -117,13 +120,15 @@ struct YamlFile {
     const std::optional<double> rows = number(node["rows"]), cols = number(node["cols"]);
     if (!rows || !cols || *rows != std::floor(*rows) || *cols != std::floor(*cols) || *rows < 1 || *cols < 1 ||
         *rows > kMaxMatrixSide || *cols > kMaxMatrixSide)
-      fail(camera, "\"" + key + "\" must be an opencv-matrix with rows and cols in 1.." + std::to_string(kMaxMatrixSide));
+      fail(camera,
+           "\"" + key + "\" must be an opencv-matrix with rows and cols in 1.." + std::to_string(kMaxMatrixSide));
     const YAML::Node dt = node["dt"], data = node["data"];
     if (!dt || !dt.IsScalar() || dt.Scalar().empty())
       fail(camera, "\"" + key + "\" is not an opencv-matrix: no element type (dt)");
     const std::string type = dt.Scalar();
     const char last = type.back();
-    if (std::string("ucwsifdh").find(last) == std::string::npos || (type.size() > 1 && type.substr(0, type.size() - 1) != "1"))
+    if (std::string("ucwsifdh").find(last) == std::string::npos ||
+        (type.size() > 1 && type.substr(0, type.size() - 1) != "1"))
       fail(camera, "\"" + key + "\" must have one channel of numbers (dt \"" + type.substr(0, 40) + "\")");
     const int r = static_cast<int>(*rows), c = static_cast<int>(*cols);
     if (!data || !data.IsSequence() || static_cast<int>(data.size()) != r * c)
@@ -132,7 +137,8 @@ struct YamlFile {
     Eigen::MatrixXd m(r, c);
     for (int i = 0; i < r * c; ++i) {
       const std::optional<double> x = number(data[i]);
-      if (!x) fail(camera, "\"" + key + "\" is not an opencv-matrix: data entry " + std::to_string(i) + " is not a number");
+      if (!x)
+        fail(camera, "\"" + key + "\" is not an opencv-matrix: data entry " + std::to_string(i) + " is not a number");
       m(i / c, i % c) = *x;  // row-major, as OpenCV writes it
     }
     return m;
@@ -157,10 +163,11 @@ struct YamlFile {
 
   // The matrix `key`, rows × cols; any row or column with that many elements
   // when `any_shape`; every entry finite.
-  Eigen::MatrixXd matrix(const std::string& camera, const std::string& key, int rows, int cols, bool any_shape = false) const {
+  Eigen::MatrixXd matrix(const std::string& camera, const std::string& key, int rows, int cols,
+                         bool any_shape = false) const {
     Eigen::MatrixXd d = read_matrix(camera, key);
-    const bool shape_ok = any_shape ? (d.rows() == 1 || d.cols() == 1) && d.size() == rows * cols
-                                    : d.rows() == rows && d.cols() == cols;
+    const bool shape_ok =
+        any_shape ? (d.rows() == 1 || d.cols() == 1) && d.size() == rows * cols : d.rows() == rows && d.cols() == cols;
     if (!shape_ok)
       fail(camera, "\"" + key + "\" is " + std::to_string(d.rows()) + "x" + std::to_string(d.cols()) + ", expected " +
                        std::to_string(rows) + "x" + std::to_string(cols));
@@ -196,7 +203,8 @@ std::vector<Camera> read_cameras(const std::string& intri_path, const std::strin
     camera.K = intri.matrix(name, "K_" + name, 3, 3);
     const int n = static_cast<int>(intri.read_matrix(name, "dist_" + name).size());
     if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
-      intri.fail(name, "\"dist_" + name + "\" has " + std::to_string(n) + " values (expected 4 or 5: k1 k2 p1 p2 [k3])");
+      intri.fail(name,
+                 "\"dist_" + name + "\" has " + std::to_string(n) + " values (expected 4 or 5: k1 k2 p1 p2 [k3])");
     const Eigen::MatrixXd dist = intri.matrix(name, "dist_" + name, 1, n, true);
     for (int i = 0; i < n; ++i) {
       const double d = dist(0, i);
@@ -215,7 +223,8 @@ std::vector<Camera> read_cameras(const std::string& intri_path, const std::strin
       intri.fail(name, "no image size (\"H_" + name + "\", \"W_" + name + "\"); give it with --image-size W H");
     }
     const bool has_rvec = extri.has("R_" + name), has_rot = extri.has("Rot_" + name);
-    if (!has_rvec && !has_rot) extri.fail(name, "missing key \"R_" + name + "\" (Rodrigues vector) or \"Rot_" + name + "\" (3x3)");
+    if (!has_rvec && !has_rot)
+      extri.fail(name, "missing key \"R_" + name + "\" (Rodrigues vector) or \"Rot_" + name + "\" (3x3)");
     if (has_rvec) {
       const Eigen::Index values = extri.read_matrix(name, "R_" + name).size();
       if (values != 3)

@@ -6,7 +6,6 @@
 #include "carve/camera_easymocap.hpp"
 #include "io/file_util.hpp"
 
-
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -17,9 +16,12 @@ namespace fs = std::filesystem;
 
 const char* to_string(CameraFileFormat format) {
   switch (format) {
-    case CameraFileFormat::json: return "cameras.json";
-    case CameraFileFormat::toml: return "TOML (anipose/Pose2Sim)";
-    case CameraFileFormat::easymocap: return "EasyMocap intri.yml + extri.yml";
+    case CameraFileFormat::json:
+      return "cameras.json";
+    case CameraFileFormat::toml:
+      return "TOML (anipose/Pose2Sim)";
+    case CameraFileFormat::easymocap:
+      return "EasyMocap intri.yml + extri.yml";
   }
   return "?";
 }
@@ -69,7 +71,7 @@ bool holds_intrinsics(const std::string& path) { return detail::easymocap_holds_
 // The rotation C with X_kcgmm = C X_file.
 Mat3 up_rotation(const std::string& up) {
   Mat3 C = Mat3::Identity();
-  if (up == "y") C << 1, 0, 0, 0, 0, -1, 0, 1, 0;       // (x, y, z) → (x, −z, y)
+  if (up == "y") C << 1, 0, 0, 0, 0, -1, 0, 1, 0;        // (x, y, z) → (x, −z, y)
   else if (up == "-y") C << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // (x, y, z) → (x, z, −y)
   return C;
 }
@@ -92,8 +94,9 @@ CameraFileFormat camera_file_format(const std::vector<std::string>& paths) {
   const std::string extension = io::lower_extension(path);
   if (extension == ".toml") return CameraFileFormat::toml;
   if (extension == ".yml" || extension == ".yaml")
-    throw InputError(path, "an EasyMocap calibration is two files: give the folder holding intri.yml and extri.yml "
-                           "(or both files)");
+    throw InputError(path,
+                     "an EasyMocap calibration is two files: give the folder holding intri.yml and extri.yml "
+                     "(or both files)");
   return CameraFileFormat::json;
 }
 
@@ -114,8 +117,8 @@ std::vector<Camera> apply_camera_file_options(std::vector<Camera> cameras, const
     if (!used.count(from)) {
       std::string known;
       for (const Camera& camera : cameras) known += (known.empty() ? "" : ", ") + camera.name;
-      throw InputError(source, "--camera-map names camera \"" + from + "\", which the file does not have (it has: " +
-                                   known + ")");
+      throw InputError(
+          source, "--camera-map names camera \"" + from + "\", which the file does not have (it has: " + known + ")");
     }
   std::set<std::string> names;
   for (std::size_t i = 0; i < cameras.size(); ++i) {
@@ -137,8 +140,12 @@ std::vector<Camera> read_camera_files(const std::vector<std::string>& paths, con
   std::vector<Camera> cameras;
   std::string source = paths[0];
   switch (format) {
-    case CameraFileFormat::json: cameras = read_cameras(paths[0]); break;
-    case CameraFileFormat::toml: cameras = read_toml_cameras(paths[0]); break;
+    case CameraFileFormat::json:
+      cameras = read_cameras(paths[0]);
+      break;
+    case CameraFileFormat::toml:
+      cameras = read_toml_cameras(paths[0]);
+      break;
     case CameraFileFormat::easymocap: {
       std::string intri, extri;
       if (paths.size() == 1) {

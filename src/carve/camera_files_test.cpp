@@ -11,13 +11,13 @@
 #define TOML_SHARED_LIB 1
 #include <toml++/toml.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <random>
-#include <unistd.h>
 
 #include "carve/calib3d_testing.hpp"
 
@@ -29,8 +29,8 @@ namespace fs = std::filesystem;
 struct TempDir {
   fs::path path;
   TempDir() {
-    path = fs::temp_directory_path() / ("kcgmm_camera_files_test_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(std::random_device{}()));
+    path = fs::temp_directory_path() /
+           ("kcgmm_camera_files_test_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()));
     fs::create_directories(path);
   }
   ~TempDir() { fs::remove_all(path); }
@@ -130,7 +130,8 @@ std::vector<Raw> random_raw_cameras(std::mt19937& rng, double scale) {
     const double K[9] = {f, 0, 640 + 20 * unit(rng), 0, f * (1 + 0.01 * unit(rng)), 360 + 20 * unit(rng), 0, 0, 1};
     std::copy(K, K + 9, c.K);
     // Every coefficient non-zero, k3 included.
-    c.dist = {-0.2 + 0.05 * unit(rng), 0.08 + 0.02 * unit(rng), 0.002 * unit(rng), 0.002 * unit(rng), 0.01 + 0.005 * unit(rng)};
+    c.dist = {-0.2 + 0.05 * unit(rng), 0.08 + 0.02 * unit(rng), 0.002 * unit(rng), 0.002 * unit(rng),
+              0.01 + 0.005 * unit(rng)};
     for (int a = 0; a < 3; ++a) {
       c.rvec[a] = 1.5 * unit(rng);
       c.tvec[a] = scale * (a == 2 ? 4 + unit(rng) : unit(rng));
@@ -189,7 +190,8 @@ TEST(TomlCameras, MillimetresAndAYUpWorldMapToMetresAndZUp) {
 TEST(TomlCameras, TheRealFootageCalibrationProjectsAsOpenCv) {
   const std::string path = "data/real-footage/Calib_scene.toml";
   CameraFileOptions options;
-  options.camera_map = parse_camera_map("int_cam01_img=cam01,int_cam02_img=cam02,int_cam03_img=cam03,int_cam04_img=cam04");
+  options.camera_map =
+      parse_camera_map("int_cam01_img=cam01,int_cam02_img=cam02,int_cam03_img=cam03,int_cam04_img=cam04");
   const std::vector<Camera> cameras = read_camera_files(path, options);
   ASSERT_EQ(cameras.size(), 4u);
   const toml::table file = toml::parse_file(path);
@@ -248,7 +250,8 @@ void write_easymocap(const fs::path& dir, const std::vector<Raw>& cameras, bool 
   extri << "names" << (extri_names.empty() ? names : extri_names);
   for (const Raw& c : cameras) {
     intri << "K_" + c.name << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.K));
-    intri << "dist_" + c.name << cv::Mat(1, static_cast<int>(c.dist.size()), CV_64F, const_cast<double*>(c.dist.data()));
+    intri << "dist_" + c.name
+          << cv::Mat(1, static_cast<int>(c.dist.size()), CV_64F, const_cast<double*>(c.dist.data()));
     if (size) {
       intri << "H_" + c.name << c.height;
       intri << "W_" + c.name << c.width;
@@ -313,7 +316,8 @@ TEST(TomlCameras, BadInputNamesTheFileTheCameraAndTheKey) {
   expect_error([&] { read_toml_cameras(no_matrix); }, no_matrix, {"camera \"cam_2\"", "missing key \"matrix\""});
   const std::string rotation = edited("rotation = [", "rotation = [0.5, ");
   expect_error([&] { read_toml_cameras(rotation); }, rotation, {"camera \"cam_2\"", "Rodrigues", "4 values"});
-  const std::string matrix_rotation = edited("rotation = [", "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nold_rotation = [");
+  const std::string matrix_rotation =
+      edited("rotation = [", "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nold_rotation = [");
   expect_error([&] { read_toml_cameras(matrix_rotation); }, matrix_rotation, {"camera \"cam_2\"", "3x3", "Rodrigues"});
   const std::string fisheye = edited("fisheye = false", "fisheye = true");
   expect_error([&] { read_toml_cameras(fisheye); }, fisheye, {"camera \"cam_2\"", "fisheye"});
@@ -361,8 +365,8 @@ TEST(EasyMocapCameras, BadInputNamesTheFileAndTheCamera) {
     cv::FileStorage extri((dir.path / "extri.yml").string(), cv::FileStorage::WRITE);
     extri << "names" << std::vector<std::string>{"cam_1", "cam_2", "cam_3"};
     for (const Raw& c : raw) {
-      const std::vector<double> rvec = c.name == "cam_2" ? std::vector<double>{1, 2, 3, 4}
-                                                         : std::vector<double>{c.rvec[0], c.rvec[1], c.rvec[2]};
+      const std::vector<double> rvec =
+          c.name == "cam_2" ? std::vector<double>{1, 2, 3, 4} : std::vector<double>{c.rvec[0], c.rvec[1], c.rvec[2]};
       extri << "R_" + c.name << cv::Mat(rvec, true);
       extri << "T_" + c.name << (cv::Mat_<double>(3, 1) << c.tvec[0], c.tvec[1], c.tvec[2]);
     }
@@ -391,8 +395,9 @@ TEST(EasyMocapCameras, BadInputNamesTheFileAndTheCamera) {
 // Files fuzz_easymocap found (fuzz/regressions/easymocap holds them all): OpenCV
 // threw its own exceptions, allocated what a matrix declared, or looped forever.
 TEST(EasyMocapCameras, HostileFilesAreInputErrorsNamingTheFile) {
-  const std::string extri_text = "%YAML:1.0\nnames: [a]\nR_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n"
-                                 "  data: [0, 0, 0]\nT_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [0, 0, 2]\n";
+  const std::string extri_text =
+      "%YAML:1.0\nnames: [a]\nR_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n"
+      "  data: [0, 0, 0]\nT_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: d\n  data: [0, 0, 2]\n";
   const std::string head = "%YAML:1.0\nnames: [a]\nH_a: 480\nW_a: 640\n";
   const std::string dist = "dist_a: !!opencv-matrix\n  rows: 1\n  cols: 5\n  dt: d\n  data: [0, 0, 0, 0, 0]\n";
   TempDir dir;
@@ -402,7 +407,8 @@ TEST(EasyMocapCameras, HostileFilesAreInputErrorsNamingTheFile) {
     expect_error([&] { read_easymocap_cameras(intri, extri); }, intri, parts);
   };
   // The good file first, so each case below fails for its own reason only.
-  const std::string good_k = "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
+  const std::string good_k =
+      "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
   EXPECT_EQ(read_easymocap_cameras(dir.write("intri.yml", head + good_k + dist), extri).size(), 1u);
   // A matrix declaring 100000 x 100000 doubles (80 GB).
   intri_error(head + "K_a: !!opencv-matrix\n  rows: 100000\n  cols: 100000\n  dt: d\n  data: [1]\n" + dist,
@@ -423,8 +429,9 @@ TEST(EasyMocapCameras, HostileFilesAreInputErrorsNamingTheFile) {
   intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 1\n  dt: 3d\n  data: [1, 2, 3]\n" + dist,
               {"\"K_a\" must have one channel"});
   // A data entry that is not a number.
-  intri_error(head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, x, 240, 0, 0, 1]\n" + dist,
-              {"\"K_a\"", "data entry 4 is not a number"});
+  intri_error(
+      head + "K_a: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [500, 0, 320, 0, x, 240, 0, 0, 1]\n" + dist,
+      {"\"K_a\"", "data entry 4 is not a number"});
   // The two files on which OpenCV's FileStorage parser looped for ever
   // (fuzz/regressions/easymocap/timeout-*): read in milliseconds now, and refused.
   for (const auto& entry : fs::directory_iterator(KCGMM_SOURCE_DIR "/fuzz/regressions/easymocap")) {

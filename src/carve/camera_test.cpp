@@ -6,13 +6,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
-#include <unistd.h>
 
 #include "carve/calib3d_testing.hpp"
 
@@ -54,7 +54,8 @@ TEST(Camera, ProjectionMatchesOpenCvProjectPointsWithDistortion) {
     cv::Mat K(3, 3, CV_64F);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
-    cv::Mat dist = (cv::Mat_<double>(1, 5) << camera.dist[0], camera.dist[1], camera.dist[2], camera.dist[3], camera.dist[4]);
+    cv::Mat dist =
+        (cv::Mat_<double>(1, 5) << camera.dist[0], camera.dist[1], camera.dist[2], camera.dist[3], camera.dist[4]);
     std::vector<cv::Point2d> pixels;
     cv::projectPoints(world, rvec, tvec, K, dist, pixels);
     ASSERT_EQ(pixels.size(), ours.size());
@@ -98,9 +99,9 @@ TEST(Camera, PixelOfAPointFollowsOpenCvCentreConventionAndImageBorder) {
   EXPECT_EQ(col, 4);
   EXPECT_EQ(row, 6);
   EXPECT_FALSE(c.sees(world(-0.51, 2), 0.01));
-  EXPECT_FALSE(c.sees(world(9.5, 2), 0.01));   // u = w − ½ belongs to the next (missing) pixel
+  EXPECT_FALSE(c.sees(world(9.5, 2), 0.01));  // u = w − ½ belongs to the next (missing) pixel
   EXPECT_TRUE(c.sees(world(9.49, 7.49), 0.01));
-  EXPECT_FALSE(c.sees(Vec3(0, 0, -1), 0.01));  // behind
+  EXPECT_FALSE(c.sees(Vec3(0, 0, -1), 0.01));     // behind
   EXPECT_FALSE(c.sees(Vec3(0, 0, 0.005), 0.01));  // nearer than `near`
   EXPECT_TRUE((c.center() - Vec3::Zero()).norm() < 1e-15);
 }
@@ -125,7 +126,8 @@ TEST(Camera, StrongBarrelDistortionLimitsTheSeenRadius) {
 }
 
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("kcgmm_camera_test_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() / ("kcgmm_camera_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 TEST(CamerasJson, RoundTripIsExact) {
@@ -201,8 +203,16 @@ TEST(CamerasJson, RejectsMalformedCamerasWithAClearReason) {
   expect_rejected([](J& j) { j["cameras"][0]["K"][1] = {0, 500}; }, "row 1 must be an array of 3 numbers");
   expect_rejected([](J& j) { j["cameras"][0]["K"][1][2] = "245"; }, "\"K\"[1][2] must be a number");
   expect_rejected([](J& j) { j["cameras"][0]["R"][0][0] = 2; }, "R is not a rotation");
-  expect_rejected([](J& j) { j["cameras"][0]["R"] = {{-1, 0, 0}, {0, 1, 0}, {0, 0, 1}}; }, "R is not a rotation");  // det −1
-  expect_rejected([](J& j) { j["cameras"][0]["dist"] = {0, 0, 0, 0}; }, "\"dist\" [k1, k2, p1, p2, k3] must be an array of 5");
+  expect_rejected(
+      [](J& j) {
+        j["cameras"][0]["R"] = {{-1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+      },
+      "R is not a rotation");  // det −1
+  expect_rejected(
+      [](J& j) {
+        j["cameras"][0]["dist"] = {0, 0, 0, 0};
+      },
+      "\"dist\" [k1, k2, p1, p2, k3] must be an array of 5");
   expect_rejected([](J& j) { j["cameras"][0]["t"] = {0, 0}; }, "\"t\" must be an array of 3");
   expect_rejected([](J& j) { j["cameras"][0]["name"] = ""; }, "empty name");
   expect_rejected([](J& j) { j["cameras"][0]["name"] = "a/b"; }, "must not contain '/'");

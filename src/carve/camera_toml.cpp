@@ -85,9 +85,10 @@ Camera camera_from_table(const std::string& source, const std::string& key, cons
   if (const toml::node* fisheye = table.get("fisheye")) {
     if (!fisheye->is_boolean()) read.fail("\"fisheye\" must be true or false", fisheye);
     if (fisheye->as_boolean()->get())
-      read.fail("fisheye = true: fisheye (Kannala-Brandt) cameras are not supported; kcgmm models the pinhole "
-                "camera with OpenCV's radial-tangential distortion (recalibrate without the fisheye model)",
-                fisheye);
+      read.fail(
+          "fisheye = true: fisheye (Kannala-Brandt) cameras are not supported; kcgmm models the pinhole "
+          "camera with OpenCV's radial-tangential distortion (recalibrate without the fisheye model)",
+          fisheye);
   }
   const toml::node& size_node = read.key("size");
   const toml::array* size = size_node.as_array();
@@ -134,9 +135,8 @@ std::vector<Camera> parse_toml_cameras(const std::string& text, const std::strin
   // toml++ iterates keys in sorted order; the cameras keep the file's order.
   std::vector<std::pair<std::string, const toml::node*>> entries;
   for (const auto& [key, node] : document) entries.emplace_back(std::string(key.str()), &node);
-  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
-    return a.second->source().begin < b.second->source().begin;
-  });
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.second->source().begin < b.second->source().begin; });
   std::vector<Camera> cameras;
   std::set<std::string> names;
   for (const auto& [name, node_pointer] : entries) {

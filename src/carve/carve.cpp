@@ -4,13 +4,13 @@
 
 #include "carve/projection.hpp"
 
-#include <Eigen/LU>
 #include <omp.h>
+#include <Eigen/LU>
 
 #include <algorithm>
-#include <climits>
 #include <bit>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -66,8 +66,8 @@ VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options) {
                       std::to_string(grid.dims[2]) + " voxels: a hull of a few voxels (finer voxels or larger bounds)");
   if (total > static_cast<double>(options.max_voxels))
     throw OptionError("grid of " + std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
-                      std::to_string(grid.dims[2]) + " voxels exceeds max_voxels = " + std::to_string(options.max_voxels) +
-                      " (coarser voxels or smaller bounds)");
+                      std::to_string(grid.dims[2]) + " voxels exceeds max_voxels = " +
+                      std::to_string(options.max_voxels) + " (coarser voxels or smaller bounds)");
   grid.origin = bounds.min;
   grid.voxel_size = options.voxel_size;
   return grid;
@@ -96,13 +96,18 @@ Bounds common_view_bounds(const std::vector<Camera>& cameras, double near, const
       for (int s = 0; s <= 200; ++s) {
         const double f = s / 200.0;
         for (const Vec2& d : {Vec2(x0 + f * (x1 - x0), y0), Vec2(x0 + f * (x1 - x0), y1), Vec2(x0, y0 + f * (y1 - y0)),
-                             Vec2(x1, y0 + f * (y1 - y0))}) {
+                              Vec2(x1, y0 + f * (y1 - y0))}) {
           const Vec2 p = camera.undistort(d);
-          bx0 = std::min(bx0, p.x()); bx1 = std::max(bx1, p.x());
-          by0 = std::min(by0, p.y()); by1 = std::max(by1, p.y());
+          bx0 = std::min(bx0, p.x());
+          bx1 = std::max(bx1, p.x());
+          by0 = std::min(by0, p.y());
+          by1 = std::max(by1, p.y());
         }
       }
-      x0 = bx0; x1 = bx1; y0 = by0; y1 = by1;
+      x0 = bx0;
+      x1 = bx1;
+      y0 = by0;
+      y1 = by1;
     }
     const Vec3 in_camera[5] = {{0, 0, 1}, {1, 0, -x0}, {-1, 0, x1}, {0, 1, -y0}, {0, -1, y1}};
     const double offset[5] = {-near, 0, 0, 0, 0};
@@ -166,11 +171,16 @@ struct Carver::CameraData {
 
   // Subject pixels in the inclusive rectangle [c0, c1] × [r0, r1].
   std::uint32_t count(int c0, int c1, int r0, int r1) const {
-    c0 = std::max(c0, x0); c1 = std::min(c1, x1);
-    r0 = std::max(r0, y0); r1 = std::min(r1, y1);
+    c0 = std::max(c0, x0);
+    c1 = std::min(c1, x1);
+    r0 = std::max(r0, y0);
+    r1 = std::min(r1, y1);
     if (c0 > c1 || r0 > r1) return 0;
     const std::size_t stride = static_cast<std::size_t>(x1 - x0) + 2;
-    c0 -= x0; c1 -= x0; r0 -= y0; r1 -= y0;
+    c0 -= x0;
+    c1 -= x0;
+    r0 -= y0;
+    r1 -= y0;
     return sat[(r1 + 1) * stride + (c1 + 1)] - sat[r0 * stride + (c1 + 1)] - sat[(r1 + 1) * stride + c0] +
            sat[r0 * stride + c0];
   }
@@ -244,8 +254,11 @@ void Carver::load(const std::vector<Image>& silhouettes) {
     d.x0 = 0;
     d.x1 = -1;
     if (d.y1 >= 0) {
-      d.x0 = static_cast<int>(std::find(d.column_has_subject.begin(), d.column_has_subject.end(), 1) - d.column_has_subject.begin());
-      d.x1 = static_cast<int>(d.column_has_subject.rend() - std::find(d.column_has_subject.rbegin(), d.column_has_subject.rend(), 1)) - 1;
+      d.x0 = static_cast<int>(std::find(d.column_has_subject.begin(), d.column_has_subject.end(), 1) -
+                              d.column_has_subject.begin());
+      d.x1 = static_cast<int>(d.column_has_subject.rend() -
+                              std::find(d.column_has_subject.rbegin(), d.column_has_subject.rend(), 1)) -
+             1;
     }
     if (d.x1 < d.x0) {
       d.sat.clear();
@@ -290,8 +303,10 @@ View classify_cell(const CameraData& c, const double lo[3], const double hi[3], 
     double xc, yc, zc;
     carve_detail::to_camera(k, Xc, Yc, Zc, xc, yc, zc);
     const double x = xc / zc, y = yc / zc;
-    xmin = std::min(xmin, x); xmax = std::max(xmax, x);
-    ymin = std::min(ymin, y); ymax = std::max(ymax, y);
+    xmin = std::min(xmin, x);
+    xmax = std::max(xmax, x);
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
   }
   const double mx = 1e-9 * (1 + std::max(std::abs(xmin), std::abs(xmax)));
   const double my = 1e-9 * (1 + std::max(std::abs(ymin), std::abs(ymax)));
@@ -308,17 +323,19 @@ View classify_cell(const CameraData& c, const double lo[3], const double hi[3], 
   const double c0 = std::floor(u.lo), c1 = std::floor(u.hi), r0 = std::floor(v.lo), r1 = std::floor(v.hi);
   if (c1 < 0 || c0 >= k.width || r1 < 0 || r0 >= k.height) return kNone;
   if (partial || !(c0 >= 0 && c1 < k.width && r0 >= 0 && r1 < k.height)) return kMixed;
-  const int ic0 = static_cast<int>(c0), ic1 = static_cast<int>(c1), ir0 = static_cast<int>(r0), ir1 = static_cast<int>(r1);
+  const int ic0 = static_cast<int>(c0), ic1 = static_cast<int>(c1), ir0 = static_cast<int>(r0),
+            ir1 = static_cast<int>(r1);
   const std::uint32_t inside = c.count(ic0, ic1, ir0, ir1);
   if (inside == 0) return kBackground;
-  if (inside == static_cast<std::uint64_t>(ic1 - ic0 + 1) * static_cast<std::uint64_t>(ir1 - ir0 + 1)) return kForeground;
+  if (inside == static_cast<std::uint64_t>(ic1 - ic0 + 1) * static_cast<std::uint64_t>(ir1 - ir0 + 1))
+    return kForeground;
   return kMixed;
 }
 
 struct Counters {
   std::size_t cells = 0, tests = 0, occupied = 0;
   std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{-1, -1, -1};  // occupied voxels' index box, inclusive
-  void grow(int i0, int i1, int j0, int j1, int k0, int k1) {  // half-open ranges
+  void grow(int i0, int i1, int j0, int j1, int k0, int k1) {        // half-open ranges
     lo = {std::min(lo[0], i0), std::min(lo[1], j0), std::min(lo[2], k0)};
     hi = {std::max(hi[0], i1 - 1), std::max(hi[1], j1 - 1), std::max(hi[2], k1 - 1)};
   }
@@ -386,10 +403,17 @@ struct Octree {
     for (std::uint64_t bits = undecided; bits; bits &= bits - 1) {
       const int c = std::countr_zero(bits);
       switch (classify_cell(cameras[c], lo, hi, near)) {
-        case kBackground: return;
-        case kNone: undecided &= ~(std::uint64_t(1) << c); break;
-        case kForeground: undecided &= ~(std::uint64_t(1) << c); ++seen; break;
-        case kMixed: break;
+        case kBackground:
+          return;
+        case kNone:
+          undecided &= ~(std::uint64_t(1) << c);
+          break;
+        case kForeground:
+          undecided &= ~(std::uint64_t(1) << c);
+          ++seen;
+          break;
+        case kMixed:
+          break;
       }
     }
     if (seen + std::popcount(undecided) < min_views) return;
@@ -431,16 +455,14 @@ CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out)
   out.origin = layout_.origin;
   out.voxel_size = layout_.voxel_size;
   const std::size_t total = static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2];
-  if (out.occupied.size() == total)
-    std::fill(out.occupied.begin(), out.occupied.end(), std::uint8_t(0));
-  else
-    out.occupied.assign(total, 0);
+  if (out.occupied.size() == total) std::fill(out.occupied.begin(), out.occupied.end(), std::uint8_t(0));
+  else out.occupied.assign(total, 0);
 
   const auto X = centres(out.origin.x(), out.voxel_size, out.dims[0]);
   const auto Y = centres(out.origin.y(), out.voxel_size, out.dims[1]);
   const auto Z = centres(out.origin.z(), out.voxel_size, out.dims[2]);
-  const Octree<CameraData> octree{data_, X, Y, Z, out.dims[0], out.dims[1], out.dims[2],
-                                  options_.near, options_.min_views, out.occupied.data()};
+  const Octree<CameraData> octree{
+      data_, X, Y, Z, out.dims[0], out.dims[1], out.dims[2], options_.near, options_.min_views, out.occupied.data()};
   int root = 0;
   while ((1 << root) < std::max({out.dims[0], out.dims[1], out.dims[2]})) ++root;
   const std::uint64_t all = cameras_.size() == 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << cameras_.size()) - 1;
@@ -452,7 +474,8 @@ CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out)
   std::vector<Counters> per_task(tasks.size());
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (std::size_t t = 0; t < tasks.size(); ++t)
-    octree.visit(tasks[t].i, tasks[t].j, tasks[t].k, kTaskLevel, tasks[t].undecided, tasks[t].seen, per_task[t], nullptr);
+    octree.visit(tasks[t].i, tasks[t].j, tasks[t].k, kTaskLevel, tasks[t].undecided, tasks[t].seen, per_task[t],
+                 nullptr);
   for (const Counters& n : per_task) counters.merge(n);
   CarveReport report;
   report.cells_visited = counters.cells;

@@ -58,7 +58,8 @@ std::vector<std::string> list_silhouette_frames(const std::string& dir, const st
   return names;
 }
 
-std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras, const std::string& frame) {
+std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras,
+                                    const std::string& frame) {
   std::vector<Image> images;
   images.reserve(cameras.size());
   for (const Camera& camera : cameras) {
@@ -77,10 +78,10 @@ std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Ca
   return images;
 }
 
-CarveSequenceReport carve_sequence(const std::vector<Camera>& input_cameras, const std::string& silhouettes_dir,
-                                   const std::string& out_dir, const std::optional<Bounds>& bounds,
-                                   const CarveOptions& options,
-                                   const std::function<void(const CarveFrameReport&, std::size_t, std::size_t)>& on_frame) {
+CarveSequenceReport carve_sequence(
+    const std::vector<Camera>& input_cameras, const std::string& silhouettes_dir, const std::string& out_dir,
+    const std::optional<Bounds>& bounds, const CarveOptions& options,
+    const std::function<void(const CarveFrameReport&, std::size_t, std::size_t)>& on_frame) {
   const auto start = std::chrono::steady_clock::now();
   throw_if_invalid(options.validate());
   CarveSequenceReport report;

@@ -6,13 +6,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <numbers>
 #include <random>
-#include <unistd.h>
 
 namespace kcgmm {
 namespace {
@@ -209,7 +209,8 @@ TEST(Carve, OctreeEqualsPerVoxelRuleExactly) {
   for (int i = 0; i < 5; ++i) {
     const double azimuth = 2 * std::numbers::pi * i / 5 + 0.3 * unit(rng);
     const Vec3 p(2.5 * std::cos(azimuth), 2.5 * std::sin(azimuth), 0.8 * unit(rng));
-    Camera c = look_at("D" + std::to_string(i), p, Vec3(0.3 * unit(rng), 0.3 * unit(rng), 0.2 * unit(rng)), 800 + 150 * unit(rng));
+    Camera c = look_at("D" + std::to_string(i), p, Vec3(0.3 * unit(rng), 0.3 * unit(rng), 0.2 * unit(rng)),
+                       800 + 150 * unit(rng));
     c.dist = {0.15 * unit(rng), 0.05 * unit(rng), 0.003 * unit(rng), 0.003 * unit(rng), 0.01 * unit(rng)};
     cameras.push_back(c);
   }
@@ -239,7 +240,8 @@ TEST(Carve, OctreeEqualsPerVoxelRuleExactly) {
     EXPECT_EQ(differ, 0u) << "min_views " << min_views;
     EXPECT_EQ(report.occupied_voxels, count(slow));
     // The reported occupied box is the tight one.
-    const VoxelGrid tight = cropped_to_occupied(slow), boxed = cropped_to_box(fast, report.occupied_min, report.occupied_max);
+    const VoxelGrid tight = cropped_to_occupied(slow),
+                    boxed = cropped_to_box(fast, report.occupied_min, report.occupied_max);
     EXPECT_EQ(boxed.dims, tight.dims);
     EXPECT_EQ(boxed.origin, tight.origin);
     EXPECT_EQ(boxed.occupied, tight.occupied);
@@ -365,7 +367,8 @@ TEST(Carve, CommonViewBoundsEncloseTheRegionEveryCameraSees) {
   EXPECT_TRUE((lo.array() >= b.min.array()).all() && (hi.array() <= b.max.array()).all());
   EXPECT_GT((hi - lo).cwiseQuotient(b.max - b.min).minCoeff(), 0.85);
   // Two cameras back to back see nothing in common.
-  const std::vector<Camera> apart{look_at("A", Vec3(0, 0, 0), Vec3(1, 0, 0)), look_at("B", Vec3(0, 0, 0), Vec3(-1, 0, 0))};
+  const std::vector<Camera> apart{look_at("A", Vec3(0, 0, 0), Vec3(1, 0, 0)),
+                                  look_at("B", Vec3(0, 0, 0), Vec3(-1, 0, 0))};
   EXPECT_THROW(common_view_bounds(apart), InputError);
 }
 
@@ -380,7 +383,8 @@ TEST(Carve, SilhouetteOfTheWrongSizeIsRejected) {
     FAIL() << "accepted a 640x480 silhouette for a 656x490 camera";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "sil/C2/000000.png");
-    EXPECT_NE(std::string(e.what()).find("silhouette is 640x480 but camera C2 is 656x490"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("silhouette is 640x480 but camera C2 is 656x490"), std::string::npos)
+        << e.what();
   }
   masks.pop_back();
   EXPECT_THROW(carver.carve(masks), InputError);  // 2 silhouettes for 3 cameras
@@ -415,7 +419,8 @@ TEST(CarveSequence, MissingOrMismatchedSilhouetteFilesAreNamed) {
     FAIL() << "accepted a 320x240 silhouette";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), (dir.path / "C2" / "000001.png").string());
-    EXPECT_NE(std::string(e.what()).find("320x240 but camera C2 (in the cameras file) is 656x490"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("320x240 but camera C2 (in the cameras file) is 656x490"), std::string::npos)
+        << e.what();
   }
   auto three = cameras;
   three.push_back(look_at("C9", Vec3(0, 3, 0), Vec3::Zero()));
@@ -437,7 +442,8 @@ TEST(CarveSequence, WritesBinvoxFramesWhoseVoxelCentresAreTheCarvedOnes) {
   }
   const Bounds bounds{Vec3(-0.33, -0.3, -0.31), Vec3(0.37, 0.3, 0.3)};
   CarveOptions options;
-  const auto report = carve_sequence(cameras, (dir.path / "sil").string(), (dir.path / "out").string(), bounds, options);
+  const auto report =
+      carve_sequence(cameras, (dir.path / "sil").string(), (dir.path / "out").string(), bounds, options);
   ASSERT_EQ(report.frames.size(), 1u);
   EXPECT_EQ(report.frames[0].output, (dir.path / "out" / "000007.binvox").string());
   const PointSet written = read_binvox_points(report.frames[0].output);

@@ -1,9 +1,9 @@
 // Per-camera footage from PNG folders or video files (footage.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/footage.hpp>
 #include <kcgmm/carve/video.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -124,8 +124,8 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
     if (wanted.empty()) throw InputError(dir, "no camera footage (expected <camera>/<frame>.png or <camera>.mp4/.avi)");
   }
   for (const auto& [key, offset] : options.frame_offsets) {
-    const bool known = std::any_of(wanted.begin(), wanted.end(),
-                                   [&](const auto& w) { return w.first == key || w.second == key; });
+    const bool known =
+        std::any_of(wanted.begin(), wanted.end(), [&](const auto& w) { return w.first == key || w.second == key; });
     if (!known) throw OptionError("--frame-offset: \"" + key + "\" is not a camera of " + dir);
   }
 
@@ -137,7 +137,8 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
     const std::optional<fs::path> video = video_of(root, file, camera);
     const bool has_folder = fs::is_directory(folder, error);
     if (video && has_folder)
-      throw InputError(video->string(), "camera " + camera + " has both a video and a frame folder (" + folder.string() + ")");
+      throw InputError(video->string(),
+                       "camera " + camera + " has both a video and a frame folder (" + folder.string() + ")");
     if (video) {
       f.video = true;
       f.path = video->string();
@@ -155,8 +156,8 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
       f.width = first.width;
       f.height = first.height;
     } else {
-      throw InputError((root / file).string(),
-                       "no footage for camera " + camera + " (expected the folder " + file + "/ or " + file + ".mp4/.avi)");
+      throw InputError((root / file).string(), "no footage for camera " + camera + " (expected the folder " + file +
+                                                   "/ or " + file + ".mp4/.avi)");
     }
     if (auto it = options.frame_offsets.find(camera); it != options.frame_offsets.end()) f.offset = it->second;
     else if (auto it2 = options.frame_offsets.find(file); it2 != options.frame_offsets.end()) f.offset = it2->second;
@@ -167,7 +168,8 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
     out.push_back(std::move(f));
   }
 
-  const bool numbered = std::any_of(out.begin(), out.end(), [](const CameraFootage& f) { return f.video || f.offset > 0; });
+  const bool numbered =
+      std::any_of(out.begin(), out.end(), [](const CameraFootage& f) { return f.video || f.offset > 0; });
   for (CameraFootage& f : out) f.numbered = numbered;
   auto described = [](const CameraFootage& f) {
     std::string s = std::to_string(f.frames) + " frames";
@@ -218,19 +220,21 @@ Image FootageReader::read(long k) {
   if (k < 0 || k >= f.frames)
     throw InputError(f.path, "camera " + f.camera + ": no frame " + std::to_string(k) + " (it has " +
                                  std::to_string(f.frames) + ")");
-  if (!f.video) return read_png((fs::path(f.path) / f.png_files[static_cast<std::size_t>(k + f.offset)]).string(), s.channels);
+  if (!f.video)
+    return read_png((fs::path(f.path) / f.png_files[static_cast<std::size_t>(k + f.offset)]).string(), s.channels);
   if (k < s.next)
     throw InputError(f.path, "camera " + f.camera + ": frame " + std::to_string(k) + " read after frame " +
                                  std::to_string(s.next - 1) + " (video frames are read in order)");
   Image rgb;
   if (!s.video->skip(k - s.next) || !s.video->read(rgb))
     throw InputError(f.path, "camera " + f.camera + ": the video ends at frame " +
-                                 std::to_string(s.video->position() - f.offset) + ", before frame " + std::to_string(k));
+                                 std::to_string(s.video->position() - f.offset) + ", before frame " +
+                                 std::to_string(k));
   s.next = k + 1;
   if (rgb.width != f.width || rgb.height != f.height)
-    throw InputError(f.path, "camera " + f.camera + ": frame " + std::to_string(k) + " is " + std::to_string(rgb.width) +
-                                 "x" + std::to_string(rgb.height) + ", the first frame " + std::to_string(f.width) + "x" +
-                                 std::to_string(f.height));
+    throw InputError(f.path, "camera " + f.camera + ": frame " + std::to_string(k) + " is " +
+                                 std::to_string(rgb.width) + "x" + std::to_string(rgb.height) + ", the first frame " +
+                                 std::to_string(f.width) + "x" + std::to_string(f.height));
   if (s.channels == 3) return rgb;
   Image grey(rgb.width, rgb.height, 1);
   grey.source = rgb.source;

@@ -24,7 +24,8 @@ cv::Mat as_mat(Image& image) { return cv::Mat(image.height, image.width, CV_8UC1
 bool fixed_pixel(const Camera& camera, double max_r2, const Vec3& world, cv::Point& out) {
   const std::optional<Vec2> p = visible_pixel(camera, max_r2, world);
   if (!p) return false;
-  out = cv::Point(static_cast<int>(std::lround(p->x() * (1 << kShift))), static_cast<int>(std::lround(p->y() * (1 << kShift))));
+  out = cv::Point(static_cast<int>(std::lround(p->x() * (1 << kShift))),
+                  static_cast<int>(std::lround(p->y() * (1 << kShift))));
   return true;
 }
 

@@ -4,8 +4,8 @@
 // here, while libopencv-imgcodecs-dev pulls in ~140 MB (GDAL, codecs).
 #include "io/file_util.hpp"
 
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <png.h>
 
@@ -23,7 +23,8 @@ Image read_png(const std::string& path, int channels, const ImageLimits& limits)
     std::FILE* probe = std::fopen(path.c_str(), "rb");
     const bool exists = probe != nullptr;
     if (probe) std::fclose(probe);
-    const std::string why = exists ? std::string("not a readable PNG: ") + png.message : "no such file (or cannot open it)";
+    const std::string why =
+        exists ? std::string("not a readable PNG: ") + png.message : "no such file (or cannot open it)";
     png_image_free(&png);
     throw InputError(path, why);
   }
@@ -40,8 +41,8 @@ Image read_png(const std::string& path, int channels, const ImageLimits& limits)
     refuse("silhouette is " + size + " but " + limits.size_from + " is " + std::to_string(limits.width) + "x" +
            std::to_string(limits.height));
   if (pixels * std::size_t(channels) > limits.max_bytes)
-    refuse("image " + size + " needs " + std::to_string((pixels * channels) >> 20) + " MiB decoded, over the limit of " +
-           std::to_string(limits.max_bytes >> 20) + " MiB");
+    refuse("image " + size + " needs " + std::to_string((pixels * channels) >> 20) +
+           " MiB decoded, over the limit of " + std::to_string(limits.max_bytes >> 20) + " MiB");
   // A grey image with alpha: decoded as grey+alpha and composited here, so that
   // an image transparent everywhere is named rather than read as empty.
   const bool grey_alpha = channels == 1 && (png.format & PNG_FORMAT_FLAG_ALPHA) != 0;
@@ -62,8 +63,9 @@ Image read_png(const std::string& path, int channels, const ImageLimits& limits)
     grey.pixels[n] = std::uint8_t((g * a + 127) / 255);
   }
   if (!any_opaque)
-    throw InputError(path, "every pixel is fully transparent (alpha 0): the image would be an empty mask; "
-                           "write the silhouette in the grey value (non-zero = subject), opaque");
+    throw InputError(path,
+                     "every pixel is fully transparent (alpha 0): the image would be an empty mask; "
+                     "write the silhouette in the grey value (non-zero = subject), opaque");
   return grey;
 }
 

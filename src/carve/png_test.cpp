@@ -3,17 +3,17 @@
 // .PNG silhouettes found.
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/carve.hpp>
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 #include <png.h>
 #include <zlib.h>
 
+#include <unistd.h>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace kcgmm {
 namespace {

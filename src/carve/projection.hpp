@@ -56,8 +56,15 @@ struct CameraConstants {
       for (int j = 0; j < 3; ++j) r[3 * i + j] = camera.R(i, j);
       t[i] = camera.t[i];
     }
-    fx = camera.fx(); fy = camera.fy(); cx = camera.cx(); cy = camera.cy();
-    k1 = camera.dist[0]; k2 = camera.dist[1]; p1 = camera.dist[2]; p2 = camera.dist[3]; k3 = camera.dist[4];
+    fx = camera.fx();
+    fy = camera.fy();
+    cx = camera.cx();
+    cy = camera.cy();
+    k1 = camera.dist[0];
+    k2 = camera.dist[1];
+    p1 = camera.dist[2];
+    p2 = camera.dist[3];
+    k3 = camera.dist[4];
     distorted = camera.distorted();
     max_radius2 = with_radius ? camera.max_radius2() : 0.0;
     width = camera.width;

@@ -1,7 +1,7 @@
 // Model-seeded GrabCut silhouettes (seeded_segmentation.hpp).
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/model_mask.hpp>
 #include <kcgmm/carve/seeded_segmentation.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -146,7 +146,8 @@ std::vector<double> refine_silhouettes(const Model& model, const std::vector<Pos
         const Image frame = reader.read(k);
         const Image model_mask = project_model_mask(model, pose, cameras[c], options.sigma);
         Image prior;
-        if (!prior_dir.empty()) prior = read_png((fs::path(prior_dir) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
+        if (!prior_dir.empty())
+          prior = read_png((fs::path(prior_dir) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
         const Image mask = seeded_silhouette(frame, model_mask, prior_dir.empty() ? nullptr : &prior, options);
         const double iou = mask_iou(model_mask, mask);
         if (std::isfinite(iou)) iou_sum[c] += iou;

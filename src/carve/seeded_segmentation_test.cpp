@@ -1,8 +1,8 @@
 // Model-seeded GrabCut: from a seed smaller than the subject, the cut finds the
 // subject's outline, and leaves out another figure outside the padded box.
+#include <kcgmm/carve/seeded_segmentation.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/report/overlay.hpp>
-#include <kcgmm/carve/seeded_segmentation.hpp>
 
 #include <gtest/gtest.h>
 
@@ -31,7 +31,8 @@ TEST(SeededSegmentation, GrowsAnUndersizedSeedToTheSubjectAndIgnoresABystander) 
       const bool bystander = in_ellipse(col, row, 215, 160, 15, 80);
       std::uint8_t rgb[3] = {static_cast<std::uint8_t>(70 + 30 * ((col / 12) % 2)), 90, 120};
       if (subject || bystander) rgb[0] = 210, rgb[1] = 160, rgb[2] = 130;
-      for (int k = 0; k < 3; ++k) frame.at(col, row, k) = static_cast<std::uint8_t>(std::clamp(rgb[k] + noise(random), 0, 255));
+      for (int k = 0; k < 3; ++k)
+        frame.at(col, row, k) = static_cast<std::uint8_t>(std::clamp(rgb[k] + noise(random), 0, 255));
       truth.at(col, row) = subject ? 255 : 0;
       seed.at(col, row) = in_ellipse(col, row, 104, 165, 24, 90) ? 255 : 0;  // off-centre, 70 % of the size
     }

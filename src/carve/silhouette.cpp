@@ -1,18 +1,18 @@
 // Background subtraction in HSI with shadow suppression (silhouette.hpp).
 #include "io/file_util.hpp"
 
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/footage.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <numeric>
 
@@ -59,7 +59,9 @@ void check_rgb(const Image& image, const char* what) {
     throw InputError(image.source, std::string(what) + " must be a non-empty RGB image");
 }
 
-cv::Mat disk(int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)); }
+cv::Mat disk(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
 
 }  // namespace
 
@@ -89,7 +91,8 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   const float shadow_chroma2 = static_cast<float>(options.shadow_chroma * options.shadow_chroma);
   const float intensity_threshold = static_cast<float>(options.intensity_threshold);
   const float dark = static_cast<float>(options.dark_intensity);
-  const float min_ratio = static_cast<float>(options.shadow_min_ratio), max_ratio = static_cast<float>(options.shadow_max_ratio);
+  const float min_ratio = static_cast<float>(options.shadow_min_ratio),
+              max_ratio = static_cast<float>(options.shadow_max_ratio);
   for (int row = 0; row < height_; ++row) {
     std::uint8_t* out = mask.ptr<std::uint8_t>(row);
     for (int col = 0; col < width_; ++col) {
@@ -156,7 +159,8 @@ Image extract_silhouette(const Image& image, const Image& background, const Silh
 
 std::vector<Image> read_backgrounds(const std::string& background_dir, const std::vector<CameraFootage>& footage) {
   std::error_code error;
-  if (!fs::is_directory(background_dir, error)) throw InputError(background_dir, "not a directory (expected <camera>.png)");
+  if (!fs::is_directory(background_dir, error))
+    throw InputError(background_dir, "not a directory (expected <camera>.png)");
   std::vector<Image> backgrounds;
   for (const CameraFootage& f : footage) {
     // <camera>.png, or the footage's own file name (<file>.png beside <file>.mp4).
@@ -175,9 +179,9 @@ std::vector<Image> read_backgrounds(const std::string& background_dir, const std
   return backgrounds;
 }
 
-SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
-                                             const std::string& out_dir, const SilhouetteOptions& options,
-                                             const ProgressCallback& progress) {
+SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage,
+                                             const std::vector<Image>& backgrounds, const std::string& out_dir,
+                                             const SilhouetteOptions& options, const ProgressCallback& progress) {
   throw_if_invalid(options.validate());
   const auto start = std::chrono::steady_clock::now();
   if (footage.size() != backgrounds.size()) throw OptionError("extract_silhouettes: one background per camera");
@@ -245,8 +249,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
 
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
                                              const std::string& out_dir, const SilhouetteOptions& options,
-                                             const ProgressCallback& progress,
-                                             const FootageOptions& footage_options,
+                                             const ProgressCallback& progress, const FootageOptions& footage_options,
                                              const std::vector<std::string>& cameras) {
   throw_if_invalid(options.validate());
   const std::vector<CameraFootage> footage = find_footage(images_dir, cameras, footage_options);

@@ -1,16 +1,16 @@
 // Silhouette extraction on a synthetic scene with a cast shadow; PNG files;
 // the directory layout of `kcgmm silhouettes`.
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 namespace kcgmm {
 namespace {
@@ -44,7 +44,8 @@ Scene make_scene(unsigned seed) {
     for (int col = 0; col < w; ++col) {
       const bool head = in_ellipse(col, row, 160, 45, 14, 17);
       const bool torso = in_ellipse(col, row, 160, 105, 30, 45);
-      const bool arm = (col >= 118 && col <= 130 && row >= 75 && row <= 150) || (col >= 190 && col <= 202 && row >= 75 && row <= 150);
+      const bool arm = (col >= 118 && col <= 130 && row >= 75 && row <= 150) ||
+                       (col >= 190 && col <= 202 && row >= 75 && row <= 150);
       const bool legs = ((col >= 138 && col <= 156) || (col >= 164 && col <= 182)) && row >= 140 && row <= 215;
       const bool subject = head || torso || arm || legs;
       const bool shadow = !subject && in_ellipse(col, row, 215, 222, 60, 13);
@@ -88,7 +89,9 @@ std::size_t overlap(const Image& a, const Image& b) {
   return n;
 }
 
-std::size_t area(const Image& a) { return static_cast<std::size_t>(std::count_if(a.pixels.begin(), a.pixels.end(), [](auto v) { return v != 0; })); }
+std::size_t area(const Image& a) {
+  return static_cast<std::size_t>(std::count_if(a.pixels.begin(), a.pixels.end(), [](auto v) { return v != 0; }));
+}
 
 TEST(Silhouette, ShadowIsRejectedAndSubjectKept) {
   for (unsigned seed : {1u, 2u, 3u}) {
@@ -97,8 +100,9 @@ TEST(Silhouette, ShadowIsRejectedAndSubjectKept) {
     const Image mask = extract_silhouette(scene.frame, scene.background, SilhouetteOptions{}, &report);
     const double score = iou(mask, scene.truth);
     const double shadow_kept = static_cast<double>(overlap(mask, scene.shadow)) / area(scene.shadow);
-    std::printf("seed %u: IoU %.4f, shadow pixels kept %.4f, shadow classified %zu of %zu, components %d/%d\n", seed, score,
-                shadow_kept, report.shadow_pixels, area(scene.shadow), report.components_kept, report.components_found);
+    std::printf("seed %u: IoU %.4f, shadow pixels kept %.4f, shadow classified %zu of %zu, components %d/%d\n", seed,
+                score, shadow_kept, report.shadow_pixels, area(scene.shadow), report.components_kept,
+                report.components_found);
     EXPECT_GT(score, 0.95);
     EXPECT_LT(shadow_kept, 0.01);
     EXPECT_EQ(report.subject_pixels, area(mask));
@@ -134,10 +138,11 @@ TEST(Silhouette, NearBlackPixelsGiveNoColourEvidence) {
   Image mask = extract_silhouette(frame, background, options);
   std::size_t outside = 0;
   for (int row = 0; row < 90; ++row)
-    for (int col = 0; col < 120; ++col) outside += mask.at(col, row) && !(col >= 40 && col < 80 && row >= 30 && row < 60);
+    for (int col = 0; col < 120; ++col)
+      outside += mask.at(col, row) && !(col >= 40 && col < 80 && row >= 30 && row < 60);
   EXPECT_EQ(outside, 0u);
   EXPECT_GE(area(mask), 40u * 30u - 4);  // the opening's disk rounds the 4 corners
-  options.dark_intensity = 0;  // chroma of black pixels compared: all subject
+  options.dark_intensity = 0;            // chroma of black pixels compared: all subject
   mask = extract_silhouette(frame, background, options);
   EXPECT_GT(area(mask), 120u * 90u / 2);
 }

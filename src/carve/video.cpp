@@ -1,6 +1,6 @@
 // Video decoding through FFmpeg's libavformat/libavcodec/libswscale (video.hpp).
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/video.hpp>
+#include <kcgmm/core/error.hpp>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -156,7 +156,9 @@ struct VideoReader::State {
     const auto pixel_format = static_cast<AVPixelFormat>(frame->format);
     scale = sws_getCachedContext(scale, w, h, pixel_format, w, h, AV_PIX_FMT_RGB24,
                                  SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr, nullptr);
-    if (!scale) fail(std::string("cannot convert pixel format ") + (av_get_pix_fmt_name(pixel_format) ? av_get_pix_fmt_name(pixel_format) : "?"));
+    if (!scale)
+      fail(std::string("cannot convert pixel format ") +
+           (av_get_pix_fmt_name(pixel_format) ? av_get_pix_fmt_name(pixel_format) : "?"));
     // The stream's colour matrix and range (phones: BT.709, limited range).
     const int matrix = frame->colorspace == AVCOL_SPC_BT709 ? SWS_CS_ITU709 : SWS_CS_DEFAULT;
     const int full_range = frame->color_range == AVCOL_RANGE_JPEG ? 1 : 0;

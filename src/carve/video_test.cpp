@@ -2,10 +2,10 @@
 // footage of several cameras (PNG folders, videos, offsets, camera map, frame
 // counts) with its errors.
 #include <kcgmm/carve/camera_files.hpp>
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/footage.hpp>
 #include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/carve/video.hpp>
+#include <kcgmm/core/error.hpp>
 
 #include "io/test_scratch.hpp"
 
@@ -181,8 +181,9 @@ TEST(Footage, FrameRateIsTheVideosCommonRate) {
   EXPECT_NEAR(footage[0].fps, 25, 1e-9);
   EXPECT_NEAR(footage_frame_rate(footage), 25, 1e-9);
   write_clip(dir.file("cam03.mp4"), 4);  // 30 fps
-  const std::string message =
-      input_error([&] { footage_frame_rate(find_footage(dir.path().string(), {"cam01", "cam03"})); });
+  const std::string message = input_error([&] {
+    footage_frame_rate(find_footage(dir.path().string(), {"cam01", "cam03"}));
+  });
   EXPECT_NE(message.find("cam03.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("cam01.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("--fps"), std::string::npos) << message;
@@ -227,7 +228,8 @@ TEST(Footage, SilhouettesFromAVideoAgainstABackgroundPlate) {
       writer.write(frame);
     }
   }
-  const auto report = extract_silhouettes(dir.file("video"), dir.file("background"), dir.file("sil"), SilhouetteOptions{});
+  const auto report =
+      extract_silhouettes(dir.file("video"), dir.file("background"), dir.file("sil"), SilhouetteOptions{});
   EXPECT_EQ(report.frames, 5u);
   for (int k = 0; k < 5; ++k) {
     char name[32];

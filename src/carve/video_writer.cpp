@@ -1,6 +1,6 @@
 // Encoding RGB frames with libavcodec/libavformat (video.hpp).
-#include <kcgmm/core/error.hpp>
 #include <kcgmm/carve/video.hpp>
+#include <kcgmm/core/error.hpp>
 
 extern "C" {
 #include <libavcodec/avcodec.h>

@@ -46,9 +46,7 @@ TEST(Statistics, percentile_interpolates_linearly_like_numpy_default) {
   EXPECT_DOUBLE_EQ(percentile({7}, 95), 7.0);
 }
 
-TEST(Statistics, median_of_even_count_is_mean_of_middle_pair) {
-  EXPECT_DOUBLE_EQ(summarize({4, 1, 3, 2}).median, 2.5);
-}
+TEST(Statistics, median_of_even_count_is_mean_of_middle_pair) { EXPECT_DOUBLE_EQ(summarize({4, 1, 3, 2}).median, 2.5); }
 
 TEST(Statistics, mean_is_mean_absolute_value) {
   const Statistics s = summarize({-3, 4});

@@ -18,8 +18,8 @@ constexpr double kDegreesPerRadian = 180.0 / M_PI;
 
 using FrameIndex = std::map<long, const PoseRecord*>;
 
-FrameIndex index_frames(const std::vector<PoseRecord>& records, const EvalOptions& options,
-                        const std::string& name, std::size_t& outside_range) {
+FrameIndex index_frames(const std::vector<PoseRecord>& records, const EvalOptions& options, const std::string& name,
+                        std::size_t& outside_range) {
   FrameIndex index;
   for (const PoseRecord& record : records) {
     if ((options.first_frame && record.frame < *options.first_frame) ||
@@ -66,8 +66,8 @@ void require_finite(const Vec3& p, const std::string& side, long frame, const ch
 Mat3 checked_rotation(const Mat3& R, const std::string& side, long frame, const std::string& segment) {
   if (!so3::is_rotation(R, kRotationTolerance))
     throw InputError(side, "frame " + std::to_string(frame) + ": segment \"" + segment +
-                               "\" rotation is not a rotation matrix (tolerance " +
-                               std::to_string(kRotationTolerance) + ")");
+                               "\" rotation is not a rotation matrix (tolerance " + std::to_string(kRotationTolerance) +
+                               ")");
   return so3::project(R);
 }
 
@@ -75,15 +75,15 @@ Mat3 checked_rotation(const Mat3& R, const std::string& side, long frame, const 
 
 std::string auto_reference_joint(const std::vector<PoseRecord>& truth, const std::vector<PoseRecord>& estimate) {
   const auto every_record_has_pelvis = [](const std::vector<PoseRecord>& records) {
-    return std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.joints.count("pelvis") > 0; });
+    return std::all_of(records.begin(), records.end(),
+                       [](const PoseRecord& r) { return r.joints.count("pelvis") > 0; });
   };
   return !truth.empty() && every_record_has_pelvis(truth) && every_record_has_pelvis(estimate) ? "pelvis" : "";
 }
 
 std::string EvalOptions::validate() const {
   if (!(std::isfinite(lost_threshold) && lost_threshold > 0))
-    return "EvalOptions.lost_threshold must be a positive number of metres, got " +
-           std::to_string(lost_threshold);
+    return "EvalOptions.lost_threshold must be a positive number of metres, got " + std::to_string(lost_threshold);
   if (skip < 0) return "EvalOptions.skip must be ≥ 0, got " + std::to_string(skip);
   if (first_frame && last_frame && *first_frame > *last_frame)
     return "EvalOptions.first_frame (" + std::to_string(*first_frame) + ") is after last_frame (" +
@@ -111,10 +111,8 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
 
   std::vector<long> common;
   for (const auto& [frame, record] : truth_frames) {
-    if (estimate_frames.count(frame))
-      common.push_back(frame);
-    else
-      frames.truth_only.push_back(frame);
+    if (estimate_frames.count(frame)) common.push_back(frame);
+    else frames.truth_only.push_back(frame);
   }
   for (const auto& [frame, record] : estimate_frames)
     if (!truth_frames.count(frame)) frames.estimate_only.push_back(frame);
@@ -125,8 +123,8 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
                                         describe_frames(estimate_frames) + ")");
   frames.skipped = std::min(common.size(), static_cast<std::size_t>(options.skip));
   if (frames.skipped == common.size())
-    throw InputError(estimate_name, "every frame in common with " + truth_name + " (" +
-                                        count_frames(common.size()) + ") is skipped (skip = " + std::to_string(options.skip) + ")");
+    throw InputError(estimate_name, "every frame in common with " + truth_name + " (" + count_frames(common.size()) +
+                                        ") is skipped (skip = " + std::to_string(options.skip) + ")");
 
   // Samples, gathered frame by frame in ascending frame order.
   std::vector<double> joint_errors, relative_errors, center_errors, angle_errors;
@@ -177,8 +175,7 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
       require_finite(e_ref->second, estimate_name, frame, "joint", reference);
       for (std::size_t j = 0; j < pairs.size(); ++j) {
         if (*names[j] == reference) continue;
-        relative_errors.push_back(
-            ((*pairs[j].first - t_ref->second) - (*pairs[j].second - e_ref->second)).norm());
+        relative_errors.push_back(((*pairs[j].first - t_ref->second) - (*pairs[j].second - e_ref->second)).norm());
       }
     }
 
@@ -201,9 +198,9 @@ EvalReport evaluate(const std::vector<PoseRecord>& truth, const std::vector<Pose
 
   if (frames.evaluated.empty())
     throw InputError(estimate_name, "no joint in common with " + truth_name + " in the " +
-                                        count_frames(common.size() - frames.skipped) + " in common (" +
-                                        truth_name + " joints: " + list_names(truth_joint_names) + "; " +
-                                        estimate_name + " joints: " + list_names(estimate_joint_names) + ")");
+                                        count_frames(common.size() - frames.skipped) + " in common (" + truth_name +
+                                        " joints: " + list_names(truth_joint_names) + "; " + estimate_name +
+                                        " joints: " + list_names(estimate_joint_names) + ")");
 
   report.joint_error = summarize(std::move(joint_errors));
   for (auto& [name, sample] : per_joint) report.per_joint[name] = summarize(std::move(sample));

@@ -68,8 +68,8 @@ std::string stats_row(const std::string& label, const Statistics& s, double scal
 
 nlohmann::ordered_json stats_json(const Statistics& s) {
   if (s.count == 0) return nullptr;
-  return {{"mean", s.mean}, {"rms", s.rms},   {"median", s.median}, {"mode", s.mode},
-          {"p95", s.p95},   {"max", s.max},   {"count", s.count}};
+  return {{"mean", s.mean}, {"rms", s.rms}, {"median", s.median}, {"mode", s.mode},
+          {"p95", s.p95},   {"max", s.max}, {"count", s.count}};
 }
 
 nlohmann::ordered_json stats_json(const std::optional<Statistics>& s) {
@@ -114,10 +114,11 @@ std::string format_table(const EvalReport& r) {
   if (r.lost_flags) {
     const auto& g = *r.lost_flags;
     const auto share = [](std::optional<double> v) { return v ? printf_string("%.3f", *v) : std::string("n/a"); };
-    out += printf_string("tracker's lost flags: %zu of %zu frames flagged; against truth-lost: %zu true positive, "
-                         "%zu false positive, %zu false negative, %zu true negative; precision %s, recall %s\n",
-                         g.flagged.size(), g.frames, g.true_positive, g.false_positive, g.false_negative,
-                         g.true_negative, share(g.precision()).c_str(), share(g.recall()).c_str());
+    out += printf_string(
+        "tracker's lost flags: %zu of %zu frames flagged; against truth-lost: %zu true positive, "
+        "%zu false positive, %zu false negative, %zu true negative; precision %s, recall %s\n",
+        g.flagged.size(), g.frames, g.true_positive, g.false_positive, g.false_negative, g.true_negative,
+        share(g.precision()).c_str(), share(g.recall()).c_str());
     if (!g.flagged.empty()) out += "flagged frames: " + frame_runs(g.flagged) + "\n";
   }
 
@@ -133,9 +134,9 @@ std::string format_table(const EvalReport& r) {
   if (r.relative_joint_error) {
     const Statistics& rel = *r.relative_joint_error;
     const Statistics& abs = r.joint_error;
-    const std::string frames = f.evaluated.empty() ? std::string("-")
-                                                   : std::to_string(f.evaluated.front()) + "-" +
-                                                         std::to_string(f.evaluated.back());
+    const std::string frames = f.evaluated.empty()
+                                   ? std::string("-")
+                                   : std::to_string(f.evaluated.front()) + "-" + std::to_string(f.evaluated.back());
     out += "\nHumanEva-style joint position error (cm); Rel. is relative to " + r.relative_to + "\n";
     out += printf_string("%-16s %26s   %26s\n", "", "Rel. 3D error", "Abs. 3D error");
     out += printf_string("%-16s %8s %8s %8s   %8s %8s %8s\n", "frames", "mean", "RMS", "95th", "mean", "RMS", "95th");
@@ -171,7 +172,8 @@ std::string to_json(const EvalReport& r) {
   j["per_joint"] = std::move(per_joint);
   ordered_json per_segment = ordered_json::object();
   for (const auto& [name, s] : r.per_segment)
-    per_segment[name] = {{"center_error", stats_json(s.center_error)}, {"angle_error_deg", stats_json(s.angle_error_deg)}};
+    per_segment[name] = {{"center_error", stats_json(s.center_error)},
+                         {"angle_error_deg", stats_json(s.angle_error_deg)}};
   j["per_segment"] = std::move(per_segment);
   j["lost_frames"] = r.lost_frames.size();
   j["lost_frame_list"] = r.lost_frames;

@@ -4,9 +4,9 @@
 #include "io/test_scratch.hpp"
 
 #include <kcgmm/core/error.hpp>
-#include <kcgmm/export/export.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/pose.hpp>
+#include <kcgmm/export/export.hpp>
 #include <kcgmm/synth/hand.hpp>
 
 #include <gmock/gmock.h>
@@ -79,7 +79,7 @@ TEST(ExportTrc, FollowsTheTrcFileAdapterLayoutRuleByRule) {
   ASSERT_EQ(L.size(), 6u + 6u);
   EXPECT_EQ(L[0], "PathFileType\t4\t(X/Y/Z)\twalk.trc");
   EXPECT_EQ(fields(L[1]), (std::vector<std::string>{"DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units",
-                                                     "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"}));
+                                                    "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"}));
   EXPECT_EQ(fields(L[2]), (std::vector<std::string>{"30", "30", "6", std::to_string(M), "mm", "30", "1", "6"}));
   const std::vector<std::string> names = fields(L[3]);
   ASSERT_EQ(names.size(), 2 + 3 * M);

@@ -45,12 +45,9 @@ std::string bvh_text(const PoseSequence& sequence, const ExportOptions& options)
       out << "}\n";
     }
     indent(open.size());
-    if (b.parent < 0)
-      out << "ROOT " << b.name << "\n";
-    else if (b.end_site)
-      out << "End Site\n";
-    else
-      out << "JOINT " << b.name << "\n";
+    if (b.parent < 0) out << "ROOT " << b.name << "\n";
+    else if (b.end_site) out << "End Site\n";
+    else out << "JOINT " << b.name << "\n";
     indent(open.size());
     out << "{\n";
     indent(open.size() + 1);

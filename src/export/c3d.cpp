@@ -2,8 +2,8 @@
 #include "export/export_internal.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/export/c3d.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/export/c3d.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -113,7 +113,8 @@ class ParameterWriter {
 void write_c3d(const std::string& path, const MarkerTrajectories& markers, const ExportOptions& options) {
   throw_if_invalid(options.validate());
   const std::size_t frames = markers.timeline.rows(), points = markers.names.size();
-  if (frames > 65535) throw OptionError("C3D holds at most 65535 frames (16-bit header words), got " + std::to_string(frames));
+  if (frames > 65535)
+    throw OptionError("C3D holds at most 65535 frames (16-bit header words), got " + std::to_string(frames));
   if (points > 32767) throw OptionError("C3D holds at most 32767 points, got " + std::to_string(points));
   constexpr int kLabelWidth = 32;
   const float scale = -1.0f;  // negative: float data
@@ -151,7 +152,8 @@ void write_c3d(const std::string& path, const MarkerTrajectories& markers, const
       p.int16(4, "RATIO", {1});  // one pose per point frame
       p.float32(4, "RATE", rate);
       p.strings(4, "LABELS", markers.segments, kLabelWidth);
-      p.strings(4, "DESCRIPTIONS", std::vector<std::string>(segments, "kcgmm segment: world from segment"), kLabelWidth);
+      p.strings(4, "DESCRIPTIONS", std::vector<std::string>(segments, "kcgmm segment: world from segment"),
+                kLabelWidth);
     }
     return p.finish();
   };
@@ -210,7 +212,9 @@ void write_c3d(const std::string& path, const MarkerTrajectories& markers, const
       }
     file.resize((file.size() + kBlock - 1) / kBlock * kBlock, 0);
   }
-  io::write_atomically(path, [&](std::ostream& s) { s.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size())); });
+  io::write_atomically(path, [&](std::ostream& s) {
+    s.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));
+  });
 }
 
 namespace {
@@ -222,10 +226,19 @@ struct Reader {
   void need(std::size_t at, std::size_t n) const {
     if (at + n > bytes.size()) fail("truncated at byte " + std::to_string(at));
   }
-  int u8(std::size_t at) const { need(at, 1); return bytes[at]; }
+  int u8(std::size_t at) const {
+    need(at, 1);
+    return bytes[at];
+  }
   int i8(std::size_t at) const { return static_cast<signed char>(u8(at)); }
-  int i16(std::size_t at) const { need(at, 2); return static_cast<std::int16_t>(bytes[at] | (bytes[at + 1] << 8)); }
-  int u16(std::size_t at) const { need(at, 2); return bytes[at] | (bytes[at + 1] << 8); }
+  int i16(std::size_t at) const {
+    need(at, 2);
+    return static_cast<std::int16_t>(bytes[at] | (bytes[at + 1] << 8));
+  }
+  int u16(std::size_t at) const {
+    need(at, 2);
+    return bytes[at] | (bytes[at + 1] << 8);
+  }
   float f32(std::size_t at) const {
     need(at, 4);
     std::uint32_t u = 0;
@@ -248,7 +261,8 @@ C3dFile read_c3d(const std::string& path) {
   const Reader r{path, bytes};
   if (r.u8(1) != 0x50) r.fail("byte 2 is not 0x50: not a C3D file");
   const std::size_t parameters = static_cast<std::size_t>(r.u8(0) - 1) * kBlock;
-  if (r.u8(parameters + 3) != kIntel) r.fail("processor type " + std::to_string(r.u8(parameters + 3)) + " (only Intel, 84, is read)");
+  if (r.u8(parameters + 3) != kIntel)
+    r.fail("processor type " + std::to_string(r.u8(parameters + 3)) + " (only Intel, 84, is read)");
   C3dFile c3d;
   std::map<int, std::string> groups;
   std::vector<std::tuple<int, std::string, C3dFile::Parameter>> entries;
@@ -258,7 +272,8 @@ C3dFile read_c3d(const std::string& path) {
     const int id = r.i8(at + 1);
     if (length == 0) break;
     r.need(at + 2, static_cast<std::size_t>(length));
-    const std::string name(bytes.begin() + static_cast<std::ptrdiff_t>(at + 2), bytes.begin() + static_cast<std::ptrdiff_t>(at + 2 + length));
+    const std::string name(bytes.begin() + static_cast<std::ptrdiff_t>(at + 2),
+                           bytes.begin() + static_cast<std::ptrdiff_t>(at + 2 + length));
     const std::size_t offset_at = at + 2 + static_cast<std::size_t>(length);
     const int next = r.i16(offset_at);
     if (id < 0) {
@@ -275,7 +290,8 @@ C3dFile read_c3d(const std::string& path) {
       const std::size_t data = offset_at + 4 + static_cast<std::size_t>(dims);
       const std::size_t n = count * static_cast<std::size_t>(std::abs(p.type));
       r.need(data, n);
-      p.data.assign(bytes.begin() + static_cast<std::ptrdiff_t>(data), bytes.begin() + static_cast<std::ptrdiff_t>(data + n));
+      p.data.assign(bytes.begin() + static_cast<std::ptrdiff_t>(data),
+                    bytes.begin() + static_cast<std::ptrdiff_t>(data + n));
       entries.emplace_back(id, name, std::move(p));
     }
     if (next == 0) break;
@@ -307,10 +323,12 @@ C3dFile read_c3d(const std::string& path) {
   c3d.units.assign(units.data.begin(), units.data.end());
   while (!c3d.units.empty() && c3d.units.back() == ' ') c3d.units.pop_back();
   const C3dFile::Parameter& labels = parameter("POINT:LABELS");
-  if (labels.dimensions.size() != 2 || static_cast<std::size_t>(labels.dimensions[1]) < points) r.fail("POINT:LABELS has fewer labels than POINT:USED");
+  if (labels.dimensions.size() != 2 || static_cast<std::size_t>(labels.dimensions[1]) < points)
+    r.fail("POINT:LABELS has fewer labels than POINT:USED");
   for (std::size_t k = 0; k < points; ++k) {
     const std::size_t width = static_cast<std::size_t>(labels.dimensions[0]);
-    std::string label(labels.data.begin() + static_cast<std::ptrdiff_t>(k * width), labels.data.begin() + static_cast<std::ptrdiff_t>((k + 1) * width));
+    std::string label(labels.data.begin() + static_cast<std::ptrdiff_t>(k * width),
+                      labels.data.begin() + static_cast<std::ptrdiff_t>((k + 1) * width));
     while (!label.empty() && label.back() == ' ') label.pop_back();
     c3d.labels.push_back(label);
   }

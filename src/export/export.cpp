@@ -3,8 +3,8 @@
 #include "export/lowpass.hpp"
 #include "io/file_util.hpp"
 
-#include <kcgmm/export/c3d.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/export/c3d.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -71,8 +71,9 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
   throw_if_invalid(given.validate());
   const bool lowpass = given.lowpass_hz > 0;
   if (lowpass && !needs_rate(format))
-    throw OptionError(std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot and angles-csv, not ") +
-                      to_string(format));
+    throw OptionError(
+        std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot and angles-csv, not ") +
+        to_string(format));
   const bool skeleton = format == ExportFormat::bvh || format == ExportFormat::gltf;
   if (!skeleton && (given.bone_names != BoneNames::kcgmm || given.rest != RestPose::automatic))
     throw OptionError(std::string("--bone-names and --rest shape the skeleton: formats bvh and gltf, not ") +
@@ -99,7 +100,8 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
     } else {
       AngleTable angles = angle_table(sequence, timeline);
       if (filter) lowpass_angles(angles, *filter);
-      const std::string text = format == ExportFormat::mot ? mot_text(angles, name, poses_path) : angles_csv_text(angles);
+      const std::string text =
+          format == ExportFormat::mot ? mot_text(angles, name, poses_path) : angles_csv_text(angles);
       io::write_atomically(out, [&](std::ostream& s) { s << text; });
     }
   } else {
@@ -122,8 +124,11 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
         io::write_atomically(out, [&](std::ostream& s) { s << text; });
         break;
       }
-      case ExportFormat::gltf: write_gltf(out, sequence, options); break;
-      default: break;
+      case ExportFormat::gltf:
+        write_gltf(out, sequence, options);
+        break;
+      default:
+        break;
     }
   }
   report.out = out;

@@ -4,9 +4,9 @@
 
 #include <kcgmm/core/bvh.hpp>
 #include <kcgmm/core/error.hpp>
-#include <kcgmm/export/export.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/pose.hpp>
+#include <kcgmm/export/export.hpp>
 #include <kcgmm/synth/hand.hpp>
 
 #include <gmock/gmock.h>
@@ -469,7 +469,8 @@ TEST(ExportBvhRig, RestPoseOfABodyIsATPoseFacingPlusZ) {
       }
       if (point.find("shoulder") != std::string::npos) {
         const Joint& elbow = model.joints[model.joint_index(point.substr(0, point.find('_')) + "_elbow")];
-        EXPECT_NEAR(std::abs((b.rest * elbow.q_head).z()), 1.0, 1e-12) << "hinge not vertical: " << model_name << " " << point;
+        EXPECT_NEAR(std::abs((b.rest * elbow.q_head).z()), 1.0, 1e-12)
+            << "hinge not vertical: " << model_name << " " << point;
       }
       if (point.find("hip") != std::string::npos || point.find("knee") != std::string::npos) {
         EXPECT_LT((b.rest - Mat3::Identity()).norm(), 1e-12) << model_name << " " << point;
@@ -594,8 +595,7 @@ TEST(ExportGltf, ReadBackHasTheNodesSamplersAndFirstFramePoses) {
         const ComponentState& c = s.poses[f].components[i];
         if (ch.target_path == "translation")
           EXPECT_LT((Vec3(out[3 * f], out[3 * f + 1], out[3 * f + 2]) - c.mu).norm(), 1e-6);
-        else
-          EXPECT_LT((rotation_of(&out[4 * f]) - c.R).norm(), 1e-6);
+        else EXPECT_LT((rotation_of(&out[4 * f]) - c.R).norm(), 1e-6);
       }
     }
   }

@@ -46,10 +46,10 @@ class BufferBuilder {
     a.bufferView = view;
     a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
     a.count = values.size() / components;
-    a.type = components == 1    ? TINYGLTF_TYPE_SCALAR
-             : components == 3  ? TINYGLTF_TYPE_VEC3
-             : components == 4  ? TINYGLTF_TYPE_VEC4
-                                : TINYGLTF_TYPE_MAT4;
+    a.type = components == 1   ? TINYGLTF_TYPE_SCALAR
+             : components == 3 ? TINYGLTF_TYPE_VEC3
+             : components == 4 ? TINYGLTF_TYPE_VEC4
+                               : TINYGLTF_TYPE_MAT4;
     if (components == 16) {  // inverse bind matrices: no bounds
       m_.accessors.push_back(a);
       return static_cast<int>(m_.accessors.size()) - 1;
@@ -235,7 +235,8 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
     if (b.parent < 0) {
       rest_position[k] = exporting::bvh_root_position(b, first);
       node.translation = vec(rest_position[k]);
-      for (const Pose& p : sequence.poses) t.add(exporting::bvh_root_position(b, p), exporting::bvh_local_rotation(skeleton, k, p));
+      for (const Pose& p : sequence.poses)
+        t.add(exporting::bvh_root_position(b, p), exporting::bvh_local_rotation(skeleton, k, p));
     } else {
       const Vec3 offset = exporting::bvh_rest_offset(skeleton, k);
       rest_position[k] = rest_position[b.parent] + offset;
@@ -246,10 +247,8 @@ tinygltf::Model build_scene(const PoseSequence& sequence, const ExportOptions& o
     }
     node.mesh = marker_mesh;
     skeleton_node[k] = add_node(m, node);
-    if (b.parent < 0)
-      m.nodes[top_index].children.push_back(skeleton_node[k]);
-    else
-      m.nodes[skeleton_node[b.parent]].children.push_back(skeleton_node[k]);
+    if (b.parent < 0) m.nodes[top_index].children.push_back(skeleton_node[k]);
+    else m.nodes[skeleton_node[b.parent]].children.push_back(skeleton_node[k]);
     if (!b.end_site) {
       t.node = skeleton_node[k];
       tracks.push_back(std::move(t));

@@ -32,8 +32,7 @@ std::vector<double> lfilter(const Butterworth& f, const std::vector<double>& x, 
   std::vector<double> y(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     const double out = f.b[0] * x[i] + z[0];
-    for (std::size_t k = 1; k < n; ++k)
-      z[k - 1] = f.b[k] * x[i] - f.a[k] * out + (k < n - 1 ? z[k] : 0.0);
+    for (std::size_t k = 1; k < n; ++k) z[k - 1] = f.b[k] * x[i] - f.a[k] * out + (k < n - 1 ? z[k] : 0.0);
     y[i] = out;
   }
   return y;
@@ -45,8 +44,8 @@ std::vector<double> lfilter_zi(const Butterworth& f) {
   Eigen::MatrixXd I_minus_A = Eigen::MatrixXd::Identity(n, n);
   Eigen::VectorXd B(n);
   for (int i = 0; i < n; ++i) {
-    I_minus_A(i, 0) += f.a[i + 1];                 // companion(a).T: first column −a[1:]
-    if (i + 1 < n) I_minus_A(i, i + 1) -= 1.0;     // and ones above the diagonal
+    I_minus_A(i, 0) += f.a[i + 1];              // companion(a).T: first column −a[1:]
+    if (i + 1 < n) I_minus_A(i, i + 1) -= 1.0;  // and ones above the diagonal
     B[i] = f.b[i + 1] - f.a[i + 1] * f.b[0];
   }
   const Eigen::VectorXd zi = I_minus_A.partialPivLu().solve(B);
@@ -65,8 +64,10 @@ Butterworth design_lowpass(double cutoff_hz, double rate_hz, int order, bool cor
   if (corrected) warped_half /= std::pow(std::sqrt(2.0) - 1.0, 1.0 / (2.0 * order));
   const double Wn = 2.0 / kPi * std::atan(warped_half);  // normalised to Nyquist
   if (!(Wn < 1.0))
-    throw OptionError("low-pass: cutoff " + std::to_string(cutoff_hz) + " Hz corrected for two passes reaches the "
-                      "Nyquist rate " + std::to_string(rate_hz / 2) + " Hz; choose a lower cutoff");
+    throw OptionError("low-pass: cutoff " + std::to_string(cutoff_hz) +
+                      " Hz corrected for two passes reaches the "
+                      "Nyquist rate " +
+                      std::to_string(rate_hz / 2) + " Hz; choose a lower cutoff");
   // scipy.signal.butter: buttap, lp2lp_zpk at warped = 2 fs tan(π Wn / fs)
   // with fs = 2, bilinear_zpk with fs = 2.
   const double warped = 4.0 * std::tan(kPi * Wn / 2.0);
@@ -120,7 +121,8 @@ std::vector<double> filtfilt_runs(const Butterworth& f, const std::vector<double
     }
     std::size_t end = i;
     while (end < x.size() && std::isfinite(x[end])) ++end;
-    const std::vector<double> run(x.begin() + static_cast<std::ptrdiff_t>(i), x.begin() + static_cast<std::ptrdiff_t>(end));
+    const std::vector<double> run(x.begin() + static_cast<std::ptrdiff_t>(i),
+                                  x.begin() + static_cast<std::ptrdiff_t>(end));
     const std::vector<double> filtered = filtfilt(f, run);
     std::copy(filtered.begin(), filtered.end(), out.begin() + static_cast<std::ptrdiff_t>(i));
     i = end;

@@ -50,7 +50,7 @@ Vec3 cardan_zxy(const Mat3& R) {
 struct OpenSimJoint {
   const char* proximal;  // nullptr: ground
   const char* distal;
-  const char* side;      // "_r", "_l" or ""
+  const char* side;  // "_r", "_l" or ""
   // Column names of the Z, X and Y angles (nullptr: not written) and their signs.
   const char* names[3];
   double signs[3];
@@ -58,7 +58,8 @@ struct OpenSimJoint {
 
 // The joints in OpenSim's usual column order. Documented in docs/export.md.
 std::vector<OpenSimJoint> opensim_joints() {
-  std::vector<OpenSimJoint> joints{{nullptr, "torso", "", {"pelvis_tilt", "pelvis_list", "pelvis_rotation"}, {1, 1, 1}}};
+  std::vector<OpenSimJoint> joints{
+      {nullptr, "torso", "", {"pelvis_tilt", "pelvis_list", "pelvis_rotation"}, {1, 1, 1}}};
   for (const char* side : {"_r", "_l"}) {
     const bool right = side[1] == 'r';
     const char* thigh = right ? "right_thigh" : "left_thigh";

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <limits>
+#include <set>
 
 namespace kcgmm {
 
@@ -25,13 +25,20 @@ Mat3 y_up_to_world(bool y_up) {
 
 const char* to_string(ExportFormat format) {
   switch (format) {
-    case ExportFormat::bvh: return "bvh";
-    case ExportFormat::csv: return "csv";
-    case ExportFormat::gltf: return "gltf";
-    case ExportFormat::trc: return "trc";
-    case ExportFormat::mot: return "mot";
-    case ExportFormat::c3d: return "c3d";
-    case ExportFormat::angles_csv: return "angles-csv";
+    case ExportFormat::bvh:
+      return "bvh";
+    case ExportFormat::csv:
+      return "csv";
+    case ExportFormat::gltf:
+      return "gltf";
+    case ExportFormat::trc:
+      return "trc";
+    case ExportFormat::mot:
+      return "mot";
+    case ExportFormat::c3d:
+      return "c3d";
+    case ExportFormat::angles_csv:
+      return "angles-csv";
   }
   return "?";
 }
@@ -51,7 +58,8 @@ ExportFormat parse_export_format(const std::string& name) {
 std::string ExportOptions::validate() const {
   // Sane, not only positive: 1e-300 Hz makes every key time infinite in glTF's floats. 0: the records' "time".
   if (!std::isfinite(frame_rate) || (frame_rate != 0 && (frame_rate < 1e-3 || frame_rate > 1e6)))
-    return "frame rate: must be between 0.001 and 1e6 Hz, or 0 for the records' \"time\" (got " + io::format_double(frame_rate) + ")";
+    return "frame rate: must be between 0.001 and 1e6 Hz, or 0 for the records' \"time\" (got " +
+           io::format_double(frame_rate) + ")";
   if (!std::isfinite(lowpass_hz) || lowpass_hz < 0)
     return "low-pass cutoff: must be finite and > 0 Hz, or 0 for none (got " + io::format_double(lowpass_hz) + ")";
   if (lowpass_order < 1 || lowpass_order > 8)
@@ -114,7 +122,8 @@ Timeline make_timeline(const PoseSequence& sequence, double frame_rate) {
     if (records[i].frame <= records[i - 1].frame)
       throw InputError(file, "frame " + std::to_string(records[i].frame) + " follows frame " +
                                  std::to_string(records[i - 1].frame) + ": records must be in increasing frame order");
-  const bool timed = std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.time.has_value(); });
+  const bool timed =
+      std::all_of(records.begin(), records.end(), [](const PoseRecord& r) { return r.time.has_value(); });
   Timeline t;
   t.first_frame = records.front().frame;
   const long span = records.back().frame - t.first_frame;
@@ -122,8 +131,9 @@ Timeline make_timeline(const PoseSequence& sequence, double frame_rate) {
   if (frame_rate > 0) {
     t.rate = frame_rate;
   } else if (!timed) {
-    throw InputError(file, "no capture rate: the records have no \"time\" (track/pipeline --fps writes it); "
-                           "give the rate with --fps");
+    throw InputError(file,
+                     "no capture rate: the records have no \"time\" (track/pipeline --fps writes it); "
+                     "give the rate with --fps");
   } else if (records.size() < 2 || span == 0) {
     throw InputError(file, "no capture rate: one record's \"time\" gives no rate; give it with --fps");
   } else {
@@ -143,8 +153,8 @@ Timeline make_timeline(const PoseSequence& sequence, double frame_rate) {
       const double expected = t.start + static_cast<double>(r.frame - t.first_frame) / t.rate;
       if (std::abs(*r.time - expected) > 1e-6)
         throw InputError(file, "frame " + std::to_string(r.frame) + ": \"time\" " + std::to_string(*r.time) +
-                                   " s is off the uniform rate of " + std::to_string(t.rate) +
-                                   " Hz (expected " + std::to_string(expected) + " s); give the rate with --fps");
+                                   " s is off the uniform rate of " + std::to_string(t.rate) + " Hz (expected " +
+                                   std::to_string(expected) + " s); give the rate with --fps");
     }
   t.record.assign(static_cast<std::size_t>(span) + 1, -1);
   for (std::size_t i = 0; i < records.size(); ++i)
@@ -166,8 +176,8 @@ MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timel
   }
   for (const Segment& s : sequence.model.segments) m.segments.push_back(s.name);
   m.segment_centers.assign(timeline.rows(), std::vector<Vec3>(m.segments.size(), gap));
-  m.segment_rotations.assign(timeline.rows(),
-                             std::vector<Mat3>(m.segments.size(), Mat3::Constant(std::numeric_limits<double>::quiet_NaN())));
+  m.segment_rotations.assign(
+      timeline.rows(), std::vector<Mat3>(m.segments.size(), Mat3::Constant(std::numeric_limits<double>::quiet_NaN())));
   for (std::size_t row = 0; row < timeline.rows(); ++row) {
     if (timeline.record[row] < 0) continue;
     const Pose& pose = sequence.poses[static_cast<std::size_t>(timeline.record[row])];

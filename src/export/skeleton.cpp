@@ -236,14 +236,16 @@ void make_t_pose(const Model& model, std::vector<BvhExportJoint>& skeleton) {
   for (std::size_t k = 0; k < skeleton.size(); ++k) {
     BvhExportJoint& b = skeleton[k];
     if (b.end_site) continue;
-    const std::string point =
-        b.joint >= 0 ? model.joints[b.joint].name : b.site >= 0 ? model.sites[b.site].name : std::string();
+    const std::string point = b.joint >= 0  ? model.joints[b.joint].name
+                              : b.site >= 0 ? model.sites[b.site].name
+                                            : std::string();
     const Vec3 target = target_of(point);
     if (target.isZero()) continue;
     // The bone: to the first child joint, else to the first end site.
     int child = -1;
     for (std::size_t c = k + 1; c < skeleton.size(); ++c)
-      if (skeleton[c].parent == static_cast<int>(k) && (child < 0 || (skeleton[child].end_site && !skeleton[c].end_site)))
+      if (skeleton[c].parent == static_cast<int>(k) &&
+          (child < 0 || (skeleton[child].end_site && !skeleton[c].end_site)))
         child = static_cast<int>(c);
     if (child < 0) continue;
     const Mat3 onto = Eigen::Quaterniond::FromTwoVectors(skeleton[child].offset, target).toRotationMatrix();
@@ -263,9 +265,12 @@ void make_t_pose(const Model& model, std::vector<BvhExportJoint>& skeleton) {
 
 const char* to_string(BoneNames names) {
   switch (names) {
-    case BoneNames::kcgmm: return "kcgmm";
-    case BoneNames::mixamo: return "mixamo";
-    case BoneNames::unity: return "unity";
+    case BoneNames::kcgmm:
+      return "kcgmm";
+    case BoneNames::mixamo:
+      return "mixamo";
+    case BoneNames::unity:
+      return "unity";
   }
   return "?";
 }
@@ -301,11 +306,13 @@ bool is_humanoid(const Model& model, std::string* why) {
   if (site_index(model, "head") >= 0 && model.sites[site_index(model, "head")].segment != model.joints[neck].tail)
     return fail("site 'head' is not on the segment the neck moves");
   for (const std::string side : {"left_", "right_"}) {
-    for (const auto& [upper, lower, end] : {std::tuple{"shoulder", "elbow", "wrist"}, std::tuple{"hip", "knee", "ankle"}}) {
+    for (const auto& [upper, lower, end] :
+         {std::tuple{"shoulder", "elbow", "wrist"}, std::tuple{"hip", "knee", "ankle"}}) {
       const int u = model.joint_index(side + upper), l = model.joint_index(side + lower);
       if (u < 0) return fail("no joint '" + side + upper + "'");
       if (l < 0) return fail("no joint '" + side + lower + "'");
-      if (model.joints[u].head != model.root) return fail("joint '" + side + upper + "' does not start on the root segment");
+      if (model.joints[u].head != model.root)
+        return fail("joint '" + side + upper + "' does not start on the root segment");
       if (model.joints[l].head != model.joints[u].tail)
         return fail("joint '" + side + lower + "' does not follow '" + side + upper + "'");
       const LimbEnd e = limb_end(model, side + end, model.joints[l].tail);

@@ -29,28 +29,29 @@ class FlushDenormals {
   unsigned csr_;
 };
 
-constexpr std::size_t kBlock = 256;    // points per inner block (fits L1)
-constexpr std::size_t kChunk = 8192;   // points per reduction unit (fixed order)
+constexpr std::size_t kBlock = 256;   // points per inner block (fits L1)
+constexpr std::size_t kChunk = 8192;  // points per reduction unit (fixed order)
 
 struct Partial {
   std::vector<double> N, s, S;  // K, 3K, 6K (S upper triangle xx xy xz yy yz zz)
   double log_likelihood = 0;
-  double outlier_N = 0;         // Σ_n α_{n,0} of the outlier component
+  double outlier_N = 0;  // Σ_n α_{n,0} of the outlier component
   explicit Partial(int K) : N(K, 0.0), s(3 * K, 0.0), S(6 * K, 0.0) {}
 };
 
 // One clone per instruction set (fast_exp.hpp): the library is built for
 // x86-64-v2, and AVX2/AVX-512 widen every loop below 2–4×. The clone is chosen
 // once per process, so results stay identical at any thread count.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-void process_chunk(const PointSet& pts, std::size_t begin, std::size_t end, const Vec3& ref,
-                   const std::vector<ComponentTerms>& comp, float log_outlier, Partial& out) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void process_chunk(
+    const PointSet& pts, std::size_t begin, std::size_t end, const Vec3& ref, const std::vector<ComponentTerms>& comp,
+    float log_outlier, Partial& out) {
   // The outlier's term ln(w/V) is the same for every point: it starts each
   // point's max (−∞ when off, as without it) and adds one exp per point.
   const bool outlier = log_outlier > -std::numeric_limits<float>::infinity();
   const int K = static_cast<int>(comp.size());
   // Points per ln in the log-likelihood: K^group ≤ 2^960 (double's range is 2^1023).
-  const std::size_t group = std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 2.0))), 1, 64);
+  const std::size_t group =
+      std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 2.0))), 1, 64);
   alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], mx[kBlock], sum[kBlock];
   std::vector<float> logp(static_cast<std::size_t>(K) * kBlock);
   const float rx = static_cast<float>(ref.x()), ry = static_cast<float>(ref.y()), rz = static_cast<float>(ref.z());
@@ -162,8 +163,11 @@ std::vector<ComponentTerms> component_terms(const Model& model, const Pose& pose
     const Mat3 P = precision(model.segments[i], c);
     const Vec3 m = c.mu - ref;
     const double log_det = log_det_covariance(model.segments[i]);
-    comp[i] = {float(m.x()), float(m.y()), float(m.z()), float(P(0, 0)), float(P(0, 1)), float(P(0, 2)),
-               float(P(1, 1)), float(P(1, 2)), float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
+    comp[i] = {float(m.x()),   float(m.y()),
+               float(m.z()),   float(P(0, 0)),
+               float(P(0, 1)), float(P(0, 2)),
+               float(P(1, 1)), float(P(1, 2)),
+               float(P(2, 2)), float(std::log(std::max(c.pi, 1e-300)) + log_inlier - 0.5 * log_det)};
   }
   return comp;
 }

@@ -15,9 +15,9 @@ namespace kcgmm {
 // One component in the float form the E-step's inner loop (and the quality
 // pass, track/quality.cpp) needs.
 struct ComponentTerms {
-  float mx, my, mz;                       // μ relative to the frame's reference point
-  float p00, p01, p02, p11, p12, p22;     // Σ⁻¹ = R Λ⁻¹ Rᵀ (symmetric)
-  float log_norm;                         // ln((1 − w) π) − ½ ln det(2π Σ)
+  float mx, my, mz;                    // μ relative to the frame's reference point
+  float p00, p01, p02, p11, p12, p22;  // Σ⁻¹ = R Λ⁻¹ Rᵀ (symmetric)
+  float log_norm;                      // ln((1 − w) π) − ½ ln det(2π Σ)
 };
 
 // Every component's terms, means relative to `ref`; log_inlier = ln(1 − w)

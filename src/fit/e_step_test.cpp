@@ -23,7 +23,8 @@ SufficientStatistics brute_force(const Model& m, const PointSet& pts, const Pose
       const auto& c = pose.components[i];
       const Mat3 Sigma = c.R * m.segments[i].lambda.asDiagonal() * c.R.transpose();
       const Vec3 d = y - c.mu;
-      p[i] = (1 - w) * c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) / std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
+      p[i] = (1 - w) * c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) /
+             std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
       total += p[i];
     }
     total += w / V;

@@ -40,7 +40,8 @@ std::string EmOptions::validate() const {
   if (threads < 0) return "threads must be >= 0";
   if (paper_orientation_steps < 1) return "paper_orientation_steps must be at least 1";
   if (gauss_newton_steps < 1) return "gauss_newton_steps must be at least 1";
-  if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma)) return "joint_limit_sigma must be a finite number >= 0";
+  if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma))
+    return "joint_limit_sigma must be a finite number >= 0";
   if (!(temporal_sigma >= 0) || !std::isfinite(temporal_sigma)) return "temporal_sigma must be a finite number >= 0";
   if (!(parameter_tolerance >= 0) || !std::isfinite(parameter_tolerance))
     return "parameter_tolerance must be a finite number >= 0";

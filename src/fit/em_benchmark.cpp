@@ -6,9 +6,9 @@
 #include <kcgmm/core/benchmark.hpp>
 #include <kcgmm/core/error.hpp>
 
-#include <nlohmann/json.hpp>
 #include <omp.h>
 #include <sys/resource.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -28,7 +28,8 @@ void BlobOptions::validate() const {
 void EmBenchOptions::validate() const {
   if (iterations < 1 || iterations > 100'000)
     throw OptionError("iterations must be in 1..100000 (got " + std::to_string(iterations) + ")");
-  if (threads < 0 || threads > 1024) throw OptionError("threads must be in 0..1024 (got " + std::to_string(threads) + ")");
+  if (threads < 0 || threads > 1024)
+    throw OptionError("threads must be in 0..1024 (got " + std::to_string(threads) + ")");
 }
 
 namespace {
@@ -74,8 +75,8 @@ BlobProblem make_blob_problem(const BlobOptions& options) {
 
   const std::size_t N = options.points;
   p.points.reserve(N);
-  p.points.source = "blobs(N=" + std::to_string(N) + ", K=" + std::to_string(K) + ", seed=" +
-                    std::to_string(options.seed) + ")";
+  p.points.source =
+      "blobs(N=" + std::to_string(N) + ", K=" + std::to_string(K) + ", seed=" + std::to_string(options.seed) + ")";
   for (int i = 0; i < K; ++i) {
     const auto& c = p.truth.components[i];
     const Vec3 sd = p.model.segments[i].lambda.cwiseSqrt();
@@ -137,8 +138,7 @@ EmBenchResult benchmark_em(const BlobProblem& problem, const EmBenchOptions& opt
   r.best_ms_per_iteration = 1e3 * best;
   r.ns_per_pair = 1e6 * r.ms_per_iteration / (static_cast<double>(r.points) * r.components);
   for (int i = 0; i < r.components; ++i)
-    r.max_center_error =
-        std::max(r.max_center_error, (pose.components[i].mu - problem.truth.components[i].mu).norm());
+    r.max_center_error = std::max(r.max_center_error, (pose.components[i].mu - problem.truth.components[i].mu).norm());
   return r;
 }
 
@@ -163,7 +163,8 @@ std::string to_json(const EmBenchResult& r) {
 void write_points_npy(const std::string& path, const PointSet& points) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path, "cannot open for writing");
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(points.size()) + ", 3), }";
+  std::string header =
+      "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(points.size()) + ", 3), }";
   // Magic, version 1.0, header length; header padded with spaces to a multiple of 64 with '\n'.
   const std::size_t preamble = 10;
   header.append(64 - (preamble + header.size() + 1) % 64, ' ');

@@ -8,8 +8,8 @@
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/fit.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <cstdio>
 #include <random>
@@ -50,7 +50,8 @@ double objective_in_double(const Model& m, const PointSet& pts, const Pose& pose
       const auto& c = pose.components[i];
       const Mat3 Sigma = c.R * m.segments[i].lambda.asDiagonal() * c.R.transpose();
       const Vec3 d = y - c.mu;
-      total += (1 - w) * c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) / std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
+      total += (1 - w) * c.pi * std::exp(-0.5 * d.dot(Sigma.inverse() * d)) /
+               std::sqrt(std::pow(2 * M_PI, 3) * Sigma.determinant());
     }
     ll += std::log(total + w / V);
   }
@@ -212,7 +213,8 @@ PointSet with_clutter(PointSet pts, int clutter, unsigned seed) {
 
 double max_centre_error(const Pose& a, const Pose& b) {
   double e = 0;
-  for (std::size_t i = 0; i < a.components.size(); ++i) e = std::max(e, (a.components[i].mu - b.components[i].mu).norm());
+  for (std::size_t i = 0; i < a.components.size(); ++i)
+    e = std::max(e, (a.components[i].mu - b.components[i].mu).norm());
   return e;
 }
 
@@ -262,7 +264,8 @@ TEST(Em, OutlierComponentKeepsTheFitOnTheBodyUnderClutter) {
     return max_centre_error(pose, truth);
   };
   const double off = run(0, false), fixed = run(0.2, false), estimated = run(0.05, true);
-  std::printf("max centre error under clutter: off %.4f m, fixed w 0.2 %.4f m, estimated %.4f m\n", off, fixed, estimated);
+  std::printf("max centre error under clutter: off %.4f m, fixed w 0.2 %.4f m, estimated %.4f m\n", off, fixed,
+              estimated);
   // Measured: off 6.8 cm, with the outlier 0.28 cm (fixed and estimated).
   EXPECT_GT(off, 0.03);
   EXPECT_LT(fixed, 0.01);

@@ -31,8 +31,8 @@ struct MeanSystem {
   Eigen::SparseMatrix<double> A;
   std::vector<Eigen::Index> slot;  // triplets[t]'s place in A.valuePtr()
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
-  bool analysed = false;  // A's pattern is built and solver has analysed it
-  bool coupled = false;   // ... with the joints' blocks (w > 0): the pattern's only variable
+  bool analysed = false;       // A's pattern is built and solver has analysed it
+  bool coupled = false;        // ... with the joints' blocks (w > 0): the pattern's only variable
   std::vector<Mat3> diagonal;  // scratch: A's diagonal blocks
   std::vector<bool> joined;    // scratch: segments touched by a joint
 };

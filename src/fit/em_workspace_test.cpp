@@ -1,5 +1,5 @@
-#include "fit/e_step.hpp"
 #include "fit/em_workspace.hpp"
+#include "fit/e_step.hpp"
 #include "fit/fit_testing.hpp"
 #include "fit/m_steps.hpp"
 #include "model/testing.hpp"

@@ -63,8 +63,13 @@ TEST(FastExp, ExactAtZeroAndAtIntegerMultiplesOfLn2) {
 }
 
 TEST(FastExp, ClampsBelowMinusEightyAndAboveEightyEight) {
-  const std::vector<float> in = {-80.5f, -100.f, -1e4f, -std::numeric_limits<float>::infinity(),
-                                 88.5f, 1e4f, std::numeric_limits<float>::infinity()};
+  const std::vector<float> in = {-80.5f,
+                                 -100.f,
+                                 -1e4f,
+                                 -std::numeric_limits<float>::infinity(),
+                                 88.5f,
+                                 1e4f,
+                                 std::numeric_limits<float>::infinity()};
   std::vector<float> out(in.size());
   fast_exp(in.data(), out.data(), in.size());
   for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(out[k] / std::exp(-80.0), 1.0, 2e-7) << "x = " << in[k];
@@ -85,5 +90,7 @@ TEST(FastExp, InlineVersionAgreesWithTheLibraryCloneToOneUlp) {
   std::vector<float> out(in.size());
   fast_exp(in.data(), out.data(), in.size());
   for (std::size_t k = 0; k < in.size(); ++k)
-    ASSERT_LE(std::abs(fast_exp(in[k]) - out[k]), 1.01f * (std::nextafter(out[k], std::numeric_limits<float>::infinity()) - out[k])) << "x = " << in[k];
+    ASSERT_LE(std::abs(fast_exp(in[k]) - out[k]),
+              1.01f * (std::nextafter(out[k], std::numeric_limits<float>::infinity()) - out[k]))
+        << "x = " << in[k];
 }

@@ -18,7 +18,8 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 std::vector<double> excesses(const Joint& J, const Mat3& R) {
   const std::vector<double> a = joint_angles(J, R);
   std::vector<double> e(J.range.size(), 0.0);
-  for (std::size_t k = 0; k < J.range.size() && k < a.size(); ++k) e[k] = range_excess(a[k], J.range[k][0], J.range[k][1]);
+  for (std::size_t k = 0; k < J.range.size() && k < a.size(); ++k)
+    e[k] = range_excess(a[k], J.range[k][0], J.range[k][1]);
   return e;
 }
 

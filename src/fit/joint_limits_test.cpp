@@ -24,7 +24,7 @@ constexpr double kDeg = std::numbers::pi / 180;
 // The active limit terms as for_each_constraint hands them to the M-step.
 struct LimitResidual {
   int joint = -1, head = -1, tail = -1;
-  double r = 0;                            // e_k / σ_lim
+  double r = 0;                                // e_k / σ_lim
   Eigen::Matrix<double, 1, 3> J_head, J_tail;  // ∂r/∂ω_head, ∂r/∂ω_tail
 };
 
@@ -35,7 +35,8 @@ std::vector<LimitResidual> joint_limit_residuals(const Model& model, const Pose&
       ADD_FAILURE() << "weight 0 visits no joint constraint";
     } else {
       const WhitenedResidual<1> w = c.whitened();
-      out.push_back({j, c.head(), c.tail(), w.r[0], w.J_head.template rightCols<3>(), w.J_tail.template rightCols<3>()});
+      out.push_back(
+          {j, c.head(), c.tail(), w.r[0], w.J_head.template rightCols<3>(), w.J_tail.template rightCols<3>()});
       EXPECT_EQ(w.J_head.template leftCols<3>().norm() + w.J_tail.template leftCols<3>().norm(), 0.0);  // no ∂/∂μ
     }
   });
@@ -100,7 +101,8 @@ TEST(JointLimits, JacobiansMatchFiniteDifferencesOfTheResidual) {
         };
         const double fd = (find(a) - find(b)) / (2 * h);
         const double analytic = side == 0 ? L.J_head(c) : L.J_tail(c);
-        EXPECT_NEAR(analytic, fd, 1e-4 * std::max(1.0, std::abs(fd))) << "joint " << L.joint << " side " << side << " axis " << c;
+        EXPECT_NEAR(analytic, fd, 1e-4 * std::max(1.0, std::abs(fd)))
+            << "joint " << L.joint << " side " << side << " axis " << c;
       }
   }
 }
@@ -123,8 +125,8 @@ TEST(JointLimits, DefaultMStepPullsAnOutOfRangePoseBackWhileThePaperOneDoesNot) 
   gauss_newton_m_step(body, st, b, on);
   const double before = joint_limit_log_prior(body, truth, 0.035);
   EXPECT_LT(before, -100);
-  EXPECT_LT(joint_limit_log_prior(body, a, 0.035), 0.9 * before);   // the data alone: small change
-  EXPECT_GT(joint_limit_log_prior(body, b, 0.035), 0.1 * before);   // limits: most of the excess gone
+  EXPECT_LT(joint_limit_log_prior(body, a, 0.035), 0.9 * before);  // the data alone: small change
+  EXPECT_GT(joint_limit_log_prior(body, b, 0.035), 0.1 * before);  // limits: most of the excess gone
   // The paper's M-step ignores the option.
   EmOptions paper = on;
   paper.m_step = MStep::paper;

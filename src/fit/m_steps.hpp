@@ -27,8 +27,7 @@ void solve_means(const Model& model, const SufficientStatistics& stats, Pose& po
 void solve_means(const Model& model, const SufficientStatistics& stats, Pose& pose, double w);
 
 // ∇_θ Q for every component's Euler angles (eq. 19–26), means fixed; 3K vector.
-Eigen::VectorXd orientation_gradient(const Model& model, const SufficientStatistics& stats, const Pose& pose,
-                                     double w);
+Eigen::VectorXd orientation_gradient(const Model& model, const SufficientStatistics& stats, const Pose& pose, double w);
 
 // The paper's M-step: eq. 12, eq. 16, then `steps` gradient-ascent steps on θ
 // (eq. 17) with a backtracking (Armijo) step length.

@@ -1,11 +1,11 @@
+#include "fit/m_steps.hpp"
 #include "fit/e_step.hpp"
 #include "fit/fit_testing.hpp"
-#include "fit/m_steps.hpp"
 #include "fit/prior.hpp"
 #include "model/testing.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <limits>
 #include <string>

@@ -57,8 +57,8 @@ void paper_m_step(const Model& model, const SufficientStatistics& stats, Pose& p
   // doubles the last accepted length, then halves it until the Armijo test holds.
   double curvature = 1e-12;
   for (int i = 0; i < K; ++i)
-    curvature = std::max(curvature, stats.components[i].N * model.segments[i].lambda.maxCoeff() /
-                                        model.segments[i].lambda.minCoeff());
+    curvature = std::max(
+        curvature, stats.components[i].N * model.segments[i].lambda.maxCoeff() / model.segments[i].lambda.minCoeff());
   double alpha = 1.0 / curvature;
   for (int step = 0; step < options.paper_orientation_steps; ++step) {
     const Eigen::VectorXd g = orientation_gradient(model, stats, with_angles(pose, theta), w);

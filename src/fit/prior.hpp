@@ -14,6 +14,7 @@ double log_prior(const Model& model, const Pose& pose, double constraint_weight)
 //   Q(μ, R) = −½ Σ_i tr(Σ_i⁻¹ S_i(μ_i)) + ln P(c | Θ),
 // S_i(μ) the weighted scatter about μ (log det Σ_i does not depend on R).
 struct SufficientStatistics;
-double m_step_objective(const Model& model, const SufficientStatistics& stats, const Pose& pose, double constraint_weight);
+double m_step_objective(const Model& model, const SufficientStatistics& stats, const Pose& pose,
+                        double constraint_weight);
 
 }  // namespace kcgmm

@@ -111,8 +111,9 @@ void solve_means(const Model& model, const SufficientStatistics& stats, Pose& po
   if (!factored || !mu.allFinite()) {
     static std::atomic<bool> warned{false};
     if (!warned.exchange(true))
-      std::fprintf(stderr, "kcgmm: warning: eq. 16: %s; the means were kept (reported once per run)\n",
-                   factored ? "the mean system's solution is not finite" : "the LDLT factorisation of the mean system failed");
+      std::fprintf(
+          stderr, "kcgmm: warning: eq. 16: %s; the means were kept (reported once per run)\n",
+          factored ? "the mean system's solution is not finite" : "the LDLT factorisation of the mean system failed");
     return;
   }
   for (int i = 0; i < model.num_segments(); ++i) pose.components[i].mu = mu.segment<3>(3 * i);

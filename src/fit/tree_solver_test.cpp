@@ -4,8 +4,8 @@
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include <random>
 
@@ -66,9 +66,9 @@ void expect_dense_solution(const Model& m, unsigned seed) {
 
 TEST(TreeSolver, SolvesTheBlockTreeSystemAsADenseCholeskyDoes) {
   expect_dense_solution(test_models::chain_model(), 1);
-  expect_dense_solution(load_model("models/hand.yaml"), 2);   // a palm with five chains
-  expect_dense_solution(load_model("models/body.yaml"), 3);   // a torso with limbs and a head
-  Model blobs;                                                // no joints: K independent 6×6 systems
+  expect_dense_solution(load_model("models/hand.yaml"), 2);  // a palm with five chains
+  expect_dense_solution(load_model("models/body.yaml"), 3);  // a torso with limbs and a head
+  Model blobs;                                               // no joints: K independent 6×6 systems
   blobs.name = "blobs";
   blobs.segments.resize(4);
   blobs.compute_tree();

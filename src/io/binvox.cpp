@@ -28,8 +28,8 @@ struct BinvoxHeader {
   std::int64_t size_x = 0, size_z = 0, size_y = 0;
   Vec3 translate = Vec3::Zero();
   double scale = 0;
-  double voxel_size = 0;      // scale / max dim
-  std::uint64_t voxels = 0;   // size_x·size_z·size_y
+  double voxel_size = 0;     // scale / max dim
+  std::uint64_t voxels = 0;  // size_x·size_z·size_y
   std::uint64_t data_offset = 0;
   std::uint64_t data_bytes = 0;
 };
@@ -47,7 +47,8 @@ bool read_header_line(std::istream& in, const std::string& path, int line_number
       return true;
     }
     if (line.size() >= kMaxHeaderLine)
-      throw InputError(path, "header line longer than " + std::to_string(kMaxHeaderLine) + " bytes (not a binvox file?)",
+      throw InputError(path,
+                       "header line longer than " + std::to_string(kMaxHeaderLine) + " bytes (not a binvox file?)",
                        line_number);
     line.push_back(c);
   }
@@ -210,7 +211,8 @@ std::ifstream open_binary(const std::string& path) {
 PointSet centres(const VoxelGrid& grid, double voxel_size) {
   PointSet points;
   points.voxel_size = voxel_size;
-  points.reserve(std::size_t(std::count_if(grid.occupied.begin(), grid.occupied.end(), [](std::uint8_t v) { return v != 0; })));
+  points.reserve(
+      std::size_t(std::count_if(grid.occupied.begin(), grid.occupied.end(), [](std::uint8_t v) { return v != 0; })));
   for (int i = 0; i < grid.dims[0]; ++i)
     for (int j = 0; j < grid.dims[1]; ++j)
       for (int k = 0; k < grid.dims[2]; ++k)
@@ -264,8 +266,9 @@ VoxelGrid read_binvox(const std::string& path, const GridLimits& limits) {
   grid.occupied.assign(h.voxels, 0);
   const std::uint64_t ny = std::uint64_t(h.size_y), nz = std::uint64_t(h.size_z);
   decode_runs(in, path, h, [&](std::uint64_t start, unsigned count) {
-    for_each_voxel(h, start, count,
-                   [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) { grid.occupied[(x * ny + y) * nz + z] = 1; });
+    for_each_voxel(h, start, count, [&](std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+      grid.occupied[(x * ny + y) * nz + z] = 1;
+    });
   });
   return grid;
 }
@@ -280,10 +283,10 @@ PointSet read_binvox_points(const std::string& path, const GridLimits& limits) {
   // allocated: a short run-length file can declare a huge grid (each pair of
   // bytes covers 255 voxels).
   const std::uint64_t slab_bytes = std::uint64_t(h.size_y) * std::uint64_t(h.size_z);
-  io::check_memory(path, slab_bytes, limits, "a slab of " + std::to_string(h.size_y) + "x" + std::to_string(h.size_z) + " voxels");
+  io::check_memory(path, slab_bytes, limits,
+                   "a slab of " + std::to_string(h.size_y) + "x" + std::to_string(h.size_z) + " voxels");
   const std::uint64_t occupied = count_occupied(in, path, h);
-  io::check_memory(path, slab_bytes + io::point_bytes(occupied), limits,
-                   std::to_string(occupied) + " occupied voxels");
+  io::check_memory(path, slab_bytes + io::point_bytes(occupied), limits, std::to_string(occupied) + " occupied voxels");
   points.reserve(occupied);
   // One x-slab at a time, stored y-major (z fastest) so that it is emitted in
   // VoxelGrid order and the result equals read_binvox().to_points(): memory
@@ -368,7 +371,8 @@ VoxelGrid cropped_to_box(const VoxelGrid& grid, const std::array<int, 3>& lo_in,
 }
 
 void write_binvox(const std::string& path, const VoxelGrid& grid) {
-  const int nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];  // not a structured binding: clang 14 cannot capture one
+  const int nx = grid.dims[0], ny = grid.dims[1],
+            nz = grid.dims[2];  // not a structured binding: clang 14 cannot capture one
   if (nx <= 0 || ny <= 0 || nz <= 0)
     throw InputError(path, "cannot write a grid with dimensions " + std::to_string(nx) + "x" + std::to_string(ny) +
                                "x" + std::to_string(nz));

@@ -254,10 +254,8 @@ TEST(Binvox, MalformedFilesAreRejectedNamingTheFileAndTheProblem) {
     const std::string path = write_file(std::string(c.name) + ".binvox", c.bytes);
     for (int reader = 0; reader < 2; ++reader) {
       try {
-        if (reader == 0)
-          read_binvox(path);
-        else
-          read_binvox_points(path);
+        if (reader == 0) read_binvox(path);
+        else read_binvox_points(path);
         ADD_FAILURE() << c.name << ": accepted";
       } catch (const InputError& e) {
         EXPECT_EQ(e.file(), path) << c.name;
@@ -313,7 +311,8 @@ void expect_budget_error(const std::string& path, const GridLimits& limits) {
 }
 
 TEST(Binvox, FullGridBombIsRefusedByTheMemoryBudgetBeforeAllocating) {
-  const std::string path = write_file("full1024.binvox", header("dim 1024 1024 1024") + repeated_runs(1, 1024ull * 1024 * 1024));
+  const std::string path =
+      write_file("full1024.binvox", header("dim 1024 1024 1024") + repeated_runs(1, 1024ull * 1024 * 1024));
   expect_budget_error(path, GridLimits{});
   // The same grid of 100³ fits the default budget and not a 1 MiB one.
   const std::string small = write_file("full100.binvox", header("dim 100 100 100") + repeated_runs(1, 1000000));

@@ -32,10 +32,12 @@ TEST(WriteAtomically, RegularFileIsReplacedAndAFailedFillLeavesTheOldOne) {
   const std::string path = scratch().write("regular.txt", "old");
   io::write_atomically(path, std::string_view("new"));
   EXPECT_EQ(slurp(path), "new");
-  EXPECT_THROW(io::write_atomically(path, [](std::ostream& out) {
-    out << "half";
-    throw InputError("x", "fill failed");
-  }), InputError);
+  EXPECT_THROW(io::write_atomically(path,
+                                    [](std::ostream& out) {
+                                      out << "half";
+                                      throw InputError("x", "fill failed");
+                                    }),
+               InputError);
   EXPECT_EQ(slurp(path), "new");
   EXPECT_FALSE(fs::exists(path + ".tmp"));
 }

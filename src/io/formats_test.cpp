@@ -20,8 +20,8 @@ const test::ScratchDir& scratch() {
 
 // An .npy file exactly as numpy.save writes it (format 1.0, header padded to 64).
 std::string npy(const std::string& descr, bool fortran, const std::string& shape, const std::string& data) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") +
-                       ", 'shape': " + shape + ", }";
+  std::string header =
+      "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") + ", 'shape': " + shape + ", }";
   while ((10 + header.size() + 1) % 64 != 0) header += ' ';
   header += '\n';
   std::string out = "\x93NUMPY";
@@ -37,7 +37,8 @@ std::string bytes_of(const std::vector<T>& values, bool big_endian = false) {
   std::string s(values.size() * sizeof(T), '\0');
   std::memcpy(s.data(), values.data(), s.size());
   if (big_endian)
-    for (std::size_t i = 0; i < values.size(); ++i) std::reverse(s.begin() + i * sizeof(T), s.begin() + (i + 1) * sizeof(T));
+    for (std::size_t i = 0; i < values.size(); ++i)
+      std::reverse(s.begin() + i * sizeof(T), s.begin() + (i + 1) * sizeof(T));
   return s;
 }
 
@@ -80,8 +81,7 @@ std::string grid_bytes(const VoxelGrid& g, bool fortran, char on = 1) {
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j)
       for (int k = 0; k < nz; ++k)
-        if (g.occupied[g.index(i, j, k)])
-          s[fortran ? std::size_t(i + nx * (j + ny * k)) : g.index(i, j, k)] = on;
+        if (g.occupied[g.index(i, j, k)]) s[fortran ? std::size_t(i + nx * (j + ny * k)) : g.index(i, j, k)] = on;
   return s;
 }
 
@@ -171,7 +171,8 @@ TEST(NpyFrames, MalformedFilesAreRejectedNamingTheFile) {
   expect_error(d.write("n4.npy", npy("<f4", false, "(2, 4)", std::string(32, '\0'))), "unsupported .npy shape (2, 4)");
   expect_error(d.write("f3d.npy", npy("<f4", false, "(2, 2, 2)", std::string(32, '\0'))), "not float");
   expect_error(d.write("b2d.npy", npy("|b1", false, "(2, 3)", std::string(6, '\1'))), "must be float32 or float64");
-  expect_error(d.write("noshape.npy", npy("<f4", false, "(2, 3)", "").replace(50, 5, "shapX")), "malformed .npy header");
+  expect_error(d.write("noshape.npy", npy("<f4", false, "(2, 3)", "").replace(50, 5, "shapX")),
+               "malformed .npy header");
   expect_error(d.write("huge.npy", npy("|b1", false, "(100000, 100000, 100000)", grid8)), "truncated");
   expect_error(d.write("nan.npy", npy("<f8", false, "(1, 3)", bytes_of(std::vector<double>{0, NAN, 0}))),
                "point 0 is not finite");
@@ -236,10 +237,12 @@ TEST(PlyFrames, BinaryLittleAndBigEndianWithDoublesAndElementsBeforeVertex) {
 TEST(PlyFrames, FastAndListPathsAgreeOnAThousandFloatVertices) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-1, 1);
-  std::string fixed = "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
-                      "property float z\nend_header\n";
-  std::string listed = "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
-                       "property float z\nproperty list uchar float extra\nend_header\n";
+  std::string fixed =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  std::string listed =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
+      "property float z\nproperty list uchar float extra\nend_header\n";
   std::vector<std::array<float, 3>> want;
   for (int v = 0; v < 1000; ++v) {
     want.push_back({u(rng), u(rng), u(rng)});
@@ -259,8 +262,10 @@ TEST(PlyFrames, MalformedFilesAreRejectedNamingTheFile) {
   expect_error(d.write("fmt.ply", "ply\nformat binary_middle_endian 1.0\n"), "unknown PLY format");
   expect_error(d.write("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + xyz), "without 'end_header'");
   expect_error(d.write("novertex.ply", "ply\nformat ascii 1.0\nelement face 0\nend_header\n"), "no 'element vertex'");
-  expect_error(d.write("noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n"),
-               "no property 'z'");
+  expect_error(
+      d.write("noz.ply",
+              "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n"),
+      "no property 'z'");
   expect_error(d.write("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\nend_header\n"),
                "unknown property type 'real'");
   expect_error(d.write("count.ply", "ply\nformat ascii 1.0\nelement vertex -4\n" + xyz + "end_header\n"),
@@ -282,7 +287,8 @@ TEST(PlyFrames, MalformedFilesAreRejectedNamingTheFile) {
 // --- .xyz / .csv ------------------------------------------------------------------
 
 TEST(TextFrames, XyzWithCommentsBlankLinesAndExtraColumns) {
-  const std::string path = scratch().write("p.xyz", "# scanner export\n\n0.1 0.2 0.3\n  -1\t2e-2   3  0.9 # intensity\n\n");
+  const std::string path =
+      scratch().write("p.xyz", "# scanner export\n\n0.1 0.2 0.3\n  -1\t2e-2   3  0.9 # intensity\n\n");
   expect_points(read_frame(path), {{0.1f, 0.2f, 0.3f}, {-1.f, 0.02f, 3.f}});
 }
 
@@ -330,11 +336,13 @@ TEST(MemoryBudget, EveryPointReaderRefusesAFrameOverTheBudget) {
   tight.limits.max_bytes = 1200;  // 100 points of 12 bytes
   const std::string why = "over the memory budget";
   // .npy N×3 float32: 200 points.
-  const std::string points = scratch().write("budget_points.npy", npy("<f4", false, "(200, 3)", bytes_of(std::vector<float>(600, 0.5f))));
+  const std::string points =
+      scratch().write("budget_points.npy", npy("<f4", false, "(200, 3)", bytes_of(std::vector<float>(600, 0.5f))));
   expect_error(points, why, tight);
   EXPECT_EQ(read_frame(points).size(), 200u);
   // .npy occupancy grid 10×10×10, all occupied: 1000 points.
-  const std::string grid = scratch().write("budget_grid.npy", npy("|u1", false, "(10, 10, 10)", std::string(1000, '\1')));
+  const std::string grid =
+      scratch().write("budget_grid.npy", npy("|u1", false, "(10, 10, 10)", std::string(1000, '\1')));
   tight.voxel_size = 0.01;
   expect_error(grid, why, tight);
   FrameReadOptions loose;
@@ -342,8 +350,9 @@ TEST(MemoryBudget, EveryPointReaderRefusesAFrameOverTheBudget) {
   EXPECT_EQ(read_frame(grid, loose).size(), 1000u);
   tight.voxel_size = 0;
   // .ply binary: 200 vertices declared, checked from the header.
-  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 200\nproperty float x\nproperty float y\n"
-                    "property float z\nend_header\n";
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 200\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
   ply += bytes_of(std::vector<float>(600, 0.25f));
   expect_error(scratch().write("budget.ply", ply), why, tight);
   // .xyz: 200 lines.

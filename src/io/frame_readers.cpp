@@ -33,7 +33,8 @@ void register_frame_reader(const std::string& extension, FrameReader reader) {
   if (extension.size() < 2 || extension[0] != '.' || extension.find('/') != std::string::npos)
     throw OptionError("register_frame_reader: the extension must be a dot and a name, got '" + extension + "'");
   for (const char c : extension)
-    if (c >= 'A' && c <= 'Z') throw OptionError("register_frame_reader: the extension must be lower case, got '" + extension + "'");
+    if (c >= 'A' && c <= 'Z')
+      throw OptionError("register_frame_reader: the extension must be lower case, got '" + extension + "'");
   for (const auto& e : builtin_extensions())
     if (e == extension) throw OptionError("register_frame_reader: '" + extension + "' is a built-in format");
   if (!reader) throw OptionError("register_frame_reader: no reader given for '" + extension + "'");
@@ -76,8 +77,10 @@ PointSet read_frame_by_extension(const std::string& path, const std::string& ext
   std::string known;
   for (const auto& e : frame_reader_extensions()) known += (known.empty() ? "" : ", ") + e;
   if (ext == ".vdb")
-    throw InputError(path, "OpenVDB frames are read by the kcgmm::vdb library, not registered in this program "
-                           "(link kcgmm::vdb and call kcgmm::register_vdb_frames(); known now: " + known + ")");
+    throw InputError(path,
+                     "OpenVDB frames are read by the kcgmm::vdb library, not registered in this program "
+                     "(link kcgmm::vdb and call kcgmm::register_vdb_frames(); known now: " +
+                         known + ")");
   throw InputError(path, "unknown frame format '" + ext + "' (known: " + known + ")");
 }
 

@@ -94,8 +94,11 @@ PointSet subsample_points(const PointSet& points, std::size_t max_points) {
     cells.clear();
     bool too_many = false;
     for (std::size_t n = 0; n < points.size() && !too_many; ++n) {
-      const auto bin = [&](float v, double origin) { return std::uint64_t(std::floor((v - origin) / cell)) & 0x1FFFFF; };
-      const std::uint64_t key = bin(points.x[n], lo.x()) << 42 | bin(points.y[n], lo.y()) << 21 | bin(points.z[n], lo.z());
+      const auto bin = [&](float v, double origin) {
+        return std::uint64_t(std::floor((v - origin) / cell)) & 0x1FFFFF;
+      };
+      const std::uint64_t key =
+          bin(points.x[n], lo.x()) << 42 | bin(points.y[n], lo.y()) << 21 | bin(points.z[n], lo.z());
       auto [it, inserted] = index.try_emplace(key, cells.size());
       if (inserted) {
         cells.emplace_back();
@@ -130,8 +133,7 @@ std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob, const F
       if (known_extension(p) && is_regular_file(p)) paths.push_back(p);
     }
     if (ec) throw InputError(dir_or_glob, "cannot list directory: " + ec.message());
-    if (paths.empty())
-      throw InputError(dir_or_glob, "no frame files (" + extension_list() + ") in the directory");
+    if (paths.empty()) throw InputError(dir_or_glob, "no frame files (" + extension_list() + ") in the directory");
   } else if (dir_or_glob.find_first_of("*?[") != std::string::npos) {
     glob_t matches{};
     const int rc = ::glob(dir_or_glob.c_str(), GLOB_ERR, nullptr, &matches);
@@ -146,12 +148,12 @@ std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob, const F
     if (rc != 0 && rc != GLOB_NOMATCH) throw InputError(dir_or_glob, "cannot expand the pattern: " + io::errno_text());
     if (matched == 0) throw InputError(dir_or_glob, "no files match the pattern");
     if (paths.empty())
-      throw InputError(dir_or_glob, std::to_string(matched) + " files match but none is a frame file (" +
-                                        extension_list() + ")");
+      throw InputError(dir_or_glob,
+                       std::to_string(matched) + " files match but none is a frame file (" + extension_list() + ")");
   } else if (is_regular_file(dir_or_glob)) {
     if (!known_extension(dir_or_glob))
-      throw InputError(dir_or_glob, "unknown frame format '" + io::lower_extension(dir_or_glob) + "' (known: " +
-                                        extension_list() + ")");
+      throw InputError(dir_or_glob, "unknown frame format '" + io::lower_extension(dir_or_glob) +
+                                        "' (known: " + extension_list() + ")");
     paths.push_back(dir_or_glob);
   } else {
     throw InputError(dir_or_glob, "no such file or directory");

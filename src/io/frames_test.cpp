@@ -43,7 +43,8 @@ TEST(Frames, DirectoryListsKnownExtensionsInNaturalNameOrder) {
   fs::create_directories(dir.path() / "frame5.binvox");  // a directory, not a frame
 
   const auto source = open_frames(dir.path().string());
-  EXPECT_EQ(names(*source), (std::vector<std::string>{"frame1.BINVOX", "frame2.binvox", "frame9.binvox", "frame10.binvox"}));
+  EXPECT_EQ(names(*source),
+            (std::vector<std::string>{"frame1.BINVOX", "frame2.binvox", "frame9.binvox", "frame10.binvox"}));
   const std::size_t expected_points[] = {1, 2, 9, 10};
   for (std::size_t i = 0; i < source->size(); ++i) {
     const PointSet p = source->load(i);
@@ -123,8 +124,8 @@ TEST(Frames, ReadFrameRejectsUnknownExtensionAndNonFinitePoints) {
   const std::string txt = dir.write("points.dat", "1 2 3\n");
   EXPECT_THROW(read_frame(txt), InputError);
   // translate + scale overflow float: the centre is not finite.
-  const std::string huge = dir.write("huge.binvox", std::string("#binvox 1\ndim 1 1 1\ntranslate 1e300 0 0\nscale 1\ndata\n") +
-                                                        char(1) + char(1));
+  const std::string huge = dir.write(
+      "huge.binvox", std::string("#binvox 1\ndim 1 1 1\ntranslate 1e300 0 0\nscale 1\ndata\n") + char(1) + char(1));
   try {
     read_frame(huge);
     ADD_FAILURE();

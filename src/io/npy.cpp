@@ -28,8 +28,8 @@ namespace {
 constexpr std::size_t kMaxHeaderBytes = 1 << 16;
 
 struct NpyHeader {
-  char kind = 0;         // 'b' bool, 'u' unsigned, 'f' float
-  int item_size = 0;     // bytes
+  char kind = 0;      // 'b' bool, 'u' unsigned, 'f' float
+  int item_size = 0;  // bytes
   bool big_endian = false;
   bool fortran_order = false;
   std::vector<std::uint64_t> shape;
@@ -154,7 +154,8 @@ NpyHeader read_header(std::ifstream& in, const std::string& path, std::uint64_t 
   } else {
     throw InputError(path, "unsupported .npy format version " + std::to_string(major));
   }
-  if (header_len > kMaxHeaderBytes) throw InputError(path, ".npy header of " + std::to_string(header_len) + " bytes is too long");
+  if (header_len > kMaxHeaderBytes)
+    throw InputError(path, ".npy header of " + std::to_string(header_len) + " bytes is too long");
   if (prefix + header_len > file_size) throw InputError(path, "truncated .npy header");
   std::string text(header_len, '\0');
   if (!in.read(text.data(), std::streamsize(header_len))) throw InputError(path, "truncated .npy header");
@@ -169,7 +170,8 @@ NpyHeader read_header(std::ifstream& in, const std::string& path, std::uint64_t 
     const std::string key = p.string();
     p.expect(':');
     if (key == "descr") {
-      if (p.at('[')) throw InputError(path, "structured .npy dtypes are not supported (need bool, uint8, float32 or float64)");
+      if (p.at('['))
+        throw InputError(path, "structured .npy dtypes are not supported (need bool, uint8, float32 or float64)");
       descr = p.string();
       have_descr = true;
     } else if (key == "fortran_order") {
@@ -196,7 +198,8 @@ NpyHeader read_header(std::ifstream& in, const std::string& path, std::uint64_t 
   } else if (descr == "<f4" || descr == ">f4" || descr == "<f8" || descr == ">f8") {
     h.kind = 'f', h.item_size = descr[2] - '0', h.big_endian = descr[0] == '>';
   } else {
-    throw InputError(path, "unsupported .npy dtype '" + descr + "' (need |b1 bool, |u1 uint8, <f4 float32 or <f8 float64)");
+    throw InputError(path,
+                     "unsupported .npy dtype '" + descr + "' (need |b1 bool, |u1 uint8, <f4 float32 or <f8 float64)");
   }
   h.count = 1;
   for (std::uint64_t d : h.shape) {
@@ -209,7 +212,8 @@ NpyHeader read_header(std::ifstream& in, const std::string& path, std::uint64_t 
   if (have < data_bytes)
     throw InputError(path, "truncated: the array " + shape_text(h.shape) + " needs " + std::to_string(data_bytes) +
                                " bytes of data, the file has " + std::to_string(have));
-  if (have > data_bytes) throw InputError(path, std::to_string(have - data_bytes) + " bytes after the end of the array");
+  if (have > data_bytes)
+    throw InputError(path, std::to_string(have - data_bytes) + " bytes after the end of the array");
   return h;
 }
 
@@ -232,7 +236,8 @@ GridGeometry grid_geometry(const std::string& path, const FrameReadOptions& opti
     } catch (const nlohmann::json::exception& e) {
       throw InputError(sidecar, std::string("invalid JSON in the grid sidecar: ") + e.what());
     }
-    if (!j.is_object()) throw InputError(sidecar, "grid sidecar must be a JSON object {\"voxel_size\": s, \"origin\": [x, y, z]}");
+    if (!j.is_object())
+      throw InputError(sidecar, "grid sidecar must be a JSON object {\"voxel_size\": s, \"origin\": [x, y, z]}");
     if (j.contains("voxel_size")) {
       const auto& v = j["voxel_size"];
       if (!v.is_number() || !std::isfinite(v.get<double>()) || !(v.get<double>() > 0))
@@ -274,7 +279,8 @@ PointSet read_grid(std::ifstream& in, const std::string& path, const NpyHeader& 
   const std::uint64_t max_points = options.limits.max_bytes / io::point_bytes(1);
   auto emit = [&](std::uint64_t i, std::uint64_t j, std::uint64_t k) {
     if (points.size() >= max_points)
-      io::check_memory(path, io::point_bytes(points.size() + 1), options.limits, "more than " + std::to_string(points.size()) + " occupied voxels");
+      io::check_memory(path, io::point_bytes(points.size() + 1), options.limits,
+                       "more than " + std::to_string(points.size()) + " occupied voxels");
     points.push_back(voxel_center(g.origin.x(), g.voxel_size, i), voxel_center(g.origin.y(), g.voxel_size, j),
                      voxel_center(g.origin.z(), g.voxel_size, k));
   };
@@ -319,7 +325,8 @@ PointSet read_point_array(std::ifstream& in, const std::string& path, const NpyH
                           const FrameReadOptions& options) {
   const std::uint64_t n = h.shape[0];
   if (n > options.limits.max_voxels)
-    throw InputError(path, std::to_string(n) + " points exceed the limit of " + std::to_string(options.limits.max_voxels));
+    throw InputError(path,
+                     std::to_string(n) + " points exceed the limit of " + std::to_string(options.limits.max_voxels));
   // Size checked against the file in read_header: at most 24 bytes per point.
   io::check_memory(path, h.count * std::uint64_t(h.item_size) + io::point_bytes(n), options.limits,
                    std::to_string(n) + " points");
@@ -359,11 +366,12 @@ PointSet read_npy_points(const std::string& path, const FrameReadOptions& option
   }
   if (h.shape.size() == 2 && h.shape[1] == 3) {
     if (h.kind != 'f')
-      throw InputError(path, "an N×3 .npy array of points must be float32 or float64 (shape " + shape_text(h.shape) + ")");
+      throw InputError(path,
+                       "an N×3 .npy array of points must be float32 or float64 (shape " + shape_text(h.shape) + ")");
     return read_point_array(in, path, h, options);
   }
-  throw InputError(path, "unsupported .npy shape " + shape_text(h.shape) +
-                             " (need a 3-D occupancy grid or N×3 points)");
+  throw InputError(path,
+                   "unsupported .npy shape " + shape_text(h.shape) + " (need a 3-D occupancy grid or N×3 points)");
 }
 
 }  // namespace kcgmm::io

@@ -33,13 +33,17 @@ struct Element {
 int size_of(Type t) {
   switch (t) {
     case Type::int8:
-    case Type::uint8: return 1;
+    case Type::uint8:
+      return 1;
     case Type::int16:
-    case Type::uint16: return 2;
+    case Type::uint16:
+      return 2;
     case Type::int32:
     case Type::uint32:
-    case Type::float32: return 4;
-    case Type::float64: return 8;
+    case Type::float32:
+      return 4;
+    case Type::float64:
+      return 8;
   }
   return 0;
 }
@@ -68,14 +72,22 @@ T load(const unsigned char* p, bool swap) {
 
 double decode(Type t, const unsigned char* p, bool swap) {
   switch (t) {
-    case Type::int8: return double(load<std::int8_t>(p, swap));
-    case Type::uint8: return double(load<std::uint8_t>(p, swap));
-    case Type::int16: return double(load<std::int16_t>(p, swap));
-    case Type::uint16: return double(load<std::uint16_t>(p, swap));
-    case Type::int32: return double(load<std::int32_t>(p, swap));
-    case Type::uint32: return double(load<std::uint32_t>(p, swap));
-    case Type::float32: return double(load<float>(p, swap));
-    case Type::float64: return load<double>(p, swap);
+    case Type::int8:
+      return double(load<std::int8_t>(p, swap));
+    case Type::uint8:
+      return double(load<std::uint8_t>(p, swap));
+    case Type::int16:
+      return double(load<std::int16_t>(p, swap));
+    case Type::uint16:
+      return double(load<std::uint16_t>(p, swap));
+    case Type::int32:
+      return double(load<std::int32_t>(p, swap));
+    case Type::uint32:
+      return double(load<std::uint32_t>(p, swap));
+    case Type::float32:
+      return double(load<float>(p, swap));
+    case Type::float64:
+      return load<double>(p, swap);
   }
   return 0;
 }
@@ -136,7 +148,8 @@ Header read_header(std::ifstream& in, const std::string& path) {
           throw InputError(path, "malformed list property '" + line + "'", number);
         p.name = std::string(t[4]);
       } else if (t.size() == 3) {
-        if (!parse_type(t[1], p.type)) throw InputError(path, "unknown property type '" + std::string(t[1]) + "'", number);
+        if (!parse_type(t[1], p.type))
+          throw InputError(path, "unknown property type '" + std::string(t[1]) + "'", number);
         p.name = std::string(t[2]);
       } else {
         throw InputError(path, "malformed property line '" + line + "'", number);
@@ -174,7 +187,8 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
   for (std::size_t p = 0; p < vertex.properties.size(); ++p)
     for (int c = 0; c < 3; ++c)
       if (vertex.properties[p].name == std::string(1, char('x' + c))) {
-        if (vertex.properties[p].is_list) throw InputError(path, "vertex property " + vertex.properties[p].name + " is a list");
+        if (vertex.properties[p].is_list)
+          throw InputError(path, "vertex property " + vertex.properties[p].name + " is a list");
         column[c] = int(p);
       }
   for (int c = 0; c < 3; ++c)
@@ -232,8 +246,7 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
           ++t;
         }
         for (std::int64_t i = 0; i < items; ++i, ++t) {
-          if (t >= tokens.size())
-            throw InputError(path, "vertex " + std::to_string(r) + " has too few values", number);
+          if (t >= tokens.size()) throw InputError(path, "vertex " + std::to_string(r) + " has too few values", number);
           double v = 0;
           if (!parse_double(tokens[t], v))
             throw InputError(path, "vertex " + std::to_string(r) + ": " + quoted(tokens[t]) + " is not a number",
@@ -298,7 +311,8 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
       for (std::size_t b = 0; b < rows; ++b, ++r) {
         const unsigned char* row = block.data() + b * row_size;
         double xyz[3];
-        for (int c = 0; c < 3; ++c) xyz[c] = decode(vertex.properties[std::size_t(column[c])].type, row + offset[c], swap);
+        for (int c = 0; c < 3; ++c)
+          xyz[c] = decode(vertex.properties[std::size_t(column[c])].type, row + offset[c], swap);
         if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]))
           throw InputError(path, "vertex " + std::to_string(r) + " is not finite");
         points.push_back(float(xyz[0]), float(xyz[1]), float(xyz[2]));

@@ -90,23 +90,23 @@ PointSet read_text_points(const std::string& path, const FrameReadOptions& optio
     }
     const std::size_t needed = std::max({column[0], column[1], column[2]}) + 1;
     if (f.size() < needed)
-      throw InputError(path, "expected at least " + std::to_string(needed) + " values (x y z), got " +
-                                 std::to_string(f.size()), number);
+      throw InputError(
+          path, "expected at least " + std::to_string(needed) + " values (x y z), got " + std::to_string(f.size()),
+          number);
     double xyz[3];
     for (int c = 0; c < 3; ++c) {
       const std::string_view token = f[column[c]];
       if (token.empty()) throw InputError(path, std::string("empty ") + char('x' + c) + " value", number);
       if (!parse_double(token, xyz[c]))
-        throw InputError(path, std::string(1, char('x' + c)) + " value " + quoted(token) + " is not a number",
-                         number);
+        throw InputError(path, std::string(1, char('x' + c)) + " value " + quoted(token) + " is not a number", number);
       if (!std::isfinite(xyz[c]))
-        throw InputError(path, std::string(1, char('x' + c)) + " value " + quoted(token) + " is not finite",
-                         number);
+        throw InputError(path, std::string(1, char('x' + c)) + " value " + quoted(token) + " is not finite", number);
     }
     if (points.size() >= options.limits.max_voxels)
       throw InputError(path, "more than " + std::to_string(options.limits.max_voxels) + " points", number);
     if (point_bytes(points.size() + 1) > options.limits.max_bytes)
-      check_memory(path, point_bytes(points.size() + 1), options.limits, "more than " + std::to_string(points.size()) + " points");
+      check_memory(path, point_bytes(points.size() + 1), options.limits,
+                   "more than " + std::to_string(points.size()) + " points");
     points.push_back(float(xyz[0]), float(xyz[1]), float(xyz[2]));
   }
   if (in.bad()) throw InputError(path, "read error: " + errno_text());

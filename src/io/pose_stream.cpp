@@ -25,7 +25,8 @@ Endpoint parse_url(const std::string& url) {
   };
   if (url.rfind(scheme, 0) != 0) {
     const std::size_t colon = url.find("://");
-    throw bad(colon == std::string::npos ? "no scheme" : "unsupported scheme '" + url.substr(0, colon) + "' (only udp)");
+    throw bad(colon == std::string::npos ? "no scheme"
+                                         : "unsupported scheme '" + url.substr(0, colon) + "' (only udp)");
   }
   const std::string rest = url.substr(scheme.size());
   Endpoint e;

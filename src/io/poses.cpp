@@ -128,8 +128,7 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     r.model = j.at("model").get<std::string>();
   }
   if (has(j, "joints"))
-    for (const auto& [name, v] : object_member(c, j, "joints").items())
-      r.joints[name] = vec3(c, v, "joints." + name);
+    for (const auto& [name, v] : object_member(c, j, "joints").items()) r.joints[name] = vec3(c, v, "joints." + name);
   if (has(j, "segments")) {
     for (const auto& [name, v] : object_member(c, j, "segments").items()) {
       const std::string what = "segments." + name;
@@ -203,7 +202,8 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     number("explained", q.explained);
     number("explained_within", q.explained_within);
     number("log_likelihood_per_point", q.log_likelihood_per_point);
-    if (has(qj, "outlier_weight")) q.outlier_weight = finite_number(c, qj.at("outlier_weight"), "quality.outlier_weight");
+    if (has(qj, "outlier_weight"))
+      q.outlier_weight = finite_number(c, qj.at("outlier_weight"), "quality.outlier_weight");
     if (has(qj, "outlier_share")) q.outlier_share = finite_number(c, qj.at("outlier_share"), "quality.outlier_share");
     if (has(qj, "support"))
       for (const auto& [name, v] : object_member(c, qj, "support").items()) {
@@ -216,7 +216,8 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
       }
     if (has(qj, "limit")) {
       const json& lj = object_member(c, qj, "limit");
-      for (const auto& [key, out] : {std::pair<const char*, std::string*>{"joint", &q.limit_joint}, {"angle", &q.limit_angle}})
+      for (const auto& [key, out] :
+           {std::pair<const char*, std::string*>{"joint", &q.limit_joint}, {"angle", &q.limit_angle}})
         if (has(lj, key)) {
           if (!lj.at(key).is_string()) c.fail(std::string("quality.limit.") + key + " must be a string");
           *out = lj.at(key).get<std::string>();
@@ -249,7 +250,8 @@ ordered_json vec_json(const PoseRecord& r, const Vec3& v, const std::string& wha
 
 std::string read_text(const std::string& path) {
   const std::uint64_t size = io::file_size_or_throw(path);
-  if (size > kMaxPoseFileBytes) throw InputError(path, "file of " + std::to_string(size) + " bytes is too large for a poses file");
+  if (size > kMaxPoseFileBytes)
+    throw InputError(path, "file of " + std::to_string(size) + " bytes is too large for a poses file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open: " + io::errno_text());
   std::string text(size, '\0');
@@ -328,7 +330,9 @@ std::string to_json_line(const PoseRecord& r) {
     for (const auto& [name, sup] : q.support) support[name] = {{"points", sup.points}, {"expected", sup.expected}};
     qj["support"] = std::move(support);
     if (!q.limit_joint.empty())
-      qj["limit"] = {{"joint", q.limit_joint}, {"angle", q.limit_angle}, {"excess_deg", q.limit_excess_deg},
+      qj["limit"] = {{"joint", q.limit_joint},
+                     {"angle", q.limit_angle},
+                     {"excess_deg", q.limit_excess_deg},
                      {"displacement", q.limit_displacement}};
     qj["lost"] = q.lost;
     if (!q.lost_reason.empty()) qj["lost_reason"] = q.lost_reason;
@@ -455,7 +459,8 @@ Pose pose_from_record(const Model& model, const PoseRecord& record, const std::s
            prefix + "segment '" + name + "' of model '" + model.name + "' is missing from the pose record" +
                (record.segments.empty() ? " (the record has no segments)" : ""));
     const SegmentRecord& s = it->second;
-    if (!s.center.allFinite() || !s.rotation.allFinite()) fail(file, line, prefix + "segment '" + name + "' is not finite");
+    if (!s.center.allFinite() || !s.rotation.allFinite())
+      fail(file, line, prefix + "segment '" + name + "' is not finite");
     if (!so3::is_rotation(s.rotation, 1e-4)) {
       std::ostringstream why;
       why << prefix << "segment '" << name << "': rotation is not a rotation matrix (|R^T R - I| max "

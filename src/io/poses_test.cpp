@@ -101,7 +101,11 @@ TEST(Poses, JsonLineRoundTripsEveryFieldBitExactly) {
   const PoseRecord r = full_record();
   const std::string line = to_json_line(r);
   EXPECT_EQ(line.find('\n'), std::string::npos);
-  EXPECT_EQ(line.rfind("{\"schema\":\"kcgmm.pose/1\",\"frame\":123456789012,\"time\":0.03333333333333333,\"model\":\"hand\"", 0), 0u) << line;
+  EXPECT_EQ(
+      line.rfind("{\"schema\":\"kcgmm.pose/1\",\"frame\":123456789012,\"time\":0.03333333333333333,\"model\":\"hand\"",
+                 0),
+      0u)
+      << line;
   expect_equal(r, parse_pose_json(line));
 }
 
@@ -153,7 +157,8 @@ TEST(Poses, MalformedRecordsAreRejectedWithFileLineAndField) {
       {"{\"frame\": 0, \"segments\": {\"s\": {\"center\": [0, 0, 0], \"rotation\": [1, 0, 0, 0, 1, 0, 0, 0]}}}",
        "segments.s.rotation must be 9 numbers"},
       {"{\"frame\": 0, \"segments\": {\"s\": {\"center\": [0, 0, 0]}}}", "segments.s has no \"rotation\""},
-      {"{\"frame\": 0, \"segments\": {\"s\": {\"rotation\": [1, 0, 0, 0, 1, 0, 0, 0, 1]}}}", "segments.s has no \"center\""},
+      {"{\"frame\": 0, \"segments\": {\"s\": {\"rotation\": [1, 0, 0, 0, 1, 0, 0, 0, 1]}}}",
+       "segments.s has no \"center\""},
       {"{\"frame\": 0, \"weights\": {\"s\": -0.5}}", "weights.s is negative"},
       {"{\"frame\": 0, \"iterations\": -1}", "\"iterations\" is out of range"},
       {"{\"frame\": 0, \"converged\": \"yes\"}", "\"converged\" must be true or false"},
@@ -215,7 +220,8 @@ TEST(Poses, ReadPoseFileReadsPrettyJsonOrTheFirstJsonLine) {
 
   PoseRecord second = r;
   second.frame = 99;
-  expect_equal(r, read_pose_file(dir.write("poses.jsonl", "\n" + to_json_line(r) + "\n" + to_json_line(second) + "\n")));
+  expect_equal(r,
+               read_pose_file(dir.write("poses.jsonl", "\n" + to_json_line(r) + "\n" + to_json_line(second) + "\n")));
 
   // An error inside a pretty-printed file gives its line.
   const std::string broken = dir.write("broken.json", "{\n  \"frame\": 0,\n  \"joints\": x\n}\n");

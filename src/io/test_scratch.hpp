@@ -2,11 +2,11 @@
 // directory, removed when the test program ends.
 #pragma once
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace kcgmm::test {
 

@@ -72,14 +72,14 @@ std::string BvhFkOptions::validate() const {
 BvhPose forward_kinematics(const BvhClip& clip, std::size_t frame, const BvhFkOptions& options) {
   if (frame >= clip.frames.size())
     throw OptionError("forward_kinematics: frame " + std::to_string(frame) + " of a clip with " +
-                            std::to_string(clip.frames.size()) + " frames");
+                      std::to_string(clip.frames.size()) + " frames");
   return forward_kinematics(clip, std::span<const double>(clip.frames[frame]), options);
 }
 
 BvhPose forward_kinematics(const BvhClip& clip, std::span<const double> values, const BvhFkOptions& options) {
   if (values.size() != clip.num_channels())
     throw OptionError("forward_kinematics: " + std::to_string(values.size()) + " channel values for a skeleton with " +
-                                std::to_string(clip.num_channels()) + " channels");
+                      std::to_string(clip.num_channels()) + " channels");
   return solve(clip, values.data(), options);
 }
 

@@ -113,7 +113,8 @@ class Lexer {
     auto v = parse_double(t.text);
     if (!v) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is not a number");
     if (!std::isfinite(*v)) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is not finite");
-    if (std::abs(*v) > kMaxMagnitude) fail(t.line, std::string(what) + ": " + quoted(t.text) + " is out of range (|v| <= 1e7)");
+    if (std::abs(*v) > kMaxMagnitude)
+      fail(t.line, std::string(what) + ": " + quoted(t.text) + " is out of range (|v| <= 1e7)");
     return *v;
   }
 
@@ -175,14 +176,16 @@ void parse_hierarchy(Lexer& lex, BvhClip& clip) {
     if (!brace_consumed) {
       Token brace = lex.next();
       if (brace.text != "{")
-        lex.fail(brace.line, "expected '{' after " + (joint.end_site ? std::string("End Site") : "'" + joint.name + "'") +
-                                 ", found " + (brace.text.empty() ? std::string("end of file") : quoted(brace.text)));
+        lex.fail(brace.line, "expected '{' after " +
+                                 (joint.end_site ? std::string("End Site") : "'" + joint.name + "'") + ", found " +
+                                 (brace.text.empty() ? std::string("end of file") : quoted(brace.text)));
       brace_line = brace.line;
     }
     if (!joint.end_site) {
       auto [it, inserted] = name_line.emplace(joint.name, joint.line);
       if (!inserted)
-        lex.fail(joint.line, "duplicate joint name '" + joint.name + "' (first at line " + std::to_string(it->second) + ")");
+        lex.fail(joint.line,
+                 "duplicate joint name '" + joint.name + "' (first at line " + std::to_string(it->second) + ")");
     }
     clip.joints.push_back(std::move(joint));
     open.push_back({static_cast<int>(clip.joints.size()) - 1, brace_line});
@@ -196,7 +199,8 @@ void parse_hierarchy(Lexer& lex, BvhClip& clip) {
       while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
     }
     if (s.empty()) lex.fail(keyword.line, std::string(keyword.text) + " without a name");
-    if (s.find_first_of("{}") != std::string_view::npos) lex.fail(keyword.line, "joint name " + quoted(s) + " contains a brace");
+    if (s.find_first_of("{}") != std::string_view::npos)
+      lex.fail(keyword.line, "joint name " + quoted(s) + " contains a brace");
     return std::pair<std::string, bool>(std::string(s), brace);
   };
 
@@ -259,11 +263,13 @@ void parse_hierarchy(Lexer& lex, BvhClip& clip) {
       if (o.has_channels) lex.fail(t.line, "second CHANNELS in '" + joint.name + "'");
       Token count_token = lex.next();
       int count = -1;
-      auto [end, ec] = std::from_chars(count_token.text.data(), count_token.text.data() + count_token.text.size(), count);
+      auto [end, ec] =
+          std::from_chars(count_token.text.data(), count_token.text.data() + count_token.text.size(), count);
       if (ec != std::errc() || end != count_token.text.data() + count_token.text.size())
         lex.fail(count_token.line, "CHANNELS count " + quoted(count_token.text) + " is not a whole number");
       if (count < 0 || count > 6)
-        lex.fail(count_token.line, "CHANNELS count " + std::to_string(count) + " in '" + joint.name + "' is not in 0..6");
+        lex.fail(count_token.line,
+                 "CHANNELS count " + std::to_string(count) + " in '" + joint.name + "' is not in 0..6");
       for (int k = 0; k < count; ++k) {
         Token name = lex.peek();
         if (name.text.empty() || is_keyword(name.text))
@@ -282,8 +288,8 @@ void parse_hierarchy(Lexer& lex, BvhClip& clip) {
       }
       Token extra = lex.peek();
       if (extra.line == count_token.line && !extra.text.empty() && !is_keyword(extra.text))
-        lex.fail(extra.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name + "' is followed by more names (" +
-                                 quoted(extra.text) + ")");
+        lex.fail(extra.line, "CHANNELS " + std::to_string(count) + " in '" + joint.name +
+                                 "' is followed by more names (" + quoted(extra.text) + ")");
       o.has_channels = true;
     } else if (t.text == "}") {
       if (open.empty()) lex.fail(t.line, "unbalanced braces: '}' without a matching '{'");
@@ -357,28 +363,39 @@ void parse_motion(Lexer& lex, std::string_view text, BvhClip& clip) {
       std::string_view token = content.substr(start, i - start);
       blank = false;
       if (clip.frames.size() >= count)
-        throw InputError(clip.file, "more frame lines than 'Frames: " + std::to_string(count) + "' (line " +
-                                        std::to_string(frames_line) + ")", line);
+        throw InputError(
+            clip.file,
+            "more frame lines than 'Frames: " + std::to_string(count) + "' (line " + std::to_string(frames_line) + ")",
+            line);
       if (row.size() >= channels)
-        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + " has more than the " +
-                                        std::to_string(channels) + " values of the hierarchy's channels", line);
+        throw InputError(clip.file,
+                         "frame " + std::to_string(clip.frames.size()) + " has more than the " +
+                             std::to_string(channels) + " values of the hierarchy's channels",
+                         line);
       auto v = parse_double(token);
       if (!v)
-        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + ", value " +
-                                        std::to_string(row.size() + 1) + ": " + quoted(token) + " is not a number", line);
+        throw InputError(clip.file,
+                         "frame " + std::to_string(clip.frames.size()) + ", value " + std::to_string(row.size() + 1) +
+                             ": " + quoted(token) + " is not a number",
+                         line);
       if (!std::isfinite(*v))
-        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + ", value " +
-                                        std::to_string(row.size() + 1) + ": " + quoted(token) + " is not finite", line);
+        throw InputError(clip.file,
+                         "frame " + std::to_string(clip.frames.size()) + ", value " + std::to_string(row.size() + 1) +
+                             ": " + quoted(token) + " is not finite",
+                         line);
       if (std::abs(*v) > kMaxMagnitude)
-        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + ", value " +
-                                        std::to_string(row.size() + 1) + ": " + quoted(token) +
-                                        " is out of range (|v| <= 1e7)", line);
+        throw InputError(clip.file,
+                         "frame " + std::to_string(clip.frames.size()) + ", value " + std::to_string(row.size() + 1) +
+                             ": " + quoted(token) + " is out of range (|v| <= 1e7)",
+                         line);
       row.push_back(*v);
     }
     if (!blank || channels == 0) {
       if (row.size() != channels)
-        throw InputError(clip.file, "frame " + std::to_string(clip.frames.size()) + " has " + std::to_string(row.size()) +
-                                        " values, expected " + std::to_string(channels) + " (one per channel)", line);
+        throw InputError(clip.file,
+                         "frame " + std::to_string(clip.frames.size()) + " has " + std::to_string(row.size()) +
+                             " values, expected " + std::to_string(channels) + " (one per channel)",
+                         line);
       if (channels == 0 && clip.frames.size() >= count) {
         // With no channels the frame lines are blank; stop at the declared count.
         break;
@@ -403,12 +420,18 @@ void parse_motion(Lexer& lex, std::string_view text, BvhClip& clip) {
 
 const char* channel_name(BvhChannel channel) {
   switch (channel) {
-    case BvhChannel::x_position: return "Xposition";
-    case BvhChannel::y_position: return "Yposition";
-    case BvhChannel::z_position: return "Zposition";
-    case BvhChannel::x_rotation: return "Xrotation";
-    case BvhChannel::y_rotation: return "Yrotation";
-    case BvhChannel::z_rotation: return "Zrotation";
+    case BvhChannel::x_position:
+      return "Xposition";
+    case BvhChannel::y_position:
+      return "Yposition";
+    case BvhChannel::z_position:
+      return "Zposition";
+    case BvhChannel::x_rotation:
+      return "Xrotation";
+    case BvhChannel::y_rotation:
+      return "Yrotation";
+    case BvhChannel::z_rotation:
+      return "Zrotation";
   }
   return "?";
 }
@@ -420,7 +443,8 @@ std::size_t BvhClip::num_channels() const {
 }
 
 std::size_t BvhClip::num_joints() const {
-  return static_cast<std::size_t>(std::count_if(joints.begin(), joints.end(), [](const BvhJoint& j) { return !j.end_site; }));
+  return static_cast<std::size_t>(
+      std::count_if(joints.begin(), joints.end(), [](const BvhJoint& j) { return !j.end_site; }));
 }
 
 int BvhClip::find_joint(const std::string& name) const {

@@ -13,10 +13,10 @@ namespace kcgmm {
 
 namespace {
 
-constexpr std::array<const char*, 15> humaneva_names = {
-    "pelvis",     "thorax",      "head",        "left_shoulder", "left_elbow",
-    "left_wrist", "right_shoulder", "right_elbow", "right_wrist", "left_hip",
-    "left_knee",  "left_ankle",  "right_hip",   "right_knee",    "right_ankle"};
+constexpr std::array<const char*, 15> humaneva_names = {"pelvis",      "thorax",     "head",           "left_shoulder",
+                                                        "left_elbow",  "left_wrist", "right_shoulder", "right_elbow",
+                                                        "right_wrist", "left_hip",   "left_knee",      "left_ankle",
+                                                        "right_hip",   "right_knee", "right_ankle"};
 
 struct Naming {
   const char* id;
@@ -113,7 +113,7 @@ std::map<std::string, int> humaneva_joint_indices(const BvhClip& clip) {
 std::map<std::string, Vec3> humaneva_joints(const BvhClip& clip, const BvhPose& pose) {
   if (pose.positions.size() != clip.joints.size())
     throw OptionError("humaneva_joints: pose has " + std::to_string(pose.positions.size()) +
-                                " positions for a skeleton of " + std::to_string(clip.joints.size()));
+                      " positions for a skeleton of " + std::to_string(clip.joints.size()));
   std::map<std::string, Vec3> out;
   for (const auto& [name, j] : humaneva_joint_indices(clip)) out[name] = pose.positions[j];
   return out;
@@ -123,26 +123,40 @@ std::string humaneva_naming(const BvhClip& clip) { return match_naming(clip).id;
 
 double unit_scale(BvhUnit unit) {
   switch (unit) {
-    case BvhUnit::metre: return 1.0;
-    case BvhUnit::decimetre: return 0.1;
-    case BvhUnit::centimetre: return 0.01;
-    case BvhUnit::millimetre: return 0.001;
-    case BvhUnit::inch: return 0.0254;
-    case BvhUnit::foot: return 0.3048;
-    case BvhUnit::cmu: return 0.0254 / 0.45;
+    case BvhUnit::metre:
+      return 1.0;
+    case BvhUnit::decimetre:
+      return 0.1;
+    case BvhUnit::centimetre:
+      return 0.01;
+    case BvhUnit::millimetre:
+      return 0.001;
+    case BvhUnit::inch:
+      return 0.0254;
+    case BvhUnit::foot:
+      return 0.3048;
+    case BvhUnit::cmu:
+      return 0.0254 / 0.45;
   }
   return 1.0;
 }
 
 const char* unit_name(BvhUnit unit) {
   switch (unit) {
-    case BvhUnit::metre: return "m";
-    case BvhUnit::decimetre: return "dm";
-    case BvhUnit::centimetre: return "cm";
-    case BvhUnit::millimetre: return "mm";
-    case BvhUnit::inch: return "in";
-    case BvhUnit::foot: return "ft";
-    case BvhUnit::cmu: return "cmu";
+    case BvhUnit::metre:
+      return "m";
+    case BvhUnit::decimetre:
+      return "dm";
+    case BvhUnit::centimetre:
+      return "cm";
+    case BvhUnit::millimetre:
+      return "mm";
+    case BvhUnit::inch:
+      return "in";
+    case BvhUnit::foot:
+      return "ft";
+    case BvhUnit::cmu:
+      return "cmu";
   }
   return "?";
 }
@@ -169,8 +183,9 @@ BvhUnit guess_unit(const BvhClip& clip) {
       if (name.rfind("MIDDLE", 0) == 0) middle = static_cast<int>(j);  // the last one, deepest in file order
     }
     if (wrist < 0 || middle < 0)
-      throw InputError(clip.file, "cannot guess the length unit: the skeleton is neither a body with a known naming "
-                                  "nor a hand with WRIST and MIDDLE_* joints; give the scale explicitly");
+      throw InputError(clip.file,
+                       "cannot guess the length unit: the skeleton is neither a body with a known naming "
+                       "nor a hand with WRIST and MIDDLE_* joints; give the scale explicitly");
     length = path_length(clip, wrist, middle);
     target = hand_path_m;
   }

@@ -210,9 +210,10 @@ TEST(BvhRealClips, HumanEvaLeftIsOnTheSubjectsLeftInEveryBodyClip) {
   // one way (the shank swings back), so (knee − hip) × (ankle − knee) points to
   // the subject's left for either leg, whatever the names say. Frames where the
   // knees are nearly straight (sum of sin(flexion) < 0.2) carry no signal.
-  const std::vector<std::string> names = {"pelvis",         "thorax",      "head",        "left_shoulder", "left_elbow",
-                                          "left_wrist",     "right_shoulder", "right_elbow", "right_wrist", "left_hip",
-                                          "left_knee",      "left_ankle",  "right_hip",   "right_knee",    "right_ankle"};
+  const std::vector<std::string> names = {"pelvis",      "thorax",     "head",           "left_shoulder",
+                                          "left_elbow",  "left_wrist", "right_shoulder", "right_elbow",
+                                          "right_wrist", "left_hip",   "left_knee",      "left_ankle",
+                                          "right_hip",   "right_knee", "right_ankle"};
   for (const ClipFacts& facts : clips()) {
     if (!facts.body) continue;
     SCOPED_TRACE(facts.path);
@@ -238,9 +239,10 @@ TEST(BvhRealClips, HumanEvaLeftIsOnTheSubjectsLeftInEveryBodyClip) {
       hips_left += (j.at("left_hip") - j.at("right_hip")).dot(left) > 0;
       shoulders_left += (j.at("left_shoulder") - j.at("right_shoulder")).dot(left) > 0;
     }
-    std::printf("[left/right] %-50s knees flexed in %zu/%zu frames; of those left hip on the subject's left in %zu, "
-                "left shoulder in %zu; hip gap %.3f m, shoulder gap %.3f m\n",
-                facts.path.c_str(), flexed, frames, hips_left, shoulders_left, hip_gap[0], shoulder_gap[0]);
+    std::printf(
+        "[left/right] %-50s knees flexed in %zu/%zu frames; of those left hip on the subject's left in %zu, "
+        "left shoulder in %zu; hip gap %.3f m, shoulder gap %.3f m\n",
+        facts.path.c_str(), flexed, frames, hips_left, shoulders_left, hip_gap[0], shoulder_gap[0]);
     EXPECT_GE(flexed, frames / 10);
     EXPECT_GE(hips_left, flexed * 98 / 100);
     EXPECT_GE(shoulders_left, flexed * 95 / 100);
@@ -273,9 +275,11 @@ TEST(BvhRealClips, WalksAndRunsTravelForwardOfTheHumanEvaHips) {
       const Vec3 forward = (a.at("left_hip") - a.at("right_hip")).cross(Vec3::UnitZ());
       ahead += travel.dot(forward) > 0;
     }
-    const auto all = [&](std::size_t f) { return humaneva_joints(clip, forward_kinematics(clip, f, options)).at("pelvis"); };
-    std::printf("[travel] %-50s pelvis moves forward in %zu of %zu moving windows of %zu frames, net %.2f m\n", path, ahead,
-                windows, step, (all(clip.num_frames() - 1) - all(0)).head<2>().norm());
+    const auto all = [&](std::size_t f) {
+      return humaneva_joints(clip, forward_kinematics(clip, f, options)).at("pelvis");
+    };
+    std::printf("[travel] %-50s pelvis moves forward in %zu of %zu moving windows of %zu frames, net %.2f m\n", path,
+                ahead, windows, step, (all(clip.num_frames() - 1) - all(0)).head<2>().norm());
     EXPECT_GE(windows, 5u);
     EXPECT_GE(ahead, windows * 95 / 100);
   }
@@ -358,8 +362,8 @@ Frame Time: 0.5
 )";
 
 void expect_vec(const Vec3& actual, const Vec3& expected, const char* what) {
-  EXPECT_NEAR((actual - expected).norm(), 0, 1e-12) << what << ": got " << actual.transpose() << ", expected "
-                                                    << expected.transpose();
+  EXPECT_NEAR((actual - expected).norm(), 0, 1e-12)
+      << what << ": got " << actual.transpose() << ", expected " << expected.transpose();
 }
 
 TEST(BvhTinyFile, ForwardKinematicsMatchesHandComputedPositionsInReplaceMode) {
@@ -466,16 +470,19 @@ TEST(BvhMalformed, EveryKindOfBadFileIsRejectedWithFileAndLine) {
       {"nan value", with_motion(channels3, "MOTION\nFrames: 2\nFrame Time: 0.1\n1 nan 3\n4 5 6\n"), 10, "not finite"},
       {"1e300 value", with_motion(channels3, "MOTION\nFrames: 2\nFrame Time: 0.1\n1 1e300 3\n4 5 6\n"), 10,
        "'1e300' is out of range"},
-      {"unclosed brace", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n" + channels3 + "  JOINT K\n  {\n  OFFSET 0 1 0\n}\n" + motion2,
-       10, "unbalanced braces: MOTION inside 'Hips'"},
-      {"unclosed brace at end of file", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n", 5, "unbalanced braces: end of file"},
+      {"unclosed brace",
+       "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n" + channels3 + "  JOINT K\n  {\n  OFFSET 0 1 0\n}\n" + motion2, 10,
+       "unbalanced braces: MOTION inside 'Hips'"},
+      {"unclosed brace at end of file", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n", 5,
+       "unbalanced braces: end of file"},
       {"extra closing brace", with_motion(channels3, "}\n" + motion2), 7, "'}' without a matching '{'"},
       {"absurd frame count", with_motion(channels3, "MOTION\nFrames: 1000000000000\nFrame Time: 0.1\n1 2 3\n"), 8,
        "could hold at most"},
       {"overflowing frame count",
        with_motion(channels3, "MOTION\nFrames: 99999999999999999999999999\nFrame Time: 0.1\n1 2 3\n"), 8,
        "could hold at most"},
-      {"negative frame count", with_motion(channels3, "MOTION\nFrames: -3\nFrame Time: 0.1\n"), 8, "not a whole number"},
+      {"negative frame count", with_motion(channels3, "MOTION\nFrames: -3\nFrame Time: 0.1\n"), 8,
+       "not a whole number"},
       {"more frames than declared", with_motion(channels3, "MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3\n4 5 6\n"), 11,
        "more frame lines"},
       {"zero frame time", with_motion(channels3, "MOTION\nFrames: 1\nFrame Time: 0\n1 2 3\n"), 9, "not positive"},
@@ -488,8 +495,8 @@ TEST(BvhMalformed, EveryKindOfBadFileIsRejectedWithFileAndLine) {
       {"no ROOT", "HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 1\n", 2, "no ROOT"},
       {"JOINT without a name", with_motion(channels3 + "  JOINT\n  {\n  OFFSET 0 0 0\n  }\n", motion2), 6,
        "JOINT without a name"},
-      {"duplicate joint name",
-       with_motion(channels3 + "  JOINT Hips\n  {\n  OFFSET 0 0 0\n  }\n", motion2), 6, "duplicate joint name 'Hips'"},
+      {"duplicate joint name", with_motion(channels3 + "  JOINT Hips\n  {\n  OFFSET 0 0 0\n  }\n", motion2), 6,
+       "duplicate joint name 'Hips'"},
       {"missing Frame Time", with_motion(channels3, "MOTION\nFrames: 1\n1 2 3\n"), 9, "expected 'Frame'"},
       {"CHANNELS in an End Site",
        with_motion(channels3 + "  End Site\n  {\n  OFFSET 0 0 0\n  CHANNELS 0\n  }\n", motion2), 9,
@@ -581,9 +588,15 @@ TEST(BvhMalformed, CorruptedCopiesOfARealFileFailCleanlyOrParse) {
     const std::size_t limit = trial % 3 == 0 ? bad.size() : 4000;
     const std::size_t at = next() % limit;
     switch (trial % 3) {
-      case 0: bad.resize(at); break;
-      case 1: bad.erase(at, 1 + next() % 8); break;
-      default: bad[at] = junk[next() % junk.size()]; break;
+      case 0:
+        bad.resize(at);
+        break;
+      case 1:
+        bad.erase(at, 1 + next() % 8);
+        break;
+      default:
+        bad[at] = junk[next() % junk.size()];
+        break;
     }
     try {
       const BvhClip clip = parse_bvh(bad, "corrupt.bvh");

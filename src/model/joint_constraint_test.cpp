@@ -72,7 +72,8 @@ constexpr double kTolerance = 1e-7;  // central differences at h = 1e-6 on O(1) 
 template <class C>
 class JointConstraintTest : public ::testing::Test {};
 
-using ConstraintTypes = ::testing::Types<spherical_joint::Constraint, hardy_spicer_joint::Constraint, revolute_joint::Constraint>;
+using ConstraintTypes =
+    ::testing::Types<spherical_joint::Constraint, hardy_spicer_joint::Constraint, revolute_joint::Constraint>;
 TYPED_TEST_SUITE(JointConstraintTest, ConstraintTypes);
 
 TYPED_TEST(JointConstraintTest, ResidualIsThePapersEquation) {

@@ -17,9 +17,12 @@ double angle_about(const Vec3& q, const Mat3& R) {
 
 Mat3 relative_rotation(const Joint& J, const std::vector<double>& a) {
   switch (J.type) {
-    case JointType::spherical: return euler::to_matrix(Vec3(a[0], a[1], a[2]));
-    case JointType::hardy_spicer: return so3::axis_angle(J.q_head, a[0]) * so3::axis_angle(J.q_tail, a[1]);
-    case JointType::revolute: return so3::axis_angle(J.q_head, a[0]);
+    case JointType::spherical:
+      return euler::to_matrix(Vec3(a[0], a[1], a[2]));
+    case JointType::hardy_spicer:
+      return so3::axis_angle(J.q_head, a[0]) * so3::axis_angle(J.q_tail, a[1]);
+    case JointType::revolute:
+      return so3::axis_angle(J.q_head, a[0]);
   }
   return Mat3::Identity();
 }
@@ -81,9 +84,12 @@ std::vector<double> joint_angles(const Joint& J, const Mat3& R) {
 
 std::vector<std::string> angle_names(const Model& model, int joint) {
   switch (model.joints[joint].type) {
-    case JointType::spherical: return {"flexion", "abduction", "twist"};
-    case JointType::hardy_spicer: return {"flexion", "abduction"};
-    case JointType::revolute: return {"flexion"};
+    case JointType::spherical:
+      return {"flexion", "abduction", "twist"};
+    case JointType::hardy_spicer:
+      return {"flexion", "abduction"};
+    case JointType::revolute:
+      return {"flexion"};
   }
   return {};
 }

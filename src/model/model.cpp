@@ -8,18 +8,24 @@ namespace kcgmm {
 
 int degrees_of_freedom(JointType type) {
   switch (type) {
-    case JointType::spherical: return 3;
-    case JointType::hardy_spicer: return 2;
-    case JointType::revolute: return 1;
+    case JointType::spherical:
+      return 3;
+    case JointType::hardy_spicer:
+      return 2;
+    case JointType::revolute:
+      return 1;
   }
   return 0;
 }
 
 const char* to_string(JointType type) {
   switch (type) {
-    case JointType::spherical: return "spherical";
-    case JointType::hardy_spicer: return "hardy_spicer";
-    case JointType::revolute: return "revolute";
+    case JointType::spherical:
+      return "spherical";
+    case JointType::hardy_spicer:
+      return "hardy_spicer";
+    case JointType::revolute:
+      return "revolute";
   }
   return "?";
 }
@@ -87,8 +93,7 @@ void Model::validate() const {
     if (!j.range.empty() && static_cast<int>(j.range.size()) != kcgmm::degrees_of_freedom(j.type))
       fail(where + " range needs one [lo, hi] per degree of freedom");
   }
-  if (tree().joint_order.size() != joints.size() ||
-      static_cast<int>(joints.size()) != num_segments() - 1)
+  if (tree().joint_order.size() != joints.size() || static_cast<int>(joints.size()) != num_segments() - 1)
     fail("joints must form one tree over all segments, rooted at '" + segments[root].name + "'");
   for (const auto& s : sites)
     if (s.segment < 0 || s.segment >= num_segments()) fail("site '" + s.name + "' refers to a missing segment");

@@ -62,11 +62,16 @@ class Source {
 
 const char* kind_of(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "a scalar";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Undefined: return "nothing";
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      return "a scalar";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Undefined:
+      return "nothing";
   }
   return "?";
 }
@@ -140,7 +145,8 @@ double positive(const Source& src, const YAML::Node& node, const std::string& wh
 // named here rather than later as an impossible voxelisation.
 double dimension(const Source& src, const YAML::Node& node, const std::string& what) {
   const double value = positive(src, node, what);
-  if (value > 100) src.fail(node, what + " of " + node.Scalar() + " m is out of range (at most 100 m; the model is in metres)");
+  if (value > 100)
+    src.fail(node, what + " of " + node.Scalar() + " m is out of range (at most 100 m; the model is in metres)");
   return value;
 }
 
@@ -261,7 +267,8 @@ struct Declared {
 void declare(const Source& src, Declared& d, const std::string& kind, const std::string& n, const YAML::Node& at) {
   const auto it = d.index.find(n);
   if (it != d.index.end())
-    src.fail(at, "duplicate " + kind + " name " + in_quotes(n) + " (first at line " + std::to_string(d.line[it->second]) + ")");
+    src.fail(at, "duplicate " + kind + " name " + in_quotes(n) + " (first at line " +
+                     std::to_string(d.line[it->second]) + ")");
   d.index.emplace(n, static_cast<int>(d.line.size()));
   d.line.push_back(line_of(at));
 }
@@ -284,7 +291,8 @@ std::vector<std::array<double, 2>> read_range(const Source& src, const YAML::Nod
   for (int k = 0; k < dof; ++k) {
     const YAML::Node pair = node[k];
     const auto v = numbers(src, pair, what + " entry", 2);
-    if (v[0] > v[1]) src.fail(pair, what + ": lower bound " + pair[0].Scalar() + " exceeds upper bound " + pair[1].Scalar());
+    if (v[0] > v[1])
+      src.fail(pair, what + ": lower bound " + pair[0].Scalar() + " exceeds upper bound " + pair[1].Scalar());
     if (std::abs(v[0]) > kMaxAngleDeg || std::abs(v[1]) > kMaxAngleDeg)
       src.fail(pair, what + ": angles must lie in [-180, 180] degrees");
     range.push_back({v[0] * std::numbers::pi / 180.0, v[1] * std::numbers::pi / 180.0});
@@ -354,12 +362,14 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
         if (type == "spherical") j.type = JointType::spherical;
         else if (type == "hardy_spicer") j.type = JointType::hardy_spicer;
         else if (type == "revolute") j.type = JointType::revolute;
-        else src.fail(type_node, "unknown joint type " + in_quotes(type) + " (use spherical, hardy_spicer or revolute)");
+        else
+          src.fail(type_node, "unknown joint type " + in_quotes(type) + " (use spherical, hardy_spicer or revolute)");
 
         j.head = lookup_segment(src, segment_names, f.required("head"), "head of " + where);
         const YAML::Node tail_node = f.required("tail");
         j.tail = lookup_segment(src, segment_names, tail_node, "tail of " + where);
-        if (j.head == j.tail) src.fail(tail_node, where + " joins segment " + in_quotes(model.segments[j.head].name) + " to itself");
+        if (j.head == j.tail)
+          src.fail(tail_node, where + " joins segment " + in_quotes(model.segments[j.head].name) + " to itself");
         j.a_head = vec3(src, f.required("head_anchor"), "head_anchor of " + where);
         j.a_tail = vec3(src, f.required("tail_anchor"), "tail_anchor of " + where);
 
@@ -369,7 +379,9 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
               src.fail(*f.optional(f.has("axis") ? "axis" : "axes"), "a spherical joint (" + where + ") takes no axis");
             break;
           case JointType::hardy_spicer: {
-            if (f.has("axis")) src.fail(*f.optional("axis"), "a hardy_spicer joint (" + where + ") takes 'axes: [q_head, q_tail]', not 'axis'");
+            if (f.has("axis"))
+              src.fail(*f.optional("axis"),
+                       "a hardy_spicer joint (" + where + ") takes 'axes: [q_head, q_tail]', not 'axis'");
             const YAML::Node axes = f.required("axes");
             if (!axes.IsSequence() || axes.size() != 2)
               src.fail(axes, "axes of " + where + " must be a list of two axes [q_head, q_tail]");
@@ -378,14 +390,16 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
             const double c = j.q_head.dot(j.q_tail);
             if (std::abs(c) > kUnitTolerance) {
               std::ostringstream s;
-              s << "the two axes of hardy_spicer " << where << " must be perpendicular (their dot product is " << c << ")";
+              s << "the two axes of hardy_spicer " << where << " must be perpendicular (their dot product is " << c
+                << ")";
               src.fail(axes, s.str());
             }
             j.q_tail = (j.q_tail - c * j.q_head).normalized();  // exactly ⟂, as c_h = 0 at rest requires
             break;
           }
           case JointType::revolute:
-            if (f.has("axes")) src.fail(*f.optional("axes"), "a revolute joint (" + where + ") takes one 'axis', not 'axes'");
+            if (f.has("axes"))
+              src.fail(*f.optional("axes"), "a revolute joint (" + where + ") takes one 'axis', not 'axes'");
             j.q_head = unit_axis(src, f.required("axis"), "axis of " + where);
             j.q_tail = j.q_head;  // q_ij = q_ji: c_r = 0 in the rest pose
             break;
@@ -413,7 +427,8 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
         // Joints and sites are reported together by name (named_points), so they must not clash.
         if (const auto it = joint_names.index.find(s.name); it != joint_names.index.end())
           src.fail(n, "site name " + in_quotes(s.name) + " is already the name of a joint (line " +
-                          std::to_string(joint_names.line[it->second]) + "); joints and sites are reported by name together");
+                          std::to_string(joint_names.line[it->second]) +
+                          "); joints and sites are reported by name together");
         declare(src, site_names, "site", s.name, n);
         s.segment = lookup_segment(src, segment_names, f.required("segment"), "segment of site " + in_quotes(s.name));
         if (auto o = f.optional("offset")) s.offset = vec3(src, *o, "offset of site " + in_quotes(s.name));
@@ -433,12 +448,14 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
     const Joint& J = model.joints[j];
     const int line = line_of(joint_nodes[j]);
     if (J.tail == model.root)
-      src.fail(line, "joint " + in_quotes(J.name) + " makes the root segment " + in_quotes(model.segments[J.tail].name) +
+      src.fail(line, "joint " + in_quotes(J.name) + " makes the root segment " +
+                         in_quotes(model.segments[J.tail].name) +
                          " a tail; the root has no parent (swap head and tail, or choose another 'root')");
     if (parent_joint[J.tail] != j)
-      src.fail(line, "segment " + in_quotes(model.segments[J.tail].name) + " has two parents: it is the tail of joint " +
-                         in_quotes(model.joints[parent_joint[J.tail]].name) + " (line " +
-                         std::to_string(line_of(joint_nodes[parent_joint[J.tail]])) + ") and of joint " + in_quotes(J.name));
+      src.fail(line,
+               "segment " + in_quotes(model.segments[J.tail].name) + " has two parents: it is the tail of joint " +
+                   in_quotes(model.joints[parent_joint[J.tail]].name) + " (line " +
+                   std::to_string(line_of(joint_nodes[parent_joint[J.tail]])) + ") and of joint " + in_quotes(J.name));
   }
   std::vector<bool> reached(K, false);
   for (int i : tree.segment_order) reached[i] = i == model.root || (tree.parent[i] >= 0 && reached[tree.parent[i]]);
@@ -481,9 +498,8 @@ Model read_model(const Source& src, const YAML::Node& root_node) {
 
 bool plain_name(const std::string& s) {
   if (s.empty() || s.size() > 64) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
+  return std::all_of(s.begin(), s.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
 }
 
 // The directories searched for built-in models, in order.
@@ -530,7 +546,9 @@ class DocumentCounter : public YAML::EventHandler {
     node(m);
   }
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { node(m); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(m);
+  }
   void OnMapEnd() override {}
 
  private:
@@ -579,8 +597,8 @@ Model load_model(const std::string& path) {
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec) throw InputError(path, "cannot read the model file: " + ec.message());
   if (size > kMaxFileBytes)
-    throw InputError(path, "model file is " + std::to_string(size) + " bytes; at most " + std::to_string(kMaxFileBytes) +
-                               " are accepted");
+    throw InputError(path, "model file is " + std::to_string(size) + " bytes; at most " +
+                               std::to_string(kMaxFileBytes) + " are accepted");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot open the model file: ") + std::strerror(errno));
   std::ostringstream text;
@@ -620,7 +638,8 @@ Model resolve_model(const std::string& name_or_path) {
     if (!fs::is_regular_file(name_or_path, ec)) {
       std::string known;
       for (const auto& n : builtin_model_names()) known += std::string(known.empty() ? "" : ", ") + n;
-      throw InputError(name_or_path, "neither a built-in model (" + (known.empty() ? std::string("none found") : known) +
+      throw InputError(name_or_path, "neither a built-in model (" +
+                                         (known.empty() ? std::string("none found") : known) +
                                          "; set KCGMM_MODEL_DIR to add a folder) nor a model file");
     }
   }

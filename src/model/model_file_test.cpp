@@ -269,7 +269,8 @@ TEST(ModelFileErrors, DocumentMustBeOneMapping) {
   expect_error("", 0, "empty model file");
   expect_error("# only a comment\n", 0, "empty model file");
   expect_error("- a\n- b\n", 1, "must be a YAML mapping");
-  expect_error(kValid + "---\nkcgmm_model: 1\n", line_of(kValid + "---\nkcgmm_model: 1\n", "---") + 1, "one YAML document");
+  expect_error(kValid + "---\nkcgmm_model: 1\n", line_of(kValid + "---\nkcgmm_model: 1\n", "---") + 1,
+               "one YAML document");
   // yaml-cpp's LoadAll looped forever, a null document more each time, on a
   // stray top-level token (fuzz_model; a file of just "," took 9 GB in 30 s).
   expect_error(",", 1, "a token yaml-cpp cannot place");
@@ -285,13 +286,16 @@ TEST(ModelFileErrors, FormatVersionIsChecked) {
 
 TEST(ModelFileErrors, UnknownKeysAreRejectedAtEveryLevel) {
   expect_edit_error("units: metres", "unit: metres", "unknown key 'unit' in the model");
-  expect_edit_error("defaults: {sigma_position", "defaults: {sigma_pos: 1, sigma_position", "unknown key 'sigma_pos' in defaults");
-  expect_edit_error("  - name: b\n", "  - name: b\n    colour: red\n", "unknown key 'colour' in a segment", "    colour");
-  expect_edit_error("radius: 0.01}", "radius: 0.01, lenght: 2}", "unknown key 'lenght' in shape of segment 'b'", "lenght");
+  expect_edit_error("defaults: {sigma_position", "defaults: {sigma_pos: 1, sigma_position",
+                    "unknown key 'sigma_pos' in defaults");
+  expect_edit_error("  - name: b\n", "  - name: b\n    colour: red\n", "unknown key 'colour' in a segment",
+                    "    colour");
+  expect_edit_error("radius: 0.01}", "radius: 0.01, lenght: 2}", "unknown key 'lenght' in shape of segment 'b'",
+                    "lenght");
   expect_edit_error("semi_axes: [0.01, 0.02, 0.03]}", "semi_axes: [0.01, 0.02, 0.03], axis: x}",
                     "unknown key 'axis' in shape of segment 'c'", "axis: x}");
-  expect_edit_error("    sigma_axis: 0.04\n", "    sigma_axis: 0.04\n    stiffness: 3\n", "unknown key 'stiffness' in a joint",
-                    "    stiffness");
+  expect_edit_error("    sigma_axis: 0.04\n", "    sigma_axis: 0.04\n    stiffness: 3\n",
+                    "unknown key 'stiffness' in a joint", "    stiffness");
   expect_edit_error("{name: tip, segment: c,", "{name: tip, segmnt: c, segment: c,", "unknown key 'segmnt' in a site");
 }
 
@@ -302,17 +306,22 @@ TEST(ModelFileErrors, DuplicateKeysAreRejected) {
 TEST(ModelFileErrors, MissingRequiredFieldsNameTheEnclosingMapping) {
   expect_edit_error("name: chain\n", "", "missing the required key 'name'", "kcgmm_model");
   {
-    const std::string text = replace(kValid, "  - name: a\n    shape: {type: cylinder, axis: z, length: 0.08, radii: [0.015, 0.012]}\n",
-                                     "  - name: a\n");
-    expect_error(text, line_of(text, "  - name: a\n") , "segment is missing the required key 'shape'");
+    const std::string text =
+        replace(kValid, "  - name: a\n    shape: {type: cylinder, axis: z, length: 0.08, radii: [0.015, 0.012]}\n",
+                "  - name: a\n");
+    expect_error(text, line_of(text, "  - name: a\n"), "segment is missing the required key 'shape'");
   }
   expect_edit_error("    tail: a\n", "", "joint is missing the required key 'tail'", "  - name: j_spherical");
-  expect_edit_error("    tail_anchor: [0, 0, -0.04]\n", "", "missing the required key 'tail_anchor'", "  - name: j_spherical");
-  expect_edit_error("    axes: [[1, 0, 0], [0, 0, 1]]\n", "", "missing the required key 'axes'", "  - name: j_hardy_spicer");
+  expect_edit_error("    tail_anchor: [0, 0, -0.04]\n", "", "missing the required key 'tail_anchor'",
+                    "  - name: j_spherical");
+  expect_edit_error("    axes: [[1, 0, 0], [0, 0, 1]]\n", "", "missing the required key 'axes'",
+                    "  - name: j_hardy_spicer");
   expect_edit_error("    axis: [1, 0, 0]\n", "", "missing the required key 'axis'", "  - name: j_revolute");
   expect_edit_error("axis: z, length: 0.08,", "length: 0.08,", "missing the required key 'axis'", "length: 0.08,");
-  expect_edit_error("{type: ellipsoid, semi_axes: [0.01, 0.02, 0.03]}", "{type: ellipsoid}", "missing the required key 'semi_axes'");
-  expect_edit_error("{type: box, size: [0.2, 0.1, 0.05]}", "{size: [0.2, 0.1, 0.05]}", "missing the required key 'type'");
+  expect_edit_error("{type: ellipsoid, semi_axes: [0.01, 0.02, 0.03]}", "{type: ellipsoid}",
+                    "missing the required key 'semi_axes'");
+  expect_edit_error("{type: box, size: [0.2, 0.1, 0.05]}", "{size: [0.2, 0.1, 0.05]}",
+                    "missing the required key 'type'");
   expect_edit_error("segments:\n", "segs:\n", "unknown key 'segs'");
   expect_error("kcgmm_model: 1\nname: x\n", 1, "the model is missing the required key 'segments'");
 }
@@ -320,7 +329,8 @@ TEST(ModelFileErrors, MissingRequiredFieldsNameTheEnclosingMapping) {
 TEST(ModelFileErrors, WrongTypesAreRejected) {
   expect_edit_error("length: 0.08", "length: long", "cylinder length must be a finite number, not 'long'");
   expect_edit_error("length: 0.08", "length: [0.08]", "cylinder length must be a number, not a list");
-  expect_edit_error("head_anchor: [0.1, 0, 0.025]", "head_anchor: [0.1, 0]", "head_anchor of joint 'j_spherical' ([x, y, z]) must be a list of 3 numbers");
+  expect_edit_error("head_anchor: [0.1, 0, 0.025]", "head_anchor: [0.1, 0]",
+                    "head_anchor of joint 'j_spherical' ([x, y, z]) must be a list of 3 numbers");
   expect_edit_error("head_anchor: [0.1, 0, 0.025]", "head_anchor: 0.1", "must be a list of 3 numbers");
   expect_edit_error("root_center: [0.1, -0.2, 0.3]", "root_center: [0.1, -0.2, .inf]", "must be a finite number");
   expect_edit_error("name: chain", "name: [chain]", "model name must be a text, not a list");
@@ -328,7 +338,8 @@ TEST(ModelFileErrors, WrongTypesAreRejected) {
   expect_error("kcgmm_model: 1\nname: x\nsegments: 3\n", 3, "segments must be a list, not a scalar");
   expect_error("kcgmm_model: 1\nname: x\nsegments: []\n", 3, "segments must have at least 1 entries");
   expect_edit_error("  - {name: tip, segment: c, offset: [0, 0.02, 0]}", "  - tip", "a site must be a mapping");
-  expect_edit_error("radii: [0.015, 0.012]", "radii: [0.015, 0.012, 0.1]", "cylinder radii must be a list of 2 numbers");
+  expect_edit_error("radii: [0.015, 0.012]", "radii: [0.015, 0.012, 0.1]",
+                    "cylinder radii must be a list of 2 numbers");
   expect_edit_error("axis: z, length", "axis: w, length", "cylinder axis must be x, y or z, not 'w'");
   expect_edit_error("units: metres", "units: millimetres", "units must be 'metres'");
 }
@@ -342,24 +353,31 @@ TEST(ModelFileErrors, SizesMustBePositive) {
   expect_edit_error("radius: 0.01", "radius: 0", "cylinder radius must be positive");
   expect_edit_error("length: 0.08", "length: -0.08", "cylinder length must be positive");
   expect_edit_error("radii: [0.015, 0.012]", "radii: [0.015, -0.012]", "cylinder radius must be positive");
-  expect_edit_error("semi_axes: [0.01, 0.02, 0.03]", "semi_axes: [0.01, 0, 0.03]", "ellipsoid semi-axis must be positive");
+  expect_edit_error("semi_axes: [0.01, 0.02, 0.03]", "semi_axes: [0.01, 0, 0.03]",
+                    "ellipsoid semi-axis must be positive");
   expect_edit_error("size: [0.2, 0.1, 0.05]", "size: [0.2, -0.1, 0.05]", "box side must be positive");
-  expect_edit_error("radius: 0.01", "radius: 0.01, radii: [0.01, 0.01]", "exactly one of 'radius'", "{type: cylinder, axis: y");
+  expect_edit_error("radius: 0.01", "radius: 0.01, radii: [0.01, 0.01]", "exactly one of 'radius'",
+                    "{type: cylinder, axis: y");
 }
 
 TEST(ModelFileErrors, AxesMustBeUnitAndHardySpicerAxesPerpendicular) {
-  expect_edit_error("axis: [1, 0, 0]", "axis: [2, 0, 0]", "axis of joint 'j_revolute' must be a unit vector (its length is 2)");
-  expect_edit_error("axes: [[1, 0, 0], [0, 0, 1]]", "axes: [[1, 0, 0], [0, 0, 1.01]]", "tail axis of joint 'j_hardy_spicer' must be a unit vector");
+  expect_edit_error("axis: [1, 0, 0]", "axis: [2, 0, 0]",
+                    "axis of joint 'j_revolute' must be a unit vector (its length is 2)");
+  expect_edit_error("axes: [[1, 0, 0], [0, 0, 1]]", "axes: [[1, 0, 0], [0, 0, 1.01]]",
+                    "tail axis of joint 'j_hardy_spicer' must be a unit vector");
   expect_edit_error("axes: [[1, 0, 0], [0, 0, 1]]", "axes: [[1, 0, 0], [0.0998, 0, 0.995]]", "must be perpendicular");
   expect_edit_error("axes: [[1, 0, 0], [0, 0, 1]]", "axes: [[1, 0, 0]]", "must be a list of two axes");
   expect_edit_error("    range_deg: [[-10, 20], [-30, 40], [-50, 60]]\n",
-                    "    axis: [1, 0, 0]\n    range_deg: [[-10, 20], [-30, 40], [-50, 60]]\n", "spherical joint", "    axis: [1, 0, 0]\n    range");
+                    "    axis: [1, 0, 0]\n    range_deg: [[-10, 20], [-30, 40], [-50, 60]]\n", "spherical joint",
+                    "    axis: [1, 0, 0]\n    range");
   expect_edit_error("    axis: [1, 0, 0]\n", "    axes: [[1, 0, 0], [1, 0, 0]]\n", "takes one 'axis', not 'axes'");
-  expect_edit_error("    axes: [[1, 0, 0], [0, 0, 1]]\n", "    axis: [1, 0, 0]\n", "takes 'axes: [q_head, q_tail]'", "    axis: [1, 0, 0]\n    range_deg: [[-20");
+  expect_edit_error("    axes: [[1, 0, 0], [0, 0, 1]]\n", "    axis: [1, 0, 0]\n", "takes 'axes: [q_head, q_tail]'",
+                    "    axis: [1, 0, 0]\n    range_deg: [[-20");
 }
 
 TEST(ModelFileErrors, JointsMustReferToExistingSegments) {
-  expect_edit_error("    head: b\n", "    head: bb\n", "head of joint 'j_revolute' 'bb' is not a segment of this model");
+  expect_edit_error("    head: b\n", "    head: bb\n",
+                    "head of joint 'j_revolute' 'bb' is not a segment of this model");
   expect_edit_error("    tail: a\n", "    tail: nothing\n", "tail of joint 'j_spherical' 'nothing' is not a segment");
   expect_edit_error("{name: tip, segment: c,", "{name: tip, segment: d,", "segment of site 'tip' 'd' is not a segment");
   expect_edit_error("root: base", "root: trunk", "root 'trunk' is not a segment");
@@ -372,9 +390,11 @@ TEST(ModelFileErrors, JointsMustReferToExistingSegments) {
 TEST(ModelFileErrors, DuplicateNamesWithinAKind) {
   expect_error(replace(kValid, "  - name: c\n", "  - name: a\n"), line_of(kValid, "  - name: c\n"),
                "duplicate segment name 'a' (first at line " + std::to_string(line_of(kValid, "  - name: a\n")) + ")");
-  expect_edit_error("  - name: j_revolute", "  - name: j_spherical", "duplicate joint name 'j_spherical'", "  - name: j_spherical\n    type: revolute");
+  expect_edit_error("  - name: j_revolute", "  - name: j_spherical", "duplicate joint name 'j_spherical'",
+                    "  - name: j_spherical\n    type: revolute");
   expect_edit_error("{name: a, segment: a}", "{name: tip, segment: a}", "duplicate site name 'tip'");
-  expect_edit_error("{name: a, segment: a}", "{name: j_revolute, segment: a}", "site name 'j_revolute' is already the name of a joint");
+  expect_edit_error("{name: a, segment: a}", "{name: j_revolute, segment: a}",
+                    "site name 'j_revolute' is already the name of a joint");
 }
 
 TEST(ModelFileErrors, TreeStructureIsChecked) {
@@ -382,8 +402,8 @@ TEST(ModelFileErrors, TreeStructureIsChecked) {
   expect_edit_error("    head: b\n    tail: c\n", "    head: base\n    tail: b\n", "segment 'b' has two parents",
                     "  - name: j_revolute");
   // The root as a tail.
-  expect_edit_error("    head: b\n    tail: c\n", "    head: b\n    tail: base\n", "makes the root segment 'base' a tail",
-                    "  - name: j_revolute");
+  expect_edit_error("    head: b\n    tail: c\n", "    head: b\n    tail: base\n",
+                    "makes the root segment 'base' a tail", "  - name: j_revolute");
   // c is not joined to anything.
   {
     std::string text = kValid;
@@ -410,16 +430,20 @@ joints:
 
 TEST(ModelFileErrors, RangesAreChecked) {
   expect_edit_error("range_deg: [[0, 110]]", "range_deg: [[110, 0]]", "lower bound 110 exceeds upper bound 0");
-  expect_edit_error("range_deg: [[0, 110]]", "range_deg: [[0, 110], [0, 1]]", "must list 1 [lo, hi] pair (one per degree of freedom of a revolute joint)");
+  expect_edit_error("range_deg: [[0, 110]]", "range_deg: [[0, 110], [0, 1]]",
+                    "must list 1 [lo, hi] pair (one per degree of freedom of a revolute joint)");
   expect_edit_error("range_deg: [[-20, 90], [-25, 25]]", "range_deg: [[-20, 90]]", "must list 2 [lo, hi] pairs");
   expect_edit_error("range_deg: [[0, 110]]", "range_deg: [[0, 200]]", "must lie in [-180, 180]");
   expect_edit_error("range_deg: [[0, 110]]", "range_deg: [[0]]", "must be a list of 2 numbers");
 }
 
 TEST(ModelFileErrors, SigmasMustBePositive) {
-  expect_edit_error("defaults: {sigma_position: 0.002", "defaults: {sigma_position: 0", "sigma_position must be positive");
-  expect_edit_error("    sigma_axis: 0.04", "    sigma_axis: -0.04", "sigma_axis of joint 'j_revolute' must be positive");
-  expect_edit_error("    sigma_position: 0.005", "    sigma_position: 0", "sigma_position of joint 'j_hardy_spicer' must be positive");
+  expect_edit_error("defaults: {sigma_position: 0.002", "defaults: {sigma_position: 0",
+                    "sigma_position must be positive");
+  expect_edit_error("    sigma_axis: 0.04", "    sigma_axis: -0.04",
+                    "sigma_axis of joint 'j_revolute' must be positive");
+  expect_edit_error("    sigma_position: 0.005", "    sigma_position: 0",
+                    "sigma_position of joint 'j_hardy_spicer' must be positive");
 }
 
 TEST(ModelFileErrors, LoadModelNamesThePath) {
@@ -493,17 +517,18 @@ TEST(ShippedModels, BodiesHaveTheNamedJointsAndSites) {
     for (const char* s : {"torso", "head", "left_upper_arm", "right_upper_arm", "left_lower_arm", "right_lower_arm",
                           "left_thigh", "right_thigh", "left_shin", "right_shin"})
       EXPECT_GE(m.segment_index(s), 0) << file << " " << s;
-    for (const char* j : {"neck", "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_hip", "right_hip",
-                          "left_knee", "right_knee"})
+    for (const char* j : {"neck", "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_hip",
+                          "right_hip", "left_knee", "right_knee"})
       EXPECT_GE(m.joint_index(j), 0) << file << " " << j;
     std::set<std::string> sites;
     for (const Site& s : m.sites) sites.insert(s.name);
     if (extremities) {  // wrists and ankles are joints
       EXPECT_EQ(sites, (std::set<std::string>{"pelvis", "thorax", "head"})) << file;
-      for (const char* j : {"left_wrist", "right_wrist", "left_ankle", "right_ankle"}) EXPECT_GE(m.joint_index(j), 0) << j;
+      for (const char* j : {"left_wrist", "right_wrist", "left_ankle", "right_ankle"})
+        EXPECT_GE(m.joint_index(j), 0) << j;
     } else {
       EXPECT_EQ(sites, (std::set<std::string>{"pelvis", "thorax", "head", "left_wrist", "right_wrist", "left_ankle",
-                                               "right_ankle"}))
+                                              "right_ankle"}))
           << file;
     }
     const JointType limb = extremities ? JointType::spherical : JointType::hardy_spicer;
@@ -521,7 +546,8 @@ TEST(ShippedModels, RestPosesSatisfyEveryConstraintExactly) {
     EXPECT_LT(constraint_residual(m, rest_pose(m)), 1e-12) << file;
     const Pose fk = forward_kinematics(m, zero_angles(m));
     EXPECT_LT(constraint_residual(m, fk), 1e-12) << file;
-    for (int i = 0; i < m.num_segments(); ++i) EXPECT_LT((fk.components[i].mu - m.rest_centers[i]).norm(), 1e-12) << file;
+    for (int i = 0; i < m.num_segments(); ++i)
+      EXPECT_LT((fk.components[i].mu - m.rest_centers[i]).norm(), 1e-12) << file;
   }
 }
 
@@ -599,7 +625,8 @@ TEST(ShippedModels, PositiveFlexionOfElbowsAndKneesBendsTheRightWay) {
     for (const char* side : {"left_", "right_"}) {
       const std::string s(side);
       // The body faces −y: the forearm comes forward, the shin goes back.
-      EXPECT_LT(point(m, bend(m, s + "elbow", 0, 90), s + "wrist").y() - point(m, rest, s + "wrist").y(), -0.15) << file;
+      EXPECT_LT(point(m, bend(m, s + "elbow", 0, 90), s + "wrist").y() - point(m, rest, s + "wrist").y(), -0.15)
+          << file;
       EXPECT_GT(point(m, bend(m, s + "knee", 0, 90), s + "ankle").y() - point(m, rest, s + "ankle").y(), 0.3) << file;
     }
   }

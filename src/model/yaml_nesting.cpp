@@ -24,7 +24,8 @@ void check_yaml_nesting(const std::string& file, const std::string& text, const 
     }
     if (line_start) {
       if (c == ' ') {
-        if (++indent > kMaxIndent) throw InputError(file, "nested deeper than YAML " + kind + "s go (indented over 256 spaces)", line);
+        if (++indent > kMaxIndent)
+          throw InputError(file, "nested deeper than YAML " + kind + "s go (indented over 256 spaces)", line);
         continue;
       }
       line_start = false;
@@ -38,7 +39,8 @@ void check_yaml_nesting(const std::string& file, const std::string& text, const 
     else if (c == '#') comment = true;
     else if (c == '[' || c == '{') {
       if (++depth > kMaxDepth)
-        throw InputError(file, "nested deeper than " + std::to_string(kMaxDepth) + " levels of [ ] or { }: not a " + kind, line);
+        throw InputError(
+            file, "nested deeper than " + std::to_string(kMaxDepth) + " levels of [ ] or { }: not a " + kind, line);
     } else if (c == ']' || c == '}') {
       depth = std::max(0, depth - 1);
     }

@@ -42,12 +42,15 @@ FrameMaker::FrameMaker(const std::vector<Camera>& cameras, MaskInput input, cons
     for (std::size_t c = 0; c < cameras_.size(); ++c) {
       const CameraFootage& f = input_.footage[c];
       if (f.camera != cameras_[c].name)
-        throw OptionError("LiveFrames: footage of camera " + f.camera + " where camera " + cameras_[c].name + " was expected");
+        throw OptionError("LiveFrames: footage of camera " + f.camera + " where camera " + cameras_[c].name +
+                          " was expected");
       if (f.frames != input_.footage.front().frames)
         throw InputError(f.path, "camera " + f.camera + " has " + std::to_string(f.frames) + " frames, camera " +
-                                     input_.footage.front().camera + " " + std::to_string(input_.footage.front().frames));
+                                     input_.footage.front().camera + " " +
+                                     std::to_string(input_.footage.front().frames));
       if (input_.backgrounds[c].width != f.width || input_.backgrounds[c].height != f.height)
-        throw InputError(input_.backgrounds[c].source, "background differs in size from camera " + f.camera + "'s frames");
+        throw InputError(input_.backgrounds[c].source,
+                         "background differs in size from camera " + f.camera + "'s frames");
       if (std::string w = fit_camera_to_image(cameras_[c], f.width, f.height, f.path); !w.empty())
         warnings_.push_back(std::move(w));
       backgrounds_.emplace_back(input_.backgrounds[c]);
@@ -83,7 +86,8 @@ FrameMaker::FrameMaker(const std::vector<Camera>& cameras, MaskInput input, cons
   if (options_.keep_frames) {
     io::make_directory(options_.frames_dir);
     if (from_footage)
-      for (const Camera& camera : cameras_) io::make_directory((fs::path(options_.silhouettes_out) / camera.name).string());
+      for (const Camera& camera : cameras_)
+        io::make_directory((fs::path(options_.silhouettes_out) / camera.name).string());
   }
 }
 
@@ -106,7 +110,8 @@ PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& 
       t0 = std::chrono::steady_clock::now();
       for (std::size_t c = 0; c < images.size(); ++c) {
         const CameraFootage& f = input_.footage[c];
-        write_png((fs::path(options_.silhouettes_out) / f.camera / f.frame_name(static_cast<long>(k))).string(), images[c]);
+        write_png((fs::path(options_.silhouettes_out) / f.camera / f.frame_name(static_cast<long>(k))).string(),
+                  images[c]);
       }
       timing.write = seconds_since(t0);
     }

@@ -50,12 +50,12 @@ struct LiveFrames::State {
   std::size_t depth = 0;
 
   std::mutex mutex;
-  std::condition_variable changed;      // a frame made, released or asked for; stop
-  std::map<std::size_t, Made> made;     // made and not released
-  std::size_t floor = 0;                // the oldest frame not released
-  std::size_t wanted = 0;               // one past the furthest frame load() asked for
-  std::size_t next = 0;                 // serial: the next frame to make
-  std::optional<std::size_t> failed;    // the first frame with an error
+  std::condition_variable changed;    // a frame made, released or asked for; stop
+  std::map<std::size_t, Made> made;   // made and not released
+  std::size_t floor = 0;              // the oldest frame not released
+  std::size_t wanted = 0;             // one past the furthest frame load() asked for
+  std::size_t next = 0;               // serial: the next frame to make
+  std::optional<std::size_t> failed;  // the first frame with an error
   bool stop = false;
 
   detail::BoundedQueue<Job> queue;
@@ -66,7 +66,9 @@ struct LiveFrames::State {
         const CarveOptions& carve, const SilhouetteOptions& silhouette, const LiveFramesOptions& o)
       : maker(cameras, std::move(input), bounds, carve, silhouette, o),
         options(o),
-        workers(o.serial ? 0 : o.workers > 0 ? o.workers : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1)),
+        workers(o.serial        ? 0
+                : o.workers > 0 ? o.workers
+                                : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1)),
         depth(o.depth > 0 ? o.depth : static_cast<std::size_t>(workers) + 2),
         queue(static_cast<std::size_t>(std::max(1, workers))) {}  // one job waiting per worker
 

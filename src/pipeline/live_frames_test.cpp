@@ -25,7 +25,8 @@ const std::string kSample = "data/capture-sample";
 const FrameSource& staged_frames(const std::string& out) {
   static std::unique_ptr<FrameSource> frames;
   if (!frames) {
-    carve_sequence(read_cameras(kSample + "/cameras.json"), kSample + "/silhouettes", out, std::nullopt, CarveOptions{});
+    carve_sequence(read_cameras(kSample + "/cameras.json"), kSample + "/silhouettes", out, std::nullopt,
+                   CarveOptions{});
     frames = open_frames(out);
   }
   return *frames;

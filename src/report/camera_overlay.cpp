@@ -35,7 +35,8 @@ cv::Mat as_mat(Image& image) {
 bool pixel_of(const Camera& camera, double max_r2, const Vec3& world, cv::Point& out) {
   const std::optional<Vec2> p = visible_pixel(camera, max_r2, world);
   if (!p) return false;
-  out = cv::Point(static_cast<int>(std::lround(p->x() * (1 << kShift))), static_cast<int>(std::lround(p->y() * (1 << kShift))));
+  out = cv::Point(static_cast<int>(std::lround(p->x() * (1 << kShift))),
+                  static_cast<int>(std::lround(p->y() * (1 << kShift))));
   return true;
 }
 
@@ -231,8 +232,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const std::string& poses_name, const std::vector<Camera>& input_cameras,
                                      const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
                                      const RenderSelection& selection, const OverlayOptions& options,
-                                     const std::string& out_dir,
-                                     const ProgressCallback& progress) {
+                                     const std::string& out_dir, const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (estimate.empty()) throw InputError(poses_name, "no pose records");
 

@@ -3,8 +3,8 @@
 // model.
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
-#include <kcgmm/report/overlay.hpp>
 #include <kcgmm/core/pose.hpp>
+#include <kcgmm/report/overlay.hpp>
 
 #include <gtest/gtest.h>
 
@@ -90,7 +90,8 @@ TEST(CameraOverlay, DrawsNearTheModelOnlyAndReportsTheIou) {
   OverlayOptions options;
   options.caption = false;
   double iou = 0;
-  const Image drawn = draw_overlay(model, pose, named_points(model, pose), camera, frame, &silhouette, options, "", &iou);
+  const Image drawn =
+      draw_overlay(model, pose, named_points(model, pose), camera, frame, &silhouette, options, "", &iou);
   EXPECT_DOUBLE_EQ(iou, 1.0);  // the model against its own mask
   // Every changed pixel lies within a few pixels of the model's mask.
   std::size_t changed = 0;

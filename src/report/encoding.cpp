@@ -31,16 +31,16 @@ std::vector<std::uint64_t> occupied_at(const std::vector<std::array<std::uint32_
 }
 
 // Voxels with at least one empty (or outside) face neighbour.
-std::vector<std::uint64_t> surface(const std::vector<std::uint64_t>& occupied, const std::array<std::uint32_t, 3>& dims) {
+std::vector<std::uint64_t> surface(const std::vector<std::uint64_t>& occupied,
+                                   const std::array<std::uint32_t, 3>& dims) {
   const std::uint64_t ny = dims[1], nz = dims[2];
   auto has = [&](std::uint64_t index) { return std::binary_search(occupied.begin(), occupied.end(), index); };
   std::vector<std::uint64_t> out;
   out.reserve(occupied.size());
   for (const std::uint64_t v : occupied) {
     const std::uint64_t k = v % nz, j = (v / nz) % ny, i = v / (nz * ny);
-    const bool interior = i > 0 && i + 1 < dims[0] && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz &&
-                          has(v - ny * nz) && has(v + ny * nz) && has(v - nz) && has(v + nz) && has(v - 1) &&
-                          has(v + 1);
+    const bool interior = i > 0 && i + 1 < dims[0] && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz && has(v - ny * nz) &&
+                          has(v + ny * nz) && has(v - nz) && has(v + nz) && has(v - 1) && has(v + 1);
     if (!interior) out.push_back(v);
   }
   return out;
@@ -192,7 +192,8 @@ std::string encode_voxel_indices(const std::vector<std::uint64_t>& sorted_indice
 
 std::vector<std::uint64_t> decode_voxel_indices(const std::string& base64_text) {
   const std::vector<std::uint8_t> compressed = base64_decode(base64_text);
-  const std::vector<std::uint8_t> bytes = zlib_decompress(compressed, std::min(std::size_t(1) << 26, compressed.size() * 1100 + 64));
+  const std::vector<std::uint8_t> bytes =
+      zlib_decompress(compressed, std::min(std::size_t(1) << 26, compressed.size() * 1100 + 64));
   std::vector<std::uint64_t> out;
   std::uint64_t value = 0, previous = 0;
   int shift = 0;
@@ -212,18 +213,28 @@ std::vector<std::uint64_t> decode_voxel_indices(const std::string& base64_text) 
   return out;
 }
 
-
 std::string html_escape(const std::string& s) {
   std::string out;
   out.reserve(s.size());
   for (const char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -3,9 +3,9 @@
 
 #include <kcgmm/core/error.hpp>
 
+#include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
-#include <csetjmp>
 #include <memory>
 
 #include <jpeglib.h>
@@ -19,9 +19,7 @@ struct ErrorManager {
   std::jmp_buf jump;
 };
 
-[[noreturn]] void on_error(j_common_ptr info) {
-  std::longjmp(reinterpret_cast<ErrorManager*>(info->err)->jump, 1);
-}
+[[noreturn]] void on_error(j_common_ptr info) { std::longjmp(reinterpret_cast<ErrorManager*>(info->err)->jump, 1); }
 
 }  // namespace
 

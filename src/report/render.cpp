@@ -46,9 +46,7 @@ struct Camera {
   int width = 0, height = 0;
 
   // Screen x (right), y (down), depth (along forward).
-  Vec3 project(const Vec3& p) const {
-    return {cx + scale * p.dot(right), cy - scale * p.dot(up), p.dot(forward)};
-  }
+  Vec3 project(const Vec3& p) const { return {cx + scale * p.dot(right), cy - scale * p.dot(up), p.dot(forward)}; }
 };
 
 Camera make_camera(const RenderOptions& options) {
@@ -70,7 +68,8 @@ struct Layer {
   int width, height;
   std::vector<float> depth;
   std::vector<Color> color;
-  Layer(int w, int h) : width(w), height(h), depth(std::size_t(w) * h, float(kInf)), color(std::size_t(w) * h, Color::Ones()) {}
+  Layer(int w, int h)
+      : width(w), height(h), depth(std::size_t(w) * h, float(kInf)), color(std::size_t(w) * h, Color::Ones()) {}
   bool covered(std::size_t i) const { return depth[i] < float(kInf); }
 };
 
@@ -117,7 +116,8 @@ struct Lighting {
 };
 
 void draw_voxels(Layer& layer, const Camera& camera, const Lighting& lighting, const PointSet& voxels, double size) {
-  static const Vec3 normals[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  static const Vec3 normals[6] = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                  -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
   const Color base(0.74, 0.74, 0.76);
   const double h = size / 2;
   for (const Vec3& n : normals) {
@@ -189,8 +189,8 @@ void ellipsoid(const Model& model, const Pose& pose, int s, double sigma, std::v
   }
 }
 
-void draw_ellipsoids(Layer& layer, const Camera& camera, const Lighting& lighting, const Model& model,
-                     const Pose& pose, double sigma) {
+void draw_ellipsoids(Layer& layer, const Camera& camera, const Lighting& lighting, const Model& model, const Pose& pose,
+                     double sigma) {
   const SphereMesh& sphere = unit_sphere();
   std::vector<Vec3> points, normals;
   std::vector<Vertex> vertices;
@@ -293,7 +293,8 @@ void fit_view(Camera& camera, const RenderScene& scene, const RenderOptions& opt
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
   };
   if (scene.voxels && options.voxels)
-    for (std::size_t p = 0; p < scene.voxels->size(); ++p) add(Vec3(scene.voxels->x[p], scene.voxels->y[p], scene.voxels->z[p]));
+    for (std::size_t p = 0; p < scene.voxels->size(); ++p)
+      add(Vec3(scene.voxels->x[p], scene.voxels->y[p], scene.voxels->z[p]));
   if (scene.pose && options.ellipsoids) {
     std::vector<Vec3> points, normals;
     for (int s = 0; s < scene.model->num_segments(); ++s) {
@@ -318,9 +319,9 @@ std::array<std::uint8_t, 3> segment_color(int segment) {
 }
 
 View parse_view(const std::string& text) {
-  static const std::map<std::string, View> named = {
-      {"front", {0, 0}}, {"back", {180, 0}}, {"side", {90, 0}}, {"left", {90, 0}},
-      {"right", {-90, 0}}, {"top", {0, 90}}, {"bottom", {0, -90}}};
+  static const std::map<std::string, View> named = {{"front", {0, 0}},   {"back", {180, 0}},  {"side", {90, 0}},
+                                                    {"left", {90, 0}},   {"right", {-90, 0}}, {"top", {0, 90}},
+                                                    {"bottom", {0, -90}}};
   if (const auto it = named.find(text); it != named.end()) return it->second;
   const std::size_t comma = text.find(',');
   if (comma != std::string::npos) {
@@ -336,7 +337,8 @@ View parse_view(const std::string& text) {
     } catch (const std::logic_error&) {
     }
   }
-  throw OptionError("view \"" + text + "\" is not front, back, side, left, right, top, bottom or AZIMUTH,ELEVATION (degrees)");
+  throw OptionError("view \"" + text +
+                    "\" is not front, back, side, left, right, top, bottom or AZIMUTH,ELEVATION (degrees)");
 }
 
 std::string RenderOptions::validate() const {
@@ -383,7 +385,8 @@ Image render_scene(const RenderScene& scene, const RenderOptions& options) {
     if (!(size > 0)) size = 2.0 / camera.scale;  // a point cloud: two pixels
     draw_voxels(voxels, camera, lighting, *scene.voxels, size);
   }
-  if (scene.pose && options.ellipsoids) draw_ellipsoids(ellipsoids, camera, lighting, model, *scene.pose, options.sigma);
+  if (scene.pose && options.ellipsoids)
+    draw_ellipsoids(ellipsoids, camera, lighting, model, *scene.pose, options.sigma);
 
   // Composite: the ellipsoid layer over the voxel layer. A 2σ ellipsoid's
   // surface lies about on its voxels' surface, so "in front" has a tolerance of
@@ -423,25 +426,26 @@ Image render_scene(const RenderScene& scene, const RenderOptions& options) {
 }
 
 std::vector<RenderedFrame> render_poses(const Model& model, const std::vector<PoseRecord>& estimate,
-                                        const std::string& poses_name, const std::vector<PoseRecord>* truth, const FrameSource* frames,
-                                        const RenderSelection& selection, const RenderOptions& options,
-                                        const std::string& out_dir,
+                                        const std::string& poses_name, const std::vector<PoseRecord>* truth,
+                                        const FrameSource* frames, const RenderSelection& selection,
+                                        const RenderOptions& options, const std::string& out_dir,
                                         const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError(why);
   if (selection.every < 0) throw OptionError("RenderSelection.every must be ≥ 0");
   if (estimate.empty()) throw InputError(poses_name, "no pose records");
   std::vector<std::size_t> order(estimate.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return estimate[a].frame < estimate[b].frame; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return estimate[a].frame < estimate[b].frame; });
 
   std::vector<std::size_t> chosen;
   if (selection.frame) {
     for (const std::size_t i : order)
       if (estimate[i].frame == *selection.frame) chosen.push_back(i);
     if (chosen.empty())
-      throw InputError(poses_name, "no record of frame " + std::to_string(*selection.frame) + " (the poses hold frames " +
-                           std::to_string(estimate[order.front()].frame) + "–" +
-                           std::to_string(estimate[order.back()].frame) + ")");
+      throw InputError(poses_name, "no record of frame " + std::to_string(*selection.frame) +
+                                       " (the poses hold frames " + std::to_string(estimate[order.front()].frame) +
+                                       "–" + std::to_string(estimate[order.back()].frame) + ")");
   } else {
     const std::size_t step = selection.every > 0 ? std::size_t(selection.every) : 1;
     for (std::size_t k = 0; k < order.size(); k += step) chosen.push_back(order[k]);
@@ -464,7 +468,8 @@ std::vector<RenderedFrame> render_poses(const Model& model, const std::vector<Po
     scene.pose = &pose;
     scene.joints = &record.joints;
     scene.voxels = frames ? &voxels : nullptr;
-    if (const auto it = truth_by_frame.find(record.frame); it != truth_by_frame.end()) scene.truth_joints = &it->second->joints;
+    if (const auto it = truth_by_frame.find(record.frame); it != truth_by_frame.end())
+      scene.truth_joints = &it->second->joints;
     const Image image = render_scene(scene, options);
     char name[64];
     std::snprintf(name, sizeof name, "frame_%06ld.png", record.frame);

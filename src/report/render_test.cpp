@@ -239,7 +239,8 @@ TEST(RenderPoses, WritesOnePngPerSelectedRecordThatReadsBackAsRendered) {
   const BodyFrame body;
   std::vector<PoseRecord> records;
   for (int t = 0; t < 5; ++t)
-    records.push_back(make_record(body.model, forward_kinematics(body.model, report::testing::motion(body.model, t * 10)), 100 + t));
+    records.push_back(
+        make_record(body.model, forward_kinematics(body.model, report::testing::motion(body.model, t * 10)), 100 + t));
   const std::string dir = scratch("every");
   RenderOptions options;
   options.width = 96;

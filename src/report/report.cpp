@@ -112,8 +112,7 @@ std::string summary_tables(const Model& model, const std::optional<EvalReport>& 
     if (!r.center_error)
       html << "<p class=\"note\" id=\"no-segment-error\">The truth has no segments (joint positions only, e.g. "
               "HumanEva's 15 joints), so there is no segment centre or angle error.</p>\n";
-    if (hand)
-      html << "<p class=\"note\">Paper: synthetic hand, 430 frames, 0.5 cm voxels (section 4).</p>\n";
+    if (hand) html << "<p class=\"note\">Paper: synthetic hand, 430 frames, 0.5 cm voxels (section 4).</p>\n";
 
     if (r.relative_joint_error) {
       html << "<table class=\"stats\" id=\"summary-humaneva\"><caption>Joint position error, HumanEva style "
@@ -125,7 +124,8 @@ std::string summary_tables(const Model& model, const std::optional<EvalReport>& 
       const Statistics& rel = *r.relative_joint_error;
       const Statistics& abs = r.joint_error;
       html << "<tr class=\"this-run\"><th>This run (" << r.frames.evaluated.size() << " frames)</th>";
-      for (const double v : {rel.mean, rel.rms, rel.p95, abs.mean, abs.rms, abs.p95}) html << "<td>" << fixed(v * 100) << "</td>";
+      for (const double v : {rel.mean, rel.rms, rel.p95, abs.mean, abs.rms, abs.p95})
+        html << "<td>" << fixed(v * 100) << "</td>";
       html << "</tr>\n";
       if (is_paper_body(model))
         for (const PaperBodyRow& p : kPaperBody) {
@@ -206,8 +206,8 @@ std::vector<float> segment_array(const Model& model, const std::vector<const Pos
         continue;
       }
       const Eigen::Quaterniond q(so3::project(it->second.rotation));
-      const double values[7] = {it->second.center.x(), it->second.center.y(), it->second.center.z(),
-                                q.x(), q.y(), q.z(), q.w()};
+      const double values[7] = {
+          it->second.center.x(), it->second.center.y(), it->second.center.z(), q.x(), q.y(), q.z(), q.w()};
       for (int v = 0; v < 7; ++v) out[(f * K + s) * 7 + v] = static_cast<float>(values[v]);
     }
   }
@@ -246,8 +246,8 @@ struct EncodedVoxels {
   std::size_t frames_with_voxels = 0, records_without_frame = 0, read = 0, shown = 0, bytes = 0;
 };
 
-EncodedVoxels encode_frames(const std::vector<PoseRecord>& estimate, const FrameSource& source,
-                            std::size_t max_voxels, const ProgressCallback& progress) {
+EncodedVoxels encode_frames(const std::vector<PoseRecord>& estimate, const FrameSource& source, std::size_t max_voxels,
+                            const ProgressCallback& progress) {
   EncodedVoxels out;
   const std::size_t n = estimate.size();
   const std::vector<long> files = match_frame_files(estimate, source);
@@ -321,8 +321,8 @@ EncodedCameras encode_cameras(const CameraViews& views, const std::vector<PoseRe
   for (std::size_t k = 0; k < views.frames.size(); ++k) {
     const auto it = index_of.find(views.frames[k]);
     if (it == index_of.end())
-      throw InputError(poses_name, "the camera views have frame " + std::to_string(views.frames[k]) +
-                                       ", which no record has");
+      throw InputError(poses_name,
+                       "the camera views have frame " + std::to_string(views.frames[k]) + ", which no record has");
     record_of[k] = it->second;
   }
   EncodedCameras out;
@@ -348,8 +348,9 @@ EncodedCameras encode_cameras(const CameraViews& views, const std::vector<PoseRe
     }
     any_iou = any_iou || counted > 0;
     iou.push_back(row);
-    table << "<tr><th>" << html_escape(views.cameras[c]) << "</th><td>" << fixed(counted ? sum / double(counted) : std::numeric_limits<double>::quiet_NaN(), 3)
-          << "</td><td>" << fixed(counted ? least : std::numeric_limits<double>::quiet_NaN(), 3) << "</td><td>"
+    table << "<tr><th>" << html_escape(views.cameras[c]) << "</th><td>"
+          << fixed(counted ? sum / double(counted) : std::numeric_limits<double>::quiet_NaN(), 3) << "</td><td>"
+          << fixed(counted ? least : std::numeric_limits<double>::quiet_NaN(), 3) << "</td><td>"
           << (least_frame >= 0 ? std::to_string(least_frame) : "–") << "</td><td>" << counted << "</td></tr>\n";
     json jpegs = json::array();
     for (const auto& bytes : views.pictures[c]) {
@@ -364,8 +365,12 @@ EncodedCameras encode_cameras(const CameraViews& views, const std::vector<PoseRe
   for (const std::size_t k : views.picture_records) records.push_back(record_of[k]);
   out.data = {{"names", views.cameras},
               {"iou", any_iou ? iou : json(nullptr)},
-              {"pictures", {{"records", records}, {"width", views.width}, {"height", views.height},
-                            {"format", "image/jpeg"}, {"data", pictures}}}};
+              {"pictures",
+               {{"records", records},
+                {"width", views.width},
+                {"height", views.height},
+                {"format", "image/jpeg"},
+                {"data", pictures}}}};
   return out;
 }
 
@@ -432,7 +437,8 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
   if (inputs.estimate.empty()) throw InputError(poses_name, "no pose records");
 
   std::vector<PoseRecord> estimate = inputs.estimate;
-  std::stable_sort(estimate.begin(), estimate.end(), [](const PoseRecord& a, const PoseRecord& b) { return a.frame < b.frame; });
+  std::stable_sort(estimate.begin(), estimate.end(),
+                   [](const PoseRecord& a, const PoseRecord& b) { return a.frame < b.frame; });
   for (std::size_t f = 1; f < estimate.size(); ++f)
     if (estimate[f].frame == estimate[f - 1].frame)
       throw InputError(poses_name, "frame " + std::to_string(estimate[f].frame) + " appears more than once");
@@ -447,13 +453,16 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
   data["schema"] = "kcgmm.report/1";
   const std::string title = options.title.empty() ? "kcgmm report: " + base_name(poses_name) : options.title;
   data["title"] = title;
-  data["inputs"] = {{"poses", inputs.poses_name}, {"truth", inputs.truth ? inputs.truth_name : ""},
-                    {"frames", inputs.frames ? inputs.frames_name : ""}, {"model", model.name}};
+  data["inputs"] = {{"poses", inputs.poses_name},
+                    {"truth", inputs.truth ? inputs.truth_name : ""},
+                    {"frames", inputs.frames ? inputs.frames_name : ""},
+                    {"model", model.name}};
   data["view"] = {{"up", options.up}, {"sigma", options.ellipsoid_sigma}};
 
   json segments = json::array();
   for (const Segment& s : model.segments)
-    segments.push_back({{"name", s.name}, {"sigma", {std::sqrt(s.lambda.x()), std::sqrt(s.lambda.y()), std::sqrt(s.lambda.z())}}});
+    segments.push_back(
+        {{"name", s.name}, {"sigma", {std::sqrt(s.lambda.x()), std::sqrt(s.lambda.y()), std::sqrt(s.lambda.z())}}});
   json edges = json::array();
   for (const auto& [a, b] : report::skeleton_edges(model)) edges.push_back({a, b});
   data["model"] = {{"name", model.name}, {"segments", segments}, {"points", points}, {"edges", edges}};
@@ -473,9 +482,9 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
     warnings.push_back(e.warnings);
     sources.push_back(e.source);
   }
-  data["frames"] = {{"count", frames},        {"number", numbers},    {"iterations", iterations},
-                    {"objective", objective}, {"seconds", seconds},   {"points", num_points},
-                    {"converged", converged}, {"empty", empty},       {"warnings", warnings},
+  data["frames"] = {{"count", frames},        {"number", numbers},  {"iterations", iterations},
+                    {"objective", objective}, {"seconds", seconds}, {"points", num_points},
+                    {"converged", converged}, {"empty", empty},     {"warnings", warnings},
                     {"source", sources}};
   data["estimate"] = {{"segments", report::float32_base64(segment_array(model, estimate_records, poses_name, true))},
                       {"points", report::float32_base64(point_array(points, estimate_records))}};
@@ -508,15 +517,19 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
     std::map<long, std::size_t> index_of;
     for (std::size_t f = 0; f < frames; ++f) index_of[estimate[f].frame] = f;
     for (std::size_t k = 0; k < evaluation->frames.evaluated.size(); ++k)
-      joint_mean[index_of.at(evaluation->frames.evaluated[k])] = static_cast<float>(evaluation->per_frame_joint_error[k]);
+      joint_mean[index_of.at(evaluation->frames.evaluated[k])] =
+          static_cast<float>(evaluation->per_frame_joint_error[k]);
     const std::set<long> lost(evaluation->lost_frames.begin(), evaluation->lost_frames.end());
     json lost_index = json::array();
     for (std::size_t f = 0; f < frames; ++f)
       if (lost.count(estimate[f].frame)) lost_index.push_back(f);
 
-    json truth_json = {{"name", truth_name},
-                       {"segments", truth_has_segments ? json(report::float32_base64(segment_array(model, truth_for, truth_name, false))) : json(nullptr)},
-                       {"points", report::float32_base64(point_array(points, truth_for))}};
+    json truth_json = {
+        {"name", truth_name},
+        {"segments", truth_has_segments
+                         ? json(report::float32_base64(segment_array(model, truth_for, truth_name, false)))
+                         : json(nullptr)},
+        {"points", report::float32_base64(point_array(points, truth_for))}};
     data["truth"] = truth_json;
     json per_joint = json::object(), per_segment = json::object();
     for (const auto& [name, s] : evaluation->per_joint) per_joint[name] = stats_json(s);
@@ -532,21 +545,26 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
         {"angle", evaluation->angle_error_deg ? stats_json(*evaluation->angle_error_deg) : json(nullptr)},
         {"per_joint", per_joint},
         {"per_segment", per_segment},
-        {"per_frame", {{"joint", report::float32_base64(joint_mean)},
-                       {"relative", report::float32_base64(errors.relative_mean)},
-                       {"center", report::float32_base64(errors.center_mean)},
-                       {"angle", report::float32_base64(errors.angle_mean)},
-                       {"joint_by_point", report::float32_base64(errors.joint)}}},
-        {"histograms", {{"joint", histogram_json(errors.joint_sample, 100, "cm")},
-                        {"relative", histogram_json(errors.relative_sample, 100, "cm")},
-                        {"center", histogram_json(errors.center_sample, 100, "cm")},
-                        {"angle", histogram_json(errors.angle_sample, 1, "°")}}},
+        {"per_frame",
+         {{"joint", report::float32_base64(joint_mean)},
+          {"relative", report::float32_base64(errors.relative_mean)},
+          {"center", report::float32_base64(errors.center_mean)},
+          {"angle", report::float32_base64(errors.angle_mean)},
+          {"joint_by_point", report::float32_base64(errors.joint)}}},
+        {"histograms",
+         {{"joint", histogram_json(errors.joint_sample, 100, "cm")},
+          {"relative", histogram_json(errors.relative_sample, 100, "cm")},
+          {"center", histogram_json(errors.center_sample, 100, "cm")},
+          {"angle", histogram_json(errors.angle_sample, 1, "°")}}},
     };
     if (is_paper_hand(model))
       data["paper"] = {{"model", "hand"}, {"joint_mean_cm", 0.5}, {"center_mean_cm", 0.33}, {"angle_mean_deg", 8.51}};
     else if (is_paper_body(model))
-      data["paper"] = {{"model", "body"}, {"s2_abs_mean_cm", 13.7}, {"s4_abs_mean_cm", 17.7},
-                       {"s2_rel_mean_cm", 15.3}, {"s4_rel_mean_cm", 17.7}};
+      data["paper"] = {{"model", "body"},
+                       {"s2_abs_mean_cm", 13.7},
+                       {"s4_abs_mean_cm", 17.7},
+                       {"s2_rel_mean_cm", 15.3},
+                       {"s4_rel_mean_cm", 17.7}};
   }
 
   std::string camera_table;
@@ -578,10 +596,11 @@ ReportSummary write_report(const ReportInputs& inputs, const ReportOptions& opti
   summary.voxel_bytes = voxels.bytes;
   summary.voxels_shown = voxels.shown;
 
-  const std::string head = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-                           "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-                           "<meta name=\"generator\" content=\"kcgmm report\">\n<title>" +
-                           html_escape(title) + "</title>\n<style>\n";
+  const std::string head =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+      "<meta name=\"generator\" content=\"kcgmm report\">\n<title>" +
+      html_escape(title) + "</title>\n<style>\n";
   std::ostringstream body;
   body << "</style>\n</head>\n<body>\n<header><h1>" << html_escape(title) << "</h1>\n<p class=\"inputs\">Model <b>"
        << html_escape(model.name) << "</b> · poses <code>" << html_escape(inputs.poses_name) << "</code>";

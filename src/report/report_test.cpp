@@ -1,13 +1,13 @@
 // The HTML report: self-contained (no external URL), holding the data it was
 // given (poses, statistics from evaluate(), voxels) in the encodings the page
 // decodes; the numbers behind its plots agree with evaluate().
+#include <kcgmm/carve/image.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/kinematics.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/report/overlay.hpp>
 #include <kcgmm/report/report.hpp>
-#include <kcgmm/carve/image.hpp>
 
 #include "report/encoding.hpp"
 #include "report/report_data.hpp"
@@ -194,7 +194,8 @@ TEST(Report, DataHoldsEveryPoseAndTheStatisticsOfEvaluate) {
   EXPECT_DOUBLE_EQ(d["evaluation"]["joint"]["mean"].get<double>(), expected.joint_error.mean);
   EXPECT_DOUBLE_EQ(d["evaluation"]["relative"]["p95"].get<double>(), expected.relative_joint_error->p95);
   EXPECT_DOUBLE_EQ(d["evaluation"]["angle"]["mode"].get<double>(), expected.angle_error_deg->mode);
-  EXPECT_DOUBLE_EQ(d["evaluation"]["per_joint"]["left_knee"]["rms"].get<double>(), expected.per_joint.at("left_knee").rms);
+  EXPECT_DOUBLE_EQ(d["evaluation"]["per_joint"]["left_knee"]["rms"].get<double>(),
+                   expected.per_joint.at("left_knee").rms);
 
   // Per frame: evaluate()'s mean joint error; per point: the distance.
   const std::vector<float> per_frame = floats(d["evaluation"]["per_frame"]["joint"]);
@@ -207,7 +208,8 @@ TEST(Report, DataHoldsEveryPoseAndTheStatisticsOfEvaluate) {
   const json& h = d["evaluation"]["histograms"]["joint"];
   const auto counts = h["counts"].get<std::vector<std::size_t>>();
   const std::size_t tallest = std::max_element(counts.begin(), counts.end()) - counts.begin();
-  EXPECT_NEAR(h["min"].get<double>() + (tallest + 0.5) * h["width"].get<double>(), 100 * expected.joint_error.mode, 1e-9);
+  EXPECT_NEAR(h["min"].get<double>() + (tallest + 0.5) * h["width"].get<double>(), 100 * expected.joint_error.mode,
+              1e-9);
   std::size_t total = 0;
   for (const std::size_t c : counts) total += c;
   EXPECT_EQ(total, expected.joint_error.count);
@@ -243,10 +245,10 @@ TEST(Report, SummaryTableShowsTheStatisticsBesideThePapersNumbers) {
 // independently, no segment rows, and says why.
 TEST(Report, BodyClipWithOnlyTheHumanEvaJointsInTheTruthGetsTheHumanEvaTable) {
   Sequence body = make_sequence("body", 6, 0.04);
-  const std::vector<std::string> humaneva = {"pelvis", "thorax", "head", "left_shoulder", "left_elbow",
-                                             "left_wrist", "right_shoulder", "right_elbow", "right_wrist",
-                                             "left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
-                                             "right_ankle"};
+  const std::vector<std::string> humaneva = {"pelvis",      "thorax",     "head",           "left_shoulder",
+                                             "left_elbow",  "left_wrist", "right_shoulder", "right_elbow",
+                                             "right_wrist", "left_hip",   "left_knee",      "left_ankle",
+                                             "right_hip",   "right_knee", "right_ankle"};
   for (PoseRecord& t : body.truth) {
     PoseRecord only;
     only.frame = t.frame;
@@ -276,7 +278,8 @@ TEST(Report, BodyClipWithOnlyTheHumanEvaJointsInTheTruthGetsTheHumanEvaTable) {
   EXPECT_EQ(r.relative_joint_error->count, count);
   EXPECT_NEAR(r.relative_joint_error->mean, sum / double(count), 1e-12);
   char cell[64];
-  std::snprintf(cell, sizeof cell, "<tr class=\"this-run\"><th>This run (6 frames)</th><td>%.2f</td>", 100 * sum / double(count));
+  std::snprintf(cell, sizeof cell, "<tr class=\"this-run\"><th>This run (6 frames)</th><td>%.2f</td>",
+                100 * sum / double(count));
   const std::size_t table = w.html.find("id=\"summary-humaneva\"");
   ASSERT_NE(table, std::string::npos);
   EXPECT_NE(w.html.find(cell, table), std::string::npos) << cell;
@@ -493,7 +496,9 @@ TEST(ReportFrames, RecordsMatchFramesBySourceNameThenByPosition) {
 // Encodings
 
 TEST(ReportEncoding, Base64MatchesKnownVectorsAndRoundTrips) {
-  const auto enc = [](const std::string& s) { return report::base64(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+  const auto enc = [](const std::string& s) {
+    return report::base64(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
+  };
   EXPECT_EQ(enc(""), "");
   EXPECT_EQ(enc("M"), "TQ==");
   EXPECT_EQ(enc("Ma"), "TWE=");
@@ -558,8 +563,12 @@ TEST(ReportData, SkeletonJoinsEachSegmentsJointsThroughItsParentJoint) {
   const Model model = resolve_model("body");
   const auto names = report::point_names(model);
   const auto edges = report::skeleton_edges(model);
-  const auto index = [&](const std::string& n) { return int(std::find(names.begin(), names.end(), n) - names.begin()); };
-  const auto has = [&](int a, int b) { return std::find(edges.begin(), edges.end(), std::make_pair(a, b)) != edges.end(); };
+  const auto index = [&](const std::string& n) {
+    return int(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const auto has = [&](int a, int b) {
+    return std::find(edges.begin(), edges.end(), std::make_pair(a, b)) != edges.end();
+  };
   EXPECT_TRUE(has(index("left_hip"), index("left_knee")));
   EXPECT_TRUE(has(index("left_knee"), index("left_ankle")));
   const int torso_centre = int(names.size()) + model.segment_index("torso");

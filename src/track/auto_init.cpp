@@ -21,9 +21,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kExplainedD2 = 9.0;  // Mahalanobis distance 3, squared
 
-const char* const kBodySegments[] = {"torso",           "head",           "left_upper_arm",  "left_lower_arm",
-                                     "left_thigh",      "left_shin",      "right_upper_arm", "right_lower_arm",
-                                     "right_thigh",     "right_shin"};
+const char* const kBodySegments[] = {"torso",       "head",      "left_upper_arm",  "left_lower_arm",
+                                     "left_thigh",  "left_shin", "right_upper_arm", "right_lower_arm",
+                                     "right_thigh", "right_shin"};
 
 struct Hull {
   Vec3 min = Vec3::Constant(1e30), max = Vec3::Constant(-1e30);
@@ -74,7 +74,8 @@ std::pair<double, double> z_range(const Model& model, const Pose& pose) {
 double explained_share(const Model& model, const PointSet& p, const Pose& pose) {
   if (p.empty()) return 0;
   std::vector<Mat3> precision;
-  for (int i = 0; i < model.num_segments(); ++i) precision.push_back(kcgmm::precision(model.segments[i], pose.components[i]));
+  for (int i = 0; i < model.num_segments(); ++i)
+    precision.push_back(kcgmm::precision(model.segments[i], pose.components[i]));
   std::size_t explained = 0;
   for (std::size_t n = 0; n < p.size(); ++n) {
     const Vec3 y(p.x[n], p.y[n], p.z[n]);
@@ -319,10 +320,11 @@ void check_hull(const Hull& h, std::size_t points, const std::string& frame, con
                 o.max_height, o.max_width);
   const double width = std::max(h.max.x() - h.min.x(), h.max.y() - h.min.y()) + h.voxel;
   if (h.height() < o.min_height)
-    throw InputError(frame, "automatic initialisation: hull far too small for a body: " + describe_hull(h, points) + limits);
+    throw InputError(frame,
+                     "automatic initialisation: hull far too small for a body: " + describe_hull(h, points) + limits);
   if (h.height() > o.max_height || width > o.max_width)
-    throw InputError(frame, "automatic initialisation: hull far too large for one body: " + describe_hull(h, points) + limits +
-                                "; crop the capture volume (carve --bounds) or check the silhouettes");
+    throw InputError(frame, "automatic initialisation: hull far too large for one body: " + describe_hull(h, points) +
+                                limits + "; crop the capture volume (carve --bounds) or check the silhouettes");
 }
 
 AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, const std::vector<std::string>& names,
@@ -449,7 +451,8 @@ std::string AutoInitOptions::validate() const {
   if (search_iterations < 1 || refine_iterations < 1) return "search_iterations and refine_iterations must be >= 1";
   if (refine < 1) return "refine must be >= 1";
   if (motion_frames < 1) return "motion_frames must be >= 1";
-  if (!(min_height > 0 && max_height > min_height && max_width > 0)) return "need 0 < min_height < max_height, max_width > 0";
+  if (!(min_height > 0 && max_height > min_height && max_width > 0))
+    return "need 0 < min_height < max_height, max_width > 0";
   if (!std::isfinite(explained_weight)) return "explained_weight must be finite";
   for (const double f : scale_factors)
     if (!(f >= 0.5 && f <= 2)) return "scale_factors must be in [0.5, 2]";
@@ -465,20 +468,24 @@ bool supports_auto_init(const Model& model, std::string* why) {
     if (model.segment_index(name) < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
   if (missing.empty() && model.segments[model.root].name == "torso") return true;
   if (why)
-    *why = "automatic initialisation needs a human body model (segments torso as the root, head, left_/right_ "
-           "upper_arm, lower_arm, thigh, shin, e.g. 'body'); model '" + model.name +
-           "' lacks " + (missing.empty() ? std::string("a torso root") : missing) + ": give --init with a start pose";
+    *why =
+        "automatic initialisation needs a human body model (segments torso as the root, head, left_/right_ "
+        "upper_arm, lower_arm, thigh, shin, e.g. 'body'); model '" +
+        model.name + "' lacks " + (missing.empty() ? std::string("a torso root") : missing) +
+        ": give --init with a start pose";
   return false;
 }
 
-AutoInit auto_initialize(const Model& model, const FrameSource& source, std::size_t first, const AutoInitOptions& options) {
+AutoInit auto_initialize(const Model& model, const FrameSource& source, std::size_t first,
+                         const AutoInitOptions& options) {
   std::string why;
   if (!supports_auto_init(model, &why)) throw OptionError(why);
   if (const std::string bad = options.validate(); !bad.empty()) throw OptionError("auto-init options: " + bad);
   std::vector<PointSet> frames;
   std::vector<std::string> names;
   std::size_t start = source.size(), skipped = 0;
-  for (std::size_t k = first; k < source.size() && frames.size() < static_cast<std::size_t>(options.motion_frames); ++k) {
+  for (std::size_t k = first; k < source.size() && frames.size() < static_cast<std::size_t>(options.motion_frames);
+       ++k) {
     PointSet p = source.load(k);
     if (p.empty()) {
       if (frames.empty()) ++skipped;
@@ -490,8 +497,8 @@ AutoInit auto_initialize(const Model& model, const FrameSource& source, std::siz
   }
   if (frames.empty())
     throw InputError(first < source.size() ? source.name(first) : std::string("<frames>"),
-                     "automatic initialisation: no voxels in any of the " + std::to_string(source.size() - std::min(first, source.size())) +
-                         " frames from this one on");
+                     "automatic initialisation: no voxels in any of the " +
+                         std::to_string(source.size() - std::min(first, source.size())) + " frames from this one on");
   AutoInit out = initialise(model, frames, names, options);
   out.report.frame = start;
   out.report.skipped_empty = skipped;
@@ -511,8 +518,8 @@ std::string describe(const AutoInitReport& r) {
                 "%zu hypotheses in %.2f s\n"
                 "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
                 "front/back over %zu frames: summed objective %.6g vs %.6g for '%s' facing %.0f deg",
-                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.width_scale, r.hypotheses, r.seconds,
-                r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score, r.chosen.objective_per_point,
+                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.width_scale, r.hypotheses,
+                r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score, r.chosen.objective_per_point,
                 100 * r.chosen.explained, r.motion_frames, r.motion_objective_chosen, r.motion_objective_flipped,
                 r.flipped.name.c_str(), r.flipped.facing_deg);
   std::string out = s;

@@ -11,15 +11,15 @@
 #include "io/test_scratch.hpp"
 #include "track/walk_testing.hpp"
 
-#include <kcgmm/core/auto_init.hpp>
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
@@ -68,7 +68,8 @@ std::vector<PoseRecord> moved(std::vector<PoseRecord> truth, const Mat3& R, cons
 }
 
 // Auto-init, then track every frame; the HumanEva error against `truth`.
-EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseRecord>& truth, AutoInitReport* report = nullptr) {
+EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseRecord>& truth,
+                           AutoInitReport* report = nullptr) {
   const AutoInit init = auto_initialize(resolve_model("body"), frames);
   std::fprintf(stderr, "%s\n", describe(init.report).c_str());
   if (report) *report = init.report;
@@ -81,10 +82,11 @@ EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseReco
 }
 
 void print(const std::string& what, const EvalReport& r) {
-  std::printf("%s: %zu frames, mean joint error %.2f cm (relative %.2f cm), first frame %.2f cm, max %.2f cm, %zu lost\n",
-              what.c_str(), r.frames.evaluated.size(), 100 * r.joint_error.mean, 100 * r.relative_joint_error->mean,
-              r.per_frame_joint_error.empty() ? 0.0 : 100 * r.per_frame_joint_error.front(), 100 * r.joint_error.max,
-              r.lost_frames.size());
+  std::printf(
+      "%s: %zu frames, mean joint error %.2f cm (relative %.2f cm), first frame %.2f cm, max %.2f cm, %zu lost\n",
+      what.c_str(), r.frames.evaluated.size(), 100 * r.joint_error.mean, 100 * r.relative_joint_error->mean,
+      r.per_frame_joint_error.empty() ? 0.0 : 100 * r.per_frame_joint_error.front(), 100 * r.joint_error.max,
+      r.lost_frames.size());
 }
 
 // A short walk, made and carved once for the suite.
@@ -144,7 +146,8 @@ TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
   const struct {
     double yaw_deg;
     Vec3 t;
-  } moves[] = {{37, Vec3(1.3, -0.7, 0)}, {131, Vec3(-1.6, 1.2, 0)}, {204, Vec3(0.4, 2.1, 0)}, {293, Vec3(-2.2, -1.9, 0)}};
+  } moves[] = {
+      {37, Vec3(1.3, -0.7, 0)}, {131, Vec3(-1.6, 1.2, 0)}, {204, Vec3(0.4, 2.1, 0)}, {293, Vec3(-2.2, -1.9, 0)}};
   for (const auto& m : moves) {
     const Mat3 R = so3::axis_angle(Vec3::UnitZ(), m.yaw_deg * 3.14159265358979 / 180);
     const EvalReport r = auto_track_eval(MovedFrames(*frames_, R, m.t), moved(*truth_, R, m.t));
@@ -237,7 +240,8 @@ TEST(AutoInit, ModelsThatAreNotABodyAreRefused) {
   EXPECT_FALSE(supports_auto_init(resolve_model("hand"), &why));
   EXPECT_NE(why.find("model 'hand'"), std::string::npos) << why;
   EXPECT_NE(why.find("--init"), std::string::npos) << why;
-  EXPECT_THROW(auto_initialize(resolve_model("hand"), box_of_points(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 0.01)), OptionError);
+  EXPECT_THROW(auto_initialize(resolve_model("hand"), box_of_points(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 0.01)),
+               OptionError);
 }
 
 TEST(AutoInit, SharedCaptureSampleIsTrackedWithoutItsInit) {

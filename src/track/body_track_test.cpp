@@ -6,7 +6,6 @@
 // reaches with margin; the full clips are in scripts/body-accuracy.sh.
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
@@ -14,6 +13,7 @@
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
@@ -64,12 +64,12 @@ TEST(BodyTracking, MakeHumanWalkInTheSyntheticRigIsTrackedWithinSevenCentimetres
   synth.images = false;
   const BodySynthReport made = synthesize_body(dir.file("capture"), synth);
   ASSERT_EQ(made.frames, 40u);
-  const EvalReport r = carve_track_eval(dir.file("capture/cameras.json"), dir.file("capture/silhouettes"),
-                                        dir.file("capture/init.json"), dir.file("capture/truth.jsonl"),
-                                        dir.path().string(), std::nullopt);
+  const EvalReport r =
+      carve_track_eval(dir.file("capture/cameras.json"), dir.file("capture/silhouettes"), dir.file("capture/init.json"),
+                       dir.file("capture/truth.jsonl"), dir.path().string(), std::nullopt);
   print("MakeHuman walk, 40 frames", r);
   ASSERT_EQ(r.frames.evaluated.size(), 40u);
-  EXPECT_EQ(r.per_joint.size(), 15u);  // all HumanEva joints scored
+  EXPECT_EQ(r.per_joint.size(), 15u);   // all HumanEva joints scored
   EXPECT_LT(r.joint_error.mean, 0.07);  // measured 5.2 cm
   EXPECT_LT(r.relative_joint_error->mean, 0.07);
   EXPECT_EQ(r.lost_frames.size(), 0u);

@@ -31,8 +31,8 @@ bool needs_joint_fit(const Model& model, const PoseRecord& record) {
   return !all_segments && !record.joints.empty();
 }
 
-Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets, const CalibrationOptions& options,
-                        CalibrationReport* report) {
+Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
+                        const CalibrationOptions& options, CalibrationReport* report) {
   if (!(options.min_scale > 0) || !(options.max_scale >= options.min_scale))
     throw OptionError("calibration: need 0 < min_scale <= max_scale");
   Model out = model;

@@ -116,7 +116,8 @@ Pose initial_pose(const Model& model, const PoseRecord& record, const std::strin
   try {
     return pose_from_points(model, record.joints);
   } catch (const OptionError& e) {
-    throw InputError(file, std::string("cannot place model '") + model.name + "' from the init file's joints: " + e.what());
+    throw InputError(file,
+                     std::string("cannot place model '") + model.name + "' from the init file's joints: " + e.what());
   }
 }
 

@@ -104,8 +104,8 @@ std::string describe(const Model& model, const JointConvention& convention) {
     std::string where = model.segments[o.segments[0]].name;
     if (o.segments.size() > 1) where += "/" + model.segments[o.segments[1]].name;
     if (o.refused) {
-      std::snprintf(buffer, sizeof buffer, " %s %.1f cm (> %.1f cm, %s)", o.name.c_str(), 100 * o.length,
-                    100 * o.bound, where.c_str());
+      std::snprintf(buffer, sizeof buffer, " %s %.1f cm (> %.1f cm, %s)", o.name.c_str(), 100 * o.length, 100 * o.bound,
+                    where.c_str());
       refused += buffer;
     } else {
       const Vec3& d = o.local[0];  // in the first segment's frame

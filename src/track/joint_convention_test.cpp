@@ -144,11 +144,13 @@ struct Run {
 
 // Tracks the carved clip from `init` (calibrated as kcgmm track does) and
 // scores its joints against `truth` in the model's and in the init's convention.
-std::pair<Run, Run> track_both(const test::ScratchDir& dir, const PoseRecord& init, const std::vector<PoseRecord>& truth) {
+std::pair<Run, Run> track_both(const test::ScratchDir& dir, const PoseRecord& init,
+                               const std::vector<PoseRecord>& truth) {
   const StartingPoint start = starting_point(resolve_model("body"), init);
   const auto frames = open_frames(dir.file("frames"));
   TrackOptions options;
-  const JointConvention convention = joint_convention_from_init(start.model, *frames, start.pose, options, start.joints);
+  const JointConvention convention =
+      joint_convention_from_init(start.model, *frames, start.pose, options, start.joints);
   std::printf("%s\n", describe(start.model, convention).c_str());
   std::vector<PoseRecord> model_records, init_records;
   track(start.model, *frames, start.pose, options, [&](const FrameResult& r) {
@@ -176,11 +178,12 @@ TEST(JointConvention, AKnownConstantOffsetOfTheTruthIsRecoveredOnACarvedWalk) {
 
   const auto [plain_model, plain_init] = track_both(dir, init, truth);
   const auto [moved_model, moved_init_run] = track_both(dir, moved_init, moved_truth);
-  std::printf("pelvis / thorax / all mean error (cm): unshifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f; "
-              "shifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f\n",
-              100 * plain_model.pelvis, 100 * plain_model.thorax, 100 * plain_model.mean, 100 * plain_init.pelvis,
-              100 * plain_init.thorax, 100 * plain_init.mean, 100 * moved_model.pelvis, 100 * moved_model.thorax,
-              100 * moved_model.mean, 100 * moved_init_run.pelvis, 100 * moved_init_run.thorax, 100 * moved_init_run.mean);
+  std::printf(
+      "pelvis / thorax / all mean error (cm): unshifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f; "
+      "shifted, model %.2f / %.2f / %.2f, init %.2f / %.2f / %.2f\n",
+      100 * plain_model.pelvis, 100 * plain_model.thorax, 100 * plain_model.mean, 100 * plain_init.pelvis,
+      100 * plain_init.thorax, 100 * plain_init.mean, 100 * moved_model.pelvis, 100 * moved_model.thorax,
+      100 * moved_model.mean, 100 * moved_init_run.pelvis, 100 * moved_init_run.thorax, 100 * moved_init_run.mean);
   // In the model's convention the shifted joints are off by about the offset.
   EXPECT_GT(moved_model.pelvis, plain_model.pelvis + 0.04);
   EXPECT_GT(moved_model.thorax, plain_model.thorax + 0.03);

@@ -21,9 +21,9 @@ constexpr std::size_t kBlock = 256;
 // (or the outlier, -1) has the highest log-density; returns the explained
 // count and adds one to support[best]. One clone per instruction set, as the
 // E-step's (e_step.cpp): the same O(N·K) loop.
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-std::size_t count_explained(const PointSet& points, const Vec3& ref, const std::vector<ComponentTerms>& comp,
-                            float log_outlier, float explained_q, std::vector<double>& support) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) std::size_t count_explained(
+    const PointSet& points, const Vec3& ref, const std::vector<ComponentTerms>& comp, float log_outlier,
+    float explained_q, std::vector<double>& support) {
   const std::size_t N = points.size();
   const int K = static_cast<int>(comp.size());
   std::size_t explained = 0;
@@ -103,8 +103,8 @@ void judge_lost(const Model& model, FitQuality& q, const LostRule& rule) {
     const auto names = angle_names(model, q.limit.joint);
     why << "joint '" << model.joints[q.limit.joint].name << "' "
         << (q.limit.dof < static_cast<int>(names.size()) ? names[q.limit.dof] : "angle") << " "
-        << q.limit.angle * 180 / EIGEN_PI << " deg beyond its range (" << q.limit.displacement << " m at the segment's end > "
-        << rule.max_limit_displacement << ")";
+        << q.limit.angle * 180 / EIGEN_PI << " deg beyond its range (" << q.limit.displacement
+        << " m at the segment's end > " << rule.max_limit_displacement << ")";
   } else {
     double worst = std::numeric_limits<double>::infinity();
     int worst_segment = -1;
@@ -159,8 +159,8 @@ FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& p
   for (int i = 0; i < K; ++i) {
     const double volume = model.segments[i].shape.volume();
     q.support[i].points = support[i];
-    q.support[i].expected = voxel > 0 ? volume / (voxel * voxel * voxel)
-                                      : (total_volume > 0 ? double(N) * volume / total_volume : 0.0);
+    q.support[i].expected =
+        voxel > 0 ? volume / (voxel * voxel * voxel) : (total_volume > 0 ? double(N) * volume / total_volume : 0.0);
   }
   q.limit = limit_excess(model, pose);
   judge_lost(model, q, rule);

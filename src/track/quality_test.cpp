@@ -21,7 +21,8 @@ Pose chain_pose(const Model& m) {
 
 // The quality's counts in double, point by point: smallest Mahalanobis distance
 // and most likely component (no outlier).
-void brute_force(const Model& m, const PointSet& pts, const Pose& pose, double& explained, std::vector<double>& support) {
+void brute_force(const Model& m, const PointSet& pts, const Pose& pose, double& explained,
+                 std::vector<double>& support) {
   support.assign(m.num_segments(), 0.0);
   explained = 0;
   for (std::size_t n = 0; n < pts.size(); ++n) {
@@ -146,7 +147,7 @@ TEST(Quality, EmptyFrameIsLostAndBadRuleRejected) {
 // displacement at its tail segment's far end (angle × length; a twist × width).
 TEST(Quality, JointBeyondItsRangeIsMeasuredAndLost) {
   Model m = test_models::chain_model();
-  m.joints[2].range = {{{0.0, 0.5}}};                                  // revolute j2: pose has 0.9 rad
+  m.joints[2].range = {{{0.0, 0.5}}};                                 // revolute j2: pose has 0.9 rad
   m.joints[0].range = {{{-1.0, 1.0}}, {{-1.0, 1.0}}, {{-0.2, 0.2}}};  // spherical j0: twist 0.5 rad
   JointAngles a = zero_angles(m);
   a.root_rotation = euler::to_matrix(Vec3(0.2, -0.1, 0.4));

@@ -40,7 +40,8 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   };
   std::vector<Start> starts = {{"last good pose", last_good}};
   if (model.segment_index("torso") == model.root) {  // a body: its look-alikes
-    const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good}, {"current estimate", &current}};
+    const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good},
+                                                         {"current estimate", &current}};
     for (const auto& [name, base] : bases) {
       const Pose turned = turned_about_vertical(*base, model.root, kPi);
       starts.push_back({name + " turned 180 deg", turned});

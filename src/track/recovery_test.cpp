@@ -3,10 +3,9 @@
 // swapped left/right, with the recovery off and on for the same start; on, the
 // track is back under 8 cm within 10 frames and the recovered frame is marked.
 #include "io/test_scratch.hpp"
-#include "track/walk_testing.hpp"
 #include "track/body_hypotheses.hpp"
+#include "track/walk_testing.hpp"
 
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
@@ -14,6 +13,7 @@
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
@@ -52,7 +52,8 @@ class RecoveryWalk : public ::testing::Test {
     return out;
   }
   static void print(const char* what, const TrackRun& r) {
-    std::printf("%s: mean %.2f cm, %zu lost; per frame (cm):", what, 100 * r.eval.joint_error.mean, r.eval.lost_frames.size());
+    std::printf("%s: mean %.2f cm, %zu lost; per frame (cm):", what, 100 * r.eval.joint_error.mean,
+                r.eval.lost_frames.size());
     for (double e : r.eval.per_frame_joint_error) std::printf(" %.1f", 100 * e);
     std::printf("\n");
     for (const auto& rec : r.records)

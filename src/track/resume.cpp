@@ -13,7 +13,8 @@ namespace kcgmm {
 ResumePoint check_resume(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
                          const std::vector<PoseRecord>& records, const std::string& file) {
   const std::string cannot = "cannot resume: ";
-  if (records.empty()) throw InputError(file, cannot + "the file holds no complete record (track it anew with --force)");
+  if (records.empty())
+    throw InputError(file, cannot + "the file holds no complete record (track it anew with --force)");
   for (std::size_t n = 0; n < records.size(); ++n) {
     const PoseRecord& r = records[n];
     const std::string at = cannot + "record " + std::to_string(n + 1) + " (frame " + std::to_string(r.frame) + "): ";
@@ -57,7 +58,8 @@ ResumePoint check_resume(const Model& model, const FrameSource& frames, const Po
   constexpr double kTolerance = 1e-5;  // metres
   if (!(worst <= kTolerance))
     throw InputError(file, at + "is not reproduced with these options and this model: tracked again, a joint moves " +
-                               io::format_double(worst) + " m (more than 1e-5 m); the run that wrote the file used "
+                               io::format_double(worst) +
+                               " m (more than 1e-5 m); the run that wrote the file used "
                                "other options, another model file or other frames (track anew with --force)");
   ResumePoint point;
   point.done = records.size();

@@ -7,8 +7,8 @@
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/resume.hpp>
-#include <kcgmm/synth/hand.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <gtest/gtest.h>
 

@@ -49,7 +49,8 @@ namespace {
 
 // What the loop carries from one frame to the next besides the summary.
 struct Carry {
-  explicit Carry(const RecoveryOptions& recovery, const Pose& start) : pose(start), last_good(start), monitor(recovery) {}
+  explicit Carry(const RecoveryOptions& recovery, const Pose& start)
+      : pose(start), last_good(start), monitor(recovery) {}
   Pose pose;                   // the last estimate (the start before the first frame)
   Pose previous;               // the estimate before `pose`
   bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
@@ -113,8 +114,9 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
   TrackSummary summary;
   const std::size_t total = frames.size();
   if (options.first_frame >= total)
-    throw OptionError("track options: first_frame " + std::to_string(options.first_frame) + " is past the last frame (" +
-                      std::to_string(total) + " frame" + (total == 1 ? "" : "s") + ", numbered from 0): nothing to track");
+    throw OptionError("track options: first_frame " + std::to_string(options.first_frame) +
+                      " is past the last frame (" + std::to_string(total) + " frame" + (total == 1 ? "" : "s") +
+                      ", numbered from 0): nothing to track");
   if (start.done.size() > options.first_frame)
     throw OptionError("track: continuing after " + std::to_string(start.done.size()) + " records, but first_frame is " +
                       std::to_string(options.first_frame));
@@ -154,13 +156,14 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       result.report = fit(model, points, pose, options.em, workspace);
       result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
       const double n = static_cast<double>(points.size());
-      const bool bad = options.recovery.enabled &&
-                       (monitor.needs_recovery(result.report.objective / n) ||
-                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
+      const bool bad =
+          options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||
+                                       (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
       const bool search = bad || (options.recovery.enabled && monitor.search_due());
       if (search) {
         std::vector<PointSet> lookahead;  // the next non-empty frames of the range
-        for (std::size_t j = index + 1; j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
+        for (std::size_t j = index + 1;
+             j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
           try {
             if (PointSet p = frames.load(j); !p.empty()) lookahead.push_back(std::move(p));
           } catch (const InputError&) {

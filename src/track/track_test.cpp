@@ -3,8 +3,8 @@
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
-#include <kcgmm/synth/hand.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <gtest/gtest.h>
 
@@ -15,10 +15,13 @@ namespace {
 // Frames voxelised on demand from a motion (no files).
 class MotionFrames : public FrameSource {
  public:
-  MotionFrames(const Model& m, std::vector<JointAngles> motion, double voxel) : m_(m), motion_(std::move(motion)), voxel_(voxel) {}
+  MotionFrames(const Model& m, std::vector<JointAngles> motion, double voxel)
+      : m_(m), motion_(std::move(motion)), voxel_(voxel) {}
   std::size_t size() const override { return motion_.size(); }
   std::string name(std::size_t i) const override { return "frame " + std::to_string(i); }
-  PointSet load(std::size_t i) const override { return voxelize(m_, forward_kinematics(m_, motion_[i]), voxel_).to_points(); }
+  PointSet load(std::size_t i) const override {
+    return voxelize(m_, forward_kinematics(m_, motion_[i]), voxel_).to_points();
+  }
 
  private:
   const Model& m_;
@@ -60,7 +63,7 @@ TEST(TrackHand, DefaultMStepFollowsTheWaveWithinHalfAVoxel) {
   // Every 4th frame of the first 120 of the 430: the fingers start closing.
   const EvalReport r = track_wave(MStep::gauss_newton, 4, 30);
   EXPECT_EQ(r.frames.evaluated.size(), 30u);
-  EXPECT_LT(r.joint_error.mean, 0.0025);       // half a 0.5 cm voxel
+  EXPECT_LT(r.joint_error.mean, 0.0025);  // half a 0.5 cm voxel
   EXPECT_LT(r.center_error->mean, 0.0020);
   EXPECT_LT(r.angle_error_deg->mean, 4.0);
   EXPECT_TRUE(r.lost_frames.empty());
@@ -69,9 +72,9 @@ TEST(TrackHand, DefaultMStepFollowsTheWaveWithinHalfAVoxel) {
 TEST(TrackHand, PaperMStepMeetsThePapersFigures) {
   // The paper's tracking: each frame from the last estimate (no motion prediction).
   const EvalReport r = track_wave_run(MStep::paper, 4, 30, 0.0).eval;
-  EXPECT_LT(r.joint_error.mean, 0.005);        // paper: 0.5 cm
-  EXPECT_LT(r.center_error->mean, 0.0033);     // paper: 0.33 cm
-  EXPECT_LT(r.angle_error_deg->mean, 8.51);    // paper: 8.51°
+  EXPECT_LT(r.joint_error.mean, 0.005);      // paper: 0.5 cm
+  EXPECT_LT(r.center_error->mean, 0.0033);   // paper: 0.33 cm
+  EXPECT_LT(r.angle_error_deg->mean, 8.51);  // paper: 8.51°
 }
 
 TEST(TrackToFile, WritesTheRecordOfEveryFrameAsTrackHandsItOut) {
@@ -83,8 +86,9 @@ TEST(TrackToFile, WritesTheRecordOfEveryFrameAsTrackHandsItOut) {
   TrackOptions options;
   options.em.threads = 1;
   std::vector<std::string> expected;
-  track(hand, source, start, options,
-        [&](const FrameResult& r) { expected.push_back(to_json_line(make_record(hand, r, static_cast<long>(r.index)))); });
+  track(hand, source, start, options, [&](const FrameResult& r) {
+    expected.push_back(to_json_line(make_record(hand, r, static_cast<long>(r.index))));
+  });
 
   const std::string path = testing::TempDir() + "kcgmm_track_to_file_test.jsonl";
   std::vector<std::size_t> lines_when_called;

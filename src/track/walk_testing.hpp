@@ -3,8 +3,8 @@
 
 #include "io/test_scratch.hpp"
 
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/carve/carve.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <optional>
 

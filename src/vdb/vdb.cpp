@@ -122,19 +122,17 @@ PointSet read_with_openvdb(const std::string& path, const FrameReadOptions& opti
     }
     if (chosen.empty()) {
       if (!options.vdb_grid.empty())
-        throw InputError(path, "no grid named '" + options.vdb_grid + "' (grids: " + (seen.empty() ? "none" : seen) + ")");
+        throw InputError(path,
+                         "no grid named '" + options.vdb_grid + "' (grids: " + (seen.empty() ? "none" : seen) + ")");
       throw InputError(path, "no float, double or bool grid (grids: " + (seen.empty() ? "none" : seen) + ")");
     }
     const openvdb::GridBase::Ptr base = file.readGrid(chosen);
     file.close();
     const openvdb::Vec3d size = base->voxelSize();
     points.voxel_size = std::max({size.x(), size.y(), size.z()});
-    if (base->isType<openvdb::FloatGrid>())
-      append_grid<openvdb::FloatGrid>(base, path, options, points);
-    else if (base->isType<openvdb::DoubleGrid>())
-      append_grid<openvdb::DoubleGrid>(base, path, options, points);
-    else
-      append_grid<openvdb::BoolGrid>(base, path, options, points);
+    if (base->isType<openvdb::FloatGrid>()) append_grid<openvdb::FloatGrid>(base, path, options, points);
+    else if (base->isType<openvdb::DoubleGrid>()) append_grid<openvdb::DoubleGrid>(base, path, options, points);
+    else append_grid<openvdb::BoolGrid>(base, path, options, points);
   } catch (const openvdb::Exception& e) {
     throw InputError(path, std::string("cannot read OpenVDB file: ") + e.what());
   } catch (const std::ios_base::failure& e) {
@@ -241,8 +239,8 @@ bool write_all(int fd, const void* data, std::size_t n) {
 }
 
 struct ChildHeader {
-  std::int32_t ok = 0;           // 1: points follow; 0: message follows
-  std::uint64_t count = 0;       // points, or message bytes
+  std::int32_t ok = 0;      // 1: points follow; 0: message follows
+  std::uint64_t count = 0;  // points, or message bytes
   double voxel_size = 0;
 };
 
@@ -250,7 +248,8 @@ struct ChildHeader {
   // Bound the child's memory: what it maps now plus twice the budget.
   long pages = 0;
   if (std::ifstream statm("/proc/self/statm"); statm >> pages) {
-    const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + 2 * rlim_t(options.limits.max_bytes) + (rlim_t(512) << 20);
+    const rlim_t limit =
+        rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + 2 * rlim_t(options.limits.max_bytes) + (rlim_t(512) << 20);
     const rlimit r{limit, limit};
     setrlimit(RLIMIT_AS, &r);
   }

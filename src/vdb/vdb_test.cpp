@@ -7,8 +7,8 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
-#include "vdb/vdb_reader.hpp"
 #include "io/test_scratch.hpp"
+#include "vdb/vdb_reader.hpp"
 
 #include <fstream>
 #include <random>
@@ -58,7 +58,8 @@ TEST(VdbFrames, FloatGridActiveVoxelsAtTheirWorldCentres) {
   EXPECT_EQ(p.source, path);
   EXPECT_DOUBLE_EQ(p.voxel_size, 0.01);
   std::set<std::tuple<float, float, float>> want;
-  for (const auto& c : on) want.emplace(float(1.0 + 0.01 * c.x()), float(2.0 + 0.01 * c.y()), float(3.0 + 0.01 * c.z()));
+  for (const auto& c : on)
+    want.emplace(float(1.0 + 0.01 * c.x()), float(2.0 + 0.01 * c.y()), float(3.0 + 0.01 * c.z()));
   EXPECT_EQ(as_set(p), want);
 }
 
@@ -117,7 +118,9 @@ TEST(VdbFrames, LevelSetGivesItsInteriorAndGridIsChosenByName) {
     read_frame(path, options);
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(e.reason().find("no grid named 'missing' (grids: aux (float), body (float), velocity (vec3s))"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("no grid named 'missing' (grids: aux (float), body (float), velocity (vec3s))"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "Number of frames")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--voxel", voxel, "Voxel size (m)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--noise-deg", noise_deg, "Estimate: joint angle noise (degrees, std. dev.)")->capture_default_str();
-  app.add_option("--noise-m", noise_m, "Estimate: root position noise (m, std. dev.; default 2 % of the largest segment)");
+  app.add_option("--noise-m", noise_m,
+                 "Estimate: root position noise (m, std. dev.; default 2 % of the largest segment)");
   app.add_option("--lost-from", lost_from, "Estimate: first frame of a lost stretch (root 0.25 m off)");
   app.add_option("--lost-to", lost_to, "Estimate: frame after the lost stretch");
   app.add_option("--empty", empty_frame, "A frame with no voxels (the estimate carries the pose forward)");
@@ -103,7 +104,8 @@ int main(int argc, char** argv) {
       r.source = frame_path;
       estimate_out.write(r);
     }
-    std::printf("%d frames, %.0f voxels per frame on average, in %s\n", frames, double(voxels_total) / frames, out.c_str());
+    std::printf("%d frames, %.0f voxels per frame on average, in %s\n", frames, double(voxels_total) / frames,
+                out.c_str());
   } catch (const kcgmm::Error& e) {
     std::fprintf(stderr, "kcgmm-report-fixture: error: %s\n", e.what());
     return 1;

@@ -65,7 +65,7 @@ namespace kcgmm {
 
 struct BatchSequence {
   std::string name;
-  int line = 0;  // in the manifest file
+  int line = 0;       // in the manifest file
   std::string model;  // as written (resolved when read)
   // Paths, resolved against the manifest's folder; empty when not given.
   std::string frames, cameras, silhouettes, images, background, init, truth;
@@ -99,8 +99,8 @@ struct BatchOptions {
   // This run takes sequences shard_index, shard_index + shard_count, ... (0-based,
   // in manifest order; Slurm's array index).
   std::size_t shard_index = 0, shard_count = 1;
-  std::size_t jobs = 1;     // sequences tracked side by side
-  int threads = 0;          // in all (0: OpenMP's default), split between the jobs
+  std::size_t jobs = 1;  // sequences tracked side by side
+  int threads = 0;       // in all (0: OpenMP's default), split between the jobs
   // Run every sequence of the shard again from its first frame, finished ones
   // too: their earlier outputs are removed first (kcgmm batch --force).
   bool force = false;
@@ -117,11 +117,11 @@ struct SequenceOutcome {
   std::string name;
   int line = 0;
   SequenceStatus status = SequenceStatus::failed;
-  std::string error;        // when failed
-  std::size_t frames = 0;   // in poses.jsonl
-  std::size_t resumed_frames = 0;  // of which kept from a cut-off earlier run
-  double track_seconds = 0; // tracking only
-  double seconds = 0;       // the whole sequence (silhouettes, carving, tracking, evaluation)
+  std::string error;                 // when failed
+  std::size_t frames = 0;            // in poses.jsonl
+  std::size_t resumed_frames = 0;    // of which kept from a cut-off earlier run
+  double track_seconds = 0;          // tracking only
+  double seconds = 0;                // the whole sequence (silhouettes, carving, tracking, evaluation)
   std::optional<double> joint_mean;  // m, with truth
   std::size_t lost_frames = 0;       // with truth
   std::size_t chunks = 0;            // a stitched sequence: its chunks (0: tracked whole)

@@ -45,11 +45,11 @@ using Vec2 = Eigen::Vector2d;
 
 struct Camera {
   std::string name;
-  int width = 0, height = 0;          // image size (pixels)
-  Mat3 K = Mat3::Identity();          // [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]
-  std::array<double, 5> dist{};       // k1, k2, p1, p2, k3
-  Mat3 R = Mat3::Identity();          // world → camera rotation
-  Vec3 t = Vec3::Zero();              // world → camera translation (m)
+  int width = 0, height = 0;     // image size (pixels)
+  Mat3 K = Mat3::Identity();     // [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]
+  std::array<double, 5> dist{};  // k1, k2, p1, p2, k3
+  Mat3 R = Mat3::Identity();     // world → camera rotation
+  Vec3 t = Vec3::Zero();         // world → camera translation (m)
 
   double fx() const { return K(0, 0); }
   double fy() const { return K(1, 1); }

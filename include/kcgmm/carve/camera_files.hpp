@@ -50,8 +50,8 @@ enum class CameraFileFormat { json, toml, easymocap };
 const char* to_string(CameraFileFormat format);
 
 struct CameraFileOptions {
-  double units_to_metres = 1.0;  // 1 (m) or 0.001 (mm): the file's translation unit
-  std::string up = "z";          // the file's world up axis: "z", "y" or "-y"
+  double units_to_metres = 1.0;                   // 1 (m) or 0.001 (mm): the file's translation unit
+  std::string up = "z";                           // the file's world up axis: "z", "y" or "-y"
   std::map<std::string, std::string> camera_map;  // file name → kcgmm name
   // EasyMocap files without H_/W_: the image size of every camera (pixels).
   std::optional<std::array<int, 2>> image_size;

@@ -61,11 +61,11 @@ struct Bounds {
 };
 
 struct CarveOptions {
-  double voxel_size = 0.02;                    // m
-  int min_views = 0;                           // cameras that must see a kept voxel (0: all)
-  double near = 0.01;                          // m in front of a camera to count as seen (>= 1e-3)
+  double voxel_size = 0.02;                       // m
+  int min_views = 0;                              // cameras that must see a kept voxel (0: all)
+  double near = 0.01;                             // m in front of a camera to count as seen (>= 1e-3)
   std::size_t max_voxels = std::size_t(1) << 30;  // grid size limit, checked before allocating
-  int threads = 0;                             // OpenMP threads, 0: the default
+  int threads = 0;                                // OpenMP threads, 0: the default
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;
 };
@@ -131,37 +131,36 @@ class Carver {
 std::vector<std::string> list_silhouette_frames(const std::string& dir, const std::vector<Camera>& cameras);
 // The silhouettes of one frame, in camera order, each checked against its
 // camera's image size (InputError naming the file and both sizes).
-std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras, const std::string& frame);
+std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras,
+                                    const std::string& frame);
 
 struct CarveFrameReport {
-  std::string frame;          // silhouette file name, e.g. "000000.png"
-  std::string output;         // the binvox written
+  std::string frame;   // silhouette file name, e.g. "000000.png"
+  std::string output;  // the binvox written
   CarveReport carve;
   double read_seconds = 0, write_seconds = 0;
 };
 
 struct CarveSequenceReport {
-  Bounds bounds;                  // as used
-  bool default_bounds = false;    // true: from common_view_bounds
+  Bounds bounds;                // as used
+  bool default_bounds = false;  // true: from common_view_bounds
   std::array<int, 3> dims{0, 0, 0};
   std::vector<CarveFrameReport> frames;
-  int threads = 1;                // frames carved in parallel
-  double seconds = 0;             // wall time of the whole run
-  std::vector<Camera> cameras;    // as used (sizes fitted to the masks: fit_camera_to_image)
+  int threads = 1;              // frames carved in parallel
+  double seconds = 0;           // wall time of the whole run
+  std::vector<Camera> cameras;  // as used (sizes fitted to the masks: fit_camera_to_image)
   std::vector<std::string> warnings;
 };
 
 // Carves every frame of `silhouettes_dir` and writes out_dir/<frame stem>.binvox
-// (write_binvox of the grid cropped to its occupied voxels, cropped_to_occupied). Bounds: `bounds` or, when absent, the snapped common view.
-// Masks a few pixels off a camera's calibrated size are accepted with a
-// warning (fit_camera_to_image, on the first frame's masks).
-// Frames run in parallel (options.threads workers, each carving on one
-// thread); `on_frame` is called under a lock, in completion order, and the
-// reports come back in frame order. The output does not depend on threads.
-CarveSequenceReport carve_sequence(const std::vector<Camera>& cameras, const std::string& silhouettes_dir,
-                                   const std::string& out_dir, const std::optional<Bounds>& bounds,
-                                   const CarveOptions& options,
-                                   const std::function<void(const CarveFrameReport&, std::size_t done, std::size_t total)>&
-                                       on_frame = {});
+// (write_binvox of the grid cropped to its occupied voxels, cropped_to_occupied). Bounds: `bounds` or, when absent, the
+// snapped common view. Masks a few pixels off a camera's calibrated size are accepted with a warning
+// (fit_camera_to_image, on the first frame's masks). Frames run in parallel (options.threads workers, each carving on
+// one thread); `on_frame` is called under a lock, in completion order, and the reports come back in frame order. The
+// output does not depend on threads.
+CarveSequenceReport carve_sequence(
+    const std::vector<Camera>& cameras, const std::string& silhouettes_dir, const std::string& out_dir,
+    const std::optional<Bounds>& bounds, const CarveOptions& options,
+    const std::function<void(const CarveFrameReport&, std::size_t done, std::size_t total)>& on_frame = {});
 
 }  // namespace kcgmm

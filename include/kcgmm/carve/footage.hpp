@@ -33,7 +33,7 @@ namespace kcgmm {
 struct FootageOptions {
   std::map<std::string, std::string> camera_map;  // camera name → file name (without extension)
   std::map<std::string, long> frame_offsets;      // camera or file name → frames skipped at the start (≥ 0)
-  long frames = 0;                                 // 0: every frame; N: the first N (after the offsets)
+  long frames = 0;                                // 0: every frame; N: the first N (after the offsets)
 };
 
 // --camera-map's "a=b,c=d" is parsed by parse_camera_map (camera_files.hpp).
@@ -41,16 +41,16 @@ struct FootageOptions {
 std::map<std::string, long> parse_frame_offsets(const std::string& text, const std::string& option = "--frame-offset");
 
 struct CameraFootage {
-  std::string camera;                 // the camera's name (the calibration's)
-  std::string path;                   // the PNG folder or the video file
+  std::string camera;  // the camera's name (the calibration's)
+  std::string path;    // the PNG folder or the video file
   bool video = false;
-  long offset = 0;                    // frames skipped at the start of the file
-  long frames = 0;                    // frames used (after the offset, at most options.frames)
-  long file_frames = 0;               // frames in the file or folder
-  int width = 0, height = 0;          // of the first frame
-  double fps = 0;                     // video frame rate (0 for PNG folders)
-  std::vector<std::string> png_files; // PNG folder: every file name, sorted
-  bool numbered = false;              // frame names are "%06d.png" (see above)
+  long offset = 0;                     // frames skipped at the start of the file
+  long frames = 0;                     // frames used (after the offset, at most options.frames)
+  long file_frames = 0;                // frames in the file or folder
+  int width = 0, height = 0;           // of the first frame
+  double fps = 0;                      // video frame rate (0 for PNG folders)
+  std::vector<std::string> png_files;  // PNG folder: every file name, sorted
+  bool numbered = false;               // frame names are "%06d.png" (see above)
   // The name of frame k (see above).
   std::string frame_name(long k) const;
 };

@@ -39,25 +39,25 @@
 namespace kcgmm {
 
 struct SilhouetteOptions {
-  double chroma_threshold = 0.12;     // Δc above this: subject (colour changed)
-  double intensity_threshold = 0.12;  // |ΔI| above this: subject (brightness changed)
-  double shadow_min_ratio = 0.35;     // I/I_b of the darkest shadow
-  double shadow_max_ratio = 0.97;     // I/I_b of the faintest shadow
-  double shadow_chroma = 0.08;        // Δc of a shadow at most this
-  double dark_intensity = 0.08;       // below this I (either image), Δc is not used
-  int open_radius = 1;                // pixels, 0: no opening
-  int close_radius = 2;               // pixels, 0: no closing
-  int max_components = 3;             // keep at most this many components (0: all)
+  double chroma_threshold = 0.12;       // Δc above this: subject (colour changed)
+  double intensity_threshold = 0.12;    // |ΔI| above this: subject (brightness changed)
+  double shadow_min_ratio = 0.35;       // I/I_b of the darkest shadow
+  double shadow_max_ratio = 0.97;       // I/I_b of the faintest shadow
+  double shadow_chroma = 0.08;          // Δc of a shadow at most this
+  double dark_intensity = 0.08;         // below this I (either image), Δc is not used
+  int open_radius = 1;                  // pixels, 0: no opening
+  int close_radius = 2;                 // pixels, 0: no closing
+  int max_components = 3;               // keep at most this many components (0: all)
   double min_component_fraction = 0.1;  // of the largest component's area
-  int min_component_area = 50;        // pixels
+  int min_component_area = 50;          // pixels
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;
 };
 
 struct SilhouetteReport {
-  std::size_t subject_pixels = 0;      // in the final mask
-  std::size_t shadow_pixels = 0;       // classified shadow
-  std::size_t changed_pixels = 0;      // subject before the cleanup
+  std::size_t subject_pixels = 0;  // in the final mask
+  std::size_t shadow_pixels = 0;   // classified shadow
+  std::size_t changed_pixels = 0;  // subject before the cleanup
   int components_found = 0, components_kept = 0;
 };
 
@@ -88,7 +88,7 @@ class BackgroundModel {
 // a video's frames in order by one thread); `progress` is called under a lock.
 struct SilhouetteSequenceReport {
   std::vector<std::string> cameras;
-  std::size_t frames = 0;          // images written
+  std::size_t frames = 0;  // images written
   double mean_subject_fraction = 0;
   double seconds = 0;
 };
@@ -98,9 +98,9 @@ SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, cons
                                              const FootageOptions& footage_options = {},
                                              const std::vector<std::string>& cameras = {});
 // The same on footage already found, with one background image per camera.
-SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage, const std::vector<Image>& backgrounds,
-                                             const std::string& out_dir, const SilhouetteOptions& options,
-                                             const ProgressCallback& progress = {});
+SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& footage,
+                                             const std::vector<Image>& backgrounds, const std::string& out_dir,
+                                             const SilhouetteOptions& options, const ProgressCallback& progress = {});
 // A background plate made from the footage: per pixel and channel, the median
 // of `samples` frames spread evenly over the sequence (all when fewer). Right
 // where the subject moves on (each pixel uncovered in more than half the

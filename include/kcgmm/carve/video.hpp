@@ -88,6 +88,7 @@ class VideoWriter {
 
 // Encodes folder/*.png (name order, RGB) as the video `path`; returns the frame
 // count. Throws InputError naming a bad PNG or the video file.
-std::size_t encode_png_folder(const std::string& folder, const std::string& path, const VideoWriterOptions& options = {});
+std::size_t encode_png_folder(const std::string& folder, const std::string& path,
+                              const VideoWriterOptions& options = {});
 
 }  // namespace kcgmm

@@ -40,57 +40,59 @@
 namespace kcgmm {
 
 struct AutoInitOptions {
-  EmOptions em;                     // the tracking's options (max_iterations is replaced below)
-  double yaw_step_deg = 30;         // yaw grid of the hypotheses
-  int search_iterations = 4;        // EM iterations per hypothesis on the subsample
-  std::size_t search_points = 3000; // subsample for the search (0: every point)
-  int refine = 6;                   // best hypotheses refined on the whole frame
+  EmOptions em;                      // the tracking's options (max_iterations is replaced below)
+  double yaw_step_deg = 30;          // yaw grid of the hypotheses
+  int search_iterations = 4;         // EM iterations per hypothesis on the subsample
+  std::size_t search_points = 3000;  // subsample for the search (0: every point)
+  int refine = 6;                    // best hypotheses refined on the whole frame
   int refine_iterations = 40;
-  int motion_frames = 10;           // frames tracked to settle front/back (≥ 1)
-  double explained_weight = 1.0;    // score = F/N + weight · explained share
+  int motion_frames = 10;                                      // frames tracked to settle front/back (≥ 1)
+  double explained_weight = 1.0;                               // score = F/N + weight · explained share
   double min_height = 0.9, max_height = 2.5, max_width = 3.0;  // m: what a body can be
-  bool scale_lengths = true;        // false: keep the model's segment lengths
+  bool scale_lengths = true;                                   // false: keep the model's segment lengths
   // Length scales tried from the height's up (× each factor: a posed body is
   // no taller than at rest, so the height's scale is a lower bound) and width
   // factors of the cylinders (torso, limbs), each on the `scale_candidates`
   // best hypotheses; the best score wins (both empty: the height's scale alone).
   std::vector<double> scale_factors = {1.0, 1.03, 1.06, 1.09, 1.12, 1.15};
   std::vector<double> width_factors = {1.0, 1.2, 1.4, 1.6, 1.8};
-  bool keep_widths = false;         // track with the found widths (else the model's)
+  bool keep_widths = false;  // track with the found widths (else the model's)
   int scale_candidates = 1;
-  std::string validate() const;     // empty when valid, else the reason
+  std::string validate() const;  // empty when valid, else the reason
 };
 
 struct AutoInitHypothesis {
-  std::string name;        // e.g. "yaw 120 deg, arms A-pose, legs left forward"
-  double yaw_deg = 0;      // the start's turn about Z (0: the model's rest, facing -y)
-  double facing_deg = 0;   // after refinement: heading of the torso's front, atan2(y, x) in the world
-  double score = 0;        // log_likelihood_per_point... see AutoInitOptions::explained_weight
+  std::string name;       // e.g. "yaw 120 deg, arms A-pose, legs left forward"
+  double yaw_deg = 0;     // the start's turn about Z (0: the model's rest, facing -y)
+  double facing_deg = 0;  // after refinement: heading of the torso's front, atan2(y, x) in the world
+  double score = 0;       // log_likelihood_per_point... see AutoInitOptions::explained_weight
   double objective_per_point = 0;
-  double explained = 0;    // share of points within Mahalanobis distance 3
+  double explained = 0;  // share of points within Mahalanobis distance 3
 };
 
 struct AutoInitReport {
-  std::size_t frame = 0;            // the frame the start pose fits (first non-empty)
-  std::size_t skipped_empty = 0;    // empty frames skipped before it
-  std::size_t points = 0;           // its points
-  double hull_height = 0;           // m, median over the motion frames
-  double model_height = 0;          // m, the model's rest height before scaling
-  double scale = 1;                 // segment-length scale applied
-  double width_scale = 1;           // the cylinders' width factor that fit best (applied if keep_widths)
-  struct ScaleScore { double scale, width, score, objective_per_point, explained; };
+  std::size_t frame = 0;          // the frame the start pose fits (first non-empty)
+  std::size_t skipped_empty = 0;  // empty frames skipped before it
+  std::size_t points = 0;         // its points
+  double hull_height = 0;         // m, median over the motion frames
+  double model_height = 0;        // m, the model's rest height before scaling
+  double scale = 1;               // segment-length scale applied
+  double width_scale = 1;         // the cylinders' width factor that fit best (applied if keep_widths)
+  struct ScaleScore {
+    double scale, width, score, objective_per_point, explained;
+  };
   std::vector<ScaleScore> scale_scores;  // each scale tried and its best score
-  std::size_t hypotheses = 0;       // tried
-  AutoInitHypothesis chosen;        // after the front/back test
-  AutoInitHypothesis flipped;       // the one facing the other way it was tested against
-  std::size_t motion_frames = 0;    // frames tracked for the front/back test
+  std::size_t hypotheses = 0;            // tried
+  AutoInitHypothesis chosen;             // after the front/back test
+  AutoInitHypothesis flipped;            // the one facing the other way it was tested against
+  std::size_t motion_frames = 0;         // frames tracked for the front/back test
   double motion_objective_chosen = 0, motion_objective_flipped = 0;  // summed over them
   double seconds = 0;
 };
 
 struct AutoInit {
-  Model model;   // the model with its lengths scaled to the hull
-  Pose pose;     // the start pose for frame report.frame
+  Model model;  // the model with its lengths scaled to the hull
+  Pose pose;    // the start pose for frame report.frame
   AutoInitReport report;
 };
 

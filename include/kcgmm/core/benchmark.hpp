@@ -22,8 +22,8 @@
 namespace kcgmm {
 
 struct BlobOptions {
-  std::size_t points = 100'000;   // N, at most 50 000 000
-  int components = 16;            // K, 1..1024
+  std::size_t points = 100'000;  // N, at most 50 000 000
+  int components = 16;           // K, 1..1024
   std::uint64_t seed = 1;
   // Throws OptionError naming the field.
   void validate() const;
@@ -49,16 +49,16 @@ struct EmBenchResult {
   std::size_t points = 0;
   int components = 0;
   int iterations = 0;
-  int threads = 0;               // the number actually used
-  std::string instruction_set;   // the E-step clone running here: avx512, avx2, sse4.2
-  double ms_per_iteration = 0;   // E-step + statistics + M-step, mean over the iterations
+  int threads = 0;                   // the number actually used
+  std::string instruction_set;       // the E-step clone running here: avx512, avx2, sse4.2
+  double ms_per_iteration = 0;       // E-step + statistics + M-step, mean over the iterations
   double best_ms_per_iteration = 0;  // the fastest iteration: on a shared, loaded machine
                                      // the closest to the idle machine's time
-  double e_step_ms = 0;          // per iteration
-  double m_step_ms = 0;          // per iteration
-  double ns_per_pair = 0;        // ms_per_iteration / (N K)
+  double e_step_ms = 0;              // per iteration
+  double m_step_ms = 0;              // per iteration
+  double ns_per_pair = 0;            // ms_per_iteration / (N K)
   double log_likelihood_start = 0, log_likelihood_end = 0;
-  double max_center_error = 0;   // max_i ‖μ_i − μ_i(truth)‖ at the end (m)
+  double max_center_error = 0;  // max_i ‖μ_i − μ_i(truth)‖ at the end (m)
 };
 
 // Runs `iterations` EM iterations from problem.start (one untimed E-step first).

@@ -56,12 +56,12 @@ const char* channel_name(BvhChannel channel);
 struct BvhJoint {
   // End sites are named "<parent>_end" (BVH gives them no name).
   std::string name;
-  int parent = -1;                    // index into BvhClip::joints; −1 for a root
-  Vec3 offset = Vec3::Zero();         // from the parent, in the parent's frame (file units)
-  std::vector<BvhChannel> channels;   // in file order; empty for end sites
+  int parent = -1;                   // index into BvhClip::joints; −1 for a root
+  Vec3 offset = Vec3::Zero();        // from the parent, in the parent's frame (file units)
+  std::vector<BvhChannel> channels;  // in file order; empty for end sites
   bool end_site = false;
-  int first_channel = 0;              // index of channels[0] within a frame's values
-  int line = 0;                       // line of the ROOT/JOINT/End Site keyword
+  int first_channel = 0;  // index of channels[0] within a frame's values
+  int line = 0;           // line of the ROOT/JOINT/End Site keyword
 };
 
 struct BvhClip {
@@ -97,8 +97,8 @@ BvhClip parse_bvh(std::string_view text, const std::string& file = "<input>");
 enum class BvhPositionMode { replace, add };
 
 struct BvhFkOptions {
-  double scale = 1.0;   // metres per file unit
-  bool z_up = true;     // (x, y, z)_bvh → (x, −z, y); false keeps the file's Y-up axes
+  double scale = 1.0;  // metres per file unit
+  bool z_up = true;    // (x, y, z)_bvh → (x, −z, y); false keeps the file's Y-up axes
   BvhPositionMode position_mode = BvhPositionMode::replace;
   // Why the options are invalid (scale not finite and positive); empty when valid.
   [[nodiscard]] std::string validate() const;

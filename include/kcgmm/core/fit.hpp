@@ -45,7 +45,7 @@ Acceleration parse_acceleration(const std::string& name);
 
 struct EmOptions {
   MStep m_step = MStep::gauss_newton;
-  int max_iterations = 100;       // EM iterations per frame
+  int max_iterations = 100;  // EM iterations per frame
   // Converged when one EM step changes F by |F_k − F_{k−1}| ≤ tolerance · |F_k|.
   double tolerance = 1e-7;
   // Also converged when one EM step moves every segment (its centre and the
@@ -68,8 +68,8 @@ struct EmOptions {
   // Multiplies every joint's constraint precision; 0 turns the model into an
   // ordinary Gaussian mixture with fixed shapes.
   double constraint_weight = 1.0;
-  bool update_weights = true;     // π by eq. 12; false keeps the start's π
-  int threads = 0;                // 0: all hardware threads
+  bool update_weights = true;  // π by eq. 12; false keeps the start's π
+  int threads = 0;             // 0: all hardware threads
   // Paper M-step: gradient-ascent steps on θ per EM iteration (eq. 17).
   int paper_orientation_steps = 20;
   // Default M-step: Levenberg–Marquardt iterations per EM iteration.
@@ -106,23 +106,25 @@ struct EmOptions {
     return m_step == MStep::paper && !outlier_with_paper_m_step ? 0.0 : outlier_weight;
   }
   // The acceleration in effect (none for the paper's M-step).
-  Acceleration effective_acceleration() const { return m_step == MStep::gauss_newton ? acceleration : Acceleration::none; }
+  Acceleration effective_acceleration() const {
+    return m_step == MStep::gauss_newton ? acceleration : Acceleration::none;
+  }
 
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
 };
 
 struct EmReport {
-  int iterations = 0;         // EM steps (M-steps) taken
-  int e_steps = 0;            // E-steps evaluated (the cost: EM steps + SQUAREM jumps tried)
-  int accelerations = 0;      // SQUAREM jumps kept
+  int iterations = 0;     // EM steps (M-steps) taken
+  int e_steps = 0;        // E-steps evaluated (the cost: EM steps + SQUAREM jumps tried)
+  int accelerations = 0;  // SQUAREM jumps kept
   bool converged = false;
-  double objective = 0;       // F at the returned pose
-  double log_likelihood = 0;  // its data part
-  double log_prior = 0;       // its constraint part
-  double outlier_weight = 0;  // w at the returned pose (estimated or fixed; 0: off)
-  double outlier_volume = 0;  // V (m³) of the outlier's uniform density (0: off)
-  double outlier_share = 0;   // Σ_n α_{n,0} / N: the points the outlier explains
+  double objective = 0;                   // F at the returned pose
+  double log_likelihood = 0;              // its data part
+  double log_prior = 0;                   // its constraint part
+  double outlier_weight = 0;              // w at the returned pose (estimated or fixed; 0: off)
+  double outlier_volume = 0;              // V (m³) of the outlier's uniform density (0: off)
+  double outlier_share = 0;               // Σ_n α_{n,0} / N: the points the outlier explains
   std::vector<double> objective_history;  // F after each iteration (F_0 first)
   std::vector<JointResidual> residuals;   // per joint at the returned pose
   std::vector<std::string> warnings;

@@ -32,7 +32,6 @@ class FrameSource {
   virtual PointSet load(std::size_t index) const = 0;
 };
 
-
 struct FrameReadOptions {
   // Dense-grid formats without their own geometry (.npy grids): voxel edge
   // length (m) and the corner of voxel (0,0,0) (m). Set, they override the

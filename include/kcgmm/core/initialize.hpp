@@ -19,15 +19,14 @@
 namespace kcgmm {
 
 struct PointFitReport {
-  double rms_error = 0;       // m, over the matched names
-  std::size_t matched = 0;    // names present in both the model and the targets
+  double rms_error = 0;     // m, over the matched names
+  std::size_t matched = 0;  // names present in both the model and the targets
   int iterations = 0;
 };
 
 // Throws OptionError when fewer than 3 target names match the model's joints
 // and sites (the rigid alignment needs three).
-Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& targets,
-                      PointFitReport* report = nullptr);
+Pose pose_from_points(const Model& model, const std::map<std::string, Vec3>& targets, PointFitReport* report = nullptr);
 
 // The start pose an init file describes: its segments when it has every one of
 // the model's segments, otherwise its joints through pose_from_points(). Throws
@@ -51,8 +50,8 @@ struct CalibrationOptions {
   double min_separation = 0.05;  // m along the axis for a usable pair
 };
 struct CalibrationReport {
-  std::vector<double> scale;         // per segment (1: unchanged)
-  std::vector<std::string> pairs;    // "segment: point-point" used
+  std::vector<double> scale;       // per segment (1: unchanged)
+  std::vector<std::string> pairs;  // "segment: point-point" used
 };
 Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
                         const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);

@@ -67,12 +67,12 @@ struct Segment {
 struct Joint {
   std::string name;
   JointType type = JointType::spherical;
-  int head = -1;  // i, the parent component
-  int tail = -1;  // j, the child component
-  Vec3 a_head = Vec3::Zero();  // a_ij (m, head frame)
-  Vec3 a_tail = Vec3::Zero();  // a_ji (m, tail frame)
-  Vec3 q_head = Vec3::UnitX();  // q_ij (unit, head frame); Hardy-Spicer and revolute
-  Vec3 q_tail = Vec3::UnitX();  // q_ji (unit, tail frame)
+  int head = -1;                 // i, the parent component
+  int tail = -1;                 // j, the child component
+  Vec3 a_head = Vec3::Zero();    // a_ij (m, head frame)
+  Vec3 a_tail = Vec3::Zero();    // a_ji (m, tail frame)
+  Vec3 q_head = Vec3::UnitX();   // q_ij (unit, head frame); Hardy-Spicer and revolute
+  Vec3 q_tail = Vec3::UnitX();   // q_ji (unit, tail frame)
   double sigma_position = 1e-3;  // σ_s: std. dev. of each component of c_s (m)
   double sigma_axis = 0.02;      // σ_a: std. dev. of c_h or of each component of c_r
   // Range of motion of each degree of freedom (radians), in the order of

@@ -18,8 +18,16 @@ struct PointSet {
 
   std::size_t size() const { return x.size(); }
   bool empty() const { return x.empty(); }
-  void reserve(std::size_t n) { x.reserve(n); y.reserve(n); z.reserve(n); }
-  void push_back(float px, float py, float pz) { x.push_back(px); y.push_back(py); z.push_back(pz); }
+  void reserve(std::size_t n) {
+    x.reserve(n);
+    y.reserve(n);
+    z.reserve(n);
+  }
+  void push_back(float px, float py, float pz) {
+    x.push_back(px);
+    y.push_back(py);
+    z.push_back(pz);
+  }
 };
 
 // Throws InputError(source, ...) when any coordinate is NaN or infinite.

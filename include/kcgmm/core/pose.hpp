@@ -10,9 +10,9 @@
 namespace kcgmm {
 
 struct ComponentState {
-  Vec3 mu = Vec3::Zero();        // μ_i, the component centre (m)
-  Mat3 R = Mat3::Identity();     // R_i, orientation in the world frame
-  double pi = 1.0;               // π_i, mixing weight
+  Vec3 mu = Vec3::Zero();     // μ_i, the component centre (m)
+  Mat3 R = Mat3::Identity();  // R_i, orientation in the world frame
+  double pi = 1.0;            // π_i, mixing weight
 };
 
 struct Pose {

@@ -90,8 +90,8 @@ struct PoseRecord {
   std::map<std::string, JointResidual> residuals;
   std::vector<std::string> warnings;
   bool empty = false;
-  bool recovered = false;      // the tracker's recovery search gave this pose
-  std::string recovery;        // from which start (when recovered)
+  bool recovered = false;  // the tracker's recovery search gave this pose
+  std::string recovery;    // from which start (when recovered)
   std::optional<long> points;
   std::string source;
   std::optional<QualityRecord> quality;

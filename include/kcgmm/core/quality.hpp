@@ -51,8 +51,8 @@ namespace kcgmm {
 struct LostRule {
   double min_explained = 0.75;
   double max_limit_displacement = 0.08;  // m beyond the range of motion (0: not judged)
-  double min_support = 0;             // support / expected, per segment (0: not judged)
-  double min_expected_points = 10;    // segments expected to hold fewer are not judged
+  double min_support = 0;                // support / expected, per segment (0: not judged)
+  double min_expected_points = 10;       // segments expected to hold fewer are not judged
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
 };
@@ -61,10 +61,10 @@ struct LostRule {
 
 // The joint degree of freedom furthest beyond its range (see above).
 struct LimitExcess {
-  int joint = -1;            // -1: every judged angle within its range
-  int dof = 0;               // index into joint_angles()' values of that joint
-  double angle = 0;          // radians beyond the range
-  double displacement = 0;   // m, at the tail segment's far end
+  int joint = -1;           // -1: every judged angle within its range
+  int dof = 0;              // index into joint_angles()' values of that joint
+  double angle = 0;         // radians beyond the range
+  double displacement = 0;  // m, at the tail segment's far end
 };
 
 // The worst limit excess of `pose` (joint_angles() against Joint::range).
@@ -74,7 +74,7 @@ struct FitQuality {
   double explained = 0;
   double log_likelihood_per_point = 0;
   bool has_outlier = false;
-  double outlier_share = 0;  // meaningful when has_outlier
+  double outlier_share = 0;             // meaningful when has_outlier
   std::vector<SegmentSupport> support;  // index-aligned with Model::segments
   LimitExcess limit;
   bool lost = false;

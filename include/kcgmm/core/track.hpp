@@ -89,15 +89,15 @@ struct TrackStart {
 };
 
 struct FrameResult {
-  std::size_t index = 0;     // position in the source
+  std::size_t index = 0;  // position in the source
   std::string name;
   Pose pose;
   EmReport report;
-  FitQuality quality;        // measured after EM (quality.hpp)
-  bool predicted = false;    // the start was moved by motion prediction
-  bool empty = false;        // no voxels: previous pose carried forward
-  bool recovered = false;    // the pose came from the recovery search (RecoveryOptions)
-  std::string recovery;      // which start won it, e.g. "last good pose turned 180 deg"
+  FitQuality quality;      // measured after EM (quality.hpp)
+  bool predicted = false;  // the start was moved by motion prediction
+  bool empty = false;      // no voxels: previous pose carried forward
+  bool recovered = false;  // the pose came from the recovery search (RecoveryOptions)
+  std::string recovery;    // which start won it, e.g. "last good pose turned 180 deg"
   std::size_t num_points = 0;
 };
 
@@ -135,8 +135,8 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
 // line is written, and sent to `stream` when one is given (stream.hpp). What
 // `kcgmm track`, `pipeline` and `batch` write.
 TrackSummary track_to_file(const Model& model, const FrameSource& frames, const TrackStart& start,
-                           const TrackOptions& options, const std::string& out_path,
-                           const FrameCallback& on_frame = {}, const ProgressCallback& progress = {},
+                           const TrackOptions& options, const std::string& out_path, const FrameCallback& on_frame = {},
+                           const ProgressCallback& progress = {},
                            bool append = false,  // append: continue the file (track --resume)
                            PoseStream* stream = nullptr);
 

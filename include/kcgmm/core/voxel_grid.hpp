@@ -19,17 +19,13 @@
 namespace kcgmm {
 
 struct VoxelGrid {
-  std::array<int, 3> dims{0, 0, 0};  // nx, ny, nz
-  Vec3 origin = Vec3::Zero();        // corner of voxel (0,0,0) (m)
-  double voxel_size = 0;             // edge length (m)
+  std::array<int, 3> dims{0, 0, 0};    // nx, ny, nz
+  Vec3 origin = Vec3::Zero();          // corner of voxel (0,0,0) (m)
+  double voxel_size = 0;               // edge length (m)
   std::vector<std::uint8_t> occupied;  // nx·ny·nz, index (i·ny + j)·nz + k
 
-  std::size_t index(int i, int j, int k) const {
-    return (static_cast<std::size_t>(i) * dims[1] + j) * dims[2] + k;
-  }
-  Vec3 center(int i, int j, int k) const {
-    return origin + voxel_size * Vec3(i + 0.5, j + 0.5, k + 0.5);
-  }
+  std::size_t index(int i, int j, int k) const { return (static_cast<std::size_t>(i) * dims[1] + j) * dims[2] + k; }
+  Vec3 center(int i, int j, int k) const { return origin + voxel_size * Vec3(i + 0.5, j + 0.5, k + 0.5); }
   // The centres of the occupied voxels.
   PointSet to_points() const;
 };

@@ -129,8 +129,8 @@ struct ExportOptions {
   // angles (lowpass.hpp): cutoff Hz (0: off) and order.
   double lowpass_hz = 0.0;
   int lowpass_order = 4;
-  BoneNames bone_names = BoneNames::kcgmm;   // BVH and glTF skeletons
-  RestPose rest = RestPose::automatic;       // BVH and glTF skeletons
+  BoneNames bone_names = BoneNames::kcgmm;  // BVH and glTF skeletons
+  RestPose rest = RestPose::automatic;      // BVH and glTF skeletons
   // The reason the options are invalid, naming the field (frame rate negative or
   // not finite, sigmas not finite and positive, a low-pass order outside 1..8);
   // empty when valid.
@@ -190,10 +190,10 @@ void write_gltf(const std::string& path, const PoseSequence& sequence, const Exp
 
 // The frames of a sequence on a uniform time axis (see "Time" above).
 struct Timeline {
-  double rate = 0;             // Hz
-  double start = 0;            // s, time of the first row
-  long first_frame = 0;        // frame number of the first row
-  std::vector<int> record;     // per row (frame): index into records, −1 for a gap
+  double rate = 0;          // Hz
+  double start = 0;         // s, time of the first row
+  long first_frame = 0;     // frame number of the first row
+  std::vector<int> record;  // per row (frame): index into records, −1 for a gap
   std::size_t rows() const { return record.size(); }
   double time(std::size_t row) const { return start + static_cast<double>(row) / rate; }
 };
@@ -219,7 +219,8 @@ MarkerTrajectories marker_trajectories(const PoseSequence& sequence, const Timel
 // body model's rest facing direction −y, Z its right −x).
 Mat3 kcgmm_to_opensim();
 
-std::string trc_text(const MarkerTrajectories& markers, const std::string& file_name, const ExportOptions& options = {});
+std::string trc_text(const MarkerTrajectories& markers, const std::string& file_name,
+                     const ExportOptions& options = {});
 
 // Joint-angle columns per row (degrees, NaN for a gap).
 struct AngleTable {

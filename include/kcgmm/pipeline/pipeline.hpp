@@ -34,8 +34,8 @@
 
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/carve/footage.hpp>
-#include <kcgmm/core/frames.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/frames.hpp>
 
 #include <cstddef>
 #include <memory>
@@ -74,9 +74,9 @@ struct LiveFramesOptions {
 // Per frame (seconds; the times since the source was made, the durations of
 // each stage).
 struct FrameTiming {
-  double read_start = 0;  // its images began to be read
-  double ready = 0;       // its points were ready
-  double loaded = 0;      // load() last handed them out
+  double read_start = 0;                                 // its images began to be read
+  double ready = 0;                                      // its points were ready
+  double loaded = 0;                                     // load() last handed them out
   double decode = 0, segment = 0, carve = 0, write = 0;  // write: keep_frames' files
 };
 

@@ -41,9 +41,9 @@
 namespace kcgmm {
 
 struct OverlayOptions {
-  double sigma = 2.0;            // ellipsoid size in standard deviations
+  double sigma = 2.0;  // ellipsoid size in standard deviations
   bool ellipsoids = true, skeleton = true, caption = true;
-  double line_width = 0;         // pixels; 0: height / 480, at least 1
+  double line_width = 0;  // pixels; 0: height / 480, at least 1
   double silhouette_alpha = 0.35;
   // > 0: also out_dir/montage/frame_NNNNNN.png, every camera's picture side
   // by side, each scaled to this height (pixels): one small image per frame.
@@ -51,7 +51,6 @@ struct OverlayOptions {
   // Empty when valid, else the reason (names the field).
   std::string validate() const;
 };
-
 
 // `frame` (RGB, the camera's size) with the model drawn over it; `silhouette`
 // (optional, 1 channel) is tinted and gives the caption's IoU (`iou_out`).
@@ -66,7 +65,7 @@ struct OverlayFrame {
 };
 
 struct OverlayReport {
-  std::vector<OverlayFrame> frames;   // frame order, then camera order
+  std::vector<OverlayFrame> frames;  // frame order, then camera order
   std::vector<std::string> cameras;
   std::vector<double> mean_iou, min_iou;  // per camera (NaN without silhouettes)
   std::vector<std::string> warnings;      // image sizes fitted (fit_camera_to_image)
@@ -85,8 +84,7 @@ OverlayReport render_camera_overlays(const Model& model, const std::vector<PoseR
                                      const std::string& poses_name, const std::vector<Camera>& cameras,
                                      const std::vector<CameraFootage>& footage, const std::string& silhouettes_dir,
                                      const RenderSelection& selection, const OverlayOptions& options,
-                                     const std::string& out_dir,
-                                     const ProgressCallback& progress = {});
+                                     const std::string& out_dir, const ProgressCallback& progress = {});
 
 // The report's camera views (report.hpp: ReportInputs.camera_views): for every
 // record, per camera, the IoU of the projected model with the silhouette (the
@@ -103,13 +101,13 @@ struct CameraViewOptions {
 
 struct CameraViews {
   std::vector<std::string> cameras;
-  std::vector<long> frames;                          // the records' frame numbers, in order
-  std::vector<std::vector<double>> iou;              // [camera][record]; NaN without silhouettes
-  std::vector<std::size_t> picture_records;          // indices into `frames` with a picture
+  std::vector<long> frames;                                      // the records' frame numbers, in order
+  std::vector<std::vector<double>> iou;                          // [camera][record]; NaN without silhouettes
+  std::vector<std::size_t> picture_records;                      // indices into `frames` with a picture
   std::vector<std::vector<std::vector<std::uint8_t>>> pictures;  // [camera][picture]: JPEG
-  std::vector<int> width;                            // per camera, of the pictures
+  std::vector<int> width;                                        // per camera, of the pictures
   int height = 0;
-  std::vector<std::string> warnings;                 // image sizes fitted (fit_camera_to_image)
+  std::vector<std::string> warnings;  // image sizes fitted (fit_camera_to_image)
 };
 
 // As render_camera_overlays, for every record (pictures of every

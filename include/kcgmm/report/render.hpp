@@ -28,12 +28,12 @@
 // anti-aliasing.
 #pragma once
 
+#include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/core/model.hpp>
 #include <kcgmm/core/points.hpp>
 #include <kcgmm/core/pose.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/progress.hpp>
-#include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/core/track.hpp>
 
 #include <array>
@@ -103,10 +103,9 @@ struct RenderedFrame {
 // frame number that is not in `estimate`, a record missing a segment, or a
 // frame file that fails to load.
 std::vector<RenderedFrame> render_poses(const Model& model, const std::vector<PoseRecord>& estimate,
-                                        const std::string& poses_name,
-                                        const std::vector<PoseRecord>* truth, const FrameSource* frames,
-                                        const RenderSelection& selection, const RenderOptions& options,
-                                        const std::string& out_dir,
+                                        const std::string& poses_name, const std::vector<PoseRecord>* truth,
+                                        const FrameSource* frames, const RenderSelection& selection,
+                                        const RenderOptions& options, const std::string& out_dir,
                                         const ProgressCallback& progress = {});
 
 }  // namespace kcgmm

@@ -80,16 +80,16 @@ struct ReportInputs {
 };
 
 struct ReportSummary {
-  std::size_t frames = 0;          // estimate records
+  std::size_t frames = 0;  // estimate records
   std::size_t frames_with_voxels = 0;
   std::size_t records_without_frame = 0;  // records no frame file was matched to
-  std::size_t voxels_read = 0;     // all frames, before display reduction
-  std::size_t voxels_shown = 0;    // all frames, as embedded
-  std::size_t bytes = 0;           // size of the HTML file
-  std::size_t voxel_bytes = 0;     // of which voxel data (base64)
-  std::size_t camera_bytes = 0;    // of which camera pictures (base64 JPEG)
-  std::optional<EvalReport> evaluation;  // with truth
-  std::string relative_to;         // the reference joint used ("" none)
+  std::size_t voxels_read = 0;            // all frames, before display reduction
+  std::size_t voxels_shown = 0;           // all frames, as embedded
+  std::size_t bytes = 0;                  // size of the HTML file
+  std::size_t voxel_bytes = 0;            // of which voxel data (base64)
+  std::size_t camera_bytes = 0;           // of which camera pictures (base64 JPEG)
+  std::optional<EvalReport> evaluation;   // with truth
+  std::string relative_to;                // the reference joint used ("" none)
 };
 
 // Called after each frame's voxels are encoded with (done, total).

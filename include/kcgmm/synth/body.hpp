@@ -66,11 +66,10 @@
 // lowerarm01, upperleg01, lowerleg01) then gives back half of the limb's twist
 // about its own axis relative to its parent (swing-twist split; the bone's
 // direction and tail do not move), so skinning spreads a forearm's or thigh's
-// twist over two bones instead of pinching the joint. The pelvis point (midpoint of the hips) goes to s · (the clip's hip
-// midpoint), s = MakeHuman leg length (hip–knee–ankle) / the clip's, so the
-// trajectory is scaled to MakeHuman's proportions; synthesize_body then lifts
-// the body by one constant so that its lowest skin point in a typical frame (the
-// 20th percentile over the frames) touches z = 0.
+// twist over two bones instead of pinching the joint. The pelvis point (midpoint of the hips) goes to s · (the clip's
+// hip midpoint), s = MakeHuman leg length (hip–knee–ankle) / the clip's, so the trajectory is scaled to MakeHuman's
+// proportions; synthesize_body then lifts the body by one constant so that its lowest skin point in a typical frame
+// (the 20th percentile over the frames) touches z = 0.
 //
 // The truth joints of MakeHuman (makehuman_humaneva_joints): pelvis = midpoint
 // of the hip joints (models/body.yaml's pelvis site), thorax = neck01's head
@@ -120,13 +119,13 @@
 // 30 Hz Bandai clips), --count M the number of output frames (0: all).
 #pragma once
 
-#include <kcgmm/core/bvh.hpp>
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/carve.hpp>
+#include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/core/bvh.hpp>
 #include <kcgmm/core/model.hpp>
 #include <kcgmm/core/pose.hpp>
 #include <kcgmm/core/progress.hpp>
-#include <kcgmm/carve/silhouette.hpp>
 
 #include <array>
 #include <cstddef>
@@ -145,7 +144,7 @@ using Triangle = std::array<int, 3>;
 
 struct MakeHumanBone {
   std::string name;
-  int parent = -1;       // index into MakeHumanBody::bones, −1 for the root
+  int parent = -1;                                // index into MakeHumanBody::bones, −1 for the root
   Vec3 head = Vec3::Zero(), tail = Vec3::Zero();  // rest joint positions (m, kcgmm world)
 };
 
@@ -158,8 +157,8 @@ struct MakeHumanBody {
   std::string directory;
   // The skin (group `body`), rest pose, metres, kcgmm world.
   std::vector<Vec3> vertices;
-  std::vector<int> obj_index;          // each vertex's 0-based index among base.obj's `v` lines
-  std::vector<Triangle> triangles;     // the body's faces, quads split along their first diagonal
+  std::vector<int> obj_index;       // each vertex's 0-based index among base.obj's `v` lines
+  std::vector<Triangle> triangles;  // the body's faces, quads split along their first diagonal
   // Parents precede children.
   std::vector<MakeHumanBone> bones;
   // Per vertex, the bones that move it, weights summing to 1.
@@ -204,7 +203,7 @@ enum class RetargetCalibration { automatic, rest, average };
 
 struct RetargetOptions {
   RetargetCalibration calibration = RetargetCalibration::automatic;
-  double clip_scale = 0;  // metres per clip unit; 0: guess_scale(clip)
+  double clip_scale = 0;                       // metres per clip unit; 0: guess_scale(clip)
   [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
@@ -284,12 +283,12 @@ class CameraRenderer {
 };
 
 struct SceneOptions {
-  Vec3 light = Vec3(0.35, 0.25, 1.0);  // towards the key light (normalised when used)
-  double ambient = 0.4;                // shade = ambient + (1 − ambient)·max(0, n·l)
-  double shadow_factor = 0.55;         // floor brightness in the subject's shadow
-  double image_noise = 0.0;            // ± grey levels of uniform noise on frames
-  double tile = 0.5;                   // floor tile (m)
-  Bounds room;                         // floor (min z), walls and ceiling; synthesize_body sets it
+  Vec3 light = Vec3(0.35, 0.25, 1.0);          // towards the key light (normalised when used)
+  double ambient = 0.4;                        // shade = ambient + (1 − ambient)·max(0, n·l)
+  double shadow_factor = 0.55;                 // floor brightness in the subject's shadow
+  double image_noise = 0.0;                    // ± grey levels of uniform noise on frames
+  double tile = 0.5;                           // floor tile (m)
+  Bounds room;                                 // floor (min z), walls and ceiling; synthesize_body sets it
   [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
@@ -303,12 +302,12 @@ Image render_background(const CameraRenderer& renderer, const SceneOptions& scen
 struct RigOptions {
   int cameras = 4;
   int width = 656, height = 490;
-  double aim_height = 1.0;          // m
-  double height_above_aim = 1.3;    // m, camera height above the aim point
-  double margin = 1.5;              // m added around the subject's box on each side
-  double min_side = 3.0;            // m, the smallest square
-  double image_margin = 0.05;       // fraction of the half-image kept free
-  std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3 for every camera
+  double aim_height = 1.0;                     // m
+  double height_above_aim = 1.3;               // m, camera height above the aim point
+  double margin = 1.5;                         // m added around the subject's box on each side
+  double min_side = 3.0;                       // m, the smallest square
+  double image_margin = 0.05;                  // fraction of the half-image kept free
+  std::array<double, 5> distortion{};          // k1, k2, p1, p2, k3 for every camera
   [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
@@ -322,43 +321,42 @@ std::vector<Camera> make_rig(const Bounds& subject, const RigOptions& options = 
 enum class SynthBodyKind { mesh, model };
 
 struct BodySynthOptions {
-  std::string motion;                    // BVH file (required)
+  std::string motion;  // BVH file (required)
   SynthBodyKind body = SynthBodyKind::mesh;
-  int first = 0;                         // first clip frame
-  int every = 0;                         // keep every N-th frame; 0: round(rate / 60 Hz), at least 1
-  int frames = 0;                        // output frames; 0: as many as the clip has
+  int first = 0;   // first clip frame
+  int every = 0;   // keep every N-th frame; 0: round(rate / 60 Hz), at least 1
+  int frames = 0;  // output frames; 0: as many as the clip has
   std::string makehuman = default_makehuman_directory();
-  std::string model = "body";            // built-in name or file (model mode)
+  std::string model = "body";  // built-in name or file (model mode)
   RetargetOptions retarget;
   RigOptions rig;
   SceneOptions scene;
-  bool images = true;                    // colour frames and backgrounds too
-  int threads = 0;                       // OpenMP threads over frames, 0: the default
+  bool images = true;                          // colour frames and backgrounds too
+  int threads = 0;                             // OpenMP threads over frames, 0: the default
   [[nodiscard]] std::string validate() const;  // the reason, naming the field; empty when valid
 };
 
 struct BodySynthReport {
   std::string directory, motion, body, naming;
-  std::size_t clip_frames = 0;           // in the clip
+  std::size_t clip_frames = 0;  // in the clip
   int first = 0, every = 1;
-  double clip_rate = 0, output_rate = 0; // Hz
-  double scale = 1;                      // body size / clip size
-  bool rest_calibrated = false;          // mesh: L_s from the clip's rest pose
-  double ground_shift = 0;               // m, the constant lift
+  double clip_rate = 0, output_rate = 0;  // Hz
+  double scale = 1;                       // body size / clip size
+  bool rest_calibrated = false;           // mesh: L_s from the clip's rest pose
+  double ground_shift = 0;                // m, the constant lift
   // The lowest skin point of each frame after the lift, over the frames:
   // lowest_range[0] < 0 is how deep the deepest frame sinks into the floor,
   // lowest_range[1] how high the highest frame floats (a jump's apex).
   std::array<double, 2> lowest_range{0, 0};
-  Bounds subject;                        // box of the subject over the clip
+  Bounds subject;  // box of the subject over the clip
   std::vector<Camera> cameras;
   std::size_t frames = 0;
-  double mean_subject_fraction = 0;      // of the image, over cameras and frames
-  std::size_t border_frames = 0;         // frames whose silhouette touches an image border
-  std::size_t empty_silhouettes = 0;     // (frame, camera) pairs with no subject pixel
+  double mean_subject_fraction = 0;   // of the image, over cameras and frames
+  std::size_t border_frames = 0;      // frames whose silhouette touches an image border
+  std::size_t empty_silhouettes = 0;  // (frame, camera) pairs with no subject pixel
   double seconds = 0;
   std::vector<std::string> warnings;
 };
-
 
 // Writes the whole layout (see the top) into `directory` (created if needed).
 // Stale frame files of a longer earlier run (six-digit PNG names beyond the new

@@ -60,8 +60,7 @@ inline constexpr int kVoxelMargin = 2;
 
 // Throws OptionError when voxel_size is not finite and positive, when the pose
 // is not finite, or when the cube max(nx, ny, nz)³ would exceed max_voxels.
-VoxelGrid voxelize(const Model& model, const Pose& pose, double voxel_size,
-                   std::size_t max_voxels = kMaxSynthVoxels);
+VoxelGrid voxelize(const Model& model, const Pose& pose, double voxel_size, std::size_t max_voxels = kMaxSynthVoxels);
 
 // The grid voxelize() would allocate (dims and origin, `occupied` left empty),
 // computed from the segments' bounding boxes alone; same checks.
@@ -88,11 +87,11 @@ std::vector<JointAngles> bvh_hand_motion(const Model& model, const BvhClip& clip
 std::vector<JointAngles> bvh_hand_motion(const Model& model, const std::string& bvh_path, int frames = 0);
 
 struct SynthOptions {
-  int frames = 0;              // 0: the motion's default (430 for wave and random, the whole clip for a BVH)
-  double voxel_size = 0.005;   // voxel edge (m); the paper's 0.5 cm
-  std::string motion = "wave"; // "wave", "random" or the path of a .bvh file
-  std::uint64_t seed = 1;      // random motion only
-  std::string model = "hand";  // built-in model name or model file (see model_file.hpp)
+  int frames = 0;               // 0: the motion's default (430 for wave and random, the whole clip for a BVH)
+  double voxel_size = 0.005;    // voxel edge (m); the paper's 0.5 cm
+  std::string motion = "wave";  // "wave", "random" or the path of a .bvh file
+  std::uint64_t seed = 1;       // random motion only
+  std::string model = "hand";   // built-in model name or model file (see model_file.hpp)
   std::size_t max_voxels = kMaxSynthVoxels;  // per frame, see voxelize()
 
   // The reason the options are invalid, naming the field (frames < 0 or
@@ -109,9 +108,9 @@ std::vector<JointAngles> make_motion(const Model& model, const SynthOptions& opt
 
 struct SynthFrame {
   long index = 0;
-  std::string path;               // the binvox file written
+  std::string path;  // the binvox file written
   std::array<int, 3> dims{0, 0, 0};
-  std::size_t occupied = 0;       // occupied voxels
+  std::size_t occupied = 0;  // occupied voxels
 };
 
 struct SynthReport {

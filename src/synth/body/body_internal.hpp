@@ -28,7 +28,8 @@ std::vector<Vec3> makehuman_bone_colors(const MakeHumanBody& body);
 std::vector<Vec3> vertex_normals(const std::vector<Vec3>& vertices, const std::vector<Triangle>& triangles);
 
 // Lambert shading of per-vertex base colours.
-std::vector<Vec3> shade_vertices(const std::vector<Vec3>& normals, const std::vector<Vec3>& base, const SceneOptions& scene);
+std::vector<Vec3> shade_vertices(const std::vector<Vec3>& normals, const std::vector<Vec3>& base,
+                                 const SceneOptions& scene);
 
 // The 15 HumanEva joint names, in the order truth lines list them.
 const std::vector<std::string>& humaneva_names();

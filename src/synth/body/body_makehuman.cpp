@@ -1,7 +1,7 @@
 // The MakeHuman body: base.obj (skin), default.mhskel (bones), default_weights.mhw
 // (linear blend skinning weights); rigid forward kinematics and skinning.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -69,8 +69,8 @@ std::vector<std::string_view> split(std::string_view line) {
 }
 
 struct Obj {
-  std::vector<Vec3> vertices;                    // all `v` lines, kcgmm world
-  std::vector<std::vector<int>> body_faces;      // 0-based, group `body`
+  std::vector<Vec3> vertices;                // all `v` lines, kcgmm world
+  std::vector<std::vector<int>> body_faces;  // 0-based, group `body`
 };
 
 Obj read_obj(const std::string& path) {
@@ -121,8 +121,10 @@ Obj read_obj(const std::string& path) {
   for (std::size_t i = 0; i < obj.body_faces.size(); ++i)
     for (int v : obj.body_faces[i])
       if (v >= static_cast<int>(obj.vertices.size()))
-        throw InputError(path, "face vertex " + std::to_string(v + 1) + " beyond the " +
-                                   std::to_string(obj.vertices.size()) + " vertices", face_lines[i]);
+        throw InputError(
+            path,
+            "face vertex " + std::to_string(v + 1) + " beyond the " + std::to_string(obj.vertices.size()) + " vertices",
+            face_lines[i]);
   if (obj.body_faces.empty()) throw InputError(path, "no faces in group 'body' (the skin)");
   return obj;
 }
@@ -230,12 +232,14 @@ MakeHumanBody load_makehuman(const std::string& directory) {
   for (const auto& [name, parent] : parent_of) {
     int d = 0;
     for (std::string p = parent; !p.empty(); p = parent_of[p])
-      if (++d > static_cast<int>(parent_of.size())) throw InputError(skel_path, "bone '" + name + "' is in a parent cycle");
+      if (++d > static_cast<int>(parent_of.size()))
+        throw InputError(skel_path, "bone '" + name + "' is in a parent cycle");
     depth[name] = d;
   }
   std::vector<std::string> order;
   for (const auto& [name, d] : depth) order.push_back(name);
-  std::stable_sort(order.begin(), order.end(), [&](const std::string& a, const std::string& b) { return depth[a] < depth[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](const std::string& a, const std::string& b) { return depth[a] < depth[b]; });
   if (depth[order.front()] != 0 || (order.size() > 1 && depth[order[1]] == 0))
     throw InputError(skel_path, "the skeleton must have exactly one root bone");
   std::map<std::string, int> index;
@@ -264,7 +268,8 @@ MakeHumanBody load_makehuman(const std::string& directory) {
       const int v = vertex_index(pair[0], n_all, weights_path, "bone '" + bone + "'");
       const double w = pair[1].get<double>();
       if (!std::isfinite(w) || w < 0)
-        throw InputError(weights_path, "bone '" + bone + "': weight of vertex " + std::to_string(v) + " is not a finite non-negative number");
+        throw InputError(weights_path, "bone '" + bone + "': weight of vertex " + std::to_string(v) +
+                                           " is not a finite non-negative number");
       if (skin_index[v] >= 0 && w > 0) body.weights[skin_index[v]].push_back({it->second, w});
     }
   }
@@ -288,14 +293,13 @@ SkeletonPose rest_skeleton(const MakeHumanBody& body) {
 SkeletonPose pose_skeleton(const MakeHumanBody& body, const std::vector<Mat3>& rotations, const Vec3& root_head) {
   if (rotations.size() != body.bones.size())
     throw OptionError("pose_skeleton: " + std::to_string(rotations.size()) + " rotations for " +
-                                std::to_string(body.bones.size()) + " bones");
+                      std::to_string(body.bones.size()) + " bones");
   SkeletonPose pose;
   pose.rotations = rotations;
   pose.heads.resize(body.bones.size());
   for (std::size_t b = 0; b < body.bones.size(); ++b) {
     const int p = body.bones[b].parent;
-    pose.heads[b] = p < 0 ? root_head
-                          : Vec3(pose.heads[p] + rotations[p] * (body.bones[b].head - body.bones[p].head));
+    pose.heads[b] = p < 0 ? root_head : Vec3(pose.heads[p] + rotations[p] * (body.bones[b].head - body.bones[p].head));
   }
   return pose;
 }
@@ -310,7 +314,8 @@ std::vector<Vec3> skin(const MakeHumanBody& body, const SkeletonPose& pose) {
   std::vector<Vec3> out(body.vertices.size());
   for (std::size_t v = 0; v < body.vertices.size(); ++v) {
     Vec3 sum = Vec3::Zero();
-    for (const SkinWeight& w : body.weights[v]) sum += w.weight * (pose.rotations[w.bone] * body.vertices[v] + offset[w.bone]);
+    for (const SkinWeight& w : body.weights[v])
+      sum += w.weight * (pose.rotations[w.bone] * body.vertices[v] + offset[w.bone]);
     out[v] = sum;
   }
   return out;

@@ -1,10 +1,11 @@
 // The MakeHuman body: loading, rigid forward kinematics and skinning, checked
 // against an independent reading of base.obj.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace kcgmm {
 namespace {
@@ -96,11 +96,16 @@ TEST(MakeHumanBody, SkinnedRestMeshEqualsBaseObjInMetresZUp) {
 TEST(MakeHumanBody, JointsAreTheJointCubeCentroids) {
   const RawObj raw = read_raw_obj();
   const auto j = makehuman_humaneva_joints(body(), rest_skeleton(body()));
-  const std::map<std::string, std::string> cubes = {
-      {"left_shoulder", "joint-l-shoulder"}, {"left_elbow", "joint-l-elbow"}, {"left_wrist", "joint-l-hand"},
-      {"left_hip", "joint-l-upper-leg"},    {"left_knee", "joint-l-knee"},   {"left_ankle", "joint-l-ankle"},
-      {"right_shoulder", "joint-r-shoulder"}, {"right_knee", "joint-r-knee"}, {"thorax", "joint-neck"},
-      {"head", "joint-head-2"}};
+  const std::map<std::string, std::string> cubes = {{"left_shoulder", "joint-l-shoulder"},
+                                                    {"left_elbow", "joint-l-elbow"},
+                                                    {"left_wrist", "joint-l-hand"},
+                                                    {"left_hip", "joint-l-upper-leg"},
+                                                    {"left_knee", "joint-l-knee"},
+                                                    {"left_ankle", "joint-l-ankle"},
+                                                    {"right_shoulder", "joint-r-shoulder"},
+                                                    {"right_knee", "joint-r-knee"},
+                                                    {"thorax", "joint-neck"},
+                                                    {"head", "joint-head-2"}};
   for (const auto& [name, cube] : cubes) EXPECT_LT((j.at(name) - centroid(raw, cube)).norm(), 1e-3) << name;
   // Left is +x, the body is symmetric.
   EXPECT_GT(j.at("left_shoulder").x(), 0.1);

@@ -30,16 +30,18 @@ Vec3 segment_color(const std::string& name) {
 }  // namespace
 
 const std::vector<std::string>& humaneva_names() {
-  static const std::vector<std::string> names = {
-      "pelvis",    "thorax",   "head",        "left_shoulder", "left_elbow",  "left_wrist", "right_shoulder", "right_elbow",
-      "right_wrist", "left_hip", "left_knee", "left_ankle",    "right_hip",   "right_knee", "right_ankle"};
+  static const std::vector<std::string> names = {"pelvis",      "thorax",     "head",           "left_shoulder",
+                                                 "left_elbow",  "left_wrist", "right_shoulder", "right_elbow",
+                                                 "right_wrist", "left_hip",   "left_knee",      "left_ankle",
+                                                 "right_hip",   "right_knee", "right_ankle"};
   return names;
 }
 
 std::vector<Vec3> makehuman_bone_colors(const MakeHumanBody& body) {
   auto region = [](const std::string& n) -> const Vec3* {
     auto starts = [&](const char* p) { return n.rfind(p, 0) == 0; };
-    if (n == "root" || n == "spine05" || starts("pelvis.") || starts("upperleg") || starts("lowerleg")) return &kTrousers;
+    if (n == "root" || n == "spine05" || starts("pelvis.") || starts("upperleg") || starts("lowerleg"))
+      return &kTrousers;
     if (starts("spine") || starts("clavicle") || starts("shoulder01") || starts("upperarm") || starts("breast"))
       return &kShirt;
     if (starts("neck") || n == "head" || starts("lowerarm") || starts("wrist")) return &kSkin;
@@ -70,7 +72,8 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& vertices, const std::v
   return n;
 }
 
-std::vector<Vec3> shade_vertices(const std::vector<Vec3>& normals, const std::vector<Vec3>& base, const SceneOptions& scene) {
+std::vector<Vec3> shade_vertices(const std::vector<Vec3>& normals, const std::vector<Vec3>& base,
+                                 const SceneOptions& scene) {
   const Vec3 l = scene.light.normalized();
   std::vector<Vec3> out(normals.size());
   for (std::size_t v = 0; v < normals.size(); ++v)
@@ -121,7 +124,8 @@ ColoredMesh tessellate_model(const Model& model, const Pose& pose, int slices) {
         const double phi = pi * k / stacks - pi / 2;
         for (int i = 0; i < slices; ++i) {
           const double t = 2 * pi * i / slices;
-          local.push_back(Vec3(h.x() * std::cos(phi) * std::cos(t), h.y() * std::cos(phi) * std::sin(t), h.z() * std::sin(phi)));
+          local.push_back(
+              Vec3(h.x() * std::cos(phi) * std::cos(t), h.y() * std::cos(phi) * std::sin(t), h.z() * std::sin(phi)));
         }
       }
       local.push_back(Vec3(0, 0, h.z()));
@@ -136,7 +140,8 @@ ColoredMesh tessellate_model(const Model& model, const Pose& pose, int slices) {
         }
       }
     } else {
-      for (int k = 0; k < 8; ++k) local.push_back(Vec3(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z()));
+      for (int k = 0; k < 8; ++k)
+        local.push_back(Vec3(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z()));
       const int faces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
       for (const auto& f : faces) {
         tris.push_back({f[0], f[1], f[2]});
@@ -232,8 +237,8 @@ Pose pose_model_from_joints(const Model& model, const std::map<std::string, Vec3
   for (const Joint& j : model.joints) {
     if (j.type != JointType::revolute) continue;
     if (std::abs(std::abs(j.q_head.x()) - 1) > 1e-9 || (j.q_head - j.q_tail).norm() > 1e-9)
-      throw InputError(where, "pose_model_from_joints supports revolute joints about the segments' x axis only ('" +
-                                  j.name + "')");
+      throw InputError(
+          where, "pose_model_from_joints supports revolute joints about the segments' x axis only ('" + j.name + "')");
     const Vec3& zh = z[j.head];
     const Vec3& zt = z[j.tail];
     const Vec3 x_ref = perpendicular_unit(x_torso, zh, Vec3::UnitX());
@@ -244,7 +249,8 @@ Pose pose_model_from_joints(const Model& model, const std::map<std::string, Vec3
       // Positive flexion about q = ±x: the world hinge R q is along zh × zt.
       Vec3 x_bend = a / sin_bend * j.q_head.x();
       if (x_bend.dot(x_ref) < 0) x_bend = -x_bend;  // hyperextension: a negative angle
-      const double w = smoothstep(std::sin(10 * std::numbers::pi / 180), std::sin(25 * std::numbers::pi / 180), sin_bend);
+      const double w =
+          smoothstep(std::sin(10 * std::numbers::pi / 180), std::sin(25 * std::numbers::pi / 180), sin_bend);
       x = perpendicular_unit(w * x_bend + (1 - w) * x_ref, zh, x_ref);
     }
     R[j.head] = frame_xz(x, zh);
@@ -261,7 +267,8 @@ Pose pose_model_from_joints(const Model& model, const std::map<std::string, Vec3
   const Site* pelvis = nullptr;
   for (const Site& site : model.sites)
     if (site.name == "pelvis") pelvis = &site;
-  if (!pelvis || pelvis->segment != torso) throw InputError(where, "pose_model_from_joints needs a 'pelvis' site on the torso");
+  if (!pelvis || pelvis->segment != torso)
+    throw InputError(where, "pose_model_from_joints needs a 'pelvis' site on the torso");
   Pose pose;
   pose.components.resize(model.num_segments());
   for (int s = 0; s < model.num_segments(); ++s) pose.components[s].R = R[s];

@@ -1,7 +1,7 @@
 // Triangle rasterisation against pixel centres in normalised coordinates
 // (exact with lens distortion), depth-buffered shading, and the procedural room.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -67,8 +67,10 @@ void rasterize(const Camera& camera, const std::vector<double>& nx, const std::v
     vmax += 1;
   }
   if (!(umax >= 0 && vmax >= 0 && umin <= camera.width - 1 && vmin <= camera.height - 1)) return;
-  const int c0 = std::max(0, static_cast<int>(std::ceil(umin))), c1 = std::min(camera.width - 1, static_cast<int>(std::floor(umax)));
-  const int r0 = std::max(0, static_cast<int>(std::ceil(vmin))), r1 = std::min(camera.height - 1, static_cast<int>(std::floor(vmax)));
+  const int c0 = std::max(0, static_cast<int>(std::ceil(umin))),
+            c1 = std::min(camera.width - 1, static_cast<int>(std::floor(umax)));
+  const int r0 = std::max(0, static_cast<int>(std::ceil(vmin))),
+            r1 = std::min(camera.height - 1, static_cast<int>(std::floor(vmax)));
   const double inv_area = 1.0 / area;
   for (int row = r0; row <= r1; ++row) {
     for (int col = c0; col <= c1; ++col) {
@@ -94,7 +96,8 @@ std::uint32_t hash(std::uint32_t x) {
 }
 
 double lattice(int i, int j, std::uint32_t seed) {
-  return hash(static_cast<std::uint32_t>(i) * 73856093U ^ static_cast<std::uint32_t>(j) * 19349663U ^ seed) / 4294967295.0;
+  return hash(static_cast<std::uint32_t>(i) * 73856093U ^ static_cast<std::uint32_t>(j) * 19349663U ^ seed) /
+         4294967295.0;
 }
 
 // Smooth value noise in [0, 1] at scale `cell` (m).
@@ -104,7 +107,8 @@ double value_noise(double u, double v, double cell, std::uint32_t seed) {
   double fx = x - i, fy = y - j;
   fx = fx * fx * (3 - 2 * fx);
   fy = fy * fy * (3 - 2 * fy);
-  const double a = lattice(i, j, seed), b = lattice(i + 1, j, seed), c = lattice(i, j + 1, seed), d = lattice(i + 1, j + 1, seed);
+  const double a = lattice(i, j, seed), b = lattice(i + 1, j, seed), c = lattice(i, j + 1, seed),
+               d = lattice(i + 1, j + 1, seed);
   return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
 }
 
@@ -136,7 +140,7 @@ void CameraRenderer::cover(const std::vector<Vec3>& vertices, const std::vector<
                            std::uint8_t value) const {
   if (mask.width != camera_.width || mask.height != camera_.height || mask.channels != 1)
     throw OptionError("CameraRenderer::cover: mask is not " + std::to_string(camera_.width) + "x" +
-                                std::to_string(camera_.height) + "x1");
+                      std::to_string(camera_.height) + "x1");
   const std::vector<Projected> p = project_all(camera_, vertices, near_);
   for (const Triangle& t : triangles) {
     const Projected &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
@@ -173,7 +177,8 @@ void CameraRenderer::shade(const std::vector<Vec3>& vertices, const std::vector<
       if (iz <= stored) return;
       stored = iz;
       const Vec3 color = (l0 * a.inv_z * vertex_colors[t[0]] + l1 * b.inv_z * vertex_colors[t[1]] +
-                          l2 * c.inv_z * vertex_colors[t[2]]) / iz;
+                          l2 * c.inv_z * vertex_colors[t[2]]) /
+                         iz;
       for (int ch = 0; ch < 3; ++ch) image.at(col, row, ch) = to_byte(255.0 * color[ch]);
       mask.at(col, row) = 255;
     });
@@ -221,7 +226,8 @@ Image render_background(const CameraRenderer& renderer, const SceneOptions& scen
       Vec3 rgb;
       if (axis == 2 && !high) {
         // Floor: tiles of two warm greys, grout lines, a mottled tint.
-        const int i = static_cast<int>(std::floor(hit.x() / scene.tile)), j = static_cast<int>(std::floor(hit.y() / scene.tile));
+        const int i = static_cast<int>(std::floor(hit.x() / scene.tile)),
+                  j = static_cast<int>(std::floor(hit.y() / scene.tile));
         const bool dark = ((i + j) & 1) != 0;
         rgb = dark ? Vec3(118, 110, 97) : Vec3(152, 143, 126);
         const double fx = hit.x() / scene.tile - i, fy = hit.y() / scene.tile - j;

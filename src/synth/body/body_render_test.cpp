@@ -1,6 +1,6 @@
 // Rasterisation against analytic projections, depth order, the rig and the room.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
@@ -61,7 +61,8 @@ TEST(BodyRender, BoxSilhouetteIsTheConvexHullOfItsProjectedCorners) {
   const Vec3 centre(0.1, 0.3, 1.0), half(0.35, 0.25, 0.5);
   std::vector<Vec3> v;
   for (int k = 0; k < 8; ++k)
-    v.push_back(centre + R * Vec3(k & 1 ? half.x() : -half.x(), k & 2 ? half.y() : -half.y(), k & 4 ? half.z() : -half.z()));
+    v.push_back(centre +
+                R * Vec3(k & 1 ? half.x() : -half.x(), k & 2 ? half.y() : -half.y(), k & 4 ? half.z() : -half.z()));
   std::vector<Triangle> t;
   const int faces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
   for (const auto& f : faces) {
@@ -138,10 +139,11 @@ TEST(BodyRender, TrianglesBehindTheCameraAreSkipped) {
 TEST(BodyRender, NearerTriangleWinsWhateverTheOrder) {
   const Camera cam = test_camera();
   const CameraRenderer r(cam);
-  const std::vector<Vec3> v = {{-0.5, 0.0, 0.5}, {0.5, 0.0, 0.5}, {0.0, 0.0, 1.5},     // near (y = 0)
-                               {-0.6, 1.0, 0.4}, {0.6, 1.0, 0.4}, {0.0, 1.0, 1.7}};    // far (y = 1)
+  const std::vector<Vec3> v = {{-0.5, 0.0, 0.5}, {0.5, 0.0, 0.5}, {0.0, 0.0, 1.5},   // near (y = 0)
+                               {-0.6, 1.0, 0.4}, {0.6, 1.0, 0.4}, {0.0, 1.0, 1.7}};  // far (y = 1)
   std::vector<Vec3> colors = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
-  for (const std::vector<Triangle>& order : {std::vector<Triangle>{{0, 1, 2}, {3, 4, 5}}, std::vector<Triangle>{{3, 4, 5}, {0, 1, 2}}}) {
+  for (const std::vector<Triangle>& order :
+       {std::vector<Triangle>{{0, 1, 2}, {3, 4, 5}}, std::vector<Triangle>{{3, 4, 5}, {0, 1, 2}}}) {
     Image image(cam.width, cam.height, 3, 0), drawn(cam.width, cam.height, 1, 0);
     r.shade(v, order, colors, image, drawn);
     const Vec2 c = cam.project(Vec3(0, 0, 0.9));

@@ -2,8 +2,8 @@
 // frames (synth/body.hpp explains the method).
 #include "io/file_util.hpp"
 
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <Eigen/Geometry>
 
@@ -16,8 +16,27 @@ namespace kcgmm {
 namespace {
 
 enum Point {
-  kPelvis, kHipL, kHipR, kKneeL, kKneeR, kAnkleL, kAnkleR, kToeL, kToeR, kThorax, kSkull, kHeadTop,
-  kShoulderL, kShoulderR, kElbowL, kElbowR, kWristL, kWristR, kHandL, kHandR, kNumPoints
+  kPelvis,
+  kHipL,
+  kHipR,
+  kKneeL,
+  kKneeR,
+  kAnkleL,
+  kAnkleR,
+  kToeL,
+  kToeR,
+  kThorax,
+  kSkull,
+  kHeadTop,
+  kShoulderL,
+  kShoulderR,
+  kElbowL,
+  kElbowR,
+  kWristL,
+  kWristR,
+  kHandL,
+  kHandR,
+  kNumPoints
 };
 
 // How a segment's secondary (twist reference) vector is made from the points.
@@ -25,14 +44,29 @@ enum class Secondary { trunk_up, forward_lower, forward_upper, left_lower };
 
 struct SegmentSpec {
   const char* name;
-  Point from, to;          // primary = to − from (pelvis and chest: across the body)
+  Point from, to;  // primary = to − from (pelvis and chest: across the body)
   Secondary secondary;
-  int parent;              // segment index, −1 for the pelvis
+  int parent;  // segment index, −1 for the pelvis
 };
 
 enum Segment {
-  kPelvisSeg, kChest, kNeck, kHead, kUpperArmL, kLowerArmL, kHandSegL, kUpperArmR, kLowerArmR, kHandSegR,
-  kThighL, kShinL, kFootL, kThighR, kShinR, kFootR, kNumSegments
+  kPelvisSeg,
+  kChest,
+  kNeck,
+  kHead,
+  kUpperArmL,
+  kLowerArmL,
+  kHandSegL,
+  kUpperArmR,
+  kLowerArmR,
+  kHandSegR,
+  kThighL,
+  kShinL,
+  kFootL,
+  kThighR,
+  kShinR,
+  kFootR,
+  kNumSegments
 };
 
 const std::array<SegmentSpec, kNumSegments>& segment_specs() {
@@ -81,10 +115,14 @@ Mat3 frame_from(const Vec3& primary, const Vec3& secondary, double* quality = nu
 Vec3 secondary_vector(Secondary kind, const Points& p) {
   const Vec3 up = p[kThorax] - p[kPelvis];
   switch (kind) {
-    case Secondary::trunk_up: return up;
-    case Secondary::forward_lower: return (p[kHipL] - p[kHipR]).normalized().cross(up.normalized());
-    case Secondary::forward_upper: return (p[kShoulderL] - p[kShoulderR]).normalized().cross(up.normalized());
-    case Secondary::left_lower: return p[kHipL] - p[kHipR];
+    case Secondary::trunk_up:
+      return up;
+    case Secondary::forward_lower:
+      return (p[kHipL] - p[kHipR]).normalized().cross(up.normalized());
+    case Secondary::forward_upper:
+      return (p[kShoulderL] - p[kShoulderR]).normalized().cross(up.normalized());
+    case Secondary::left_lower:
+      return p[kHipL] - p[kHipR];
   }
   return up;
 }
@@ -136,13 +174,13 @@ struct BoneRule {
 }  // namespace
 
 struct BvhRetargeter::Data {
-  std::array<int, kNumPoints> clip_point{};               // clip joint per point
-  std::array<int, kNumSegments> clip_joint{};             // rotation source per segment
-  std::array<bool, kNumSegments> degenerate{};            // in the clip
-  std::array<Mat3, kNumSegments> makehuman_frame;         // F_s^MH
-  std::vector<BoneRule> rules;                            // per MakeHuman bone
-  std::vector<Vec3> twist_axis;                           // per bone: unit rest direction
-  Vec3 makehuman_pelvis = Vec3::Zero();                   // rest hip midpoint
+  std::array<int, kNumPoints> clip_point{};        // clip joint per point
+  std::array<int, kNumSegments> clip_joint{};      // rotation source per segment
+  std::array<bool, kNumSegments> degenerate{};     // in the clip
+  std::array<Mat3, kNumSegments> makehuman_frame;  // F_s^MH
+  std::vector<BoneRule> rules;                     // per MakeHuman bone
+  std::vector<Vec3> twist_axis;                    // per bone: unit rest direction
+  Vec3 makehuman_pelvis = Vec3::Zero();            // rest hip midpoint
   BvhFkOptions fk;
 
   Points clip_points(const BvhPose& pose) const {
@@ -192,16 +230,36 @@ Points makehuman_points(const MakeHumanBody& body, const SkeletonPose& pose) {
 
 std::vector<BoneRule> bone_rules(const MakeHumanBody& body) {
   const std::map<std::string, int> direct = {
-      {"root", kPelvisSeg},        {"pelvis.L", kPelvisSeg},     {"pelvis.R", kPelvisSeg},
-      {"spine05", kPelvisSeg},     {"spine02", kChest},          {"spine01", kChest},
-      {"neck01", kNeck},           {"neck02", kNeck},            {"neck03", kNeck},
-      {"head", kHead},             {"upperarm01.L", kUpperArmL}, {"upperarm02.L", kUpperArmL},
-      {"lowerarm01.L", kLowerArmL}, {"lowerarm02.L", kLowerArmL}, {"wrist.L", kHandSegL},
-      {"upperarm01.R", kUpperArmR}, {"upperarm02.R", kUpperArmR}, {"lowerarm01.R", kLowerArmR},
-      {"lowerarm02.R", kLowerArmR}, {"wrist.R", kHandSegR},      {"upperleg01.L", kThighL},
-      {"upperleg02.L", kThighL},   {"lowerleg01.L", kShinL},     {"lowerleg02.L", kShinL},
-      {"foot.L", kFootL},          {"upperleg01.R", kThighR},    {"upperleg02.R", kThighR},
-      {"lowerleg01.R", kShinR},    {"lowerleg02.R", kShinR},     {"foot.R", kFootR},
+      {"root", kPelvisSeg},
+      {"pelvis.L", kPelvisSeg},
+      {"pelvis.R", kPelvisSeg},
+      {"spine05", kPelvisSeg},
+      {"spine02", kChest},
+      {"spine01", kChest},
+      {"neck01", kNeck},
+      {"neck02", kNeck},
+      {"neck03", kNeck},
+      {"head", kHead},
+      {"upperarm01.L", kUpperArmL},
+      {"upperarm02.L", kUpperArmL},
+      {"lowerarm01.L", kLowerArmL},
+      {"lowerarm02.L", kLowerArmL},
+      {"wrist.L", kHandSegL},
+      {"upperarm01.R", kUpperArmR},
+      {"upperarm02.R", kUpperArmR},
+      {"lowerarm01.R", kLowerArmR},
+      {"lowerarm02.R", kLowerArmR},
+      {"wrist.R", kHandSegR},
+      {"upperleg01.L", kThighL},
+      {"upperleg02.L", kThighL},
+      {"lowerleg01.L", kShinL},
+      {"lowerleg02.L", kShinL},
+      {"foot.L", kFootL},
+      {"upperleg01.R", kThighR},
+      {"upperleg02.R", kThighR},
+      {"lowerleg01.R", kShinR},
+      {"lowerleg02.R", kShinR},
+      {"foot.R", kFootR},
   };
   std::vector<BoneRule> rules(body.bones.size());
   int found = 0;
@@ -221,8 +279,9 @@ std::vector<BoneRule> bone_rules(const MakeHumanBody& body) {
     }
   }
   if (found != static_cast<int>(direct.size()) + 2)
-    throw InputError(body.directory, "the skeleton lacks some of MakeHuman's default bones (root, spine01-05, neck01-03, "
-                                     "head, upper/lower arm and leg bones, wrists, feet)");
+    throw InputError(body.directory,
+                     "the skeleton lacks some of MakeHuman's default bones (root, spine01-05, neck01-03, "
+                     "head, upper/lower arm and leg bones, wrists, feet)");
   if (body.bones.front().name != "root") throw InputError(body.directory, "the skeleton's root bone is not 'root'");
   return rules;
 }
@@ -301,20 +360,21 @@ BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, con
   // Which clip joint carries each segment, and which segments have no length.
   const BvhPose rest = rest_pose(clip, data->fk);
   const Points rest_points = data->clip_points(rest);
-  const double size = (rest_points[kHeadTop] - rest_points[kAnkleL]).norm() +
-                      (rest_points[kThorax] - rest_points[kPelvis]).norm();
+  const double size =
+      (rest_points[kHeadTop] - rest_points[kAnkleL]).norm() + (rest_points[kThorax] - rest_points[kPelvis]).norm();
   for (int s = 0; s < kNumSegments; ++s) {
     const SegmentSpec& spec = segment_specs()[s];
     if (s == kPelvisSeg) {
       data->clip_joint[s] = data->clip_point[kPelvis];
     } else if (s == kChest) {
-      data->clip_joint[s] =
-          common_ancestor(clip, {data->clip_point[kShoulderL], data->clip_point[kShoulderR], data->clip_point[kThorax]});
+      data->clip_joint[s] = common_ancestor(
+          clip, {data->clip_point[kShoulderL], data->clip_point[kShoulderR], data->clip_point[kThorax]});
       if (data->clip_joint[s] < 0) throw InputError(clip.file, "the shoulders and the neck have no common ancestor");
     } else {
       const double length = (rest_points[spec.to] - rest_points[spec.from]).norm();
       data->degenerate[s] = !(length > 1e-6 * std::max(size, 1e-9));
-      data->clip_joint[s] = data->degenerate[s] ? data->clip_point[spec.from] : clip.joints[data->clip_point[spec.to]].parent;
+      data->clip_joint[s] =
+          data->degenerate[s] ? data->clip_point[spec.from] : clip.joints[data->clip_point[spec.to]].parent;
     }
     if (data->clip_joint[s] < 0)
       throw InputError(clip.file, std::string("no joint carries the ") + spec.name + " segment");
@@ -348,7 +408,8 @@ BvhRetargeter::BvhRetargeter(const MakeHumanBody& body, const BvhClip& clip, con
     const Vec3 leg_l = (rest_points[kAnkleL] - rest_points[kHipL]).normalized();
     const Vec3 leg_r = (rest_points[kAnkleR] - rest_points[kHipR]).normalized();
     const Vec3 head = (rest_points[kHeadTop] - rest_points[kThorax]);
-    use_rest = up.z() > 0.9 && leg_l.z() < -0.8 && leg_r.z() < -0.8 && (head.norm() == 0 || head.normalized().z() > 0.5);
+    use_rest =
+        up.z() > 0.9 && leg_l.z() < -0.8 && leg_r.z() < -0.8 && (head.norm() == 0 || head.normalized().z() > 0.5);
   }
   rest_calibrated_ = use_rest;
   std::vector<std::size_t> calibration_frames;
@@ -397,9 +458,15 @@ std::vector<Mat3> BvhRetargeter::bone_rotations(std::size_t frame) const {
     const BoneRule& rule = data_->rules[b];
     const int parent = body_->bones[b].parent;
     switch (rule.kind) {
-      case BoneRule::direct: out[b] = G[rule.segment]; break;
-      case BoneRule::blend: out[b] = G[kPelvisSeg] * so3::exp(rule.fraction * bend); break;
-      case BoneRule::inherit: out[b] = parent < 0 ? G[kPelvisSeg] : out[parent]; break;
+      case BoneRule::direct:
+        out[b] = G[rule.segment];
+        break;
+      case BoneRule::blend:
+        out[b] = G[kPelvisSeg] * so3::exp(rule.fraction * bend);
+        break;
+      case BoneRule::inherit:
+        out[b] = parent < 0 ? G[kPelvisSeg] : out[parent];
+        break;
     }
     if (rule.half_twist && parent >= 0) {
       // The first of a limb's two bones takes half of the limb's twist about

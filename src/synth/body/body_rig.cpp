@@ -1,6 +1,6 @@
 // The HumanEva-II-like camera ring around the subject's region.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,8 @@ std::string RigOptions::validate() const {
   if (!(min_side > 0) || !std::isfinite(min_side)) return "rig min_side must be positive";
   if (!(image_margin >= 0 && image_margin < 0.9)) return "rig image_margin must be in [0, 0.9)";
   for (double d : distortion)
-    if (!std::isfinite(d) || std::abs(d) > 10) return "rig distortion coefficients must be finite and at most 10 in size";
+    if (!std::isfinite(d) || std::abs(d) > 10)
+      return "rig distortion coefficients must be finite and at most 10 in size";
   return {};
 }
 

@@ -1,13 +1,13 @@
 // `kcgmm synth body`: a clip retargeted onto a body, rendered into a camera ring.
-#include "io/file_util.hpp"
 #include "body_internal.hpp"
+#include "io/file_util.hpp"
 
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -53,10 +53,8 @@ void remove_stale(const fs::path& dir, std::size_t count, const std::vector<Came
   };
   auto remove = [](const fs::path& p, bool all) {
     std::error_code rm;
-    if (all)
-      fs::remove_all(p, rm);
-    else
-      fs::remove(p, rm);
+    if (all) fs::remove_all(p, rm);
+    else fs::remove(p, rm);
     if (rm) throw InputError(p.string(), "cannot remove a file of an earlier run: " + rm.message());
   };
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -173,11 +171,13 @@ class MeshSource : public BodySource {
 
 class ModelSource : public BodySource {
  public:
-  ModelSource(const BvhClip& clip, const BodySynthOptions& options) : clip_(&clip), model_(resolve_model(options.model)) {
+  ModelSource(const BvhClip& clip, const BodySynthOptions& options)
+      : clip_(&clip), model_(resolve_model(options.model)) {
     fk_.scale = options.retarget.clip_scale > 0 ? options.retarget.clip_scale : guess_scale(clip);
     auto leg = [](const std::map<std::string, Vec3>& j) {
-      return 0.5 * ((j.at("left_knee") - j.at("left_hip")).norm() + (j.at("left_ankle") - j.at("left_knee")).norm() +
-                    (j.at("right_knee") - j.at("right_hip")).norm() + (j.at("right_ankle") - j.at("right_knee")).norm());
+      return 0.5 *
+             ((j.at("left_knee") - j.at("left_hip")).norm() + (j.at("left_ankle") - j.at("left_knee")).norm() +
+              (j.at("right_knee") - j.at("right_hip")).norm() + (j.at("right_ankle") - j.at("right_knee")).norm());
     };
     const auto model_points = named_points(model_, rest_pose(model_));
     for (const std::string& name : body_detail::humaneva_names())
@@ -255,7 +255,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
     throw OptionError("synth body: first frame " + std::to_string(options.first) + " is beyond the clip's " +
                       std::to_string(clip.num_frames()) + " frames");
   report.clip_rate = 1.0 / clip.frame_time;
-  report.every = options.every > 0 ? options.every : std::max(1, static_cast<int>(std::lround(report.clip_rate / 60.0)));
+  report.every =
+      options.every > 0 ? options.every : std::max(1, static_cast<int>(std::lround(report.clip_rate / 60.0)));
   report.first = options.first;
   report.output_rate = report.clip_rate / report.every;
   std::vector<std::size_t> clip_frames;
@@ -267,10 +268,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
   const std::size_t M = clip_frames.size();
 
   std::unique_ptr<BodySource> source;
-  if (options.body == SynthBodyKind::mesh)
-    source = std::make_unique<MeshSource>(clip, options);
-  else
-    source = std::make_unique<ModelSource>(clip, options);
+  if (options.body == SynthBodyKind::mesh) source = std::make_unique<MeshSource>(clip, options);
+  else source = std::make_unique<ModelSource>(clip, options);
   report.scale = source->scale();
   report.rest_calibrated = source->rest_calibrated();
 
@@ -285,7 +284,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
   for (long k = 0; k < static_cast<long>(M); ++k) {
     try {
       const Frame f = source->frame(clip_frames[k]);
-      Bounds b{Vec3::Constant(std::numeric_limits<double>::infinity()), Vec3::Constant(-std::numeric_limits<double>::infinity())};
+      Bounds b{Vec3::Constant(std::numeric_limits<double>::infinity()),
+               Vec3::Constant(-std::numeric_limits<double>::infinity())};
       for (const Vec3& v : f.vertices) {
         b.min = b.min.cwiseMin(v);
         b.max = b.max.cwiseMax(v);
@@ -363,7 +363,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
       shift(f, report.ground_shift);
       std::vector<Vec3> colors, shadow;
       if (options.images) {
-        colors = body_detail::shade_vertices(body_detail::vertex_normals(f.vertices, triangles), source->base_colors(f), scene);
+        colors = body_detail::shade_vertices(body_detail::vertex_normals(f.vertices, triangles), source->base_colors(f),
+                                             scene);
         shadow.reserve(f.vertices.size());
         for (const Vec3& v : f.vertices) shadow.push_back(v - (v.z() / light.z()) * light);
       }
@@ -394,7 +395,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
         Image drawn(mask.width, mask.height, 1, 0);
         r.shade(f.vertices, triangles, colors, image, drawn);
         if (scene.image_noise > 0) {
-          const std::uint32_t seed = mix(static_cast<std::uint32_t>(k) * 2654435761U ^ mix(static_cast<std::uint32_t>(c) + 1));
+          const std::uint32_t seed =
+              mix(static_cast<std::uint32_t>(k) * 2654435761U ^ mix(static_cast<std::uint32_t>(c) + 1));
           for (std::size_t i = 0; i < image.pixels.size(); ++i) {
             const double u = mix(seed ^ static_cast<std::uint32_t>(i) * 0x9e3779b9U) / 4294967295.0;
             const long v = std::lround(image.pixels[i] + (2 * u - 1) * scene.image_noise);
@@ -406,7 +408,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
       const std::string src = fs::path(clip.file).filename().string() + "#" + std::to_string(clip_frames[k]);
       // The clip's own time from the first output frame, at its rate.
       const double time = static_cast<double>(clip_frames[k] - clip_frames[0]) / clip.frame_rate();
-      lines[k] = joints_line(k, time, source->model_name(), src, f.joints, source->model(), source->model() ? &f.pose : nullptr);
+      lines[k] = joints_line(k, time, source->model_name(), src, f.joints, source->model(),
+                             source->model() ? &f.pose : nullptr);
       if (k == 0) {
         nlohmann::ordered_json init;
         init["schema"] = kPoseSchema;
@@ -442,7 +445,8 @@ BodySynthReport synthesize_body(const std::string& directory, const BodySynthOpt
     report.empty_silhouettes += empty[k];
   }
   if (report.border_frames)
-    report.warnings.push_back(std::to_string(report.border_frames) + " frames have a silhouette touching the image border");
+    report.warnings.push_back(std::to_string(report.border_frames) +
+                              " frames have a silhouette touching the image border");
   if (report.empty_silhouettes)
     report.warnings.push_back(std::to_string(report.empty_silhouettes) + " silhouettes are empty");
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

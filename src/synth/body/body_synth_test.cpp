@@ -1,18 +1,18 @@
 // Retargeting clips onto MakeHuman, posing the body model from joints, and a
 // short `synth body` run end to end.
-#include <kcgmm/synth/body.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
+#include <kcgmm/synth/body.hpp>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
-#include <unistd.h>
 
 namespace kcgmm {
 namespace {
@@ -41,8 +41,8 @@ double angle_deg(const Vec3& a, const Vec3& b) {
 }
 
 const std::vector<std::pair<std::string, std::string>> kLimbs = {
-    {"left_shoulder", "left_elbow"}, {"left_elbow", "left_wrist"},   {"right_shoulder", "right_elbow"},
-    {"right_elbow", "right_wrist"},  {"left_hip", "left_knee"},      {"left_knee", "left_ankle"},
+    {"left_shoulder", "left_elbow"}, {"left_elbow", "left_wrist"}, {"right_shoulder", "right_elbow"},
+    {"right_elbow", "right_wrist"},  {"left_hip", "left_knee"},    {"left_knee", "left_ankle"},
     {"right_hip", "right_knee"},     {"right_knee", "right_ankle"}};
 
 TEST(BodyRetarget, LimbsOfTheMeshPointExactlyAlongTheClipsBones) {
@@ -85,14 +85,21 @@ TEST(BodyRetarget, BandaiTruthIsTheClipsSkeletonWithMakeHumansProportions) {
     rebuilt["right_hip"] = pelvis - 0.5 * length("right_hip", "left_hip") * across;
     for (const char* side : {"left_", "right_"}) {
       const std::string s = side;
-      rebuilt[s + "knee"] = rebuilt[s + "hip"] + length((s + "hip").c_str(), (s + "knee").c_str()) * unit(cj.at(s + "knee") - cj.at(s + "hip"));
-      rebuilt[s + "ankle"] = rebuilt[s + "knee"] + length((s + "knee").c_str(), (s + "ankle").c_str()) * unit(cj.at(s + "ankle") - cj.at(s + "knee"));
-      rebuilt[s + "elbow"] = mh.at(s + "shoulder") + length((s + "shoulder").c_str(), (s + "elbow").c_str()) * unit(cj.at(s + "elbow") - cj.at(s + "shoulder"));
-      rebuilt[s + "wrist"] = rebuilt[s + "elbow"] + length((s + "elbow").c_str(), (s + "wrist").c_str()) * unit(cj.at(s + "wrist") - cj.at(s + "elbow"));
+      rebuilt[s + "knee"] = rebuilt[s + "hip"] + length((s + "hip").c_str(), (s + "knee").c_str()) *
+                                                     unit(cj.at(s + "knee") - cj.at(s + "hip"));
+      rebuilt[s + "ankle"] = rebuilt[s + "knee"] + length((s + "knee").c_str(), (s + "ankle").c_str()) *
+                                                       unit(cj.at(s + "ankle") - cj.at(s + "knee"));
+      rebuilt[s + "elbow"] = mh.at(s + "shoulder") + length((s + "shoulder").c_str(), (s + "elbow").c_str()) *
+                                                         unit(cj.at(s + "elbow") - cj.at(s + "shoulder"));
+      rebuilt[s + "wrist"] = rebuilt[s + "elbow"] + length((s + "elbow").c_str(), (s + "wrist").c_str()) *
+                                                        unit(cj.at(s + "wrist") - cj.at(s + "elbow"));
     }
     for (const auto& [name, p] : rebuilt) EXPECT_LT((mh.at(name) - p).norm(), 1e-9) << frame << " " << name;
     // The clip's collar joints move its shoulders a little; MakeHuman's clavicles ride with the chest.
-    EXPECT_LT(angle_deg(mh.at("left_shoulder") - mh.at("right_shoulder"), cj.at("left_shoulder") - cj.at("right_shoulder")), 3) << frame;
+    EXPECT_LT(
+        angle_deg(mh.at("left_shoulder") - mh.at("right_shoulder"), cj.at("left_shoulder") - cj.at("right_shoulder")),
+        3)
+        << frame;
     EXPECT_LT(angle_deg(mh.at("thorax") - mh.at("pelvis"), cj.at("thorax") - cj.at("pelvis")), 10) << frame;
     EXPECT_NEAR((mh.at("thorax") - mh.at("pelvis")).norm(), length("pelvis", "thorax"), 0.02) << frame;
     EXPECT_LT(angle_deg(mh.at("head") - mh.at("thorax"), cj.at("head") - cj.at("thorax")), 20) << frame;

@@ -73,9 +73,12 @@ const Mat3& unity_to_world() {
 
 Mat3 relative_rotation(const Joint& J, const double* a) {
   switch (J.type) {
-    case JointType::spherical: return euler::to_matrix(Vec3(a[0], a[1], a[2]));
-    case JointType::hardy_spicer: return so3::axis_angle(J.q_head, a[0]) * so3::axis_angle(J.q_tail, a[1]);
-    case JointType::revolute: return so3::axis_angle(J.q_head, a[0]);
+    case JointType::spherical:
+      return euler::to_matrix(Vec3(a[0], a[1], a[2]));
+    case JointType::hardy_spicer:
+      return so3::axis_angle(J.q_head, a[0]) * so3::axis_angle(J.q_tail, a[1]);
+    case JointType::revolute:
+      return so3::axis_angle(J.q_head, a[0]);
   }
   return Mat3::Identity();
 }
@@ -200,8 +203,9 @@ ManipNetHand find_manipnet_joints(const BvhClip& clip) {
   auto find = [&](const std::string& name) {
     const int j = clip.find_joint(name);
     if (j < 0 || clip.joints[j].end_site)
-      throw InputError(clip.file, "not a ManipNet hand clip: no joint " + name +
-                                      " (expected WRIST, THUMB_CMC_FE/_CMC_AA/_MCP_FE/_IP_FE, INDEX..PINKY_MCP/_PIP_FE/_DIP_FE)");
+      throw InputError(clip.file,
+                       "not a ManipNet hand clip: no joint " + name +
+                           " (expected WRIST, THUMB_CMC_FE/_CMC_AA/_MCP_FE/_IP_FE, INDEX..PINKY_MCP/_PIP_FE/_DIP_FE)");
     return j;
   };
   ManipNetHand h;

@@ -17,7 +17,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kDefaultRange = 20.0 * kDeg;
 
 void check_frames(int frames, const char* motion) {
-  if (frames < 1) throw OptionError(std::string(motion) + " motion needs at least 1 frame, got " + std::to_string(frames));
+  if (frames < 1)
+    throw OptionError(std::string(motion) + " motion needs at least 1 frame, got " + std::to_string(frames));
 }
 
 // SplitMix64 (Steele, Lea, Flood 2014): bit-exact everywhere, unlike the

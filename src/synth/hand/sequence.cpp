@@ -1,10 +1,10 @@
 // Writing a synthetic sequence: binvox frames, truth poses and the start pose.
-#include "io/file_util.hpp"
 #include <kcgmm/core/bvh.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/synth/hand.hpp>
+#include "io/file_util.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -109,9 +109,9 @@ SynthReport write_sequence(const std::string& directory, const Model& model, con
     const VoxelGrid first = voxelize(model, forward_kinematics(model, motion.front()), voxel_size, max_voxels);
     const auto occupied = std::size_t(std::count(first.occupied.begin(), first.occupied.end(), std::uint8_t(1)));
     if (occupied < model.segments.size() * 8)
-      throw OptionError("voxel size " + number(voxel_size) + " m is too coarse for model '" + model.name + "': frame 0 has " +
-                        std::to_string(occupied) + " voxels for " + std::to_string(model.segments.size()) +
-                        " segments (at least 8 per segment)");
+      throw OptionError("voxel size " + number(voxel_size) + " m is too coarse for model '" + model.name +
+                        "': frame 0 has " + std::to_string(occupied) + " voxels for " +
+                        std::to_string(model.segments.size()) + " segments (at least 8 per segment)");
   }
 
   const fs::path dir(directory);

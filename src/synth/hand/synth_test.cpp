@@ -64,7 +64,9 @@ Model one_cylinder(double radius, double length) {
   return m;
 }
 
-std::size_t count_occupied(const VoxelGrid& g) { return std::size_t(std::count(g.occupied.begin(), g.occupied.end(), 1)); }
+std::size_t count_occupied(const VoxelGrid& g) {
+  return std::size_t(std::count(g.occupied.begin(), g.occupied.end(), 1));
+}
 
 // Inside test written out for the cylinder only (the hand is all cylinders),
 // independent of Shape::contains.
@@ -216,9 +218,7 @@ TEST(WaveMotion, HandClosesToAFistTwiceFromAnOpenStart) {
   const Model& m = hand();
   const auto motion = wave_motion(m);
   const char* fingers[] = {"index", "middle", "ring", "little"};
-  auto angle = [&](int f, const std::string& joint) {
-    return motion[f].angles[m.joint_index(joint)][0];
-  };
+  auto angle = [&](int f, const std::string& joint) { return motion[f].angles[m.joint_index(joint)][0]; };
   auto fist = [&](int f) {
     for (const char* n : fingers) {
       const std::string s = n;
@@ -381,7 +381,7 @@ TEST_F(ManipNetFixture, FingerBonesFollowTheClipsBones) {
       const Vec3 mcp = bp.positions[clip->find_joint(D + "_MCP")], pip = bp.positions[clip->find_joint(D + "_PIP_FE")],
                  dip = bp.positions[clip->find_joint(D + "_DIP_FE")];
       const std::pair<Vec3, std::string> bones[] = {{M * Wt * (pip - mcp), o + "_proximal"},
-                                                     {M * Wt * (dip - pip), o + "_middle"}};
+                                                    {M * Wt * (dip - pip), o + "_middle"}};
       for (const auto& [target, segment] : bones) {
         const int s = m.segment_index(segment);
         const Vec3 axis = palm_t * pose.components[s].R * Vec3::UnitY();  // finger segments lie along y
@@ -412,7 +412,8 @@ TEST_F(ManipNetFixture, ThumbBonesFollowTheClipsThumbWithinItsRange) {
     const Mat3 Wt = bp.rotations[clip->find_joint("WRIST")].transpose();
     const Pose pose = forward_kinematics(m, (*motion)[f]);
     const Mat3 palm_t = pose.components[m.root].R.transpose();
-    const Vec3 targets[3] = {M * Wt * (bp.positions[mcp] - bp.positions[aa]), M * Wt * (bp.positions[ip] - bp.positions[mcp]),
+    const Vec3 targets[3] = {M * Wt * (bp.positions[mcp] - bp.positions[aa]),
+                             M * Wt * (bp.positions[ip] - bp.positions[mcp]),
                              M * Wt * bp.rotations[ip] * clip->joints[ip].offset};
     const char* segments[3] = {"thumb_metacarpal", "thumb_proximal", "thumb_distal"};
     for (int b = 0; b < 3; ++b) {
@@ -500,12 +501,11 @@ TEST(WriteSequence, WritesFramesTruthAndInitForEveryFrame) {
   o.frames = 12;
   o.voxel_size = 0.006;
   std::vector<std::size_t> progress;
-  const SynthReport report =
-      synthesize(dir.str(), o, [&](const SynthFrame& f, std::size_t done, std::size_t total) {
-        EXPECT_TRUE(fs::exists(f.path));  // on disk before the callback
-        EXPECT_EQ(total, 12u);
-        progress.push_back(done);
-      });
+  const SynthReport report = synthesize(dir.str(), o, [&](const SynthFrame& f, std::size_t done, std::size_t total) {
+    EXPECT_TRUE(fs::exists(f.path));  // on disk before the callback
+    EXPECT_EQ(total, 12u);
+    progress.push_back(done);
+  });
   ASSERT_EQ(report.frames.size(), 12u);
   EXPECT_EQ(progress.back(), 12u);
   EXPECT_EQ(binvox_files(dir / "frames"), 12u);

@@ -32,8 +32,10 @@ struct IndexBox {
 Vec3 world_half_widths(const Shape& shape, const Mat3& R) {
   const Vec3& h = shape.half_extents;
   switch (shape.type) {
-    case ShapeType::box: return R.cwiseAbs() * h;
-    case ShapeType::ellipsoid: return (R * h.asDiagonal()).rowwise().norm();
+    case ShapeType::box:
+      return R.cwiseAbs() * h;
+    case ShapeType::ellipsoid:
+      return (R * h.asDiagonal()).rowwise().norm();
     case ShapeType::cylinder: {
       const int a = shape.axis, b = (a + 1) % 3, c = (a + 2) % 3;
       Vec3 w;
