@@ -123,7 +123,8 @@ std::vector<CameraFootage> find_footage(const std::string& dir, const std::vecto
     }
     if (wanted.empty()) throw InputError(dir, "no camera footage (expected <camera>/<frame>.png or <camera>.mp4/.avi)");
   }
-  for (const auto& [key, offset] : options.frame_offsets) {
+  for (const auto& entry : options.frame_offsets) {
+    const std::string& key = entry.first;  // not a structured binding: clang 14 cannot capture one
     const bool known =
         std::any_of(wanted.begin(), wanted.end(), [&](const auto& w) { return w.first == key || w.second == key; });
     if (!known) throw OptionError("--frame-offset: \"" + key + "\" is not a camera of " + dir);
