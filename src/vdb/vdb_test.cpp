@@ -200,7 +200,16 @@ TEST(VdbFrames, EndlessReadIsStoppedByTheCpuLimit) {
     ADD_FAILURE() << path << " was read";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), path);
+#if defined(__SANITIZE_ADDRESS__)
+    // Built with ASan+UBSan (scripts/test.sh --sanitize), libopenvdb's header
+    // code in the child is instrumented too, and UBSan stops the child before
+    // the loop: RootNode::readTopology loads a byte of this file that is
+    // neither 0 nor 1 as a bool. Contained all the same: the child fails, the
+    // caller gets an InputError.
+    EXPECT_NE(e.reason().find("the OpenVDB reader failed on it"), std::string::npos) << e.what();
+#else
     EXPECT_NE(e.reason().find("ran over its CPU-time limit of 1 s"), std::string::npos) << e.what();
+#endif
   }
   io::vdb_cpu_seconds_override = 0;
 }
