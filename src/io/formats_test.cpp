@@ -7,6 +7,7 @@
 
 #include "io/test_scratch.hpp"
 
+#include <chrono>
 #include <cstring>
 #include <random>
 
@@ -232,6 +233,23 @@ TEST(PlyFrames, BinaryLittleAndBigEndianWithDoublesAndElementsBeforeVertex) {
     const std::string path = scratch().write(big ? "be.ply" : "le.ply", s);
     expect_points(read_frame(path), {{0.125f, 0.f, 0.5f}, {1.125f, -3.f, 0.5f}});
   }
+}
+
+// fuzz_ply: an element without properties declared with 10^16 rows before the
+// vertices kept the binary reader skipping empty rows for ever.
+TEST(PlyFrames, ElementWithoutPropertiesBeforeTheVerticesTakesNoBytes) {
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement nothing 10000000000000000\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n";
+  for (float c : {0.25f, -1.f, 2.f}) append<float>(s, c);
+  const auto start = std::chrono::steady_clock::now();
+  expect_points(read_frame(scratch().write("empty_element.ply", s)), {{0.25f, -1.f, 2.f}});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  // ASCII the same: such rows have no tokens, so no line is skipped for them.
+  const std::string ascii =
+      "ply\nformat ascii 1.0\nelement nothing 10000000000000000\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n0.25 -1 2\n";
+  expect_points(read_frame(scratch().write("empty_element_ascii.ply", ascii)), {{0.25f, -1.f, 2.f}});
 }
 
 TEST(PlyFrames, FastAndListPathsAgreeOnAThousandFloatVertices) {

@@ -231,7 +231,8 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
       throw InputError(path, "truncated: the file ends before every vertex was read", number);
     };
     for (std::size_t e = 0; e < vertex_index; ++e)
-      for (std::uint64_t r = 0; r < h.elements[e].count; ++r) next_row();
+      if (!h.elements[e].properties.empty())  // rows without properties: no tokens, no lines to skip
+        for (std::uint64_t r = 0; r < h.elements[e].count; ++r) next_row();
     for (std::uint64_t r = 0; r < vertex.count; ++r) {
       next_row();
       const auto tokens = split_whitespace(line);
@@ -287,8 +288,13 @@ PointSet read_ply_points(const std::string& path, const FrameReadOptions& option
       }
     }
   };
-  for (std::size_t e = 0; e < vertex_index; ++e)
+  for (std::size_t e = 0; e < vertex_index; ++e) {
+    // A binary row without properties takes no bytes: nothing to skip, however
+    // many rows the header declares (fuzz_ply: 10^16 of them kept this loop
+    // going for ever).
+    if (h.elements[e].properties.empty()) continue;
     for (std::uint64_t r = 0; r < h.elements[e].count; ++r) skip_row(h.elements[e], r, nullptr);
+  }
   const bool fixed_vertex = [&] {
     for (const Property& p : vertex.properties)
       if (p.is_list) return false;
