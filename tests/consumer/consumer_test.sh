@@ -14,7 +14,12 @@ root="$(cd "$here/../.." && pwd)"
 rm -rf "$work"
 mkdir -p "$work"
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
-cmake -S "$here" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+# The consumer is compiled and linked as the library was (a library built with
+# ASan+UBSan, scripts/test.sh --sanitize, needs their runtime in the program).
+cxx_flags=$(sed -n 's/^CMAKE_CXX_FLAGS:STRING=//p' "$build/CMakeCache.txt")
+link_flags=$(sed -n 's/^CMAKE_EXE_LINKER_FLAGS:STRING=//p' "$build/CMakeCache.txt")
+cmake -S "$here" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS="$cxx_flags" -DCMAKE_EXE_LINKER_FLAGS="$link_flags" > "$work/configure.log"
 cmake --build "$work/build" -j2 > "$work/build.log"
 link=$(cat "$work"/build/CMakeFiles/consumer.dir/link.txt)
 for lib in opencv openvdb avformat avcodec swscale libpng jpeg tinygltf tomlplusplus kcgmm_carve kcgmm_vdb kcgmm_report; do
