@@ -32,7 +32,7 @@ if [[ "${1:-}" == "--sanitize" ]]; then
   for ((i = 1; i <= $#; i++)); do
     if [[ "${!i}" == "-R" ]]; then
       j=$((i + 1))
-      for t in $(find src -name "*_test.cpp" | xargs -n1 basename | sed 's/\.cpp$//'); do
+      for t in $(find src -name "*_test.cpp" | xargs -n1 basename | sed 's/\.cpp$//') fuzz_regression_test; do
         if grep -qE -- "${!j}" <<<"$t"; then targets+=("$t"); fi
       done
       targets+=(kcgmm-cli)
