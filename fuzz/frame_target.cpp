@@ -41,7 +41,8 @@ const int registered = pthread_atfork(nullptr, nullptr, after_fork_in_child);
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   (void)registered;
-  kcgmm::register_vdb_frames();
+  static const bool vdb = (kcgmm::register_vdb_frames(), true);  // once, not per input
+  (void)vdb;
   kcgmm::io::vdb_cpu_seconds_override = 2;  // inside scripts/fuzz.sh's -timeout
   const std::string path = kcgmm::fuzz::as_file(data, size, KCGMM_FUZZ_EXTENSION);
   kcgmm::FrameReadOptions options;

@@ -25,7 +25,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -70,12 +69,8 @@ std::optional<double> number(const YAML::Node& node) {
   if (text == ".Inf" || text == ".inf" || text == "+.Inf" || text == "+.inf") return INFINITY;
   if (text == "-.Inf" || text == "-.inf") return -INFINITY;
   if (text == ".NaN" || text == ".nan") return NAN;
-  std::size_t used = 0;
-  try {
-    const double x = std::stod(text, &used);
-    if (used == text.size()) return x;
-  } catch (const std::exception&) {
-  }
+  double x = 0;
+  if (io::parse_double(text, x)) return x;
   return std::nullopt;
 }
 
@@ -165,7 +160,11 @@ struct YamlFile {
   // when `any_shape`; every entry finite.
   Eigen::MatrixXd matrix(const std::string& camera, const std::string& key, int rows, int cols,
                          bool any_shape = false) const {
-    Eigen::MatrixXd d = read_matrix(camera, key);
+    return shaped(camera, key, read_matrix(camera, key), rows, cols, any_shape);
+  }
+  // `d` (the matrix `key` as read_matrix gave it) checked to that shape.
+  Eigen::MatrixXd shaped(const std::string& camera, const std::string& key, Eigen::MatrixXd d, int rows, int cols,
+                         bool any_shape) const {
     const bool shape_ok =
         any_shape ? (d.rows() == 1 || d.cols() == 1) && d.size() == rows * cols : d.rows() == rows && d.cols() == cols;
     if (!shape_ok)
@@ -201,11 +200,12 @@ std::vector<Camera> read_cameras(const std::string& intri_path, const std::strin
     Camera camera;
     camera.name = name;
     camera.K = intri.matrix(name, "K_" + name, 3, 3);
-    const int n = static_cast<int>(intri.read_matrix(name, "dist_" + name).size());
+    const Eigen::MatrixXd dist_raw = intri.read_matrix(name, "dist_" + name);
+    const int n = static_cast<int>(dist_raw.size());
     if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
       intri.fail(name,
                  "\"dist_" + name + "\" has " + std::to_string(n) + " values (expected 4 or 5: k1 k2 p1 p2 [k3])");
-    const Eigen::MatrixXd dist = intri.matrix(name, "dist_" + name, 1, n, true);
+    const Eigen::MatrixXd dist = intri.shaped(name, "dist_" + name, dist_raw, 1, n, true);
     for (int i = 0; i < n; ++i) {
       const double d = dist(0, i);
       if (i < 5) camera.dist[i] = d;
@@ -226,11 +226,12 @@ std::vector<Camera> read_cameras(const std::string& intri_path, const std::strin
     if (!has_rvec && !has_rot)
       extri.fail(name, "missing key \"R_" + name + "\" (Rodrigues vector) or \"Rot_" + name + "\" (3x3)");
     if (has_rvec) {
-      const Eigen::Index values = extri.read_matrix(name, "R_" + name).size();
+      const Eigen::MatrixXd rvec = extri.read_matrix(name, "R_" + name);
+      const Eigen::Index values = rvec.size();
       if (values != 3)
         extri.fail(name, "\"R_" + name + "\" is not a Rodrigues vector (3 values), it has " + std::to_string(values) +
                              (values == 9 ? " (a 3x3 matrix belongs in \"Rot_" + name + "\")" : std::string()));
-      camera.R = so3::exp(Vec3(extri.matrix(name, "R_" + name, 3, 1, true)));
+      camera.R = so3::exp(Vec3(extri.shaped(name, "R_" + name, rvec, 3, 1, true)));
     }
     if (has_rot) {
       const Mat3 rot = extri.matrix(name, "Rot_" + name, 3, 3);

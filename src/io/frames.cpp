@@ -19,15 +19,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool known_extension(const std::string& path) {
+bool known_extension(const std::vector<std::string>& known, const std::string& path) {
   const std::string ext = io::lower_extension(path);
-  const auto& known = frame_extensions();
   return std::find(known.begin(), known.end(), ext) != known.end();
 }
 
-std::string extension_list() {
+std::string extension_list(const std::vector<std::string>& known) {
   std::string s;
-  for (const auto& e : frame_extensions()) s += (s.empty() ? "" : ", ") + e;
+  for (const auto& e : known) s += (s.empty() ? "" : ", ") + e;
   return s;
 }
 
@@ -125,22 +124,23 @@ PointSet subsample_points(const PointSet& points, std::size_t max_points) {
 std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob, const FrameReadOptions& options) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("frame options: " + why);
   if (dir_or_glob.empty()) throw InputError("<frames>", "no frame directory or pattern given");
+  const std::vector<std::string> known = frame_extensions();  // once, not per file
   std::vector<std::string> paths;
   std::error_code ec;
   if (fs::is_directory(dir_or_glob, ec)) {
     for (fs::directory_iterator it(dir_or_glob, ec), end; !ec && it != end; it.increment(ec)) {
       const std::string p = it->path().string();
-      if (known_extension(p) && is_regular_file(p)) paths.push_back(p);
+      if (known_extension(known, p) && is_regular_file(p)) paths.push_back(p);
     }
     if (ec) throw InputError(dir_or_glob, "cannot list directory: " + ec.message());
-    if (paths.empty()) throw InputError(dir_or_glob, "no frame files (" + extension_list() + ") in the directory");
+    if (paths.empty()) throw InputError(dir_or_glob, "no frame files (" + extension_list(known) + ") in the directory");
   } else if (dir_or_glob.find_first_of("*?[") != std::string::npos) {
     glob_t matches{};
     const int rc = ::glob(dir_or_glob.c_str(), GLOB_ERR, nullptr, &matches);
     if (rc == 0) {
       for (std::size_t n = 0; n < matches.gl_pathc; ++n) {
         const std::string p = matches.gl_pathv[n];
-        if (known_extension(p) && is_regular_file(p)) paths.push_back(p);
+        if (known_extension(known, p) && is_regular_file(p)) paths.push_back(p);
       }
     }
     const std::size_t matched = rc == 0 ? matches.gl_pathc : 0;
@@ -149,11 +149,11 @@ std::unique_ptr<FrameSource> open_frames(const std::string& dir_or_glob, const F
     if (matched == 0) throw InputError(dir_or_glob, "no files match the pattern");
     if (paths.empty())
       throw InputError(dir_or_glob,
-                       std::to_string(matched) + " files match but none is a frame file (" + extension_list() + ")");
+                       std::to_string(matched) + " files match but none is a frame file (" + extension_list(known) + ")");
   } else if (is_regular_file(dir_or_glob)) {
-    if (!known_extension(dir_or_glob))
+    if (!known_extension(known, dir_or_glob))
       throw InputError(dir_or_glob, "unknown frame format '" + io::lower_extension(dir_or_glob) +
-                                        "' (known: " + extension_list() + ")");
+                                        "' (known: " + extension_list(known) + ")");
     paths.push_back(dir_or_glob);
   } else {
     throw InputError(dir_or_glob, "no such file or directory");
