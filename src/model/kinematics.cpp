@@ -15,7 +15,9 @@ double angle_about(const Vec3& q, const Mat3& R) {
   return std::atan2(B, -C);
 }
 
-Mat3 relative_rotation(const Joint& J, const std::vector<double>& a) {
+}  // namespace
+
+Mat3 relative_rotation(const Joint& J, std::span<const double> a) {
   switch (J.type) {
     case JointType::spherical:
       return euler::to_matrix(Vec3(a[0], a[1], a[2]));
@@ -26,8 +28,6 @@ Mat3 relative_rotation(const Joint& J, const std::vector<double>& a) {
   }
   return Mat3::Identity();
 }
-
-}  // namespace
 
 JointAngles zero_angles(const Model& model) {
   JointAngles q;

@@ -11,6 +11,7 @@
 
 #include <kcgmm/core/pose.hpp>
 
+#include <span>
 #include <vector>
 
 namespace kcgmm {
@@ -29,6 +30,8 @@ Pose forward_kinematics(const Model& model, const JointAngles& q);
 JointAngles joint_angles(const Model& model, const Pose& pose);
 // One joint's angles from its relative rotation R_rel = R_headᵀ R_tail.
 std::vector<double> joint_angles(const Joint& joint, const Mat3& relative_rotation);
+// And back: R_rel of one joint's angles (degrees_of_freedom(joint.type) values).
+Mat3 relative_rotation(const Joint& joint, std::span<const double> angles);
 // Names of each joint's angles, for CSV headers ("flexion", "abduction", "twist").
 std::vector<std::string> angle_names(const Model& model, int joint);
 

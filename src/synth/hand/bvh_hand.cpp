@@ -71,18 +71,6 @@ const Mat3& unity_to_world() {
   return S;
 }
 
-Mat3 relative_rotation(const Joint& J, const double* a) {
-  switch (J.type) {
-    case JointType::spherical:
-      return euler::to_matrix(Vec3(a[0], a[1], a[2]));
-    case JointType::hardy_spicer:
-      return so3::axis_angle(J.q_head, a[0]) * so3::axis_angle(J.q_tail, a[1]);
-    case JointType::revolute:
-      return so3::axis_angle(J.q_head, a[0]);
-  }
-  return Mat3::Identity();
-}
-
 // The direction of a segment's bone in its own frame: from the joint that
 // carries it toward its centre.
 Vec3 bone_axis(const Model& model, const Joint& J) {
@@ -127,7 +115,8 @@ Eigen::VectorXd chain_residual(const Model& model, const Chain& c, const std::ve
   Eigen::VectorXd r(3 * c.joints.size() + n_twist);
   Mat3 R = Mat3::Identity();
   for (std::size_t k = 0; k < c.joints.size(); ++k) {
-    R = R * relative_rotation(model.joints[c.joints[k]], p.data() + c.offset[k]);
+    const Joint& J = model.joints[c.joints[k]];
+    R = R * relative_rotation(J, std::span<const double>(p.data() + c.offset[k], degrees_of_freedom(J.type)));
     r.segment<3>(3 * k) = R * c.axes[k] - targets[k];
   }
   if (n_twist) r[r.size() - 1] = kTwistWeight * p[c.offset[0]];
