@@ -331,6 +331,7 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, a->track.recovery);
+  add_limb_search_options(cmd, a->track.limb_search);
   cmd->add_flag("--report", a->report,
                 "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,

@@ -85,7 +85,11 @@ void run_track(const TrackArgs& a) {
                 summary.frames, summary.mean_objective, summary.mean_iterations, summary.mean_e_steps, summary.warnings,
                 empty, summary.lost_frames, summary.seconds,
                 summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, a.out.c_str());
-  progress.summary(line);
+  std::string text = line;
+  if (options.recovery.enabled || summary.searches > 0)
+    text += " (" + std::to_string(summary.searches) + " searches, " + std::to_string(summary.recovered_frames) +
+            " frames recovered)";
+  progress.summary(text);
   stream_summary(stream.get(), a.quiet);
 }
 
@@ -134,6 +138,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, args->options.recovery);
+  add_limb_search_options(cmd, args->options.limb_search);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

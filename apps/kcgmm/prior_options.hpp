@@ -107,6 +107,43 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
   cmd->add_flag("--recovery-on-lost,!--no-recovery-on-lost", recovery.on_lost,
                 "with --recovery: also search where the lost rule starts flagging frames (default: off; measured "
                 "worse on well-tracked clips, README)");
+  cmd->add_option("--recovery-every", recovery.check_every,
+                  "with --recovery: also search every this many frames (0: only on a drop and the first frame)")
+      ->capture_default_str();
+  cmd->add_flag("--recovery-first,!--no-recovery-first", recovery.check_first,
+                "with --recovery: search on the first fitted frame too (default: on)")
+      ->capture_default_str();
+  cmd->add_option("--recovery-lost-every", recovery.lost_every,
+                  "with --recovery: while the lost rule flags frames, search every this many frames (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--recovery-turns", recovery.turns_deg,
+                  "with --recovery: also refit the current estimate turned about the vertical by each of these angles "
+                  "(degrees, e.g. -40 40) at every search");
+  cmd->add_option("--recovery-min-gain", recovery.min_gain_per_point,
+                  "with --recovery: a start replaces the current estimate only when it fits the frame and the "
+                  "look-ahead better by this many nats per point")
+      ->capture_default_str();
+  cmd->add_flag("--recovery-look-alikes,!--no-recovery-look-alikes", recovery.look_alikes,
+                "with --recovery: search the 180 deg turned and mirrored look-alikes (default: on)")
+      ->capture_default_str();
+}
+
+// The limb search (LimbSearchOptions), shared by track and pipeline.
+inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
+  cmd->add_flag("--limb-search,!--no-limb-search", limb.enabled,
+                "when a forearm or shin holds too few of the points its volume predicts, refit that limb twisted "
+                "about its upper arm's or thigh's axis and keep the better fit (default: off; README, Limb search)")
+      ->capture_default_str();
+  cmd->add_option("--limb-twists", limb.twists_deg, "limb search: the twists tried (degrees)")->capture_default_str();
+  cmd->add_option("--limb-min-support", limb.min_support,
+                  "limb search: searched when the forearm or shin holds fewer than this share of its expected points")
+      ->capture_default_str();
+  cmd->add_option("--limb-every", limb.every, "limb search: at most one search every this many frames")
+      ->capture_default_str();
+  cmd->add_option("--limb-min-gain", limb.min_gain_per_point,
+                  "limb search: a twist is kept when it fits the frame and the look-ahead better by this many nats "
+                  "per point")
+      ->capture_default_str();
 }
 
 }  // namespace kcgmm::cli

@@ -184,6 +184,10 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     if (!j.at("recovered").is_boolean()) c.fail("\"recovered\" must be true or false");
     r.recovered = j.at("recovered").get<bool>();
   }
+  if (has(j, "searched")) {
+    if (!j.at("searched").is_boolean()) c.fail("\"searched\" must be true or false");
+    r.searched = j.at("searched").get<bool>();
+  }
   if (has(j, "recovery")) {
     if (!j.at("recovery").is_string()) c.fail("\"recovery\" must be a string");
     r.recovery = j.at("recovery").get<std::string>();
@@ -311,6 +315,7 @@ std::string to_json_line(const PoseRecord& r) {
   if (estimate || !r.warnings.empty()) j["warnings"] = r.warnings;
   if (estimate || r.empty) j["empty"] = r.empty;
   if (estimate || r.recovered) j["recovered"] = r.recovered;
+  if (r.searched) j["searched"] = true;
   if (!r.recovery.empty()) j["recovery"] = r.recovery;
   if (r.points) j["points"] = *r.points;
   if (!r.source.empty()) j["source"] = r.source;

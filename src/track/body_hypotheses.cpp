@@ -34,4 +34,40 @@ Pose swapped_limbs(const Model& model, const Pose& pose) {
   return out;
 }
 
+std::vector<int> twistable_joints(const Model& model) {
+  std::vector<int> out;
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const Joint& J = model.joints[j];
+    if (J.a_tail.norm() == 0) continue;  // no long axis from the joint to the centre
+    for (const Joint& below : model.joints)
+      if (below.head == J.tail && below.type != JointType::spherical) {
+        out.push_back(j);
+        break;
+      }
+  }
+  return out;
+}
+
+Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle) {
+  const Joint& J = model.joints[joint];
+  const Vec3 pivot = joint_position(model, pose, joint);
+  const Vec3 axis = (pose.components[J.tail].R * -J.a_tail).normalized();
+  const Mat3 W = so3::axis_angle(axis, angle);
+  // The tail and its descendants (the joints' tree, walked from the tail).
+  std::vector<bool> moved(model.num_segments(), false);
+  moved[J.tail] = true;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const Joint& k : model.joints)
+      if (moved[k.head] && !moved[k.tail]) moved[k.tail] = grew = true;
+  }
+  Pose out = pose;
+  for (int i = 0; i < model.num_segments(); ++i)
+    if (moved[i]) {
+      out.components[i].mu = W * (pose.components[i].mu - pivot) + pivot;
+      out.components[i].R = W * pose.components[i].R;
+    }
+  return out;
+}
+
 }  // namespace kcgmm::detail

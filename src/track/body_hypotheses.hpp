@@ -6,6 +6,8 @@
 #include <kcgmm/core/kinematics.hpp>
 #include <kcgmm/core/pose.hpp>
 
+#include <vector>
+
 namespace kcgmm::detail {
 
 // The pose turned by `angle` (rad) about the vertical through the root's centre.
@@ -16,5 +18,16 @@ Pose turned_about_vertical(const Pose& pose, int root, double angle);
 // mirrored, so the left arm takes the right arm's pose and vice versa; the root
 // stays. Joints without a partner are mirrored in place.
 Pose swapped_limbs(const Model& model, const Pose& pose);
+
+// The joints whose tail's twist about its own long axis is seen only through a
+// child hinged to it (a revolute or Hardy-Spicer joint below: a shoulder above
+// an elbow, a hip above a knee): the segment is symmetric about that axis, so
+// a limb can settle with its hinge bending the wrong way.
+std::vector<int> twistable_joints(const Model& model);
+
+// The pose with joint `joint`'s tail, and everything below it, turned by
+// `angle` (rad) about the tail's long axis (from the joint to the tail's
+// centre) through the joint.
+Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle);
 
 }  // namespace kcgmm::detail

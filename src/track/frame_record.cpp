@@ -22,6 +22,7 @@ PoseRecord make_record(const Model& model, const FrameResult& result, long frame
   r.warnings = report.warnings;
   r.empty = result.empty;
   r.recovered = result.recovered;
+  r.searched = result.searched;
   r.recovery = result.recovery;
   r.points = long(result.num_points);
   r.source = result.name;

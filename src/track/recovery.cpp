@@ -4,17 +4,64 @@
 #include "track/body_hypotheses.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace kcgmm::detail {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-}
+constexpr int kScreenIterations = 20;
+}  // namespace
 
 bool RecoveryMonitor::search_due() const {
   if (options_.check_first && accepted_ == 0) return true;
   return options_.check_every > 0 && since_search_ + 1 >= options_.check_every;
+}
+
+bool RecoveryMonitor::lost_search_due() const {
+  return options_.lost_every > 0 && since_search_ + 1 >= options_.lost_every;
+}
+
+bool RecoveryMonitor::limb_search_due(int every) const { return since_search_ + 1 >= every; }
+
+std::vector<int> unsupported_limbs(const Model& model, const std::vector<SegmentSupport>& support, double share,
+                                   double min_expected) {
+  std::vector<int> out;
+  for (int j : twistable_joints(model)) {
+    bool weak = false;
+    for (const Joint& below : model.joints)
+      if (below.head == model.joints[j].tail && below.type != JointType::spherical &&
+          static_cast<std::size_t>(below.tail) < support.size()) {
+        const SegmentSupport& s = support[below.tail];
+        weak = weak || (s.expected >= min_expected && s.points < share * s.expected);
+      }
+    if (weak) out.push_back(j);
+  }
+  return out;
+}
+
+std::vector<int> limbs_due(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
+                           const std::vector<SegmentSupport>& support) {
+  const LimbSearchOptions& o = options.limb_search;
+  if (!o.enabled || o.twists_deg.empty() || !(o.min_support > 0) || !monitor.limb_search_due(o.every)) return {};
+  return unsupported_limbs(model, support, o.min_support, options.lost_rule.min_expected_points);
+}
+
+SearchPlan recovery_plan(const TrackOptions& options) {
+  SearchPlan plan;
+  plan.look_alikes = options.recovery.look_alikes;
+  plan.turns_deg = options.recovery.turns_deg;
+  plan.min_gain_per_point = options.recovery.min_gain_per_point;
+  return plan;
+}
+
+SearchPlan limb_plan(const TrackOptions& options, const std::vector<int>& limbs) {
+  SearchPlan plan;
+  plan.twist_joints = limbs;
+  plan.twists_deg = options.limb_search.twists_deg;
+  plan.min_gain_per_point = options.limb_search.min_gain_per_point;
+  return plan;
 }
 
 bool RecoveryMonitor::needs_recovery(double objective_per_point) const {
@@ -33,13 +80,23 @@ void RecoveryMonitor::accept(double objective_per_point, bool searched) {
 
 std::optional<Recovered> recover(const Model& model, const PointSet& points, const Pose& last_good, const Pose& current,
                                  const EmReport& current_report, const EmOptions& options,
-                                 const std::vector<PointSet>& lookahead, std::size_t contenders) {
+                                 const std::vector<PointSet>& lookahead, const SearchPlan& plan,
+                                 std::size_t contenders) {
   struct Start {
     std::string from;
     Pose pose;
   };
-  std::vector<Start> starts = {{"last good pose", last_good}};
-  if (model.segment_index("torso") == model.root) {  // a body: its look-alikes
+  const auto degrees = [](double t) { return std::to_string(static_cast<int>(std::lround(t))) + " deg"; };
+  std::vector<Start> starts;
+  if (plan.look_alikes) starts.push_back({"last good pose", last_good});
+  for (double t : plan.turns_deg)
+    starts.push_back(
+        {"current estimate turned " + degrees(t), turned_about_vertical(current, model.root, t * kPi / 180)});
+  for (int j : plan.twist_joints)
+    for (double t : plan.twists_deg)
+      starts.push_back({"current estimate, " + model.joints[j].name + " twisted " + degrees(t),
+                        twisted_limb(model, current, j, t * kPi / 180)});
+  if (plan.look_alikes && model.segment_index("torso") == model.root) {  // a body: its look-alikes
     const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good},
                                                          {"current estimate", &current}};
     for (const auto& [name, base] : bases) {
@@ -52,26 +109,54 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   // Every start refitted on the frame; the current estimate competes as it is.
   std::vector<Recovered> fitted;
   fitted.push_back(Recovered{current, current_report, ""});
+  // Screened first with at most kScreenIterations EM steps (a start far from
+  // the data would take the full budget): only the starts that already beat the
+  // current estimate by the margin are fitted on to convergence.
+  EmOptions screen = options;
+  screen.max_iterations = std::min(options.max_iterations, kScreenIterations);
+  const double screen_margin = plan.min_gain_per_point * static_cast<double>(points.size());
   for (Start& st : starts) {
-    EmReport r = fit(model, points, st.pose, options);
+    EmReport r = fit(model, points, st.pose, screen);
+    if (r.objective > current_report.objective + screen_margin && options.max_iterations > screen.max_iterations) {
+      const int screened = r.iterations;
+      r = fit(model, points, st.pose, options);
+      r.iterations += screened;
+    }
     fitted.push_back(Recovered{std::move(st.pose), std::move(r), std::move(st.from)});
   }
   std::stable_sort(fitted.begin(), fitted.end(),
                    [](const Recovered& a, const Recovered& b) { return a.report.objective > b.report.objective; });
   // One frame can prefer a mirror image; the next frames' motion settles it: the
-  // best `contenders` are tracked over them and ranked by the summed objective.
-  const std::size_t n = std::min(fitted.size(), lookahead.empty() ? std::size_t(1) : contenders);
+  // best `contenders`, and the current estimate always, are tracked over them
+  // and ranked by the summed objective; a start must beat the current estimate
+  // by min_gain_per_point over every point of those frames.
+  // Starts that do not beat the current estimate on this frame by the margin
+  // are not tracked further: the look-ahead is there to reject a start that
+  // wins one frame, not to promote one that loses it (and it is the cost).
+  const double frame_margin = plan.min_gain_per_point * static_cast<double>(points.size());
+  std::size_t better = 0;
+  while (better < fitted.size() && !fitted[better].from.empty() &&
+         fitted[better].report.objective > current_report.objective + frame_margin)
+    ++better;
+  if (better == 0) return std::nullopt;
+  const std::size_t n = std::min(better, lookahead.empty() ? std::size_t(1) : contenders);
+  double points_total = static_cast<double>(points.size());
+  for (const PointSet& next : lookahead) points_total += static_cast<double>(next.size());
   std::size_t winner = 0;
-  double best_total = -1e300;
-  for (std::size_t k = 0; k < n; ++k) {
+  double best_total = -1e300, current_total = -1e300;
+  for (std::size_t k = 0; k < fitted.size(); ++k) {
+    const bool is_current = fitted[k].from.empty();
+    if (k >= n && !is_current) continue;
     double total = fitted[k].report.objective;
     Pose p = fitted[k].pose;
     for (const PointSet& next : lookahead) total += fit(model, next, p, options).objective;
+    if (is_current) current_total = total;
     if (total > best_total) {
       best_total = total;
       winner = k;
     }
   }
+  if (best_total < current_total + plan.min_gain_per_point * points_total) return std::nullopt;
   if (fitted[winner].from.empty()) return std::nullopt;  // the current estimate stays
   return std::move(fitted[winner]);
 }

@@ -4,12 +4,18 @@
 // has dropped more than `drop_per_point` below the median of the last `window`
 // accepted frames (a limb or the whole body has left the voxels it explained);
 // or it is the first fitted frame (check_first: a wrong start is caught at
-// once), or `check_every` frames have passed since the last search. The search,
-// recover(): EM from the look-alikes of the last good pose and of the current
-// estimate — turned 180° about the vertical (front/back), limbs swapped
-// left/right, both — each on the frame with the tracking's options; the best
-// few, with the current estimate, are tracked over the next frames (a mirror
-// image can fit one frame better) and the best summed objective wins.
+// once), or `check_every` frames have passed since the last search, or (
+// lost_every) a flagged frame that many after it. The search, recover(): EM
+// from the look-alikes of the last good pose and of the current estimate —
+// turned 180° about the vertical (front/back), limbs swapped left/right, both
+// (look_alikes) — and from the current estimate turned by `turns_deg` and with
+// each twistable limb twisted by `twists_deg` (body_hypotheses.hpp), each on
+// the frame with the tracking's options, screened first with at most 20 EM
+// steps. The starts that beat the current estimate on the frame by
+// min_gain_per_point (nats per point) are fitted to convergence; the best few
+// and the current estimate are tracked over the next frames (a mirror image
+// can fit one frame better) and the best summed objective wins if it beats the
+// current estimate's by the margin over all those points.
 #pragma once
 
 #include <kcgmm/core/track.hpp>
@@ -28,6 +34,10 @@ class RecoveryMonitor {
   bool needs_recovery(double objective_per_point) const;
   // Whether a periodic search is due (check_every).
   bool search_due() const;
+  // Whether a frame the lost rule flags is due a search (lost_every).
+  bool lost_search_due() const;
+  // Whether a limb search may run (LimbSearchOptions::every since the last search).
+  bool limb_search_due(int every) const;
   // Records an accepted frame (after any recovery).
   void accept(double objective_per_point, bool searched);
 
@@ -44,12 +54,36 @@ struct Recovered {
   std::string from;  // which look-alike won, e.g. "last good pose turned 180 deg"
 };
 
-// The best of the look-alikes and the current estimate: the `contenders` with
-// the best objectives on the frame are each tracked over `lookahead` (the next
-// frames) and the largest summed objective wins; nullopt when that is the
-// current estimate.
+// What one search tries and how much better a start must be.
+struct SearchPlan {
+  bool look_alikes = false;        // the 180° / mirrored look-alikes and the last good pose
+  std::vector<double> turns_deg;   // the current estimate turned about the vertical
+  std::vector<int> twist_joints;   // limbs twisted (body_hypotheses.hpp) ...
+  std::vector<double> twists_deg;  // ... by each of these angles
+  double min_gain_per_point = 0;   // nats per point, on the frame and over the look-ahead
+};
+// The recovery's search (RecoveryOptions), and a limb search of `limbs`.
+SearchPlan recovery_plan(const TrackOptions& options);
+SearchPlan limb_plan(const TrackOptions& options, const std::vector<int>& limbs);
+
+// The best of the plan's starts and the current estimate: the starts that beat
+// it on the frame by the margin, the best `contenders` of them, are tracked
+// with it over `lookahead` (the next frames) and the largest summed objective
+// wins when it beats the current estimate's by the margin there too; nullopt
+// when the current estimate stays.
 std::optional<Recovered> recover(const Model& model, const PointSet& points, const Pose& last_good, const Pose& current,
                                  const EmReport& current_report, const EmOptions& options,
-                                 const std::vector<PointSet>& lookahead, std::size_t contenders = 3);
+                                 const std::vector<PointSet>& lookahead, const SearchPlan& plan,
+                                 std::size_t contenders = 3);
+
+// The twistable joints (body_hypotheses.hpp) whose hinged segment holds fewer
+// than `share` of its expected points, among segments expected to hold at
+// least `min_expected`.
+std::vector<int> unsupported_limbs(const Model& model, const std::vector<SegmentSupport>& support, double share,
+                                   double min_expected);
+// The limbs a frame with this support searches now (LimbSearchOptions, the
+// monitor's spacing); empty when none or the search is off.
+std::vector<int> limbs_due(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
+                           const std::vector<SegmentSupport>& support);
 
 }  // namespace kcgmm::detail

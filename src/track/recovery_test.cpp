@@ -1,7 +1,10 @@
 // Recovery (TrackOptions::recovery, recovery.hpp): a walk tracked from a start
 // deliberately turned 180° about the vertical, and from one with the limbs
 // swapped left/right, with the recovery off and on for the same start; on, the
-// track is back under 8 cm within 10 frames and the recovered frame is marked.
+// track is back under 8 cm within 10 frames and the recovered frame is marked;
+// with the margin, the right start is tracked as without recovery. The limb
+// twists of body_hypotheses.hpp, and the options' validation.
+#include "track/recovery.hpp"
 #include "io/test_scratch.hpp"
 #include "track/body_hypotheses.hpp"
 #include "track/walk_testing.hpp"
@@ -10,6 +13,7 @@
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/kinematics.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
@@ -17,6 +21,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 using namespace kcgmm;
@@ -37,12 +43,14 @@ class RecoveryWalk : public ::testing::Test {
   static void TearDownTestSuite() { delete dir_; }
 
   // Tracks from the true frame-0 pose, altered by `alter`, recovery on or off.
-  static TrackRun run(bool recovery, Pose (*alter)(const Model&, const Pose&)) {
+  static TrackRun run(bool recovery, Pose (*alter)(const Model&, const Pose&),
+                      double min_gain = RecoveryOptions{}.min_gain_per_point) {
     const PoseRecord init = read_pose_file(dir_->file("capture/init.json"));
     const Model body = calibrate_lengths(resolve_model("body"), init.joints);
     const Pose start = alter(body, initial_pose(body, init));
     TrackOptions options;
     options.recovery.enabled = recovery;
+    options.recovery.min_gain_per_point = min_gain;
     TrackRun out;
     const auto frames = open_frames(dir_->file("frames"));
     track(body, *frames, start, options,
@@ -90,6 +98,141 @@ TEST_F(RecoveryWalk, StartWithTheLimbsSwappedIsBackUnder8CmWithin10Frames) {
   // Not worse than without recovery (to 0.1 mm: when EM alone swaps the limbs
   // back, the two runs differ only in rounding).
   EXPECT_LE(on.eval.joint_error.mean, off.eval.joint_error.mean + 1e-4);
+}
+
+Pose unchanged(const Model&, const Pose& p) { return p; }
+
+TEST_F(RecoveryWalk, RightStartWithTheMarginIsTrackedAsWithoutRecovery) {
+  // The searches (frame 0, and any drop) find no start better by 0.05 nats per
+  // point over the frame and the look-ahead: every frame is the same.
+  ASSERT_EQ(RecoveryOptions{}.min_gain_per_point, 0.05);
+  const TrackRun off = run(false, unchanged), on = run(true, unchanged);
+  print("right start, recovery off", off);
+  print("right start, recovery on (margin 0.05)", on);
+  ASSERT_EQ(on.records.size(), off.records.size());
+  for (std::size_t k = 0; k < on.records.size(); ++k) {
+    EXPECT_FALSE(on.records[k].recovered) << "frame " << k << ": " << on.records[k].recovery;
+    EXPECT_EQ(on.eval.per_frame_joint_error[k], off.eval.per_frame_joint_error[k]) << "frame " << k;
+  }
+  EXPECT_LT(on.eval.joint_error.mean, 0.05);
+}
+
+TEST_F(RecoveryWalk, StartTurned180DegreesIsBackWithoutTheMarginToo) {
+  const TrackRun on = run(true, turned, 0);
+  print("turned start, recovery on, margin 0", on);
+  ASSERT_EQ(on.eval.per_frame_joint_error.size(), 15u);
+  for (std::size_t k = 10; k < 15; ++k) EXPECT_LT(on.eval.per_frame_joint_error[k], 0.08) << "frame " << k;
+  EXPECT_TRUE(on.records.front().recovered);
+}
+
+TEST(LimbTwist, TheBodysShouldersAndHipsAreTheTwistableJoints) {
+  const Model body = resolve_model("body");
+  std::vector<std::string> names;
+  for (int j : detail::twistable_joints(body)) names.push_back(body.joints[j].name);
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"left_hip", "left_shoulder", "right_hip", "right_shoulder"}));
+}
+
+TEST(LimbTwist, TurnsTheLimbBelowAboutTheUpperSegmentsAxisAndKeepsTheJoints) {
+  const Model body = resolve_model("body");
+  JointAngles q = zero_angles(body);
+  const int shoulder = body.joint_index("left_shoulder"), elbow = body.joint_index("left_elbow");
+  q.angles[elbow][0] = 1.2;  // bent: the forearm is off the upper arm's axis
+  const Pose p = forward_kinematics(body, q);
+  const Pose t = detail::twisted_limb(body, p, shoulder, 3.14159265358979323846 / 2);
+  const int upper = body.segment_index("left_upper_arm"), lower = body.segment_index("left_lower_arm"),
+            hand = body.segment_index("left_hand");
+  // Nothing above the shoulder moves, and the upper arm's centre (on its axis) stays.
+  for (const char* name : {"torso", "head", "right_upper_arm", "left_thigh"}) {
+    const int i = body.segment_index(name);
+    EXPECT_LT((t.components[i].mu - p.components[i].mu).norm(), 1e-12) << name;
+    EXPECT_LT((t.components[i].R - p.components[i].R).norm(), 1e-12) << name;
+  }
+  EXPECT_LT((t.components[upper].mu - p.components[upper].mu).norm(), 1e-9);
+  // The forearm and the hand swing a quarter turn about the upper arm's axis:
+  // the bend is the same, its direction is not.
+  const Vec3 axis = -p.components[upper].R.col(2);
+  const Vec3 elbow_at = joint_position(body, p, elbow);
+  const auto off_axis = [&](const Vec3& x) {
+    const Vec3 d = x - elbow_at;
+    return Vec3(d - d.dot(axis) * axis);
+  };
+  for (int i : {lower, hand}) {
+    const Vec3 a = off_axis(p.components[i].mu), b = off_axis(t.components[i].mu);
+    EXPECT_GT(a.norm(), 0.05);
+    EXPECT_NEAR(a.norm(), b.norm(), 1e-9);
+    EXPECT_NEAR(a.dot(b), 0, 1e-9) << "a quarter turn";
+  }
+  // Every joint still holds, and the elbow's angle is unchanged.
+  for (int j = 0; j < body.num_joints(); ++j) {
+    const Joint& J = body.joints[j];
+    const Vec3 head_end = t.components[J.head].mu + t.components[J.head].R * J.a_head;
+    const Vec3 tail_end = t.components[J.tail].mu + t.components[J.tail].R * J.a_tail;
+    EXPECT_LT((head_end - tail_end).norm(), 1e-9) << J.name;
+  }
+  EXPECT_NEAR(joint_angles(body, t).angles[elbow][0], 1.2, 1e-9);
+}
+
+TEST(RecoveryOptions, RefusesTurnsTwistsAndMarginsOutOfRange) {
+  const auto why = [](void (*set)(RecoveryOptions&)) {
+    RecoveryOptions r;
+    set(r);
+    return r.validate();
+  };
+  EXPECT_EQ(why([](RecoveryOptions&) {}), "");
+  EXPECT_NE(why([](RecoveryOptions& r) { r.turns_deg = {0}; }).find("turns"), std::string::npos);
+  EXPECT_NE(why([](RecoveryOptions& r) { r.turns_deg = {180}; }).find("turns"), std::string::npos);
+  EXPECT_NE(why([](RecoveryOptions& r) { r.min_gain_per_point = -1; }).find("min_gain"), std::string::npos);
+  EXPECT_NE(why([](RecoveryOptions& r) { r.lost_every = -1; }).find("lost_every"), std::string::npos);
+}
+
+TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
+  const Model body = resolve_model("body");
+  std::vector<SegmentSupport> support(body.segments.size(), SegmentSupport{100, 100});
+  EXPECT_TRUE(detail::unsupported_limbs(body, support, 0.3, 10).empty());
+  support[body.segment_index("left_lower_arm")] = {29, 100};  // below 0.3 of expected
+  support[body.segment_index("right_shin")] = {30, 100};      // at 0.3: not below
+  support[body.segment_index("left_hand")] = {0, 100};        // below a wrist: no hinge, not judged
+  support[body.segment_index("left_upper_arm")] = {0, 100};   // the twisted segment itself: not judged
+  const std::vector<int> weak = detail::unsupported_limbs(body, support, 0.3, 10);
+  ASSERT_EQ(weak.size(), 1u);
+  EXPECT_EQ(body.joints[weak[0]].name, "left_shoulder");
+  support[body.segment_index("right_shin")] = {5, 9};  // expected fewer than 10: not judged
+  EXPECT_EQ(detail::unsupported_limbs(body, support, 0.3, 10).size(), 1u);
+
+  // limbs_due: off, no twists, or within `every` frames of the last search: none.
+  TrackOptions options;
+  EXPECT_FALSE(options.limb_search.enabled);  // off by default (README, Limb search)
+  options.limb_search.enabled = true;
+  detail::RecoveryMonitor monitor(options.recovery);
+  // The first frames wait as after a search (`every` − 1 of them).
+  EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
+  for (int k = 0; k < options.limb_search.every - 1; ++k) monitor.accept(1.0, false);
+  EXPECT_EQ(detail::limbs_due(body, options, monitor, support).size(), 1u);
+  monitor.accept(1.0, /*searched=*/true);
+  EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
+  for (int k = 0; k < options.limb_search.every - 1; ++k) monitor.accept(1.0, false);
+  EXPECT_EQ(detail::limbs_due(body, options, monitor, support).size(), 1u);
+  options.limb_search.enabled = false;
+  EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
+  options.limb_search.enabled = true;
+  options.limb_search.twists_deg.clear();
+  EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
+}
+
+TEST(LimbSearchOptions, RefusesTwistsSupportsAndSpacingsOutOfRange) {
+  const auto why = [](void (*set)(LimbSearchOptions&)) {
+    TrackOptions t;
+    set(t.limb_search);
+    return t.validate();
+  };
+  EXPECT_EQ(why([](LimbSearchOptions&) {}), "");
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.twists_deg = {200}; }).find("twists"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.twists_deg = {0}; }).find("twists"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.twists_deg = {std::nan("")}; }).find("twists"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.min_support = 1.5; }).find("min_support"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.every = 0; }).find("every"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.min_gain_per_point = -0.1; }).find("min_gain"), std::string::npos);
 }
 
 TEST(Recovery, RecoveredFramesRoundTripThroughThePosesFile) {

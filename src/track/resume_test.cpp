@@ -39,14 +39,35 @@ class WaveFrames : public FrameSource {
 
 // The records as a poses file holds them (through JSON and back), "seconds" cleared.
 std::vector<PoseRecord> run(const Model& hand, const WaveFrames& frames, const TrackStart& start,
-                            const TrackOptions& options) {
+                            const TrackOptions& options, TrackSummary* summary = nullptr) {
   std::vector<PoseRecord> out;
-  track(hand, frames, start, options, [&](const FrameResult& r) {
+  const TrackSummary s = track(hand, frames, start, options, [&](const FrameResult& r) {
     PoseRecord rec = parse_pose_json(to_json_line(make_record(hand, r, long(r.index))));
     rec.seconds.reset();
     out.push_back(std::move(rec));
   });
+  if (summary) *summary = s;
   return out;
+}
+
+// Every run continued after the first `cut` records of `whole` (check_resume
+// first) gives the rest of `whole`, record for record.
+void expect_continuations_match(const Model& hand, const WaveFrames& frames, const Pose& start,
+                                const TrackOptions& options, const std::vector<PoseRecord>& whole,
+                                std::initializer_list<std::size_t> cuts) {
+  for (std::size_t cut : cuts) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " records");
+    const std::vector<PoseRecord> done(whole.begin(), whole.begin() + long(cut));
+    const ResumePoint point = check_resume(hand, frames, start, options, done, "poses.jsonl");
+    EXPECT_EQ(point.done, cut);
+    ASSERT_EQ(point.next_frame, cut);
+    TrackOptions rest = options;
+    rest.first_frame = point.next_frame;
+    const std::vector<PoseRecord> continued = run(hand, frames, TrackStart(start, done, "poses.jsonl"), rest);
+    ASSERT_EQ(continued.size(), whole.size() - cut);
+    for (std::size_t k = 0; k < continued.size(); ++k)
+      EXPECT_EQ(to_json_line(continued[k]), to_json_line(whole[cut + k])) << "frame " << cut + k;
+  }
 }
 
 TrackOptions options_with_history() {
@@ -69,19 +90,29 @@ TEST(Resume, ContinuedRunIsTheUninterruptedRunBitForBit) {
   const std::vector<PoseRecord> whole = run(hand, frames, start, options);
   ASSERT_EQ(whole.size(), 14u);
   ASSERT_TRUE(whole[7].empty);
-  for (std::size_t cut : {1u, 2u, 5u, 7u, 8u, 9u, 13u}) {
-    SCOPED_TRACE("cut after " + std::to_string(cut) + " records");
-    const std::vector<PoseRecord> done(whole.begin(), whole.begin() + long(cut));
-    const ResumePoint point = check_resume(hand, frames, start, options, done, "poses.jsonl");
-    EXPECT_EQ(point.done, cut);
-    ASSERT_EQ(point.next_frame, cut);
-    TrackOptions rest = options;
-    rest.first_frame = point.next_frame;
-    const std::vector<PoseRecord> continued = run(hand, frames, TrackStart(start, done, "poses.jsonl"), rest);
-    ASSERT_EQ(continued.size(), whole.size() - cut);
-    for (std::size_t k = 0; k < continued.size(); ++k)
-      EXPECT_EQ(to_json_line(continued[k]), to_json_line(whole[cut + k])) << "frame " << cut + k;
-  }
+  expect_continuations_match(hand, frames, start, options, whole, {1, 2, 5, 7, 8, 9, 13});
+}
+
+TEST(Resume, TheLimbSearchesSpacingIsReplayedFromTheRecordsSupport) {
+  // Recovery's periodic search and the limb search share the monitor's count of
+  // frames since the last search: a continued run must see the limb searches
+  // the records' support implies, or its periodic search falls on other frames.
+  const Model hand = resolve_model("hand");
+  const WaveFrames frames(hand, 14, 99);
+  TrackOptions options = options_with_history();
+  options.limb_search.enabled = true;
+  options.limb_search.min_support = 1.0;  // every hinged finger segment short of its volume triggers
+  options.limb_search.every = 3;
+  const Pose start = frames.truth(0);
+  TrackSummary summary;
+  const std::vector<PoseRecord> whole = run(hand, frames, start, options, &summary);
+  ASSERT_EQ(whole.size(), 14u);
+  EXPECT_GT(summary.searches, 4u) << "the limb search runs between the periodic ones";
+  // (Each record says whether a search ran on it: the comparison below sees the spacing.)
+  std::size_t marked = 0;
+  for (const PoseRecord& r : whole) marked += r.searched;
+  EXPECT_EQ(marked, summary.searches);
+  expect_continuations_match(hand, frames, start, options, whole, {2, 4, 6, 9, 12});
 }
 
 TEST(Resume, WithoutTheHistoryPredictionWouldDiffer) {

@@ -20,6 +20,23 @@ std::string RecoveryOptions::validate() const {
   if (window < 1) return "recovery window must be >= 1";
   if (check_every < 0) return "recovery check_every must be >= 0";
   if (lookahead < 0) return "recovery lookahead must be >= 0";
+  if (lost_every < 0) return "recovery lost_every must be >= 0";
+
+  if (!(min_gain_per_point >= 0)) return "recovery min_gain_per_point must be >= 0";
+  for (double t : turns_deg)
+    if (!std::isfinite(t) || t == 0 || std::abs(t) >= 180)
+      return "recovery turns must be in (-180, 180) degrees, not 0";
+
+  return {};
+}
+
+std::string LimbSearchOptions::validate() const {
+  for (double t : twists_deg)
+    if (!std::isfinite(t) || t == 0 || std::abs(t) > 180)
+      return "limb search twists must be in [-180, 180] degrees, not 0";
+  if (!(min_support >= 0 && min_support <= 1)) return "limb search min_support must be in [0, 1]";
+  if (every < 1) return "limb search every must be >= 1 frame";
+  if (!(min_gain_per_point >= 0)) return "limb search min_gain_per_point must be >= 0";
   return {};
 }
 
@@ -27,6 +44,7 @@ std::string TrackOptions::validate() const {
   if (!std::isfinite(frame_rate) || frame_rate < 0) return "frame rate must be > 0 Hz, or 0 for unknown";
   if (std::string why = em.validate(); !why.empty()) return why;
   if (std::string why = recovery.validate(); !why.empty()) return why;
+  if (std::string why = limb_search.validate(); !why.empty()) return why;
   if (!(motion_prediction >= 0 && motion_prediction <= 2))
     return "motion_prediction must be in [0, 2] (1: constant velocity, 0: off)";
   if (std::string why = lost_rule.validate(); !why.empty()) return "lost rule: " + why;
@@ -89,7 +107,16 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
     // was searched and is good whatever its first fit gave.)
     const bool bad = options.recovery.enabled &&
                      (c.monitor.needs_recovery(per_point) || (options.recovery.on_lost && lost && !c.last_flagged));
-    const bool searched = bad || (options.recovery.enabled && c.monitor.search_due()) || r.recovered;
+    bool searched = bad ||
+                    (options.recovery.enabled && (c.monitor.search_due() || (lost && c.monitor.lost_search_due()))) ||
+                    r.recovered;
+    if (!searched && r.quality) {  // a limb search, from the record's support
+      std::vector<SegmentSupport> support(model.segments.size());
+      for (int i = 0; i < model.num_segments(); ++i)
+        if (const auto it = r.quality->support.find(model.segments[i].name); it != r.quality->support.end())
+          support[i] = it->second;
+      searched = !detail::limbs_due(model, options, c.monitor, support).empty();
+    }
     c.monitor.accept(per_point, searched);
     if (!bad || r.recovered) {
       good = n;
@@ -159,8 +186,13 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       const bool bad =
           options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||
                                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
-      const bool search = bad || (options.recovery.enabled && monitor.search_due());
-      if (search) {
+      const bool search = bad || (options.recovery.enabled &&
+                                  (monitor.search_due() || (result.quality.lost && monitor.lost_search_due())));
+      const std::vector<int> limbs =
+          search ? std::vector<int>{} : detail::limbs_due(model, options, monitor, result.quality.support);
+      if (search || !limbs.empty()) {
+        ++summary.searches;
+        result.searched = true;
         std::vector<PointSet> lookahead;  // the next non-empty frames of the range
         for (std::size_t j = index + 1;
              j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
@@ -169,7 +201,8 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           } catch (const InputError&) {
             break;  // reported when the loop reaches that frame, after this one is handed out
           }
-        if (auto r = detail::recover(model, points, last_good, pose, result.report, options.em, lookahead)) {
+        if (auto r = detail::recover(model, points, last_good, pose, result.report, options.em, lookahead,
+                                     search ? detail::recovery_plan(options) : detail::limb_plan(options, limbs))) {
           pose = std::move(r->pose);
           result.report = std::move(r->report);
           result.recovered = true;
@@ -178,7 +211,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           ++summary.recovered_frames;
         }
       }
-      monitor.accept(result.report.objective / n, search);
+      monitor.accept(result.report.objective / n, search || !limbs.empty());
       if (!bad || result.recovered) last_good = pose;  // a bad frame left as it is is not good
       result.pose = pose;
       previous = last;

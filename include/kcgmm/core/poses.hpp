@@ -17,7 +17,8 @@
 //
 // Older files without "quality" read as before (PoseRecord::quality empty).
 //    "warnings": ["..."], "empty": false, "recovered": false, "points": 5123, "source": "frames/000000.binvox"}
-//    (a recovered frame adds "recovery": "last good pose turned 180 deg" or the like)
+//    (a recovered frame adds "recovery": "last good pose turned 180 deg" or the like;
+//    a frame a search ran on, recovered or not, "searched": true)
 //
 // "time" (seconds from the first frame of the capture, optional) is written when
 // the capture rate is known: synth from the BVH clip's frame time, track and
@@ -91,6 +92,7 @@ struct PoseRecord {
   std::vector<std::string> warnings;
   bool empty = false;
   bool recovered = false;  // the tracker's recovery search gave this pose
+  bool searched = false;   // a recovery or limb search ran on this frame (written when true)
   std::string recovery;    // from which start (when recovered)
   std::optional<long> points;
   std::string source;

@@ -14,6 +14,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace kcgmm {
 
@@ -23,11 +24,15 @@ class PoseStream;
 // its penalised log-likelihood per point drops more than drop_per_point below
 // the median of the last `window` frames, or (on_lost, off by default) the
 // lost rule flags it after a frame it did not flag —, on the first fitted frame
-// (check_first), and every check_every frames (0: never) EM is rerun from the look-alikes of the last good pose and of
-// the current estimate (for a body: turned 180° about the vertical, limbs
-// swapped left/right, both); the best few and the current estimate are tracked
-// over the next `lookahead` frames (a mirror image can fit one frame better)
-// and the best summed objective is kept; a change marks the frame recovered.
+// (check_first), every check_every frames (0: never) and every lost_every
+// flagged frames (0: never), EM is rerun from the look-alikes of the last good
+// pose and of the current estimate (for a body: turned 180° about the
+// vertical, limbs swapped left/right, both), and from the turns and limb
+// twists below; the starts better than the current estimate by
+// min_gain_per_point on the frame are tracked with it over the next
+// `lookahead` frames (a mirror image can fit one frame better) and the best
+// summed objective is kept if it is better by the margin there too; a change
+// marks the frame recovered.
 struct RecoveryOptions {
   bool enabled = false;         // off by default until measured on every clip
   double drop_per_point = 0.5;  // nats per point
@@ -38,12 +43,51 @@ struct RecoveryOptions {
   // Also search where a flagged stretch starts (quality.hpp's lost rule). Off:
   // measured on the well-tracked clips it picks mirror images (README).
   bool on_lost = false;
+  // While the lost rule flags frames, search every this many frames (0: off).
+  int lost_every = 0;
+  // The 180° / mirrored look-alikes above (off: only the turns below).
+  bool look_alikes = true;
+  // Small turns (degrees) of the current estimate about the vertical through
+  // the root, tried at every search besides the look-alikes: a hull whose
+  // torso cross-section is round (the middle of a 4-camera rig) lets the
+  // body's heading drift, and EM alone does not climb back.
+  std::vector<double> turns_deg;
+  // A start replaces the current estimate only when it beats it by this many
+  // nats per point, on the frame and summed over the frame and the look-ahead
+  // (0: any gain). 0.05 by measurement (README): at 0 the run from its joints
+  // picked a worse pose that fits as well (6.63 cm against 5.98 without
+  // recovery); at 0.05 every clip tracked from its joints is as without
+  // recovery and the turned and swapped starts come back as at 0.
+  double min_gain_per_point = 0.05;
+  std::string validate() const;
+};
+
+// Limb search (beyond the paper; src/track/recovery.hpp): an upper arm or a
+// thigh is symmetric about its long axis, so its twist is seen only through
+// the segment hinged below it (the elbow, the knee), and a limb can settle
+// with the forearm or shin in the wrong place — folded into the torso's or a
+// thigh's voxels — and stay there. A frame where such a limb's hinged segment
+// holds fewer than min_support of the points its volume predicts (quality.hpp's
+// support) refits that limb twisted about its upper segment's long axis by
+// each of twists_deg, at most every `every` frames; a twist is kept when it
+// beats the estimate by min_gain_per_point on the frame and over the recovery's
+// look-ahead (RecoveryOptions::lookahead). Independent of RecoveryOptions::enabled.
+// Off by default: each twist it keeps fits better and is nearer the truth over
+// the next frames, but on the clips the run after it goes either way (README,
+// "Limb search").
+struct LimbSearchOptions {
+  bool enabled = false;
+  std::vector<double> twists_deg = {-90, 90, 180};
+  double min_support = 0.3;
+  int every = 5;  // frames
+  double min_gain_per_point = 0.01;
   std::string validate() const;
 };
 
 struct TrackOptions {
   EmOptions em;
   RecoveryOptions recovery;
+  LimbSearchOptions limb_search;
   std::size_t first_frame = 0;
   std::size_t max_frames = 0;  // 0: all
   // Capture rate (Hz): track_to_file gives each record "time" = index /
@@ -97,6 +141,7 @@ struct FrameResult {
   bool predicted = false;  // the start was moved by motion prediction
   bool empty = false;      // no voxels: previous pose carried forward
   bool recovered = false;  // the pose came from the recovery search (RecoveryOptions)
+  bool searched = false;   // a recovery or limb search ran on this frame
   std::string recovery;    // which start won it, e.g. "last good pose turned 180 deg"
   std::size_t num_points = 0;
 };
@@ -112,6 +157,7 @@ struct TrackSummary {
   std::size_t empty_frames = 0;
   std::size_t lost_frames = 0;  // frames the lost rule flagged (empty ones included)
   std::size_t recovered_frames = 0;
+  std::size_t searches = 0;  // recovery searches run (RecoveryOptions)
   std::size_t warnings = 0;
   double mean_objective = 0;
   double mean_iterations = 0;  // EM steps per fitted frame
