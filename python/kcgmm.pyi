@@ -199,7 +199,7 @@ def track(
     recovery_look_alikes: bool = True,
     recovery_turns_deg: list[float] = [],
     recovery_min_gain: float = 0.05,
-    limb_search: bool = False,
+    limb_search: bool = True,
     limb_twists_deg: list[float] = [-90.0, 90.0, 180.0],
     limb_min_support: float = 0.3,
     limb_every: int = 5,

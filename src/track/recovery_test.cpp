@@ -202,8 +202,7 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
 
   // limbs_due: off, no twists, or within `every` frames of the last search: none.
   TrackOptions options;
-  EXPECT_FALSE(options.limb_search.enabled);  // off by default (README, Limb search)
-  options.limb_search.enabled = true;
+  EXPECT_TRUE(options.limb_search.enabled);  // on by default (README, Limb search)
   detail::RecoveryMonitor monitor(options.recovery);
   // The first frames wait as after a search (`every` − 1 of them).
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());

@@ -72,11 +72,12 @@ struct RecoveryOptions {
 // each of twists_deg, at most every `every` frames; a twist is kept when it
 // beats the estimate by min_gain_per_point on the frame and over the recovery's
 // look-ahead (RecoveryOptions::lookahead). Independent of RecoveryOptions::enabled.
-// Off by default: each twist it keeps fits better and is nearer the truth over
-// the next frames, but on the clips the run after it goes either way (README,
-// "Limb search").
+// On by default, by measurement (README, "Limb search"): tracked from four
+// starting frames of each clip (scripts/start-spread.py), from the joints and
+// without --init, and the walk from colour images from six, it was better on
+// 26 of 46 paired runs and worse on 9, by 0.23–1.07 cm on average.
 struct LimbSearchOptions {
-  bool enabled = false;
+  bool enabled = true;
   std::vector<double> twists_deg = {-90, 90, 180};
   double min_support = 0.3;
   int every = 5;  // frames
