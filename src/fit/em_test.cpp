@@ -241,7 +241,9 @@ TEST(Em, OutlierComponentNeverLowersThePenalisedLogLikelihood) {
     for (std::size_t k = 1; k < f.size(); ++k)
       EXPECT_GE(f[k], f[k - 1] - 1e-7 * std::abs(f[k - 1])) << (estimate ? "estimated" : "fixed") << " iteration " << k;
     EXPECT_GT(f.back(), f.front() + 1.0);
-    if (estimate) EXPECT_NEAR(outlier.weight, 600.0 / pts.size(), 0.05);  // w finds the clutter's share
+    if (estimate) {
+      EXPECT_NEAR(outlier.weight, 600.0 / pts.size(), 0.05);  // w finds the clutter's share
+    }
   }
 }
 
