@@ -111,8 +111,7 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
                   "with --recovery: also search every this many frames (0: only on a drop and the first frame)")
       ->capture_default_str();
   cmd->add_flag("--recovery-first,!--no-recovery-first", recovery.check_first,
-                "with --recovery: search on the first fitted frame too (default: on)")
-      ->capture_default_str();
+                "with --recovery: search on the first fitted frame too (default: on)");
   cmd->add_option("--recovery-lost-every", recovery.lost_every,
                   "with --recovery: while the lost rule flags frames, search every this many frames (0: off)")
       ->capture_default_str();
@@ -124,8 +123,7 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
                   "look-ahead better by this many nats per point")
       ->capture_default_str();
   cmd->add_flag("--recovery-look-alikes,!--no-recovery-look-alikes", recovery.look_alikes,
-                "with --recovery: search the 180 deg turned and mirrored look-alikes (default: on)")
-      ->capture_default_str();
+                "with --recovery: search the 180 deg turned and mirrored look-alikes (default: on)");
 }
 
 // The limb search (LimbSearchOptions), shared by track and pipeline.
