@@ -34,17 +34,17 @@ Pose swapped_limbs(const Model& model, const Pose& pose) {
   return out;
 }
 
+std::vector<int> hinged_below(const Model& model, int joint) {
+  std::vector<int> out;
+  for (int k : model.tree().child_joints[model.joints[joint].tail])
+    if (model.joints[k].type != JointType::spherical) out.push_back(model.joints[k].tail);
+  return out;
+}
+
 std::vector<int> twistable_joints(const Model& model) {
   std::vector<int> out;
-  for (int j = 0; j < model.num_joints(); ++j) {
-    const Joint& J = model.joints[j];
-    if (J.a_tail.norm() == 0) continue;  // no long axis from the joint to the centre
-    for (const Joint& below : model.joints)
-      if (below.head == J.tail && below.type != JointType::spherical) {
-        out.push_back(j);
-        break;
-      }
-  }
+  for (int j = 0; j < model.num_joints(); ++j)  // a long axis from the joint to the centre, a hinge below
+    if (model.joints[j].a_tail.norm() > 0 && !hinged_below(model, j).empty()) out.push_back(j);
   return out;
 }
 
@@ -53,14 +53,10 @@ Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle)
   const Vec3 pivot = joint_position(model, pose, joint);
   const Vec3 axis = (pose.components[J.tail].R * -J.a_tail).normalized();
   const Mat3 W = so3::axis_angle(axis, angle);
-  // The tail and its descendants (the joints' tree, walked from the tail).
+  // The tail and its descendants: parents come before children in segment_order.
+  const KinematicTree& tree = model.tree();
   std::vector<bool> moved(model.num_segments(), false);
-  moved[J.tail] = true;
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (const Joint& k : model.joints)
-      if (moved[k.head] && !moved[k.tail]) moved[k.tail] = grew = true;
-  }
+  for (int i : tree.segment_order) moved[i] = i == J.tail || (tree.parent[i] >= 0 && moved[tree.parent[i]]);
   Pose out = pose;
   for (int i = 0; i < model.num_segments(); ++i)
     if (moved[i]) {

@@ -24,6 +24,8 @@ Pose swapped_limbs(const Model& model, const Pose& pose);
 // an elbow, a hip above a knee): the segment is symmetric about that axis, so
 // a limb can settle with its hinge bending the wrong way.
 std::vector<int> twistable_joints(const Model& model);
+// The segments hinged (revolute or Hardy-Spicer) to joint `joint`'s tail.
+std::vector<int> hinged_below(const Model& model, int joint);
 
 // The pose with joint `joint`'s tail, and everything below it, turned by
 // `angle` (rad) about the tail's long axis (from the joint to the tail's

@@ -14,13 +14,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kScreenIterations = 20;
 }  // namespace
 
-bool RecoveryMonitor::search_due() const {
+bool RecoveryMonitor::search_due(bool lost) const {
   if (options_.check_first && accepted_ == 0) return true;
-  return options_.check_every > 0 && since_search_ + 1 >= options_.check_every;
-}
-
-bool RecoveryMonitor::lost_search_due() const {
-  return options_.lost_every > 0 && since_search_ + 1 >= options_.lost_every;
+  if (options_.check_every > 0 && since_search_ + 1 >= options_.check_every) return true;
+  return lost && options_.lost_every > 0 && since_search_ + 1 >= options_.lost_every;
 }
 
 bool RecoveryMonitor::limb_search_due(int every) const { return since_search_ + 1 >= every; }
@@ -28,16 +25,13 @@ bool RecoveryMonitor::limb_search_due(int every) const { return since_search_ + 
 std::vector<int> unsupported_limbs(const Model& model, const std::vector<SegmentSupport>& support, double share,
                                    double min_expected) {
   std::vector<int> out;
-  for (int j : twistable_joints(model)) {
-    bool weak = false;
-    for (const Joint& below : model.joints)
-      if (below.head == model.joints[j].tail && below.type != JointType::spherical &&
-          static_cast<std::size_t>(below.tail) < support.size()) {
-        const SegmentSupport& s = support[below.tail];
-        weak = weak || (s.expected >= min_expected && s.points < share * s.expected);
+  for (int j : twistable_joints(model))
+    for (int i : hinged_below(model, j))
+      if (static_cast<std::size_t>(i) < support.size() && support[i].expected >= min_expected &&
+          support[i].points < share * support[i].expected) {
+        out.push_back(j);
+        break;
       }
-    if (weak) out.push_back(j);
-  }
   return out;
 }
 
@@ -114,10 +108,10 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   // current estimate by the margin are fitted on to convergence.
   EmOptions screen = options;
   screen.max_iterations = std::min(options.max_iterations, kScreenIterations);
-  const double screen_margin = plan.min_gain_per_point * static_cast<double>(points.size());
+  const double margin = plan.min_gain_per_point * static_cast<double>(points.size());  // on this frame
   for (Start& st : starts) {
     EmReport r = fit(model, points, st.pose, screen);
-    if (r.objective > current_report.objective + screen_margin && options.max_iterations > screen.max_iterations) {
+    if (r.objective > current_report.objective + margin && options.max_iterations > screen.max_iterations) {
       const int screened = r.iterations;
       r = fit(model, points, st.pose, options);
       r.iterations += screened;
@@ -127,16 +121,15 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   std::stable_sort(fitted.begin(), fitted.end(),
                    [](const Recovered& a, const Recovered& b) { return a.report.objective > b.report.objective; });
   // One frame can prefer a mirror image; the next frames' motion settles it: the
-  // best `contenders`, and the current estimate always, are tracked over them
-  // and ranked by the summed objective; a start must beat the current estimate
-  // by min_gain_per_point over every point of those frames.
-  // Starts that do not beat the current estimate on this frame by the margin
-  // are not tracked further: the look-ahead is there to reject a start that
-  // wins one frame, not to promote one that loses it (and it is the cost).
-  const double frame_margin = plan.min_gain_per_point * static_cast<double>(points.size());
+  // best `contenders` of the starts that beat the current estimate on this frame
+  // by the margin, and the current estimate always, are tracked over them and
+  // ranked by the summed objective; a start must beat the current estimate by
+  // min_gain_per_point over every point of those frames. (A start that loses
+  // this frame is not tracked: the look-ahead rejects one-frame winners, it does
+  // not promote losers, and it is the cost.)
   std::size_t better = 0;
   while (better < fitted.size() && !fitted[better].from.empty() &&
-         fitted[better].report.objective > current_report.objective + frame_margin)
+         fitted[better].report.objective > current_report.objective + margin)
     ++better;
   if (better == 0) return std::nullopt;
   const std::size_t n = std::min(better, lookahead.empty() ? std::size_t(1) : contenders);

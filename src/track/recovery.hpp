@@ -32,10 +32,10 @@ class RecoveryMonitor {
   explicit RecoveryMonitor(const RecoveryOptions& options) : options_(options) {}
   // Whether the frame just fitted (objective per point) has gone bad: the drop.
   bool needs_recovery(double objective_per_point) const;
-  // Whether a periodic search is due (check_every).
-  bool search_due() const;
-  // Whether a frame the lost rule flags is due a search (lost_every).
-  bool lost_search_due() const;
+  // Whether a scheduled search is due: the first frame (check_first), every
+  // check_every frames, or every lost_every frames while the lost rule flags
+  // (`lost`: this frame is flagged).
+  bool search_due(bool lost) const;
   // Whether a limb search may run (LimbSearchOptions::every since the last search).
   bool limb_search_due(int every) const;
   // Records an accepted frame (after any recovery).

@@ -107,9 +107,7 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
     // was searched and is good whatever its first fit gave.)
     const bool bad = options.recovery.enabled &&
                      (c.monitor.needs_recovery(per_point) || (options.recovery.on_lost && lost && !c.last_flagged));
-    bool searched = bad ||
-                    (options.recovery.enabled && (c.monitor.search_due() || (lost && c.monitor.lost_search_due()))) ||
-                    r.recovered;
+    bool searched = bad || (options.recovery.enabled && c.monitor.search_due(lost)) || r.recovered;
     if (!searched && r.quality) {  // a limb search, from the record's support
       std::vector<SegmentSupport> support(model.segments.size());
       for (int i = 0; i < model.num_segments(); ++i)
@@ -186,8 +184,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       const bool bad =
           options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||
                                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
-      const bool search = bad || (options.recovery.enabled &&
-                                  (monitor.search_due() || (result.quality.lost && monitor.lost_search_due())));
+      const bool search = bad || (options.recovery.enabled && monitor.search_due(result.quality.lost));
       const std::vector<int> limbs =
           search ? std::vector<int>{} : detail::limbs_due(model, options, monitor, result.quality.support);
       if (search || !limbs.empty()) {
