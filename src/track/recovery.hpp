@@ -1,21 +1,24 @@
-// Private to src/track: recovery of a frame gone bad (TrackOptions::recovery).
+// Private to src/track: recovery of a frame gone bad (TrackOptions::recovery)
+// and the limb search (TrackOptions::limb_search), one search mechanism.
 //
-// The trigger, needs_recovery(): the frame's penalised log-likelihood per point
-// has dropped more than `drop_per_point` below the median of the last `window`
-// accepted frames (a limb or the whole body has left the voxels it explained);
-// or it is the first fitted frame (check_first: a wrong start is caught at
-// once), or `check_every` frames have passed since the last search, or (
-// lost_every) a flagged frame that many after it. The search, recover(): EM
-// from the look-alikes of the last good pose and of the current estimate —
-// turned 180° about the vertical (front/back), limbs swapped left/right, both
-// (look_alikes) — and from the current estimate turned by `turns_deg` and with
-// each twistable limb twisted by `twists_deg` (body_hypotheses.hpp), each on
-// the frame with the tracking's options, screened first with at most 20 EM
-// steps. The starts that beat the current estimate on the frame by
-// min_gain_per_point (nats per point) are fitted to convergence; the best few
-// and the current estimate are tracked over the next frames (a mirror image
-// can fit one frame better) and the best summed objective wins if it beats the
-// current estimate's by the margin over all those points.
+// Recovery's trigger, needs_recovery(): the frame's penalised log-likelihood
+// per point has dropped more than `drop_per_point` below the median of the last
+// `window` accepted frames (a limb or the whole body has left the voxels it
+// explained); or search_due(): the first fitted frame (check_first: a wrong
+// start is caught at once), `check_every` frames since the last search, or
+// (lost_every) a flagged frame that many after it. Its plan (recovery_plan):
+// the look-alikes of the last good pose and of the current estimate — turned
+// 180° about the vertical (front/back), limbs swapped left/right, both — and
+// the current estimate turned by `turns_deg`. The limb search's trigger
+// (limbs_due): a twistable limb whose hinged segment lacks support, `every`
+// frames after the last search; its plan (limb_plan): those limbs twisted by
+// `twists_deg` (body_hypotheses.hpp). The search, recover(): each start fitted
+// on the frame with the tracking's options, screened first with at most 20 EM
+// steps; the starts that beat the current estimate on the frame by the plan's
+// margin (nats per point) are fitted to convergence; the best few and the
+// current estimate are tracked over the next frames (a mirror image can fit
+// one frame better) and the best summed objective wins if it beats the current
+// estimate's by the margin over all those points.
 #pragma once
 
 #include <kcgmm/core/track.hpp>

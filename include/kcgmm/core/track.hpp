@@ -27,8 +27,8 @@ class PoseStream;
 // (check_first), every check_every frames (0: never) and every lost_every
 // flagged frames (0: never), EM is rerun from the look-alikes of the last good
 // pose and of the current estimate (for a body: turned 180° about the
-// vertical, limbs swapped left/right, both), and from the turns and limb
-// twists below; the starts better than the current estimate by
+// vertical, limbs swapped left/right, both), and from the turns below; the
+// starts better than the current estimate by
 // min_gain_per_point on the frame are tracked with it over the next
 // `lookahead` frames (a mirror image can fit one frame better) and the best
 // summed objective is kept if it is better by the margin there too; a change
@@ -74,8 +74,8 @@ struct RecoveryOptions {
 // look-ahead (RecoveryOptions::lookahead). Independent of RecoveryOptions::enabled.
 // On by default, by measurement (README, "Limb search"): tracked from four
 // starting frames of each clip (scripts/start-spread.py), from the joints and
-// without --init, and the walk from colour images from six, it was better on
-// 26 of 46 paired runs and worse on 9, by 0.23–1.07 cm on average.
+// without --init, and the walk from colour images from six (with and without
+// --init), it was better on 31 of 58 paired runs and worse on 10.
 struct LimbSearchOptions {
   bool enabled = true;
   std::vector<double> twists_deg = {-90, 90, 180};
@@ -158,7 +158,7 @@ struct TrackSummary {
   std::size_t empty_frames = 0;
   std::size_t lost_frames = 0;  // frames the lost rule flagged (empty ones included)
   std::size_t recovered_frames = 0;
-  std::size_t searches = 0;  // recovery searches run (RecoveryOptions)
+  std::size_t searches = 0;  // recovery and limb searches run (RecoveryOptions, LimbSearchOptions)
   std::size_t warnings = 0;
   double mean_objective = 0;
   double mean_iterations = 0;  // EM steps per fitted frame
