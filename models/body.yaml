@@ -6,7 +6,7 @@
 kcgmm_model: 1
 name: body
 description: >-
-  Adult human body, 14 segments, 13 joints, 37 DOF: spherical neck, shoulders, hips,
+  Adult human body, 15 segments, 14 joints, 40 DOF: spherical neck, lumbar, shoulders, hips,
   wrists and ankles, revolute elbows and knees. World Z up, facing -y, the body's right at -x.
   Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.
 units: metres
@@ -29,6 +29,7 @@ segments:
   - {name: right_hand, shape: {type: ellipsoid, semi_axes: [0.025, 0.045, 0.085]}}
   - {name: left_foot, shape: {type: ellipsoid, semi_axes: [0.045, 0.12, 0.035]}}
   - {name: right_foot, shape: {type: ellipsoid, semi_axes: [0.045, 0.12, 0.035]}}
+  - {name: hips, shape: {type: ellipsoid, semi_axes: [0.1674, 0.1197, 0.0841]}}
 
 joints:
   # Spherical joints: angles (x, y, z) about the torso's axes, R_rel = Rz Ry Rx.
@@ -74,6 +75,9 @@ joints:
   - {name: right_ankle, type: spherical, head: right_shin, tail: right_foot,
      head_anchor: [0, 0, -0.19085], tail_anchor: [0, 0.06, 0.035],
      range_deg: [[-50, 40], [-30, 30], [-30, 30]]}
+  - {name: lumbar, type: spherical, head: torso, tail: hips,
+     head_anchor: [0, 0.0318, -0.2702], tail_anchor: [0, 0.0059, 0.0183],
+     range_deg: [[-20, 20], [-20, 20], [-20, 20]]}
 
 sites:
   - {name: pelvis, segment: torso, offset: [0, 0.0318, -0.2702]}  # midpoint of the hip joints

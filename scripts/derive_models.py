@@ -267,6 +267,7 @@ def hand_yaml(h):
 
 TORSO_BONES = ["root", "spine01", "spine02", "spine03", "spine04", "spine05", "pelvis.L", "pelvis.R", "breast.L",
                "breast.R", "clavicle.L", "clavicle.R"]
+PELVIS_BONES = ["spine05", "pelvis.L", "pelvis.R"]
 HEAD_PREFIXES = ("head", "jaw", "neck", "levator", "oris", "special", "temporalis", "risorius", "oculi",
                  "orbicularis", "eye", "tongue")
 
@@ -314,6 +315,18 @@ def derive_body(mh):
                         center=[0.0, r4(mid[1]), r4((neck[2] + hip_z) / 2)], slices=half[2])
     out["neck"] = [r4(c) for c in neck]
 
+    # Pelvis: ellipsoid spanning the skin of the pelvis bones (spine05, pelvis.L,
+    # pelvis.R: from the crotch to a little above the hip joints, as wide as the
+    # hips); semi-axes = half its extent, centre at the middle of the extent. The
+    # torso's Gaussian falls off toward its lower end and the thighs' toward their
+    # upper ends, which left the hips' voxels to whatever came near (measured: the
+    # hands folded into them; README, Results).
+    pelvis = W(mh.skin_of(PELVIS_BONES))
+    pelvis[:, 2] += lift
+    lo, hi = pelvis.min(axis=0), pelvis.max(axis=0)
+    out["pelvis"] = dict(semi_axes=[r4((hi[0] - lo[0]) / 2), r4((hi[1] - lo[1]) / 2), r4((hi[2] - lo[2]) / 2)],
+                         center=[0.0, r4((hi[1] + lo[1]) / 2), r4((hi[2] + lo[2]) / 2)])
+
     # Head (with the neck): ellipsoid from the neck joint to the top of the skin;
     # x and y semi-axes = half the extent of the head skin above the neck joint, its
     # centre over the middle of that extent.
@@ -335,21 +348,32 @@ FOOT_ANKLE_ANCHOR = [0, 0.06, 0.035]     # the ankle joint in the foot's frame: 
 
 
 def body_yaml(b, variant):
-    """variant 'body' (spherical neck, shoulders, hips: 25 DOF) or 'body19'
-    (revolute neck, Hardy-Spicer shoulders and hips: the paper's 19 DOF)."""
+    """variant 'body' (spherical neck, lumbar, shoulders, hips, wrists, ankles; hands,
+    feet and a pelvis: 40 DOF), 'body14' (the same without the pelvis: the default
+    body until 2026-12-23, 37 DOF) or 'body19' (revolute neck, Hardy-Spicer
+    shoulders and hips: the paper's 19 DOF)."""
+    pelvis = variant == "body"
+    name = variant
+    if variant == "body14":
+        variant = "body"
     t = b["torso"]
     tc = np.array(t["center"])
     hc = np.array(b["head"]["center"])
     rel = lambda p: [r4(c) for c in np.asarray(p) - tc]
-    if variant == "body":
-        desc = ("Adult human body, 14 segments, 13 joints, 37 DOF: spherical neck, shoulders, hips,\n"
+    if variant == "body" and not pelvis:
+        desc = ("Adult human body without a pelvis (the default body until 2026-12-23), 14 segments,\n"
+                "  13 joints, 37 DOF: spherical neck, shoulders, hips, wrists and ankles, revolute elbows and\n"
+                "  knees. World Z up, facing -y, the body's right at -x.\n"
+                "  Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.")
+    elif variant == "body":
+        desc = ("Adult human body, 15 segments, 14 joints, 40 DOF: spherical neck, lumbar, shoulders, hips,\n"
                 "  wrists and ankles, revolute elbows and knees. World Z up, facing -y, the body's right at -x.\n"
                 "  Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.")
     else:
         desc = ("Adult human body, 10 segments, 9 joints, the paper's 19 DOF: revolute neck,\n"
                 "  Hardy-Spicer shoulders and hips, revolute elbows and knees. World Z up, facing -y,\n"
                 "  the body's right at -x. Rest pose: standing, arms hanging, ankles above z = 0.")
-    lines = [HEADER, "kcgmm_model: 1", "name: %s" % variant, "description: >-\n  " + desc, "units: metres",
+    lines = [HEADER, "kcgmm_model: 1", "name: %s" % name, "description: >-\n  " + desc, "units: metres",
              "root: torso", "root_center: %s" % vec(tc), "defaults: {sigma_position: 0.001, sigma_axis: 0.02}", "",
              "segments:",
              "  - {name: torso, shape: {type: cylinder, axis: z, length: %s, radii: %s}}" % (fmt(t["length"]), vec(t["radii"])),
@@ -368,6 +392,8 @@ def body_yaml(b, variant):
             lines.append("  - {name: %s_hand, shape: {type: ellipsoid, semi_axes: %s}}" % (side, vec(HAND_SEMI_AXES)))
         for side in ["left", "right"]:
             lines.append("  - {name: %s_foot, shape: {type: ellipsoid, semi_axes: %s}}" % (side, vec(FOOT_SEMI_AXES)))
+        if pelvis:
+            lines.append("  - {name: hips, shape: {type: ellipsoid, semi_axes: %s}}" % vec(b["pelvis"]["semi_axes"]))
     neck = np.array(b["neck"])
     lines += ["", "joints:"]
     if variant == "body":
@@ -421,6 +447,12 @@ def body_yaml(b, variant):
             lines.append("     head_anchor: %s, tail_anchor: %s," % (vec([0, 0, -sn / 2]), vec(FOOT_ANKLE_ANCHOR)))
             lines.append("     range_deg: [[-50, 40], [-30, 30], [-30, 30]]}")
     hips = (np.array(b["hip"]) * [-1, 1, 1] + np.array(b["hip"])) / 2
+    if pelvis:
+        # The pelvis hangs from the torso at the hips' midpoint, with a little play
+        # (the torso is one rigid segment from the hips to the neck).
+        lines.append("  - {name: lumbar, type: spherical, head: torso, tail: hips,")
+        lines.append("     head_anchor: %s, tail_anchor: %s," % (vec(rel(hips)), vec([r4(c) for c in hips - np.array(b["pelvis"]["center"])])))
+        lines.append("     range_deg: [[-20, 20], [-20, 20], [-20, 20]]}")
     lines += ["", "sites:",
               "  - {name: pelvis, segment: torso, offset: %s}  # midpoint of the hip joints" % vec(rel(hips)),
               "  - {name: thorax, segment: torso, offset: %s}  # base of the neck (the neck joint)" % vec(rel(neck)),
@@ -458,6 +490,8 @@ def report(h, b):
     print("  torso: length %s, half width %s, half depth %s (%d slices), centre %s"
           % (cm(t["length"]), cm(t["radii"][0]), cm(t["radii"][1]), t["slices"], [cm(c) for c in t["center"]]))
     print("  head: semi-axes %s, centre %s" % ([cm(c) for c in b["head"]["semi_axes"]], [cm(c) for c in b["head"]["center"]]))
+    print("  pelvis (segment hips): semi-axes %s, centre %s" % ([cm(c) for c in b["pelvis"]["semi_axes"]],
+                                                            [cm(c) for c in b["pelvis"]["center"]]))
     for p in ["upper_arm", "lower_arm", "thigh", "shin"]:
         print("  %-9s length %s radius %s (n=%d)" % (p, cm(b[p]["length"]), cm(b[p]["radius"]), b[p]["samples"]))
     print("  right shoulder %s, right hip %s, neck %s" % ([cm(c) for c in b["shoulder"]], [cm(c) for c in b["hip"]],
@@ -467,12 +501,12 @@ def report(h, b):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--data", default=DEFAULT_DATA, help="MakeHuman folder (default: %(default)s)")
-    ap.add_argument("--write", metavar="DIR", help="write hand.yaml, body.yaml, body19.yaml into DIR")
+    ap.add_argument("--write", metavar="DIR", help="write hand.yaml, body.yaml, body14.yaml, body19.yaml into DIR")
     ap.add_argument("--check", metavar="DIR", help="exit 1 when the files in DIR differ from what would be written")
     args = ap.parse_args()
     mh = MakeHuman(args.data)
     h, b = derive_hand(mh), derive_body(mh)
-    files = {"hand.yaml": hand_yaml(h), "body.yaml": body_yaml(b, "body"), "body19.yaml": body_yaml(b, "body19")}
+    files = {"hand.yaml": hand_yaml(h), "body.yaml": body_yaml(b, "body"), "body14.yaml": body_yaml(b, "body14"), "body19.yaml": body_yaml(b, "body19")}
     if args.check:
         stale = [n for n, text in files.items()
                  if not os.path.exists(os.path.join(args.check, n)) or open(os.path.join(args.check, n)).read() != text]

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -389,9 +390,14 @@ TEST(ExportBvhRig, TrackedPosesAreReproducedWithinTheirJointResiduals) {
           seg = model.joints[parent].head;
         }
         std::string bone = model.joints[j].name;
-        if (names != BoneNames::kcgmm)
+        if (names != BoneNames::kcgmm) {
+          // The humanoid rigs have no bone for the pelvis segment's lumbar joint.
+          const bool in_rig =
+              std::any_of(std::begin(kRig), std::end(kRig), [&](const RigBone& b) { return bone == b.point; });
+          if (!in_rig) continue;
           for (const RigBone& b : kRig)
             if (bone == b.point) bone = rig_name(b, names);
+        }
         const double e = (fk.positions[clip.find_joint(bone)] - records[f].joints.at(model.joints[j].name)).norm();
         EXPECT_LE(e, bound + 1e-9) << bone << " frame " << f;
         worst = std::max(worst, e);
@@ -650,6 +656,7 @@ TEST(ExportGltf, SkeletonNodesComposeToTheJointPositionsAndRestInATPose) {
       set_frame(f);
       for (const auto& [name, x] : s.records[f].joints) {
         if (names != BoneNames::kcgmm && name == "thorax") continue;  // the Neck's point, no node of its own
+        if (names != BoneNames::kcgmm && name == "lumbar") continue;  // the pelvis segment: not in the humanoid rigs
         EXPECT_LT((world(node_of(name)).second - x).norm(), 2e-6) << name << " frame " << f;
       }
     }

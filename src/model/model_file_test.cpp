@@ -506,12 +506,12 @@ TEST(ShippedModels, HandHasTheSixteenSegmentsFifteenJointsTwentySevenDof) {
 }
 
 TEST(ShippedModels, BodiesHaveTheNamedJointsAndSites) {
-  // body: 14 segments (hands and feet too), 13 joints; body19: the paper's 10 and 9.
-  for (const auto& [file, dof] : {std::pair{"models/body.yaml", 37}, std::pair{"models/body19.yaml", 19}}) {
+  // body: 15 segments (hands, feet and the pelvis too), 14 joints; body19: the paper's 10 and 9.
+  for (const auto& [file, dof] : {std::pair{"models/body.yaml", 40}, std::pair{"models/body19.yaml", 19}}) {
     const Model m = load_model(file);
-    const bool extremities = dof == 37;
-    EXPECT_EQ(m.num_segments(), extremities ? 14 : 10) << file;
-    EXPECT_EQ(m.num_joints(), extremities ? 13 : 9) << file;
+    const bool extremities = dof == 40;
+    EXPECT_EQ(m.num_segments(), extremities ? 15 : 10) << file;
+    EXPECT_EQ(m.num_joints(), extremities ? 14 : 9) << file;
     EXPECT_EQ(m.degrees_of_freedom(), dof) << file;
     EXPECT_EQ(m.segments[m.root].name, "torso");
     for (const char* s : {"torso", "head", "left_upper_arm", "right_upper_arm", "left_lower_arm", "right_lower_arm",
@@ -537,6 +537,15 @@ TEST(ShippedModels, BodiesHaveTheNamedJointsAndSites) {
     EXPECT_EQ(m.joints[m.joint_index("neck")].type, extremities ? JointType::spherical : JointType::revolute);
     EXPECT_EQ(m.joints[m.joint_index("left_knee")].type, JointType::revolute);
     EXPECT_EQ(m.joints[m.joint_index("right_elbow")].type, JointType::revolute);
+    if (extremities) {  // the pelvis hangs from the torso at the hips' midpoint (the pelvis site)
+      const int l = m.joint_index("lumbar");
+      ASSERT_GE(l, 0);
+      EXPECT_EQ(m.joints[l].head, m.root);
+      EXPECT_EQ(m.segments[m.joints[l].tail].name, "hips");
+      const Site& pelvis =
+          *std::find_if(m.sites.begin(), m.sites.end(), [](const Site& s) { return s.name == "pelvis"; });
+      EXPECT_LT((m.joints[l].a_head - pelvis.offset).norm(), 1e-9);
+    }
   }
 }
 
@@ -653,7 +662,7 @@ TEST(BuiltinModels, ResolveFindsTheSourceTreeModels) {
   ASSERT_FALSE(path.empty());
   EXPECT_TRUE(std::filesystem::equivalent(path, std::string(KCGMM_SOURCE_DIR) + "/models/hand.yaml"));
   EXPECT_EQ(resolve_model("hand").num_segments(), 16);
-  EXPECT_EQ(resolve_model("body").degrees_of_freedom(), 37);
+  EXPECT_EQ(resolve_model("body").degrees_of_freedom(), 40);
   EXPECT_EQ(resolve_model("models/body19.yaml").degrees_of_freedom(), 19);  // a path
 }
 

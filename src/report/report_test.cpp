@@ -289,7 +289,7 @@ TEST(Report, BodyClipWithOnlyTheHumanEvaJointsInTheTruthGetsTheHumanEvaTable) {
 
   EXPECT_EQ(w.html.find("<th>Segment centre (cm)</th>"), std::string::npos);
   EXPECT_NE(w.html.find("id=\"no-segment-error\""), std::string::npos);
-  EXPECT_NE(w.html.find("<th>Joints on one side only (not compared)</th><td>neck</td>"), std::string::npos);
+  EXPECT_NE(w.html.find("<th>Joints on one side only (not compared)</th><td>lumbar, neck</td>"), std::string::npos);
   EXPECT_TRUE(w.data["truth"]["segments"].is_null());
   EXPECT_TRUE(w.data["evaluation"]["center"].is_null());
   EXPECT_TRUE(w.data["evaluation"]["histograms"]["center"].is_null());

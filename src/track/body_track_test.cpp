@@ -70,7 +70,7 @@ TEST(BodyTracking, MakeHumanWalkInTheSyntheticRigIsTrackedWithinSevenCentimetres
   print("MakeHuman walk, 40 frames", r);
   ASSERT_EQ(r.frames.evaluated.size(), 40u);
   EXPECT_EQ(r.per_joint.size(), 15u);   // all HumanEva joints scored
-  EXPECT_LT(r.joint_error.mean, 0.07);  // measured 5.2 cm
+  EXPECT_LT(r.joint_error.mean, 0.07);  // measured 5.07 cm (5.2 before the pelvis segment)
   EXPECT_LT(r.relative_joint_error->mean, 0.07);
   EXPECT_EQ(r.lost_frames.size(), 0u);
 }

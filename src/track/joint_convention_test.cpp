@@ -90,8 +90,8 @@ TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {
   const Model m = resolve_model("body");
   const Pose reference = bent_pose(m, 0.0, 0.0);
   std::map<std::string, Vec3> init = named_points(m, reference);
-  // The left wrist: the hand (17 cm long) is the shorter segment, bound 10.2 cm at 0.6.
-  init["left_wrist"] += Vec3(0.0, 0.0, -0.12);  // an arm fitted 12 cm off: not a convention
+  // The left wrist: the hand (17 cm long) is the shorter segment, bound 12.75 cm at 0.75.
+  init["left_wrist"] += Vec3(0.0, 0.0, -0.14);  // an arm fitted 14 cm off: not a convention
   init["head"] += Vec3(0.0, 0.0, -0.05);
   const JointConvention c = estimate_joint_convention(m, reference, init);
   bool wrist_seen = false;
@@ -99,7 +99,7 @@ TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {
     if (o.name == "left_wrist") {
       wrist_seen = true;
       EXPECT_TRUE(o.refused);
-      EXPECT_NEAR(o.bound, 0.6 * 0.17, 1e-9);
+      EXPECT_NEAR(o.bound, 0.75 * 0.17, 1e-9);
     } else {
       EXPECT_FALSE(o.refused) << o.name;
     }
@@ -111,7 +111,7 @@ TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {
   EXPECT_LT((points.at("head") - init.at("head")).norm(), 1e-12);
   const std::string line = describe(m, c);
   EXPECT_NE(line.find("refused"), std::string::npos) << line;
-  EXPECT_NE(line.find("left_wrist 12.0 cm (> 10.2 cm"), std::string::npos) << line;
+  EXPECT_NE(line.find("left_wrist 14.0 cm (> 12.8 cm"), std::string::npos) << line;
   JointConventionOptions bad;
   bad.max_fraction = 0;
   EXPECT_THROW(estimate_joint_convention(m, reference, init, bad), OptionError);

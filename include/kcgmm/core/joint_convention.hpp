@@ -34,7 +34,7 @@
 namespace kcgmm {
 
 struct JointConventionOptions {
-  double max_fraction = 0.6;  // of the segment's length: longer offsets are refused
+  double max_fraction = 0.75;  // of the segment's length: longer offsets are refused
   std::string validate() const;
 };
 

@@ -304,7 +304,7 @@ TEST(SynthBody, ModelBodyAndThreadCountGiveTheSameFiles) {
   const std::vector<PoseRecord> truth = read_poses((one.path / "truth.jsonl").string());
   ASSERT_EQ(truth.size(), 2u);
   EXPECT_EQ(truth[0].model, "body");
-  EXPECT_EQ(truth[0].segments.size(), 14u);  // models/body.yaml's segments
+  EXPECT_EQ(truth[0].segments.size(), 15u);  // models/body.yaml's segments
   for (const Camera& cam : read_cameras((one.path / "cameras.json").string()))
     for (const char* name : {"000000.png", "000001.png"}) {
       const Image x = read_png((one.path / "silhouettes" / cam.name / name).string(), 1);
