@@ -202,8 +202,9 @@ def track(
     limb_search: bool = True,
     limb_twists_deg: list[float] = [-90.0, 90.0, 180.0],
     limb_min_support: float = 0.3,
+    limb_min_unexplained: float = 1.0,
     limb_every: int = 5,
-    limb_min_gain: float = 0.01,
+    limb_min_gain: float = 0.05,
     max_points: int = 0,
     voxel_size: float = 0.0,
 ) -> list[tuple[Pose, _Report]]: ...

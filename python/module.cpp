@@ -425,6 +425,7 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("limb_search", false, track.limb_search.enabled),
       KCGMM_FIELD("limb_twists_deg", false, track.limb_search.twists_deg),
       KCGMM_FIELD("limb_min_support", false, track.limb_search.min_support),
+      KCGMM_FIELD("limb_min_unexplained", false, track.limb_search.min_unexplained),
       KCGMM_FIELD("limb_every", false, track.limb_search.every),
       KCGMM_FIELD("limb_min_gain", false, track.limb_search.min_gain_per_point),
       KCGMM_FIELD("max_points", false, read.max_points),

@@ -135,6 +135,10 @@ inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
   cmd->add_option("--limb-min-support", limb.min_support,
                   "limb search: searched when the forearm or shin holds fewer than this share of its expected points")
       ->capture_default_str();
+  cmd->add_option("--limb-min-unexplained", limb.min_unexplained,
+                  "limb search: also searched (twisted and re-aimed) when a cluster of unexplained voxels within the "
+                  "limb's reach holds this share of the points its forearm/shin and hand/foot predict (0: off)")
+      ->capture_default_str();
   cmd->add_option("--limb-every", limb.every, "limb search: at most one search every this many frames")
       ->capture_default_str();
   cmd->add_option("--limb-min-gain", limb.min_gain_per_point,

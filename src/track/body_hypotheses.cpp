@@ -1,6 +1,8 @@
 // Front/back and left/right look-alikes of a body pose (body_hypotheses.hpp).
 #include "track/body_hypotheses.hpp"
 
+#include <Eigen/Geometry>
+
 namespace kcgmm::detail {
 
 Pose turned_about_vertical(const Pose& pose, int root, double angle) {
@@ -48,15 +50,20 @@ std::vector<int> twistable_joints(const Model& model) {
   return out;
 }
 
-Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle) {
-  const Joint& J = model.joints[joint];
-  const Vec3 pivot = joint_position(model, pose, joint);
-  const Vec3 axis = (pose.components[J.tail].R * -J.a_tail).normalized();
-  const Mat3 W = so3::axis_angle(axis, angle);
-  // The tail and its descendants: parents come before children in segment_order.
+namespace {
+
+// Joint `joint`'s tail and its descendants: parents come before children in segment_order.
+std::vector<bool> below(const Model& model, int joint) {
   const KinematicTree& tree = model.tree();
+  const int tail = model.joints[joint].tail;
   std::vector<bool> moved(model.num_segments(), false);
-  for (int i : tree.segment_order) moved[i] = i == J.tail || (tree.parent[i] >= 0 && moved[tree.parent[i]]);
+  for (int i : tree.segment_order) moved[i] = i == tail || (tree.parent[i] >= 0 && moved[tree.parent[i]]);
+  return moved;
+}
+
+// The pose with the segments below `joint` turned by W about `pivot`.
+Pose turned_below(const Model& model, const Pose& pose, int joint, const Mat3& W, const Vec3& pivot) {
+  const std::vector<bool> moved = below(model, joint);
   Pose out = pose;
   for (int i = 0; i < model.num_segments(); ++i)
     if (moved[i]) {
@@ -64,6 +71,40 @@ Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle)
       out.components[i].R = W * pose.components[i].R;
     }
   return out;
+}
+
+}  // namespace
+
+Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle) {
+  const Joint& J = model.joints[joint];
+  const Vec3 axis = (pose.components[J.tail].R * -J.a_tail).normalized();
+  return turned_below(model, pose, joint, so3::axis_angle(axis, angle), joint_position(model, pose, joint));
+}
+
+Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& target) {
+  const Vec3 pivot = joint_position(model, pose, joint);
+  const std::vector<bool> moved = below(model, joint);
+  Vec3 end = pivot;
+  for (int i = 0; i < model.num_segments(); ++i)
+    if (moved[i] && (pose.components[i].mu - pivot).norm() > (end - pivot).norm()) end = pose.components[i].mu;
+  const Vec3 from = end - pivot, to = target - pivot;
+  if (from.norm() < 1e-9 || to.norm() < 1e-9) return pose;
+  const Mat3 W = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
+  return turned_below(model, pose, joint, W, pivot);
+}
+
+std::vector<int> segments_below(const Model& model, int joint) {
+  const std::vector<bool> moved = below(model, joint);
+  std::vector<int> out;
+  for (int i = 0; i < model.num_segments(); ++i)
+    if (moved[i]) out.push_back(i);
+  return out;
+}
+
+int hinge_below(const Model& model, int joint) {
+  for (int k : model.tree().child_joints[model.joints[joint].tail])
+    if (model.joints[k].type != JointType::spherical) return k;
+  return -1;
 }
 
 }  // namespace kcgmm::detail

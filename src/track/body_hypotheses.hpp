@@ -32,4 +32,14 @@ std::vector<int> hinged_below(const Model& model, int joint);
 // centre) through the joint.
 Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle);
 
+// The pose with joint `joint`'s tail, and everything below it, turned about the
+// joint by the smallest rotation that points the line from the joint to the
+// farthest of those segments' centres at `target`.
+Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& target);
+// The joint below `joint`'s tail that is a hinge (revolute or Hardy-Spicer: the
+// elbow below a shoulder), or -1.
+int hinge_below(const Model& model, int joint);
+// Joint `joint`'s tail and every segment below it.
+std::vector<int> segments_below(const Model& model, int joint);
+
 }  // namespace kcgmm::detail

@@ -3,8 +3,14 @@
 
 #include "track/body_hypotheses.hpp"
 
+#include <kcgmm/core/poses.hpp>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
 #include <vector>
 
 namespace kcgmm::detail {
@@ -40,6 +46,119 @@ std::vector<int> limbs_due(const Model& model, const TrackOptions& options, cons
   const LimbSearchOptions& o = options.limb_search;
   if (!o.enabled || o.twists_deg.empty() || !(o.min_support > 0) || !monitor.limb_search_due(o.every)) return {};
   return unsupported_limbs(model, support, o.min_support, options.lost_rule.min_expected_points);
+}
+
+std::vector<std::vector<Vec3>> unexplained_clusters(const Model& model, const PointSet& points, const Pose& pose,
+                                                    double link) {
+  const int K = model.num_segments();
+  std::vector<Mat3> P(K);
+  for (int i = 0; i < K; ++i) P[i] = precision(model.segments[i], pose.components[i]);
+  const double q = kExplainedMahalanobis * kExplainedMahalanobis;
+  std::vector<Vec3> un;
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const Vec3 y(points.x[n], points.y[n], points.z[n]);
+    bool explained = false;
+    for (int i = 0; i < K && !explained; ++i) {
+      const Vec3 d = y - pose.components[i].mu;
+      explained = d.dot(P[i] * d) <= q;
+    }
+    if (!explained) un.push_back(y);
+  }
+  // Union-find over the points within `link` of each other, found through a
+  // grid of cells `link` wide (a point's neighbours lie in the 27 cells around it).
+  const auto cell = [&](const Vec3& y) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor(y.x() / link)),
+                                    static_cast<long long>(std::floor(y.y() / link)),
+                                    static_cast<long long>(std::floor(y.z() / link))};
+  };
+  const auto key = [](const std::array<long long, 3>& c) {
+    return ((c[0] & 0x1fffff) << 42) | ((c[1] & 0x1fffff) << 21) | (c[2] & 0x1fffff);
+  };
+  std::unordered_map<long long, std::vector<int>> cells;
+  for (int n = 0; n < static_cast<int>(un.size()); ++n) cells[key(cell(un[n]))].push_back(n);
+  std::vector<int> parent(un.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (int n = 0; n < static_cast<int>(un.size()); ++n) {
+    const auto c = cell(un[n]);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == cells.end()) continue;
+          for (int m : it->second)
+            if (m < n && (un[m] - un[n]).squaredNorm() <= link * link) parent[find(m)] = find(n);
+        }
+  }
+  std::unordered_map<int, std::vector<Vec3>> by_root;
+  for (int n = 0; n < static_cast<int>(un.size()); ++n) by_root[find(n)].push_back(un[n]);
+  std::vector<std::vector<Vec3>> out;
+  for (auto& [root, cluster] : by_root) out.push_back(std::move(cluster));
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return out;
+}
+
+std::vector<LimbAim> unexplained_limbs(const Model& model, const Pose& pose,
+                                       const std::vector<std::vector<Vec3>>& clusters,
+                                       const std::vector<SegmentSupport>& support, double share) {
+  struct Limb {
+    int joint;
+    Vec3 at;
+    double reach = 0, expected = 0;
+  };
+  std::vector<Limb> limbs;
+  for (int j : twistable_joints(model)) {
+    Limb L{j, joint_position(model, pose, j)};
+    for (int i : segments_below(model, j)) {
+      const Vec3& h = model.segments[i].shape.half_extents;
+      L.reach = std::max(L.reach, (pose.components[i].mu - L.at).norm() + h.maxCoeff());
+      if (i != model.joints[j].tail && static_cast<std::size_t>(i) < support.size()) L.expected += support[i].expected;
+    }
+    if (L.expected > 0) limbs.push_back(L);
+  }
+  std::vector<LimbAim> out;
+  for (const std::vector<Vec3>& cluster : clusters) {
+    Vec3 centroid = Vec3::Zero();
+    for (const Vec3& y : cluster) centroid += y;
+    centroid /= static_cast<double>(cluster.size());
+    std::vector<const Limb*> near;
+    for (const Limb& L : limbs)
+      if ((centroid - L.at).norm() <= L.reach && static_cast<double>(cluster.size()) >= share * L.expected)
+        near.push_back(&L);
+    std::sort(near.begin(), near.end(),
+              [&](const Limb* a, const Limb* b) { return (centroid - a->at).norm() < (centroid - b->at).norm(); });
+    if (near.size() > 2) near.resize(2);
+    for (const Limb* L : near) {
+      if (std::any_of(out.begin(), out.end(), [&](const LimbAim& a) { return a.joint == L->joint; })) continue;
+      Vec3 far = centroid;
+      for (const Vec3& y : cluster)
+        if ((y - L->at).norm() > (far - L->at).norm()) far = y;
+      out.push_back({L->joint, far});
+    }
+  }
+  return out;
+}
+
+SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
+                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support) {
+  const LimbSearchOptions& o = options.limb_search;
+  if (!o.enabled || !monitor.limb_search_due(o.every)) return {};
+  SearchPlan plan = limb_plan(options, limbs_due(model, options, monitor, support));
+  if (o.min_unexplained > 0 && !points.empty()) {
+    // Links one voxel diagonal apart (a face or an edge neighbour); points
+    // without a grid: the model's smallest half extent.
+    double link = std::sqrt(2.0) * points.voxel_size * 1.01;
+    if (!(link > 0)) {
+      link = std::numeric_limits<double>::infinity();
+      for (const Segment& seg : model.segments) link = std::min(link, seg.shape.half_extents.minCoeff());
+    }
+    plan.aims =
+        unexplained_limbs(model, pose, unexplained_clusters(model, points, pose, link), support, o.min_unexplained);
+  }
+  return plan;
 }
 
 SearchPlan recovery_plan(const TrackOptions& options) {
@@ -90,6 +209,13 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
     for (double t : plan.twists_deg)
       starts.push_back({"current estimate, " + model.joints[j].name + " twisted " + degrees(t),
                         twisted_limb(model, current, j, t * kPi / 180)});
+  for (const LimbAim& a : plan.aims) {  // from the limb's joint, then from its hinge
+    starts.push_back({"current estimate, " + model.joints[a.joint].name + " aimed at unexplained voxels",
+                      aimed_limb(model, current, a.joint, a.target)});
+    if (const int h = hinge_below(model, a.joint); h >= 0)
+      starts.push_back({"current estimate, " + model.joints[h].name + " aimed at unexplained voxels",
+                        aimed_limb(model, current, h, a.target)});
+  }
   if (plan.look_alikes && model.segment_index("torso") == model.root) {  // a body: its look-alikes
     const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good},
                                                          {"current estimate", &current}};

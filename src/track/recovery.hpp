@@ -57,17 +57,44 @@ struct Recovered {
   std::string from;  // which look-alike won, e.g. "last good pose turned 180 deg"
 };
 
+// A limb to re-aim: joint `joint` (a twistable one: shoulder, hip) and the point
+// its limb should reach (the unexplained cluster's point farthest from it).
+struct LimbAim {
+  int joint = -1;
+  Vec3 target = Vec3::Zero();
+};
+
 // What one search tries and how much better a start must be.
 struct SearchPlan {
   bool look_alikes = false;        // the 180° / mirrored look-alikes and the last good pose
   std::vector<double> turns_deg;   // the current estimate turned about the vertical
   std::vector<int> twist_joints;   // limbs twisted (body_hypotheses.hpp) ...
   std::vector<double> twists_deg;  // ... by each of these angles
+  std::vector<LimbAim> aims;       // limbs re-aimed from their joint and from their hinge (aimed_limb)
   double min_gain_per_point = 0;   // nats per point, on the frame and over the look-ahead
+  bool empty() const { return !look_alikes && turns_deg.empty() && twist_joints.empty() && aims.empty(); }
 };
 // The recovery's search (RecoveryOptions), and a limb search of `limbs`.
 SearchPlan recovery_plan(const TrackOptions& options);
 SearchPlan limb_plan(const TrackOptions& options, const std::vector<int>& limbs);
+
+// The connected clusters (links of `link` m) of the points no component
+// explains (Mahalanobis distance above kExplainedMahalanobis from every one),
+// largest first.
+std::vector<std::vector<Vec3>> unexplained_clusters(const Model& model, const PointSet& points, const Pose& pose,
+                                                    double link);
+// The limbs a cluster may belong to: of the twistable joints whose limb can
+// reach the cluster's centroid, the two nearest to it, when the cluster holds at
+// least `share` of the points expected of that limb's hinged segment and what
+// hangs below it; each joint once (its largest cluster).
+std::vector<LimbAim> unexplained_limbs(const Model& model, const Pose& pose,
+                                       const std::vector<std::vector<Vec3>>& clusters,
+                                       const std::vector<SegmentSupport>& support, double share);
+// The limb search a frame runs now (LimbSearchOptions, the monitor's spacing):
+// the limbs lacking support (limbs_due) twisted, and the limbs whose voxels are
+// left unexplained (unexplained_limbs) twisted and re-aimed; empty when none.
+SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
+                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support);
 
 // The best of the plan's starts and the current estimate: the starts that beat
 // it on the frame by the margin, the best `contenders` of them, are tracked

@@ -22,8 +22,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 using namespace kcgmm;
 
@@ -219,6 +221,98 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
 }
 
+// The body's voxels at `voxel` m: the centres of the grid cells inside some segment.
+PointSet voxels(const Model& m, const Pose& pose, double voxel) {
+  std::set<std::array<long, 3>> cells;
+  for (int i = 0; i < m.num_segments(); ++i) {
+    const Shape& s = m.segments[i].shape;
+    const double r = s.half_extents.maxCoeff();
+    const Vec3& c = pose.components[i].mu;
+    for (double x = c.x() - r; x <= c.x() + r; x += voxel / 2)
+      for (double y = c.y() - r; y <= c.y() + r; y += voxel / 2)
+        for (double z = c.z() - r; z <= c.z() + r; z += voxel / 2)
+          if (s.contains(pose.components[i].R.transpose() * (Vec3(x, y, z) - c)))
+            cells.insert({std::lround(x / voxel), std::lround(y / voxel), std::lround(z / voxel)});
+  }
+  PointSet out;
+  out.voxel_size = voxel;
+  for (const auto& k : cells) out.push_back(float(k[0] * voxel), float(k[1] * voxel), float(k[2] * voxel));
+  return out;
+}
+
+TEST(LimbAim, TurnsTheLimbAtTheTargetAboutItsJointAndKeepsTheRest) {
+  const Model body = resolve_model("body");
+  const Pose p = forward_kinematics(body, zero_angles(body));  // arms hanging
+  const int shoulder = body.joint_index("left_shoulder"), hand = body.segment_index("left_hand");
+  const Vec3 at = joint_position(body, p, shoulder);
+  const Vec3 target = at + Vec3(0, -0.5, 0);  // straight ahead of the shoulder
+  const Pose a = detail::aimed_limb(body, p, shoulder, target);
+  // The hand (the farthest centre below the shoulder) is now on the line to the target, as far away as before.
+  const Vec3 d = a.components[hand].mu - at;
+  EXPECT_NEAR(d.normalized().dot(Vec3(0, -1, 0)), 1, 1e-9);
+  EXPECT_NEAR(d.norm(), (p.components[hand].mu - at).norm(), 1e-9);
+  for (const char* name : {"torso", "head", "hips", "right_upper_arm", "left_thigh"}) {
+    const int i = body.segment_index(name);
+    EXPECT_LT((a.components[i].mu - p.components[i].mu).norm(), 1e-12) << name;
+  }
+  for (int j = 0; j < body.num_joints(); ++j) {  // a rigid turn about the joint: every joint holds
+    const Joint& J = body.joints[j];
+    EXPECT_LT((a.components[J.head].mu + a.components[J.head].R * J.a_head - a.components[J.tail].mu -
+               a.components[J.tail].R * J.a_tail)
+                  .norm(),
+              1e-9)
+        << J.name;
+  }
+  EXPECT_EQ(body.joints[detail::hinge_below(body, shoulder)].name, "left_elbow");
+  EXPECT_EQ(detail::hinge_below(body, body.joint_index("left_elbow")), -1);
+}
+
+TEST(LimbSearch, AnArmOffItsVoxelsIsFoundByTheVoxelsNoSegmentExplains) {
+  const Model body = resolve_model("body");
+  const double voxel = 0.02;
+  const int shoulder = body.joint_index("left_shoulder");
+  JointAngles q = zero_angles(body);
+  q.angles[shoulder][1] = -0.8;  // the left arm held out sideways, clear of the torso
+  const Pose truth = forward_kinematics(body, q);
+  const PointSet points = voxels(body, truth, voxel);
+  q.angles[shoulder][0] = -1.5;  // the estimate: swung up in front instead
+  const Pose wrong = forward_kinematics(body, q);
+  // The true pose leaves a few voxels unexplained (at the thin hands' and feet's
+  // surfaces) and no limb's worth; the raised arm leaves its own unexplained.
+  std::vector<SegmentSupport> support;
+  for (const Segment& seg : body.segments) support.push_back({0, seg.shape.volume() / (voxel * voxel * voxel)});
+  const auto rest = detail::unexplained_clusters(body, points, truth, 1.5 * voxel);
+  std::printf("true pose: %zu clusters, the largest %zu voxels\n", rest.size(), rest.empty() ? 0 : rest[0].size());
+  EXPECT_TRUE(detail::unexplained_limbs(body, truth, rest, support, 0.5).empty());
+  const auto clusters = detail::unexplained_clusters(body, points, wrong, 1.5 * voxel);
+  ASSERT_FALSE(clusters.empty());
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& y : clusters[0]) centroid += y;
+  centroid /= double(clusters[0].size());
+  const Vec3 forearm = truth.components[body.segment_index("left_lower_arm")].mu;
+  EXPECT_LT((centroid - forearm).norm(), 0.12) << "the largest cluster is where the arm is";
+  const std::vector<detail::LimbAim> aims = detail::unexplained_limbs(body, wrong, clusters, support, 0.5);
+  const auto left = std::find_if(aims.begin(), aims.end(), [&](const auto& a) { return a.joint == shoulder; });
+  ASSERT_NE(left, aims.end());
+  EXPECT_LE(aims.size(), 2u * clusters.size());
+  // Re-aimed at the cluster, the arm is back: the hand within 5 cm of where it truly is.
+  const int hand = body.segment_index("left_hand");
+  const Pose aimed = detail::aimed_limb(body, wrong, shoulder, left->target);
+  EXPECT_GT((wrong.components[hand].mu - truth.components[hand].mu).norm(), 0.4);
+  EXPECT_LT((aimed.components[hand].mu - truth.components[hand].mu).norm(), 0.05);
+  // A cluster smaller than the share of the forearm and hand's expected points is no one's.
+  EXPECT_TRUE(detail::unexplained_limbs(body, wrong, clusters, support, 1e6).empty());
+  // The plan: off at 0, else the limb twisted and re-aimed (at most every `every` frames).
+  TrackOptions options;
+  detail::RecoveryMonitor monitor(options.recovery);
+  for (int k = 0; k < options.limb_search.every - 1; ++k) monitor.accept(1.0, false);
+  const detail::SearchPlan plan = detail::limb_search_plan(body, options, monitor, points, wrong, support);
+  EXPECT_FALSE(plan.aims.empty());
+  EXPECT_TRUE(std::any_of(plan.aims.begin(), plan.aims.end(), [&](const auto& a) { return a.joint == shoulder; }));
+  options.limb_search.min_unexplained = 0;
+  EXPECT_TRUE(detail::limb_search_plan(body, options, monitor, points, wrong, support).aims.empty());
+}
+
 TEST(LimbSearchOptions, RefusesTwistsSupportsAndSpacingsOutOfRange) {
   const auto why = [](void (*set)(LimbSearchOptions&)) {
     TrackOptions t;
@@ -232,6 +326,7 @@ TEST(LimbSearchOptions, RefusesTwistsSupportsAndSpacingsOutOfRange) {
   EXPECT_NE(why([](LimbSearchOptions& l) { l.min_support = 1.5; }).find("min_support"), std::string::npos);
   EXPECT_NE(why([](LimbSearchOptions& l) { l.every = 0; }).find("every"), std::string::npos);
   EXPECT_NE(why([](LimbSearchOptions& l) { l.min_gain_per_point = -0.1; }).find("min_gain"), std::string::npos);
+  EXPECT_NE(why([](LimbSearchOptions& l) { l.min_unexplained = -1; }).find("min_unexplained"), std::string::npos);
 }
 
 TEST(Recovery, RecoveredFramesRoundTripThroughThePosesFile) {

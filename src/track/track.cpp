@@ -35,6 +35,8 @@ std::string LimbSearchOptions::validate() const {
     if (!std::isfinite(t) || t == 0 || std::abs(t) > 180)
       return "limb search twists must be in [-180, 180] degrees, not 0";
   if (!(min_support >= 0 && min_support <= 1)) return "limb search min_support must be in [0, 1]";
+  if (!(min_unexplained >= 0) || !std::isfinite(min_unexplained))
+    return "limb search min_unexplained must be a finite number >= 0 (0: off)";
   if (every < 1) return "limb search every must be >= 1 frame";
   if (!(min_gain_per_point >= 0)) return "limb search min_gain_per_point must be >= 0";
   return {};
@@ -107,8 +109,8 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
     // was searched and is good whatever its first fit gave.)
     const bool bad = options.recovery.enabled &&
                      (c.monitor.needs_recovery(per_point) || (options.recovery.on_lost && lost && !c.last_flagged));
-    bool searched = bad || (options.recovery.enabled && c.monitor.search_due(lost)) || r.recovered;
-    if (!searched && r.quality) {  // a limb search, from the record's support
+    bool searched = bad || (options.recovery.enabled && c.monitor.search_due(lost)) || r.recovered || r.searched;
+    if (!searched && r.quality) {  // a limb search, from the record's support (records without "searched")
       std::vector<SegmentSupport> support(model.segments.size());
       for (int i = 0; i < model.num_segments(); ++i)
         if (const auto it = r.quality->support.find(model.segments[i].name); it != r.quality->support.end())
@@ -185,8 +187,9 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||
                                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
       const bool search = bad || (options.recovery.enabled && monitor.search_due(result.quality.lost));
-      const std::vector<int> limbs =
-          search ? std::vector<int>{} : detail::limbs_due(model, options, monitor, result.quality.support);
+      const detail::SearchPlan limbs =
+          search ? detail::SearchPlan{}
+                 : detail::limb_search_plan(model, options, monitor, points, pose, result.quality.support);
       if (search || !limbs.empty()) {
         ++summary.searches;
         result.searched = true;
@@ -199,7 +202,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
             break;  // reported when the loop reaches that frame, after this one is handed out
           }
         if (auto r = detail::recover(model, points, last_good, pose, result.report, options.em, lookahead,
-                                     search ? detail::recovery_plan(options) : detail::limb_plan(options, limbs))) {
+                                     search ? detail::recovery_plan(options) : limbs)) {
           pose = std::move(r->pose);
           result.report = std::move(r->report);
           result.recovered = true;

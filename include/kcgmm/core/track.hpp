@@ -76,12 +76,27 @@ struct RecoveryOptions {
 // starting frames of each clip (scripts/start-spread.py), from the joints and
 // without --init, and the walk from colour images from six (with and without
 // --init), it was better on 31 of 58 paired runs and worse on 10.
+// A limb that has left its own voxels for another segment's (an arm folded
+// across the chest into the other arm's) keeps its support there; what gives it
+// away is its own voxels, which no segment explains. So a limb is searched too
+// when a connected cluster of unexplained points (farther than
+// kExplainedMahalanobis from every component) within its reach holds at least
+// min_unexplained of the points its hinged segment and what hangs below it
+// predict; the limb is then re-aimed at the cluster from its upper joint and
+// from its hinge (recovery.hpp). 0 turns that trigger off. Measured (README,
+// "The pelvis segment and the re-aimed limbs"): at 1.0 with a margin of 0.05
+// nats per point, better than without on 10 of 11 single runs (one run from
+// frame 0 per clip, from the joints and without --init, and the walk from
+// colour images); at 0.5, or with the margin at 0.01, CMU 131_02 got worse
+// (4.68 -> 5.2-5.7 cm): a ghost volume the arm was re-aimed into fitted
+// better. The margin (min_gain_per_point) is the twists' too.
 struct LimbSearchOptions {
   bool enabled = true;
   std::vector<double> twists_deg = {-90, 90, 180};
   double min_support = 0.3;
+  double min_unexplained = 1.0;
   int every = 5;  // frames
-  double min_gain_per_point = 0.01;
+  double min_gain_per_point = 0.05;
   std::string validate() const;
 };
 
