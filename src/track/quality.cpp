@@ -85,7 +85,10 @@ LimitExcess limit_excess(const Model& model, const Pose& pose) {
       const double a = q.angles[j][d];
       const double over = std::max({0.0, J.range[d][0] - a, a - J.range[d][1]});
       const bool twist = J.type == JointType::spherical && d == 2;
-      const double displacement = over * (twist ? e[1] : 2 * e[2]);
+      // How far the segment's far end moves: a limb hangs from its end (anchor
+      // L/2 + half length L/2 = L); the pelvis hangs from near its centre.
+      const double reach = J.a_tail.norm() + e[2];
+      const double displacement = over * (twist ? e[1] : reach);
       if (over > 0 && displacement > worst.displacement) worst = {j, static_cast<int>(d), over, displacement};
     }
   }

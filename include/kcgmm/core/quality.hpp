@@ -18,7 +18,9 @@
 //  * limit: the joint degree of freedom furthest beyond its range of motion
 //    (Joint::range; joints without one are not judged), as an angle and as the
 //    displacement it makes at the tail segment's far end: the angle times the
-//    segment's length (2 × its largest half extent) for flexion and abduction,
+//    distance from the joint to that end (the tail anchor's length plus the
+//    largest half extent: a limb's length, as it hangs from its end; less for
+//    the pelvis, which hangs from near its centre) for flexion and abduction,
 //    times its width (the middle half extent) for a spherical joint's twist. A
 //    knee bent forwards by 30° moves a 38 cm shin's end 20 cm; a wrist the same
 //    angle moves an 8.5 cm hand 4.5 cm.
