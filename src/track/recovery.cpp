@@ -18,6 +18,7 @@ namespace kcgmm::detail {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kScreenIterations = 20;
+constexpr int kAimScreenIterations = 8;  // a re-aimed limb starts near its voxels
 }  // namespace
 
 bool RecoveryMonitor::search_due(bool lost) const {
@@ -198,6 +199,7 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   struct Start {
     std::string from;
     Pose pose;
+    int screen = kScreenIterations;
   };
   const auto degrees = [](double t) { return std::to_string(static_cast<int>(std::lround(t))) + " deg"; };
   std::vector<Start> starts;
@@ -211,10 +213,10 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
                         twisted_limb(model, current, j, t * kPi / 180)});
   for (const LimbAim& a : plan.aims) {  // from the limb's joint, then from its hinge
     starts.push_back({"current estimate, " + model.joints[a.joint].name + " aimed at unexplained voxels",
-                      aimed_limb(model, current, a.joint, a.target)});
+                      aimed_limb(model, current, a.joint, a.target), kAimScreenIterations});
     if (const int h = hinge_below(model, a.joint); h >= 0)
       starts.push_back({"current estimate, " + model.joints[h].name + " aimed at unexplained voxels",
-                        aimed_limb(model, current, h, a.target)});
+                        aimed_limb(model, current, h, a.target), kAimScreenIterations});
   }
   if (plan.look_alikes && model.segment_index("torso") == model.root) {  // a body: its look-alikes
     const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good},
@@ -236,6 +238,7 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   screen.max_iterations = std::min(options.max_iterations, kScreenIterations);
   const double margin = plan.min_gain_per_point * static_cast<double>(points.size());  // on this frame
   for (Start& st : starts) {
+    screen.max_iterations = std::min(options.max_iterations, st.screen);
     EmReport r = fit(model, points, st.pose, screen);
     if (r.objective > current_report.objective + margin && options.max_iterations > screen.max_iterations) {
       const int screened = r.iterations;

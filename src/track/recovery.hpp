@@ -14,7 +14,9 @@
 // frames after the last search; its plan (limb_plan): those limbs twisted by
 // `twists_deg` (body_hypotheses.hpp). The search, recover(): each start fitted
 // on the frame with the tracking's options, screened first with at most 20 EM
-// steps; the starts that beat the current estimate on the frame by the plan's
+// steps (8 for a re-aimed limb, which starts beside its voxels: 15–25 % faster
+// tracking, the same figures but +0.09 cm on the run and +0.14 on CMU 01_01
+// without --init); the starts that beat the current estimate on the frame by the plan's
 // margin (nats per point) are fitted to convergence; the best few and the
 // current estimate are tracked over the next frames (a mirror image can fit
 // one frame better) and the best summed objective wins if it beats the current
