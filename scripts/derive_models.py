@@ -347,25 +347,23 @@ FOOT_SEMI_AXES = [0.045, 0.12, 0.035]    # m: width (x), length (y), height (z)
 FOOT_ANKLE_ANCHOR = [0, 0.06, 0.035]     # the ankle joint in the foot's frame: above, toward the heel
 
 
-def body_yaml(b, variant):
-    """variant 'body' (spherical neck, lumbar, shoulders, hips, wrists, ankles; hands,
+def body_yaml(b, name):
+    """name 'body' (spherical neck, lumbar, shoulders, hips, wrists, ankles; hands,
     feet and a pelvis: 40 DOF), 'body14' (the same without the pelvis: the default
     body until 2026-12-23, 37 DOF) or 'body19' (revolute neck, Hardy-Spicer
     shoulders and hips: the paper's 19 DOF)."""
-    pelvis = variant == "body"
-    name = variant
-    if variant == "body14":
-        variant = "body"
+    full = name != "body19"  # spherical joints, hands and feet
+    pelvis = name == "body"
     t = b["torso"]
     tc = np.array(t["center"])
     hc = np.array(b["head"]["center"])
     rel = lambda p: [r4(c) for c in np.asarray(p) - tc]
-    if variant == "body" and not pelvis:
+    if full and not pelvis:
         desc = ("Adult human body without a pelvis (the default body until 2026-12-23), 14 segments,\n"
                 "  13 joints, 37 DOF: spherical neck, shoulders, hips, wrists and ankles, revolute elbows and\n"
                 "  knees. World Z up, facing -y, the body's right at -x.\n"
                 "  Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.")
-    elif variant == "body":
+    elif full:
         desc = ("Adult human body, 15 segments, 14 joints, 40 DOF: spherical neck, lumbar, shoulders, hips,\n"
                 "  wrists and ankles, revolute elbows and knees. World Z up, facing -y, the body's right at -x.\n"
                 "  Rest pose: standing, arms hanging along the body, ankles at their height above z = 0.")
@@ -382,7 +380,7 @@ def body_yaml(b, variant):
         for part in ["upper_arm", "lower_arm", "thigh", "shin"]:
             lines.append("  - {name: %s_%s, shape: {type: cylinder, axis: z, length: %s, radius: %s}}"
                          % (side, part, fmt(b[part]["length"]), fmt(b[part]["radius"])))
-    if variant == "body":
+    if full:
         # Hands and feet, sized by hand the way a user would measure them on the
         # MakeHuman adult (hand 17 cm from the wrist joint, 9 cm wide, 5 cm thick;
         # foot 24 cm long, 9 cm wide, 7 cm high). Without them the voxels of the
@@ -396,7 +394,7 @@ def body_yaml(b, variant):
             lines.append("  - {name: hips, shape: {type: ellipsoid, semi_axes: %s}}" % vec(b["pelvis"]["semi_axes"]))
     neck = np.array(b["neck"])
     lines += ["", "joints:"]
-    if variant == "body":
+    if full:
         lines += ["  # Spherical joints: angles (x, y, z) about the torso's axes, R_rel = Rz Ry Rx.",
                   "  # x > 0 swings a hanging limb backward (+y) and bows the head forward (-y);",
                   "  # y > 0 swings a limb toward -x (outward on the right, inward on the left);",
@@ -423,9 +421,9 @@ def body_yaml(b, variant):
             abduction = ("-30, 90" if joint == "shoulder" else "-30, 45") if side == "right" else \
                         ("-90, 30" if joint == "shoulder" else "-45, 30")
             lines.append("  - {name: %s_%s, type: %s, head: torso, tail: %s_%s,"
-                         % (side, joint, "spherical" if variant == "body" else "hardy_spicer", side, seg))
+                         % (side, joint, "spherical" if full else "hardy_spicer", side, seg))
             lines.append("     head_anchor: %s, tail_anchor: %s," % (vec(rel(p)), vec([0, 0, length / 2])))
-            if variant == "body":
+            if full:
                 lines.append("     range_deg: %s}" % (sph_range % abduction))
             else:
                 lines.append("     axes: [[-1, 0, 0], [0, %d, 0]], range_deg: %s}" % (out_y, hs_range))
@@ -437,7 +435,7 @@ def body_yaml(b, variant):
             lines.append("     head_anchor: %s, tail_anchor: %s," % (vec([0, 0, -a / 2]), vec([0, 0, bl / 2])))
             lines.append("     axis: %s, range_deg: %s}  # positive flexes (%s)"
                          % (axis, rng, "hand forward" if joint == "elbow" else "foot backward"))
-        if variant == "body":
+        if full:
             # Wrist: the hand hangs along the forearm; ankle: the foot's centre ahead
             # (-y) of and below the ankle joint. x flexes, y abducts, z twists.
             lines.append("  - {name: %s_wrist, type: spherical, head: %s_lower_arm, tail: %s_hand," % (side, side, side))
@@ -457,7 +455,7 @@ def body_yaml(b, variant):
               "  - {name: pelvis, segment: torso, offset: %s}  # midpoint of the hip joints" % vec(rel(hips)),
               "  - {name: thorax, segment: torso, offset: %s}  # base of the neck (the neck joint)" % vec(rel(neck)),
               "  - {name: head, segment: head, offset: %s}  # top of the head" % vec([0, 0, b["head"]["semi_axes"][2]])]
-    if variant != "body":  # in 'body' the wrists and ankles are joints
+    if not full:  # in 'body' the wrists and ankles are joints
         for side in ["left", "right"]:
             lines.append("  - {name: %s_wrist, segment: %s_lower_arm, offset: %s}" % (side, side, vec([0, 0, -b["lower_arm"]["length"] / 2])))
         for side in ["left", "right"]:

@@ -36,10 +36,16 @@ Pose swapped_limbs(const Model& model, const Pose& pose) {
   return out;
 }
 
-std::vector<int> hinged_below(const Model& model, int joint) {
+std::vector<int> hinges_below(const Model& model, int joint) {
   std::vector<int> out;
   for (int k : model.tree().child_joints[model.joints[joint].tail])
-    if (model.joints[k].type != JointType::spherical) out.push_back(model.joints[k].tail);
+    if (model.joints[k].type != JointType::spherical) out.push_back(k);
+  return out;
+}
+
+std::vector<int> hinged_below(const Model& model, int joint) {
+  std::vector<int> out;
+  for (int k : hinges_below(model, joint)) out.push_back(model.joints[k].tail);
   return out;
 }
 
@@ -99,12 +105,6 @@ std::vector<int> segments_below(const Model& model, int joint) {
   for (int i = 0; i < model.num_segments(); ++i)
     if (moved[i]) out.push_back(i);
   return out;
-}
-
-int hinge_below(const Model& model, int joint) {
-  for (int k : model.tree().child_joints[model.joints[joint].tail])
-    if (model.joints[k].type != JointType::spherical) return k;
-  return -1;
 }
 
 }  // namespace kcgmm::detail

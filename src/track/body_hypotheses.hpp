@@ -24,7 +24,9 @@ Pose swapped_limbs(const Model& model, const Pose& pose);
 // an elbow, a hip above a knee): the segment is symmetric about that axis, so
 // a limb can settle with its hinge bending the wrong way.
 std::vector<int> twistable_joints(const Model& model);
-// The segments hinged (revolute or Hardy-Spicer) to joint `joint`'s tail.
+// The joints below `joint`'s tail that are hinges (revolute or Hardy-Spicer:
+// the elbow below a shoulder), and the segments they hinge to it.
+std::vector<int> hinges_below(const Model& model, int joint);
 std::vector<int> hinged_below(const Model& model, int joint);
 
 // The pose with joint `joint`'s tail, and everything below it, turned by
@@ -36,9 +38,6 @@ Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle)
 // joint by the smallest rotation that points the line from the joint to the
 // farthest of those segments' centres at `target`.
 Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& target);
-// The joint below `joint`'s tail that is a hinge (revolute or Hardy-Spicer: the
-// elbow below a shoulder), or -1.
-int hinge_below(const Model& model, int joint);
 // Joint `joint`'s tail and every segment below it.
 std::vector<int> segments_below(const Model& model, int joint);
 

@@ -19,11 +19,12 @@ constexpr std::size_t kBlock = 256;
 
 // Per point: is some component within the explained distance, and which one
 // (or the outlier, -1) has the highest log-density; returns the explained
-// count and adds one to support[best]. One clone per instruction set, as the
-// E-step's (e_step.cpp): the same O(N·K) loop.
+// count, adds one to support[best] and, when `unexplained` is given, appends
+// the indices of the points no component explains. One clone per instruction
+// set, as the E-step's (e_step.cpp): the same O(N·K) loop.
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) std::size_t count_explained(
     const PointSet& points, const Vec3& ref, const std::vector<ComponentTerms>& comp, float log_outlier,
-    float explained_q, std::vector<double>& support) {
+    float explained_q, std::vector<double>& support, std::vector<std::size_t>* unexplained = nullptr) {
   const std::size_t N = points.size();
   const int K = static_cast<int>(comp.size());
   std::size_t explained = 0;
@@ -57,6 +58,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) st
     for (std::size_t n = 0; n < B; ++n) {
       explained += min_q[n] <= explained_q;
       if (best[n] >= 0) support[best[n]] += 1;
+      if (unexplained && !(min_q[n] <= explained_q)) unexplained->push_back(b0 + n);
     }
   }
   return explained;
@@ -127,6 +129,16 @@ void judge_lost(const Model& model, FitQuality& q, const LostRule& rule) {
   }
   q.lost_reason = why.str();
   q.lost = !q.lost_reason.empty();
+}
+
+std::vector<std::size_t> unexplained_points(const Model& model, const PointSet& points, const Pose& pose) {
+  std::vector<std::size_t> out;
+  if (points.empty()) return out;
+  const Vec3 ref(points.x[0], points.y[0], points.z[0]);
+  std::vector<double> support(model.num_segments(), 0.0);
+  count_explained(points, ref, component_terms(model, pose, ref, 0.0), -std::numeric_limits<float>::infinity(),
+                  float(kExplainedMahalanobis * kExplainedMahalanobis), support, &out);
+  return out;
 }
 
 FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& pose, const EmReport& report,

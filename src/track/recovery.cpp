@@ -4,6 +4,7 @@
 #include "track/body_hypotheses.hpp"
 
 #include <kcgmm/core/poses.hpp>
+#include <kcgmm/core/quality.hpp>
 
 #include <algorithm>
 #include <array>
@@ -51,20 +52,8 @@ std::vector<int> limbs_due(const Model& model, const TrackOptions& options, cons
 
 std::vector<std::vector<Vec3>> unexplained_clusters(const Model& model, const PointSet& points, const Pose& pose,
                                                     double link) {
-  const int K = model.num_segments();
-  std::vector<Mat3> P(K);
-  for (int i = 0; i < K; ++i) P[i] = precision(model.segments[i], pose.components[i]);
-  const double q = kExplainedMahalanobis * kExplainedMahalanobis;
   std::vector<Vec3> un;
-  for (std::size_t n = 0; n < points.size(); ++n) {
-    const Vec3 y(points.x[n], points.y[n], points.z[n]);
-    bool explained = false;
-    for (int i = 0; i < K && !explained; ++i) {
-      const Vec3 d = y - pose.components[i].mu;
-      explained = d.dot(P[i] * d) <= q;
-    }
-    if (!explained) un.push_back(y);
-  }
+  for (std::size_t n : unexplained_points(model, points, pose)) un.emplace_back(points.x[n], points.y[n], points.z[n]);
   // Union-find over the points within `link` of each other, found through a
   // grid of cells `link` wide (a point's neighbours lie in the 27 cells around it).
   const auto cell = [&](const Vec3& y) {
@@ -214,7 +203,7 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   for (const LimbAim& a : plan.aims) {  // from the limb's joint, then from its hinge
     starts.push_back({"current estimate, " + model.joints[a.joint].name + " aimed at unexplained voxels",
                       aimed_limb(model, current, a.joint, a.target), kAimScreenIterations});
-    if (const int h = hinge_below(model, a.joint); h >= 0)
+    for (int h : hinges_below(model, a.joint))
       starts.push_back({"current estimate, " + model.joints[h].name + " aimed at unexplained voxels",
                         aimed_limb(model, current, h, a.target), kAimScreenIterations});
   }
@@ -231,11 +220,11 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   // Every start refitted on the frame; the current estimate competes as it is.
   std::vector<Recovered> fitted;
   fitted.push_back(Recovered{current, current_report, ""});
-  // Screened first with at most kScreenIterations EM steps (a start far from
-  // the data would take the full budget): only the starts that already beat the
+  // Screened first with at most kScreenIterations EM steps (kAimScreenIterations
+  // for a re-aimed limb; a start far from the data would take the full
+  // budget): only the starts that already beat the
   // current estimate by the margin are fitted on to convergence.
-  EmOptions screen = options;
-  screen.max_iterations = std::min(options.max_iterations, kScreenIterations);
+  EmOptions screen = options;  // max_iterations: each start's screen
   const double margin = plan.min_gain_per_point * static_cast<double>(points.size());  // on this frame
   for (Start& st : starts) {
     screen.max_iterations = std::min(options.max_iterations, st.screen);

@@ -17,15 +17,15 @@
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/core/voxel_grid.hpp>
 #include <kcgmm/synth/body.hpp>
+#include <kcgmm/synth/hand.hpp>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
-#include <set>
 
 using namespace kcgmm;
 
@@ -221,25 +221,6 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
 }
 
-// The body's voxels at `voxel` m: the centres of the grid cells inside some segment.
-PointSet voxels(const Model& m, const Pose& pose, double voxel) {
-  std::set<std::array<long, 3>> cells;
-  for (int i = 0; i < m.num_segments(); ++i) {
-    const Shape& s = m.segments[i].shape;
-    const double r = s.half_extents.maxCoeff();
-    const Vec3& c = pose.components[i].mu;
-    for (double x = c.x() - r; x <= c.x() + r; x += voxel / 2)
-      for (double y = c.y() - r; y <= c.y() + r; y += voxel / 2)
-        for (double z = c.z() - r; z <= c.z() + r; z += voxel / 2)
-          if (s.contains(pose.components[i].R.transpose() * (Vec3(x, y, z) - c)))
-            cells.insert({std::lround(x / voxel), std::lround(y / voxel), std::lround(z / voxel)});
-  }
-  PointSet out;
-  out.voxel_size = voxel;
-  for (const auto& k : cells) out.push_back(float(k[0] * voxel), float(k[1] * voxel), float(k[2] * voxel));
-  return out;
-}
-
 TEST(LimbAim, TurnsTheLimbAtTheTargetAboutItsJointAndKeepsTheRest) {
   const Model body = resolve_model("body");
   const Pose p = forward_kinematics(body, zero_angles(body));  // arms hanging
@@ -263,8 +244,9 @@ TEST(LimbAim, TurnsTheLimbAtTheTargetAboutItsJointAndKeepsTheRest) {
               1e-9)
         << J.name;
   }
-  EXPECT_EQ(body.joints[detail::hinge_below(body, shoulder)].name, "left_elbow");
-  EXPECT_EQ(detail::hinge_below(body, body.joint_index("left_elbow")), -1);
+  ASSERT_EQ(detail::hinges_below(body, shoulder).size(), 1u);
+  EXPECT_EQ(body.joints[detail::hinges_below(body, shoulder)[0]].name, "left_elbow");
+  EXPECT_TRUE(detail::hinges_below(body, body.joint_index("left_elbow")).empty());
 }
 
 TEST(LimbSearch, AnArmOffItsVoxelsIsFoundByTheVoxelsNoSegmentExplains) {
@@ -274,7 +256,7 @@ TEST(LimbSearch, AnArmOffItsVoxelsIsFoundByTheVoxelsNoSegmentExplains) {
   JointAngles q = zero_angles(body);
   q.angles[shoulder][1] = -0.8;  // the left arm held out sideways, clear of the torso
   const Pose truth = forward_kinematics(body, q);
-  const PointSet points = voxels(body, truth, voxel);
+  const PointSet points = binvox_points(voxelize(body, truth, voxel));
   q.angles[shoulder][0] = -1.5;  // the estimate: swung up in front instead
   const Pose wrong = forward_kinematics(body, q);
   // The true pose leaves a few voxels unexplained (at the thin hands' and feet's

@@ -89,6 +89,10 @@ struct FitQuality {
 FitQuality fit_quality(const Model& model, const PointSet& points, const Pose& pose, const EmReport& report,
                        const LostRule& rule = {});
 
+// The indices of the points no component explains (farther than
+// kExplainedMahalanobis from every one): the complement of `explained`.
+std::vector<std::size_t> unexplained_points(const Model& model, const PointSet& points, const Pose& pose);
+
 // Applies `rule` to already measured quality (sets lost and lost_reason).
 void judge_lost(const Model& model, FitQuality& quality, const LostRule& rule);
 
