@@ -39,6 +39,38 @@ struct Partial {
   explicit Partial(int K) : N(K, 0.0), s(3 * K, 0.0), S(6 * K, 0.0) {}
 };
 
+// A block's bounding box in the chunk's reference coordinates.
+struct BlockBox {
+  float x0, y0, z0, x1, y1, z1;
+};
+
+// The cull's margin: a component is left out of a block when its ln p lies
+// more than this below another's at every point of the block, i.e. its
+// responsibility is below e^−25 ≈ 1.4e−11 everywhere (its statistics get 0 for
+// at most 1.4e−11 per point; every point's sum ≥ 1 does not see it in float).
+constexpr float kCull = 25.f;
+
+// The range of ln p_i over a box, by the triangle inequality in the Mahalanobis
+// norm ‖d‖ = √(dᵀ Σ⁻¹ d): with c the box centre minus μ_i and r the largest
+// norm of a centre-to-corner offset (the norm is convex, so the corners bound
+// the box), every point of the box has ‖c‖ − r ≤ ‖y − μ_i‖ ≤ ‖c‖ + r.
+struct LogDensityRange {
+  float lower, upper;
+};
+
+LogDensityRange log_density_range(const ComponentTerms& c, const BlockBox& b) {
+  const float dx = 0.5f * (b.x0 + b.x1) - c.mx, dy = 0.5f * (b.y0 + b.y1) - c.my, dz = 0.5f * (b.z0 + b.z1) - c.mz;
+  const float hx = 0.5f * (b.x1 - b.x0), hy = 0.5f * (b.y1 - b.y0), hz = 0.5f * (b.z1 - b.z0);
+  const float centre = std::sqrt(std::max(0.f, c.p00 * dx * dx + c.p11 * dy * dy + c.p22 * dz * dz +
+                                                   2.f * (c.p01 * dx * dy + c.p02 * dx * dz + c.p12 * dy * dz)));
+  // Corner offsets (hx, ±hy, ±hz) up to sign: the cross terms' best signs.
+  const float u = 2.f * c.p01 * hx * hy, v = 2.f * c.p02 * hx * hz, w = 2.f * c.p12 * hy * hz;
+  const float cross = std::max({u + v + w, u - v - w, -u + v - w, -u - v + w});
+  const float radius = std::sqrt(std::max(0.f, c.p00 * hx * hx + c.p11 * hy * hy + c.p22 * hz * hz + cross));
+  const float near = std::max(0.f, centre - radius), far = centre + radius;
+  return {c.log_norm - 0.5f * far * far, c.log_norm - 0.5f * near * near};
+}
+
 // One clone per instruction set (fast_exp.hpp): the library is built for
 // x86-64-v2, and AVX2/AVX-512 widen every loop below 2–4×. The clone is chosen
 // once per process, so results stay identical at any thread count.
@@ -54,19 +86,42 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
       std::clamp<std::size_t>(960 / static_cast<std::size_t>(std::ceil(std::log2(K + 2.0))), 1, 64);
   alignas(64) float lx[kBlock], ly[kBlock], lz[kBlock], mx[kBlock], sum[kBlock];
   std::vector<float> logp(static_cast<std::size_t>(K) * kBlock);
+  std::vector<int> active(static_cast<std::size_t>(K));
+  std::vector<LogDensityRange> range(static_cast<std::size_t>(K));
   const float rx = static_cast<float>(ref.x()), ry = static_cast<float>(ref.y()), rz = static_cast<float>(ref.z());
   for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
     const std::size_t B = std::min(kBlock, end - b0);
+    float x0 = std::numeric_limits<float>::max(), y0 = x0, z0 = x0, x1 = -x0, y1 = -x0, z1 = -x0;
+#pragma omp simd reduction(min : x0, y0, z0) reduction(max : x1, y1, z1)
     for (std::size_t n = 0; n < B; ++n) {
       lx[n] = pts.x[b0 + n] - rx;
       ly[n] = pts.y[b0 + n] - ry;
       lz[n] = pts.z[b0 + n] - rz;
       mx[n] = log_outlier;
       sum[n] = 0.f;
+      x0 = std::min(x0, lx[n]);
+      y0 = std::min(y0, ly[n]);
+      z0 = std::min(z0, lz[n]);
+      x1 = std::max(x1, lx[n]);
+      y1 = std::max(y1, ly[n]);
+      z1 = std::max(z1, lz[n]);
     }
+    // Components too far from the block to matter (log_density_range): one
+    // whose ln p can nowhere in the block's box come within kCull of the best
+    // component's lowest value there is left out of this block. With points in
+    // Z-order (point_order.hpp) a block covers a small box.
+    const BlockBox box{x0, y0, z0, x1, y1, z1};
+    float best_lower = log_outlier;
     for (int i = 0; i < K; ++i) {
-      const ComponentTerms& c = comp[i];
-      float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+      range[i] = log_density_range(comp[i], box);
+      best_lower = std::max(best_lower, range[i].lower);
+    }
+    int A = 0;
+    for (int i = 0; i < K; ++i)
+      if (range[i].upper >= best_lower - kCull) active[A++] = i;
+    for (int a = 0; a < A; ++a) {
+      const ComponentTerms& c = comp[active[a]];
+      float* lp = &logp[static_cast<std::size_t>(a) * kBlock];
 #pragma omp simd
       for (std::size_t n = 0; n < B; ++n) {
         const float dx = lx[n] - c.mx, dy = ly[n] - c.my, dz = lz[n] - c.mz;
@@ -84,8 +139,8 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
         sum[n] = outlier_p[n];
       }
     }
-    for (int i = 0; i < K; ++i) {
-      float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+    for (int a = 0; a < A; ++a) {
+      float* lp = &logp[static_cast<std::size_t>(a) * kBlock];
 #pragma omp simd
       for (std::size_t n = 0; n < B; ++n) {
         // fast_exp clamps at −80: such a responsibility is 0 for every statistic,
@@ -117,10 +172,11 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
       for (std::size_t n = 0; n < B; ++n) o += outlier_p[n] * sum[n];
       out.outlier_N += o;
     }
-    for (int i = 0; i < K; ++i) {
+    for (int a = 0; a < A; ++a) {
       // Statistics about the component's own mean (small numbers, accurate in float).
+      const int i = active[a];
       const ComponentTerms& c = comp[i];
-      const float* lp = &logp[static_cast<std::size_t>(i) * kBlock];
+      const float* lp = &logp[static_cast<std::size_t>(a) * kBlock];
       float n0 = 0, sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
 #pragma omp simd reduction(+ : n0, sx, sy, sz, xx, xy, xz, yy, yz, zz)
       for (std::size_t n = 0; n < B; ++n) {

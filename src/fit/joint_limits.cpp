@@ -47,20 +47,42 @@ std::vector<LimitConstraint> limit_terms(const Joint& J, const Mat3& R_head, con
 }
 
 ConstraintJacobians<1> LimitConstraint::jacobians() const {
-  // Central differences: R_head exp(±h e_d) and R_tail exp(±h e_d).
-  constexpr double step = 1e-6;
+  // ∂e_k/∂ω_tail for R = R_headᵀ R_tail ← R exp(ω̂) (e_k moves with θ_k on
+  // either side of the range). The head's follows: R_head exp(ω̂) gives
+  // exp(−ω̂) R = R exp(−(Rᵀω)^), so ∂e/∂ω_head = −R ∂e/∂ω_tail.
   ConstraintJacobians<1> out;
   out.mu_head.setZero();
   out.mu_tail.setZero();
-  for (int c = 0; c < 6; ++c) {
-    Vec3 w = Vec3::Zero();
-    w[c % 3] = step;
-    const Mat3 plus = c < 3 ? Mat3((Rh * so3::exp(w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(w));
-    const Mat3 minus = c < 3 ? Mat3((Rh * so3::exp(-w)).transpose() * Rt) : Mat3(Rh.transpose() * Rt * so3::exp(-w));
-    // Across a wrap of the angle the difference is meaningless: treat as 0.
-    const double diff = excesses(J, plus)[k] - excesses(J, minus)[k];
-    (c < 3 ? out.omega_head : out.omega_tail)(c % 3) = std::abs(diff) < 1e-2 ? diff / (2 * step) : 0.0;
+  const Mat3 R = Rh.transpose() * Rt;
+  Vec3 tail = Vec3::Zero();
+  bool analytic = false;
+  if (J.type == JointType::spherical) {
+    // R = Rz Ry Rx (euler::from_matrix): Rᵀ ∂R/∂θ = [e_x, Rxᵀ e_y, (Ry Rx)ᵀ e_z]^,
+    // so ω = E dθ and ∂θ_k/∂ω is row k of E⁻¹ (singular only at gimbal lock).
+    const Vec3 t = euler::from_matrix(R);
+    const Mat3 Rx = so3::axis_angle(Vec3::UnitX(), t.x()), Ry = so3::axis_angle(Vec3::UnitY(), t.y());
+    Mat3 E;
+    E.col(0) = Vec3::UnitX();
+    E.col(1) = Rx.transpose() * Vec3::UnitY();
+    E.col(2) = (Ry * Rx).transpose() * Vec3::UnitZ();
+    if (std::abs(E.determinant()) > 1e-6) {  // |det E| = cos θy
+      tail = E.inverse().row(k).transpose();
+      analytic = true;
+    }
   }
+  if (!analytic) {
+    // Central differences in the tail's increments R exp(±h e_d).
+    constexpr double step = 1e-6;
+    for (int c = 0; c < 3; ++c) {
+      Vec3 w = Vec3::Zero();
+      w[c] = step;
+      // Across a wrap of the angle the difference is meaningless: treat as 0.
+      const double diff = excesses(J, R * so3::exp(w))[k] - excesses(J, R * so3::exp(-w))[k];
+      tail(c) = std::abs(diff) < 1e-2 ? diff / (2 * step) : 0.0;
+    }
+  }
+  out.omega_tail = tail.transpose();
+  out.omega_head = -(R * tail).transpose();
   return out;
 }
 

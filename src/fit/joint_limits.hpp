@@ -12,8 +12,9 @@
 //
 // For the Levenberg–Marquardt M-step each active term is a residual
 // r = e_k / σ_lim with its Jacobian with respect to the rotation increments ω of
-// the head and tail components (R ← R exp(ω̂)), by central differences of the
-// angle function (smooth wherever e_k ≠ 0).
+// the head and tail components (R ← R exp(ω̂)): closed form for a spherical
+// joint's Euler angles, central differences of the angle function for the
+// others (smooth wherever e_k ≠ 0).
 #pragma once
 
 #include "model/joint_constraint.hpp"
@@ -28,9 +29,8 @@
 namespace kcgmm {
 
 // One active limit term (e_k ≠ 0) of joint J: the constraint interface of
-// model/joint_constraint.hpp (whitened residual e_k/σ_lim, ∂/∂ω by central
-// differences, no ∂/∂μ) minus the Euler Jacobian, which the paper's M-step (the
-// only user of Euler angles) does not need: it ignores the limits.
+// model/joint_constraint.hpp (whitened residual e_k/σ_lim, ∂/∂ω, no ∂/∂μ) minus the Euler Jacobian, which the paper's
+// M-step (the only user of Euler angles) does not need: it ignores the limits.
 class LimitConstraint {
  public:
   static constexpr int dim = 1;

@@ -77,12 +77,12 @@ TEST(JointLimits, PriorIsZeroWithinRangeAndQuadraticOutside) {
   EXPECT_EQ(joint_limit_residuals(body, p, sigma).size(), 2u);
 }
 
-TEST(JointLimits, JacobiansMatchFiniteDifferencesOfTheResidual) {
-  const Model body = resolve_model("body");
-  const Pose p = out_of_range_body(body);
-  const double sigma = 0.05;
+// Every residual's ∂/∂ω of head and tail against central differences of the
+// residual itself.
+void expect_jacobians_match_finite_differences(const Model& body, const Pose& p, double sigma,
+                                               std::size_t expected_residuals) {
   const auto residuals = joint_limit_residuals(body, p, sigma);
-  ASSERT_EQ(residuals.size(), 2u);
+  ASSERT_EQ(residuals.size(), expected_residuals);
   const double h = 1e-5;
   for (const LimitResidual& L : residuals) {
     for (int side = 0; side < 2; ++side)
@@ -105,6 +105,25 @@ TEST(JointLimits, JacobiansMatchFiniteDifferencesOfTheResidual) {
             << "joint " << L.joint << " side " << side << " axis " << c;
       }
   }
+}
+
+TEST(JointLimits, JacobiansMatchFiniteDifferencesOfTheResidual) {
+  const Model body = resolve_model("body");
+  expect_jacobians_match_finite_differences(body, out_of_range_body(body), 0.05, 2);
+}
+
+// A spherical joint's three Euler angles, each beyond its range (the closed
+// form of joint_limits.cpp), on a joint whose head is not the root.
+TEST(JointLimits, SphericalJacobiansMatchFiniteDifferencesOnEveryAngle) {
+  const Model body = resolve_model("body");
+  JointAngles q = zero_angles(body);
+  const int shoulder = body.joint_index("right_shoulder"), wrist = body.joint_index("right_wrist");
+  const auto& r = body.joints[shoulder].range;
+  q.angles[shoulder] = {r[0][1] + 0.3, r[1][0] - 0.2, r[2][1] + 0.25};
+  const auto& rw = body.joints[wrist].range;
+  q.angles[wrist] = {rw[0][0] - 0.2, rw[1][1] + 0.15, rw[2][0] - 0.1};
+  q.root_rotation = so3::axis_angle(Vec3(0.3, -0.5, 0.8).normalized(), 0.7);
+  expect_jacobians_match_finite_differences(body, forward_kinematics(body, q), 0.05, 6);
 }
 
 TEST(JointLimits, DefaultMStepPullsAnOutOfRangePoseBackWhileThePaperOneDoesNot) {

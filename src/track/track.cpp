@@ -1,6 +1,7 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate),
 // optionally moved on by motion prediction; every frame's quality measured.
 #include "fit/em_workspace.hpp"
+#include "fit/point_order.hpp"
 #include "track/recovery.hpp"
 
 #include <cmath>
@@ -165,7 +166,8 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
     FrameResult result;
     result.index = index;
     result.name = frames.name(index);
-    const PointSet points = frames.load(index);
+    PointSet points = frames.load(index);
+    order_by_locality(points);
     result.num_points = points.size();
     if (points.empty()) {
       result.empty = true;
@@ -197,7 +199,10 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
         for (std::size_t j = index + 1;
              j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
           try {
-            if (PointSet p = frames.load(j); !p.empty()) lookahead.push_back(std::move(p));
+            if (PointSet p = frames.load(j); !p.empty()) {
+              order_by_locality(p);
+              lookahead.push_back(std::move(p));
+            }
           } catch (const InputError&) {
             break;  // reported when the loop reaches that frame, after this one is handed out
           }
