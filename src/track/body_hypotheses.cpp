@@ -1,6 +1,8 @@
 // Front/back and left/right look-alikes of a body pose (body_hypotheses.hpp).
 #include "track/body_hypotheses.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Geometry>
 
 namespace kcgmm::detail {
@@ -97,6 +99,18 @@ Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& tar
   if (from.norm() < 1e-9 || to.norm() < 1e-9) return pose;
   const Mat3 W = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
   return turned_below(model, pose, joint, W, pivot);
+}
+
+Pose joint_into_range(const Model& model, const Pose& pose, int joint) {
+  const Joint& J = model.joints[joint];
+  const Mat3& Rh = pose.components[J.head].R;
+  const Mat3& Rt = pose.components[J.tail].R;
+  std::vector<double> a = joint_angles(J, Rh.transpose() * Rt);
+  for (std::size_t d = 0; d < J.range.size() && d < a.size(); ++d)
+    a[d] = std::clamp(a[d], J.range[d][0], J.range[d][1]);
+  // The tail at the clamped angles; the segments below follow it rigidly.
+  const Mat3 W = Rh * relative_rotation(J, a) * Rt.transpose();
+  return turned_below(model, pose, joint, W, joint_position(model, pose, joint));
 }
 
 std::vector<int> segments_below(const Model& model, int joint) {

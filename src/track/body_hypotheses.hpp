@@ -38,6 +38,10 @@ Pose twisted_limb(const Model& model, const Pose& pose, int joint, double angle)
 // joint by the smallest rotation that points the line from the joint to the
 // farthest of those segments' centres at `target`.
 Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& target);
+// The pose with joint `joint`'s angles clamped into their ranges (the tail,
+// and everything below it, turned about the joint to match): a limb bent far
+// beyond its range of motion brought back to the nearest end of it.
+Pose joint_into_range(const Model& model, const Pose& pose, int joint);
 // Joint `joint`'s tail and every segment below it.
 std::vector<int> segments_below(const Model& model, int joint);
 

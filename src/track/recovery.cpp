@@ -133,10 +133,23 @@ std::vector<LimbAim> unexplained_limbs(const Model& model, const Pose& pose,
 }
 
 SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
-                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support) {
+                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support,
+                            const LimitExcess& limit) {
   const LimbSearchOptions& o = options.limb_search;
-  if (!o.enabled || !monitor.limb_search_due(o.every)) return {};
-  SearchPlan plan = limb_plan(options, limbs_due(model, options, monitor, support));
+  if (!o.enabled) return {};
+  // A hinge (an elbow, a knee) bent beyond its range by more than the lost
+  // rule allows (the frame's worst excess) is brought back into it on that
+  // frame, due or not: a shin folded the wrong way. Spherical joints are left
+  // to the twists and aims (the pelvis twisting past its range with the hips
+  // in a turn is not a fold: searched on every such frame of CMU 01_01, 463 of
+  // 1376, no start was kept).
+  SearchPlan plan = limb_plan(options, {});
+  const double max_limit = options.lost_rule.max_limit_displacement;
+  if (max_limit > 0 && limit.joint >= 0 && limit.displacement > max_limit &&
+      model.joints[limit.joint].type != JointType::spherical)
+    plan.into_range.push_back(limit.joint);
+  if (!monitor.limb_search_due(o.every)) return plan;
+  plan.twist_joints = limbs_due(model, options, monitor, support);
   if (o.min_unexplained > 0 && !points.empty()) {
     // Links one voxel diagonal apart (a face or an edge neighbour); points
     // without a grid: the model's smallest half extent.
@@ -207,6 +220,9 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
       starts.push_back({"current estimate, " + model.joints[h].name + " aimed at unexplained voxels",
                         aimed_limb(model, current, h, a.target), kAimScreenIterations});
   }
+  for (int j : plan.into_range)
+    starts.push_back({"current estimate, " + model.joints[j].name + " brought into its range",
+                      joint_into_range(model, current, j), kAimScreenIterations});
   if (plan.look_alikes && model.segment_index("torso") == model.root) {  // a body: its look-alikes
     const std::pair<std::string, const Pose*> bases[] = {{"last good pose", &last_good},
                                                          {"current estimate", &current}};

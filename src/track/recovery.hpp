@@ -73,8 +73,11 @@ struct SearchPlan {
   std::vector<int> twist_joints;   // limbs twisted (body_hypotheses.hpp) ...
   std::vector<double> twists_deg;  // ... by each of these angles
   std::vector<LimbAim> aims;       // limbs re-aimed from their joint and from their hinge (aimed_limb)
+  std::vector<int> into_range;     // joints brought back into their range (joint_into_range)
   double min_gain_per_point = 0;   // nats per point, on the frame and over the look-ahead
-  bool empty() const { return !look_alikes && turns_deg.empty() && twist_joints.empty() && aims.empty(); }
+  bool empty() const {
+    return !look_alikes && turns_deg.empty() && twist_joints.empty() && aims.empty() && into_range.empty();
+  }
 };
 // The recovery's search (RecoveryOptions), and a limb search of `limbs`.
 SearchPlan recovery_plan(const TrackOptions& options);
@@ -94,9 +97,12 @@ std::vector<LimbAim> unexplained_limbs(const Model& model, const Pose& pose,
                                        const std::vector<SegmentSupport>& support, double share);
 // The limb search a frame runs now (LimbSearchOptions, the monitor's spacing):
 // the limbs lacking support (limbs_due) twisted, and the limbs whose voxels are
-// left unexplained (unexplained_limbs) twisted and re-aimed; empty when none.
+// left unexplained (unexplained_limbs) twisted and re-aimed, and the joint
+// bent beyond its range by more than the lost rule allows (`limit`, the
+// frame's worst: quality.hpp) brought back into it; empty when none.
 SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
-                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support);
+                            const PointSet& points, const Pose& pose, const std::vector<SegmentSupport>& support,
+                            const LimitExcess& limit = {});
 
 // The best of the plan's starts and the current estimate: the starts that beat
 // it on the frame by the margin, the best `contenders` of them, are tracked

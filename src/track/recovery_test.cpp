@@ -295,6 +295,60 @@ TEST(LimbSearch, AnArmOffItsVoxelsIsFoundByTheVoxelsNoSegmentExplains) {
   EXPECT_TRUE(detail::limb_search_plan(body, options, monitor, points, wrong, support).aims.empty());
 }
 
+// A knee bent far beyond its range (the shin folded forward, as the run's
+// lost frames had it) is brought back to the end of its range, on any frame
+// the lost rule's limit flags a hinge, due or not; refitted from there, the
+// leg is back.
+TEST(LimbSearch, AKneeBentBeyondItsRangeIsBroughtBackIntoIt) {
+  const Model body = resolve_model("body");
+  const int hip = body.joint_index("right_hip"), knee = body.joint_index("right_knee");
+  JointAngles q = zero_angles(body);
+  q.angles[hip][0] = 0.5;                                   // the right thigh forward
+  q.angles[knee][0] = body.joints[knee].range[0][1] - 0.6;  // the knee bent, within its range
+  const Pose truth = forward_kinematics(body, q);
+  const PointSet points = binvox_points(voxelize(body, truth, 0.02));
+  q.angles[knee][0] = body.joints[knee].range[0][0] - 1.8;  // the estimate: folded 103 deg the wrong way
+  const Pose wrong = forward_kinematics(body, q);
+  const LimitExcess limit = limit_excess(body, wrong);
+  ASSERT_EQ(limit.joint, knee);
+  EXPECT_NEAR(limit.angle, 1.8, 1e-6);
+
+  const Pose back = detail::joint_into_range(body, wrong, knee);
+  EXPECT_EQ(limit_excess(body, back).joint, -1);  // every angle within its range now
+  const auto moved = detail::segments_below(body, knee);
+  for (int i = 0; i < body.num_segments(); ++i)
+    if (std::find(moved.begin(), moved.end(), i) == moved.end()) {
+      EXPECT_EQ(back.components[i].mu, wrong.components[i].mu) << body.segments[i].name;
+    }
+  EXPECT_LT((joint_position(body, back, knee) - joint_position(body, wrong, knee)).norm(), 1e-9);
+
+  // The plan holds the knee on a frame the limb search is not due on.
+  TrackOptions options;
+  detail::RecoveryMonitor monitor(options.recovery);
+  monitor.accept(1.0, true);  // searched on the last frame: not due
+  std::vector<SegmentSupport> support(body.segments.size(), SegmentSupport{100, 100});
+  const detail::SearchPlan plan = detail::limb_search_plan(body, options, monitor, points, wrong, support, limit);
+  EXPECT_EQ(plan.into_range, std::vector<int>{knee});
+  EXPECT_TRUE(plan.twist_joints.empty() && plan.aims.empty());
+  LimitExcess small = limit;
+  small.displacement = 0.5 * options.lost_rule.max_limit_displacement;
+  EXPECT_TRUE(detail::limb_search_plan(body, options, monitor, points, wrong, support, small).empty());
+  LimitExcess twist = limit;  // a spherical joint's excess is left to the twists and aims
+  twist.joint = body.joint_index("lumbar");
+  EXPECT_TRUE(detail::limb_search_plan(body, options, monitor, points, wrong, support, twist).empty());
+
+  // The search keeps it: the foot ends within 3 cm of the truth's.
+  EmOptions em;
+  Pose fitted = wrong;
+  const EmReport report = fit(body, points, fitted, em);
+  const auto r = detail::recover(body, points, fitted, fitted, report, em, {}, plan);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->from.find("right_knee brought into its range"), std::string::npos) << r->from;
+  const int foot = body.segment_index("right_foot");
+  EXPECT_GT((fitted.components[foot].mu - truth.components[foot].mu).norm(), 0.2);
+  EXPECT_LT((r->pose.components[foot].mu - truth.components[foot].mu).norm(), 0.03);
+}
+
 TEST(LimbSearchOptions, RefusesTwistsSupportsAndSpacingsOutOfRange) {
   const auto why = [](void (*set)(LimbSearchOptions&)) {
     TrackOptions t;

@@ -189,9 +189,9 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||
                                        (options.recovery.on_lost && result.quality.lost && !c.last_flagged));
       const bool search = bad || (options.recovery.enabled && monitor.search_due(result.quality.lost));
-      const detail::SearchPlan limbs =
-          search ? detail::SearchPlan{}
-                 : detail::limb_search_plan(model, options, monitor, points, pose, result.quality.support);
+      const detail::SearchPlan limbs = search ? detail::SearchPlan{}
+                                              : detail::limb_search_plan(model, options, monitor, points, pose,
+                                                                         result.quality.support, result.quality.limit);
       if (search || !limbs.empty()) {
         ++summary.searches;
         result.searched = true;

@@ -90,6 +90,13 @@ struct RecoveryOptions {
 // colour images); at 0.5, or with the margin at 0.01, CMU 131_02 got worse
 // (4.68 -> 5.2-5.7 cm): a ghost volume the arm was re-aimed into fitted
 // better. The margin (min_gain_per_point) is the twists' too.
+// A hinge (elbow, knee) bent beyond its range by more than the lost rule's
+// max_limit_displacement is refitted brought back to the end of its range
+// (joint_into_range) on that very frame, due or not: in the run a shin folded
+// 130° the wrong way stayed so for the 5 frames to the next search, and the
+// leg was lost for good from one start of four (README, "Speed and the folded
+// knee"). Spherical joints are left out: the pelvis twisting past its range
+// in a turn is no fold, and no such start was kept.
 struct LimbSearchOptions {
   bool enabled = true;
   std::vector<double> twists_deg = {-90, 90, 180};
