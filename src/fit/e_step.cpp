@@ -46,9 +46,11 @@ struct BlockBox {
 
 // The cull's margin: a component is left out of a block when its ln p lies
 // more than this below another's at every point of the block, i.e. its
-// responsibility is below e^−25 ≈ 1.4e−11 everywhere (its statistics get 0 for
-// at most 1.4e−11 per point; every point's sum ≥ 1 does not see it in float).
-constexpr float kCull = 25.f;
+// responsibility is below e^−16 ≈ 1.1e−7 everywhere (under two ulps of the
+// point's sum, which is ≥ 1, in float; its statistics get 0 for at most that
+// per point). Against 25 (e^−25 ≈ 1.4e−11): 1–3 % faster per clip, the
+// accuracy over four starts the same (README, "Speed and the folded knee").
+constexpr float kCull = 16.f;
 
 // The range of ln p_i over a box, by the triangle inequality in the Mahalanobis
 // norm ‖d‖ = √(dᵀ Σ⁻¹ d): with c the box centre minus μ_i and r the largest

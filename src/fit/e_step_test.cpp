@@ -150,7 +150,7 @@ TEST(EStep, OccupiedBoxVolumeCoversTheVoxels) {
 }
 
 // The E-step leaves a component out of a block of points when its density is
-// below e^−25 of another's everywhere in the block's box (e_step.cpp). On a
+// below e^−16 of another's everywhere in the block's box (e_step.cpp). On a
 // whole body with points in Z-order, most blocks skip components; the
 // statistics still match the brute force.
 TEST(EStep, ComponentsFarFromABlockAreLeftOutWithoutChangingTheStatistics) {
