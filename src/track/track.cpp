@@ -12,6 +12,7 @@
 #include <kcgmm/core/track.hpp>
 
 #include <chrono>
+#include <map>
 #include <optional>
 
 namespace kcgmm {
@@ -135,6 +136,46 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
 
 }  // namespace
 
+namespace {
+
+// Each frame read once, in Z-order (point_order.hpp): the frames a search read
+// for its look-ahead are kept until the loop reaches them.
+class ReadAhead {
+ public:
+  explicit ReadAhead(const FrameSource& frames) : frames_(frames) {}
+
+  // Frame `index` for a look-ahead: read (or found) and kept.
+  const PointSet& ahead(std::size_t index) {
+    auto it = kept_.find(index);
+    if (it == kept_.end()) it = kept_.emplace(index, read(index)).first;
+    return it->second;
+  }
+
+  // Frame `index` for the loop: the kept one or read now; the frames before it
+  // are dropped.
+  PointSet next(std::size_t index) {
+    kept_.erase(kept_.begin(), kept_.lower_bound(index));
+    if (auto it = kept_.find(index); it != kept_.end()) {
+      PointSet p = std::move(it->second);
+      kept_.erase(it);
+      return p;
+    }
+    return read(index);
+  }
+
+ private:
+  PointSet read(std::size_t index) const {
+    PointSet p = frames_.load(index);
+    order_by_locality(p);
+    return p;
+  }
+
+  const FrameSource& frames_;
+  std::map<std::size_t, PointSet> kept_;
+};
+
+}  // namespace
+
 TrackSummary track(const Model& model, const FrameSource& frames, const TrackStart& start, const TrackOptions& options,
                    const FrameCallback& on_frame, const ProgressCallback& progress) {
   if (const std::string why = options.validate(); !why.empty()) throw OptionError("track options: " + why);
@@ -161,13 +202,13 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
   double objective_sum = 0, iteration_sum = 0, e_step_sum = 0;
   std::size_t fitted = 0;
   EmWorkspace workspace(model);  // the M-steps' structures, built once for the whole run
+  ReadAhead reader(frames);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t index = first + k;
     FrameResult result;
     result.index = index;
     result.name = frames.name(index);
-    PointSet points = frames.load(index);
-    order_by_locality(points);
+    const PointSet points = reader.next(index);
     result.num_points = points.size();
     if (points.empty()) {
       result.empty = true;
@@ -199,10 +240,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
         for (std::size_t j = index + 1;
              j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
           try {
-            if (PointSet p = frames.load(j); !p.empty()) {
-              order_by_locality(p);
-              lookahead.push_back(std::move(p));
-            }
+            if (const PointSet& p = reader.ahead(j); !p.empty()) lookahead.push_back(p);
           } catch (const InputError&) {
             break;  // reported when the loop reaches that frame, after this one is handed out
           }
