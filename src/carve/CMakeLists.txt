@@ -61,3 +61,9 @@ pkg_check_modules(KCGMM_FFMPEG REQUIRED libavformat libavcodec libavutil libswsc
 # Full library paths, not an imported target, so the installed export set stays self-contained.
 target_include_directories(kcgmm_carve SYSTEM PRIVATE ${KCGMM_FFMPEG_INCLUDE_DIRS})
 target_link_libraries(kcgmm_carve PRIVATE ${KCGMM_FFMPEG_LINK_LIBRARIES})
+
+# The silhouette's per-pixel test vectorises only without errno from sqrt and
+# without trapping floating-point compares: neither changes a value (no
+# reassociation, no fast-math), and nothing here reads errno or FP traps.
+set_source_files_properties(silhouette.cpp TARGET_DIRECTORY kcgmm_carve
+                            PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

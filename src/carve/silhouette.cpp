@@ -63,6 +63,25 @@ cv::Mat disk(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
 
+// A box [x0, x1) × [y0, y1) of pixels (empty: x0 >= x1 or y0 >= y1).
+struct Box {
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  bool empty() const { return x0 >= x1 || y0 >= y1; }
+};
+
+// Grows `box` by the non-zero pixels of row `row` (of `width` bytes).
+void include_row(Box& box, const std::uint8_t* p, int width, int row) {
+  int first = 0;
+  while (first < width && p[first] == 0) ++first;
+  if (first == width) return;
+  int last = width - 1;
+  while (p[last] == 0) --last;
+  box.x0 = std::min(box.x0, first);
+  box.x1 = std::max(box.x1, last + 1);
+  box.y0 = std::min(box.y0, row);
+  box.y1 = std::max(box.y1, row + 1);
+}
+
 }  // namespace
 
 BackgroundModel::BackgroundModel(const Image& background)
@@ -86,40 +105,71 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   SilhouetteReport& r = report ? *report : local;
   r = {};
 
-  cv::Mat mask(height_, width_, CV_8UC1, cv::Scalar(0));
+  // The per-pixel test, written without branches so that the compiler
+  // vectorises it (the same float operations as hsi(), so the same masks).
+  cv::Mat mask(height_, width_, CV_8UC1);
   const float chroma2 = static_cast<float>(options.chroma_threshold * options.chroma_threshold);
   const float shadow_chroma2 = static_cast<float>(options.shadow_chroma * options.shadow_chroma);
   const float intensity_threshold = static_cast<float>(options.intensity_threshold);
   const float dark = static_cast<float>(options.dark_intensity);
   const float min_ratio = static_cast<float>(options.shadow_min_ratio),
               max_ratio = static_cast<float>(options.shadow_max_ratio);
+  const float sqrt3 = std::sqrt(3.0f);
+  const int width = width_;       // a local: the uint8_t stores below may alias any member
+  Box box{width, 0, height_, 0};  // of the changed pixels
   for (int row = 0; row < height_; ++row) {
-    std::uint8_t* out = mask.ptr<std::uint8_t>(row);
-    for (int col = 0; col < width_; ++col) {
-      const std::size_t i = static_cast<std::size_t>(row) * width_ + col;
-      float intensity, cx, cy;
-      hsi(&image.pixels[3 * i], intensity, cx, cy);
-      const float ib = intensity_[i];
-      const float dx = cx - chroma_x_[i], dy = cy - chroma_y_[i];
+    std::uint8_t* __restrict out = mask.ptr<std::uint8_t>(row);
+    const std::size_t offset = static_cast<std::size_t>(row) * width;
+    const std::uint8_t* __restrict rgb = image.pixels.data() + 3 * offset;
+    const float* __restrict bg_intensity = intensity_.data() + offset;
+    const float* __restrict bg_x = chroma_x_.data() + offset;
+    const float* __restrict bg_y = chroma_y_.data() + offset;
+    unsigned shadows = 0, changed = 0;
+    for (int col = 0; col < width; ++col) {
+      const float red = rgb[3 * col], green = rgb[3 * col + 1], blue = rgb[3 * col + 2];
+      const float sum = red + green + blue;
+      const float intensity = sum / (3.0f * 255.0f);
+      const float saturation = 1.0f - 3.0f * std::min(red, std::min(green, blue)) / std::max(sum, 1.0f);
+      const float alpha = 2 * red - green - blue, beta = sqrt3 * (green - blue);
+      const float norm = std::sqrt(alpha * alpha + beta * beta);
+      // sum and norm² are whole numbers, so max(., 1) changes only a 0 (black,
+      // grey: alpha = beta = 0, chroma 0 either way).
+      const float divisor = std::max(norm, 1.0f);
+      const float cx = saturation * alpha / divisor, cy = saturation * beta / divisor;
+      const float ib = bg_intensity[col];
+      const float dx = cx - bg_x[col], dy = cy - bg_y[col];
       // Hue and saturation of a near-black pixel are noise: no colour evidence.
-      const float dc2 = std::min(intensity, ib) < dark ? 0.0f : dx * dx + dy * dy;
-      const bool shadow = ib > 0 && intensity >= min_ratio * ib && intensity <= max_ratio * ib && dc2 <= shadow_chroma2;
-      if (shadow) {
-        ++r.shadow_pixels;
-        continue;
-      }
-      if (dc2 > chroma2 || std::abs(intensity - ib) > intensity_threshold) {
-        out[col] = 255;
-        ++r.changed_pixels;
-      }
+      const float change2 = dx * dx + dy * dy;
+      const float dc2 = std::min(intensity, ib) < dark ? 0.0f : change2;
+      const bool shadow =
+          (ib > 0) & (intensity >= min_ratio * ib) & (intensity <= max_ratio * ib) & (dc2 <= shadow_chroma2);
+      const bool differs = (dc2 > chroma2) | (std::abs(intensity - ib) > intensity_threshold);
+      const bool subject = differs & !shadow;
+      shadows += shadow;
+      changed += subject;
+      out[col] = static_cast<std::uint8_t>(-static_cast<int>(subject));  // 255 or 0
     }
+    r.shadow_pixels += shadows;
+    r.changed_pixels += changed;
+    if (changed) include_row(box, out, width, row);
   }
 
-  if (options.open_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(options.open_radius));
-  if (options.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(options.close_radius));
+  // The cleanup works on the changed pixels' box, padded so that every
+  // neighbourhood an operation reads around a pixel that can be subject lies
+  // inside it: the result is the full image's (silhouette_test checks it),
+  // for a fraction of the work (a body covers a few % of a frame).
+  Image result(width_, height_, 1);
+  result.source = image.source;
+  if (box.empty()) return result;
+  const int pad = options.open_radius + 2 * options.close_radius + 2;
+  box = {std::max(0, box.x0 - pad), std::min(width_, box.x1 + pad), std::max(0, box.y0 - pad),
+         std::min(height_, box.y1 + pad)};
+  cv::Mat roi = mask(cv::Range(box.y0, box.y1), cv::Range(box.x0, box.x1)).clone();
+  if (options.open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(options.open_radius));
+  if (options.close_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_CLOSE, disk(options.close_radius));
 
   cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  const int count = cv::connectedComponentsWithStats(roi, labels, stats, centroids, 8, CV_32S);
   r.components_found = count - 1;
   std::vector<int> order(static_cast<std::size_t>(std::max(0, count - 1)));
   std::iota(order.begin(), order.end(), 1);
@@ -138,13 +188,12 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
     }
   }
 
-  Image result(width_, height_, 1);
-  result.source = image.source;
-  for (int row = 0; row < height_; ++row) {
-    const int* label = labels.ptr<int>(row);
-    for (int col = 0; col < width_; ++col) {
+  for (int row = box.y0; row < box.y1; ++row) {
+    const int* label = labels.ptr<int>(row - box.y0);
+    std::uint8_t* out = result.pixels.data() + static_cast<std::size_t>(row) * width_ + box.x0;
+    for (int col = 0; col < box.x1 - box.x0; ++col) {
       if (keep[label[col]]) {
-        result.pixels[static_cast<std::size_t>(row) * width_ + col] = 255;
+        out[col] = 255;
         ++r.subject_pixels;
       }
     }

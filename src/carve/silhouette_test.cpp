@@ -4,6 +4,7 @@
 #include <kcgmm/core/error.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <unistd.h>
 #include <algorithm>
@@ -161,6 +162,122 @@ TEST(Silhouette, KeepsOnlyTheLargestComponents) {
   options.min_component_fraction = 0;
   mask = extract_silhouette(scene.frame, scene.background, options);
   EXPECT_EQ(mask.at(15, 15), 255);
+}
+
+// The definition in silhouette.hpp computed the obvious way: per pixel with
+// branches, the opening, closing and components on the whole image. extract()
+// vectorises the test and cleans up only the changed pixels' padded box; the
+// masks and the report must be the same to the bit.
+Image reference_extract(const Image& image, const Image& background, const SilhouetteOptions& o, SilhouetteReport& r) {
+  r = {};
+  auto hsi = [](const std::uint8_t* rgb, float& i, float& cx, float& cy) {
+    const float red = rgb[0], green = rgb[1], blue = rgb[2], sum = red + green + blue;
+    i = sum / (3.0f * 255.0f);
+    cx = cy = 0;
+    if (sum <= 0) return;
+    const float saturation = 1.0f - 3.0f * std::min(red, std::min(green, blue)) / sum;
+    const float alpha = 2 * red - green - blue, beta = std::sqrt(3.0f) * (green - blue);
+    const float norm = std::sqrt(alpha * alpha + beta * beta);
+    if (norm <= 0) return;
+    cx = saturation * alpha / norm;
+    cy = saturation * beta / norm;
+  };
+  const int w = image.width, h = image.height;
+  cv::Mat mask(h, w, CV_8UC1, cv::Scalar(0));
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col) {
+      const std::size_t n = static_cast<std::size_t>(row) * w + col;
+      float i, cx, cy, ib, bx, by;
+      hsi(&image.pixels[3 * n], i, cx, cy);
+      hsi(&background.pixels[3 * n], ib, bx, by);
+      const float dc2 =
+          std::min(i, ib) < float(o.dark_intensity) ? 0.0f : (cx - bx) * (cx - bx) + (cy - by) * (cy - by);
+      if (ib > 0 && i >= float(o.shadow_min_ratio) * ib && i <= float(o.shadow_max_ratio) * ib &&
+          dc2 <= float(o.shadow_chroma * o.shadow_chroma)) {
+        ++r.shadow_pixels;
+      } else if (dc2 > float(o.chroma_threshold * o.chroma_threshold) ||
+                 std::abs(i - ib) > float(o.intensity_threshold)) {
+        mask.at<std::uint8_t>(row, col) = 255;
+        ++r.changed_pixels;
+      }
+    }
+  auto disk = [](int radius) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+  };
+  if (o.open_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(o.open_radius));
+  if (o.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(o.close_radius));
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  r.components_found = count - 1;
+  std::vector<int> order;
+  for (int label = 1; label < count; ++label) order.push_back(label);
+  auto area = [&](int label) { return stats.at<int>(label, cv::CC_STAT_AREA); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return area(a) != area(b) ? area(a) > area(b) : a < b; });
+  std::vector<bool> keep(static_cast<std::size_t>(count), false);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (o.max_components > 0 && static_cast<int>(k) >= o.max_components) break;
+    if (area(order[k]) < o.min_component_area || area(order[k]) < o.min_component_fraction * area(order.front())) break;
+    keep[order[k]] = true;
+    ++r.components_kept;
+  }
+  Image result(w, h, 1);
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col)
+      if (keep[labels.at<int>(row, col)]) {
+        result.at(col, row) = 255;
+        ++r.subject_pixels;
+      }
+  return result;
+}
+
+TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
+  int compared = 0;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    Scene scene = make_scene(seed);
+    if (seed == 2) {
+      // No hot pixels and the figure cut by the image's left and top edges:
+      // a small box that touches the border.
+      Scene shifted = make_scene(seed);
+      for (int row = 0; row < 240; ++row)
+        for (int col = 0; col < 320; ++col)
+          for (int ch = 0; ch < 3; ++ch) {
+            const int c = col + 140, rw = row + 30;
+            const bool inside = c < 320 && rw < 240 && scene.truth.at(c, rw);
+            shifted.frame.at(col, row, ch) = inside ? scene.frame.at(c, rw, ch) : scene.background.at(col, row, ch);
+          }
+      scene = shifted;
+    }
+    if (seed == 3)  // a black band: chroma is not compared there
+      for (int row = 100; row < 140; ++row)
+        for (int col = 0; col < 320; ++col)
+          for (int ch = 0; ch < 3; ++ch) scene.background.at(col, row, ch) = static_cast<std::uint8_t>(col % 7);
+    for (int open : {0, 1, 3})
+      for (int close : {0, 2, 4})
+        for (int components : {0, 1, 3}) {
+          SilhouetteOptions options;
+          options.open_radius = open;
+          options.close_radius = close;
+          options.max_components = components;
+          SilhouetteReport fast, slow;
+          const Image a = extract_silhouette(scene.frame, scene.background, options, &fast);
+          const Image b = reference_extract(scene.frame, scene.background, options, slow);
+          ASSERT_EQ(a.pixels, b.pixels) << "seed " << seed << " open " << open << " close " << close;
+          EXPECT_EQ(fast.subject_pixels, slow.subject_pixels);
+          EXPECT_EQ(fast.shadow_pixels, slow.shadow_pixels);
+          EXPECT_EQ(fast.changed_pixels, slow.changed_pixels);
+          EXPECT_EQ(fast.components_found, slow.components_found);
+          EXPECT_EQ(fast.components_kept, slow.components_kept);
+          EXPECT_GT(slow.subject_pixels, 1000u);
+          ++compared;
+        }
+  }
+  EXPECT_EQ(compared, 81);
+  // Nothing changed: an empty mask, no components.
+  const Scene scene = make_scene(5);
+  SilhouetteReport report;
+  const Image empty = extract_silhouette(scene.background, scene.background, SilhouetteOptions{}, &report);
+  EXPECT_EQ(std::count(empty.pixels.begin(), empty.pixels.end(), 0), static_cast<long>(empty.pixels.size()));
+  EXPECT_EQ(report.components_found, 0);
 }
 
 TEST(Silhouette, MismatchedSizesAndBadOptionsAreRejected) {
