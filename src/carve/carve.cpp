@@ -450,14 +450,41 @@ std::vector<double> centres(double origin, double voxel_size, int n) {
 
 CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out) {
   const auto start = std::chrono::steady_clock::now();
-  load(silhouettes);
   out.dims = layout_.dims;
   out.origin = layout_.origin;
   out.voxel_size = layout_.voxel_size;
   const std::size_t total = static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2];
   if (out.occupied.size() == total) std::fill(out.occupied.begin(), out.occupied.end(), std::uint8_t(0));
   else out.occupied.assign(total, 0);
+  return carve_into_clear(silhouettes, out, start);
+}
 
+VoxelGrid Carver::carve_cropped(const std::vector<Image>& silhouettes, CarveReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t total = static_cast<std::size_t>(layout_.dims[0]) * layout_.dims[1] * layout_.dims[2];
+  if (scratch_.occupied.size() != total) {
+    scratch_ = layout_;
+    scratch_.occupied.assign(total, 0);
+  } else {
+    // Only the last frame's box can hold voxels: nothing else wrote here.
+    const int ny = layout_.dims[1], nz = layout_.dims[2];
+    for (int i = scratch_min_[0]; i <= scratch_max_[0]; ++i)
+      for (int j = scratch_min_[1]; j <= scratch_max_[1]; ++j)
+        std::memset(scratch_.occupied.data() + (static_cast<std::size_t>(i) * ny + j) * nz + scratch_min_[2], 0,
+                    static_cast<std::size_t>(scratch_max_[2] - scratch_min_[2] + 1));
+  }
+  scratch_min_ = {0, 0, 0};
+  scratch_max_ = {-1, -1, -1};
+  const CarveReport r = carve_into_clear(silhouettes, scratch_, start);
+  scratch_min_ = r.occupied_min;
+  scratch_max_ = r.occupied_max;
+  if (report) *report = r;
+  return cropped_to_box(scratch_, r.occupied_min, r.occupied_max);
+}
+
+CarveReport Carver::carve_into_clear(const std::vector<Image>& silhouettes, VoxelGrid& out,
+                                     std::chrono::steady_clock::time_point start) {
+  load(silhouettes);
   const auto X = centres(out.origin.x(), out.voxel_size, out.dims[0]);
   const auto Y = centres(out.origin.y(), out.voxel_size, out.dims[1]);
   const auto Z = centres(out.origin.z(), out.voxel_size, out.dims[2]);

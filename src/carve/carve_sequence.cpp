@@ -120,7 +120,6 @@ CarveSequenceReport carve_sequence(
 #pragma omp parallel num_threads(threads)
   {
     std::optional<Carver> local;
-    VoxelGrid grid;
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t f = 0; f < frames.size(); ++f) {
       if (failed.load()) continue;
@@ -131,10 +130,10 @@ CarveSequenceReport carve_sequence(
         auto t0 = std::chrono::steady_clock::now();
         const std::vector<Image> silhouettes = read_silhouettes(silhouettes_dir, cameras, frames[f]);
         frame.read_seconds = seconds_since(t0);
-        frame.carve = local->carve(silhouettes, grid);
+        const VoxelGrid hull = local->carve_cropped(silhouettes, &frame.carve);
         frame.output = (fs::path(out_dir) / fs::path(frames[f]).replace_extension(".binvox")).string();
         t0 = std::chrono::steady_clock::now();
-        write_binvox(frame.output, cropped_to_box(grid, frame.carve.occupied_min, frame.carve.occupied_max));
+        write_binvox(frame.output, hull);
         frame.write_seconds = seconds_since(t0);
 #pragma omp critical(kcgmm_carve_progress)
         {

@@ -267,6 +267,33 @@ TEST(Carve, ResultDoesNotDependOnThreadCount) {
   EXPECT_EQ(Carver(cameras, bounds, one).carve(masks).occupied, Carver(cameras, bounds, two).carve(masks).occupied);
 }
 
+TEST(Carve, CroppedCarvesOfASequenceEqualTheFullGridsCropped) {
+  // One Carver over frames whose hulls move, shrink, vanish and come back:
+  // its kept grid is cleared only where the last frame had voxels.
+  const auto cameras = ring(4, 3.0, 20);
+  const Bounds bounds{Vec3::Constant(-0.8), Vec3::Constant(0.8)};
+  Carver kept(cameras, bounds), fresh(cameras, bounds);
+  const std::vector<Shape> frames = {sphere(Vec3(-0.3, 0.2, 0.1), 0.35), sphere(Vec3(0.4, -0.3, 0.0), 0.2),
+                                     sphere(Vec3(0.4, -0.3, 0.0), 0.05), sphere(Vec3(5, 5, 5), 0.1),
+                                     sphere(Vec3(0.0, 0.0, -0.2), 0.45)};
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const auto masks = render_all(cameras, frames[f]);
+    CarveReport a, b;
+    const VoxelGrid cropped = kept.carve_cropped(masks, &a);
+    const VoxelGrid full = fresh.carve(masks, &b);
+    const VoxelGrid expected = cropped_to_box(full, b.occupied_min, b.occupied_max);
+    EXPECT_EQ(cropped.dims, expected.dims) << "frame " << f;
+    EXPECT_EQ(cropped.origin, expected.origin) << "frame " << f;
+    EXPECT_EQ(cropped.occupied, expected.occupied) << "frame " << f;
+    EXPECT_EQ(a.occupied_voxels, b.occupied_voxels) << "frame " << f;
+    EXPECT_EQ(a.occupied_min, b.occupied_min);
+    EXPECT_EQ(a.occupied_max, b.occupied_max);
+    EXPECT_EQ(count(cropped), b.occupied_voxels);
+    if (f == 3) EXPECT_EQ(b.occupied_voxels, 0u);  // outside every view
+    else EXPECT_GT(b.occupied_voxels, 0u);
+  }
+}
+
 TEST(Carve, EmptySilhouetteEmptiesEveryVoxelThatCameraSees) {
   const auto cameras = ring(4, 3.0, 20);
   auto masks = render_all(cameras, sphere(Vec3::Zero(), 0.3));

@@ -117,9 +117,7 @@ PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& 
     }
     t0 = std::chrono::steady_clock::now();
   }
-  VoxelGrid grid;
-  const CarveReport report = carver.carve(images, grid);
-  const VoxelGrid cropped = cropped_to_box(grid, report.occupied_min, report.occupied_max);
+  const VoxelGrid cropped = carver.carve_cropped(images);
   timing.carve = seconds_since(t0);
   if (options_.keep_frames) {
     t0 = std::chrono::steady_clock::now();

@@ -47,6 +47,7 @@
 #include <kcgmm/core/voxel_grid.hpp>
 
 #include <array>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -102,6 +103,11 @@ class Carver {
   // subject. `out` gets the layout and the occupancy.
   CarveReport carve(const std::vector<Image>& silhouettes, VoxelGrid& out);
   VoxelGrid carve(const std::vector<Image>& silhouettes, CarveReport* report = nullptr);
+  // The hull cropped to its occupied voxels, cropped_to_box(carve(...), the
+  // report's box), carved into a grid the Carver keeps: per frame only the
+  // last frame's box is cleared, not the whole capture volume (which, for a
+  // room-sized volume at 2 cm, costs more than the carving).
+  VoxelGrid carve_cropped(const std::vector<Image>& silhouettes, CarveReport* report = nullptr);
 
   // The rule applied to every voxel independently (slow; the reference the
   // octree is tested against).
@@ -113,7 +119,12 @@ class Carver {
   CarveOptions options_;
   VoxelGrid layout_;
   std::vector<CameraData> data_;
+  VoxelGrid scratch_;  // carve_cropped's grid; voxels only in the box below
+  std::array<int, 3> scratch_min_{0, 0, 0}, scratch_max_{-1, -1, -1};
   void load(const std::vector<Image>& silhouettes);
+  // `out` has the layout and no voxel occupied.
+  CarveReport carve_into_clear(const std::vector<Image>& silhouettes, VoxelGrid& out,
+                               std::chrono::steady_clock::time_point start);
 
  public:
   ~Carver();
