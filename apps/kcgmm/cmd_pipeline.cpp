@@ -140,6 +140,8 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   options.frames_dir = (out / "frames").string();
   options.silhouettes_out = (out / "silhouettes").string();
   options.keep_frames = a.keep_frames;
+  if (a.track.limb_search.enabled || a.track.recovery.enabled)
+    options.lookahead = static_cast<std::size_t>(std::max(0, a.track.recovery.lookahead));
   LiveFrames frames(cameras, std::move(input), bounds, a.carve, a.silhouette, options);  // checks, then reads
   for (const std::string& warning : frames.warnings()) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   std::error_code error;
@@ -347,7 +349,8 @@ void add_pipeline(CLI::App& app) {
                   "threads that segment and carve frames beside the reader and the tracker (0: hardware threads - 1)")
       ->capture_default_str();
   cmd->add_option("--depth", a->live.depth,
-                  "frames made ahead of the tracker at most (0: workers + 2; more smooths the rate, adds latency)")
+                  "frames made ahead of the tracker at most (0: workers + 2 + the limb and recovery searches' "
+                  "look-ahead of 5 frames; more smooths the rate, adds latency)")
       ->capture_default_str();
   add_stream_option(cmd, a->stream);
   cmd->add_option("--timing", a->timing,

@@ -19,6 +19,7 @@ namespace kcgmm {
 std::string LiveFramesOptions::validate() const {
   if (workers < 0) return "pipeline workers must be >= 0 (0: hardware threads - 1)";
   if (depth > 4096) return "pipeline depth must be at most 4096 frames";
+  if (lookahead > 4096) return "pipeline lookahead must be at most 4096 frames";
   if (frames_dir.empty()) return "pipeline frames_dir (the frames' names) must be given";
   if (keep_frames && silhouettes_out.empty()) return "pipeline keep_frames needs silhouettes_out";
   return {};
@@ -57,6 +58,7 @@ struct LiveFrames::State {
   std::size_t next = 0;               // serial: the next frame to make
   std::optional<std::size_t> failed;  // the first frame with an error
   bool stop = false;
+  std::optional<Carver> serial_carver;  // serial: the carver kept across frames
 
   detail::BoundedQueue<Job> queue;
   std::thread reader;
@@ -69,7 +71,7 @@ struct LiveFrames::State {
         workers(o.serial        ? 0
                 : o.workers > 0 ? o.workers
                                 : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1)),
-        depth(o.depth > 0 ? o.depth : static_cast<std::size_t>(workers) + 2),
+        depth(o.depth > 0 ? o.depth : static_cast<std::size_t>(workers) + 2 + o.lookahead),
         queue(static_cast<std::size_t>(std::max(1, workers))) {}  // one job waiting per worker
 
   double now() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -97,7 +99,10 @@ struct LiveFrames::State {
     for (std::size_t k = 0; k < maker.size(); ++k) {
       {
         std::unique_lock lock(mutex);
-        changed.wait(lock, [&] { return stop || failed || k < floor + depth || k < wanted; });
+        // `depth` ahead of the furthest frame asked for: a look-ahead (the
+        // recovery search, auto-init) that asks for frames early finds the
+        // next ones already being made, instead of waiting for each in turn.
+        changed.wait(lock, [&] { return stop || failed || k < std::max(floor, wanted) + depth; });
         if (stop || failed) break;
       }
       Job job;
@@ -136,7 +141,7 @@ struct LiveFrames::State {
 
   // Serial: frames up to `index` made here, in order.
   void make_through(std::size_t index) {
-    std::optional<Carver> carver;
+    std::optional<Carver>& carver = serial_carver;
     while (next <= index && !failed) {
       Made m;
       m.timing.read_start = now();

@@ -19,9 +19,10 @@
 // finish in. The tracker runs in the caller's thread and pulls frames with
 // load(), so with the stages overlapped the slowest one sets the rate. Memory
 // is bounded: frames are made at most `depth` ahead of the oldest frame not
-// yet released (release_through), and beyond that only as far as load() has
-// asked (the recovery search's look-ahead and automatic initialisation read
-// some frames early and again later: a frame stays until it is released).
+// yet released (release_through) or of the furthest one load() has asked for,
+// whichever is later (the recovery search's look-ahead and automatic
+// initialisation read some frames early and again later: a frame stays until
+// it is released), so at most depth + (asked − released) frames are held.
 // `serial`: no threads, each frame made in load() when first asked for (the
 // same work one stage after the other: the baseline the overlap is measured
 // against).
@@ -54,9 +55,16 @@ struct MaskInput {
 };
 
 struct LiveFramesOptions {
-  int workers = 0;        // segment-and-carve threads (0: hardware threads − 1, at least 1)
-  std::size_t depth = 0;  // frames made ahead of the oldest unreleased one (0: workers + 2)
-  bool serial = false;    // no threads: each frame made in load()
+  int workers = 0;  // segment-and-carve threads (0: hardware threads − 1, at least 1)
+  // Frames made ahead of the oldest unreleased or the furthest asked-for one
+  // (0: workers + 2 + lookahead).
+  std::size_t depth = 0;
+  // Frames the tracker asks for ahead of the one it fits, every few frames (the
+  // limb and recovery searches' look-ahead): the default depth keeps that many
+  // more ready, so a search does not wait for each of them in turn (the
+  // synthetic walk, 273 frames on 2 cores: 46 → 53 frames/s; README).
+  std::size_t lookahead = 0;
+  bool serial = false;  // no threads: each frame made in load()
   // 0: every carved voxel. Otherwise load() hands out at most this many points
   // (subsample_points, as FrameReadOptions::max_points does for frame files);
   // the frames kept on disk stay whole.
