@@ -358,6 +358,21 @@ TEST(Png, MissingAndCorruptFilesAreNamed) {
   const std::string cut = (dir.path / "cut.png").string();
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   EXPECT_THROW(read_png(cut, 3), InputError);
+  // One byte of the image data changed: named as corrupt, not read.
+  const std::string flipped = (dir.path / "flipped.png").string();
+  std::string changed = bytes;
+  changed[changed.size() / 2] = static_cast<char>(changed[changed.size() / 2] ^ 0x40);
+  std::ofstream(flipped, std::ios::binary) << changed;
+  try {
+    read_png(flipped, 3);
+    FAIL() << "a changed byte was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), flipped);
+    EXPECT_NE(std::string(e.what()).find("corrupt PNG"), std::string::npos) << e.what();
+  }
+  // The file as written reads back exactly, as RGB and (converted) as grey.
+  EXPECT_EQ(read_png(full, 3).pixels, scene.frame.pixels);
+  EXPECT_EQ(read_png(full, 1).channels, 1);
 }
 
 TEST(SilhouetteSequence, WritesOneMaskPerImageInTheCameraLayout) {
