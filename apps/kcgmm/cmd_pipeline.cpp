@@ -64,6 +64,27 @@ std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
 
 // The whole sequence stage by stage through files (what pipeline did before
 // the stages overlapped): OUT/silhouettes, then OUT/frames, then tracking.
+// The run's own frame files, OUT/frames/*.binvox and (from colour images)
+// OUT/silhouettes/<camera>/*.png, left by an earlier run of this folder: an
+// earlier, longer run's extra frames would otherwise be carved and tracked by
+// --staged (it reads the folders) and shown by the report. Returns how many
+// files were removed.
+std::size_t remove_earlier_frames(const fs::path& out, bool masks) {
+  std::size_t removed = 0;
+  auto clear = [&](const fs::path& dir, const char* extension) {
+    std::error_code error;
+    if (!fs::is_directory(dir, error)) return;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, error))
+      if (e.is_regular_file(error) && e.path().extension() == extension && fs::remove(e.path(), error)) ++removed;
+  };
+  clear(out / "frames", ".binvox");
+  std::error_code error;
+  if (masks && fs::is_directory(out / "silhouettes", error))
+    for (const fs::directory_entry& camera : fs::directory_iterator(out / "silhouettes", error))
+      if (camera.is_directory(error)) clear(camera.path(), ".png");
+  return removed;
+}
+
 void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
                 const std::vector<Image>& backgrounds, const std::optional<Bounds>& bounds, StartingPoint& start,
                 PoseStream* stream) {
@@ -235,6 +256,10 @@ void run_pipeline(PipelineArgs& a) {
   if (!a.force && fs::exists(poses, error))
     throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
+  if (a.staged || a.keep_frames)
+    if (const std::size_t n = remove_earlier_frames(out, !a.images.empty()); n > 0 && !a.quiet)
+      std::fprintf(stderr, "removed %zu frame files of an earlier run from %s (frames/, silhouettes/)\n", n,
+                   a.out.c_str());
   if (a.staged) {
     run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
   } else {

@@ -9,8 +9,8 @@
 # the test short (the same cap in every run). Also: no frame files by default,
 # the staged run's files byte for byte with --keep-frames; --stream
 # udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram;
-# --timing has one sane line per frame; --max-points subsamples alike in both routes; a bad --stream URL fails before
-# anything is written.
+# --timing has one sane line per frame; --max-points subsamples alike in both routes; --staged --force over a
+# longer earlier run tracks this run's frames only; a bad --stream URL fails before anything is written.
 # Usage: live_pipeline_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -91,6 +91,16 @@ for r in rows:
     assert abs(r["latency_ms"] - (r["written_ms"] - r["read_start_ms"])) < 0.01, r
 print(f"latency per frame {min(r['latency_ms'] for r in rows):.1f}-{max(r['latency_ms'] for r in rows):.1f} ms (loaded machine)")
 PY
+
+# A folder an earlier, longer run wrote (a 7th frame's hull and masks): --staged
+# --force carves and tracks this run's 6 frames only, and removes the others.
+cp -r "$T/staged-file" "$T/again"
+cp "$T/again/frames/000005.binvox" "$T/again/frames/000006.binvox"
+for camera in "$T/again/silhouettes"/*/; do cp "$camera/000005.png" "$camera/000006.png"; done
+"$K" pipeline "${common[@]}" --init "$W/init.json" --staged --force --out "$T/again"
+same_poses "$T/staged-file/poses.jsonl" "$T/again/poses.jsonl" || fail "--staged --force over a longer run's frames"
+[[ ! -e "$T/again/frames/000006.binvox" ]] || fail "an earlier run's hull was left in frames/"
+! ls "$T/again/silhouettes"/*/000006.png > /dev/null 2>&1 || fail "an earlier run's masks were left in silhouettes/"
 
 # A bad stream URL: one clear error, nothing written.
 if "$K" pipeline "${common[@]}" --init "$W/init.json" --stream "tcp://127.0.0.1:9" --out "$T/bad" 2> "$T/err.txt"; then
