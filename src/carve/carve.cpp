@@ -335,7 +335,10 @@ View classify_cell(const CameraData& c, const double lo[3], const double hi[3], 
 struct Counters {
   std::size_t cells = 0, tests = 0, occupied = 0;
   std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{-1, -1, -1};  // occupied voxels' index box, inclusive
-  void grow(int i0, int i1, int j0, int j1, int k0, int k1) {        // half-open ranges
+  // Without a dense grid (Carver::carve_cropped): the occupied boxes, half-open
+  // {i0, i1, j0, j1, k0, k1}, in the order found.
+  std::vector<std::array<int, 6>> boxes;
+  void grow(int i0, int i1, int j0, int j1, int k0, int k1) {  // half-open ranges
     lo = {std::min(lo[0], i0), std::min(lo[1], j0), std::min(lo[2], k0)};
     hi = {std::max(hi[0], i1 - 1), std::max(hi[1], j1 - 1), std::max(hi[2], k1 - 1)};
   }
@@ -344,6 +347,7 @@ struct Counters {
     tests += o.tests;
     occupied += o.occupied;
     if (o.hi[0] >= 0) grow(o.lo[0], o.hi[0] + 1, o.lo[1], o.hi[1] + 1, o.lo[2], o.hi[2] + 1);
+    boxes.insert(boxes.end(), o.boxes.begin(), o.boxes.end());
   }
 };
 
@@ -362,12 +366,15 @@ struct Octree {
   int nx, ny, nz;
   double near;
   int min_views;
-  std::uint8_t* occupied;
+  std::uint8_t* occupied;  // the dense grid, or null: the boxes go to Counters::boxes
 
   void fill(int i0, int i1, int j0, int j1, int k0, int k1, Counters& n) const {
-    for (int i = i0; i < i1; ++i)
-      for (int j = j0; j < j1; ++j)
-        std::memset(occupied + (static_cast<std::size_t>(i) * ny + j) * nz + k0, 1, static_cast<std::size_t>(k1 - k0));
+    if (!occupied) n.boxes.push_back({i0, i1, j0, j1, k0, k1});
+    else
+      for (int i = i0; i < i1; ++i)
+        for (int j = j0; j < j1; ++j)
+          std::memset(occupied + (static_cast<std::size_t>(i) * ny + j) * nz + k0, 1,
+                      static_cast<std::size_t>(k1 - k0));
     n.occupied += static_cast<std::size_t>(i1 - i0) * (j1 - j0) * (k1 - k0);
     n.grow(i0, i1, j0, j1, k0, k1);
   }
@@ -426,7 +433,8 @@ struct Octree {
         for (int j = j0; j < j1; ++j)
           for (int k = k0; k < k1; ++k)
             if (keep_voxel(i, j, k, undecided, seen, n)) {
-              occupied[(static_cast<std::size_t>(i) * ny + j) * nz + k] = 1;
+              if (occupied) occupied[(static_cast<std::size_t>(i) * ny + j) * nz + k] = 1;
+              else n.boxes.push_back({i, i + 1, j, j + 1, k, k + 1});
               ++n.occupied;
               n.grow(i, i + 1, j, j + 1, k, k + 1);
             }
@@ -456,40 +464,43 @@ CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out)
   const std::size_t total = static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2];
   if (out.occupied.size() == total) std::fill(out.occupied.begin(), out.occupied.end(), std::uint8_t(0));
   else out.occupied.assign(total, 0);
-  return carve_into_clear(silhouettes, out, start);
+  return carve_into(silhouettes, out.occupied.data(), nullptr, start);
 }
 
 VoxelGrid Carver::carve_cropped(const std::vector<Image>& silhouettes, CarveReport* report) {
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t total = static_cast<std::size_t>(layout_.dims[0]) * layout_.dims[1] * layout_.dims[2];
-  if (scratch_.occupied.size() != total) {
-    scratch_ = layout_;
-    scratch_.occupied.assign(total, 0);
-  } else {
-    // Only the last frame's box can hold voxels: nothing else wrote here.
-    const int ny = layout_.dims[1], nz = layout_.dims[2];
-    for (int i = scratch_min_[0]; i <= scratch_max_[0]; ++i)
-      for (int j = scratch_min_[1]; j <= scratch_max_[1]; ++j)
-        std::memset(scratch_.occupied.data() + (static_cast<std::size_t>(i) * ny + j) * nz + scratch_min_[2], 0,
-                    static_cast<std::size_t>(scratch_max_[2] - scratch_min_[2] + 1));
-  }
-  scratch_min_ = {0, 0, 0};
-  scratch_max_ = {-1, -1, -1};
-  const CarveReport r = carve_into_clear(silhouettes, scratch_, start);
-  scratch_min_ = r.occupied_min;
-  scratch_max_ = r.occupied_max;
+  std::vector<std::array<int, 6>> boxes;
+  const CarveReport r = carve_into(silhouettes, nullptr, &boxes, start);
   if (report) *report = r;
-  return cropped_to_box(scratch_, r.occupied_min, r.occupied_max);
+  VoxelGrid out;
+  out.voxel_size = layout_.voxel_size;
+  if (r.occupied_voxels == 0) {  // as cropped_to_box of an empty grid
+    out.dims = {1, 1, 1};
+    out.origin = layout_.origin;
+    out.occupied.assign(1, 0);
+    return out;
+  }
+  const std::array<int, 3>& lo = r.occupied_min;
+  out.dims = {r.occupied_max[0] - lo[0] + 1, r.occupied_max[1] - lo[1] + 1, r.occupied_max[2] - lo[2] + 1};
+  out.origin = layout_.origin + layout_.voxel_size * Vec3(lo[0], lo[1], lo[2]);  // as cropped_to_box
+  out.occupied.assign(static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2], 0);
+  for (const auto& [i0, i1, j0, j1, k0, k1] : boxes)
+    for (int i = i0; i < i1; ++i)
+      for (int j = j0; j < j1; ++j)
+        std::memset(out.occupied.data() + out.index(i - lo[0], j - lo[1], k0 - lo[2]), 1,
+                    static_cast<std::size_t>(k1 - k0));
+  return out;
 }
 
-CarveReport Carver::carve_into_clear(const std::vector<Image>& silhouettes, VoxelGrid& out,
-                                     std::chrono::steady_clock::time_point start) {
+CarveReport Carver::carve_into(const std::vector<Image>& silhouettes, std::uint8_t* occupied,
+                               std::vector<std::array<int, 6>>* boxes, std::chrono::steady_clock::time_point start) {
   load(silhouettes);
+  const VoxelGrid& out = layout_;
   const auto X = centres(out.origin.x(), out.voxel_size, out.dims[0]);
   const auto Y = centres(out.origin.y(), out.voxel_size, out.dims[1]);
   const auto Z = centres(out.origin.z(), out.voxel_size, out.dims[2]);
   const Octree<CameraData> octree{
-      data_, X, Y, Z, out.dims[0], out.dims[1], out.dims[2], options_.near, options_.min_views, out.occupied.data()};
+      data_, X, Y, Z, out.dims[0], out.dims[1], out.dims[2], options_.near, options_.min_views, occupied};
   int root = 0;
   while ((1 << root) < std::max({out.dims[0], out.dims[1], out.dims[2]})) ++root;
   const std::uint64_t all = cameras_.size() == 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << cameras_.size()) - 1;
@@ -504,6 +515,7 @@ CarveReport Carver::carve_into_clear(const std::vector<Image>& silhouettes, Voxe
     octree.visit(tasks[t].i, tasks[t].j, tasks[t].k, kTaskLevel, tasks[t].undecided, tasks[t].seen, per_task[t],
                  nullptr);
   for (const Counters& n : per_task) counters.merge(n);
+  if (boxes) *boxes = std::move(counters.boxes);
   CarveReport report;
   report.cells_visited = counters.cells;
   report.voxel_tests = counters.tests;

@@ -268,11 +268,13 @@ TEST(Carve, ResultDoesNotDependOnThreadCount) {
 }
 
 TEST(Carve, CroppedCarvesOfASequenceEqualTheFullGridsCropped) {
-  // One Carver over frames whose hulls move, shrink, vanish and come back:
-  // its kept grid is cleared only where the last frame had voxels.
+  // One Carver over frames whose hulls move, shrink, vanish and come back,
+  // on one thread and on two (the octree's tasks' boxes merged).
   const auto cameras = ring(4, 3.0, 20);
   const Bounds bounds{Vec3::Constant(-0.8), Vec3::Constant(0.8)};
-  Carver kept(cameras, bounds), fresh(cameras, bounds);
+  CarveOptions two;
+  two.threads = 2;
+  Carver kept(cameras, bounds), fresh(cameras, bounds), threaded(cameras, bounds, two);
   const std::vector<Shape> frames = {sphere(Vec3(-0.3, 0.2, 0.1), 0.35), sphere(Vec3(0.4, -0.3, 0.0), 0.2),
                                      sphere(Vec3(0.4, -0.3, 0.0), 0.05), sphere(Vec3(5, 5, 5), 0.1),
                                      sphere(Vec3(0.0, 0.0, -0.2), 0.45)};
@@ -289,6 +291,7 @@ TEST(Carve, CroppedCarvesOfASequenceEqualTheFullGridsCropped) {
     EXPECT_EQ(a.occupied_min, b.occupied_min);
     EXPECT_EQ(a.occupied_max, b.occupied_max);
     EXPECT_EQ(count(cropped), b.occupied_voxels);
+    EXPECT_EQ(threaded.carve_cropped(masks).occupied, expected.occupied) << "frame " << f;
     if (f == 3) EXPECT_EQ(b.occupied_voxels, 0u);  // outside every view
     else EXPECT_GT(b.occupied_voxels, 0u);
   }

@@ -104,9 +104,9 @@ class Carver {
   CarveReport carve(const std::vector<Image>& silhouettes, VoxelGrid& out);
   VoxelGrid carve(const std::vector<Image>& silhouettes, CarveReport* report = nullptr);
   // The hull cropped to its occupied voxels, cropped_to_box(carve(...), the
-  // report's box), carved into a grid the Carver keeps: per frame only the
-  // last frame's box is cleared, not the whole capture volume (which, for a
-  // room-sized volume at 2 cm, costs more than the carving).
+  // report's box), without a grid of the whole volume: the octree's occupied
+  // boxes are collected and written into the cropped grid only (a room-sized
+  // common view at 2 cm is 170 MB, which costs more than the carving).
   VoxelGrid carve_cropped(const std::vector<Image>& silhouettes, CarveReport* report = nullptr);
 
   // The rule applied to every voxel independently (slow; the reference the
@@ -119,12 +119,12 @@ class Carver {
   CarveOptions options_;
   VoxelGrid layout_;
   std::vector<CameraData> data_;
-  VoxelGrid scratch_;  // carve_cropped's grid; voxels only in the box below
-  std::array<int, 3> scratch_min_{0, 0, 0}, scratch_max_{-1, -1, -1};
   void load(const std::vector<Image>& silhouettes);
-  // `out` has the layout and no voxel occupied.
-  CarveReport carve_into_clear(const std::vector<Image>& silhouettes, VoxelGrid& out,
-                               std::chrono::steady_clock::time_point start);
+  // The octree over the layout: occupied voxels set in `occupied` (a zeroed
+  // grid of the layout's dims) or, when it is null, their boxes (half-open
+  // {i0, i1, j0, j1, k0, k1}) appended to `boxes`.
+  CarveReport carve_into(const std::vector<Image>& silhouettes, std::uint8_t* occupied,
+                         std::vector<std::array<int, 6>>* boxes, std::chrono::steady_clock::time_point start);
 
  public:
   ~Carver();
