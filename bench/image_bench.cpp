@@ -20,6 +20,16 @@ namespace {
 struct View {
   Image image, background;
   std::string png;  // the image written as a PNG (for the decode)
+  bool written = false;
+  View() = default;
+  View(View&& o) noexcept
+      : image(std::move(o.image)), background(std::move(o.background)), png(std::move(o.png)), written(o.written) {
+    o.written = false;  // the file is removed once, by the last owner
+  }
+  ~View() {
+    std::error_code error;
+    if (written) std::filesystem::remove(png, error);
+  }
 };
 
 const View& view() {
@@ -55,6 +65,7 @@ const View& view() {
     out.png = (std::filesystem::temp_directory_path() / ("kcgmm_image_bench_" + std::to_string(::getpid()) + ".png"))
                   .string();
     write_png(out.png, out.image);
+    out.written = true;
     return out;
   }();
   return v;
