@@ -256,10 +256,11 @@ void run_pipeline(PipelineArgs& a) {
   if (!a.force && fs::exists(poses, error))
     throw InputError(a.out, "holds the results of an earlier run (poses.jsonl): pass --force to overwrite them");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
-  if (a.staged || a.keep_frames)
-    if (const std::size_t n = remove_earlier_frames(out, !a.images.empty()); n > 0 && !a.quiet)
-      std::fprintf(stderr, "removed %zu frame files of an earlier run from %s (frames/, silhouettes/)\n", n,
-                   a.out.c_str());
+  // Always: a run that keeps no frames still names OUT/frames/<frame>.binvox
+  // in its records, and an earlier run's file there would be taken for it.
+  if (const std::size_t n = remove_earlier_frames(out, !a.images.empty()); n > 0 && !a.quiet)
+    std::fprintf(stderr, "removed %zu frame files of an earlier run from %s (frames/, silhouettes/)\n", n,
+                 a.out.c_str());
   if (a.staged) {
     run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
   } else {
