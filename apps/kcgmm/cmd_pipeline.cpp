@@ -65,7 +65,8 @@ std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
 // The whole sequence stage by stage through files (what pipeline did before
 // the stages overlapped): OUT/silhouettes, then OUT/frames, then tracking.
 // The run's own frame files, OUT/frames/*.binvox and (from colour images)
-// OUT/silhouettes/<camera>/*.png, left by an earlier run of this folder: an
+// OUT/silhouettes/<camera>/*.png, and OUT/report.html, OUT/eval.json, left by
+// an earlier run of this folder: an
 // earlier, longer run's extra frames would otherwise be carved and tracked by
 // --staged (it reads the folders) and shown by the report. Returns how many
 // files were removed.
@@ -78,6 +79,11 @@ std::size_t remove_earlier_frames(const fs::path& out, bool masks) {
       if (e.is_regular_file(error) && e.path().extension() == extension && fs::remove(e.path(), error)) ++removed;
   };
   clear(out / "frames", ".binvox");
+  // And its report and evaluation: this run writes its own when asked, and an
+  // earlier one beside this run's poses would describe other poses.
+  std::error_code gone;
+  for (const char* file : {"report.html", "eval.json"})
+    if (fs::remove(out / file, gone)) ++removed;
   std::error_code error;
   if (masks && fs::is_directory(out / "silhouettes", error))
     for (const fs::directory_entry& camera : fs::directory_iterator(out / "silhouettes", error))
@@ -259,8 +265,9 @@ void run_pipeline(PipelineArgs& a) {
   // Always: a run that keeps no frames still names OUT/frames/<frame>.binvox
   // in its records, and an earlier run's file there would be taken for it.
   if (const std::size_t n = remove_earlier_frames(out, !a.images.empty()); n > 0 && !a.quiet)
-    std::fprintf(stderr, "removed %zu frame files of an earlier run from %s (frames/, silhouettes/)\n", n,
-                 a.out.c_str());
+    std::fprintf(stderr,
+                 "removed %zu file%s of an earlier run from %s (frames/, silhouettes/, report.html, eval.json)\n", n,
+                 n == 1 ? "" : "s", a.out.c_str());
   if (a.staged) {
     run_staged(a, cameras, footage, backgrounds, bounds, start, stream.get());
   } else {

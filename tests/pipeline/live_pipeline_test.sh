@@ -92,15 +92,17 @@ for r in rows:
 print(f"latency per frame {min(r['latency_ms'] for r in rows):.1f}-{max(r['latency_ms'] for r in rows):.1f} ms (loaded machine)")
 PY
 
-# A folder an earlier, longer run wrote (a 7th frame's hull and masks): --staged
-# --force carves and tracks this run's 6 frames only, and removes the others.
+# A folder an earlier, longer run wrote (a 7th frame's hull and masks, a report):
+# --staged --force carves and tracks this run's 6 frames only, and removes the rest.
 cp -r "$T/staged-file" "$T/again"
 cp "$T/again/frames/000005.binvox" "$T/again/frames/000006.binvox"
 for camera in "$T/again/silhouettes"/*/; do cp "$camera/000005.png" "$camera/000006.png"; done
+echo "<html>an earlier run's report</html>" > "$T/again/report.html"
 "$K" pipeline "${common[@]}" --init "$W/init.json" --staged --force --out "$T/again"
 same_poses "$T/staged-file/poses.jsonl" "$T/again/poses.jsonl" || fail "--staged --force over a longer run's frames"
 [[ ! -e "$T/again/frames/000006.binvox" ]] || fail "an earlier run's hull was left in frames/"
 ! ls "$T/again/silhouettes"/*/000006.png > /dev/null 2>&1 || fail "an earlier run's masks were left in silhouettes/"
+[[ ! -e "$T/again/report.html" ]] || fail "an earlier run's report was left beside this run's poses"
 
 # A bad stream URL: one clear error, nothing written.
 if "$K" pipeline "${common[@]}" --init "$W/init.json" --stream "tcp://127.0.0.1:9" --out "$T/bad" 2> "$T/err.txt"; then
