@@ -6,8 +6,9 @@
 #   staged     --staged: silhouettes, carve, track over the whole sequence through files
 #   serial     --serial: frame by frame in memory, one stage after the other
 #   pipelined  the default: frame by frame, the stages of successive frames overlapped
-# Prints per way: frames/s (frames / the command's wall time, startup included)
-# and, from --timing (docs/pipeline.md), the latency per frame (images read to
+# Prints per way: frames/s (frames / the command's wall time, startup included),
+# the steady rate (records 5 to the last, by their written_ms: no startup) and,
+# from --timing (docs/pipeline.md), the latency per frame (images read to
 # pose written) median and 95th percentile, and each stage's mean ms per frame
 # (decode, silhouettes, carve, track), which says what bounds the rate. The
 # run with the best frames/s is the one reported. Poses of every way are
@@ -91,8 +92,8 @@ def poses(d): return [strip(json.loads(l), d) for l in open(f"{d}/poses.jsonl")]
 reference = poses(f"{out}/staged-1")
 frames = len(reference)
 print(f"{frames} frames of the synthetic walk, 4 cameras, from colour images (PNG), {capture}; best of {runs}")
-print("| way | frames/s | latency median / 95th (ms) | decode | silhouettes | carve | track (ms per frame) |")
-print("|---|---|---|---|---|---|---|")
+print("| way | frames/s | steady frames/s | latency median / 95th (ms) | decode | silhouettes | carve | track (ms per frame) |")
+print("|---|---|---|---|---|---|---|---|")
 for way in ("staged", "serial", "pipelined"):
     best = None
     for r in range(1, runs + 1):
@@ -104,12 +105,16 @@ for way in ("staged", "serial", "pipelined"):
     cells = [way, f"{frames / seconds:.1f}"]
     if os.path.exists(f"{d}.timing.jsonl"):
         t = [json.loads(l) for l in open(f"{d}.timing.jsonl")]
+        # Without the startup and the first frames: records 5 .. last, by when each was written.
+        written = [r["written_ms"] for r in t]
+        steady = 1000 * (len(written) - 6) / (written[-1] - written[5]) if len(written) > 10 else float("nan")
+        cells.append(f"{steady:.1f}")
         lat = sorted(r["latency_ms"] for r in t)
         p95 = lat[min(len(lat) - 1, int(round(0.95 * (len(lat) - 1))))]
         cells.append(f"{statistics.median(lat):.1f} / {p95:.1f}")
         cells += [f"{statistics.mean(r[k] for r in t):.2f}" for k in ("decode_ms", "segment_ms", "carve_ms", "track_ms")]
     else:
-        cells += ["(whole sequence first)", "", "", "", ""]
+        cells += ["", "(whole sequence first)", "", "", "", ""]
     print("| " + " | ".join(cells) + " |")
 if plate_free:
     seconds = min(float(open(f"{out}/seeded-{r}.seconds").read()) for r in range(1, runs + 1))
