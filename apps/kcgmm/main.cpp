@@ -5,11 +5,21 @@
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/vdb/vdb.hpp>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <iostream>
 
 int main(int argc, char** argv) {
+  // Frames allocate and free MB-sized images and point sets many times a
+  // second. glibc's defaults hand such blocks back to the kernel and fault them
+  // in again frame after frame (the dynamic mmap threshold, and a 128 kB trim
+  // threshold once a threshold is set); keeping up to 64 MB of freed heap
+  // instead: the whole synthetic walk pipelined 55 -> 62.6 frames/s, peak RSS
+  // 98 -> 103 MB (README, Speed). Blocks over 32 MB are still mapped.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
   kcgmm::register_vdb_frames();  // .vdb frames for every command
   CLI::App app{
       "kcgmm: articulated pose from voxels with a kinematically constrained Gaussian mixture.\n"
