@@ -62,15 +62,13 @@ std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
   return out;
 }
 
-// The whole sequence stage by stage through files (what pipeline did before
-// the stages overlapped): OUT/silhouettes, then OUT/frames, then tracking.
-// The run's own frame files, OUT/frames/*.binvox and (from colour images)
-// OUT/silhouettes/<camera>/*.png, and OUT/report.html, OUT/eval.json, left by
-// an earlier run of this folder: an
-// earlier, longer run's extra frames would otherwise be carved and tracked by
-// --staged (it reads the folders) and shown by the report. Returns how many
-// files were removed.
-std::size_t remove_earlier_frames(const fs::path& out, bool masks) {
+// The outputs an earlier run of this folder left that this run writes again or
+// not at all: OUT/frames/*.binvox, (from colour images) OUT/silhouettes/
+// <camera>/*.png, OUT/report.html and OUT/eval.json. --staged carves and tracks
+// whatever the folders hold, so a longer earlier run's extra frames would be
+// tracked too; a stale report or evaluation would describe other poses.
+// Returns how many files were removed.
+std::size_t remove_earlier_outputs(const fs::path& out, bool masks) {
   std::size_t removed = 0;
   auto clear = [&](const fs::path& dir, const char* extension) {
     std::error_code error;
@@ -79,18 +77,17 @@ std::size_t remove_earlier_frames(const fs::path& out, bool masks) {
       if (e.is_regular_file(error) && e.path().extension() == extension && fs::remove(e.path(), error)) ++removed;
   };
   clear(out / "frames", ".binvox");
-  // And its report and evaluation: this run writes its own when asked, and an
-  // earlier one beside this run's poses would describe other poses.
-  std::error_code gone;
-  for (const char* file : {"report.html", "eval.json"})
-    if (fs::remove(out / file, gone)) ++removed;
   std::error_code error;
+  for (const char* file : {"report.html", "eval.json"})
+    if (fs::remove(out / file, error)) ++removed;
   if (masks && fs::is_directory(out / "silhouettes", error))
     for (const fs::directory_entry& camera : fs::directory_iterator(out / "silhouettes", error))
       if (camera.is_directory(error)) clear(camera.path(), ".png");
   return removed;
 }
 
+// The whole sequence stage by stage through files (what pipeline did before
+// the stages overlapped): OUT/silhouettes, then OUT/frames, then tracking.
 void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const std::vector<CameraFootage>& footage,
                 const std::vector<Image>& backgrounds, const std::optional<Bounds>& bounds, StartingPoint& start,
                 PoseStream* stream) {
@@ -264,7 +261,7 @@ void run_pipeline(PipelineArgs& a) {
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   // Always: a run that keeps no frames still names OUT/frames/<frame>.binvox
   // in its records, and an earlier run's file there would be taken for it.
-  if (const std::size_t n = remove_earlier_frames(out, !a.images.empty()); n > 0 && !a.quiet)
+  if (const std::size_t n = remove_earlier_outputs(out, !a.images.empty()); n > 0 && !a.quiet)
     std::fprintf(stderr,
                  "removed %zu file%s of an earlier run from %s (frames/, silhouettes/, report.html, eval.json)\n", n,
                  n == 1 ? "" : "s", a.out.c_str());

@@ -39,17 +39,17 @@ std::string SilhouetteOptions::validate() const {
 
 namespace {
 
-// HSI of one RGB pixel: intensity in [0, 1] and the chroma vector S·(cos H, sin H).
-inline void hsi(const std::uint8_t* rgb, float& intensity, float& chroma_x, float& chroma_y) {
-  const float r = rgb[0], g = rgb[1], b = rgb[2];
+// HSI of one RGB pixel: intensity in [0, 1] and the chroma vector
+// S·(cos H, sin H), H = atan2(β, α). Branch-free, so that extract()'s loop over
+// the pixels vectorises with it inlined: sum and α² + β² are whole numbers, so
+// max(., 1) changes only a 0 (a black or grey pixel: α = β = 0, chroma 0 either
+// way).
+inline void hsi(float r, float g, float b, float& intensity, float& chroma_x, float& chroma_y) {
   const float sum = r + g + b;
   intensity = sum / (3.0f * 255.0f);
-  chroma_x = chroma_y = 0;
-  if (sum <= 0) return;
-  const float saturation = 1.0f - 3.0f * std::min(r, std::min(g, b)) / sum;
-  const float alpha = 2 * r - g - b, beta = std::sqrt(3.0f) * (g - b);  // H = atan2(β, α)
-  const float norm = std::sqrt(alpha * alpha + beta * beta);
-  if (norm <= 0) return;
+  const float saturation = 1.0f - 3.0f * std::min(r, std::min(g, b)) / std::max(sum, 1.0f);
+  const float alpha = 2 * r - g - b, beta = std::sqrt(3.0f) * (g - b);
+  const float norm = std::max(std::sqrt(alpha * alpha + beta * beta), 1.0f);
   chroma_x = saturation * alpha / norm;
   chroma_y = saturation * beta / norm;
 }
@@ -91,7 +91,10 @@ BackgroundModel::BackgroundModel(const Image& background)
   intensity_.resize(n);
   chroma_x_.resize(n);
   chroma_y_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) hsi(&background.pixels[3 * i], intensity_[i], chroma_x_[i], chroma_y_[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* rgb = &background.pixels[3 * i];
+    hsi(rgb[0], rgb[1], rgb[2], intensity_[i], chroma_x_[i], chroma_y_[i]);
+  }
 }
 
 Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report) const {
@@ -106,7 +109,7 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   r = {};
 
   // The per-pixel test, written without branches so that the compiler
-  // vectorises it (the same float operations as hsi(), so the same masks).
+  // vectorises it.
   cv::Mat mask(height_, width_, CV_8UC1);
   const float chroma2 = static_cast<float>(options.chroma_threshold * options.chroma_threshold);
   const float shadow_chroma2 = static_cast<float>(options.shadow_chroma * options.shadow_chroma);
@@ -114,7 +117,6 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   const float dark = static_cast<float>(options.dark_intensity);
   const float min_ratio = static_cast<float>(options.shadow_min_ratio),
               max_ratio = static_cast<float>(options.shadow_max_ratio);
-  const float sqrt3 = std::sqrt(3.0f);
   const int width = width_;       // a local: the uint8_t stores below may alias any member
   Box box{width, 0, height_, 0};  // of the changed pixels
   for (int row = 0; row < height_; ++row) {
@@ -126,16 +128,8 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
     const float* __restrict bg_y = chroma_y_.data() + offset;
     unsigned shadows = 0, changed = 0;
     for (int col = 0; col < width; ++col) {
-      const float red = rgb[3 * col], green = rgb[3 * col + 1], blue = rgb[3 * col + 2];
-      const float sum = red + green + blue;
-      const float intensity = sum / (3.0f * 255.0f);
-      const float saturation = 1.0f - 3.0f * std::min(red, std::min(green, blue)) / std::max(sum, 1.0f);
-      const float alpha = 2 * red - green - blue, beta = sqrt3 * (green - blue);
-      const float norm = std::sqrt(alpha * alpha + beta * beta);
-      // sum and norm² are whole numbers, so max(., 1) changes only a 0 (black,
-      // grey: alpha = beta = 0, chroma 0 either way).
-      const float divisor = std::max(norm, 1.0f);
-      const float cx = saturation * alpha / divisor, cy = saturation * beta / divisor;
+      float intensity, cx, cy;
+      hsi(rgb[3 * col], rgb[3 * col + 1], rgb[3 * col + 2], intensity, cx, cy);
       const float ib = bg_intensity[col];
       const float dx = cx - bg_x[col], dy = cy - bg_y[col];
       // Hue and saturation of a near-black pixel are noise: no colour evidence.

@@ -134,10 +134,6 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
   if (good) c.last_good = pose_from_record(model, start.done[*good], start.file);
 }
 
-}  // namespace
-
-namespace {
-
 // Each frame read once, in Z-order (point_order.hpp): the frames a search read
 // for its look-ahead are kept until the loop reaches them.
 class ReadAhead {
