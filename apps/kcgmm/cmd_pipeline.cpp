@@ -9,6 +9,7 @@
 #include "footage_options.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
+#include "silhouette_options.hpp"
 #include "start_pose.hpp"
 #include "stream_options.hpp"
 #include "vocabulary.hpp"
@@ -335,6 +336,8 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--background", a->background,
                   "empty-scene images: <camera>.png; or 'median': each camera's temporal median (no plate)");
   cmd->add_option("--silhouettes", a->silhouettes, "ready masks <camera>/<frame>.png instead of --images");
+  // The background subtraction's options, as `kcgmm silhouettes` (with --images only).
+  const std::vector<CLI::Option*> silhouette_options = add_silhouette_options(cmd, a->silhouette);
   cmd->add_option("--init", a->init, kInitHelp);
   cmd->add_option("--out", a->out, "output folder (one holding an earlier run's poses.jsonl is refused unless --force)")
       ->required();
@@ -387,7 +390,9 @@ void add_pipeline(CLI::App& app) {
                   "write one JSON line per frame: when its images were read, each stage's ms, when its pose was "
                   "written, latency (docs/pipeline.md)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress or summaries on stderr");
-  cmd->callback([a] {
+  cmd->callback([a, silhouette_options] {
+    if (const CLI::Option* given = first_given(silhouette_options); given && a->images.empty())
+      throw OptionError(given->get_name() + " is an option of the background subtraction: it needs --images");
     a->carve.threads = a->track.em.threads;
     run_pipeline(*a);
   });

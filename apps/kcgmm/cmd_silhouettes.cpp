@@ -2,6 +2,7 @@
 #include "commands.hpp"
 #include "footage_options.hpp"
 #include "progress.hpp"
+#include "silhouette_options.hpp"
 
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/footage.hpp>
@@ -139,27 +140,7 @@ void add_silhouettes(CLI::App& app) {
                   "with --seed-poses: the model's box padded by this fraction on every side (outside: background)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "output folder for <camera>/<frame>.png masks")->required();
-  cmd->add_option("--chroma-threshold", o.chroma_threshold, "hue/saturation change that makes a pixel subject")
-      ->capture_default_str();
-  cmd->add_option("--intensity-threshold", o.intensity_threshold, "intensity change (0..1) that makes a pixel subject")
-      ->capture_default_str();
-  cmd->add_option("--shadow-min-ratio", o.shadow_min_ratio, "darkest shadow, as I/I_bg")->capture_default_str();
-  cmd->add_option("--shadow-max-ratio", o.shadow_max_ratio, "faintest shadow, as I/I_bg")->capture_default_str();
-  cmd->add_option("--shadow-chroma", o.shadow_chroma, "largest hue/saturation change of a shadow")
-      ->capture_default_str();
-  cmd->add_option("--dark-intensity", o.dark_intensity,
-                  "where the image or background intensity (0..1) is below this, hue/saturation are not compared")
-      ->capture_default_str();
-  cmd->add_option("--open-radius", o.open_radius, "morphological opening radius (px), 0: none")->capture_default_str();
-  cmd->add_option("--close-radius", o.close_radius, "morphological closing radius (px), 0: none")
-      ->capture_default_str();
-  cmd->add_option("--max-components", o.max_components, "keep at most this many components (0: all)")
-      ->capture_default_str();
-  cmd->add_option("--min-component-fraction", o.min_component_fraction,
-                  "drop components smaller than this fraction of the largest")
-      ->capture_default_str();
-  cmd->add_option("--min-component-area", o.min_component_area, "drop components smaller than this (px)")
-      ->capture_default_str();
+  kcgmm::cli::add_silhouette_options(cmd, o);
   cmd->add_option("--truth", args->truth, "true masks <camera>/<frame>.png: print each camera's IoU with them");
   kcgmm::cli::add_footage_options(cmd, args->footage);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress output");

@@ -8,7 +8,8 @@
 # frame in each run's own folder). EM is capped at 15 iterations a frame to keep
 # the test short (the same cap in every run). Also: no frame files by default,
 # the staged run's files byte for byte with --keep-frames; --stream
-# udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram;
+# udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram; the background subtraction's
+# options (--chroma-threshold, ...) do what `kcgmm silhouettes` does with them;
 # --timing has one sane line per frame; --max-points subsamples alike in both routes; --staged --force over a
 # longer earlier run tracks this run's frames only; a bad --stream URL fails before anything is written.
 # Usage: live_pipeline_test.sh KCGMM_BINARY   (run from the source root)
@@ -103,6 +104,30 @@ same_poses "$T/staged-file/poses.jsonl" "$T/again/poses.jsonl" || fail "--staged
 [[ ! -e "$T/again/frames/000006.binvox" ]] || fail "an earlier run's hull was left in frames/"
 ! ls "$T/again/silhouettes"/*/000006.png > /dev/null 2>&1 || fail "an earlier run's masks were left in silhouettes/"
 [[ ! -e "$T/again/report.html" ]] || fail "an earlier run's report was left beside this run's poses"
+
+# The background subtraction's options reach the pipeline: masks `kcgmm silhouettes` makes with a
+# threshold, tracked with --silhouettes, give the poses `pipeline --images` gives with it (and the
+# threshold changes the hulls); with --silhouettes they are refused (they would change nothing).
+"$K" silhouettes --images "$W/images" --background "$W/background" --chroma-threshold 0.5 --open-radius 0 \
+  --out "$T/masks-0.5" -q > /dev/null
+"$K" pipeline --cameras "$W/cameras.json" --silhouettes "$T/masks-0.5" --max-iterations 15 -q --init "$W/init.json" \
+  --staged --out "$T/masks-run"
+"$K" pipeline "${common[@]}" --init "$W/init.json" --chroma-threshold 0.5 --open-radius 0 --out "$T/threshold-run"
+/usr/bin/python3 - "$T/masks-run/poses.jsonl" "$T/threshold-run/poses.jsonl" "$T/staged-file/poses.jsonl" <<'PY' || fail "--chroma-threshold in the pipeline"
+import json, sys
+a, b, default = ([json.loads(l) for l in open(p)] for p in sys.argv[1:4])
+points = lambda run: [r["points"] for r in run]
+assert points(a) == points(b), (points(a), points(b))
+assert [r["joints"] for r in a] == [r["joints"] for r in b]
+assert points(a) != points(default), "the threshold changed no hull"
+PY
+if "$K" pipeline --cameras "$W/cameras.json" --silhouettes "$T/masks-0.5" --chroma-threshold 0.2 --out "$T/bad-option" \
+  -q 2> "$T/err.txt"; then
+  fail "accepted --chroma-threshold with --silhouettes"
+fi
+grep -q -- "--chroma-threshold is an option of the background subtraction: it needs --images" "$T/err.txt" \
+  || fail "silhouette option with --silhouettes: $(cat "$T/err.txt")"
+[[ ! -e "$T/bad-option" ]] || fail "left an output folder behind after a refused option"
 
 # A bad stream URL: one clear error, nothing written.
 if "$K" pipeline "${common[@]}" --init "$W/init.json" --stream "tcp://127.0.0.1:9" --out "$T/bad" 2> "$T/err.txt"; then
