@@ -12,6 +12,7 @@
 #      silhouettes: OUT/overlay-*/<camera>/frame_NNNNNN.png, the four cameras side by side in
 #      OUT/overlay-*/montage/, and iou.csv; with --docs the montages are copied to docs/images/real-footage/;
 #      OUT/report-median.html: the report with the camera views (docs/report.md).
+# SILHOUETTE_ARGS: more options of step 2's `kcgmm silhouettes` (e.g. "--open-radius 1").
 # Usage: bash scripts/real-footage.sh [BUILD_DIR] [OUT_DIR] [--docs]     (from the repository root)
 set -euo pipefail
 B=${1:-build}
@@ -41,7 +42,8 @@ bounds=()
 [[ -n "$BOUNDS" ]] && bounds=(--bounds $BOUNDS)
 
 echo "== 1. silhouettes against the temporal median"
-"$K" silhouettes "${footage[@]}" --background median --out "$OUT/sil-median" -q
+read -r -a silhouette_args <<< "${SILHOUETTE_ARGS:-}"
+"$K" silhouettes "${footage[@]}" --background median --out "$OUT/sil-median" "${silhouette_args[@]}" -q
 echo "== 2. hull, track (init: $INIT)"
 "$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-median" --voxel-size $VOXEL "${bounds[@]}" \
   --out "$OUT/frames-median" -q

@@ -117,7 +117,8 @@ void add_silhouettes(CLI::App& app) {
       "see docs/footage.md). Masks are 8-bit, 255 = subject. With chroma "
       "c = S (cos H, sin H): a pixel with shadow-min-ratio <= I/I_bg <= shadow-max-ratio and |c - c_bg| <= "
       "shadow-chroma is shadow; otherwise |c - c_bg| > chroma-threshold or |I - I_bg| > intensity-threshold "
-      "(I in [0,1]) is subject. Then opening, closing, and the largest connected components.");
+      "(I in [0,1]) is subject. Then an opening (with --open-radius), a closing, and the largest connected "
+      "components.");
   cmd->add_option("--images", args->images, "footage folder: <camera>/<frame>.png (RGB or grey) or <camera>.mp4/.avi")
       ->required();
   cmd->add_option("--background", args->background,

@@ -164,6 +164,33 @@ TEST(Silhouette, KeepsOnlyTheLargestComponents) {
   EXPECT_EQ(mask.at(15, 15), 255);
 }
 
+TEST(Silhouette, DefaultCleanupKeepsALimbTwoPixelsWide) {
+  // A body seen small (the synthetic rig's 656x490 cameras: about 100 px tall)
+  // has forearms and hands 2-3 px wide. A 30x40 torso with a 2 px wide arm
+  // 25 px long, in camera noise: the default cleanup keeps the arm; an opening
+  // of radius 1 (the default until 2026-12-24) erases it.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 2);
+  Image background(120, 90, 3), frame(120, 90, 3), arm(120, 90, 1);
+  for (int row = 0; row < 90; ++row)
+    for (int col = 0; col < 120; ++col) {
+      const bool torso = col >= 30 && col < 60 && row >= 20 && row < 60;
+      const bool is_arm = col >= 60 && col < 85 && row >= 30 && row < 32;
+      arm.at(col, row) = is_arm ? 255 : 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        background.at(col, row, ch) = clamp8(128 + noise(rng));
+        frame.at(col, row, ch) = clamp8((torso || is_arm ? (ch == 0 ? 200 : 40) : 128) + noise(rng));
+      }
+    }
+  SilhouetteOptions options;
+  Image mask = extract_silhouette(frame, background, options);
+  EXPECT_GE(overlap(mask, arm), area(arm) * 9 / 10);
+  EXPECT_LE(area(mask), 30u * 40u + area(arm) + 20);  // and not much else
+  options.open_radius = 1;
+  mask = extract_silhouette(frame, background, options);
+  EXPECT_LT(overlap(mask, arm), area(arm) / 10);
+}
+
 // The definition in silhouette.hpp computed the obvious way: per pixel with
 // branches, the opening, closing and components on the whole image. extract()
 // vectorises the test and cleans up only the changed pixels' padded box; the

@@ -108,11 +108,11 @@ same_poses "$T/staged-file/poses.jsonl" "$T/again/poses.jsonl" || fail "--staged
 # The background subtraction's options reach the pipeline: masks `kcgmm silhouettes` makes with a
 # threshold, tracked with --silhouettes, give the poses `pipeline --images` gives with it (and the
 # threshold changes the hulls); with --silhouettes they are refused (they would change nothing).
-"$K" silhouettes --images "$W/images" --background "$W/background" --chroma-threshold 0.5 --open-radius 0 \
+"$K" silhouettes --images "$W/images" --background "$W/background" --chroma-threshold 0.5 --open-radius 1 \
   --out "$T/masks-0.5" -q > /dev/null
 "$K" pipeline --cameras "$W/cameras.json" --silhouettes "$T/masks-0.5" --max-iterations 15 -q --init "$W/init.json" \
   --staged --out "$T/masks-run"
-"$K" pipeline "${common[@]}" --init "$W/init.json" --chroma-threshold 0.5 --open-radius 0 --out "$T/threshold-run"
+"$K" pipeline "${common[@]}" --init "$W/init.json" --chroma-threshold 0.5 --open-radius 1 --out "$T/threshold-run"
 /usr/bin/python3 - "$T/masks-run/poses.jsonl" "$T/threshold-run/poses.jsonl" "$T/staged-file/poses.jsonl" <<'PY' || fail "--chroma-threshold in the pipeline"
 import json, sys
 a, b, default = ([json.loads(l) for l in open(p)] for p in sys.argv[1:4])

@@ -4,9 +4,14 @@
 # by `kcgmm synth body --video --video-crf 18` (x264's "visually lossless" rate
 # factor: 0.47 bits per pixel here), run through `kcgmm pipeline` once from the
 # PNG frames and once from the videos: the video run's mean joint error against
-# the truth must be within 1 cm of the PNG run's, and their joints close (a
-# walk's wrists take different but equally good paths through lossy masks, so
-# joint by joint the runs differ by more than their accuracies do).
+# the truth must stay below 4.5 cm (measured 3.63; the PNG run 2.26), and the
+# two runs' joints close (a walk's wrists take different paths through lossy
+# masks, so joint by joint the runs differ by more than their accuracies do).
+# Until 2026-12-24 the bound was "within 1 cm of the PNG run's error"; without
+# the mask opening the PNG run gained more than the video run (whose colour
+# fringe the opening trimmed), and over whole clips the gap is 0.7-10 cm
+# (docs/footage.md, "The mask cleanup"): the gap is no property to hold a
+# 10-frame run to.
 # Then bad input: an undecodable video and a camera with fewer frames than the
 # others, each one error naming the file and the camera, no output left behind.
 # The records' "time" from the videos' 30 fps (PNG folders: none without --fps).
@@ -41,7 +46,7 @@ ev, ep = (json.load(open(f"{t}/{run}/eval.json")) for run in ("video", "png"))
 ev_mean, ep_mean = ev["joint_error"]["mean"], ep["joint_error"]["mean"]
 print(f"mean joint error against the truth: video run {100*ev_mean:.2f} cm, PNG run {100*ep_mean:.2f} cm; "
       f"the runs' joints differ by {100*mean:.2f} cm on average (max {100*worst:.1f} cm over {len(d)} joints)")
-assert abs(ev_mean - ep_mean) < 0.01, (ev_mean, ep_mean)  # measured 3.34 against 2.62 cm (docs/footage.md)
+assert ev_mean < 0.045, (ev_mean, ep_mean)  # measured 3.63 cm (the PNG run 2.26; docs/footage.md)
 # The capture rate comes from the videos (30 fps, the Bandai clip's rate) into
 # every record's "time"; PNG folders carry none (no --fps given).
 for r in video:

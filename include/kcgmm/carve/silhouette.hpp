@@ -18,10 +18,15 @@
 //   - subject, when it is not shadow and differs from the background:
 //         Δc > chroma_threshold  or  |ΔI| > intensity_threshold;
 //   - background otherwise.
-// Then the mask is cleaned: a morphological opening (radius open_radius) drops
-// speckle, a closing (close_radius) fills pinholes and cracks, and only the
-// largest 8-connected components are kept (at most max_components, each at
-// least min_component_fraction of the largest and min_component_area pixels).
+// Then the mask is cleaned: a morphological opening (radius open_radius; off by
+// default) would drop speckle, a closing (close_radius) fills pinholes and
+// cracks, and only the largest 8-connected components are kept (at most
+// max_components, each at least min_component_fraction of the largest and
+// min_component_area pixels) — which drops detached speckle. The opening is off
+// because it erases whatever is at most 2·open_radius pixels wide: a body about
+// 100 px tall (the synthetic rig's 656x490 cameras) has forearms and hands 2-3 px
+// wide, and with radius 1 they vanished from the masks, the hull lost them and
+// the arms folded into the torso (docs/footage.md, "The mask cleanup").
 // Limitation: subject parts with the background's colour that are darker by a
 // shadow's factor are taken for shadow; the thresholds are the trade-off.
 #pragma once
@@ -45,7 +50,7 @@ struct SilhouetteOptions {
   double shadow_max_ratio = 0.97;       // I/I_b of the faintest shadow
   double shadow_chroma = 0.08;          // Δc of a shadow at most this
   double dark_intensity = 0.08;         // below this I (either image), Δc is not used
-  int open_radius = 1;                  // pixels, 0: no opening
+  int open_radius = 0;                  // pixels, 0: no opening (see above)
   int close_radius = 2;                 // pixels, 0: no closing
   int max_components = 3;               // keep at most this many components (0: all)
   double min_component_fraction = 0.1;  // of the largest component's area
