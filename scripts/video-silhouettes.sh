@@ -10,17 +10,19 @@
 # run's luck).
 # Usage: bash scripts/video-silhouettes.sh [--build B] [--out D] [--clips "walk run kick"]
 #          [--thresholds "0.12 0.18 0.25"] [--crf N] [--count N] [--track-args "ARGS"]
-#          [--silhouette-args "ARGS"] [--rigs DIR]
+#          [--silhouette-args "ARGS"] [--rigs DIR] [--synth-args "ARGS"]
 # --silhouette-args: more options of `kcgmm silhouettes` (e.g. "--open-radius 0"); --rigs: where the
-# synthesised clips are (made there when missing; default OUT), to share them between runs.
+# synthesised clips are (made there when missing; default OUT), to share them between runs;
+# --synth-args: more options of `kcgmm synth body` when a clip is made (e.g. "--noise 8").
 set -euo pipefail
-B=build; OUT=video-silhouettes-out; CLIPS="walk run kick"; THRESHOLDS="0.12 0.15 0.18 0.20 0.25"; CRF=23; COUNT=0; TRACK_ARGS=""; SILHOUETTE_ARGS=""; RIGS=""
+B=build; OUT=video-silhouettes-out; CLIPS="walk run kick"; THRESHOLDS="0.12 0.15 0.18 0.20 0.25"; CRF=23; COUNT=0; TRACK_ARGS=""; SILHOUETTE_ARGS=""; RIGS=""; SYNTH_ARGS=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) B=$2; shift 2;; --out) OUT=$2; shift 2;; --clips) CLIPS=$2; shift 2;;
     --thresholds) THRESHOLDS=$2; shift 2;; --crf) CRF=$2; shift 2;; --count) COUNT=$2; shift 2;;
     --track-args) TRACK_ARGS=$2; shift 2;;
     --silhouette-args) SILHOUETTE_ARGS=$2; shift 2;; --rigs) RIGS=$2; shift 2;;
+    --synth-args) SYNTH_ARGS=$2; shift 2;;
     *) echo "unknown argument: $1" >&2; exit 2;;
   esac
 done
@@ -31,13 +33,14 @@ mkdir -p "$OUT"
 count_args=(); [ "$COUNT" -gt 0 ] && count_args=(--count "$COUNT")
 read -r -a track_args <<< "$TRACK_ARGS"
 read -r -a silhouette_args <<< "$SILHOUETTE_ARGS"
+read -r -a synth_args <<< "$SYNTH_ARGS"
 RIGS=${RIGS:-$OUT}
 ROWS="$OUT/rows.md"; : > "$ROWS"
 printf '| clip | source | chroma threshold | mask IoU (mean, min camera) | mean joint error (cm) | truth-lost frames | wrists (cm) |\n|---|---|---|---|---|---|---|\n'
 for clip in $CLIPS; do
   W="$OUT/$clip"; R="$RIGS/$clip/rig"; mkdir -p "$W"
   [ -f "$R/truth.jsonl" ] || "$K" synth body --motion "data/mocap/${BVH[$clip]}.bvh" --out "$R" --video \
-                                  --video-crf "$CRF" "${count_args[@]}" -q
+                                  --video-crf "$CRF" "${count_args[@]}" "${synth_args[@]}" -q
   for source in video images; do
     for t in $THRESHOLDS; do
       M="$W/masks-$source-$t"; P="$W/poses-$source-$t"
