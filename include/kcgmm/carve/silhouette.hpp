@@ -26,7 +26,9 @@
 // because it erases whatever is at most 2·open_radius pixels wide: a body about
 // 100 px tall (the synthetic rig's 656x490 cameras) has forearms and hands 2-3 px
 // wide, and with radius 1 they vanished from the masks, the hull lost them and
-// the arms folded into the torso (docs/footage.md, "The mask cleanup").
+// the arms folded into the torso (docs/footage.md, "The mask cleanup"). On
+// uncompressed frames from a noisy camera the speckle touches the body and
+// stays: there give open_radius 1 (measured there too).
 // Limitation: subject parts with the background's colour that are darker by a
 // shadow's factor are taken for shadow; the thresholds are the trade-off.
 #pragma once
