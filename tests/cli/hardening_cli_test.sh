@@ -151,6 +151,10 @@ must_fail "camera fy 1e-300" "cams-fy-tiny.json.*fx and fy" "$K" carve --cameras
 must_fail "camera distortion 1e300" "cams-dist.json.*dist" "$K" carve --cameras "$T/cams-dist.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
 must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-inf.json" --silhouettes $C/silhouettes --voxel-size 0.05 --out "$T/carve"
 BVH=data/mocap/bandai-namco/dataset-2_run_normal_001.bvh
+# A background-subtraction option out of range: refused naming the flag, in both commands.
+must_fail "silhouettes --chroma-threshold 3" "^--chroma-threshold: Value 3 not in range" "$K" silhouettes --images "$T/none" --background "$T/none" --out "$T/sil" --chroma-threshold 3
+must_fail "pipeline --close-radius 99" "^--close-radius: Value 99 not in range" "$K" pipeline --cameras $C/cameras.json --images "$T/none" --background "$T/none" --out "$T/pipe" --close-radius 99
+[[ ! -e "$T/sil" && ! -e "$T/pipe" ]] || fail "a refused option left an output folder"
 must_fail "synth body --clip-scale 1e300" "clip_scale must be between.*got 1e\+300$" "$K" synth body --motion $BVH --out "$T/clip" --count 2 --clip-scale 1e300
 py $BVH "$T/huge.bvh" <<'PY'
 import sys
