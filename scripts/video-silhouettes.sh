@@ -11,7 +11,7 @@
 # Usage: bash scripts/video-silhouettes.sh [--build B] [--out D] [--clips "walk run kick"]
 #          [--thresholds "0.12 0.18 0.25"] [--crf N] [--count N] [--track-args "ARGS"]
 #          [--silhouette-args "ARGS"] [--rigs DIR] [--synth-args "ARGS"]
-# --silhouette-args: more options of `kcgmm silhouettes` (e.g. "--open-radius 0"); --rigs: where the
+# --silhouette-args: more options of `kcgmm silhouettes` (e.g. "--open-radius 1"); --rigs: where the
 # synthesised clips are (made there when missing; default OUT), to share them between runs;
 # --synth-args: more options of `kcgmm synth body` when a clip is made (e.g. "--noise 8").
 set -euo pipefail
@@ -58,7 +58,7 @@ print(f'| {sys.argv[2]} | {sys.argv[3]} | {sys.argv[4]} | {sum(means)/len(means)
       f'{50*(ev["per_joint"]["left_wrist"]["mean"] + ev["per_joint"]["right_wrist"]["mean"]):.1f} |', file=open(sys.argv[6], 'a'))
 PY
       tail -n 1 "$ROWS"
-      rm -rf "$M/"*/ 2>/dev/null || true
+      rm -rf "$M"  # the masks are large; the row has what they gave
     done
   done
 done

@@ -16,45 +16,26 @@ namespace kcgmm::cli {
 // still checks the open ends, e.g. a chroma threshold of 0).
 inline std::vector<CLI::Option*> add_silhouette_options(CLI::App* cmd, SilhouetteOptions& o) {
   std::vector<CLI::Option*> added;
-  added.push_back(
-      cmd->add_option("--chroma-threshold", o.chroma_threshold, "hue/saturation change that makes a pixel subject")
-          ->capture_default_str()
-          ->check(CLI::Range(0.0, 2.0)));
-  added.push_back(cmd->add_option("--intensity-threshold", o.intensity_threshold,
-                                  "intensity change (0..1) that makes a pixel subject")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.0, 1.0)));
-  added.push_back(cmd->add_option("--shadow-min-ratio", o.shadow_min_ratio, "darkest shadow, as I/I_bg")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.0, 1.0)));
-  added.push_back(cmd->add_option("--shadow-max-ratio", o.shadow_max_ratio, "faintest shadow, as I/I_bg")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.0, 1.0)));
-  added.push_back(cmd->add_option("--shadow-chroma", o.shadow_chroma, "largest hue/saturation change of a shadow")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.0, 2.0)));
-  added.push_back(
-      cmd->add_option("--dark-intensity", o.dark_intensity,
-                      "where the image or background intensity (0..1) is below this, hue/saturation are not compared")
-          ->capture_default_str()
-          ->check(CLI::Range(0.0, 1.0)));
-  added.push_back(cmd->add_option("--open-radius", o.open_radius, "morphological opening radius (px), 0: none")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0, 50)));
-  added.push_back(cmd->add_option("--close-radius", o.close_radius, "morphological closing radius (px), 0: none")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0, 50)));
-  added.push_back(cmd->add_option("--max-components", o.max_components, "keep at most this many components (0: all)")
-                      ->capture_default_str()
-                      ->check(CLI::NonNegativeNumber));
-  added.push_back(cmd->add_option("--min-component-fraction", o.min_component_fraction,
-                                  "drop components smaller than this fraction of the largest")
-                      ->capture_default_str()
-                      ->check(CLI::Range(0.0, 1.0)));
-  added.push_back(
-      cmd->add_option("--min-component-area", o.min_component_area, "drop components smaller than this (px)")
-          ->capture_default_str()
-          ->check(CLI::NonNegativeNumber));
+  // One option, its default shown and its range checked.
+  auto add = [&](const char* name, auto& value, const char* help, const CLI::Validator& range) {
+    added.push_back(cmd->add_option(name, value, help)->capture_default_str()->check(range));
+  };
+  add("--chroma-threshold", o.chroma_threshold, "hue/saturation change that makes a pixel subject",
+      CLI::Range(0.0, 2.0));
+  add("--intensity-threshold", o.intensity_threshold, "intensity change (0..1) that makes a pixel subject",
+      CLI::Range(0.0, 1.0));
+  add("--shadow-min-ratio", o.shadow_min_ratio, "darkest shadow, as I/I_bg", CLI::Range(0.0, 1.0));
+  add("--shadow-max-ratio", o.shadow_max_ratio, "faintest shadow, as I/I_bg", CLI::Range(0.0, 1.0));
+  add("--shadow-chroma", o.shadow_chroma, "largest hue/saturation change of a shadow", CLI::Range(0.0, 2.0));
+  add("--dark-intensity", o.dark_intensity,
+      "where the image or background intensity (0..1) is below this, hue/saturation are not compared",
+      CLI::Range(0.0, 1.0));
+  add("--open-radius", o.open_radius, "morphological opening radius (px), 0: none", CLI::Range(0, 50));
+  add("--close-radius", o.close_radius, "morphological closing radius (px), 0: none", CLI::Range(0, 50));
+  add("--max-components", o.max_components, "keep at most this many components (0: all)", CLI::NonNegativeNumber);
+  add("--min-component-fraction", o.min_component_fraction, "drop components smaller than this fraction of the largest",
+      CLI::Range(0.0, 1.0));
+  add("--min-component-area", o.min_component_area, "drop components smaller than this (px)", CLI::NonNegativeNumber);
   return added;
 }
 
