@@ -103,6 +103,9 @@ void run_silhouettes(const SilhouettesArgs& args) {
   std::printf("%zu cameras, %zu masks -> %s, subject covers %.2f %% of a frame on average, %.1f ms per image\n",
               report.cameras.size(), report.frames, args.out.c_str(), 100 * report.mean_subject_fraction,
               report.frames ? 1e3 * report.seconds / static_cast<double>(report.frames) : 0.0);
+  if (args.options.open_radius == kcgmm::SilhouetteOptions::kOpenAuto)
+    std::printf("mask opening (--open-radius auto): %zu of %zu images noisy, opened with radius 1\n", report.opened,
+                report.frames);
   if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
 }
 
@@ -117,7 +120,8 @@ void add_silhouettes(CLI::App& app) {
       "see docs/footage.md). Masks are 8-bit, 255 = subject. With chroma "
       "c = S (cos H, sin H): a pixel with shadow-min-ratio <= I/I_bg <= shadow-max-ratio and |c - c_bg| <= "
       "shadow-chroma is shadow; otherwise |c - c_bg| > chroma-threshold or |I - I_bg| > intensity-threshold "
-      "(I in [0,1]) is subject. Then an opening (with --open-radius), a closing, and the largest connected "
+      "(I in [0,1]) is subject. Then an opening (--open-radius; by default only of a noisy image), a closing, and the "
+      "largest connected "
       "components.");
   cmd->add_option("--images", args->images, "footage folder: <camera>/<frame>.png (RGB or grey) or <camera>.mp4/.avi")
       ->required();

@@ -30,7 +30,27 @@ inline std::vector<CLI::Option*> add_silhouette_options(CLI::App* cmd, Silhouett
   add("--dark-intensity", o.dark_intensity,
       "where the image or background intensity (0..1) is below this, hue/saturation are not compared",
       CLI::Range(0.0, 1.0));
-  add("--open-radius", o.open_radius, "morphological opening radius (px), 0: none", CLI::Range(0, 50));
+  // 'auto' (the default, SilhouetteOptions::kOpenAuto) or a radius.
+  const CLI::Validator radius_or_auto(
+      [](std::string& value) -> std::string {
+        if (value == "auto") {
+          value = std::to_string(SilhouetteOptions::kOpenAuto);
+          return {};
+        }
+        int radius = -1;
+        if (!CLI::detail::lexical_cast(value, radius) || radius < 0 || radius > 50)
+          return "Value " + value + " is not 'auto' nor a radius from 0 to 50";
+        return {};
+      },
+      "auto|0..50");
+  added.push_back(cmd->add_option("--open-radius", o.open_radius,
+                                  "morphological opening radius (px), 0: none; auto: 1 on an image whose pixels are "
+                                  "noisy (--open-noise), else 0")
+                      ->transform(radius_or_auto)
+                      ->default_str("auto"));
+  add("--open-noise", o.open_noise,
+      "with --open-radius auto: pixel noise (grey levels; see docs/footage.md) from which an image is opened",
+      CLI::Range(0, 510));
   add("--close-radius", o.close_radius, "morphological closing radius (px), 0: none", CLI::Range(0, 50));
   add("--max-components", o.max_components, "keep at most this many components (0: all)", CLI::NonNegativeNumber);
   add("--min-component-fraction", o.min_component_fraction, "drop components smaller than this fraction of the largest",

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -28,7 +29,9 @@ std::string SilhouetteOptions::validate() const {
     return "SilhouetteOptions: need 0 <= shadow_min_ratio <= shadow_max_ratio <= 1";
   if (!(shadow_chroma >= 0 && shadow_chroma <= 2)) return "SilhouetteOptions: shadow_chroma must be in [0, 2]";
   if (!(dark_intensity >= 0 && dark_intensity < 1)) return "SilhouetteOptions: dark_intensity must be in [0, 1)";
-  if (!(open_radius >= 0 && open_radius <= 50)) return "SilhouetteOptions: open_radius must be in [0, 50]";
+  if (!(open_radius == kOpenAuto || (open_radius >= 0 && open_radius <= 50)))
+    return "SilhouetteOptions: open_radius must be kOpenAuto or in [0, 50]";
+  if (!(open_noise >= 0 && open_noise <= 510)) return "SilhouetteOptions: open_noise must be in [0, 510]";
   if (!(close_radius >= 0 && close_radius <= 50)) return "SilhouetteOptions: close_radius must be in [0, 50]";
   if (!(max_components >= 0)) return "SilhouetteOptions: max_components must be >= 0";
   if (!(min_component_fraction >= 0 && min_component_fraction <= 1))
@@ -87,6 +90,7 @@ void include_row(Box& box, const std::uint8_t* p, int width, int row) {
 BackgroundModel::BackgroundModel(const Image& background)
     : width_(background.width), height_(background.height), source_(background.source) {
   check_rgb(background, "background");
+  plate_ = background.pixels;
   const std::size_t n = background.size();
   intensity_.resize(n);
   chroma_x_.resize(n);
@@ -97,13 +101,47 @@ BackgroundModel::BackgroundModel(const Image& background)
   }
 }
 
-Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report) const {
-  throw_if_invalid(options.validate());
+void BackgroundModel::check_frame(const Image& image) const {
   check_rgb(image, "image");
   if (image.width != width_ || image.height != height_)
     throw InputError(image.source, "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                                        " but its background " + source_ + " is " + std::to_string(width_) + "x" +
                                        std::to_string(height_));
+}
+
+int BackgroundModel::pixel_noise(const Image& image) const {
+  check_frame(image);
+  // The change d = image − background per channel; the median of
+  // |d(col) − d(col + 1)| over the pixel pairs (col, col + 1), col = 0, 4, 8,
+  // …, of every 8th row. A neighbouring pair's difference cancels what the two
+  // share — the subject's colour, a shadow, a change of exposure, noise
+  // smoothed by a video codec — and keeps the noise that differs from pixel to
+  // pixel, which is what breaks a mask up.
+  std::array<std::size_t, 511> histogram{};
+  std::size_t samples = 0;
+  for (int row = 0; row < height_; row += 8) {
+    const std::size_t offset = static_cast<std::size_t>(row) * static_cast<std::size_t>(width_);
+    const std::uint8_t* now = image.pixels.data() + 3 * offset;
+    const std::uint8_t* plate = plate_.data() + 3 * offset;
+    for (int col = 0; col + 1 < width_; col += 4)
+      for (int ch = 0; ch < 3; ++ch) {
+        const int k = 3 * col + ch;
+        const int change = (int(now[k]) - int(plate[k])) - (int(now[k + 3]) - int(plate[k + 3]));
+        ++histogram[static_cast<std::size_t>(std::abs(change))];
+        ++samples;
+      }
+  }
+  std::size_t below = 0;
+  for (std::size_t level = 0; level < histogram.size(); ++level) {
+    below += histogram[level];
+    if (2 * below >= samples) return static_cast<int>(level);
+  }
+  return 0;
+}
+
+Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report) const {
+  throw_if_invalid(options.validate());
+  check_frame(image);
   SilhouetteReport local;
   SilhouetteReport& r = report ? *report : local;
   r = {};
@@ -155,11 +193,17 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   Image result(width_, height_, 1);
   result.source = image.source;
   if (box.empty()) return result;
-  const int pad = options.open_radius + 2 * options.close_radius + 2;
+  int open_radius = options.open_radius;
+  if (open_radius == SilhouetteOptions::kOpenAuto) {
+    r.pixel_noise = pixel_noise(image);
+    open_radius = r.pixel_noise >= options.open_noise ? 1 : 0;
+  }
+  r.open_radius = open_radius;
+  const int pad = open_radius + 2 * options.close_radius + 2;
   box = {std::max(0, box.x0 - pad), std::min(width_, box.x1 + pad), std::max(0, box.y0 - pad),
          std::min(height_, box.y1 + pad)};
   cv::Mat roi = mask(cv::Range(box.y0, box.y1), cv::Range(box.x0, box.x1)).clone();
-  if (options.open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(options.open_radius));
+  if (open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(open_radius));
   if (options.close_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_CLOSE, disk(options.close_radius));
 
   cv::Mat labels, stats, centroids;
@@ -253,6 +297,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
   // In parallel over jobs (OpenMP), errors rethrown in order after the loop,
   // progress under a lock.
   std::vector<double> fractions(jobs.size(), 0.0);
+  std::vector<std::size_t> opened(jobs.size(), 0);
   std::vector<std::exception_ptr> errors(jobs.size());
   std::atomic<bool> failed{false};
   std::size_t done = 0;
@@ -269,6 +314,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
         const Image mask = models[job.camera].extract(image, options, &frame_report);
         write_png((fs::path(out_dir) / f.camera / f.frame_name(k)).string(), mask);
         fractions[j] += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
+        opened[j] += frame_report.open_radius > 0 && options.open_radius == SilhouetteOptions::kOpenAuto;
 #pragma omp critical(kcgmm_silhouette_progress)
         {
           ++done;
@@ -286,6 +332,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
   double subject_fraction = 0;
   for (double fraction : fractions) subject_fraction += fraction;
   report.mean_subject_fraction = report.frames ? subject_fraction / static_cast<double>(report.frames) : 0.0;
+  for (std::size_t n : opened) report.opened += n;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

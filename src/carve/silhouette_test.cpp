@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 namespace kcgmm {
 namespace {
@@ -183,12 +184,80 @@ TEST(Silhouette, DefaultCleanupKeepsALimbTwoPixelsWide) {
       }
     }
   SilhouetteOptions options;
-  Image mask = extract_silhouette(frame, background, options);
+  SilhouetteReport report;
+  Image mask = extract_silhouette(frame, background, options, &report);
+  EXPECT_EQ(report.open_radius, 0);
   EXPECT_GE(overlap(mask, arm), area(arm) * 9 / 10);
   EXPECT_LE(area(mask), 30u * 40u + area(arm) + 20);  // and not much else
   options.open_radius = 1;
   mask = extract_silhouette(frame, background, options);
   EXPECT_LT(overlap(mask, arm), area(arm) / 10);
+}
+
+TEST(Silhouette, PixelNoiseIsTheNoiseThatDiffersFromPixelToPixel) {
+  const Scene scene = make_scene(4);
+  const BackgroundModel plate(scene.background);
+  EXPECT_EQ(plate.pixel_noise(scene.background), 0);
+  // make_scene's noise, σ = 2 on both images: a neighbouring pair's
+  // difference of changes has σ = 4, median |.| 0.674·4 = 2.7.
+  EXPECT_GE(plate.pixel_noise(scene.frame), 2);
+  EXPECT_LE(plate.pixel_noise(scene.frame), 3);
+  // Independent noise uniform in ±10 on the frame: the triangular difference of
+  // two has median |.| 20(1 − 1/√2) = 5.9.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> uniform(-10, 10);
+  Image noisy = scene.background;
+  for (auto& v : noisy.pixels) v = clamp8(v + uniform(rng));
+  EXPECT_GE(plate.pixel_noise(noisy), 5);
+  EXPECT_LE(plate.pixel_noise(noisy), 7);
+  // A change shared by neighbours — the exposure 30 levels up, a smooth
+  // gradient — is not noise.
+  Image brighter = scene.background;
+  for (int row = 0; row < brighter.height; ++row)
+    for (int col = 0; col < brighter.width; ++col)
+      for (int ch = 0; ch < 3; ++ch)
+        brighter.at(col, row, ch) = clamp8(scene.background.at(col, row, ch) + 30 + col / 40);
+  EXPECT_EQ(plate.pixel_noise(brighter), 0);
+}
+
+TEST(Silhouette, ANoisyImageIsOpened) {
+  // make_scene's figure in noise uniform in ±10 grey levels, with hot pixels two
+  // pixels outside the arms' and legs' edges: speckle beside the body, which
+  // the closing merges in, so that the component filter cannot drop it. The
+  // default opens this image, the speckle is gone, and the mask is nearer the
+  // truth than without the opening.
+  Scene scene = make_scene(1);
+  std::mt19937 rng(12);
+  std::uniform_int_distribution<int> uniform(-10, 10);
+  for (auto& v : scene.frame.pixels) v = clamp8(v + uniform(rng));
+  Image planted(scene.truth.width, scene.truth.height, 1);
+  std::size_t touching = 0;
+  // Beside the straight outer edges of the arms (columns 118..130, 190..202,
+  // rows 75..150) and legs (138..156, 164..182, rows 140..215), every third row.
+  for (const auto& [col, first, last] :
+       {std::tuple{116, 75, 150}, std::tuple{204, 75, 150}, std::tuple{136, 152, 215}, std::tuple{184, 152, 215}})
+    for (int row = first; row <= last; row += 3) {
+      for (int ch = 0; ch < 3; ++ch) scene.frame.at(col, row, ch) = ch == 1 ? 255 : 0;
+      planted.at(col, row) = 255;
+      ++touching;
+    }
+  SilhouetteOptions options;
+  SilhouetteReport report;
+  const Image automatic = extract_silhouette(scene.frame, scene.background, options, &report);
+  EXPECT_GE(report.pixel_noise, 5);
+  EXPECT_EQ(report.open_radius, 1);
+  options.open_radius = 0;
+  const Image unopened = extract_silhouette(scene.frame, scene.background, options, &report);
+  EXPECT_EQ(report.open_radius, 0);
+  EXPECT_GT(overlap(unopened, planted), touching * 9 / 10);
+  EXPECT_LT(overlap(automatic, planted), touching / 10);
+  EXPECT_GT(iou(automatic, scene.truth), iou(unopened, scene.truth))
+      << iou(automatic, scene.truth) << " vs " << iou(unopened, scene.truth);
+  // With the threshold above its noise: not opened.
+  options.open_radius = SilhouetteOptions::kOpenAuto;
+  options.open_noise = 10;
+  extract_silhouette(scene.frame, scene.background, options, &report);
+  EXPECT_EQ(report.open_radius, 0);
 }
 
 // The definition in silhouette.hpp computed the obvious way: per pixel with
@@ -231,15 +300,38 @@ Image reference_extract(const Image& image, const Image& background, const Silho
   auto disk = [](int radius) {
     return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
   };
-  if (o.open_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(o.open_radius));
-  if (o.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(o.close_radius));
+  const cv::Mat raw = mask.clone();
   cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  r.components_found = count - 1;
   std::vector<int> order;
-  for (int label = 1; label < count; ++label) order.push_back(label);
   auto area = [&](int label) { return stats.at<int>(label, cv::CC_STAT_AREA); };
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return area(a) != area(b) ? area(a) > area(b) : a < b; });
+  int count = 0;
+  auto clean = [&](int open) {
+    mask = raw.clone();
+    if (open > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(open));
+    if (o.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(o.close_radius));
+    count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    r.components_found = count - 1;
+    order.clear();
+    for (int label = 1; label < count; ++label) order.push_back(label);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return area(a) != area(b) ? area(a) > area(b) : a < b; });
+    r.open_radius = open;
+  };
+  if (o.open_radius != SilhouetteOptions::kOpenAuto) {
+    clean(o.open_radius);
+  } else {
+    // The pixel noise as silhouette.hpp states it: every sample, sorted.
+    std::vector<int> samples;
+    for (int row = 0; row < h; row += 8)
+      for (int col = 0; col + 1 < w; col += 4)
+        for (int ch = 0; ch < 3; ++ch) {
+          const int d0 = int(image.at(col, row, ch)) - int(background.at(col, row, ch));
+          const int d1 = int(image.at(col + 1, row, ch)) - int(background.at(col + 1, row, ch));
+          samples.push_back(std::abs(d0 - d1));
+        }
+    std::sort(samples.begin(), samples.end());
+    r.pixel_noise = samples[(samples.size() - 1) / 2];
+    clean(r.pixel_noise >= o.open_noise ? 1 : 0);
+  }
   std::vector<bool> keep(static_cast<std::size_t>(count), false);
   for (std::size_t k = 0; k < order.size(); ++k) {
     if (o.max_components > 0 && static_cast<int>(k) >= o.max_components) break;
@@ -258,7 +350,7 @@ Image reference_extract(const Image& image, const Image& background, const Silho
 }
 
 TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
-  int compared = 0;
+  int compared = 0, auto_opened = 0, auto_unopened = 0;
   for (unsigned seed : {1u, 2u, 3u}) {
     Scene scene = make_scene(seed);
     if (seed == 2) {
@@ -278,11 +370,16 @@ TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
       for (int row = 100; row < 140; ++row)
         for (int col = 0; col < 320; ++col)
           for (int ch = 0; ch < 3; ++ch) scene.background.at(col, row, ch) = static_cast<std::uint8_t>(col % 7);
-    for (int open : {0, 1, 3})
+    // The automatic opening at the default (this scene's noise, 3 grey
+    // levels, is below it) and at a threshold that opens it; fixed radii.
+    for (const auto& [open, noise] :
+         {std::pair{SilhouetteOptions::kOpenAuto, 4}, std::pair{SilhouetteOptions::kOpenAuto, 2}, std::pair{0, 4},
+          std::pair{1, 4}, std::pair{3, 4}})
       for (int close : {0, 2, 4})
         for (int components : {0, 1, 3}) {
           SilhouetteOptions options;
           options.open_radius = open;
+          options.open_noise = noise;
           options.close_radius = close;
           options.max_components = components;
           SilhouetteReport fast, slow;
@@ -294,11 +391,19 @@ TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
           EXPECT_EQ(fast.changed_pixels, slow.changed_pixels);
           EXPECT_EQ(fast.components_found, slow.components_found);
           EXPECT_EQ(fast.components_kept, slow.components_kept);
+          EXPECT_EQ(fast.pixel_noise, slow.pixel_noise);
+          EXPECT_EQ(fast.open_radius, slow.open_radius);
+          if (open == SilhouetteOptions::kOpenAuto) {
+            EXPECT_EQ(fast.open_radius, fast.pixel_noise >= noise ? 1 : 0);
+            ++(fast.open_radius ? auto_opened : auto_unopened);
+          }
           EXPECT_GT(slow.subject_pixels, 1000u);
           ++compared;
         }
   }
-  EXPECT_EQ(compared, 81);
+  EXPECT_EQ(compared, 135);
+  EXPECT_EQ(auto_opened, 18);  // seeds 1 and 3 at threshold 2 (seed 2's frame is the plate about the figure)
+  EXPECT_EQ(auto_unopened, 36);
   // Nothing changed: an empty mask, no components.
   const Scene scene = make_scene(5);
   SilhouetteReport report;
@@ -318,6 +423,12 @@ TEST(Silhouette, MismatchedSizesAndBadOptionsAreRejected) {
     EXPECT_EQ(e.file(), "small.png");
     EXPECT_NE(std::string(e.what()).find("100x100"), std::string::npos) << e.what();
   }
+  try {
+    BackgroundModel(scene.background).pixel_noise(small);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "small.png");
+  }
   SilhouetteOptions bad;
   bad.shadow_min_ratio = 0.9;
   bad.shadow_max_ratio = 0.5;
@@ -326,7 +437,10 @@ TEST(Silhouette, MismatchedSizesAndBadOptionsAreRejected) {
   bad.chroma_threshold = 0;
   EXPECT_FALSE(bad.validate().empty());
   bad = {};
-  bad.open_radius = -1;
+  bad.open_radius = -2;
+  EXPECT_FALSE(bad.validate().empty());
+  bad = {};
+  bad.open_noise = -1;
   EXPECT_FALSE(bad.validate().empty());
 }
 

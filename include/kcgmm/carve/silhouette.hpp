@@ -18,17 +18,26 @@
 //   - subject, when it is not shadow and differs from the background:
 //         Δc > chroma_threshold  or  |ΔI| > intensity_threshold;
 //   - background otherwise.
-// Then the mask is cleaned: a morphological opening (radius open_radius; off by
-// default) would drop speckle, a closing (close_radius) fills pinholes and
-// cracks, and only the largest 8-connected components are kept (at most
-// max_components, each at least min_component_fraction of the largest and
-// min_component_area pixels) — which drops detached speckle. The opening is off
-// because it erases whatever is at most 2·open_radius pixels wide: a body about
+// Then the mask is cleaned: a morphological opening (radius open_radius) drops
+// speckle, a closing (close_radius) fills pinholes and cracks, and only the
+// largest 8-connected components are kept (at most max_components, each at
+// least min_component_fraction of the largest and min_component_area pixels) —
+// which drops detached speckle.
+// The opening erases whatever is at most 2·open_radius pixels wide: a body about
 // 100 px tall (the synthetic rig's 656x490 cameras) has forearms and hands 2-3 px
 // wide, and with radius 1 they vanished from the masks, the hull lost them and
-// the arms folded into the torso (docs/footage.md, "The mask cleanup"). On
-// uncompressed frames from a noisy camera the speckle touches the body and
-// stays: there give open_radius 1 (measured there too).
+// the arms folded into the torso (docs/footage.md, "The mask cleanup"). Without
+// it, on uncompressed frames from a noisy camera the speckle beside the body is
+// merged in by the closing, and the component filter cannot drop it (an
+// opening removes specks and lines up to 2 px wide, not a bump on an edge). So
+// by default (open_radius kOpenAuto) each image decides: radius 1 when its
+// pixel noise (BackgroundModel::pixel_noise) is at least open_noise grey
+// levels, none otherwise. Measured (docs/footage.md): clean PNG frames 0, H.264
+// video 0–3 (crf 23, with or without noise in the frames before encoding), the
+// shared real footage (phone videos against their temporal median) 0, PNG
+// frames with uniform noise of ±10 grey levels 6. On such noisy PNG frames the
+// opening kept three clips of four on track (run, kick, CMU 131_02); the walk
+// was better without it.
 // Limitation: subject parts with the background's colour that are darker by a
 // shadow's factor are taken for shadow; the thresholds are the trade-off.
 #pragma once
@@ -52,7 +61,9 @@ struct SilhouetteOptions {
   double shadow_max_ratio = 0.97;       // I/I_b of the faintest shadow
   double shadow_chroma = 0.08;          // Δc of a shadow at most this
   double dark_intensity = 0.08;         // below this I (either image), Δc is not used
-  int open_radius = 0;                  // pixels, 0: no opening (see above)
+  static constexpr int kOpenAuto = -1;  // open_radius: decided per image (see above)
+  int open_radius = kOpenAuto;          // pixels, 0: no opening, kOpenAuto: 0 or 1 (see above)
+  int open_noise = 4;                   // kOpenAuto: pixel noise (grey levels) from which to open
   int close_radius = 2;                 // pixels, 0: no closing
   int max_components = 3;               // keep at most this many components (0: all)
   double min_component_fraction = 0.1;  // of the largest component's area
@@ -66,6 +77,8 @@ struct SilhouetteReport {
   std::size_t shadow_pixels = 0;   // classified shadow
   std::size_t changed_pixels = 0;  // subject before the cleanup
   int components_found = 0, components_kept = 0;
+  int pixel_noise = -1;  // BackgroundModel::pixel_noise (with kOpenAuto and a change; else -1)
+  int open_radius = 0;   // the opening applied (kOpenAuto: its decision)
 };
 
 // 8-bit mask (channels 1, 255 = subject) of `image` against `background`
@@ -79,6 +92,12 @@ class BackgroundModel {
  public:
   explicit BackgroundModel(const Image& background);
   Image extract(const Image& image, const SilhouetteOptions& options, SilhouetteReport* report = nullptr) const;
+  // The image's noise in grey levels: the median over channels and over pairs
+  // of horizontally neighbouring pixels (every 4th pair of every 8th row) of the difference
+  // between their changes from the background. 0 for a clean or smoothed image;
+  // for independent noise uniform in ±a per pixel and channel about 0.6 a.
+  // Throws InputError (image.source) as extract() for an image of another size.
+  int pixel_noise(const Image& image) const;
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -86,6 +105,8 @@ class BackgroundModel {
   int width_ = 0, height_ = 0;
   std::string source_;
   std::vector<float> intensity_, chroma_x_, chroma_y_;
+  std::vector<std::uint8_t> plate_;            // the background's RGB
+  void check_frame(const Image& image) const;  // RGB, the background's size
 };
 
 // A directory tree: images_dir/<camera>/<frame>.png or images_dir/<camera>.mp4
@@ -97,6 +118,7 @@ struct SilhouetteSequenceReport {
   std::vector<std::string> cameras;
   std::size_t frames = 0;  // images written
   double mean_subject_fraction = 0;
+  std::size_t opened = 0;  // images opened by the kOpenAuto rule
   double seconds = 0;
 };
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
