@@ -106,8 +106,9 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     Progress progress("silhouettes", a.quiet);
     const auto r = extract_silhouettes(footage, backgrounds, silhouettes, a.silhouette,
                                        [&](std::size_t done, std::size_t total) { progress.update(done, total); });
-    std::snprintf(line, sizeof line, "%zu masks of %zu cameras, subject %.2f %% of a frame, %.2f s -> %s", r.frames,
-                  r.cameras.size(), 100 * r.mean_subject_fraction, r.seconds, silhouettes.c_str());
+    std::snprintf(line, sizeof line,
+                  "%zu masks of %zu cameras, subject %.2f %% of a frame, %zu opened as noisy, %.2f s -> %s", r.frames,
+                  r.cameras.size(), 100 * r.mean_subject_fraction, r.opened, r.seconds, silhouettes.c_str());
     progress.summary(line);
   }
 
@@ -192,6 +193,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
         const FrameTiming t = frames.timing(r.index);
         frames.release_through(r.index);
         sum.decode += t.decode, sum.segment += t.segment, sum.carve += t.carve, sum.write += t.write;
+        sum.opened += t.opened;
         latency_sum += written - t.read_start;
         track_sum += written - t.loaded;
         if (timing.is_open()) {
@@ -217,6 +219,9 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
       summary.mean_iterations, latency_sum * ms, summary.warnings, summary.empty_frames, summary.seconds,
       summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
   progress.summary(line);
+  if (!a.images.empty() && a.silhouette.open_radius == SilhouetteOptions::kOpenAuto && sum.opened > 0 && !a.quiet)
+    std::fprintf(stderr, "mask opening (--open-radius auto): %d of %zu images noisy, opened with radius 1\n",
+                 sum.opened, summary.frames * cameras.size());
 }
 
 void run_pipeline(PipelineArgs& a) {

@@ -104,7 +104,11 @@ PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& 
   const std::size_t k = source_.at(index);
   auto t0 = std::chrono::steady_clock::now();
   if (input_.silhouettes_dir.empty()) {
-    for (std::size_t c = 0; c < images.size(); ++c) images[c] = backgrounds_[c].extract(images[c], silhouette_);
+    for (std::size_t c = 0; c < images.size(); ++c) {
+      SilhouetteReport report;
+      images[c] = backgrounds_[c].extract(images[c], silhouette_, &report);
+      timing.opened += silhouette_.open_radius == SilhouetteOptions::kOpenAuto && report.open_radius > 0;
+    }
     timing.segment = seconds_since(t0);
     if (options_.keep_frames) {
       t0 = std::chrono::steady_clock::now();

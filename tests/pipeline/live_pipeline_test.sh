@@ -10,7 +10,7 @@
 # the staged run's files byte for byte with --keep-frames; --stream
 # udp://127.0.0.1:PORT delivers every line of poses.jsonl as one datagram; the background subtraction's
 # options (--chroma-threshold, ...) do what `kcgmm silhouettes` does with them;
-# --timing has one sane line per frame; --max-points subsamples alike in both routes; --staged --force over a
+# --timing has one sane line per frame; the mask opening opens noisy images only; --max-points subsamples alike in both routes; --staged --force over a
 # longer earlier run tracks this run's frames only; a bad --stream URL fails before anything is written.
 # Usage: live_pipeline_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
@@ -128,6 +128,23 @@ fi
 grep -q -- "--chroma-threshold is an option of the background subtraction: it needs --images" "$T/err.txt" \
   || fail "silhouette option with --silhouettes: $(cat "$T/err.txt")"
 [[ ! -e "$T/bad-option" ]] || fail "left an output folder behind after a refused option"
+
+# The mask opening is decided per image (--open-radius auto): none of the clean rig's images is
+# opened; every image of the same rig with sensor noise (uniform ±10 grey levels) is, and both
+# routes say so.
+"$K" pipeline --cameras "$W/cameras.json" --images "$W/images" --background "$W/background" --max-iterations 5 \
+  --init "$W/init.json" --count 2 --out "$T/clean-auto" > "$T/clean.txt" 2>&1
+! grep -q "mask opening" "$T/clean.txt" || fail "a clean image was opened: $(grep "mask opening" "$T/clean.txt")"
+"$K" synth body --motion $CLIP --out "$T/noisy" --count 2 --noise 10 -q
+N=$T/noisy
+noisy=(--cameras "$N/cameras.json" --images "$N/images" --background "$N/background" --init "$N/init.json"
+       --max-iterations 5)
+"$K" pipeline "${noisy[@]}" --out "$T/noisy-live" > "$T/noisy.txt" 2>&1
+grep -q "mask opening (--open-radius auto): 8 of 8 images noisy" "$T/noisy.txt" \
+  || fail "the noisy images were not all opened: $(cat "$T/noisy.txt")"
+"$K" pipeline "${noisy[@]}" --staged --out "$T/noisy-staged" > "$T/noisy.txt" 2>&1
+grep -q "8 masks of 4 cameras, .* 8 opened as noisy" "$T/noisy.txt" \
+  || fail "the staged route did not open the noisy images: $(cat "$T/noisy.txt")"
 
 # A bad stream URL: one clear error, nothing written.
 if "$K" pipeline "${common[@]}" --init "$W/init.json" --stream "tcp://127.0.0.1:9" --out "$T/bad" 2> "$T/err.txt"; then

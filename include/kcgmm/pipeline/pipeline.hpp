@@ -86,6 +86,7 @@ struct FrameTiming {
   double ready = 0;                                      // its points were ready
   double loaded = 0;                                     // load() last handed them out
   double decode = 0, segment = 0, carve = 0, write = 0;  // write: keep_frames' files
+  int opened = 0;  // its cameras' masks opened by SilhouetteOptions::kOpenAuto (a noisy image)
 };
 
 class LiveFrames : public FrameSource {
