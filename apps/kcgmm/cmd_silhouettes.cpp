@@ -121,8 +121,7 @@ void add_silhouettes(CLI::App& app) {
       "c = S (cos H, sin H): a pixel with shadow-min-ratio <= I/I_bg <= shadow-max-ratio and |c - c_bg| <= "
       "shadow-chroma is shadow; otherwise |c - c_bg| > chroma-threshold or |I - I_bg| > intensity-threshold "
       "(I in [0,1]) is subject. Then an opening (--open-radius; by default only of a noisy image), a closing, and the "
-      "largest connected "
-      "components.");
+      "largest connected components.");
   cmd->add_option("--images", args->images, "footage folder: <camera>/<frame>.png (RGB or grey) or <camera>.mp4/.avi")
       ->required();
   cmd->add_option("--background", args->background,

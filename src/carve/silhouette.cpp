@@ -111,6 +111,10 @@ void BackgroundModel::check_frame(const Image& image) const {
 
 int BackgroundModel::pixel_noise(const Image& image) const {
   check_frame(image);
+  return noise_of(image);
+}
+
+int BackgroundModel::noise_of(const Image& image) const {
   // The change d = image − background per channel; the median of
   // |d(col) − d(col + 1)| over the pixel pairs (col, col + 1), col = 0, 4, 8,
   // …, of every 8th row. A neighbouring pair's difference cancels what the two
@@ -195,7 +199,7 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
   if (box.empty()) return result;
   int open_radius = options.open_radius;
   if (open_radius == SilhouetteOptions::kOpenAuto) {
-    r.pixel_noise = pixel_noise(image);
+    r.pixel_noise = noise_of(image);
     open_radius = r.pixel_noise >= options.open_noise ? 1 : 0;
   }
   r.open_radius = open_radius;
@@ -314,7 +318,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
         const Image mask = models[job.camera].extract(image, options, &frame_report);
         write_png((fs::path(out_dir) / f.camera / f.frame_name(k)).string(), mask);
         fractions[j] += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
-        opened[j] += frame_report.open_radius > 0 && options.open_radius == SilhouetteOptions::kOpenAuto;
+        opened[j] += frame_report.opened_as_noisy();
 #pragma omp critical(kcgmm_silhouette_progress)
         {
           ++done;

@@ -107,7 +107,7 @@ PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& 
     for (std::size_t c = 0; c < images.size(); ++c) {
       SilhouetteReport report;
       images[c] = backgrounds_[c].extract(images[c], silhouette_, &report);
-      timing.opened += silhouette_.open_radius == SilhouetteOptions::kOpenAuto && report.open_radius > 0;
+      timing.opened += report.opened_as_noisy();
     }
     timing.segment = seconds_since(t0);
     if (options_.keep_frames) {

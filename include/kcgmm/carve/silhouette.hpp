@@ -79,6 +79,8 @@ struct SilhouetteReport {
   int components_found = 0, components_kept = 0;
   int pixel_noise = -1;  // BackgroundModel::pixel_noise (with kOpenAuto and a change; else -1)
   int open_radius = 0;   // the opening applied (kOpenAuto: its decision)
+  // Whether kOpenAuto opened this image for its noise.
+  bool opened_as_noisy() const { return pixel_noise >= 0 && open_radius > 0; }
 };
 
 // 8-bit mask (channels 1, 255 = subject) of `image` against `background`
@@ -107,6 +109,7 @@ class BackgroundModel {
   std::vector<float> intensity_, chroma_x_, chroma_y_;
   std::vector<std::uint8_t> plate_;            // the background's RGB
   void check_frame(const Image& image) const;  // RGB, the background's size
+  int noise_of(const Image& image) const;      // pixel_noise() of a checked image
 };
 
 // A directory tree: images_dir/<camera>/<frame>.png or images_dir/<camera>.mp4
