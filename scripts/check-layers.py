@@ -39,7 +39,7 @@ PUBLIC_LAYER = {
     "kinematics.hpp": "model",
     "fit.hpp": "fit", "benchmark.hpp": "fit",
     "track.hpp": "track", "quality.hpp": "track", "initialize.hpp": "track", "auto_init.hpp": "track",
-    "resume.hpp": "track", "joint_convention.hpp": "track",
+    "resume.hpp": "track", "joint_convention.hpp": "track", "calibrate_widths.hpp": "track",
     "eval.hpp": "eval",
     "bvh.hpp": "mocap",
 }

@@ -38,6 +38,8 @@ def main():
     ap.add_argument("--out", required=True, help="folder for the widened copy of the model file")
     ap.add_argument("--max-scale", type=float, default=1.6)
     ap.add_argument("--only", default="", help="widen only the segments whose name matches this regular expression")
+    ap.add_argument("--symmetric", action="store_true",
+                    help="pool each left_/right_ pair's moments (a body is left-right symmetric)")
     a = ap.parse_args()
 
     model = kcgmm.load_model(a.model)
@@ -58,6 +60,13 @@ def main():
             local = (x - pose.centers[k]) @ pose.rotations[k]  # R^T (x - c), row by row
             sums[k] += (w[:, None] * local**2).sum(axis=0)
             weights[k] += w.sum()
+    if a.symmetric:
+        for k, name in enumerate(names):
+            if name.startswith("left_") and "right_" + name[5:] in names:
+                j = names.index("right_" + name[5:])
+                sums[k] = sums[j] = sums[k] + sums[j]
+                weights[k] = weights[j] = weights[k] + weights[j]
+                moments[k] = moments[j] = (moments[k] + moments[j]) / 2
     ratio = np.sqrt(sums / np.maximum(weights, 1e-12)[:, None] / moments)
     scale = np.clip(ratio, 1.0, a.max_scale)
     print(f"{len(records)} frames of {a.poses}; hull / model standard deviation per axis (x, y, z):")

@@ -45,11 +45,14 @@ namespace fs = std::filesystem;
 struct PipelineArgs {
   CameraArgs cameras;
   std::string images, background, silhouettes, init, out, truth, stream, timing;
-  std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init";
+  std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init",
+              calibrate_widths = "auto";
+  std::size_t width_frames = WidthCalibrationOptions{}.frames;
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
   TrackOptions track;
+  WidthCalibrationOptions widths;  // from calibrate_widths, in run_pipeline
   FootageArgs footage;
   LiveFramesOptions live;
   bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
@@ -132,17 +135,17 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
   const fs::path poses = out / "poses.jsonl";
   TrackSummary summary;
   {
-    const Model& model = start.model;
     FrameReadOptions read;
     read.max_points = a.live.max_points;
     const auto frames = open_frames(frames_dir, read);
     if (is_auto_init(a.init))
       start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
+    calibrate_start_widths(start, a.widths, !a.no_calibrate, *frames, a.track, a.quiet, "pipeline");
     TrackOptions track = a.track;
     track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
     Progress progress("track", a.quiet);
     summary = track_to_file(
-        model, *frames, start.pose, track, poses.string(),
+        start.model, *frames, start.pose, track, poses.string(),
         [&](const FrameResult& r) { print_frame_warnings(r, a.quiet); },
         [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
     std::snprintf(line, sizeof line,
@@ -180,6 +183,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   }
   if (is_auto_init(a.init))
     start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
+  calibrate_start_widths(start, a.widths, !a.no_calibrate, frames, a.track, a.quiet, "pipeline");
   TrackOptions track = a.track;
   track.joint_convention = joint_convention(a.joint_convention, start, frames, track, a.quiet, "pipeline");
   const fs::path poses = out / "poses.jsonl";
@@ -238,6 +242,7 @@ void run_pipeline(PipelineArgs& a) {
   const std::vector<Camera> cameras = a.cameras.read();
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
+  a.widths = width_calibration(a.calibrate_widths, a.width_frames, resolve_model(a.model));
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
   if (!is_auto_init(a.init))
@@ -368,6 +373,10 @@ void add_pipeline(CLI::App& app) {
                   "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--calibrate-widths", a->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
+  cmd->add_option("--width-frames", a->width_frames, kWidthFramesHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, a->track.recovery);

@@ -22,7 +22,9 @@ namespace kcgmm::cli {
 namespace {
 
 struct TrackArgs {
-  std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init";
+  std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init",
+              calibrate_widths = "auto";
+  std::size_t width_frames = WidthCalibrationOptions{}.frames;
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
@@ -39,14 +41,15 @@ void run_track(const TrackArgs& a) {
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
+  const WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
-  const StartingPoint start = is_auto_init(a.init)
-                                  ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
-                                  : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
+  StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
+                                             : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
+  calibrate_start_widths(start, widths, !a.no_calibrate, *frames, options, a.quiet, "track");
   options.joint_convention = joint_convention(a.joint_convention, start, *frames, options, a.quiet, "track");
   std::vector<PoseRecord> done;  // the records a resumed run continues after
   if (a.resume) {
@@ -135,6 +138,10 @@ void add_track(CLI::App& app) {
                   "TRC/MOT/C3D exports then need their own --fps)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--calibrate-widths", args->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
+  cmd->add_option("--width-frames", args->width_frames, kWidthFramesHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, args->options.recovery);

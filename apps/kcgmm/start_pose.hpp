@@ -4,10 +4,13 @@
 #pragma once
 
 #include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/calibrate_widths.hpp>
+#include <kcgmm/core/error.hpp>
 #include <kcgmm/core/initialize.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -18,7 +21,14 @@ inline constexpr const char* kInitHelp =
     "\"joints\" (the model is placed on them); 'auto' or left out: found from the voxels (human body models; "
     "docs/auto-init.md)";
 inline constexpr const char* kNoCalibrateHelp =
-    "keep the model's segment lengths (default: scaled to the init joints, or to the hull's height without --init)";
+    "keep the model's segment sizes (default: lengths scaled to the init joints, or to the hull's height without "
+    "--init, and widths measured on the hull: --calibrate-widths)";
+inline constexpr const char* kCalibrateWidthsHelp =
+    "segments widened to the hull's spread across their axis, measured on the first fitted frames (--width-frames) "
+    "before the run "
+    "tracks from its start again (docs/auto-init.md): 'auto': a human body's torso, thighs and shins, none for other "
+    "models; 'none'; or segment names separated by commas. Off with --no-calibrate";
+inline constexpr const char* kWidthFramesHelp = "fitted frames the --calibrate-widths spread is measured on";
 
 inline constexpr const char* kJointConventionHelp =
     "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved "
@@ -53,6 +63,42 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
   AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
   if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
   return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
+}
+
+// What --calibrate-widths asks of `model` (checked before anything is read).
+inline WidthCalibrationOptions width_calibration(const std::string& choice, std::size_t frames, const Model& model) {
+  WidthCalibrationOptions widths;
+  widths.frames = frames;
+  if (choice == "auto") return widths.segments = default_width_segments(model), widths;
+  if (choice == "none") return widths;
+  for (std::size_t from = 0; from <= choice.size();) {
+    const std::size_t comma = std::min(choice.find(',', from), choice.size());
+    if (comma > from) widths.segments.push_back(choice.substr(from, comma - from));
+    from = comma + 1;
+  }
+  if (widths.segments.empty()) throw OptionError("--calibrate-widths: expected auto, none or segment names");
+  for (const std::string& name : widths.segments) {
+    bool found = false;
+    for (const Segment& s : model.segments) found = found || s.name == name;
+    if (!found) {
+      std::string names;
+      for (const Segment& s : model.segments) names += (names.empty() ? "" : ", ") + s.name;
+      throw OptionError("--calibrate-widths: '" + name + "' is not a segment of model '" + model.name +
+                        "' (its segments: " + names + ")");
+    }
+  }
+  return widths;
+}
+
+// The start's model with the widths measured on the hull (calibrate_widths.hpp),
+// printed unless quiet; unchanged without `calibrate` (--no-calibrate).
+inline void calibrate_start_widths(StartingPoint& start, const WidthCalibrationOptions& widths, bool calibrate,
+                                   const FrameSource& frames, const TrackOptions& options, bool quiet,
+                                   const char* who) {
+  if (!calibrate || widths.segments.empty()) return;
+  WidthCalibrationReport report;
+  start.model = calibrate_widths(start.model, frames, start.pose, options, widths, &report);
+  if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, report).c_str());
 }
 
 // The reported joints' convention (joint_convention.hpp): `choice` "init" or

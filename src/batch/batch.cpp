@@ -10,6 +10,7 @@
 #include <kcgmm/carve/camera_files.hpp>
 #include <kcgmm/carve/silhouette.hpp>
 #include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/initialize.hpp>
@@ -144,6 +145,22 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
     log << describe(found.report) << "\n";
     start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
   }
+  // Segment widths from the hull (calibrate_widths.hpp): measured from the
+  // init on the sequence's first frames, the same for the sequence and all its
+  // chunks; without an init, on the chunk's own first frames.
+  if (s.calibrate) {
+    WidthCalibrationOptions widths;
+    widths.segments = default_width_segments(start.model);
+    WidthCalibrationReport report;
+    if (sized && !given) {
+      TrackOptions first = options;
+      first.first_frame = first_of_sequence;
+      start.model = calibrate_widths(sized->model, *source, sized->pose, first, widths, &report);
+    } else {
+      start.model = calibrate_widths(start.model, *source, start.pose, options, widths, &report);
+    }
+    if (report.frames > 0) log << describe(start.model, report) << "\n";
+  }
   // The init's joint convention, the same for the sequence and all its chunks.
   if (const StartingPoint* init = given   ? &*given
                                   : sized ? &*sized
@@ -151,7 +168,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
       init && s.init_convention && !init->joints.empty()) {
     TrackOptions first = options;
     first.first_frame = given ? options.first_frame : first_of_sequence;
-    options.joint_convention = joint_convention_from_init(init->model, *source, init->pose, first, init->joints);
+    options.joint_convention = joint_convention_from_init(start.model, *source, init->pose, first, init->joints);
     log << describe(init->model, options.joint_convention) << "\n";
   }
   // A cut-off run continues after its last complete frame when its records

@@ -21,6 +21,14 @@ Vec3 Shape::second_moments() const {
   return h;
 }
 
+int Shape::long_axis() const {
+  if (type == ShapeType::cylinder) return axis;
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (half_extents[k] > half_extents[a]) a = k;
+  return a;
+}
+
 bool Shape::contains(const Vec3& p) const {
   const Vec3 u = p.cwiseQuotient(half_extents);
   switch (type) {

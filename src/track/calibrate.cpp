@@ -14,15 +14,6 @@ struct NamedPoint {
   Vec3 local;
 };
 
-// The segment's long axis: a cylinder's axis, else its largest half extent.
-int long_axis(const Shape& s) {
-  if (s.type == ShapeType::cylinder) return s.axis;
-  int a = 0;
-  for (int k = 1; k < 3; ++k)
-    if (s.half_extents[k] > s.half_extents[a]) a = k;
-  return a;
-}
-
 }  // namespace
 
 bool needs_joint_fit(const Model& model, const PoseRecord& record) {
@@ -46,7 +37,7 @@ Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& t
     }
     for (const Site& s : model.sites)
       if (s.segment == i) points.push_back({s.name, s.offset});
-    const int ax = long_axis(model.segments[i].shape);
+    const int ax = model.segments[i].shape.long_axis();
     // The pair of target-matched points farthest apart along the long axis.
     double best = 0;
     const NamedPoint *p = nullptr, *q = nullptr;

@@ -27,6 +27,8 @@ TRACK=(track --frames "$S/frames" --init "$S/init.json" -q)  # --model hand is t
 must_fail "--first past the end" "past the last frame" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --first 6
 must_fail "--first -1" "--first: Value -1 not in range" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --first -1
 must_fail "--max-points -1" "--max-points: Value -1 not in range" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --max-points -1
+must_fail "--calibrate-widths palm,tail" "--calibrate-widths: 'tail' is not a segment of model 'hand' \\(its segments: palm, " "$K" "${TRACK[@]}" --out "$T/p.jsonl" --calibrate-widths palm,tail
+must_fail "--calibrate-widths ," "--calibrate-widths: expected auto, none or segment names" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --calibrate-widths ,
 [[ ! -s "$T/p.jsonl" ]] || fail "a refused run left poses behind"
 
 # --- poses files are not clobbered; --force; --resume

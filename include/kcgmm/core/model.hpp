@@ -50,6 +50,8 @@ struct Shape {
   // Whether a point given in the segment's frame lies inside the solid.
   bool contains(const Vec3& local) const;
   double volume() const;
+  // The long axis (0, 1, 2): a cylinder's axis, else the largest half extent.
+  int long_axis() const;
 };
 
 enum class JointType { spherical, hardy_spicer, revolute };

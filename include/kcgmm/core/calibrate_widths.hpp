@@ -1,0 +1,72 @@
+// Segment widths from the hull (beyond the paper; issue 11 item 7).
+//
+// A carved visual hull is wider than the body it was carved from: a voxel on
+// every side, and the ghost volumes the cameras cannot cut away in front of and
+// behind the torso. A model whose segments have the body's widths then fits a
+// hull whose points overflow them; on the MakeHuman clips the torso's points
+// spread 1.1–1.5 times as far across its axis as the model's torso predicts, the
+// legs' 1.0–1.5 times, and the arms take the excess. Measured on the five shared
+// clips, four starts each, from the joints (README "Segment widths"), giving the
+// torso and the legs the hull's widths lowers the mean joint error from 4.28 to
+// 3.45 cm.
+//
+// The estimate: the first `frames` fitted frames are tracked with the model as
+// it is (track(), from `start`, the run's own options); at each fitted pose one
+// E-step gives every calibrated segment's responsibility-weighted scatter about
+// its centre, in the segment's own frame, summed over the frames. Per axis
+// across the segment's long axis, ratio = √(scatter / N / λ), with λ the
+// model's second moment; a left_X / right_X pair is pooled (a body is left-right
+// symmetric: the pooled estimate halves the noise of one side's, and keeps the
+// two sides alike), and a segment whose two cross radii are equal (a round
+// cylinder) gets their mean. Each cross half extent is scaled by its ratio,
+// clamped to [min_scale, max_scale] (a hull is never narrower than the body; a
+// ratio beyond the clamp is a ghost volume or a wrong fit), and Λ recomputed.
+// Lengths, anchors and sites are untouched. Then the run tracks from `start`
+// again with the widened model.
+//
+// Only the torso and the legs by default: widening the arms as well costs the
+// kick its left arm (thin segments beside the torso take its points), and
+// widening the torso alone or the legs alone gains less (README).
+#pragma once
+
+#include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/model.hpp>
+#include <kcgmm/core/pose.hpp>
+#include <kcgmm/core/track.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace kcgmm {
+
+struct WidthCalibrationOptions {
+  std::vector<std::string> segments;  // the segments to widen (names); empty: none
+  std::size_t frames = 5;             // fitted frames measured, from options.first_frame
+  double min_scale = 1.0, max_scale = 1.6;
+  bool symmetric = true;         // pool each left_X / right_X pair
+  std::string validate() const;  // empty when valid, else the reason
+};
+
+struct WidthCalibrationReport {
+  std::size_t frames = 0;   // fitted (non-empty) frames measured
+  std::vector<Vec3> ratio;  // per segment, hull / model standard deviation per axis (0: not measured)
+  std::vector<Vec3> scale;  // per segment, factor applied to each half extent (1: unchanged)
+};
+
+// The segments widened by default: a human body model's torso, thighs and
+// shins (the segments present of torso, left_/right_thigh, left_/right_shin);
+// none for any other model.
+std::vector<std::string> default_width_segments(const Model& model);
+
+// The model with the listed segments' widths measured on the hull (above).
+// Throws OptionError for a name that is not a segment of the model or bad
+// options, and as track() does for a frame that cannot be read. With no
+// segments, or no fitted frame, the model is returned unchanged.
+Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
+                       const WidthCalibrationOptions& widths, WidthCalibrationReport* report = nullptr);
+
+// One line for stderr: the frames measured and each widened segment's factors.
+std::string describe(const Model& model, const WidthCalibrationReport& report);
+
+}  // namespace kcgmm

@@ -1,0 +1,143 @@
+// Segment widths from the hull (calibrate_widths.hpp).
+#include "fit/e_step.hpp"
+
+#include <kcgmm/core/calibrate_widths.hpp>
+#include <kcgmm/core/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace kcgmm {
+
+namespace {
+
+int index_of(const Model& model, const std::string& name) {
+  for (int i = 0; i < model.num_segments(); ++i)
+    if (model.segments[i].name == name) return i;
+  return -1;
+}
+
+// The segment's mirror image: right_X for left_X and back, -1 when none.
+int mirror_of(const Model& model, const std::string& name) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"left_", "right_"}, {"right_", "left_"}})
+    if (name.rfind(from, 0) == 0) return index_of(model, to + name.substr(from.size()));
+  return -1;
+}
+
+}  // namespace
+
+std::string WidthCalibrationOptions::validate() const {
+  if (frames < 1) return "width calibration: need at least 1 frame";
+  if (!(min_scale > 0) || !(max_scale >= min_scale)) return "width calibration: need 0 < min_scale <= max_scale";
+  return "";
+}
+
+std::vector<std::string> default_width_segments(const Model& model) {
+  std::vector<std::string> out;
+  for (const char* name : {"torso", "left_thigh", "right_thigh", "left_shin", "right_shin"})
+    if (index_of(model, name) >= 0) out.push_back(name);
+  // A human body only: a torso and a pair of legs.
+  if (out.size() != 5) out.clear();
+  return out;
+}
+
+Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
+                       const WidthCalibrationOptions& widths, WidthCalibrationReport* report) {
+  if (const std::string why = widths.validate(); !why.empty()) throw OptionError(why);
+  const int n = model.num_segments();
+  std::vector<char> chosen(n, 0);
+  for (const std::string& name : widths.segments) {
+    const int i = index_of(model, name);
+    if (i < 0) throw OptionError("width calibration: '" + name + "' is not a segment of model '" + model.name + "'");
+    chosen[i] = 1;
+  }
+  WidthCalibrationReport r;
+  r.ratio.assign(n, Vec3::Zero());
+  r.scale.assign(n, Vec3::Ones());
+  Model out = model;
+  if (widths.segments.empty()) {
+    if (report) *report = r;
+    return out;
+  }
+
+  // The hull's scatter about each segment's centre, in the segment's frame,
+  // over the first fitted frames.
+  std::vector<Vec3> scatter(n, Vec3::Zero());
+  std::vector<double> weight(n, 0.0);
+  TrackOptions first = options;
+  first.max_frames = widths.frames;
+  first.joint_convention = {};
+  track(model, frames, start, first, [&](const FrameResult& f) {
+    if (f.empty) return;
+    const SufficientStatistics stats = e_step(model, frames.load(f.index), f.pose, options.em.threads);
+    for (int i = 0; i < n; ++i) {
+      if (!chosen[i]) continue;
+      const ComponentStatistics& c = stats.components[i];
+      const Mat3& R = f.pose.components[i].R;
+      scatter[i] += (R.transpose() * c.scatter_about(f.pose.components[i].mu) * R).diagonal();
+      weight[i] += c.N;
+    }
+    ++r.frames;
+  });
+  if (r.frames == 0) {
+    if (report) *report = r;
+    return out;
+  }
+
+  std::vector<Vec3> pooled = scatter;
+  std::vector<double> pooled_weight = weight;
+  std::vector<Vec3> lambda(n);
+  for (int i = 0; i < n; ++i) lambda[i] = model.segments[i].lambda;
+  if (widths.symmetric)
+    for (int i = 0; i < n; ++i) {
+      const int j = mirror_of(model, model.segments[i].name);
+      if (j < 0 || !chosen[i] || !chosen[j]) continue;
+      pooled[i] = scatter[i] + scatter[j];
+      pooled_weight[i] = weight[i] + weight[j];
+      lambda[i] = (model.segments[i].lambda + model.segments[j].lambda) / 2;
+    }
+  for (int i = 0; i < n; ++i) {
+    if (!chosen[i] || !(pooled_weight[i] > 0)) continue;
+    Segment& seg = out.segments[i];
+    const int ax = seg.shape.long_axis();
+    const int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    for (int k = 0; k < 3; ++k) r.ratio[i][k] = std::sqrt(pooled[i][k] / pooled_weight[i] / lambda[i][k]);
+    Vec3 s = Vec3::Ones();
+    if (seg.shape.half_extents[u] == seg.shape.half_extents[v]) {
+      s[u] = s[v] = (r.ratio[i][u] + r.ratio[i][v]) / 2;  // a round section stays round
+    } else {
+      s[u] = r.ratio[i][u];
+      s[v] = r.ratio[i][v];
+    }
+    for (int k : {u, v}) {
+      if (!std::isfinite(s[k])) s[k] = 1;
+      s[k] = std::clamp(s[k], widths.min_scale, widths.max_scale);
+      seg.shape.half_extents[k] *= s[k];
+    }
+    seg.lambda = seg.shape.second_moments();
+    r.scale[i] = s;
+  }
+  out.validate();
+  if (report) *report = r;
+  return out;
+}
+
+std::string describe(const Model& model, const WidthCalibrationReport& report) {
+  std::string line = "segment widths calibrated to the hull over " + std::to_string(report.frames) +
+                     " fitted frames (factor across the axis):";
+  std::string scaled;
+  char buffer[96];
+  for (int i = 0; i < model.num_segments() && i < static_cast<int>(report.scale.size()); ++i) {
+    const Vec3& s = report.scale[i];
+    if (s == Vec3::Ones()) continue;
+    const int ax = model.segments[i].shape.long_axis();
+    const double a = s[(ax + 1) % 3], b = s[(ax + 2) % 3];
+    if (a == b) std::snprintf(buffer, sizeof buffer, " %s %.2f", model.segments[i].name.c_str(), a);
+    else std::snprintf(buffer, sizeof buffer, " %s %.2f x %.2f", model.segments[i].name.c_str(), a, b);
+    scaled += buffer;
+  }
+  return line + (scaled.empty() ? std::string(" unchanged") : scaled);
+}
+
+}  // namespace kcgmm
