@@ -5,6 +5,7 @@
 #include <kcgmm/core/error.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -61,6 +62,7 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
     return out;
   }
 
+  const auto t0 = std::chrono::steady_clock::now();
   // The hull's scatter about each segment's centre, in the segment's frame,
   // over the first fitted frames.
   std::vector<Vec3> scatter(n, Vec3::Zero());
@@ -80,6 +82,7 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
     }
     ++r.frames;
   });
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.frames == 0) {
     if (report) *report = r;
     return out;
@@ -124,8 +127,10 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
 }
 
 std::string describe(const Model& model, const WidthCalibrationReport& report) {
-  std::string line = "segment widths calibrated to the hull over " + std::to_string(report.frames) +
-                     " fitted frames (factor across the axis):";
+  char head[128];
+  std::snprintf(head, sizeof head, "segment widths calibrated to the hull over %zu fitted frames in %.2f s",
+                report.frames, report.seconds);
+  std::string line = std::string(head) + " (factor across the axis):";
   std::string scaled;
   char buffer[96];
   for (int i = 0; i < model.num_segments() && i < static_cast<int>(report.scale.size()); ++i) {

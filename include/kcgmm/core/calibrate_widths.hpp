@@ -6,9 +6,10 @@
 // hull whose points overflow them; on the MakeHuman clips the torso's points
 // spread 1.1–1.5 times as far across its axis as the model's torso predicts, the
 // legs' 1.0–1.5 times, and the arms take the excess. Measured on the five shared
-// clips, four starts each, from the joints (README "Segment widths"), giving the
+// clips, four starts each (README "Segment widths from the hull"), giving the
 // torso and the legs the hull's widths lowers the mean joint error from 4.28 to
-// 3.45 cm.
+// 3.26 cm from the joints and from 4.71 to 4.25 cm without an init; on the walk
+// from colour images (PNG) it is worse (README).
 //
 // The estimate: the first `frames` fitted frames are tracked with the model as
 // it is (track(), from `start`, the run's own options); at each fitted pose one
@@ -52,6 +53,7 @@ struct WidthCalibrationReport {
   std::size_t frames = 0;   // fitted (non-empty) frames measured
   std::vector<Vec3> ratio;  // per segment, hull / model standard deviation per axis (0: not measured)
   std::vector<Vec3> scale;  // per segment, factor applied to each half extent (1: unchanged)
+  double seconds = 0;       // the measurement's cost (tracking the frames and their E-steps)
 };
 
 // The segments widened by default: a human body model's torso, thighs and
