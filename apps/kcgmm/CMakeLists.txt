@@ -46,6 +46,13 @@ if(KCGMM_BUILD_TESTS)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
+# Segment widths from the hull: on by default, more accurate, resumable (tests/cli).
+if(KCGMM_BUILD_TESTS)
+  add_test(NAME widths_cli_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/widths_cli_test.sh $<TARGET_FILE:kcgmm-cli>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
 # One flag vocabulary (docs/cli.md): the shared options, lower-case help, the old
 # spellings hidden, working and warning once (tests/cli/vocabulary_test.py).
 if(KCGMM_BUILD_TESTS)

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Segment widths from the hull through the command line (calibrate_widths.hpp),
+# on the capture sample (another tool's capsule body, 40 frames, carved here):
+#   - `kcgmm track --model body` widens the torso and legs by default, says so,
+#     and is more accurate than with the model's widths (measured: 2.76 cm
+#     against 3.01 from the joint init; README "Segment widths from the hull");
+#   - the calibration is deterministic: a run cut after 20 frames and resumed
+#     (--resume measures the widths again from the same start) gives the records
+#     of the whole run, apart from "seconds";
+#   - --calibrate-widths none and --no-calibrate keep the model's widths, and a
+#     list of names widens only those.
+# Usage: widths_cli_test.sh KCGMM_BINARY   (run from the source root)
+set -euo pipefail
+K=$1
+S=data/capture-sample
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' "$1"; }
+mean_cm() {
+  "$K" eval --truth $S/truth.jsonl --poses "$1" --relative-to pelvis --json --out "$T/eval.json"
+  /usr/bin/python3 -c 'import json,sys; print("%.3f" % (100 * json.load(open(sys.argv[1]))["joint_error"]["mean"]))' "$T/eval.json"
+}
+
+"$K" carve --cameras $S/cameras.json --silhouettes $S/silhouettes --out "$T/frames" --threads 2 -q > /dev/null
+TRACK=(track --model body --frames "$T/frames" --init $S/init_joints.json --threads 2)
+
+"$K" "${TRACK[@]}" --out "$T/wide.jsonl" 2> "$T/wide.log"
+grep -qE "segment widths calibrated to the hull over 5 fitted frames in [0-9.]+ s \(factor across the axis\): torso [0-9.]+ x [0-9.]+ left_thigh" "$T/wide.log" ||
+  fail "no widths line: $(grep -i width "$T/wide.log")"
+grep -q "left_upper_arm" <(grep "widths calibrated" "$T/wide.log") && fail "an arm was widened by default"
+"$K" "${TRACK[@]}" --out "$T/model.jsonl" --calibrate-widths none 2> "$T/model.log"
+grep -q "widths calibrated" "$T/model.log" && fail "--calibrate-widths none still calibrated"
+"$K" "${TRACK[@]}" --out "$T/fixed.jsonl" --no-calibrate 2> "$T/fixed.log"
+grep -q "widths calibrated" "$T/fixed.log" && fail "--no-calibrate still calibrated the widths"
+wide=$(mean_cm "$T/wide.jsonl")
+model=$(mean_cm "$T/model.jsonl")
+echo "capture sample from its joints: widths from the hull $wide cm, the model's $model cm"
+/usr/bin/python3 -c "import sys; sys.exit(not ($wide < 3.0 and $wide < $model - 0.1))" ||
+  fail "widths from the hull $wide cm, not below 3.0 and 0.1 under the model's $model"
+
+# Only the named segments.
+"$K" "${TRACK[@]}" --out "$T/torso.jsonl" --calibrate-widths torso 2> "$T/torso.log"
+grep -qE "\(factor across the axis\): torso [0-9.]+ x [0-9.]+$" "$T/torso.log" ||
+  fail "--calibrate-widths torso: $(grep widths "$T/torso.log")"
+
+# Cut after 20 frames, resumed: the whole run's records.
+"$K" "${TRACK[@]}" --out "$T/part.jsonl" --count 20 -q
+"$K" "${TRACK[@]}" --out "$T/part.jsonl" --resume -q
+diff <(without_seconds "$T/part.jsonl") <(without_seconds "$T/wide.jsonl") > /dev/null ||
+  fail "a resumed run differs from the whole run"
+echo "ok: resumed run = whole run (40 records)"
