@@ -140,9 +140,9 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     const auto frames = open_frames(frames_dir, read);
     if (is_auto_init(a.init))
       start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
-    calibrate_start_widths(start, a.widths, !a.no_calibrate, *frames, a.track, a.quiet, "pipeline");
     TrackOptions track = a.track;
-    track.joint_convention = joint_convention(a.joint_convention, start, *frames, track, a.quiet, "pipeline");
+    track.joint_convention =
+        prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, *frames, track, a.quiet, "pipeline");
     Progress progress("track", a.quiet);
     summary = track_to_file(
         start.model, *frames, start.pose, track, poses.string(),
@@ -183,9 +183,9 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   }
   if (is_auto_init(a.init))
     start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
-  calibrate_start_widths(start, a.widths, !a.no_calibrate, frames, a.track, a.quiet, "pipeline");
   TrackOptions track = a.track;
-  track.joint_convention = joint_convention(a.joint_convention, start, frames, track, a.quiet, "pipeline");
+  track.joint_convention =
+      prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet, "pipeline");
   const fs::path poses = out / "poses.jsonl";
   Progress progress("pipeline", a.quiet);
   FrameTiming sum;

@@ -49,8 +49,8 @@ void run_track(const TrackArgs& a) {
   else refuse_output_over_input(a.out, a.init, *frames);
   StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
                                              : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
-  calibrate_start_widths(start, widths, !a.no_calibrate, *frames, options, a.quiet, "track");
-  options.joint_convention = joint_convention(a.joint_convention, start, *frames, options, a.quiet, "track");
+  options.joint_convention =
+      prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
   std::vector<PoseRecord> done;  // the records a resumed run continues after
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 namespace kcgmm::cli {
@@ -91,14 +92,16 @@ inline WidthCalibrationOptions width_calibration(const std::string& choice, std:
 }
 
 // The start's model with the widths measured on the hull (calibrate_widths.hpp),
-// printed unless quiet; unchanged without `calibrate` (--no-calibrate).
-inline void calibrate_start_widths(StartingPoint& start, const WidthCalibrationOptions& widths, bool calibrate,
-                                   const FrameSource& frames, const TrackOptions& options, bool quiet,
-                                   const char* who) {
-  if (!calibrate || widths.segments.empty()) return;
+// printed unless quiet; unchanged without `calibrate` (--no-calibrate). Returns
+// the measuring run's fit of the first frame, where the widened run starts.
+inline std::optional<Pose> calibrate_start_widths(StartingPoint& start, const WidthCalibrationOptions& widths,
+                                                  bool calibrate, const FrameSource& frames,
+                                                  const TrackOptions& options, bool quiet, const char* who) {
+  if (!calibrate || widths.segments.empty()) return std::nullopt;
   WidthCalibrationReport report;
   start.model = calibrate_widths(start.model, frames, start.pose, options, widths, &report);
   if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, report).c_str());
+  return report.first_fit;
 }
 
 // The reported joints' convention (joint_convention.hpp): `choice` "init" or
@@ -115,6 +118,21 @@ inline JointConvention joint_convention(const std::string& choice, const Startin
                                    ? estimate_joint_convention(start.model, start.pose, start.joints)
                                    : joint_convention_from_init(start.model, frames, start.pose, options, start.joints);
   if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, convention).c_str());
+  return convention;
+}
+
+// The start made ready to track, in this order: the widths measured on the
+// hull; the reported joints' convention, measured from the init's own pose with
+// the widened model (from the first fit instead, a wrong init — turned, limbs
+// swapped — that the first frame's recovery search corrects would give offsets
+// as long as a thigh); then the start moved to the first fit. Returns the
+// convention for TrackOptions::joint_convention.
+inline JointConvention prepare_start(StartingPoint& start, const WidthCalibrationOptions& widths, bool calibrate,
+                                     const std::string& convention_choice, const FrameSource& frames,
+                                     const TrackOptions& options, bool quiet, const char* who) {
+  const std::optional<Pose> first_fit = calibrate_start_widths(start, widths, calibrate, frames, options, quiet, who);
+  JointConvention convention = joint_convention(convention_choice, start, frames, options, quiet, who);
+  if (first_fit) start.pose = *first_fit;
   return convention;
 }
 

@@ -158,6 +158,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
       start.model = calibrate_widths(sized->model, *source, sized->pose, first, widths, &report);
     } else {
       start.model = calibrate_widths(start.model, *source, start.pose, options, widths, &report);
+      if (report.first_fit) start.pose = *report.first_fit;
     }
     if (report.frames > 0) log << describe(start.model, report) << "\n";
   }

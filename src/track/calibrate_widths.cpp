@@ -72,6 +72,7 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
   first.joint_convention = {};
   track(model, frames, start, first, [&](const FrameResult& f) {
     if (f.empty) return;
+    if (f.index == options.first_frame) r.first_fit = f.pose;
     const SufficientStatistics stats = e_step(model, frames.load(f.index), f.pose, options.em.threads);
     for (int i = 0; i < n; ++i) {
       if (!chosen[i]) continue;

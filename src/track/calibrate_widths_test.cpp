@@ -123,6 +123,17 @@ TEST(CalibrateWidths, FindsHowMuchWiderTheHullIs) {
   expect_scale("torso", 1.3, 1.2);
   expect_scale("left_thigh", 1.25, 1.25);
   expect_scale("right_shin", 1.15, 1.15);
+  // The widened run starts from the measuring run's fit of the first frame.
+  ASSERT_TRUE(c.report.first_fit.has_value());
+  {
+    StillFrames frames(voxelize(hull_body, apart(hull_body), 0.01).to_points(), 8);
+    TrackOptions one;
+    one.max_frames = 1;
+    Pose first;
+    track(body, frames, apart(body), one, [&](const FrameResult& r) { first = r.pose; });
+    for (int i = 0; i < body.num_segments(); ++i)
+      EXPECT_EQ(c.report.first_fit->components[i].mu, first.components[i].mu) << body.segments[i].name;
+  }
   const int arm = segment(body, "left_upper_arm");
   EXPECT_EQ(c.report.scale[arm], Vec3::Ones());
   EXPECT_EQ(c.model.segments[arm].shape.half_extents, body.segments[arm].shape.half_extents);

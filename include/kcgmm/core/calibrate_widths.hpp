@@ -22,8 +22,11 @@
 // cylinder) gets their mean. Each cross half extent is scaled by its ratio,
 // clamped to [min_scale, max_scale] (a hull is never narrower than the body; a
 // ratio beyond the clamp is a ghost volume or a wrong fit), and Λ recomputed.
-// Lengths, anchors and sites are untouched. Then the run tracks from `start`
-// again with the widened model.
+// Lengths, anchors and sites are untouched. Then the run tracks again with the
+// widened model from the measuring run's fit of its first frame (first_fit):
+// from `start` itself, a wrong start (arms swapped) made the first frame's
+// recovery search choose between look-alikes again, and with wider segments it
+// chose the body turned 180° (the walk, README).
 //
 // Only the torso and the legs by default: widening the arms as well costs the
 // kick its left arm (thin segments beside the torso take its points), and
@@ -36,6 +39,7 @@
 #include <kcgmm/core/track.hpp>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +58,10 @@ struct WidthCalibrationReport {
   std::vector<Vec3> ratio;  // per segment, hull / model standard deviation per axis (0: not measured)
   std::vector<Vec3> scale;  // per segment, factor applied to each half extent (1: unchanged)
   double seconds = 0;       // the measurement's cost (tracking the frames and their E-steps)
+  // The pose the measuring run fitted on options.first_frame (set when that
+  // frame has voxels): where the widened run starts, so that it keeps what the
+  // first fit settled (a recovery search's choice between look-alikes).
+  std::optional<Pose> first_fit;
 };
 
 // The segments widened by default: a human body model's torso, thighs and
