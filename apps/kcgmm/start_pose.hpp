@@ -25,10 +25,9 @@ inline constexpr const char* kNoCalibrateHelp =
     "keep the model's segment sizes (default: lengths scaled to the init joints, or to the hull's height without "
     "--init, and widths measured on the hull: --calibrate-widths)";
 inline constexpr const char* kCalibrateWidthsHelp =
-    "segments widened to the hull's spread across their axis, measured on the first fitted frames (--width-frames) "
-    "before the run "
-    "tracks from its start again (docs/auto-init.md): 'auto': a human body's torso, thighs and shins, none for other "
-    "models; 'none'; or segment names separated by commas. Off with --no-calibrate";
+    "segments widened to the hull's spread across their axis, measured on the first fitted frames (--width-frames); "
+    "the run then tracks again from the first frame's fit (docs/auto-init.md): 'auto': a human body's torso, thighs "
+    "and shins, none for other models; 'none'; or segment names separated by commas. Off with --no-calibrate";
 inline constexpr const char* kWidthFramesHelp = "fitted frames the --calibrate-widths spread is measured on";
 
 inline constexpr const char* kJointConventionHelp =
