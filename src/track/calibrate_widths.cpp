@@ -68,7 +68,8 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
   std::vector<Vec3> scatter(n, Vec3::Zero());
   std::vector<double> weight(n, 0.0);
   TrackOptions first = options;
-  first.max_frames = widths.frames;
+  // Within the run's range: a frame the user left out is not read.
+  first.max_frames = options.max_frames > 0 ? std::min(widths.frames, options.max_frames) : widths.frames;
   first.joint_convention = {};
   track(model, frames, start, first, [&](const FrameResult& f) {
     if (f.empty) return;

@@ -192,7 +192,12 @@ TEST(CalibrateWidths, NothingToCalibrateLeavesTheModelAndBadNamesAreRefused) {
   } catch (const OptionError& e) {
     EXPECT_NE(std::string(e.what()).find("'tail'"), std::string::npos) << e.what();
   }
+  // Within the run's range: --count 2 measures 2 frames, not 5.
   widths.segments = {"torso"};
+  TrackOptions two;
+  two.max_frames = 2;
+  calibrate_widths(body, frames, apart(body), two, widths, &report);
+  EXPECT_EQ(report.frames, 2u);
   widths.frames = 0;
   EXPECT_THROW(calibrate_widths(body, frames, apart(body), TrackOptions{}, widths), OptionError);
 }
