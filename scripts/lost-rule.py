@@ -112,8 +112,10 @@ def track(clip, scenario, out, count, track_args):
     json.dump({"frame": 0, "joints": make_init(joints)}, open(init, "w"))
     poses = os.path.join(d, "poses.jsonl")
     first = CLIPS.get(clip, (None, []))[1]
-    cmd = [K, "track", "--model", "body", "--frames", frames, "--init", init, "--out", poses, "-q", *extra,
-           *shlex.split(track_args)]
+    args = shlex.split(track_args)
+    force = [] if "--force" in args else ["--force"]  # a re-run replaces the scenario's poses
+    cmd = [K, "track", "--model", "body", "--frames", frames, "--init", init, "--out", poses, "-q", *force,
+           *extra, *args]
     if count:
         cmd += ["--count", str(count)]
     run(cmd)
