@@ -77,16 +77,7 @@ inline WidthCalibrationOptions width_calibration(const std::string& choice, std:
     from = comma + 1;
   }
   if (widths.segments.empty()) throw OptionError("--calibrate-widths: expected auto, none or segment names");
-  for (const std::string& name : widths.segments) {
-    bool found = false;
-    for (const Segment& s : model.segments) found = found || s.name == name;
-    if (!found) {
-      std::string names;
-      for (const Segment& s : model.segments) names += (names.empty() ? "" : ", ") + s.name;
-      throw OptionError("--calibrate-widths: '" + name + "' is not a segment of model '" + model.name +
-                        "' (its segments: " + names + ")");
-    }
-  }
+  if (const std::string why = widths.validate(model); !why.empty()) throw OptionError("--calibrate-widths: " + why);
   return widths;
 }
 

@@ -4,6 +4,7 @@
 #include "io/file_util.hpp"
 
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -90,12 +91,6 @@ void relabel(Record& r) {
 }
 
 }  // namespace
-
-std::string swap_side(const std::string& name) {
-  if (name.rfind("left_", 0) == 0) return "right_" + name.substr(5);
-  if (name.rfind("right_", 0) == 0) return "left_" + name.substr(6);
-  return name;
-}
 
 StitchReport stitch_chunks(const std::vector<ChunkFile>& chunks, const std::string& out_path) {
   if (chunks.empty()) throw OptionError("stitch: no chunks");

@@ -44,9 +44,6 @@ struct StitchReport {
   std::size_t relabelled = 0;
 };
 
-// The left/right counterpart of a name (left_knee <-> right_knee), else the name.
-std::string swap_side(const std::string& name);
-
 // Writes the stitched records to out_path (atomically). Throws InputError(poses
 // file, ...) when a chunk's records are not its frames first..end-1, one each,
 // in order, or are not pose records.

@@ -6,6 +6,7 @@
 #include "io/test_scratch.hpp"
 
 #include <kcgmm/core/error.hpp>
+#include <kcgmm/core/model.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -36,6 +36,12 @@ int Model::segment_index(const std::string& n) const {
   return -1;
 }
 
+std::string swap_side(const std::string& name) {
+  if (name.rfind("left_", 0) == 0) return "right_" + name.substr(5);
+  if (name.rfind("right_", 0) == 0) return "left_" + name.substr(6);
+  return name;
+}
+
 int Model::joint_index(const std::string& n) const {
   for (int i = 0; i < num_joints(); ++i)
     if (joints[i].name == n) return i;

@@ -26,10 +26,7 @@ Pose swapped_limbs(const Model& model, const Pose& pose) {
     return Mat3(pose.components[J.head].R.transpose() * pose.components[J.tail].R);
   };
   for (int j = 0; j < model.num_joints(); ++j) {
-    const std::string& name = model.joints[j].name;
-    int partner = j;
-    if (name.rfind("left_", 0) == 0) partner = model.joint_index("right_" + name.substr(5));
-    if (name.rfind("right_", 0) == 0) partner = model.joint_index("left_" + name.substr(6));
+    int partner = model.joint_index(swap_side(model.joints[j].name));
     if (partner < 0) partner = j;
     q.angles[j] = joint_angles(model.joints[j], M * relative(partner) * M);
   }

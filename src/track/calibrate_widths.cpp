@@ -11,33 +11,22 @@
 
 namespace kcgmm {
 
-namespace {
-
-int index_of(const Model& model, const std::string& name) {
-  for (int i = 0; i < model.num_segments(); ++i)
-    if (model.segments[i].name == name) return i;
-  return -1;
-}
-
-// The segment's mirror image: right_X for left_X and back, -1 when none.
-int mirror_of(const Model& model, const std::string& name) {
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"left_", "right_"}, {"right_", "left_"}})
-    if (name.rfind(from, 0) == 0) return index_of(model, to + name.substr(from.size()));
-  return -1;
-}
-
-}  // namespace
-
-std::string WidthCalibrationOptions::validate() const {
-  if (frames < 1) return "width calibration: need at least 1 frame";
-  if (!(min_scale > 0) || !(max_scale >= min_scale)) return "width calibration: need 0 < min_scale <= max_scale";
+std::string WidthCalibrationOptions::validate(const Model& model) const {
+  if (frames < 1) return "need at least 1 frame";
+  if (!(min_scale > 0) || !(max_scale >= min_scale)) return "need 0 < min_scale <= max_scale";
+  for (const std::string& name : segments)
+    if (model.segment_index(name) < 0) {
+      std::string names;
+      for (const Segment& s : model.segments) names += (names.empty() ? "" : ", ") + s.name;
+      return "'" + name + "' is not a segment of model '" + model.name + "' (its segments: " + names + ")";
+    }
   return "";
 }
 
 std::vector<std::string> default_width_segments(const Model& model) {
   std::vector<std::string> out;
   for (const char* name : {"torso", "left_thigh", "right_thigh", "left_shin", "right_shin"})
-    if (index_of(model, name) >= 0) out.push_back(name);
+    if (model.segment_index(name) >= 0) out.push_back(name);
   // A human body only: a torso and a pair of legs.
   if (out.size() != 5) out.clear();
   return out;
@@ -45,14 +34,10 @@ std::vector<std::string> default_width_segments(const Model& model) {
 
 Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,
                        const WidthCalibrationOptions& widths, WidthCalibrationReport* report) {
-  if (const std::string why = widths.validate(); !why.empty()) throw OptionError(why);
+  if (const std::string why = widths.validate(model); !why.empty()) throw OptionError("width calibration: " + why);
   const int n = model.num_segments();
   std::vector<char> chosen(n, 0);
-  for (const std::string& name : widths.segments) {
-    const int i = index_of(model, name);
-    if (i < 0) throw OptionError("width calibration: '" + name + "' is not a segment of model '" + model.name + "'");
-    chosen[i] = 1;
-  }
+  for (const std::string& name : widths.segments) chosen[model.segment_index(name)] = 1;
   WidthCalibrationReport r;
   r.ratio.assign(n, Vec3::Zero());
   r.scale.assign(n, Vec3::Ones());
@@ -96,8 +81,8 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
   for (int i = 0; i < n; ++i) lambda[i] = model.segments[i].lambda;
   if (widths.symmetric)
     for (int i = 0; i < n; ++i) {
-      const int j = mirror_of(model, model.segments[i].name);
-      if (j < 0 || !chosen[i] || !chosen[j]) continue;
+      const int j = model.segment_index(swap_side(model.segments[i].name));
+      if (j < 0 || j == i || !chosen[i] || !chosen[j]) continue;
       pooled[i] = scatter[i] + scatter[j];
       pooled_weight[i] = weight[i] + weight[j];
       lambda[i] = (model.segments[i].lambda + model.segments[j].lambda) / 2;

@@ -29,10 +29,9 @@ class StillFrames : public FrameSource {
 };
 
 int segment(const Model& m, const std::string& name) {
-  for (int i = 0; i < m.num_segments(); ++i)
-    if (m.segments[i].name == name) return i;
-  ADD_FAILURE() << name;
-  return 0;
+  const int i = m.segment_index(name);
+  if (i < 0) ADD_FAILURE() << name;
+  return std::max(i, 0);
 }
 
 // The body with the named segments' cross half extents scaled (x, y of a z-axis cylinder).
@@ -47,10 +46,9 @@ Model widened(const Model& body, const std::map<std::string, Vec3>& factors) {
 }
 
 int joint(const Model& m, const std::string& name) {
-  for (std::size_t j = 0; j < m.joints.size(); ++j)
-    if (m.joints[j].name == name) return static_cast<int>(j);
-  ADD_FAILURE() << name;
-  return 0;
+  const int j = m.joint_index(name);
+  if (j < 0) ADD_FAILURE() << name;
+  return std::max(j, 0);
 }
 
 // Arms raised out to the sides (about the torso's front-back axis, each to the

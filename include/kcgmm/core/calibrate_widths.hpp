@@ -49,8 +49,8 @@ struct WidthCalibrationOptions {
   std::vector<std::string> segments;  // the segments to widen (names); empty: none
   std::size_t frames = 5;             // frames measured from options.first_frame (at most options.max_frames)
   double min_scale = 1.0, max_scale = 1.6;
-  bool symmetric = true;         // pool each left_X / right_X pair
-  std::string validate() const;  // empty when valid, else the reason
+  bool symmetric = true;                           // pool each left_X / right_X pair
+  std::string validate(const Model& model) const;  // empty when valid for `model`, else the reason
 };
 
 struct WidthCalibrationReport {

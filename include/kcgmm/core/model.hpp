@@ -155,4 +155,8 @@ struct Model {
   std::vector<std::array<int, 2>> tree_joints_;
 };
 
+// The left/right counterpart of a segment, joint or site name (left_knee <->
+// right_knee), else the name itself.
+std::string swap_side(const std::string& name);
+
 }  // namespace kcgmm
