@@ -38,6 +38,7 @@ struct DemoArgs {
   bool no_report = false;
   bool quiet = false;
   bool force = false;
+  GivenEmOptions given;  // the hand has no width calibration: unused
 };
 
 struct PaperFigure {
@@ -155,7 +156,7 @@ void add_demo(CLI::App& app) {
                    cmd->add_option("--count", args->frames, "frames of the wave sequence")
                        ->capture_default_str()
                        ->check(CLI::PositiveNumber));
-  add_em_options(cmd, args->options, args->m_step);
+  add_em_options(cmd, args->options, args->m_step, args->given);
   deprecated_alias(cmd, "--report-voxels",
                    cmd->add_option("--max-voxels", args->report_voxels,
                                    "display cap of voxels per frame in the report (surface voxels; coarser above it; "

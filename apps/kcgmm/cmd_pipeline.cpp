@@ -56,6 +56,7 @@ struct PipelineArgs {
   FootageArgs footage;
   LiveFramesOptions live;
   bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
+  GivenEmOptions given;
 };
 
 std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
@@ -243,6 +244,7 @@ void run_pipeline(PipelineArgs& a) {
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
   a.widths = width_calibration(a.calibrate_widths, a.width_frames, resolve_model(a.model));
+  a.track.em = with_width_defaults(a.track.em, a.widths, a.given, !a.no_calibrate);
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
   if (!is_auto_init(a.init))
@@ -359,7 +361,7 @@ void add_pipeline(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
-  add_em_options(cmd, a->track, a->m_step);
+  add_em_options(cmd, a->track, a->m_step, a->given);
   cmd->add_option("--max-points", a->live.max_points,
                   "subsample each carved frame to at most this many points before tracking (0: all; see "
                   "docs/input-formats.md)")

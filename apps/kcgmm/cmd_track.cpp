@@ -29,6 +29,7 @@ struct TrackArgs {
   FrameReadOptions read;
   std::vector<double> origin;
   bool quiet = false, no_calibrate = false, force = false, resume = false;
+  GivenEmOptions given;
   double max_memory_mb = 0;
 };
 
@@ -42,6 +43,7 @@ void run_track(const TrackArgs& a) {
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   const WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
+  options.em = with_width_defaults(options.em, widths, a.given, !a.no_calibrate);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);
@@ -114,7 +116,7 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--resume", args->resume,
                 "continue an interrupted run in --out: checks that its records are of this model, options and frames "
                 "(the last one is tracked again), cuts a torn last line, then appends the frames after it");
-  add_em_options(cmd, args->options, args->m_step);
+  add_em_options(cmd, args->options, args->m_step, args->given);
   cmd->add_option("--threads", args->options.em.threads, "threads for the E-step (0: all)")->capture_default_str();
   cmd->add_option("--first", args->options.first_frame, "index of the first frame to track")
       ->capture_default_str()

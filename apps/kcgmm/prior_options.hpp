@@ -6,11 +6,13 @@
 
 #include "vocabulary.hpp"
 
+#include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/track.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <string>
 
 namespace kcgmm::cli {
@@ -44,19 +46,39 @@ inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
   em.outlier_with_paper_m_step = true;  // asked explicitly: also with --m-step paper
 }
 
+// The EM options whose default depends on the width calibration, and whether
+// the command line gave them (calibrate_widths.hpp, with_width_defaults).
+struct GivenEmOptions {
+  bool outlier_weight = false, parameter_tolerance = false;
+};
+
+// `em` with the defaults that go with calibrated widths, unless `calibrate` is
+// off (--no-calibrate) or the command line gave the option.
+inline EmOptions with_width_defaults(const EmOptions& em, WidthCalibrationOptions widths, const GivenEmOptions& given,
+                                     bool calibrate) {
+  if (!calibrate) return em;
+  if (given.outlier_weight) widths.outlier_weight = 0;
+  if (given.parameter_tolerance) widths.parameter_tolerance = 0;
+  return kcgmm::with_width_defaults(em, widths);
+}
+
 // `m_step` is parsed into track.em.m_step by the command (parse_m_step) once
-// the options are read.
-inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_step) {
+// the options are read; `given` records the options given whose default a body
+// run with calibrated widths changes (with_width_defaults above).
+inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_step, GivenEmOptions& given) {
   EmOptions& em = track.em;
   add_m_step_option(cmd, m_step);
   cmd->add_option("--max-iterations", em.max_iterations, "EM iterations per frame at most")->capture_default_str();
   cmd->add_option("--tolerance", em.tolerance,
                   "converged when one EM step changes the penalised log-likelihood by less than this times its value")
       ->capture_default_str();
+  char width_tolerance[32];
+  std::snprintf(width_tolerance, sizeof width_tolerance, "%g", WidthCalibrationOptions{}.parameter_tolerance);
   cmd->add_option("--parameter-tolerance", em.parameter_tolerance,
-                  "also converged when one EM step moves every segment (centre and axis ends) by less than this many "
-                  "voxels (0: off)")
-      ->capture_default_str();
+                  std::string("also converged when one EM step moves every segment (centre and axis ends) by less "
+                              "than this many voxels (0: off; default: ") +
+                      width_tolerance + " for a body whose widths are calibrated (--calibrate-widths), else 0)")
+      ->each([&given](const std::string&) { given.parameter_tolerance = true; });
   cmd->add_option("--constraint-weight", em.constraint_weight,
                   "multiplies every joint constraint's precision (0: plain GMM)")
       ->capture_default_str();
@@ -73,14 +95,18 @@ inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_st
                   "temporal prior: std. dev. (m) of each segment centre's move from the previous frame's estimate "
                   "(0: off; default M-step only)")
       ->capture_default_str();
-  const std::string outlier_default =
-      em.outlier_weight == 0 ? "0" : (em.estimate_outlier_weight ? "auto:" : "") + std::to_string(em.outlier_weight);
+  char width_outlier[32];
+  std::snprintf(width_outlier, sizeof width_outlier, "%g", WidthCalibrationOptions{}.outlier_weight);
   cmd->add_option_function<std::string>(
-      "--outlier-weight", [&em](const std::string& v) { parse_outlier_weight(v, em); },
-      "outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
-      "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
-      "(default: " +
-          outlier_default + ")");
+      "--outlier-weight",
+      [&em, &given](const std::string& v) {
+        parse_outlier_weight(v, em);
+        given.outlier_weight = true;
+      },
+      std::string("outlier component: a uniform density over the frame's occupied box with weight W (fixed), 'auto' "
+                  "(W estimated by EM from 0.05) or 'auto:W' (from W); 0: off. Off with --m-step paper unless given "
+                  "(default: ") +
+          width_outlier + " for a body whose widths are calibrated (--calibrate-widths), else 0)");
   cmd->add_option("--motion-prediction", track.motion_prediction,
                   "warm start moved on by this times each segment's motion between the last two frames "
                   "(1: constant velocity, 0: off, the paper's start)")

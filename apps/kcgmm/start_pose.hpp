@@ -90,7 +90,12 @@ inline std::optional<Pose> calibrate_start_widths(StartingPoint& start, const Wi
   if (!calibrate || widths.segments.empty()) return std::nullopt;
   WidthCalibrationReport report;
   start.model = calibrate_widths(start.model, frames, start.pose, options, widths, &report);
-  if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, report).c_str());
+  if (!quiet) {
+    std::fprintf(stderr, "%s: %s\n", who, describe(start.model, report).c_str());
+    if (const double w = options.em.effective_outlier_weight(); w > 0)
+      std::fprintf(stderr, "%s: outlier component on, weight %g%s\n", who, w,
+                   options.em.estimate_outlier_weight ? " (estimated from there)" : "");
+  }
   return report.first_fit;
 }
 

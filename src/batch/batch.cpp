@@ -132,6 +132,14 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   const auto source = open_frames(frames, s.read);
   TrackOptions options = s.track;
   options.em.threads = threads;
+  // A body whose widths are calibrated tracks with their EM options (outlier
+  // component, parameter test) where the manifest leaves them off, as `kcgmm
+  // track` does by default.
+  WidthCalibrationOptions widths;
+  if (s.calibrate) widths.segments = default_width_segments(base);
+  if (s.outlier_weight_given) widths.outlier_weight = 0;
+  if (s.parameter_tolerance_given) widths.parameter_tolerance = 0;
+  options.em = with_width_defaults(options.em, widths);
   const fs::path poses = dir / "poses.jsonl";
   std::ofstream log(dir / "log.txt", std::ios::app);
   StartingPoint start;
@@ -149,8 +157,6 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // init on the sequence's first frames, the same for the sequence and all its
   // chunks; without an init, on the chunk's own first frames.
   if (s.calibrate) {
-    WidthCalibrationOptions widths;
-    widths.segments = default_width_segments(start.model);
     WidthCalibrationReport report;
     if (sized && !given) {
       TrackOptions first = options;

@@ -139,7 +139,18 @@ const std::map<std::string, Setter>& option_columns() {
       {"joint-limit-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.joint_limit_sigma = number(v); }},
       {"temporal-sigma", [](BatchSequence& s, const std::string& v) { s.track.em.temporal_sigma = number(v); }},
       {"parameter-tolerance",
-       [](BatchSequence& s, const std::string& v) { s.track.em.parameter_tolerance = number(v); }},
+       [](BatchSequence& s, const std::string& v) {
+         s.track.em.parameter_tolerance = number(v);
+         s.parameter_tolerance_given = true;
+       }},
+      {"outlier-weight",
+       [](BatchSequence& s, const std::string& v) {
+         const double w = number(v);
+         if (!(w >= 0 && w < 1)) throw OptionError("expected a weight in [0, 1), got '" + v + "'");
+         s.track.em.outlier_weight = w;
+         s.track.em.estimate_outlier_weight = false;
+         s.outlier_weight_given = true;
+       }},
       {"acceleration", [](BatchSequence& s, const std::string& v) { s.track.em.acceleration = parse_acceleration(v); }},
       {"motion-prediction", [](BatchSequence& s, const std::string& v) { s.track.motion_prediction = number(v); }},
       {"lost-min-explained",

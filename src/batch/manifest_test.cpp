@@ -58,9 +58,9 @@ TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
 TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
   const std::string path = dir.write("m.csv",
                                      "name,model,frames,init,parameter-tolerance,acceleration,motion-prediction,"
-                                     "lost-min-explained,lost-max-limit,lost-min-support\n"
-                                     "a,hand,seq/frames,seq/init.json,0.5,squarem,1,0.6,0.1,0.2\n"
-                                     "b,hand,seq/frames,seq/init.json,,,,,,\n");
+                                     "lost-min-explained,lost-max-limit,lost-min-support,outlier-weight\n"
+                                     "a,hand,seq/frames,seq/init.json,0.5,squarem,1,0.6,0.1,0.2,0\n"
+                                     "b,hand,seq/frames,seq/init.json,,,,,,,\n");
   const Manifest m = read_manifest(path);
   ASSERT_EQ(m.sequences.size(), 2u);
   const TrackOptions& a = m.sequences[0].track;
@@ -70,6 +70,12 @@ TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
   EXPECT_DOUBLE_EQ(a.lost_rule.min_explained, 0.6);
   EXPECT_DOUBLE_EQ(a.lost_rule.max_limit_displacement, 0.1);
   EXPECT_DOUBLE_EQ(a.lost_rule.min_support, 0.2);
+  // Given (0 included), kept as written; empty, the width calibration's default applies.
+  EXPECT_DOUBLE_EQ(a.em.outlier_weight, 0.0);
+  EXPECT_TRUE(m.sequences[0].outlier_weight_given);
+  EXPECT_TRUE(m.sequences[0].parameter_tolerance_given);
+  EXPECT_FALSE(m.sequences[1].outlier_weight_given);
+  EXPECT_FALSE(m.sequences[1].parameter_tolerance_given);
   const TrackOptions& b = m.sequences[1].track;  // empty cells: TrackOptions' defaults
   EXPECT_EQ(b.em.acceleration, TrackOptions{}.em.acceleration);
   EXPECT_DOUBLE_EQ(b.motion_prediction, TrackOptions{}.motion_prediction);

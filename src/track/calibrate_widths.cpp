@@ -14,6 +14,9 @@ namespace kcgmm {
 std::string WidthCalibrationOptions::validate(const Model& model) const {
   if (frames < 1) return "need at least 1 frame";
   if (!(min_scale > 0) || !(max_scale >= min_scale)) return "need 0 < min_scale <= max_scale";
+  if (!(outlier_weight >= 0 && outlier_weight < 1)) return "outlier_weight must be in [0, 1)";
+  if (!(parameter_tolerance >= 0) || !std::isfinite(parameter_tolerance))
+    return "parameter_tolerance must be a finite number >= 0";
   for (const std::string& name : segments)
     if (model.segment_index(name) < 0) {
       std::string names;
@@ -30,6 +33,17 @@ std::vector<std::string> default_width_segments(const Model& model) {
   // A human body only: a torso and a pair of legs.
   if (out.size() != 5) out.clear();
   return out;
+}
+
+EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths) {
+  if (widths.segments.empty()) return em;
+  if (widths.outlier_weight > 0 && em.outlier_weight == 0) {
+    em.outlier_weight = widths.outlier_weight;
+    em.estimate_outlier_weight = false;
+  }
+  if (widths.parameter_tolerance > 0 && em.parameter_tolerance == 0)
+    em.parameter_tolerance = widths.parameter_tolerance;
+  return em;
 }
 
 Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose& start, const TrackOptions& options,

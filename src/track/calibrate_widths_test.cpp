@@ -199,3 +199,36 @@ TEST(CalibrateWidths, NothingToCalibrateLeavesTheModelAndBadNamesAreRefused) {
   widths.frames = 0;
   EXPECT_THROW(calibrate_widths(body, frames, apart(body), TrackOptions{}, widths), OptionError);
 }
+
+TEST(CalibrateWidths, TheOutlierAndTheParameterTestGoWithCalibratedWidthsUnlessSet) {
+  WidthCalibrationOptions widths;
+  widths.segments = {"torso"};
+  ASSERT_GT(widths.outlier_weight, 0.0);
+  ASSERT_GT(widths.parameter_tolerance, 0.0);
+  const EmOptions on = with_width_defaults(EmOptions{}, widths);
+  EXPECT_EQ(on.outlier_weight, widths.outlier_weight);
+  EXPECT_FALSE(on.estimate_outlier_weight);
+  EXPECT_EQ(on.parameter_tolerance, widths.parameter_tolerance);
+  // Values already set are kept, an estimated outlier weight too.
+  EmOptions set;
+  set.outlier_weight = 0.07;
+  set.estimate_outlier_weight = true;
+  set.parameter_tolerance = 0.3;
+  const EmOptions kept = with_width_defaults(set, widths);
+  EXPECT_EQ(kept.outlier_weight, 0.07);
+  EXPECT_TRUE(kept.estimate_outlier_weight);
+  EXPECT_EQ(kept.parameter_tolerance, 0.3);
+  // No segments calibrated (the hand, --calibrate-widths none): nothing added.
+  const EmOptions none = with_width_defaults(EmOptions{}, WidthCalibrationOptions{});
+  EXPECT_EQ(none.outlier_weight, 0.0);
+  EXPECT_EQ(none.parameter_tolerance, 0.0);
+  // A zeroed field adds nothing (the CLI zeroes what the user gave).
+  widths.outlier_weight = 0;
+  EXPECT_EQ(with_width_defaults(EmOptions{}, widths).outlier_weight, 0.0);
+  EXPECT_EQ(with_width_defaults(EmOptions{}, widths).parameter_tolerance, 0.05);
+  widths.outlier_weight = 1;
+  EXPECT_NE(widths.validate(resolve_model("body")), "");
+  widths.outlier_weight = 0;
+  widths.parameter_tolerance = -1;
+  EXPECT_NE(widths.validate(resolve_model("body")), "");
+}

@@ -24,9 +24,11 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' "$1"; }
 
 "$K" carve --cameras "$S/cameras.json" --silhouettes "$S/silhouettes" --out "$T/frames" --threads 2 -q > /dev/null
+# parameter-tolerance 0: the objective test alone, the slow convergence, so that
+# a chunk of 16 frames lasts long enough to be killed in the middle (2.).
 cat > "$T/m.csv" <<CSV
-name,model,frames,init,truth
-sample,body,$T/frames,$S/init_joints.json,$S/truth.jsonl
+name,model,frames,init,truth,parameter-tolerance
+sample,body,$T/frames,$S/init_joints.json,$S/truth.jsonl,0
 CSV
 C="--chunk 16 --overlap 6"
 

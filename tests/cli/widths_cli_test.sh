@@ -3,13 +3,15 @@
 # on the capture sample (another tool's capsule body, 40 frames, carved here):
 #   - `kcgmm track --model body` widens the torso and legs by default and says
 #     so; without --init it is more accurate than with the model's widths
-#     (measured 8.80 cm against 9.09), from the joint init as accurate (3.06
-#     against 3.01; README "Segment widths from the hull");
+#     (measured 8.55 cm against 9.09), from the joint init as accurate (3.02
+#     against 3.01; README "The outlier component and the parameter test");
 #   - the calibration is deterministic: a run cut after 20 frames and resumed
 #     (--resume measures the widths again from the same start) gives the records
 #     of the whole run, apart from "seconds";
 #   - --calibrate-widths none and --no-calibrate keep the model's widths, and a
-#     list of names widens only those.
+#     list of names widens only those;
+#   - calibrated widths bring the outlier component (weight 0.02) and the
+#     parameter test (0.05 voxel, fewer EM iterations) unless given, 0 included.
 # Usage: widths_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -34,6 +36,17 @@ grep -q "left_upper_arm" <(grep "widths calibrated" "$T/wide.log") && fail "an a
 grep -q "widths calibrated" "$T/model.log" && fail "--calibrate-widths none still calibrated"
 "$K" "${TRACK[@]}" --out "$T/fixed.jsonl" --no-calibrate 2> "$T/fixed.log"
 grep -q "widths calibrated" "$T/fixed.log" && fail "--no-calibrate still calibrated the widths"
+# The options that go with the widths: on by default, off without the widths or when given.
+grep -q "outlier component on, weight 0.02$" "$T/wide.log" || fail "no outlier line: $(grep -i outlier "$T/wide.log")"
+grep -q '"outlier_weight": *0.02' "$T/wide.jsonl" || fail "the records do not have the outlier component on"
+grep -q "outlier component" "$T/model.log" && fail "--calibrate-widths none turned the outlier component on"
+grep -q '"outlier_weight"' "$T/model.jsonl" && fail "--calibrate-widths none: the records have an outlier weight"
+"$K" "${TRACK[@]}" --out "$T/off.jsonl" --outlier-weight 0 --parameter-tolerance 0 2> "$T/off.log"
+grep -q "outlier component" "$T/off.log" && fail "--outlier-weight 0 left the outlier component on"
+iterations() { sed -nE 's/.*mean ([0-9.]+) iterations.*/\1/p' "$1"; }
+/usr/bin/python3 -c "import sys; sys.exit(not ($(iterations "$T/wide.log") < 0.7 * $(iterations "$T/off.log")))" ||
+  fail "the parameter test did not cut the EM iterations: $(iterations "$T/wide.log") against $(iterations "$T/off.log")"
+echo "ok: outlier and parameter test with the widths ($(iterations "$T/wide.log") EM iterations a frame, $(iterations "$T/off.log") without)"
 wide=$(mean_cm "$T/wide.jsonl")
 model=$(mean_cm "$T/model.jsonl")
 echo "capture sample from its joints: widths from the hull $wide cm, the model's $model cm"

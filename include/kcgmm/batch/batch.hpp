@@ -74,6 +74,9 @@ struct BatchSequence {
   CarveOptions carve;
   std::optional<Bounds> bounds;
   bool calibrate = true;
+  // Columns outlier-weight / parameter-tolerance given: kept as written (else
+  // a body whose widths are calibrated gets with_width_defaults', as in track).
+  bool outlier_weight_given = false, parameter_tolerance_given = false;
   // Joints in the init's convention (joint_convention.hpp) when the init has
   // joints: column joint-convention, "init" (default) or "model". Every chunk
   // applies the same offsets, measured on the sequence's first frame fitted

@@ -49,7 +49,18 @@ struct WidthCalibrationOptions {
   std::vector<std::string> segments;  // the segments to widen (names); empty: none
   std::size_t frames = 5;             // frames measured from options.first_frame (at most options.max_frames)
   double min_scale = 1.0, max_scale = 1.6;
-  bool symmetric = true;                           // pool each left_X / right_X pair
+  bool symmetric = true;  // pool each left_X / right_X pair
+  // The EM options of a run whose widths are calibrated (with_width_defaults),
+  // measured together with the widths (README "The outlier component and the
+  // parameter test with the widths"); 0: left as the run's options have it.
+  //  * outlier_weight (EmOptions::outlier_weight): the widths take the hull's
+  //    steady excess, the outlier component the passing ghosts (a frame's hull
+  //    25 % fatter, silhouette noise);
+  //  * parameter_tolerance (EmOptions::parameter_tolerance, voxels): stops the
+  //    crawl of a frame's last EM iterations, 4× fewer at the same accuracy
+  //    with the outlier (without it, the walk without --init lost 1.1 cm).
+  double outlier_weight = 0.02;
+  double parameter_tolerance = 0.05;
   std::string validate(const Model& model) const;  // empty when valid for `model`, else the reason
 };
 
@@ -68,6 +79,13 @@ struct WidthCalibrationReport {
 // shins (the segments present of torso, left_/right_thigh, left_/right_shin);
 // none for any other model.
 std::vector<std::string> default_width_segments(const Model& model);
+
+// `em` with the options that go with calibrated widths, when `widths` lists
+// segments: the outlier component at widths.outlier_weight where `em` has it
+// off, the parameter test at widths.parameter_tolerance where `em` has it off.
+// A value the user gave (0 included) is the caller's to keep: zero that field
+// of `widths` before the call.
+EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths);
 
 // The model with the listed segments' widths measured on the hull (above).
 // Throws OptionError for a name that is not a segment of the model or bad
