@@ -19,7 +19,9 @@
 # tracks nothing (scripts/chunk-accuracy.sh starts from there).
 #
 # Prints a Markdown table (cm; lost = mean joint error > 15 cm; flagged lost = the
-# frames the tracker's own rule flagged, quality.hpp) and leaves every
+# frames the tracker's own rule flagged, quality.hpp; track frames/s = frames over the whole
+# `kcgmm track` process's wall time, loop frames/s = its tracking loop's own rate from its summary
+# line, without the process start and the calibrations) and leaves every
 # run's files under DIR (default body-accuracy/). Needs a built ./build/bin/kcgmm
 # (bash scripts/build.sh). Takes a few minutes on 2 cores.
 set -euo pipefail
@@ -61,28 +63,35 @@ declare -A LABEL=(
 PY=/usr/bin/python3
 mkdir -p "$OUT"
 row() {  # label dir seconds
-  "$PY" - "$1" "$2/eval.json" "$3" "$2/track.log" <<'EOF'
+  "$PY" - "$1" "$2/eval.json" "$3" "$2/track.log" "$AUTO" <<'EOF'
 import json, os, re, sys
-label, path, seconds, log = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4]
+label, path, seconds, log, auto = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4], sys.argv[5] == "1"
+text = open(log, errors="replace").read() if os.path.exists(log) else ""
 init = ""
-if os.path.exists(log):  # --auto-init: the search's seconds, from its stderr line
-    m = re.search(r"hypotheses in ([0-9.]+) s", open(log, errors="replace").read())
+if auto:  # the search's seconds, from its stderr line
+    m = re.search(r"hypotheses in ([0-9.]+) s", text)
     init = f" {m.group(1)} |" if m else " ? |"
+# The tracking loop's own rate (the summary line of `kcgmm track`): without the
+# process start (about 0.1 s of shared-library loading), the width calibration
+# and the joint convention, which the process time includes.
+m = re.search(r"frames, mean objective .*\(([0-9.]+) frames/s\)", text)
+loop = f"{float(m.group(1)):.0f}" if m else "-"
 r = json.load(open(path))
 a, rel = r["joint_error"], r.get("relative_joint_error") or {}
 frames = r["frames"]["evaluated"]
 flags = r.get("lost_flags")
 flagged = f"{len(flags['flagged_list'])}" if flags else "-"
 print(f"| {label} | {frames} | {100*a['mean']:.2f} | {100*a['rms']:.2f} | {100*a['p95']:.2f} | "
-      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {flagged} | {frames/seconds:.0f} |{init}")
+      f"{100*rel.get('mean', float('nan')):.2f} | {100*a['max']:.2f} | {r['lost_frames']} | {flagged} | "
+      f"{frames/seconds:.0f} | {loop} |{init}")
 EOF
 }
 if [[ $AUTO == 1 ]]; then
-  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s | auto-init s |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s | loop frames/s | auto-init s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 else
-  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s |"
-  echo "|---|---|---|---|---|---|---|---|---|---|"
+  echo "| clip | frames | mean | RMS | 95th pct | relative mean | max | lost | flagged lost | track frames/s | loop frames/s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
 fi
 for clip in $CLIPS; do
   d="$OUT/$clip"
@@ -99,7 +108,7 @@ for clip in $CLIPS; do
   if [[ $AUTO == 1 ]]; then
     "$K" track --force --model body --frames "$d/frames" --out "$d/poses.jsonl" $TRACK_ARGS 2> "$d/track.log"
   else
-    "$K" track --force --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" -q $TRACK_ARGS
+    "$K" track --force --model body --frames "$d/frames" --init "$d/init.json" --out "$d/poses.jsonl" $TRACK_ARGS 2> "$d/track.log"
   fi
   seconds=$(echo "$(date +%s.%N) - $start" | bc)
   "$K" eval --truth "$d/truth.jsonl" --poses "$d/poses.jsonl" --relative-to pelvis --json --out "$d/eval.json"
