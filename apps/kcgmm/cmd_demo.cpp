@@ -38,7 +38,7 @@ struct DemoArgs {
   bool no_report = false;
   bool quiet = false;
   bool force = false;
-  GivenEmOptions given;  // the hand has no width calibration: unused
+  GivenWidthEmOptions given;  // the hand has no width calibration: unused
 };
 
 struct PaperFigure {

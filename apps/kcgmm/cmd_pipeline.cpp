@@ -56,7 +56,7 @@ struct PipelineArgs {
   FootageArgs footage;
   LiveFramesOptions live;
   bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
-  GivenEmOptions given;
+  GivenWidthEmOptions given;
 };
 
 std::optional<Bounds> parse_bounds(const std::vector<double>& b) {
@@ -244,7 +244,7 @@ void run_pipeline(PipelineArgs& a) {
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
   a.widths = width_calibration(a.calibrate_widths, a.width_frames, resolve_model(a.model));
-  a.track.em = with_width_defaults(a.track.em, a.widths, a.given, !a.no_calibrate);
+  if (!a.no_calibrate) a.track.em = with_width_defaults(a.track.em, a.widths, a.given);
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
   if (!is_auto_init(a.init))

@@ -29,7 +29,7 @@ struct TrackArgs {
   FrameReadOptions read;
   std::vector<double> origin;
   bool quiet = false, no_calibrate = false, force = false, resume = false;
-  GivenEmOptions given;
+  GivenWidthEmOptions given;
   double max_memory_mb = 0;
 };
 
@@ -43,7 +43,7 @@ void run_track(const TrackArgs& a) {
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
   const WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
-  options.em = with_width_defaults(options.em, widths, a.given, !a.no_calibrate);
+  if (!a.no_calibrate) options.em = with_width_defaults(options.em, widths, a.given);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);

@@ -46,26 +46,10 @@ inline void parse_outlier_weight(const std::string& text, EmOptions& em) {
   em.outlier_with_paper_m_step = true;  // asked explicitly: also with --m-step paper
 }
 
-// The EM options whose default depends on the width calibration, and whether
-// the command line gave them (calibrate_widths.hpp, with_width_defaults).
-struct GivenEmOptions {
-  bool outlier_weight = false, parameter_tolerance = false;
-};
-
-// `em` with the defaults that go with calibrated widths, unless `calibrate` is
-// off (--no-calibrate) or the command line gave the option.
-inline EmOptions with_width_defaults(const EmOptions& em, WidthCalibrationOptions widths, const GivenEmOptions& given,
-                                     bool calibrate) {
-  if (!calibrate) return em;
-  if (given.outlier_weight) widths.outlier_weight = 0;
-  if (given.parameter_tolerance) widths.parameter_tolerance = 0;
-  return kcgmm::with_width_defaults(em, widths);
-}
-
 // `m_step` is parsed into track.em.m_step by the command (parse_m_step) once
 // the options are read; `given` records the options given whose default a body
-// run with calibrated widths changes (with_width_defaults above).
-inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_step, GivenEmOptions& given) {
+// run with calibrated widths changes (with_width_defaults, calibrate_widths.hpp).
+inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_step, GivenWidthEmOptions& given) {
   EmOptions& em = track.em;
   add_m_step_option(cmd, m_step);
   cmd->add_option("--max-iterations", em.max_iterations, "EM iterations per frame at most")->capture_default_str();

@@ -137,9 +137,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // track` does by default.
   WidthCalibrationOptions widths;
   if (s.calibrate) widths.segments = default_width_segments(base);
-  if (s.outlier_weight_given) widths.outlier_weight = 0;
-  if (s.parameter_tolerance_given) widths.parameter_tolerance = 0;
-  options.em = with_width_defaults(options.em, widths);
+  options.em = with_width_defaults(options.em, widths, s.given_em);
   const fs::path poses = dir / "poses.jsonl";
   std::ofstream log(dir / "log.txt", std::ios::app);
   StartingPoint start;

@@ -141,7 +141,7 @@ const std::map<std::string, Setter>& option_columns() {
       {"parameter-tolerance",
        [](BatchSequence& s, const std::string& v) {
          s.track.em.parameter_tolerance = number(v);
-         s.parameter_tolerance_given = true;
+         s.given_em.parameter_tolerance = true;
        }},
       {"outlier-weight",
        [](BatchSequence& s, const std::string& v) {
@@ -149,7 +149,7 @@ const std::map<std::string, Setter>& option_columns() {
          if (!(w >= 0 && w < 1)) throw OptionError("expected a weight in [0, 1), got '" + v + "'");
          s.track.em.outlier_weight = w;
          s.track.em.estimate_outlier_weight = false;
-         s.outlier_weight_given = true;
+         s.given_em.outlier_weight = true;
        }},
       {"acceleration", [](BatchSequence& s, const std::string& v) { s.track.em.acceleration = parse_acceleration(v); }},
       {"motion-prediction", [](BatchSequence& s, const std::string& v) { s.track.motion_prediction = number(v); }},

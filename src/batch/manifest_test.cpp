@@ -72,10 +72,10 @@ TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
   EXPECT_DOUBLE_EQ(a.lost_rule.min_support, 0.2);
   // Given (0 included), kept as written; empty, the width calibration's default applies.
   EXPECT_DOUBLE_EQ(a.em.outlier_weight, 0.0);
-  EXPECT_TRUE(m.sequences[0].outlier_weight_given);
-  EXPECT_TRUE(m.sequences[0].parameter_tolerance_given);
-  EXPECT_FALSE(m.sequences[1].outlier_weight_given);
-  EXPECT_FALSE(m.sequences[1].parameter_tolerance_given);
+  EXPECT_TRUE(m.sequences[0].given_em.outlier_weight);
+  EXPECT_TRUE(m.sequences[0].given_em.parameter_tolerance);
+  EXPECT_FALSE(m.sequences[1].given_em.outlier_weight);
+  EXPECT_FALSE(m.sequences[1].given_em.parameter_tolerance);
   const TrackOptions& b = m.sequences[1].track;  // empty cells: TrackOptions' defaults
   EXPECT_EQ(b.em.acceleration, TrackOptions{}.em.acceleration);
   EXPECT_DOUBLE_EQ(b.motion_prediction, TrackOptions{}.motion_prediction);

@@ -8,8 +8,42 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 namespace kcgmm {
+
+namespace {
+
+// The measuring run's frames, each read once: what track() reads of
+// [first, end) is kept until the E-step of its fitted pose takes it (at most
+// the frames between the one fitted and track()'s look-ahead).
+class KeptFrames : public FrameSource {
+ public:
+  KeptFrames(const FrameSource& frames, std::size_t first, std::size_t end)
+      : frames_(frames), first_(first), end_(end) {}
+  std::size_t size() const override { return frames_.size(); }
+  std::string name(std::size_t index) const override { return frames_.name(index); }
+  PointSet load(std::size_t index) const override {
+    PointSet points = frames_.load(index);
+    if (index >= first_ && index < end_) kept_[index] = points;
+    return points;
+  }
+  // Frame `index` as track() read it (or read now), no longer kept.
+  PointSet take(std::size_t index) const {
+    const auto it = kept_.find(index);
+    if (it == kept_.end()) return frames_.load(index);
+    PointSet points = std::move(it->second);
+    kept_.erase(it);
+    return points;
+  }
+
+ private:
+  const FrameSource& frames_;
+  std::size_t first_, end_;
+  mutable std::map<std::size_t, PointSet> kept_;
+};
+
+}  // namespace
 
 std::string WidthCalibrationOptions::validate(const Model& model) const {
   if (frames < 1) return "need at least 1 frame";
@@ -35,13 +69,13 @@ std::vector<std::string> default_width_segments(const Model& model) {
   return out;
 }
 
-EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths) {
+EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths, const GivenWidthEmOptions& given) {
   if (widths.segments.empty()) return em;
-  if (widths.outlier_weight > 0 && em.outlier_weight == 0) {
+  if (!given.outlier_weight && widths.outlier_weight > 0 && em.outlier_weight == 0) {
     em.outlier_weight = widths.outlier_weight;
     em.estimate_outlier_weight = false;
   }
-  if (widths.parameter_tolerance > 0 && em.parameter_tolerance == 0)
+  if (!given.parameter_tolerance && widths.parameter_tolerance > 0 && em.parameter_tolerance == 0)
     em.parameter_tolerance = widths.parameter_tolerance;
   return em;
 }
@@ -70,10 +104,11 @@ Model calibrate_widths(const Model& model, const FrameSource& frames, const Pose
   // Within the run's range: a frame the user left out is not read.
   first.max_frames = options.max_frames > 0 ? std::min(widths.frames, options.max_frames) : widths.frames;
   first.joint_convention = {};
-  track(model, frames, start, first, [&](const FrameResult& f) {
+  const KeptFrames kept(frames, first.first_frame, first.first_frame + first.max_frames);
+  track(model, kept, start, first, [&](const FrameResult& f) {
     if (f.empty) return;
     if (f.index == options.first_frame) r.first_fit = f.pose;
-    const SufficientStatistics stats = e_step(model, frames.load(f.index), f.pose, options.em.threads);
+    const SufficientStatistics stats = e_step(model, kept.take(f.index), f.pose, options.em.threads);
     for (int i = 0; i < n; ++i) {
       if (!chosen[i]) continue;
       const ComponentStatistics& c = stats.components[i];

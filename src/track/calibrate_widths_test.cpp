@@ -222,7 +222,14 @@ TEST(CalibrateWidths, TheOutlierAndTheParameterTestGoWithCalibratedWidthsUnlessS
   const EmOptions none = with_width_defaults(EmOptions{}, WidthCalibrationOptions{});
   EXPECT_EQ(none.outlier_weight, 0.0);
   EXPECT_EQ(none.parameter_tolerance, 0.0);
-  // A zeroed field adds nothing (the CLI zeroes what the user gave).
+  // What the user gave (0 included) is kept.
+  GivenWidthEmOptions given;
+  given.outlier_weight = true;
+  EXPECT_EQ(with_width_defaults(EmOptions{}, widths, given).outlier_weight, 0.0);
+  EXPECT_EQ(with_width_defaults(EmOptions{}, widths, given).parameter_tolerance, widths.parameter_tolerance);
+  given.parameter_tolerance = true;
+  EXPECT_EQ(with_width_defaults(EmOptions{}, widths, given).parameter_tolerance, 0.0);
+  // A zeroed field adds nothing.
   widths.outlier_weight = 0;
   EXPECT_EQ(with_width_defaults(EmOptions{}, widths).outlier_weight, 0.0);
   EXPECT_EQ(with_width_defaults(EmOptions{}, widths).parameter_tolerance, 0.05);

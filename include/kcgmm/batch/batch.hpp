@@ -52,6 +52,7 @@
 #pragma once
 
 #include <kcgmm/carve/carve.hpp>
+#include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/track.hpp>
 
@@ -76,7 +77,7 @@ struct BatchSequence {
   bool calibrate = true;
   // Columns outlier-weight / parameter-tolerance given: kept as written (else
   // a body whose widths are calibrated gets with_width_defaults', as in track).
-  bool outlier_weight_given = false, parameter_tolerance_given = false;
+  GivenWidthEmOptions given_em;
   // Joints in the init's convention (joint_convention.hpp) when the init has
   // joints: column joint-convention, "init" (default) or "model". Every chunk
   // applies the same offsets, measured on the sequence's first frame fitted

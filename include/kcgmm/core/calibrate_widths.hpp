@@ -80,12 +80,18 @@ struct WidthCalibrationReport {
 // none for any other model.
 std::vector<std::string> default_width_segments(const Model& model);
 
+// Which of the EM options that go with calibrated widths the user set (a
+// command-line flag, a manifest cell), 0 included: with_width_defaults keeps them.
+struct GivenWidthEmOptions {
+  bool outlier_weight = false, parameter_tolerance = false;
+};
+
 // `em` with the options that go with calibrated widths, when `widths` lists
-// segments: the outlier component at widths.outlier_weight where `em` has it
-// off, the parameter test at widths.parameter_tolerance where `em` has it off.
-// A value the user gave (0 included) is the caller's to keep: zero that field
-// of `widths` before the call.
-EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths);
+// segments: the outlier component at widths.outlier_weight and the parameter
+// test at widths.parameter_tolerance, each where `em` has it off and `given`
+// does not name it.
+EmOptions with_width_defaults(EmOptions em, const WidthCalibrationOptions& widths,
+                              const GivenWidthEmOptions& given = {});
 
 // The model with the listed segments' widths measured on the hull (above).
 // Throws OptionError for a name that is not a segment of the model or bad
