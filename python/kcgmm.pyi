@@ -185,6 +185,7 @@ def track(
     max_frames: int = 0,
     frame_rate: float = 0.0,
     motion_prediction: float = 1.0,
+    full_fit_when_lost: bool = True,
     lost_min_explained: float = 0.75,
     lost_max_limit: float = 0.08,
     lost_min_support: float = 0.0,

@@ -408,6 +408,7 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("max_frames", false, track.max_frames),
       KCGMM_FIELD("frame_rate", false, track.frame_rate),
       KCGMM_FIELD("motion_prediction", false, track.motion_prediction),
+      KCGMM_FIELD("full_fit_when_lost", false, track.full_fit_when_lost),
       KCGMM_FIELD("lost_min_explained", false, track.lost_rule.min_explained),
       KCGMM_FIELD("lost_max_limit", false, track.lost_rule.max_limit_displacement),
       KCGMM_FIELD("lost_min_support", false, track.lost_rule.min_support),

@@ -95,6 +95,9 @@ inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_st
                   "warm start moved on by this times each segment's motion between the last two frames "
                   "(1: constant velocity, 0: off, the paper's start)")
       ->capture_default_str();
+  cmd->add_flag("--full-fit-when-lost,!--no-full-fit-when-lost", track.full_fit_when_lost,
+                "a frame the parameter test stopped and the lost rule flags is fitted on by the objective test "
+                "alone (default: on)");
   cmd->add_option("--lost-min-explained", track.lost_rule.min_explained,
                   "lost rule: a frame is lost when fewer than this share of its points lie within 3 sigma "
                   "(Mahalanobis) of some segment")

@@ -48,7 +48,7 @@ def test_every_option_is_accepted_with_its_default(bent, tmp_path):
     defaults = kcgmm.default_options()
     assert defaults["joint_limit_sigma"] == 0.035 and defaults["temporal_sigma"] == 0.0
     em = {k: v for k, v in defaults.items() if k not in (
-        "first_frame", "max_frames", "frame_rate", "motion_prediction", "lost_min_explained", "lost_max_limit",
+        "first_frame", "max_frames", "frame_rate", "motion_prediction", "full_fit_when_lost", "lost_min_explained", "lost_max_limit",
         "lost_min_support", "max_points", "voxel_size") and not k.startswith(("recovery", "limb_"))}
     a = kcgmm.fit(hand, points, start, **em)
     b = kcgmm.fit(hand, points, start)

@@ -127,6 +127,53 @@ TEST_F(RecoveryWalk, StartTurned180DegreesIsBackWithoutTheMarginToo) {
   EXPECT_TRUE(on.records.front().recovered);
 }
 
+TEST_F(RecoveryWalk, AFlaggedFrameIsFittedOnPastTheParameterTest) {
+  // TrackOptions::full_fit_when_lost: with the parameter test on, a frame the
+  // lost rule flags runs on to the objective test; one it does not flag stops
+  // where the test stops it. A rule that flags every frame (explained < 1)
+  // against one that flags none (explained < 0), on and off.
+  const PoseRecord init = read_pose_file(dir_->file("capture/init.json"));
+  const Model body = calibrate_lengths(resolve_model("body"), init.joints);
+  const Pose start = initial_pose(body, init);
+  const auto frames = open_frames(dir_->file("frames"));
+  const auto iterations = [&](bool full, double min_explained) {
+    TrackOptions options;
+    options.em.parameter_tolerance = 0.05;
+    options.limb_search.enabled = false;
+    options.full_fit_when_lost = full;
+    options.lost_rule.min_explained = min_explained;
+    std::vector<int> out;
+    std::vector<bool> converged_by_objective;
+    track(body, *frames, start, options, [&](const FrameResult& r) {
+      out.push_back(r.report.iterations);
+      const auto& h = r.report.objective_history;
+      ASSERT_GE(h.size(), 2u);
+      converged_by_objective.push_back(std::abs(h.back() - h[h.size() - 2]) <=
+                                       options.em.tolerance * std::abs(h.back()));
+      EXPECT_EQ(h.size(), static_cast<std::size_t>(r.report.iterations) + 1) << "frame " << r.index;
+    });
+    return std::make_pair(out, converged_by_objective);
+  };
+  const auto [flagged_on, objective_on] = iterations(true, 1.0);
+  const auto [flagged_off, objective_off] = iterations(false, 1.0);
+  const auto [none_on, none_objective] = iterations(true, 0.0);
+  ASSERT_EQ(flagged_on.size(), 15u);
+  int longer = 0;
+  for (std::size_t k = 0; k < flagged_on.size(); ++k) {
+    EXPECT_TRUE(objective_on[k] || flagged_on[k] == EmOptions{}.max_iterations)
+        << "frame " << k << ": flagged, so stopped by the objective test or the iteration cap (" << flagged_on[k]
+        << " iterations, " << flagged_off[k] << " without)";
+    longer += flagged_on[k] > flagged_off[k];
+  }
+  EXPECT_GE(longer, 10) << "the parameter test stops most frames before the objective test does";
+  // A frame the rule does not flag keeps the parameter test's early stop, and
+  // the first frame (the same start) stops exactly where the test stops it.
+  EXPECT_EQ(none_on.front(), flagged_off.front());
+  int stopped_early = 0;
+  for (std::size_t k = 0; k < none_on.size(); ++k) stopped_early += !none_objective[k];
+  EXPECT_GE(stopped_early, 10);
+}
+
 TEST(LimbTwist, TheBodysShouldersAndHipsAreTheTwistableJoints) {
   const Model body = resolve_model("body");
   std::vector<std::string> names;

@@ -69,6 +69,28 @@ Pose predict_pose(const Pose& previous, const Pose& current, double gain) {
 
 namespace {
 
+// A frame the parameter test stopped and the lost rule flags, fitted on from
+// where it stopped by the objective test alone (TrackOptions::full_fit_when_lost):
+// `report` becomes the whole fit's, its iterations and E-steps summed.
+void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOptions& em, EmWorkspace& workspace,
+            EmReport& report) {
+  EmOptions full = em;
+  full.parameter_tolerance = 0;
+  full.max_iterations = em.max_iterations - report.iterations;
+  EmReport more = fit(model, points, pose, full, workspace);
+  more.iterations += report.iterations;
+  more.e_steps += report.e_steps;
+  more.accelerations += report.accelerations;
+  more.seconds += report.seconds;
+  report.objective_history.pop_back();  // F at the stop: the second fit's F_0
+  report.objective_history.insert(report.objective_history.end(), more.objective_history.begin(),
+                                  more.objective_history.end());
+  more.objective_history = std::move(report.objective_history);
+  report.warnings.insert(report.warnings.end(), more.warnings.begin(), more.warnings.end());
+  more.warnings = std::move(report.warnings);
+  report = std::move(more);
+}
+
 // What the loop carries from one frame to the next besides the summary.
 struct Carry {
   explicit Carry(const RecoveryOptions& recovery, const Pose& start)
@@ -221,6 +243,11 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       }
       result.report = fit(model, points, pose, options.em, workspace);
       result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+      if (options.full_fit_when_lost && result.quality.lost && options.em.parameter_tolerance > 0 &&
+          result.report.converged && result.report.iterations < options.em.max_iterations) {
+        fit_on(model, points, pose, options.em, workspace, result.report);
+        result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+      }
       const double n = static_cast<double>(points.size());
       const bool bad =
           options.recovery.enabled && (monitor.needs_recovery(result.report.objective / n) ||

@@ -127,6 +127,11 @@ struct TrackOptions {
   // The rule that marks a frame lost (quality.hpp); every frame's quality is
   // measured after EM.
   LostRule lost_rule;
+  // A frame that the parameter test (EmOptions::parameter_tolerance) stopped
+  // and the lost rule flags is fitted on by the objective test alone: the
+  // test's early stop is kept for the frames that look right (README, "The
+  // parameter test and the flagged frames"). No effect with the test off.
+  bool full_fit_when_lost = true;
   // The reported joints' convention (joint_convention.hpp): empty, the
   // model's; from an init of joints, the user's (joint_convention_from_init).
   // Only the records' "joints" move; segments, EM and quality are the model's.
