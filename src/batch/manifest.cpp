@@ -153,6 +153,7 @@ const std::map<std::string, Setter>& option_columns() {
        }},
       {"acceleration", [](BatchSequence& s, const std::string& v) { s.track.em.acceleration = parse_acceleration(v); }},
       {"motion-prediction", [](BatchSequence& s, const std::string& v) { s.track.motion_prediction = number(v); }},
+      {"full-fit-when-lost", [](BatchSequence& s, const std::string& v) { s.track.full_fit_when_lost = boolean(v); }},
       {"lost-min-explained",
        [](BatchSequence& s, const std::string& v) { s.track.lost_rule.min_explained = number(v); }},
       {"lost-max-limit",

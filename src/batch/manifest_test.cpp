@@ -56,11 +56,12 @@ TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
 
 // The EM and tracking options of `kcgmm track` beyond the paper, as columns.
 TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
-  const std::string path = dir.write("m.csv",
-                                     "name,model,frames,init,parameter-tolerance,acceleration,motion-prediction,"
-                                     "lost-min-explained,lost-max-limit,lost-min-support,outlier-weight\n"
-                                     "a,hand,seq/frames,seq/init.json,0.5,squarem,1,0.6,0.1,0.2,0\n"
-                                     "b,hand,seq/frames,seq/init.json,,,,,,,\n");
+  const std::string path =
+      dir.write("m.csv",
+                "name,model,frames,init,parameter-tolerance,acceleration,motion-prediction,"
+                "lost-min-explained,lost-max-limit,lost-min-support,outlier-weight,full-fit-when-lost\n"
+                "a,hand,seq/frames,seq/init.json,0.5,squarem,1,0.6,0.1,0.2,0,no\n"
+                "b,hand,seq/frames,seq/init.json,,,,,,,,\n");
   const Manifest m = read_manifest(path);
   ASSERT_EQ(m.sequences.size(), 2u);
   const TrackOptions& a = m.sequences[0].track;
@@ -70,6 +71,8 @@ TEST_F(ManifestTest, reads_the_tracking_options_of_track) {
   EXPECT_DOUBLE_EQ(a.lost_rule.min_explained, 0.6);
   EXPECT_DOUBLE_EQ(a.lost_rule.max_limit_displacement, 0.1);
   EXPECT_DOUBLE_EQ(a.lost_rule.min_support, 0.2);
+  EXPECT_FALSE(a.full_fit_when_lost);
+  EXPECT_TRUE(m.sequences[1].track.full_fit_when_lost);
   // Given (0 included), kept as written; empty, the width calibration's default applies.
   EXPECT_DOUBLE_EQ(a.em.outlier_weight, 0.0);
   EXPECT_TRUE(m.sequences[0].given_em.outlier_weight);
