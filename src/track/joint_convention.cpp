@@ -94,10 +94,31 @@ JointConvention joint_convention_from_init(const Model& model, const FrameSource
   first.joint_convention = {};
   Pose reference = start;
   track(model, frames, start, first, [&](const FrameResult& r) { reference = r.pose; });
+  if (options.recovery.enabled && options.recovery.check_first) {
+    // The tracker will search the first frame: when a look-alike (the body
+    // turned, the limbs swapped) replaces the init's fit there, the init's
+    // joints are not where the body is, and offsets measured against either
+    // pose would be as long as a hip's width, turning with the segments.
+    // (The search's look-ahead frames lie in the range, as in the run.)
+    TrackOptions searched = first;
+    searched.recovery = options.recovery;
+    searched.max_frames = 1 + static_cast<std::size_t>(std::max(0, options.recovery.lookahead));
+    std::string from;
+    track(model, frames, start, searched, [&](const FrameResult& r) {
+      if (r.index == options.first_frame && r.recovered) from = r.recovery;
+    });
+    if (!from.empty()) {
+      JointConvention none;
+      none.not_estimated = "the first frame's recovery search replaced the init's fit ('" + from +
+                           "'): the init's joints are not the body's, so the model's convention is kept";
+      return none;
+    }
+  }
   return estimate_joint_convention(model, reference, joints, convention);
 }
 
 std::string describe(const Model& model, const JointConvention& convention) {
+  if (!convention.not_estimated.empty()) return "joint convention from the init: none, " + convention.not_estimated;
   std::string applied, refused;
   char buffer[160];
   for (const JointOffset& o : convention.offsets) {

@@ -13,6 +13,7 @@
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/initialize.hpp>
+#include <kcgmm/core/joint_convention.hpp>
 #include <kcgmm/core/kinematics.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/poses.hpp>
@@ -125,6 +126,31 @@ TEST_F(RecoveryWalk, StartTurned180DegreesIsBackWithoutTheMarginToo) {
   ASSERT_EQ(on.eval.per_frame_joint_error.size(), 15u);
   for (std::size_t k = 10; k < 15; ++k) EXPECT_LT(on.eval.per_frame_joint_error[k], 0.08) << "frame " << k;
   EXPECT_TRUE(on.records.front().recovered);
+}
+
+TEST_F(RecoveryWalk, AnInitTheFirstSearchRejectsGivesNoJointConvention) {
+  // joint_convention_from_init with the recovery on: the first frame's search
+  // turns a turned start back, so that start's joints say nothing about the
+  // user's convention (offsets against either pose would be a hip's width);
+  // the right start keeps its offsets.
+  const PoseRecord init = read_pose_file(dir_->file("capture/init.json"));
+  const Model body = calibrate_lengths(resolve_model("body"), init.joints);
+  const Pose right = initial_pose(body, init);
+  const Pose wrong = turned(body, right);
+  const auto frames = open_frames(dir_->file("frames"));
+  TrackOptions options;
+  options.recovery.enabled = true;
+  const JointConvention kept = joint_convention_from_init(body, *frames, right, options, init.joints);
+  EXPECT_TRUE(kept.not_estimated.empty()) << kept.not_estimated;
+  EXPECT_FALSE(kept.offsets.empty());
+  const JointConvention none = joint_convention_from_init(body, *frames, wrong, options, init.joints);
+  EXPECT_TRUE(none.offsets.empty());
+  EXPECT_TRUE(none.empty());
+  EXPECT_NE(none.not_estimated.find("turned 180 deg"), std::string::npos) << none.not_estimated;
+  EXPECT_NE(describe(body, none).find("model's convention is kept"), std::string::npos);
+  // Without the recovery nothing is searched: the offsets are measured as before.
+  options.recovery.enabled = false;
+  EXPECT_FALSE(joint_convention_from_init(body, *frames, wrong, options, init.joints).offsets.empty());
 }
 
 TEST_F(RecoveryWalk, AFlaggedFrameIsFittedOnPastTheParameterTest) {

@@ -22,7 +22,9 @@
 // swapped) must not bake in a wrong offset: an offset longer than max_fraction
 // times its segment's length (a joint: the shorter of its two segments; the
 // length is the shape's longest extent) is refused — that point stays in the
-// model's convention — and the report says so.
+// model's convention — and the report says so. A wrong init that the tracker's
+// first-frame recovery search corrects (turned 180 deg, limbs swapped) gives no
+// offset at all (joint_convention_from_init, track.hpp).
 #pragma once
 
 #include <kcgmm/core/pose.hpp>
@@ -53,7 +55,11 @@ struct JointOffset {
 struct JointConvention {
   std::vector<JointOffset> offsets;
   std::vector<std::string> unmatched;  // init joints that name no model point (ignored)
-  bool empty() const;                  // nothing applied
+  // Why no offset was estimated at all, when that was decided before measuring
+  // (joint_convention_from_init: the first frame's recovery search replaced
+  // the init's fit, so the init's joints are not where the body is). Empty otherwise.
+  std::string not_estimated;
+  bool empty() const;  // nothing applied
 };
 
 // δ of every init joint at `reference`. Throws OptionError on bad options.

@@ -216,7 +216,11 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
 
 // The joint convention of an init of joints (joint_convention.hpp), its
 // reference pose the first frame (options.first_frame) fitted from `start` as
-// track() fits it, recovery off. Deterministic, so a resumed run and every
+// track() fits it, recovery off. With options.recovery on (and check_first),
+// that frame is also searched as track() will search it, look-ahead included;
+// when a look-alike replaces the init's fit, no offset is estimated
+// (JointConvention::not_estimated says why): the init's joints are not where
+// the body is. Deterministic, so a resumed run and every
 // chunk of a batch that compute it from the same init and first frame get the
 // same offsets. Throws as track() and estimate_joint_convention().
 JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
