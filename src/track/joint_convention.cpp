@@ -90,18 +90,15 @@ JointConvention joint_convention_from_init(const Model& model, const FrameSource
                                            const JointConventionOptions& convention) {
   TrackOptions first = options;
   first.max_frames = 1;
-  first.recovery.enabled = false;  // the reference is EM's fit from the init, nothing searched
   first.joint_convention = {};
-  Pose reference = start;
-  track(model, frames, start, first, [&](const FrameResult& r) { reference = r.pose; });
   if (options.recovery.enabled && options.recovery.check_first) {
     // The tracker will search the first frame: when a look-alike (the body
     // turned, the limbs swapped) replaces the init's fit there, the init's
     // joints are not where the body is, and offsets measured against either
     // pose would be as long as a hip's width, turning with the segments.
+    // Decided first, so that such an init is not also fitted for nothing.
     // (The search's look-ahead frames lie in the range, as in the run.)
     TrackOptions searched = first;
-    searched.recovery = options.recovery;
     searched.max_frames = 1 + static_cast<std::size_t>(std::max(0, options.recovery.lookahead));
     std::string from;
     track(model, frames, start, searched, [&](const FrameResult& r) {
@@ -114,6 +111,9 @@ JointConvention joint_convention_from_init(const Model& model, const FrameSource
       return none;
     }
   }
+  first.recovery.enabled = false;  // the reference is EM's fit from the init, nothing searched
+  Pose reference = start;
+  track(model, frames, start, first, [&](const FrameResult& r) { reference = r.pose; });
   return estimate_joint_convention(model, reference, joints, convention);
 }
 
