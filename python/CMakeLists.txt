@@ -24,6 +24,17 @@ add_custom_command(TARGET kcgmm_python POST_BUILD
 set(KCGMM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
   CACHE STRING "Where `install` puts the kcgmm Python module (relative to CMAKE_INSTALL_PREFIX, or absolute)")
 install(TARGETS kcgmm_python LIBRARY DESTINATION ${KCGMM_PYTHON_INSTALL_DIR} COMPONENT python)
+# The installed module finds the optional modules (FFmpeg, OpenVDB:
+# src/io/module_loader.hpp) by their path relative to its own folder, so that an
+# install under any prefix works.
+if(IS_ABSOLUTE "${KCGMM_PYTHON_INSTALL_DIR}")
+  set(python_dir "${KCGMM_PYTHON_INSTALL_DIR}")
+else()
+  set(python_dir "${CMAKE_INSTALL_PREFIX}/${KCGMM_PYTHON_INSTALL_DIR}")
+endif()
+file(RELATIVE_PATH KCGMM_MODULE_DIR_FROM_PYTHON "${python_dir}" "${CMAKE_INSTALL_FULL_LIBDIR}/kcgmm")
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/module_loader.cpp TARGET_DIRECTORY kcgmm_core APPEND PROPERTY
+  COMPILE_DEFINITIONS "KCGMM_MODULE_DIR_FROM_PYTHON=\"${KCGMM_MODULE_DIR_FROM_PYTHON}\"")
 install(FILES kcgmm.pyi DESTINATION ${KCGMM_PYTHON_INSTALL_DIR} COMPONENT python)
 
 if(KCGMM_BUILD_TESTS)

@@ -54,9 +54,9 @@ if (( minimal )); then
   # is added. The folders: the readers' areas (core, vdb, carve) and batch
   # (the manifest reader).
   folders=(model io fit track eval mocap vdb carve batch)
-  libs="-lyaml-cpp -lopenvdb -ltbb -lImath-3_1 -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core
-        -lavformat -lavcodec -lavutil -lswscale -fopenmp=libomp"
-  defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'"
+  libs="-lyaml-cpp -lpng -ltomlplusplus -lopencv_imgproc -lopencv_core -fopenmp=libomp"
+  defines="-DKCGMM_SOURCE_DIR='\"$PWD\"' -DKCGMM_INSTALL_MODEL_DIR='\"/usr/local/share/kcgmm/models\"'
+           -DKCGMM_INSTALL_MODULE_DIR='\"/usr/local/lib/kcgmm\"' -DKCGMM_MODULE_DIR_FROM_BIN='\"../lib/kcgmm\"'"
   includes="-Iinclude -Isrc -I/usr/include/eigen3 -I/usr/include/opencv4"
   cc="clang++-14"; command -v ccache > /dev/null && cc="ccache clang++-14"
   mkdir -p $B/fuzz $B/obj $B/lib
@@ -95,6 +95,28 @@ if (( minimal )); then
     fi
   done
   (( failed == 0 )) || exit 1
+  # The optional modules (src/io/module_loader.hpp), instrumented too, where a
+  # target in $B/fuzz finds them ($B/fuzz/../lib/kcgmm): libopenvdb's reading
+  # of a .vdb is what fuzz_vdb fuzzes.
+  mkdir -p $B/lib/kcgmm
+  build_module() {  # name sources... -- libraries...
+    local name=$1 sources=() o objects=()
+    shift
+    while [[ $1 != -- ]]; do sources+=("$1"); shift; done
+    shift
+    for s in "${sources[@]}"; do
+      o=$B/obj/$(tr / _ <<<"${s%.cpp}").o
+      # shellcheck disable=SC2086
+      eval $cc -std=c++20 -fPIC $flags $defines $includes -c "$s" -o "$o.tmp" && mv -f "$o.tmp" "$o" || return 1
+      objects+=("$o")
+    done
+    clang++-14 -shared -fsanitize=address,undefined "${objects[@]}" "$@" -o $B/lib/kcgmm/lib$name.so.tmp &&
+      mv -f $B/lib/kcgmm/lib$name.so.tmp $B/lib/kcgmm/lib$name.so
+  }
+  build_module kcgmm_openvdb src/vdb/openvdb/*.cpp -- -lopenvdb -ltbb -lImath-3_1 ||
+    { echo "fuzz.sh: building the OpenVDB module failed" >&2; exit 1; }
+  build_module kcgmm_ffmpeg src/carve/ffmpeg/*.cpp -- -lavformat -lavcodec -lavutil -lswscale ||
+    { echo "fuzz.sh: building the FFmpeg module failed" >&2; exit 1; }
   archives="-Wl,--start-group $(printf "$B/lib/libfuzz_%s.a " "${folders[@]}") -Wl,--end-group"
   # One target, built inside its fuzzing job (so one target's link overlaps
   # another's fuzzing).
@@ -130,10 +152,15 @@ if [ ! -d $seeds ]; then
   mkdir -p $seeds/binvox $seeds/bvh $seeds/model $seeds/cameras $seeds/png $seeds/poses
   cp $seeds/hand/frames/*.binvox $seeds/binvox/
   cp data/mocap/*/*.bvh $seeds/bvh/ 2>/dev/null || true
-  find data -name '*.bvh' -size -200k | head -8 | xargs -I{} cp {} $seeds/bvh/
+  # The first few of a sorted list, read through process substitution: with
+  # pipefail, `find | head` fails when head closes the pipe on a find that has
+  # more to write (SIGPIPE, status 141), which ended this script here.
+  mapfile -t few < <(find data -name '*.bvh' -size -200k | sort | head -8)
+  for f in "${few[@]}"; do cp "$f" $seeds/bvh/; done
   cp models/*.yaml $seeds/model/
   find data -name 'cameras.json' -exec sh -c 'cp "$1" "'$seeds'/cameras/$(echo "$1" | tr / _)"' _ {} \;
-  find data -name '*.png' -size -64k | head -12 | while read -r f; do cp "$f" "$seeds/png/$(echo "$f" | tr / _)"; done
+  mapfile -t few < <(find data -name '*.png' -size -64k | sort | head -12)
+  for f in "${few[@]}"; do cp "$f" "$seeds/png/$(echo "$f" | tr / _)"; done
   head -c 200000 data/capture-sample/truth.jsonl > $seeds/poses/truth-head.jsonl
   cp $seeds/hand/truth.jsonl $seeds/poses/hand-truth.jsonl
   cp $seeds/hand/init.json data/capture-sample/init_joints.json $seeds/poses/

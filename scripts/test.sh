@@ -25,7 +25,8 @@ if [[ "${1:-}" == "--sanitize" ]]; then
   # asserts (index bounds, sizes) stay on, which is what a sanitizer run wants.
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKCGMM_BUILD_PYTHON=OFF -DKCGMM_BUILD_BENCH=OFF \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="" -DCMAKE_C_FLAGS_RELWITHDEBINFO="" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address,undefined"
   # With -R REGEX only the test programs it names are built (and the CLI for the
   # CLI tests), so a subset is quick; without it, everything.
   targets=()

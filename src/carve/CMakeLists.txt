@@ -51,16 +51,10 @@ if(TARGET png_test)
   target_link_libraries(png_test PRIVATE ${PNG_LIBRARIES} ZLIB::ZLIB)
 endif()
 
-# Video in (video.cpp, footage.cpp) and the tests' H.264 writer (video_writer.cpp):
-# FFmpeg's libraries straight from Debian's -dev packages (libavformat-dev,
-# libavcodec-dev, libavutil-dev, libswscale-dev: ~117 MB installed with their
-# codec libraries) rather than libopencv-videoio-dev (~214 MB: the same FFmpeg
-# plus GStreamer, imgcodecs, GDAL). README, design section.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(KCGMM_FFMPEG REQUIRED libavformat libavcodec libavutil libswscale)
-# Full library paths, not an imported target, so the installed export set stays self-contained.
-target_include_directories(kcgmm_carve SYSTEM PRIVATE ${KCGMM_FFMPEG_INCLUDE_DIRS})
-target_link_libraries(kcgmm_carve PRIVATE ${KCGMM_FFMPEG_LINK_LIBRARIES})
+# Video in and out (video.cpp): FFmpeg in its own module, opened on first use
+# (ffmpeg/CMakeLists.txt); carve itself links no FFmpeg library.
+add_subdirectory(ffmpeg)
+add_dependencies(kcgmm_carve kcgmm_ffmpeg)
 
 # The silhouette's per-pixel test vectorises only without errno from sqrt and
 # without trapping floating-point compares: neither changes a value (no

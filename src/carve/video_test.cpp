@@ -7,12 +7,15 @@
 #include <kcgmm/carve/video.hpp>
 #include <kcgmm/core/error.hpp>
 
+#include "io/module_loader.hpp"
 #include "io/test_scratch.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 namespace kcgmm {
 namespace {
@@ -52,6 +55,33 @@ std::string input_error(F f) {
     return e.what();
   }
   return "";
+}
+
+// True when a shared library whose file name contains `name` is mapped in this process.
+bool mapped(const std::string& name) {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);)
+    if (line.find(name) != std::string::npos) return true;
+  return false;
+}
+
+// FFmpeg is a module (io/module_loader.hpp): a program linked with kcgmm maps
+// none of its libraries until it opens a video. In a fresh process (the death
+// test's "threadsafe" style runs this test alone in a new copy of the program),
+// since the other tests here load it.
+TEST(Video, FfmpegIsLoadedOnlyWhenAVideoIsOpened) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  test::ScratchDir dir("kcgmm_video_lazy");
+  const std::string path = dir.file("clip.mp4");
+  EXPECT_EXIT(
+      {
+        if (mapped("libavformat") || mapped("libavcodec") || io::module_loaded("kcgmm_ffmpeg")) std::exit(1);
+        write_clip(path, 2);
+        if (!mapped("libavformat") || !io::module_loaded("kcgmm_ffmpeg")) std::exit(2);
+        if (VideoReader(path).info().frames != 2) std::exit(3);
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST(Video, H264ClipReadsBackFrameByFrameCloseToTheFramesEncoded) {

@@ -18,21 +18,22 @@
 // process is untouched, and a crash, a memory bomb or an endless loop (found by
 // fuzz_vdb: a 722-byte file kept libopenvdb's readGrid busy for minutes)
 // becomes an InputError naming the file.
+//
+// libopenvdb itself is in the module libkcgmm_openvdb.so (vdb_module.hpp),
+// opened in this process before the first fork, so that a program that reads no
+// .vdb file does not load OpenVDB and its libraries (io/module_loader.hpp).
 #include "io/file_util.hpp"
+#include "io/module_loader.hpp"
+#include "vdb/vdb_module.hpp"
 #include "vdb/vdb_reader.hpp"
 
 #include <kcgmm/vdb/vdb.hpp>
 
 #include <kcgmm/core/error.hpp>
 
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetUtil.h>
-
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <tbb/task_arena.h>
 
 #include <cerrno>
 #include <cmath>
@@ -40,109 +41,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 
 namespace kcgmm::io {
 namespace {
-
-void initialize_openvdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
-
-bool readable_type(const std::string& type) {
-  return type == openvdb::FloatGrid::gridType() || type == openvdb::DoubleGrid::gridType() ||
-         type == openvdb::BoolGrid::gridType();
-}
-
-template <class GridT>
-void append_active_voxels(const GridT& grid, const std::string& path, const FrameReadOptions& options,
-                          PointSet& points) {
-  const openvdb::Index64 count = grid.activeVoxelCount();
-  if (count > options.limits.max_voxels)
-    throw InputError(path, "grid '" + grid.getName() + "' has " + std::to_string(count) +
-                               " active voxels, over the limit of " + std::to_string(options.limits.max_voxels));
-  points.reserve(std::size_t(count));
-  const openvdb::math::Transform& transform = grid.transform();
-  auto add = [&](const openvdb::Coord& ijk) {
-    const openvdb::Vec3d p = transform.indexToWorld(ijk);
-    points.push_back(float(p.x()), float(p.y()), float(p.z()));
-  };
-  for (auto it = grid.cbeginValueOn(); it; ++it) {
-    if (it.isVoxelValue()) {
-      add(it.getCoord());
-    } else {
-      openvdb::CoordBBox box;
-      it.getBoundingBox(box);
-      for (auto c = box.begin(); c; ++c) add(*c);
-    }
-  }
-}
-
-template <class GridT>
-void append_grid(const openvdb::GridBase::Ptr& base, const std::string& path, const FrameReadOptions& options,
-                 PointSet& points) {
-  const auto grid = openvdb::gridPtrCast<GridT>(base);
-  if constexpr (std::is_floating_point_v<typename GridT::ValueType>) {
-    if (grid->getGridClass() == openvdb::GRID_LEVEL_SET) {
-      const auto interior = openvdb::tools::sdfInteriorMask(*grid);
-      interior->setTransform(grid->transform().copy());
-      interior->setName(grid->getName());
-      append_active_voxels(*interior, path, options, points);
-      return;
-    }
-  }
-  append_active_voxels(*grid, path, options, points);
-}
-
-PointSet read_with_openvdb(const std::string& path, const FrameReadOptions& options) {
-  initialize_openvdb();
-  PointSet points;
-  points.source = path;
-  try {
-    openvdb::io::File file(path);
-    file.open(/*delayLoad=*/false);
-    std::string chosen;
-    std::string seen;
-    for (auto name = file.beginName(); name != file.endName(); ++name) {
-      const auto meta = file.readGridMetadata(name.gridName());
-      seen += (seen.empty() ? "" : ", ") + name.gridName() + " (" + meta->valueType() + ")";
-      if (!options.vdb_grid.empty() ? name.gridName() == options.vdb_grid : readable_type(meta->type())) {
-        if (!readable_type(meta->type()))
-          throw InputError(path, "grid '" + name.gridName() + "' holds " + meta->valueType() +
-                                     " values; need float, double or bool");
-        // The writer records the active voxel count: refuse before reading.
-        if (const auto stored = meta->getMetadata<openvdb::Int64Metadata>("file_voxel_count");
-            stored && std::uint64_t(stored->value()) > options.limits.max_voxels)
-          throw InputError(path, "grid '" + name.gridName() + "' has " + std::to_string(stored->value()) +
-                                     " active voxels, over the limit of " + std::to_string(options.limits.max_voxels));
-        chosen = name.gridName();
-        break;
-      }
-    }
-    if (chosen.empty()) {
-      if (!options.vdb_grid.empty())
-        throw InputError(path,
-                         "no grid named '" + options.vdb_grid + "' (grids: " + (seen.empty() ? "none" : seen) + ")");
-      throw InputError(path, "no float, double or bool grid (grids: " + (seen.empty() ? "none" : seen) + ")");
-    }
-    const openvdb::GridBase::Ptr base = file.readGrid(chosen);
-    file.close();
-    const openvdb::Vec3d size = base->voxelSize();
-    points.voxel_size = std::max({size.x(), size.y(), size.z()});
-    if (base->isType<openvdb::FloatGrid>()) append_grid<openvdb::FloatGrid>(base, path, options, points);
-    else if (base->isType<openvdb::DoubleGrid>()) append_grid<openvdb::DoubleGrid>(base, path, options, points);
-    else append_grid<openvdb::BoolGrid>(base, path, options, points);
-  } catch (const openvdb::Exception& e) {
-    throw InputError(path, std::string("cannot read OpenVDB file: ") + e.what());
-  } catch (const std::ios_base::failure& e) {
-    throw InputError(path, std::string("cannot read OpenVDB file: ") + e.what());
-  } catch (const std::bad_alloc&) {
-    throw InputError(path, "cannot read OpenVDB file: out of memory (corrupt sizes?)");
-  }
-  check_memory(path, point_bytes(points.size()), options.limits, std::to_string(points.size()) + " active voxels");
-  return points;
-}
 
 // --- The header, checked with bounds (OpenVDB's io::Archive::readHeader,
 // MetaMap::readMeta and GridDescriptor::read, file format versions >= 222).
@@ -244,7 +145,21 @@ struct ChildHeader {
   double voxel_size = 0;
 };
 
-[[noreturn]] void run_child(int fd, const std::string& path, const FrameReadOptions& options, double cpu_seconds) {
+// The module's table, loaded once; throws InputError(path, ...) when it cannot be had.
+const vdb_module::Entry& openvdb_module(const std::string& path) {
+  const auto entry_function = reinterpret_cast<vdb_module::EntryFunction>(
+      module_symbol(vdb_module::kName, vdb_module::kEntry, path, "reading an OpenVDB file"));
+  const vdb_module::Entry* entry = entry_function();
+  if (!entry || entry->version != vdb_module::kVersion)
+    throw InputError(path, "reading an OpenVDB file: the module lib" + std::string(vdb_module::kName) +
+                               ".so is of another kcgmm build (interface version " +
+                               std::to_string(entry ? entry->version : 0) + ", need " +
+                               std::to_string(vdb_module::kVersion) + ")");
+  return *entry;
+}
+
+[[noreturn]] void run_child(int fd, const std::string& path, const FrameReadOptions& options, double cpu_seconds,
+                            const vdb_module::Entry& openvdb) {
   // Bound the child's memory: what it maps now plus twice the budget.
   long pages = 0;
   if (std::ifstream statm("/proc/self/statm"); statm >> pages) {
@@ -261,9 +176,8 @@ struct ChildHeader {
   std::string message;
   PointSet points;
   try {
-    // One thread: TBB's workers of a parent do not exist in a forked child.
-    tbb::task_arena arena(1);
-    arena.execute([&] { points = read_with_openvdb(path, options); });
+    points = openvdb.read(path, options);
+    check_memory(path, point_bytes(points.size()), options.limits, std::to_string(points.size()) + " active voxels");
     h.ok = 1;
     h.count = points.size();
     h.voxel_size = points.voxel_size;
@@ -309,6 +223,7 @@ double vdb_cpu_seconds(std::uintmax_t file_bytes) {
 
 PointSet read_vdb_points(const std::string& path, const FrameReadOptions& options) {
   check_header(path);
+  const vdb_module::Entry& openvdb = openvdb_module(path);  // before the fork: loaded once, not per child
   std::error_code size_error;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   const double cpu_seconds = vdb_cpu_seconds(size_error ? 0 : file_bytes);
@@ -322,7 +237,7 @@ PointSet read_vdb_points(const std::string& path, const FrameReadOptions& option
   }
   if (child == 0) {
     ::close(fds[0]);
-    run_child(fds[1], path, options, cpu_seconds);
+    run_child(fds[1], path, options, cpu_seconds, openvdb);
   }
   ::close(fds[1]);
   ChildHeader h;

@@ -7,9 +7,11 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include "io/module_loader.hpp"
 #include "io/test_scratch.hpp"
 #include "vdb/vdb_reader.hpp"
 
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <set>
@@ -61,6 +63,25 @@ TEST(VdbFrames, FloatGridActiveVoxelsAtTheirWorldCentres) {
   for (const auto& c : on)
     want.emplace(float(1.0 + 0.01 * c.x()), float(2.0 + 0.01 * c.y()), float(3.0 + 0.01 * c.z()));
   EXPECT_EQ(as_set(p), want);
+}
+
+// libopenvdb's reading is a module (io/module_loader.hpp), opened by the first
+// .vdb file read. In a fresh process: the death test's "threadsafe" style runs
+// this test alone in a new copy of the program.
+TEST(VdbFrames, TheOpenVdbModuleIsLoadedOnlyWhenAVdbFileIsRead) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->getAccessor().setValue(openvdb::Coord(1, 2, 3), 1.0f);
+  const std::string path = scratch().file("lazy.vdb");
+  write_grids(path, {grid});
+  EXPECT_EXIT(
+      {
+        if (io::module_loaded("kcgmm_openvdb")) std::exit(1);
+        (void)read_frame(path);
+        if (!io::module_loaded("kcgmm_openvdb")) std::exit(2);
+        std::exit(read_frame(path).size() == 1 ? 0 : 3);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST(VdbFrames, BoolGridActiveTilesExpandToTheirVoxels) {
