@@ -416,27 +416,48 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
       std::sort(all.begin(), all.end(), by_score);
     }
   }
-  Candidate best = all.front();
-  Candidate other;
-  bool found = false;
-  for (std::size_t k = 1; k < all.size() && !found; ++k)
-    if (angle_between_deg(all[k].info.facing_deg, best.info.facing_deg) > 90) {
-      other = all[k];
-      found = true;
-    }
-  if (!found) {
-    other.pose = detail::turned_about_vertical(best.pose, out.model.root, kPi);
-    other.info.name = best.info.name + ", turned 180 deg";
-    other.info.yaw_deg = std::remainder(best.info.yaw_deg + 180, 360.0);
-    search.score(other, first, options.refine_iterations);
+  // The choice, by the motion: every refined hypothesis — and the best one
+  // turned 180 deg, when none faces the other way — is tracked over the motion
+  // frames, and the largest summed objective wins. One frame's score cannot
+  // tell an arm hanging beside the torso from one lying in a ghost volume
+  // behind it (the capture sample: 0.014 per point apart, the wrong one ahead);
+  // over the following frames the ghost's arm fits worst of the six. The same
+  // track settles front and back (a knee and an elbow bend one way only, the
+  // feet point forward, the head sits forward of the neck).
+  const auto opposite = [](const Candidate& a, const Candidate& b) {
+    return angle_between_deg(a.info.facing_deg, b.info.facing_deg) > 90;
+  };
+  const auto turned = [&](const Candidate& c) {
+    Candidate t;
+    t.pose = detail::turned_about_vertical(c.pose, out.model.root, kPi);
+    t.info.name = c.info.name + ", turned 180 deg";
+    t.info.yaw_deg = std::remainder(c.info.yaw_deg + 180, 360.0);
+    search.score(t, first, options.refine_iterations);
+    return t;
+  };
+  if (std::none_of(all.begin() + 1, all.end(), [&](const Candidate& c) { return opposite(c, all.front()); }))
+    all.push_back(turned(all.front()));
+  std::vector<double> motion(all.size());
+  std::size_t chosen = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    motion[k] = search.track_objective(all[k].pose, frames);
+    if (motion[k] > motion[chosen]) chosen = k;
   }
+  // The report's other way: the best of those facing away from the choice (the
+  // choice turned, when none does).
+  std::size_t flipped = all.size();
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (opposite(all[k], all[chosen]) && (flipped == all.size() || motion[k] > motion[flipped])) flipped = k;
+  if (flipped == all.size()) {
+    all.push_back(turned(all[chosen]));
+    motion.push_back(search.track_objective(all.back().pose, frames));
+  }
+  const Candidate& best = all[chosen];
+  const Candidate& other = all[flipped];
   r.motion_frames = frames.size();
-  r.motion_objective_chosen = search.track_objective(best.pose, frames);
-  r.motion_objective_flipped = search.track_objective(other.pose, frames);
-  if (r.motion_objective_flipped > r.motion_objective_chosen) {
-    std::swap(best, other);
-    std::swap(r.motion_objective_chosen, r.motion_objective_flipped);
-  }
+  r.motion_objective_chosen = motion[chosen];
+  r.motion_objective_flipped = motion[flipped];
+  r.candidates_tracked = motion.size();
   r.chosen = best.info;
   r.flipped = other.info;
   out.pose = best.pose;
@@ -517,11 +538,12 @@ std::string describe(const AutoInitReport& r) {
                 "(widths x%.2f fit the hull best); "
                 "%zu hypotheses in %.2f s\n"
                 "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
-                "front/back over %zu frames: summed objective %.6g vs %.6g for '%s' facing %.0f deg",
+                "chosen by the motion over %zu frames of %zu candidates: summed objective %.6g vs %.6g for the best "
+                "facing the other way, '%s' facing %.0f deg",
                 r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.width_scale, r.hypotheses,
                 r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score, r.chosen.objective_per_point,
-                100 * r.chosen.explained, r.motion_frames, r.motion_objective_chosen, r.motion_objective_flipped,
-                r.flipped.name.c_str(), r.flipped.facing_deg);
+                100 * r.chosen.explained, r.motion_frames, r.candidates_tracked, r.motion_objective_chosen,
+                r.motion_objective_flipped, r.flipped.name.c_str(), r.flipped.facing_deg);
   std::string out = s;
   if (!r.scale_scores.empty()) {
     out += "\nauto-init: size by score:";

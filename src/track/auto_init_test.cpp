@@ -13,6 +13,7 @@
 
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
@@ -76,6 +77,32 @@ EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseReco
   std::vector<PoseRecord> estimate;
   track(init.model, frames, init.pose, {},
         [&](const FrameResult& r) { estimate.push_back(make_record(init.model, r, static_cast<long>(r.index))); });
+  EvalOptions eval;
+  eval.relative_to = "pelvis";
+  return evaluate(truth, estimate, eval);
+}
+
+// The command line's route (`kcgmm track` without --init, at its defaults,
+// start_pose.hpp): the search and the tracking with the widths' EM options
+// (outlier component, parameter test), the torso's and legs' widths measured on
+// the hull, the run started from the measuring run's first fit.
+EvalReport default_route_eval(const FrameSource& frames, const std::vector<PoseRecord>& truth,
+                              AutoInitReport* report = nullptr) {
+  const Model body = resolve_model("body");
+  WidthCalibrationOptions widths;
+  widths.segments = default_width_segments(body);
+  TrackOptions options;
+  options.em = with_width_defaults(options.em, widths);
+  AutoInitOptions search;
+  search.em = options.em;
+  const AutoInit init = auto_initialize(body, frames, 0, search);
+  std::fprintf(stderr, "%s\n", describe(init.report).c_str());
+  if (report) *report = init.report;
+  WidthCalibrationReport measured;
+  const Model model = calibrate_widths(init.model, frames, init.pose, options, widths, &measured);
+  std::vector<PoseRecord> estimate;
+  track(model, frames, measured.first_fit.value_or(init.pose), options,
+        [&](const FrameResult& r) { estimate.push_back(make_record(model, r, static_cast<long>(r.index))); });
   EvalOptions eval;
   eval.relative_to = "pelvis";
   return evaluate(truth, estimate, eval);
@@ -251,13 +278,20 @@ TEST(AutoInit, SharedCaptureSampleIsTrackedWithoutItsInit) {
   carve.voxel_size = 0.02;
   carve_sequence(read_cameras(root + "cameras.json"), root + "silhouettes", dir.file("frames"), std::nullopt, carve);
   const auto frames = open_frames(dir.file("frames"));
-  const EvalReport r = auto_track_eval(*frames, read_poses(root + "truth.jsonl"));
-  print("capture sample, auto-init", r);
+  // As `kcgmm track` without --init: measured 5.72 cm (issue 11's < 6 cm; 8.55
+  // when one frame's score chose the start, with the right arm in the ghost
+  // volume behind the back: README, "The start chosen by the motion").
+  AutoInitReport report;
+  const EvalReport r = default_route_eval(*frames, read_poses(root + "truth.jsonl"), &report);
+  print("capture sample, auto-init at the command line's defaults", r);
   ASSERT_EQ(r.frames.evaluated.size(), 40u);
-  // Measured 9.05 cm (8.82 before the body model's pelvis segment); issue 11's
-  // target, < 6 cm, is not met (README, "Without --init").
-  EXPECT_LT(r.joint_error.mean, 0.095);
+  EXPECT_GE(report.candidates_tracked, 2u);
+  EXPECT_LT(r.joint_error.mean, 0.06);
   EXPECT_EQ(r.lost_frames.size(), 0u);
+  // The arm is where the truth has it from the first frame on.
+  const std::vector<double>& per_frame = r.per_frame_joint_error;
+  ASSERT_FALSE(per_frame.empty());
+  EXPECT_LT(per_frame.front(), 0.07);
 }
 
 }  // namespace

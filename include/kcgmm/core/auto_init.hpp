@@ -20,10 +20,12 @@
 //     `refine` best are refined further on the whole frame. Score: the penalised
 //     log-likelihood per point plus the share of points the fit explains
 //     (within Mahalanobis distance 3 of some component).
-//  4. Front/back: the best hypothesis and the best one facing the other way
-//     (more than 90° apart; the best one turned 180° when none was kept) are
-//     each tracked over the first `motion_frames` frames; the larger summed
-//     objective wins — a knee or an elbow bends one way only, feet point forward.
+//  4. The choice, by the motion: every refined hypothesis (and the best one
+//     turned 180° when none faces more than 90° away from it) is tracked over
+//     the first `motion_frames` frames; the largest summed objective wins. One
+//     frame's score cannot tell an arm beside the torso from one in a ghost
+//     volume behind it; the following frames can. The same track settles front
+//     and back — a knee or an elbow bends one way only, feet point forward.
 //
 // Needs a human body model (segments torso, head and left_/right_ upper_arm,
 // lower_arm, thigh, shin: `body`, `body19`); other models are refused with an
@@ -83,9 +85,10 @@ struct AutoInitReport {
   };
   std::vector<ScaleScore> scale_scores;  // each scale tried and its best score
   std::size_t hypotheses = 0;            // tried
-  AutoInitHypothesis chosen;             // after the front/back test
-  AutoInitHypothesis flipped;            // the one facing the other way it was tested against
-  std::size_t motion_frames = 0;         // frames tracked for the front/back test
+  AutoInitHypothesis chosen;             // the largest summed objective over the motion frames
+  AutoInitHypothesis flipped;            // the best of those facing the other way (or the chosen turned)
+  std::size_t motion_frames = 0;         // frames each candidate was tracked over
+  std::size_t candidates_tracked = 0;    // candidates tracked over them
   double motion_objective_chosen = 0, motion_objective_flipped = 0;  // summed over them
   double seconds = 0;
 };
