@@ -209,6 +209,23 @@ def track(
     max_points: int = 0,
     voxel_size: float = 0.0,
 ) -> list[tuple[Pose, _Report]]: ...
+def width_defaults(model: Model) -> dict[str, Any]: ...
+def auto_initialize(
+    model: Model,
+    frames: Union[_PathLike, Sequence[_PathLike], Sequence[_Points]],
+    *,
+    scale: bool = True,
+    **options: Any,
+) -> tuple[Model, Pose, dict[str, Any]]: ...
+def calibrate_widths(
+    model: Model,
+    frames: Union[_PathLike, Sequence[_PathLike], Sequence[_Points]],
+    start_pose: Pose,
+    segments: Optional[Sequence[str]] = None,
+    *,
+    width_frames: int = 5,
+    **options: Any,
+) -> tuple[Model, Pose, dict[str, Any]]: ...
 def make_record(model: Model, pose: Pose, frame: int = 0) -> _Record: ...
 def pose_from_record(model: Model, record: _Record) -> Pose: ...
 def read_pose(path: _PathLike, model: Optional[Model] = None) -> Pose: ...

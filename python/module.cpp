@@ -9,6 +9,8 @@
 // file would be. docs/python.md is the user's reference; kcgmm.pyi the editors'.
 #include "responsibilities.hpp"
 
+#include <kcgmm/core/auto_init.hpp>
+#include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/fit.hpp>
@@ -966,6 +968,13 @@ PYBIND11_MODULE(kcgmm, m) {
             report["name"] = r.name;
             report["empty"] = r.empty;
             report["points"] = r.num_points;
+            // The tracker's own judgement, as in the poses file's record (quality.hpp).
+            report["lost"] = r.quality.lost;
+            report["lost_reason"] = r.quality.lost_reason;
+            report["recovered"] = r.recovered;
+            report["recovery"] = r.recovery;
+            py::dict record = record_to_dict(make_record(*md, r, static_cast<long>(r.index)));
+            if (record.contains("quality")) report["quality"] = record["quality"];
             logger.attr("debug")("%s: %d points, %d iterations, objective %.6g", r.name, r.num_points,
                                  r.report.iterations, r.report.objective);
             for (const auto& w : r.report.warnings)
@@ -987,10 +996,109 @@ PYBIND11_MODULE(kcgmm, m) {
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
       ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
-       "of (Pose, report) per frame (report as fit's plus frame, name, empty, points). With out= every\n"
+       "of (Pose, report) per frame (report as fit's plus frame, name, empty, points, the tracker's\n"
+       "lost flag with lost_reason, recovered and recovery, and quality: the poses file's quality block). With out= "
+       "every\n"
        "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
        "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
        "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
+       keyword_list(true))
+          .c_str());
+
+  // ---- The command line's start: the body found from the voxels, widths from the hull
+  m.def(
+      "width_defaults",
+      [](const Model& md) {
+        WidthCalibrationOptions widths;
+        widths.segments = default_width_segments(md);
+        Options with;
+        with.track.em = with_width_defaults(with.track.em, widths);
+        const Options plain;
+        py::dict d;
+        for (const Keyword& k : keywords())
+          if (k.em && !k.get(with).equal(k.get(plain))) d[k.name] = k.get(with);
+        return d;
+      },
+      "model"_a,
+      "The EM keywords `kcgmm track` sets when it measures the model's widths on the hull (--calibrate-widths\n"
+      "auto): {'outlier_weight': 0.02, 'parameter_tolerance': 0.05} for a body, {} for a model with no\n"
+      "segments to widen (the hand). Pass them to auto_initialize, calibrate_widths and track to follow\n"
+      "the command line (docs/python.md).");
+  m.def(
+      "auto_initialize",
+      [](const Model& md, py::handle frames, bool scale, const py::kwargs& kwargs) {
+        const Options options = options_from(kwargs, true, "auto_initialize");
+        std::unique_ptr<FrameSource> source = frame_source(frames, options.read);
+        AutoInitOptions search;
+        search.em = options.track.em;
+        search.scale_lengths = scale;
+        std::optional<AutoInit> found;
+        {
+          py::gil_scoped_release release;
+          found = auto_initialize(md, *source, options.track.first_frame, search);
+        }
+        source.reset();
+        const AutoInitReport& r = found->report;
+        const auto hypothesis = [](const AutoInitHypothesis& h) {
+          return py::dict("name"_a = h.name, "yaw_deg"_a = h.yaw_deg, "facing_deg"_a = h.facing_deg,
+                          "score"_a = h.score, "objective_per_point"_a = h.objective_per_point,
+                          "explained"_a = h.explained);
+        };
+        py::dict report(
+            "frame"_a = r.frame, "skipped_empty"_a = r.skipped_empty, "points"_a = r.points,
+            "hull_height"_a = r.hull_height, "model_height"_a = r.model_height, "scale"_a = r.scale,
+            "width_scale"_a = r.width_scale, "hypotheses"_a = r.hypotheses, "chosen"_a = hypothesis(r.chosen),
+            "flipped"_a = hypothesis(r.flipped), "motion_frames"_a = r.motion_frames,
+            "candidates_tracked"_a = r.candidates_tracked, "motion_objective_chosen"_a = r.motion_objective_chosen,
+            "motion_objective_flipped"_a = r.motion_objective_flipped, "seconds"_a = r.seconds, "text"_a = describe(r));
+        return py::make_tuple(std::make_shared<Model>(std::move(found->model)), std::move(found->pose), report);
+      },
+      "model"_a, "frames"_a, py::kw_only(), "scale"_a = true,
+      ("The start of a body found from the voxels alone, as `kcgmm track` without --init does\n"
+       "(docs/auto-init.md): returns (model, pose, report), the model scaled to the hull (scale=False:\n"
+       "the model's own size), the start pose of frame report['frame'] (the first non-empty one from\n"
+       "first_frame on) and the search's report (report['text'] is the command line's stderr lines).\n"
+       "frames as track()'s. Keywords: track()'s (the search's EM options, first_frame, reading).\n"
+       "Raises InputError for a hull no body can be, OptionError for a model that is not a body.\n" +
+       keyword_list(true))
+          .c_str());
+  m.def(
+      "calibrate_widths",
+      [](const Model& md, py::handle frames, const Pose& start, py::handle segments, std::size_t width_frames,
+         const py::kwargs& kwargs) {
+        const Options options = options_from(kwargs, true, "calibrate_widths");
+        check_pose(md, start);
+        WidthCalibrationOptions widths;
+        widths.frames = width_frames;
+        if (segments.is_none()) widths.segments = default_width_segments(md);
+        else widths.segments = segments.cast<std::vector<std::string>>();
+        if (const std::string why = widths.validate(md); !why.empty()) throw OptionError(why);
+        std::unique_ptr<FrameSource> source = frame_source(frames, options.read);
+        WidthCalibrationReport report;
+        std::optional<Model> widened;
+        {
+          py::gil_scoped_release release;
+          widened = calibrate_widths(md, *source, start, options.track, widths, &report);
+        }
+        source.reset();
+        py::dict scales;
+        for (int i = 0; i < md.num_segments(); ++i)
+          if (i < static_cast<int>(report.scale.size()) && report.scale[i] != Vec3::Ones())
+            scales[py::str(md.segments[i].name)] =
+                py::make_tuple(report.scale[i].x(), report.scale[i].y(), report.scale[i].z());
+        py::dict d("frames"_a = report.frames, "scale"_a = scales, "seconds"_a = report.seconds,
+                   "text"_a = describe(*widened, report));
+        const Pose first = report.first_fit.value_or(start);
+        return py::make_tuple(std::make_shared<Model>(std::move(*widened)), first, d);
+      },
+      "model"_a, "frames"_a, "start_pose"_a, "segments"_a = py::none(), py::kw_only(), "width_frames"_a = 5,
+      ("The model with segments widened to the hull's spread across their axis, measured on the first\n"
+       "width_frames fitted frames tracked from start_pose, as `kcgmm track` does by default\n"
+       "(--calibrate-widths; docs/auto-init.md step 5): returns (model, pose, report), the pose being the\n"
+       "measuring run's fit of the first frame, where the widened run starts (start_pose when that frame\n"
+       "is empty). segments: names, or None for the model's default (a body's torso, thighs and shins;\n"
+       "none for other models). report: frames measured, the factors per widened segment (x, y, z),\n"
+       "seconds, and report['text'], the command line's stderr line. Keywords: track()'s:\n" +
        keyword_list(true))
           .c_str());
 

@@ -1,0 +1,87 @@
+"""auto_initialize, calibrate_widths and width_defaults: the start `kcgmm track` makes without
+--init (docs/auto-init.md), from Python, record for record the command line's."""
+import json
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import kcgmm
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SAMPLE = os.path.join(ROOT, "data", "capture-sample")
+# The build's command line, beside the module's folder (build/python -> build/bin).
+CLI = os.path.normpath(os.path.join(os.path.dirname(kcgmm.__file__), "..", "bin", "kcgmm"))
+
+
+@pytest.fixture(scope="module")
+def capture(tmp_path_factory):
+    """The shared capture sample carved at 2 cm, as scripts/body-accuracy.sh does."""
+    assert os.access(CLI, os.X_OK), f"needs the build's command line {CLI}"
+    d = tmp_path_factory.mktemp("capture")
+    subprocess.run([CLI, "carve", "--cameras", os.path.join(SAMPLE, "cameras.json"), "--silhouettes",
+                    os.path.join(SAMPLE, "silhouettes"), "--voxel-size", "0.02", "--out", str(d / "frames"),
+                    "--quiet"], check=True, stdout=subprocess.DEVNULL)
+    return d
+
+
+def records(path):
+    with open(path) as f:
+        return [json.loads(line) for line in f]
+
+
+def test_width_defaults_are_the_command_lines():
+    assert kcgmm.width_defaults(kcgmm.load_model("body")) == {"outlier_weight": 0.02, "parameter_tolerance": 0.05}
+    assert kcgmm.width_defaults(kcgmm.load_model("hand")) == {}
+
+
+def test_the_command_lines_start_from_python_gives_its_poses(capture, capsys):
+    """docs/python.md's second example, run on the capture sample: the records of `kcgmm track`."""
+    text = open(os.path.join(ROOT, "docs", "python.md")).read()
+    block = re.findall(r"```python\n(.*?)```", text, flags=re.S)[1]
+    assert "auto_initialize" in block
+    frames = str(capture / "frames")
+    python_out = capture / "python.jsonl"
+    code = block.replace('"cs/frames"', repr(frames)).replace('"cs/poses.jsonl"', repr(str(python_out)))
+    scope = {}
+    exec(compile(code, "docs/python.md", "exec"), scope)
+    assert "40 frames," in capsys.readouterr().out
+    found, widths, body = scope["found"], scope["widths"], scope["body"]
+    assert found["frame"] == 0 and found["skipped_empty"] == 0
+    assert 0.85 < found["scale"] < 1.0  # the capsule body is 1.50 m tall, the model 1.67 m
+    assert found["candidates_tracked"] >= 2 and found["motion_frames"] == 10
+    assert found["chosen"]["name"] in found["text"]
+    assert scope["model"].segment_names == body.segment_names
+    assert widths["frames"] == 5
+    assert set(widths["scale"]) == {"torso", "left_thigh", "left_shin", "right_thigh", "right_shin"}
+    assert all(1.0 <= f <= 1.6 for scale in widths["scale"].values() for f in scale)
+    results = scope["results"]
+    assert all(isinstance(r["lost"], bool) and "explained" in r["quality"] for _, r in results)
+
+    cli_out = capture / "cli.jsonl"
+    subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--out", str(cli_out), "--quiet"],
+                   check=True, stderr=subprocess.DEVNULL)
+    ours, theirs = records(python_out), records(cli_out)
+    assert len(ours) == len(theirs) == 40
+    for a, b, (_, report) in zip(ours, theirs, results):
+        assert a["frame"] == b["frame"]
+        assert a["joints"].keys() == b["joints"].keys()
+        worst = max(np.abs(np.subtract(a["joints"][n], b["joints"][n])).max() for n in a["joints"])
+        assert worst < 1e-6, (a["frame"], worst)
+        assert report["lost"] == b["quality"]["lost"]
+    truth = records(os.path.join(SAMPLE, "truth.jsonl"))
+    assert kcgmm.evaluate(truth, ours)["joint_error"]["mean"] < 0.06  # issue 11: < 6 cm without --init
+
+
+def test_bad_starts_are_refused_with_what_was_found(tmp_path):
+    hand = kcgmm.load_model("hand")
+    box = np.stack(np.meshgrid(*[np.arange(0, 0.3, 0.02)] * 3), -1).reshape(-1, 3)
+    with pytest.raises(kcgmm.OptionError, match="needs a human body model"):
+        kcgmm.auto_initialize(hand, [box])
+    with pytest.raises(kcgmm.InputError, match="hull far too small for a body"):
+        kcgmm.auto_initialize(kcgmm.load_model("body"), [box])
+    body = kcgmm.load_model("body")
+    with pytest.raises(kcgmm.OptionError, match="no_such_segment"):
+        kcgmm.calibrate_widths(body, [box], body.rest_pose(), ["no_such_segment"])
