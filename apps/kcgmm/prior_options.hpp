@@ -143,7 +143,8 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
 inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
   cmd->add_flag("--limb-search,!--no-limb-search", limb.enabled,
                 "when a forearm or shin holds too few of the points its volume predicts, refit that limb twisted "
-                "about its upper arm's or thigh's axis and keep the better fit; also re-aim limbs at unexplained "
+                "about its upper arm's or thigh's axis and with its elbow or knee straightened, and keep the better "
+                "fit; also re-aim limbs at unexplained "
                 "voxels, and bring a joint bent beyond its range by more than --lost-max-limit back into it on the "
                 "frame it happens (default: on; README, Limb search)");
   cmd->add_option("--limb-twists", limb.twists_deg, "limb search: the twists tried (degrees)")->capture_default_str();

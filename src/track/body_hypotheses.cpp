@@ -110,6 +110,17 @@ Pose joint_into_range(const Model& model, const Pose& pose, int joint) {
   return turned_below(model, pose, joint, W, joint_position(model, pose, joint));
 }
 
+Pose hinge_straightened(const Model& model, const Pose& pose, int joint) {
+  const Joint& J = model.joints[joint];
+  const Mat3& Rh = pose.components[J.head].R;
+  const Mat3& Rt = pose.components[J.tail].R;
+  std::vector<double> a = joint_angles(J, Rh.transpose() * Rt);
+  for (std::size_t d = 0; d < a.size(); ++d)
+    a[d] = d < J.range.size() ? std::clamp(0.0, J.range[d][0], J.range[d][1]) : 0.0;
+  const Mat3 W = Rh * relative_rotation(J, a) * Rt.transpose();
+  return turned_below(model, pose, joint, W, joint_position(model, pose, joint));
+}
+
 std::vector<int> segments_below(const Model& model, int joint) {
   const std::vector<bool> moved = below(model, joint);
   std::vector<int> out;

@@ -42,6 +42,9 @@ Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& tar
 // and everything below it, turned about the joint to match): a limb bent far
 // beyond its range of motion brought back to the nearest end of it.
 Pose joint_into_range(const Model& model, const Pose& pose, int joint);
+// `pose` with hinge `joint` (revolute) straightened: its angle at 0 clamped into
+// its range, the segments below it following rigidly.
+Pose hinge_straightened(const Model& model, const Pose& pose, int joint);
 // Joint `joint`'s tail and every segment below it.
 std::vector<int> segments_below(const Model& model, int joint);
 

@@ -213,6 +213,12 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
     for (double t : plan.twists_deg)
       starts.push_back({"current estimate, " + model.joints[j].name + " twisted " + degrees(t),
                         twisted_limb(model, current, j, t * kPi / 180)});
+  // A hinge folded within its range (a shin up behind the thigh) keeps its fold
+  // through every twist of the limb: it is also started straight.
+  for (int j : plan.twist_joints)
+    for (int h : hinges_below(model, j))
+      starts.push_back({"current estimate, " + model.joints[h].name + " straightened",
+                        hinge_straightened(model, current, h), kAimScreenIterations});
   for (const LimbAim& a : plan.aims) {  // from the limb's joint, then from its hinge
     starts.push_back({"current estimate, " + model.joints[a.joint].name + " aimed at unexplained voxels",
                       aimed_limb(model, current, a.joint, a.target), kAimScreenIterations});

@@ -422,6 +422,44 @@ TEST(LimbSearch, AKneeBentBeyondItsRangeIsBroughtBackIntoIt) {
   EXPECT_LT((r->pose.components[foot].mu - truth.components[foot].mu).norm(), 0.03);
 }
 
+// A shin folded up behind the thigh, within the knee's range (the run's frames
+// 27-33: the right shin held 0-12 % of its points, the ankle 60-70 cm off) is
+// not undone by a twist: the thigh turned about its own axis swings the shin
+// round it, still folded. The limb search also starts it with the knee
+// straightened, and EM bends it from there.
+TEST(LimbSearch, AShinFoldedBehindTheThighIsStraightenedAndRefitted) {
+  const Model body = resolve_model("body");
+  const int hip = body.joint_index("right_hip"), knee = body.joint_index("right_knee");
+  JointAngles q = zero_angles(body);
+  q.angles[knee][0] = 0.3;  // the truth: the knee a little bent
+  const Pose truth = forward_kinematics(body, q);
+  const PointSet points = binvox_points(voxelize(body, truth, 0.02));
+  q.angles[knee][0] = body.joints[knee].range[0][1] - 0.1;  // the estimate: folded up behind, within its range
+  const Pose folded = forward_kinematics(body, q);
+
+  const Pose straight = detail::hinge_straightened(body, folded, knee);
+  EXPECT_LT((joint_position(body, straight, knee) - joint_position(body, folded, knee)).norm(), 1e-9);
+  const auto moved = detail::segments_below(body, knee);
+  for (int i = 0; i < body.num_segments(); ++i)
+    if (std::find(moved.begin(), moved.end(), i) == moved.end()) {
+      EXPECT_EQ(straight.components[i].mu, folded.components[i].mu) << body.segments[i].name;
+    }
+  const int shin = body.segment_index("right_shin"), foot = body.segment_index("right_foot");
+  const Pose rest = forward_kinematics(body, zero_angles(body));
+  EXPECT_LT((straight.components[foot].mu - rest.components[foot].mu).norm(), 1e-9);  // as at rest
+
+  // The limb search of the hip (its shin unsupported) keeps the straightened start.
+  EmOptions em;
+  Pose fitted = folded;
+  const EmReport report = fit(body, points, fitted, em);
+  ASSERT_GT((fitted.components[shin].mu - truth.components[shin].mu).norm(), 0.2);  // EM alone keeps the fold
+  const detail::SearchPlan plan = detail::limb_plan(TrackOptions{}, {hip});
+  const auto r = detail::recover(body, points, fitted, fitted, report, em, {}, plan);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->from.find("right_knee straightened"), std::string::npos) << r->from;
+  EXPECT_LT((r->pose.components[foot].mu - truth.components[foot].mu).norm(), 0.03);
+}
+
 TEST(LimbSearchOptions, RefusesTwistsSupportsAndSpacingsOutOfRange) {
   const auto why = [](void (*set)(LimbSearchOptions&)) {
     TrackOptions t;

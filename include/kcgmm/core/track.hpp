@@ -69,7 +69,10 @@ struct RecoveryOptions {
 // thigh's voxels — and stay there. A frame where such a limb's hinged segment
 // holds fewer than min_support of the points its volume predicts (quality.hpp's
 // support) refits that limb twisted about its upper segment's long axis by
-// each of twists_deg, at most every `every` frames; a twist is kept when it
+// each of twists_deg, and with the hinge below it straightened (a shin folded up
+// behind the thigh within the knee's range keeps its fold through every twist:
+// the run lost its right ankle by 60-70 cm for 7 frames so), at most every
+// `every` frames; a start is kept when it
 // beats the estimate by min_gain_per_point on the frame and over the recovery's
 // look-ahead (RecoveryOptions::lookahead). Independent of RecoveryOptions::enabled.
 // On by default, by measurement (README, "Limb search"): tracked from four
