@@ -45,6 +45,8 @@ class RecoveryMonitor {
   bool limb_search_due(int every) const;
   // Records an accepted frame (after any recovery).
   void accept(double objective_per_point, bool searched);
+  // No frame accepted yet: a search now is the first frame's (check_first).
+  bool first_frame() const { return accepted_ == 0; }
 
  private:
   const RecoveryOptions& options_;

@@ -47,13 +47,14 @@ class RecoveryWalk : public ::testing::Test {
 
   // Tracks from the true frame-0 pose, altered by `alter`, recovery on or off.
   static TrackRun run(bool recovery, Pose (*alter)(const Model&, const Pose&),
-                      double min_gain = RecoveryOptions{}.min_gain_per_point) {
+                      double min_gain = RecoveryOptions{}.min_gain_per_point, bool hull_search = true) {
     const PoseRecord init = read_pose_file(dir_->file("capture/init.json"));
     const Model body = calibrate_lengths(resolve_model("body"), init.joints);
     const Pose start = alter(body, initial_pose(body, init));
     TrackOptions options;
     options.recovery.enabled = recovery;
     options.recovery.min_gain_per_point = min_gain;
+    options.recovery.hull_search = hull_search;
     TrackRun out;
     const auto frames = open_frames(dir_->file("frames"));
     track(body, *frames, start, options,
@@ -104,6 +105,26 @@ TEST_F(RecoveryWalk, StartWithTheLimbsSwappedIsBackUnder8CmWithin10Frames) {
 }
 
 Pose unchanged(const Model&, const Pose& p) { return p; }
+
+// RecoveryOptions::hull_search (off by default): the first frame's search
+// rejects the turned start; with the hull search the body is also searched for
+// as without an init, and its choice, which fits the first frames better than
+// the look-alike here, starts the run. Both are back under 8 cm by frame 10; the
+// look-alike, the body exactly, is the closer (4.06 against 5.51 cm measured).
+TEST_F(RecoveryWalk, AStartTheFirstSearchRejectsIsAlsoSearchedForFromTheHull) {
+  EXPECT_FALSE(RecoveryOptions{}.hull_search);
+  const double gain = RecoveryOptions{}.min_gain_per_point;
+  const TrackRun with = run(true, turned, gain, true), without = run(true, turned, gain, false);
+  print("turned start, hull search", with);
+  print("turned start, no hull search", without);
+  ASSERT_EQ(with.records.size(), 15u);
+  ASSERT_EQ(without.records.size(), 15u);
+  EXPECT_EQ(with.records[0].recovery.rfind("hull search: ", 0), 0u) << with.records[0].recovery;
+  EXPECT_EQ(without.records[0].recovery, "last good pose turned 180 deg");
+  for (const TrackRun* r : {&with, &without})
+    for (std::size_t k = 10; k < 15; ++k) EXPECT_LT(r->eval.per_frame_joint_error[k], 0.08) << "frame " << k;
+  EXPECT_LT(without.eval.joint_error.mean, with.eval.joint_error.mean);
+}
 
 TEST_F(RecoveryWalk, RightStartWithTheMarginIsTrackedAsWithoutRecovery) {
   // The searches (frame 0, and any drop) find no start better by 0.05 nats per

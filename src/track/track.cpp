@@ -1,5 +1,6 @@
 // Sequence tracking: the paper's warm start (each frame from the last estimate),
 // optionally moved on by motion prediction; every frame's quality measured.
+#include <kcgmm/core/auto_init.hpp>
 #include "fit/em_workspace.hpp"
 #include "fit/point_order.hpp"
 #include "track/recovery.hpp"
@@ -92,6 +93,33 @@ void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOpti
 }
 
 // What the loop carries from one frame to the next besides the summary.
+// The first frame's search replaced the init's fit by a look-alike: the init
+// is not the body's, so the whole hypothesis search of auto_init.hpp (the model
+// as it is, no rescaling) is run on the frames from here, and whichever of its
+// choice and the look-alike fits the motion frames better, tracked over them
+// (the choice auto-init makes, without a margin), starts the run.
+void hull_search_first_frame(const Model& model, const FrameSource& frames, std::size_t index, const PointSet& points,
+                             const TrackOptions& options, Pose& pose, FrameResult& result) {
+  AutoInitOptions search;
+  search.em = options.em;
+  search.scale_lengths = false;
+  AutoInit found = auto_initialize(model, frames, index, search);
+  double recovered = 0;
+  Pose p = pose;
+  std::size_t used = 0;
+  for (std::size_t k = index; k < frames.size() && used < static_cast<std::size_t>(search.motion_frames); ++k) {
+    const PointSet f = k == index ? points : frames.load(k);
+    if (f.empty()) continue;
+    recovered += fit(model, f, p, options.em).objective;
+    ++used;
+  }
+  if (!(found.report.motion_objective_chosen > recovered)) return;
+  pose = found.pose;
+  result.report = fit(model, points, pose, options.em);
+  result.recovery = "hull search: " + found.report.chosen.name;
+  result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+}
+
 struct Carry {
   explicit Carry(const RecoveryOptions& recovery, const Pose& start)
       : pose(start), last_good(start), monitor(recovery) {}
@@ -275,6 +303,8 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           result.recovery = std::move(r->from);
           result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
           ++summary.recovered_frames;
+          if (search && monitor.first_frame() && options.recovery.hull_search && supports_auto_init(model))
+            hull_search_first_frame(model, frames, index, points, options, pose, result);
         }
       }
       monitor.accept(result.report.objective / n, search || !limbs.empty());
