@@ -16,22 +16,12 @@ namespace kcgmm {
 
 namespace {
 
-// The module's table; throws InputError(file, ...) when it cannot be had.
 const video_module::Entry& ffmpeg(const std::string& file, const std::string& needed_for) {
-  const auto entry_function = reinterpret_cast<video_module::EntryFunction>(
-      io::module_symbol(video_module::kName, video_module::kEntry, file, needed_for));
-  const video_module::Entry* entry = entry_function();
-  if (!entry || entry->version != video_module::kVersion)
-    throw InputError(file, needed_for + ": the module lib" + std::string(video_module::kName) +
-                               ".so is of another kcgmm build (interface version " +
-                               std::to_string(entry ? entry->version : 0) + ", need " +
-                               std::to_string(video_module::kVersion) + ")");
-  return *entry;
+  return io::module_entry<video_module::Entry>(file, needed_for);
 }
 
 // `image` turned clockwise by `degrees` (0, 90, 180, 270).
 Image rotated(const Image& image, int degrees) {
-  if (degrees == 0) return image;
   const int w = image.width, h = image.height, c = image.channels;
   Image out(degrees == 180 ? w : h, degrees == 180 ? h : w, c);
   out.source = image.source;
@@ -78,7 +68,8 @@ bool VideoReader::read(Image& rgb) {
   State& s = *state_;
   Image stored;
   if (!s.decoder->decode(stored, s.position)) return false;
-  rgb = rotated(stored, s.decoder->info().rotation_deg);
+  const int degrees = s.decoder->info().rotation_deg;
+  rgb = degrees == 0 ? std::move(stored) : rotated(stored, degrees);
   ++s.position;
   return true;
 }

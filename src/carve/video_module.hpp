@@ -13,10 +13,6 @@
 
 namespace kcgmm::video_module {
 
-inline constexpr int kVersion = 1;
-inline constexpr const char* kName = "kcgmm_ffmpeg";  // libkcgmm_ffmpeg.so
-inline constexpr const char* kEntry = "kcgmm_ffmpeg_entry";
-
 // One video file being decoded. Throws InputError naming the file and the camera.
 class Decoder {
  public:
@@ -39,13 +35,14 @@ class Encoder {
 };
 
 struct Entry {
+  static constexpr int kVersion = 1;
+  static constexpr const char* kModule = "kcgmm_ffmpeg";  // libkcgmm_ffmpeg.so
+  static constexpr const char* kSymbol = "kcgmm_ffmpeg_entry";
   int version = kVersion;
   // Opens, counts the frames and decodes the first (kept for the first decode()).
   std::unique_ptr<Decoder> (*open_decoder)(const std::string& path, const std::string& camera) = nullptr;
   std::unique_ptr<Encoder> (*open_encoder)(const std::string& path, int width, int height,
                                            const VideoWriterOptions& options) = nullptr;
 };
-
-using EntryFunction = const Entry* (*)();
 
 }  // namespace kcgmm::video_module

@@ -46,17 +46,6 @@ double mean_abs_difference(const Image& a, const Image& b) {
   return sum / static_cast<double>(a.pixels.size());
 }
 
-// The message of the InputError `f` throws ("" when it throws none).
-template <class F>
-std::string input_error(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // True when a shared library whose file name contains `name` is mapped in this process.
 bool mapped(const std::string& name) {
   std::ifstream maps("/proc/self/maps");
@@ -127,15 +116,15 @@ TEST(Video, AviContainerAndSkipping) {
 TEST(Video, UndecodableAndMissingFilesNameTheFileAndTheCamera) {
   test::ScratchDir dir("kcgmm_video_bad");
   const std::string garbage = dir.write("cam02.mp4", std::string(4096, 'x'));
-  std::string message = input_error([&] { VideoReader reader(garbage, "cam02"); });
+  std::string message = test::input_error([&] { VideoReader reader(garbage, "cam02"); });
   EXPECT_NE(message.find(garbage), std::string::npos) << message;
   EXPECT_NE(message.find("camera cam02"), std::string::npos) << message;
-  message = input_error([&] { VideoReader reader(dir.file("none.mp4"), "cam09"); });
+  message = test::input_error([&] { VideoReader reader(dir.file("none.mp4"), "cam09"); });
   EXPECT_NE(message.find("none.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("camera cam09"), std::string::npos) << message;
   // Through find_footage: the broken camera is named, not the first one.
   write_clip(dir.file("cam01.mp4"), 4);
-  message = input_error([&] { find_footage(dir.path().string(), {"cam01", "cam02"}); });
+  message = test::input_error([&] { find_footage(dir.path().string(), {"cam01", "cam02"}); });
   EXPECT_NE(message.find("cam02.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("camera cam02"), std::string::npos) << message;
 }
@@ -147,7 +136,7 @@ TEST(Footage, VideosWithCameraMapOffsetsAndFrameCounts) {
   const std::string root = dir.path().string();
 
   // Fewer frames than another camera: one error naming the shorter file and its camera.
-  std::string message = input_error([&] { find_footage(root, {"cam01", "cam02"}); });
+  std::string message = test::input_error([&] { find_footage(root, {"cam01", "cam02"}); });
   EXPECT_NE(message.find("cam02.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("camera cam02 has 8 frames"), std::string::npos) << message;
   EXPECT_NE(message.find("camera cam01 has 10"), std::string::npos) << message;
@@ -168,14 +157,14 @@ TEST(Footage, VideosWithCameraMapOffsetsAndFrameCounts) {
   FootageReader reader(footage[0]);
   const Image third = reader.read(3);
   EXPECT_LT(mean_abs_difference(third, pattern(96, 64, 5)), mean_abs_difference(third, pattern(96, 64, 3)));
-  EXPECT_NE(input_error([&] { reader.read(1); }).find("read in order"), std::string::npos);
+  EXPECT_NE(test::input_error([&] { reader.read(1); }).find("read in order"), std::string::npos);
 
   // --count N: the first N of each, every camera must have them.
   FootageOptions first;
   first.frames = 8;
   EXPECT_EQ(find_footage(root, {"cam01", "cam02"}, first)[0].frames, 8);
   first.frames = 9;
-  message = input_error([&] { find_footage(root, {"cam01", "cam02"}, first); });
+  message = test::input_error([&] { find_footage(root, {"cam01", "cam02"}, first); });
   EXPECT_NE(message.find("cam02.mp4"), std::string::npos) << message;
   EXPECT_NE(message.find("fewer than the 9"), std::string::npos) << message;
 
@@ -185,7 +174,8 @@ TEST(Footage, VideosWithCameraMapOffsetsAndFrameCounts) {
   EXPECT_EQ(found[0].camera, "int_cam01_img");
 
   // A camera the folder lacks, an offset for nobody, a bad offset.
-  EXPECT_NE(input_error([&] { find_footage(root, {"cam03"}); }).find("no footage for camera cam03"), std::string::npos);
+  EXPECT_NE(test::input_error([&] { find_footage(root, {"cam03"}); }).find("no footage for camera cam03"),
+            std::string::npos);
   FootageOptions stray;
   stray.frame_offsets = {{"cam07", 1}};
   EXPECT_THROW(find_footage(root, {"cam01", "cam02"}, stray), OptionError);
@@ -211,7 +201,7 @@ TEST(Footage, FrameRateIsTheVideosCommonRate) {
   EXPECT_NEAR(footage[0].fps, 25, 1e-9);
   EXPECT_NEAR(footage_frame_rate(footage), 25, 1e-9);
   write_clip(dir.file("cam03.mp4"), 4);  // 30 fps
-  const std::string message = input_error([&] {
+  const std::string message = test::input_error([&] {
     footage_frame_rate(find_footage(dir.path().string(), {"cam01", "cam03"}));
   });
   EXPECT_NE(message.find("cam03.mp4"), std::string::npos) << message;
@@ -236,8 +226,9 @@ TEST(Footage, PngFoldersKeepTheirFrameNamesAndAVideoBesideAFolderIsAmbiguous) {
   EXPECT_EQ(FootageReader(footage[0]).read(1).pixels, pattern(32, 16, 1).pixels);  // lossless
   EXPECT_EQ(FootageReader(footage[0]).read(10).pixels, pattern(32, 16, 10).pixels);
   write_clip(dir.file("C1.mp4"), 12);
-  EXPECT_NE(input_error([&] { find_footage(dir.path().string(), {"C1"}); }).find("both a video and a frame folder"),
-            std::string::npos);
+  EXPECT_NE(
+      test::input_error([&] { find_footage(dir.path().string(), {"C1"}); }).find("both a video and a frame folder"),
+      std::string::npos);
 }
 
 TEST(Footage, SilhouettesFromAVideoAgainstABackgroundPlate) {

@@ -15,6 +15,8 @@
 //   the install's module folder (CMAKE_INSTALL_FULL_LIBDIR/kcgmm).
 #pragma once
 
+#include <kcgmm/core/error.hpp>
+
 #include <string>
 #include <vector>
 
@@ -29,6 +31,24 @@ std::vector<std::string> module_search_dirs();
 // naming the folders searched and dlerror's reason.
 void* module_symbol(const std::string& module, const std::string& symbol, const std::string& file,
                     const std::string& needed_for);
+
+// The table a module exports: Entry names its module and entry symbol
+// (Entry::kModule, Entry::kSymbol, the function returning `const Entry*`) and its
+// interface version (Entry::kVersion, and the table's own `version`). Throws
+// InputError(file, ...) when the module cannot be had or is of another build.
+template <class Entry>
+const Entry& module_entry(const std::string& file, const std::string& needed_for) {
+  using EntryFunction = const Entry* (*)();
+  const auto entry_function =
+      reinterpret_cast<EntryFunction>(module_symbol(Entry::kModule, Entry::kSymbol, file, needed_for));
+  const Entry* entry = entry_function();
+  if (!entry || entry->version != Entry::kVersion)
+    throw InputError(file, needed_for + ": the module lib" + std::string(Entry::kModule) +
+                               ".so is of another kcgmm build (interface version " +
+                               std::to_string(entry ? entry->version : 0) + ", need " +
+                               std::to_string(Entry::kVersion) + ")");
+  return *entry;
+}
 
 // True when lib<module>.so is loaded in this process (tests: a program that
 // reads no video does not load FFmpeg).

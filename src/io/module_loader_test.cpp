@@ -15,17 +15,6 @@
 namespace kcgmm::io {
 namespace {
 
-// The message of the InputError `f` throws ("" when it throws none).
-template <class F>
-std::string input_error(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(ModuleLoader, SearchesTheEnvironmentsFolderFirstThenBesideTheProgram) {
   test::ScratchDir dir("kcgmm_module_dirs");
   ::setenv("KCGMM_MODULE_DIR", dir.path().c_str(), 1);
@@ -42,7 +31,7 @@ TEST(ModuleLoader, SearchesTheEnvironmentsFolderFirstThenBesideTheProgram) {
 
 TEST(ModuleLoader, AMissingModuleNamesTheFileWhatNeedsItAndWhereItLooked) {
   const std::string message =
-      input_error([] { module_symbol("kcgmm_no_such_module", "entry", "clip.xyz", "reading a clip"); });
+      test::input_error([] { module_symbol("kcgmm_no_such_module", "entry", "clip.xyz", "reading a clip"); });
   EXPECT_NE(message.find("clip.xyz: reading a clip needs the module libkcgmm_no_such_module.so: not found in "),
             std::string::npos)
       << message;
@@ -54,7 +43,7 @@ TEST(ModuleLoader, AModuleThatDoesNotLoadIsReportedNotSkipped) {
   test::ScratchDir dir("kcgmm_module_broken");
   dir.write("libkcgmm_broken.so", "not an ELF file\n");
   ::setenv("KCGMM_MODULE_DIR", dir.path().c_str(), 1);
-  const std::string message = input_error([] { module_symbol("kcgmm_broken", "entry", "a.vdb", "reading it"); });
+  const std::string message = test::input_error([] { module_symbol("kcgmm_broken", "entry", "a.vdb", "reading it"); });
   ::unsetenv("KCGMM_MODULE_DIR");
   EXPECT_NE(message.find("a.vdb: reading it needs the module libkcgmm_broken.so: " + dir.file("libkcgmm_broken.so") +
                          " does not load: "),
@@ -65,7 +54,8 @@ TEST(ModuleLoader, AModuleThatDoesNotLoadIsReportedNotSkipped) {
 
 TEST(ModuleLoader, AModuleWithoutTheSymbolIsNamedAsAnotherBuilds) {
   // libkcgmm_openvdb.so of this build has no FFmpeg entry.
-  const std::string message = input_error([] { module_symbol("kcgmm_openvdb", "kcgmm_ffmpeg_entry", "v.mp4", "x"); });
+  const std::string message =
+      test::input_error([] { module_symbol("kcgmm_openvdb", "kcgmm_ffmpeg_entry", "v.mp4", "x"); });
   EXPECT_NE(message.find("v.mp4: x: the module libkcgmm_openvdb.so has no kcgmm_ffmpeg_entry"), std::string::npos)
       << message;
   EXPECT_TRUE(module_loaded("kcgmm_openvdb"));

@@ -2,6 +2,8 @@
 // directory, removed when the test program ends.
 #pragma once
 
+#include <kcgmm/core/error.hpp>
+
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -42,6 +44,17 @@ inline std::string slurp(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The message of the InputError `f` throws ("" when it throws none).
+template <class F>
+std::string input_error(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace kcgmm::test

@@ -98,27 +98,35 @@ Pose aimed_limb(const Model& model, const Pose& pose, int joint, const Vec3& tar
   return turned_below(model, pose, joint, W, pivot);
 }
 
-Pose joint_into_range(const Model& model, const Pose& pose, int joint) {
+namespace {
+
+// `pose` with joint `joint`'s angles a replaced by change(J, a): the tail at
+// the new angles, the segments below it following rigidly.
+template <class Change>
+Pose with_joint_angles(const Model& model, const Pose& pose, int joint, Change change) {
   const Joint& J = model.joints[joint];
   const Mat3& Rh = pose.components[J.head].R;
   const Mat3& Rt = pose.components[J.tail].R;
   std::vector<double> a = joint_angles(J, Rh.transpose() * Rt);
-  for (std::size_t d = 0; d < J.range.size() && d < a.size(); ++d)
-    a[d] = std::clamp(a[d], J.range[d][0], J.range[d][1]);
-  // The tail at the clamped angles; the segments below follow it rigidly.
+  change(J, a);
   const Mat3 W = Rh * relative_rotation(J, a) * Rt.transpose();
   return turned_below(model, pose, joint, W, joint_position(model, pose, joint));
 }
 
+}  // namespace
+
+Pose joint_into_range(const Model& model, const Pose& pose, int joint) {
+  return with_joint_angles(model, pose, joint, [](const Joint& J, std::vector<double>& a) {
+    for (std::size_t d = 0; d < J.range.size() && d < a.size(); ++d)
+      a[d] = std::clamp(a[d], J.range[d][0], J.range[d][1]);
+  });
+}
+
 Pose hinge_straightened(const Model& model, const Pose& pose, int joint) {
-  const Joint& J = model.joints[joint];
-  const Mat3& Rh = pose.components[J.head].R;
-  const Mat3& Rt = pose.components[J.tail].R;
-  std::vector<double> a = joint_angles(J, Rh.transpose() * Rt);
-  for (std::size_t d = 0; d < a.size(); ++d)
-    a[d] = d < J.range.size() ? std::clamp(0.0, J.range[d][0], J.range[d][1]) : 0.0;
-  const Mat3 W = Rh * relative_rotation(J, a) * Rt.transpose();
-  return turned_below(model, pose, joint, W, joint_position(model, pose, joint));
+  return with_joint_angles(model, pose, joint, [](const Joint& J, std::vector<double>& a) {
+    for (std::size_t d = 0; d < a.size(); ++d)
+      a[d] = d < J.range.size() ? std::clamp(0.0, J.range[d][0], J.range[d][1]) : 0.0;
+  });
 }
 
 std::vector<int> segments_below(const Model& model, int joint) {

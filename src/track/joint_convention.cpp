@@ -100,6 +100,9 @@ JointConvention joint_convention_from_init(const Model& model, const FrameSource
     // (The search's look-ahead frames lie in the range, as in the run.)
     TrackOptions searched = first;
     searched.max_frames = 1 + static_cast<std::size_t>(std::max(0, options.recovery.lookahead));
+    // Whether the init is rejected is the look-alikes' verdict; the hull search
+    // runs only after it and would not change it (RecoveryOptions::hull_search).
+    searched.recovery.hull_search = false;
     std::string from;
     track(model, frames, start, searched, [&](const FrameResult& r) {
       if (r.index == options.first_frame && r.recovered) from = r.recovery;

@@ -92,7 +92,6 @@ void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOpti
   report = std::move(more);
 }
 
-// What the loop carries from one frame to the next besides the summary.
 // The first frame's search replaced the init's fit by a look-alike: the init
 // is not the body's, so the whole hypothesis search of auto_init.hpp (the model
 // as it is, no rescaling) is run on the frames from here, and whichever of its
@@ -120,6 +119,7 @@ void hull_search_first_frame(const Model& model, const FrameSource& frames, std:
   result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
 }
 
+// What the loop carries from one frame to the next besides the summary.
 struct Carry {
   explicit Carry(const RecoveryOptions& recovery, const Pose& start)
       : pose(start), last_good(start), monitor(recovery) {}

@@ -145,19 +145,6 @@ struct ChildHeader {
   double voxel_size = 0;
 };
 
-// The module's table, loaded once; throws InputError(path, ...) when it cannot be had.
-const vdb_module::Entry& openvdb_module(const std::string& path) {
-  const auto entry_function = reinterpret_cast<vdb_module::EntryFunction>(
-      module_symbol(vdb_module::kName, vdb_module::kEntry, path, "reading an OpenVDB file"));
-  const vdb_module::Entry* entry = entry_function();
-  if (!entry || entry->version != vdb_module::kVersion)
-    throw InputError(path, "reading an OpenVDB file: the module lib" + std::string(vdb_module::kName) +
-                               ".so is of another kcgmm build (interface version " +
-                               std::to_string(entry ? entry->version : 0) + ", need " +
-                               std::to_string(vdb_module::kVersion) + ")");
-  return *entry;
-}
-
 [[noreturn]] void run_child(int fd, const std::string& path, const FrameReadOptions& options, double cpu_seconds,
                             const vdb_module::Entry& openvdb) {
   // Bound the child's memory: what it maps now plus twice the budget.
@@ -223,7 +210,8 @@ double vdb_cpu_seconds(std::uintmax_t file_bytes) {
 
 PointSet read_vdb_points(const std::string& path, const FrameReadOptions& options) {
   check_header(path);
-  const vdb_module::Entry& openvdb = openvdb_module(path);  // before the fork: loaded once, not per child
+  // Before the fork: loaded once, not per child.
+  const auto& openvdb = module_entry<vdb_module::Entry>(path, "reading an OpenVDB file");
   std::error_code size_error;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   const double cpu_seconds = vdb_cpu_seconds(size_error ? 0 : file_bytes);

@@ -11,18 +11,15 @@
 
 namespace kcgmm::vdb_module {
 
-inline constexpr int kVersion = 1;
-inline constexpr const char* kName = "kcgmm_openvdb";  // libkcgmm_openvdb.so
-inline constexpr const char* kEntry = "kcgmm_openvdb_entry";
-
 struct Entry {
+  static constexpr int kVersion = 1;
+  static constexpr const char* kModule = "kcgmm_openvdb";  // libkcgmm_openvdb.so
+  static constexpr const char* kSymbol = "kcgmm_openvdb_entry";
   int version = kVersion;
   // The chosen grid's points (vdb.cpp's header comment), read by libopenvdb on
   // one thread; throws InputError naming the file. Memory and time are bounded
   // by the caller (a forked child with rlimits), not here.
   PointSet (*read)(const std::string& path, const FrameReadOptions& options) = nullptr;
 };
-
-using EntryFunction = const Entry* (*)();
 
 }  // namespace kcgmm::vdb_module

@@ -10,7 +10,8 @@ std::unique_ptr<Encoder> open_ffmpeg_encoder(const std::string& path, int width,
 }  // namespace kcgmm::video_module
 
 extern "C" __attribute__((visibility("default"))) const kcgmm::video_module::Entry* kcgmm_ffmpeg_entry() {
-  static const kcgmm::video_module::Entry entry{kcgmm::video_module::kVersion, kcgmm::video_module::open_ffmpeg_decoder,
+  static const kcgmm::video_module::Entry entry{kcgmm::video_module::Entry::kVersion,
+                                                kcgmm::video_module::open_ffmpeg_decoder,
                                                 kcgmm::video_module::open_ffmpeg_encoder};
   return &entry;
 }

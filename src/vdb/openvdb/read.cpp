@@ -125,6 +125,7 @@ PointSet read_on_one_thread(const std::string& path, const FrameReadOptions& opt
 }  // namespace kcgmm::vdb_module
 
 extern "C" __attribute__((visibility("default"))) const kcgmm::vdb_module::Entry* kcgmm_openvdb_entry() {
-  static const kcgmm::vdb_module::Entry entry{kcgmm::vdb_module::kVersion, kcgmm::vdb_module::read_on_one_thread};
+  static const kcgmm::vdb_module::Entry entry{kcgmm::vdb_module::Entry::kVersion,
+                                              kcgmm::vdb_module::read_on_one_thread};
   return &entry;
 }
