@@ -198,7 +198,7 @@ def track(
     recovery_on_lost: bool = False,
     recovery_lost_every: int = 0,
     recovery_look_alikes: bool = True,
-    recovery_hull_search: bool = False,
+    recovery_hull_search: bool = True,
     recovery_turns_deg: list[float] = [],
     recovery_min_gain: float = 0.05,
     limb_search: bool = True,

@@ -139,8 +139,8 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
                 "with --recovery: search the 180 deg turned and mirrored look-alikes (default: on)");
   cmd->add_flag("--recovery-hull-search,!--no-recovery-hull-search", recovery.hull_search,
                 "with --recovery: when the first frame's search rejects the init, also search the body as without "
-                "--init and start from whichever fits the first 10 frames better (default: off; measured better on "
-                "the run's wrong starts, worse on the capture sample's and the walk's, README)");
+                "--init, and start from its choice when it fits the first 10 frames better by the --recovery-min-gain "
+                "margin (default: on)");
 }
 
 // The limb search (LimbSearchOptions), shared by track and pipeline.

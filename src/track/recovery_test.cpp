@@ -106,24 +106,32 @@ TEST_F(RecoveryWalk, StartWithTheLimbsSwappedIsBackUnder8CmWithin10Frames) {
 
 Pose unchanged(const Model&, const Pose& p) { return p; }
 
-// RecoveryOptions::hull_search (off by default): the first frame's search
-// rejects the turned start; with the hull search the body is also searched for
-// as without an init, and its choice, which fits the first frames better than
-// the look-alike here, starts the run. Both are back under 8 cm by frame 10; the
-// look-alike, the body exactly, is the closer (4.06 against 5.51 cm measured).
+// RecoveryOptions::hull_search (on by default): the first frame's search
+// rejects the turned start; the body is then also searched for as without an
+// init, and that search's choice starts the run only when it fits the first
+// frames better than the look-alike by the margin per point. Here the
+// look-alike is the body exactly and the search's choice fits better by 0.029
+// nats per point (measured): under the default margin, 0.05, the look-alike is
+// kept (as without the hull search); under 0.02 the search's choice is taken.
+// Both are back under 8 cm by frame 10; the look-alike is the closer (4.06
+// against 5.51 cm measured).
 TEST_F(RecoveryWalk, AStartTheFirstSearchRejectsIsAlsoSearchedForFromTheHull) {
-  EXPECT_FALSE(RecoveryOptions{}.hull_search);
+  EXPECT_TRUE(RecoveryOptions{}.hull_search);
   const double gain = RecoveryOptions{}.min_gain_per_point;
-  const TrackRun with = run(true, turned, gain, true), without = run(true, turned, gain, false);
-  print("turned start, hull search", with);
+  const TrackRun kept = run(true, turned, gain, true), without = run(true, turned, gain, false),
+                 taken = run(true, turned, 0.02, true);
+  print("turned start, hull search, margin 0.05", kept);
   print("turned start, no hull search", without);
-  ASSERT_EQ(with.records.size(), 15u);
-  ASSERT_EQ(without.records.size(), 15u);
-  EXPECT_EQ(with.records[0].recovery.rfind("hull search: ", 0), 0u) << with.records[0].recovery;
+  print("turned start, hull search, margin 0.02", taken);
+  for (const TrackRun* r : {&kept, &without, &taken}) ASSERT_EQ(r->records.size(), 15u);
+  EXPECT_EQ(kept.records[0].recovery, "last good pose turned 180 deg");
   EXPECT_EQ(without.records[0].recovery, "last good pose turned 180 deg");
-  for (const TrackRun* r : {&with, &without})
+  EXPECT_EQ(taken.records[0].recovery.rfind("hull search: ", 0), 0u) << taken.records[0].recovery;
+  for (std::size_t k = 0; k < 15; ++k)
+    EXPECT_EQ(kept.eval.per_frame_joint_error[k], without.eval.per_frame_joint_error[k]) << "frame " << k;
+  for (const TrackRun* r : {&kept, &taken})
     for (std::size_t k = 10; k < 15; ++k) EXPECT_LT(r->eval.per_frame_joint_error[k], 0.08) << "frame " << k;
-  EXPECT_LT(without.eval.joint_error.mean, with.eval.joint_error.mean);
+  EXPECT_LT(kept.eval.joint_error.mean, taken.eval.joint_error.mean);
 }
 
 TEST_F(RecoveryWalk, RightStartWithTheMarginIsTrackedAsWithoutRecovery) {

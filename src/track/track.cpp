@@ -94,9 +94,10 @@ void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOpti
 
 // The first frame's search replaced the init's fit by a look-alike: the init
 // is not the body's, so the whole hypothesis search of auto_init.hpp (the model
-// as it is, no rescaling) is run on the frames from here, and whichever of its
-// choice and the look-alike fits the motion frames better, tracked over them
-// (the choice auto-init makes, without a margin), starts the run.
+// as it is, no rescaling) is run on the frames from here. Its choice starts the
+// run when, tracked over the motion frames, it beats the look-alike tracked
+// over the same frames by the recovery's margin per point (min_gain_per_point,
+// the margin every other search's start must clear).
 void hull_search_first_frame(const Model& model, const FrameSource& frames, std::size_t index, const PointSet& points,
                              const TrackOptions& options, Pose& pose, FrameResult& result) {
   AutoInitOptions search;
@@ -105,14 +106,16 @@ void hull_search_first_frame(const Model& model, const FrameSource& frames, std:
   AutoInit found = auto_initialize(model, frames, index, search);
   double recovered = 0;
   Pose p = pose;
-  std::size_t used = 0;
+  std::size_t used = 0, tracked_points = 0;
   for (std::size_t k = index; k < frames.size() && used < static_cast<std::size_t>(search.motion_frames); ++k) {
     const PointSet f = k == index ? points : frames.load(k);
     if (f.empty()) continue;
     recovered += fit(model, f, p, options.em).objective;
+    tracked_points += f.size();
     ++used;
   }
-  if (!(found.report.motion_objective_chosen > recovered)) return;
+  const double margin = options.recovery.min_gain_per_point * static_cast<double>(tracked_points);
+  if (!(found.report.motion_objective_chosen > recovered + margin)) return;
   pose = found.pose;
   result.report = fit(model, points, pose, options.em);
   result.recovery = "hull search: " + found.report.chosen.name;

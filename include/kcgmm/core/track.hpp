@@ -49,16 +49,14 @@ struct RecoveryOptions {
   bool look_alikes = true;
   // When the first frame's search replaces the init's fit (the init is not the
   // body's: turned, limbs swapped), a body is also searched for as without an
-  // init (auto_init.hpp, the model's size kept), and whichever of that search's
-  // choice and the look-alike has the larger summed objective over the motion
-  // frames starts the run (no margin: the choice auto-init makes). Off by
-  // default, by measurement (README, "The hull search for a rejected init"):
-  // the run turned 6.17 -> 3.43 cm and swapped 17.00 (47 truth-lost) -> 3.43
-  // (0), but the capture sample turned 5.61 -> 8.49, the walk swapped 2.76 ->
-  // 2.91, and the test walk's turned start 4.06 -> 5.51: where the look-alike
-  // is the body exactly, the search's choice fits the hull better and the body
-  // worse.
-  bool hull_search = false;
+  // init (auto_init.hpp, the model's size kept); that search's choice starts
+  // the run when its summed objective over the motion frames beats the
+  // look-alike's, tracked over the same frames, by min_gain_per_point per
+  // point. With that margin, by measurement (README, "The hull search for a
+  // rejected init"): the run turned 6.17 -> 3.43 cm and swapped 17.00 -> 3.43;
+  // where the look-alike is the body (the capture sample turned, the test
+  // walk turned) the search's choice is within the margin and not taken.
+  bool hull_search = true;
   // Small turns (degrees) of the current estimate about the vertical through
   // the root, tried at every search besides the look-alikes: a hull whose
   // torso cross-section is round (the middle of a 4-camera rig) lets the
