@@ -30,6 +30,34 @@ bool owners(const Model& model, const std::string& name, std::vector<int>& segme
   return false;
 }
 
+// The init's left and right against the reference fit's: an init joint named
+// left_X (right_X) that lies nearer the fit's right_X (left_X) than its own
+// says that the init and the fit are mirror images or turned about each other
+// (an init with its limbs or its body's front swapped, fitted as given or
+// turned back). Offsets measured then are a side's width and turn with the
+// wrong segments; a user's convention moves a point, it does not change sides.
+// The first such joint, with both distances, or "" when none.
+std::string sides_disagree(const std::map<std::string, Vec3>& model_points, const std::map<std::string, Vec3>& joints) {
+  const std::pair<std::string, std::string> sides[] = {{"left_", "right_"}, {"right_", "left_"}};
+  for (const auto& [name, u] : joints)
+    for (const auto& [side, other] : sides) {
+      if (name.rfind(side, 0) != 0 || !u.allFinite()) continue;
+      const std::string mirror = other + name.substr(side.size());
+      const auto own = model_points.find(name), opposite = model_points.find(mirror);
+      if (own == model_points.end() || opposite == model_points.end()) continue;
+      const double d_own = (u - own->second).norm(), d_opposite = (u - opposite->second).norm();
+      if (d_opposite < d_own) {
+        char buffer[320];
+        std::snprintf(buffer, sizeof buffer,
+                      "the init's %s is %.1f cm from the fit's %s and %.1f cm from its own: the init's left and right "
+                      "are not the fit's (a mirrored or turned init), so the model's convention is kept",
+                      name.c_str(), 100 * d_opposite, mirror.c_str(), 100 * d_own);
+        return buffer;
+      }
+    }
+  return "";
+}
+
 }  // namespace
 
 std::string JointConventionOptions::validate() const {
@@ -49,6 +77,10 @@ JointConvention estimate_joint_convention(const Model& model, const Pose& refere
     throw Error("estimate_joint_convention: the reference pose does not match model '" + model.name + "'");
   const std::map<std::string, Vec3> model_points = named_points(model, reference);
   JointConvention convention;
+  if (const std::string why = sides_disagree(model_points, joints); !why.empty()) {
+    convention.not_estimated = why;
+    return convention;
+  }
   for (const auto& [name, u] : joints) {
     JointOffset o;
     o.name = name;

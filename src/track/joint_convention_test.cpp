@@ -117,6 +117,35 @@ TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {
   EXPECT_THROW(estimate_joint_convention(m, reference, init, bad), OptionError);
 }
 
+TEST(JointConvention, AnInitWhoseLeftAndRightAreTheFitsOppositesGivesNoOffsets) {
+  // An init with its limbs swapped, fitted as given, can leave the fit turned
+  // about the init: its left hip sits on the fit's right hip. Offsets measured
+  // then are a hip's width (23 cm on the kick, measured) and would move every
+  // reported joint; the check refuses the whole convention, naming the joint.
+  const Model m = resolve_model("body");
+  const Pose reference = bent_pose(m, 0.1, 0.4);
+  const std::map<std::string, Vec3> fit = named_points(m, reference);
+  std::map<std::string, Vec3> init = fit;
+  init["left_hip"] = fit.at("right_hip") + Vec3(0.01, 0.0, 0.0);
+  init["right_hip"] = fit.at("left_hip");
+  const JointConvention none = estimate_joint_convention(m, reference, init);
+  EXPECT_TRUE(none.offsets.empty());
+  EXPECT_TRUE(none.empty());
+  EXPECT_NE(none.not_estimated.find("the init's left_hip is 1.0 cm from the fit's right_hip"), std::string::npos)
+      << none.not_estimated;
+  std::map<std::string, Vec3> points = fit;
+  apply_joint_convention(m, reference, none, points);
+  for (const auto& [name, p] : points) EXPECT_EQ(p, fit.at(name)) << name;
+  EXPECT_NE(describe(m, none).find("model's convention is kept"), std::string::npos);
+  // A hip moved towards the other, but still nearer its own, is a convention.
+  const Vec3 across = fit.at("right_hip") - fit.at("left_hip");
+  init = fit;
+  init["left_hip"] += 0.45 * across;
+  const JointConvention kept = estimate_joint_convention(m, reference, init);
+  EXPECT_TRUE(kept.not_estimated.empty()) << kept.not_estimated;
+  EXPECT_FALSE(kept.empty());
+}
+
 // The torso's frame from a record's joints: z from the pelvis to the thorax, x
 // from the right hip to the left, orthogonalised.
 Mat3 torso_frame(const PoseRecord& r) {

@@ -177,9 +177,16 @@ TEST_F(RecoveryWalk, AnInitTheFirstSearchRejectsGivesNoJointConvention) {
   EXPECT_TRUE(none.empty());
   EXPECT_NE(none.not_estimated.find("turned 180 deg"), std::string::npos) << none.not_estimated;
   EXPECT_NE(describe(body, none).find("model's convention is kept"), std::string::npos);
-  // Without the recovery nothing is searched: the offsets are measured as before.
+  // Without the recovery nothing is searched, and EM from the turned init
+  // brings the legs back to the body's sides: the init's left ankle lies on the
+  // fit's right one (5.3 cm from it, 25.3 from its own, measured), and the
+  // side check of estimate_joint_convention gives no offsets either.
   options.recovery.enabled = false;
-  EXPECT_FALSE(joint_convention_from_init(body, *frames, wrong, options, init.joints).offsets.empty());
+  const JointConvention unsearched = joint_convention_from_init(body, *frames, wrong, options, init.joints);
+  std::printf("turned init, recovery off: %s\n", describe(body, unsearched).c_str());
+  EXPECT_TRUE(unsearched.offsets.empty());
+  EXPECT_NE(unsearched.not_estimated.find("left and right are not the fit's"), std::string::npos)
+      << unsearched.not_estimated;
 }
 
 TEST_F(RecoveryWalk, AFlaggedFrameIsFittedOnPastTheParameterTest) {

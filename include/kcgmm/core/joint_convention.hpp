@@ -24,7 +24,10 @@
 // length is the shape's longest extent) is refused — that point stays in the
 // model's convention — and the report says so. A wrong init that the tracker's
 // first-frame recovery search corrects (turned 180 deg, limbs swapped) gives no
-// offset at all (joint_convention_from_init, track.hpp).
+// offset at all (joint_convention_from_init, track.hpp), and neither does an
+// init whose left and right are the fit's opposites: an init joint left_X
+// nearer the fit's right_X than its own (or the other way) — a mirrored init
+// fitted as given, or a fit turned about the init — is not a convention.
 #pragma once
 
 #include <kcgmm/core/pose.hpp>
@@ -55,9 +58,9 @@ struct JointOffset {
 struct JointConvention {
   std::vector<JointOffset> offsets;
   std::vector<std::string> unmatched;  // init joints that name no model point (ignored)
-  // Why no offset was estimated at all, when that was decided before measuring
-  // (joint_convention_from_init: the first frame's recovery search replaced
-  // the init's fit, so the init's joints are not where the body is). Empty otherwise.
+  // Why no offset was estimated at all: the first frame's recovery search
+  // replaced the init's fit (joint_convention_from_init), or the init's left
+  // and right are the fit's opposites (estimate_joint_convention). Empty otherwise.
   std::string not_estimated;
   bool empty() const;  // nothing applied
 };
