@@ -20,6 +20,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(TBB REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # GCC 12 reports a false -Wrestrict inside std::string's operator+ (GCC bug 105329).
@@ -30,7 +31,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # public headers in include/kcgmm/<area>/ and its sources contributed by the
 # concept folders under src/:
 #   kcgmm::core      model, io of frames and poses, fit, track, eval, BVH clips
-#                    (Eigen, yaml-cpp, nlohmann-json, OpenMP only)
+#                    (Eigen, yaml-cpp, nlohmann-json, OpenMP, TBB only)
 #   kcgmm::vdb       .vdb frames (OpenVDB), registered into core's frame readers
 #   kcgmm::carve     cameras, calibrations, silhouettes, images, video, carving (OpenCV, libpng, toml++, FFmpeg)
 #   kcgmm::synth     synthetic hand (synth/hand) and body (synth/body) sequences
@@ -49,7 +50,7 @@ function(kcgmm_library name)
            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(kcgmm_${name} PUBLIC Eigen3::Eigen ${arg_DEPENDS}
-                        PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+                        PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX TBB::tbb)
   target_compile_definitions(kcgmm_${name} PRIVATE KCGMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(kcgmm_${name} PRIVATE -march=x86-64-v2)
   list(APPEND KCGMM_LIBRARIES kcgmm_${name})

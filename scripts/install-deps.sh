@@ -14,6 +14,9 @@ packages=(
   libgtest-dev
   libgmock-dev
   libbenchmark-dev
+  # core/: the E-step's threads (src/fit/e_step.cpp: TBB's workers sleep where
+  # OpenMP's spin, which stalls concurrent processes; OpenCV links it anyway).
+  libtbb-dev
   # Python module and its tests (Debian's /usr/bin/python3).
   python3
   python3-dev

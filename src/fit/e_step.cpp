@@ -2,12 +2,17 @@
 #include "fit/fast_exp.hpp"
 
 #include <omp.h>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/partitioner.h>
+#include <oneapi/tbb/task_arena.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace kcgmm {
 
@@ -212,6 +217,30 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   }
 }
 
+// The chunks on `threads` threads (the caller's included), one chunk a task,
+// in TBB's shared worker pool, limited by a task arena per calling thread and
+// thread count. Not an OpenMP region: the E-step opens one per EM iteration,
+// thousands a second, and libgomp's threads spin between regions (300 000
+// spins by default). That is free alone, but when more kcgmm processes run
+// than there are cores (GNU parallel, a Slurm node, ctest -j) each process's
+// spinning threads hold the cores the others wait for: two `kcgmm track` of
+// the walk on 2 cores took 37 s together against 0.78 s for one (README,
+// "Concurrent processes"). TBB's workers back off and sleep. The partials are
+// reduced in chunk order after, whichever thread ran them.
+template <class Chunk>
+void parallel_chunks(std::size_t chunks, int threads, const Chunk& chunk) {
+  thread_local std::unique_ptr<tbb::task_arena> arena;
+  if (!arena || arena->max_concurrency() != threads) arena = std::make_unique<tbb::task_arena>(threads);
+  arena->execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, chunks, 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t c = r.begin(); c != r.end(); ++c) chunk(c);
+        },
+        tbb::simple_partitioner());
+  });
+}
+
 }  // namespace
 
 std::vector<ComponentTerms> component_terms(const Model& model, const Pose& pose, const Vec3& ref, double log_inlier) {
@@ -245,11 +274,15 @@ SufficientStatistics e_step(const Model& model, const PointSet& points, const Po
   const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
   std::vector<Partial> partial(chunks, Partial(K));
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads) if (chunks > 1)
-  for (std::size_t c = 0; c < chunks; ++c) {
+  const auto chunk = [&](std::size_t c) {
     const std::size_t begin = c * kChunk, end = std::min(points.size(), begin + kChunk);
     const FlushDenormals flush;
     process_chunk(points, begin, end, ref, comp, static_cast<float>(outlier.log_density()), partial[c]);
+  };
+  if (nthreads <= 1 || chunks <= 1) {
+    for (std::size_t c = 0; c < chunks; ++c) chunk(c);
+  } else {
+    parallel_chunks(chunks, nthreads, chunk);
   }
 
   // Fixed-order reduction, then undo the shift to each component's mean μ_i:
