@@ -27,12 +27,13 @@ poses_without_time() { sed -E -e 's/"seconds": ?[^,]*,//' -e 's/"source": ?"[^"]
 # Only the timing removed, and the output folder $2 of the frames' paths named $3.
 poses_without_seconds() { sed -E -e 's/"seconds": ?[^,]*,//' -e "s#$2/#$3/#g" "$1"; }
 
-# The second sequence runs 200 EM iterations on every frame (tolerance 0), so
-# that it is still running when it is killed.
+# The second sequence runs 200 EM iterations on every frame (both tolerances
+# 0: the parameter test, on with the measured widths, would stop it in a few),
+# so that it is still running when it is killed.
 cat > "$T/m.csv" <<CSV
-name,model,cameras,silhouettes,init,truth,count,tolerance,max-iterations
-first,body,$S/cameras.json,$S/silhouettes,$S/init_joints.json,$S/truth.jsonl,8,,
-second,body,$S/cameras.json,$S/silhouettes,$S/init_joints.json,$S/truth.jsonl,30,0,200
+name,model,cameras,silhouettes,init,truth,count,tolerance,parameter-tolerance,max-iterations
+first,body,$S/cameras.json,$S/silhouettes,$S/init_joints.json,$S/truth.jsonl,8,,,
+second,body,$S/cameras.json,$S/silhouettes,$S/init_joints.json,$S/truth.jsonl,30,0,0,200
 CSV
 
 # 1. Kill in the middle of "second", resume.
@@ -88,7 +89,7 @@ PY
 # 3. A failing sequence is recorded, the others run; --jobs 2 gives the same poses.
 echo '{"joints": ' > "$T/broken.json"
 sed -n 1,3p "$T/m.csv" > "$T/m2.csv"
-echo "broken,body,$S/cameras.json,$S/silhouettes,$T/broken.json,,8,," >> "$T/m2.csv"
+echo "broken,body,$S/cameras.json,$S/silhouettes,$T/broken.json,,8,,," >> "$T/m2.csv"
 set +e
 "$K" batch --manifest "$T/m2.csv" --out "$T/out2" --jobs 2 --threads 2 2> "$T/run3.txt"
 rc=$?
