@@ -18,6 +18,7 @@
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/carve/footage.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/carve/silhouette_agreement.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/frames.hpp>
@@ -56,6 +57,7 @@ struct PipelineArgs {
   FootageArgs footage;
   LiveFramesOptions live;
   bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
+  bool limb_silhouettes = true;  // the limb search's silhouette agreement (LimbSearchOptions)
   GivenWidthEmOptions given;
 };
 
@@ -144,6 +146,8 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     TrackOptions track = a.track;
     track.joint_convention =
         prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, *frames, track, a.quiet, "pipeline");
+    if (a.limb_silhouettes)
+      track.image_agreement = silhouette_agreement_from_folder(start.model, cameras, silhouettes, *frames);
     Progress progress("track", a.quiet);
     summary = track_to_file(
         start.model, *frames, start.pose, track, poses.string(),
@@ -170,6 +174,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   options.frames_dir = (out / "frames").string();
   options.silhouettes_out = (out / "silhouettes").string();
   options.keep_frames = a.keep_frames;
+  options.keep_masks = a.limb_silhouettes;
   if (a.track.limb_search.enabled || a.track.recovery.enabled)
     options.lookahead = static_cast<std::size_t>(std::max(0, a.track.recovery.lookahead));
   LiveFrames frames(cameras, std::move(input), bounds, a.carve, a.silhouette, options);  // checks, then reads
@@ -187,6 +192,9 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   TrackOptions track = a.track;
   track.joint_convention =
       prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet, "pipeline");
+  if (a.limb_silhouettes)
+    track.image_agreement = silhouette_agreement(start.model, frames.cameras(),
+                                                 [&frames](std::size_t index) { return frames.masks(index); });
   const fs::path poses = out / "poses.jsonl";
   Progress progress("pipeline", a.quiet);
   FrameTiming sum;
@@ -383,6 +391,9 @@ void add_pipeline(CLI::App& app) {
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, a->track.recovery);
   add_limb_search_options(cmd, a->track.limb_search);
+  cmd->add_flag("--limb-silhouettes,!--no-limb-silhouettes", a->limb_silhouettes,
+                "limb search: a start better by only --limb-min-gain-silhouettes is kept when the frame's "
+                "silhouettes agree better with it (default: on)");
   cmd->add_flag("--report", a->report,
                 "also write OUT/report.html (implies --keep-frames: the report reads OUT/frames)");
   cmd->add_flag("--keep-frames", a->keep_frames,

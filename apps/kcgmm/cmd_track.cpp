@@ -1,4 +1,5 @@
 // kcgmm track: fit the model to every frame of a sequence, streaming poses.
+#include "camera_options.hpp"
 #include "commands.hpp"
 #include "prior_options.hpp"
 #include "progress.hpp"
@@ -7,6 +8,7 @@
 #include "stream_options.hpp"
 #include "vocabulary.hpp"
 
+#include <kcgmm/carve/silhouette_agreement.hpp>
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/frames.hpp>
 #include <kcgmm/core/model_file.hpp>
@@ -31,6 +33,8 @@ struct TrackArgs {
   bool quiet = false, no_calibrate = false, force = false, resume = false;
   GivenWidthEmOptions given;
   double max_memory_mb = 0;
+  CameraArgs cameras;       // with silhouettes: the limb search's silhouette agreement
+  std::string silhouettes;  // DIR/<camera>/<frame>.png, frame = the voxel frame's stem
 };
 
 void run_track(const TrackArgs& a) {
@@ -53,6 +57,12 @@ void run_track(const TrackArgs& a) {
                                              : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
   options.joint_convention =
       prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
+  if (!a.silhouettes.empty()) {
+    std::vector<std::string> warnings;
+    options.image_agreement =
+        silhouette_agreement_from_folder(start.model, a.cameras.read(), a.silhouettes, *frames, &warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
   std::vector<PoseRecord> done;  // the records a resumed run continues after
   if (a.resume) {
     // Checked (model, options, frame sources: resume.hpp), torn tail cut, appended.
@@ -148,6 +158,15 @@ void add_track(CLI::App& app) {
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, args->options.recovery);
   add_limb_search_options(cmd, args->options.limb_search);
+  CLI::Option* cameras =
+      cmd->add_option("--cameras", args->cameras.files, std::string(kCamerasHelp) + " (with --silhouettes)")
+          ->expected(1);
+  add_camera_file_options(cmd, args->cameras);
+  cmd->add_option("--silhouettes", args->silhouettes,
+                  "the masks the voxel frames were carved from, DIR/<camera>/<frame stem>.png: a limb start better "
+                  "by only --limb-min-gain-silhouettes is kept when they agree better with it (README)")
+      ->needs(cameras);
+  cameras->needs(cmd->get_option("--silhouettes"));
   cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");
   cmd->callback([args] { run_track(*args); });
 }

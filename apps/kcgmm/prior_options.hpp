@@ -165,6 +165,11 @@ inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
                   "limb search: a twist is kept when it fits the frame and the look-ahead better by this many nats "
                   "per point")
       ->capture_default_str();
+  cmd->add_option("--limb-min-gain-silhouettes", limb.min_gain_with_images,
+                  "limb search with silhouettes (pipeline; track with --cameras and --silhouettes): a start better "
+                  "by only this many nats per point is kept when the silhouettes agree better with it (the "
+                  "projected model's mean IoU rises; README)")
+      ->capture_default_str();
 }
 
 }  // namespace kcgmm::cli

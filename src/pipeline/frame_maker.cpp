@@ -100,7 +100,8 @@ std::vector<Image> FrameMaker::read(std::size_t index) {
   return images;
 }
 
-PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& carver, FrameTiming& timing) const {
+PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& carver, FrameTiming& timing,
+                          std::vector<Image>* masks) const {
   const std::size_t k = source_.at(index);
   auto t0 = std::chrono::steady_clock::now();
   if (input_.silhouettes_dir.empty()) {
@@ -128,6 +129,7 @@ PointSet FrameMaker::make(std::size_t index, std::vector<Image> images, Carver& 
     write_binvox(names_[index], cropped);
     timing.write += seconds_since(t0);
   }
+  if (masks) *masks = std::move(images);
   return binvox_points(cropped, names_[index]);
 }
 

@@ -25,8 +25,11 @@ class FrameMaker {
   // Not thread-safe; frames in increasing order (a video decodes only so).
   std::vector<Image> read(std::size_t index);
   // Masks (segmented unless read as masks), hull, points; with keep_frames
-  // the mask and binvox files written. Thread-safe with one Carver per thread.
-  PointSet make(std::size_t index, std::vector<Image> images, Carver& carver, FrameTiming& timing) const;
+  // the mask and binvox files written; the masks moved to `masks` when given.
+  // Thread-safe with one Carver per thread.
+  PointSet make(std::size_t index, std::vector<Image> images, Carver& carver, FrameTiming& timing,
+                std::vector<Image>* masks = nullptr) const;
+  const std::vector<Camera>& cameras() const { return cameras_; }
   // A carver for one thread (single-threaded itself).
   Carver carver() const { return Carver(cameras_, bounds_, carve_); }
 

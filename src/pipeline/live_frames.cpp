@@ -39,6 +39,7 @@ struct Made {
   PointSet points;
   std::exception_ptr error;
   FrameTiming timing;
+  std::vector<Image> masks;  // keep_masks
 };
 
 }  // namespace
@@ -112,7 +113,7 @@ struct LiveFrames::State {
         job.images = maker.read(k);
       } catch (...) {
         std::lock_guard lock(mutex);
-        put(k, Made{{}, std::current_exception(), job.timing});
+        put(k, Made{{}, std::current_exception(), job.timing, {}});
         break;
       }
       job.timing.decode = now() - job.timing.read_start;
@@ -128,7 +129,8 @@ struct LiveFrames::State {
       m.timing = job->timing;
       try {
         if (!carver) carver.emplace(maker.carver());
-        m.points = maker.make(job->index, std::move(job->images), *carver, m.timing);
+        m.points =
+            maker.make(job->index, std::move(job->images), *carver, m.timing, options.keep_masks ? &m.masks : nullptr);
       } catch (...) {
         m.error = std::current_exception();
       }
@@ -149,7 +151,7 @@ struct LiveFrames::State {
         std::vector<Image> images = maker.read(next);
         m.timing.decode = now() - m.timing.read_start;
         if (!carver) carver.emplace(maker.carver());
-        m.points = maker.make(next, std::move(images), *carver, m.timing);
+        m.points = maker.make(next, std::move(images), *carver, m.timing, options.keep_masks ? &m.masks : nullptr);
       } catch (...) {
         m.error = std::current_exception();
       }
@@ -178,12 +180,14 @@ LiveFrames::~LiveFrames() { state_->shut_down(); }
 std::size_t LiveFrames::size() const { return state_->maker.size(); }
 std::string LiveFrames::name(std::size_t index) const { return state_->maker.name(index); }
 
-PointSet LiveFrames::load(std::size_t index) const {
-  State& s = *state_;
+namespace {
+
+// Under the lock: frame `index` made (or the failure before it), waited for.
+template <class State>
+auto& made_frame(State& s, std::unique_lock<std::mutex>& lock, std::size_t index, const char* who) {
   if (index >= s.maker.size())
-    throw OptionError("LiveFrames::load: frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
-  std::unique_lock lock(s.mutex);
-  if (index < s.floor) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " was released");
+    throw OptionError(std::string(who) + ": frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
+  if (index < s.floor) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " was released");
   if (index + 1 > s.wanted) {
     s.wanted = index + 1;
     s.changed.notify_all();
@@ -192,11 +196,29 @@ PointSet LiveFrames::load(std::size_t index) const {
   s.changed.wait(lock, [&] { return s.made.count(index) || (s.failed && *s.failed <= index); });
   // A frame after a failed one is that failure (no frame after it is made).
   const auto it = s.made.find(s.failed && *s.failed < index ? *s.failed : index);
-  if (it == s.made.end()) throw std::logic_error("LiveFrames::load: frame " + std::to_string(index) + " lost");
+  if (it == s.made.end()) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " lost");
   if (it->second.error) std::rethrow_exception(it->second.error);
-  it->second.timing.loaded = s.now();
-  return s.options.max_points > 0 ? subsample_points(it->second.points, s.options.max_points) : it->second.points;
+  return it->second;
 }
+
+}  // namespace
+
+PointSet LiveFrames::load(std::size_t index) const {
+  State& s = *state_;
+  std::unique_lock lock(s.mutex);
+  Made& m = made_frame(s, lock, index, "LiveFrames::load");
+  m.timing.loaded = s.now();
+  return s.options.max_points > 0 ? subsample_points(m.points, s.options.max_points) : m.points;
+}
+
+std::vector<Image> LiveFrames::masks(std::size_t index) const {
+  State& s = *state_;
+  if (!s.options.keep_masks) throw std::logic_error("LiveFrames::masks: keep_masks is off");
+  std::unique_lock lock(s.mutex);
+  return made_frame(s, lock, index, "LiveFrames::masks").masks;
+}
+
+const std::vector<Camera>& LiveFrames::cameras() const { return state_->maker.cameras(); }
 
 void LiveFrames::release_through(std::size_t index) {
   State& s = *state_;

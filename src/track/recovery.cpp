@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -177,6 +178,7 @@ SearchPlan limb_plan(const TrackOptions& options, const std::vector<int>& limbs)
   plan.twist_joints = limbs;
   plan.twists_deg = options.limb_search.twists_deg;
   plan.min_gain_per_point = options.limb_search.min_gain_per_point;
+  plan.min_gain_confirmed = options.limb_search.min_gain_with_images;
   return plan;
 }
 
@@ -196,8 +198,8 @@ void RecoveryMonitor::accept(double objective_per_point, bool searched) {
 
 std::optional<Recovered> recover(const Model& model, const PointSet& points, const Pose& last_good, const Pose& current,
                                  const EmReport& current_report, const EmOptions& options,
-                                 const std::vector<PointSet>& lookahead, const SearchPlan& plan,
-                                 std::size_t contenders) {
+                                 const std::vector<PointSet>& lookahead, const SearchPlan& plan, std::size_t contenders,
+                                 const std::function<bool(const Pose&)>& agrees) {
   struct Start {
     std::string from;
     Pose pose;
@@ -247,7 +249,10 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   // budget): only the starts that already beat the
   // current estimate by the margin are fitted on to convergence.
   EmOptions screen = options;  // max_iterations: each start's screen
-  const double margin = plan.min_gain_per_point * static_cast<double>(points.size());  // on this frame
+  // On this frame: the voxels' margin, or with the images the lower one (the
+  // starts between the two are kept only if the images agree, below).
+  const double gain = agrees ? std::min(plan.min_gain_confirmed, plan.min_gain_per_point) : plan.min_gain_per_point;
+  const double margin = gain * static_cast<double>(points.size());
   for (Start& st : starts) {
     screen.max_iterations = std::min(options.max_iterations, st.screen);
     EmReport r = fit(model, points, st.pose, screen);
@@ -266,31 +271,47 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   // ranked by the summed objective; a start must beat the current estimate by
   // min_gain_per_point over every point of those frames. (A start that loses
   // this frame is not tracked: the look-ahead rejects one-frame winners, it does
-  // not promote losers, and it is the cost.)
-  std::size_t better = 0;
-  while (better < fitted.size() && !fitted[better].from.empty() &&
-         fitted[better].report.objective > current_report.objective + margin)
-    ++better;
-  if (better == 0) return std::nullopt;
-  const std::size_t n = std::min(better, lookahead.empty() ? std::size_t(1) : contenders);
+  // not promote losers, and it is the cost.) With the images, a start past only
+  // the lower margin on this frame competes when they agree better with it.
+  const double high = plan.min_gain_per_point * static_cast<double>(points.size());
+  const std::size_t limit = lookahead.empty() ? std::size_t(1) : contenders;
+  std::vector<std::size_t> admitted;                  // into fitted, best first
+  std::vector<bool> confirmed(fitted.size(), false);  // by the images
+  for (std::size_t k = 0; k < fitted.size() && admitted.size() < limit; ++k) {
+    const Recovered& f = fitted[k];
+    if (f.from.empty() || !(f.report.objective > current_report.objective + margin)) break;  // sorted
+    if (agrees && !(f.report.objective > current_report.objective + high)) {
+      if (!agrees(f.pose)) continue;
+      confirmed[k] = true;
+    }
+    admitted.push_back(k);
+  }
+  if (admitted.empty()) return std::nullopt;
   double points_total = static_cast<double>(points.size());
   for (const PointSet& next : lookahead) points_total += static_cast<double>(next.size());
-  std::size_t winner = 0;
+  const auto current_index = static_cast<std::size_t>(
+      std::find_if(fitted.begin(), fitted.end(), [](const Recovered& f) { return f.from.empty(); }) - fitted.begin());
+  admitted.push_back(current_index);
+  std::size_t winner = current_index;
   double best_total = -1e300, current_total = -1e300;
-  for (std::size_t k = 0; k < fitted.size(); ++k) {
-    const bool is_current = fitted[k].from.empty();
-    if (k >= n && !is_current) continue;
+  for (std::size_t k : admitted) {  // in rank order, the current estimate last
     double total = fitted[k].report.objective;
     Pose p = fitted[k].pose;
     for (const PointSet& next : lookahead) total += fit(model, next, p, options).objective;
-    if (is_current) current_total = total;
+    if (k == current_index) current_total = total;
     if (total > best_total) {
       best_total = total;
       winner = k;
     }
   }
-  if (best_total < current_total + plan.min_gain_per_point * points_total) return std::nullopt;
-  if (fitted[winner].from.empty()) return std::nullopt;  // the current estimate stays
+  if (best_total < current_total + gain * points_total) return std::nullopt;
+  if (winner == current_index) return std::nullopt;  // the current estimate stays
+  if (best_total < current_total + plan.min_gain_per_point * points_total ||
+      !(fitted[winner].report.objective > current_report.objective + high)) {
+    // Past the lower margin only: the images decide.
+    if (!agrees || (!confirmed[winner] && !agrees(fitted[winner].pose))) return std::nullopt;
+    fitted[winner].from += " (confirmed by the silhouettes)";
+  }
   return std::move(fitted[winner]);
 }
 

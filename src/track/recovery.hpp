@@ -26,6 +26,7 @@
 #include <kcgmm/core/track.hpp>
 
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,6 +78,9 @@ struct SearchPlan {
   std::vector<LimbAim> aims;       // limbs re-aimed from their joint and from their hinge (aimed_limb)
   std::vector<int> into_range;     // joints brought back into their range (joint_into_range)
   double min_gain_per_point = 0;   // nats per point, on the frame and over the look-ahead
+  // With `agrees` given to recover(): the lower margin of the starts the
+  // images must confirm (LimbSearchOptions::min_gain_with_images).
+  double min_gain_confirmed = 0;
   bool empty() const {
     return !look_alikes && turns_deg.empty() && twist_joints.empty() && aims.empty() && into_range.empty();
   }
@@ -111,10 +115,14 @@ SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, con
 // with it over `lookahead` (the next frames) and the largest summed objective
 // wins when it beats the current estimate's by the margin there too; nullopt
 // when the current estimate stays.
+// With `agrees` (whether the frame's images agree better with a pose than with
+// the current estimate), a start that beats it by only the plan's
+// min_gain_confirmed is kept when `agrees` says so; its `from` says
+// "confirmed by the silhouettes".
 std::optional<Recovered> recover(const Model& model, const PointSet& points, const Pose& last_good, const Pose& current,
                                  const EmReport& current_report, const EmOptions& options,
                                  const std::vector<PointSet>& lookahead, const SearchPlan& plan,
-                                 std::size_t contenders = 3);
+                                 std::size_t contenders = 3, const std::function<bool(const Pose&)>& agrees = {});
 
 // The twistable joints (body_hypotheses.hpp) whose hinged segment holds fewer
 // than `share` of its expected points, among segments expected to hold at

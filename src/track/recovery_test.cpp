@@ -408,6 +408,65 @@ TEST(LimbSearch, AnArmOffItsVoxelsIsFoundByTheVoxelsNoSegmentExplains) {
 // lost frames had it) is brought back to the end of its range, on any frame
 // the lost rule's limit flags a hinge, due or not; refitted from there, the
 // leg is back.
+// LimbSearchOptions::min_gain_with_images: a start past the lower margin but
+// not the voxels' own is kept only when the images agree better with it
+// (recover()'s `agrees`); past the voxels' margin the images are not asked.
+TEST(LimbSearch, AStartPastTheLowerMarginOnlyIsKeptWhenTheImagesAgree) {
+  const Model body = resolve_model("body");
+  const double voxel = 0.02;
+  const int shoulder = body.joint_index("left_shoulder");
+  JointAngles q = zero_angles(body);
+  q.angles[shoulder][1] = -0.8;
+  const Pose truth = forward_kinematics(body, q);
+  const PointSet points = binvox_points(voxelize(body, truth, voxel));
+  q.angles[shoulder][0] = -1.5;  // swung up in front
+  const Pose wrong = forward_kinematics(body, q);
+  std::vector<SegmentSupport> support;
+  for (const Segment& seg : body.segments) support.push_back({0, seg.shape.volume() / (voxel * voxel * voxel)});
+  detail::SearchPlan plan;  // aimed at the arm's voxels the raised arm leaves unexplained
+  plan.aims = detail::unexplained_limbs(body, wrong, detail::unexplained_clusters(body, points, wrong, 1.5 * voxel),
+                                        support, 0.5);
+  Pose current = wrong;  // EM from there: the estimate the search competes with
+  const EmOptions em;
+  const EmReport report = fit(body, points, current, em);
+  ASSERT_FALSE(plan.aims.empty());
+  const auto found = detail::recover(body, points, current, current, report, em, {}, plan);
+  ASSERT_TRUE(found.has_value());
+  const double gain = (found->report.objective - report.objective) / double(points.size());
+  std::printf("the re-aimed arm gains %.3f nats per point (%s)\n", gain, found->from.c_str());
+  ASSERT_GT(gain, 0.01);
+  // The voxels' margin above that gain, the lower one below it.
+  plan.min_gain_per_point = 2 * gain;
+  plan.min_gain_confirmed = 0.5 * gain;
+  EXPECT_FALSE(detail::recover(body, points, current, current, report, em, {}, plan).has_value());
+  int asked = 0;
+  const Pose* shown = nullptr;
+  const auto no = [&](const Pose& p) {
+    ++asked;
+    shown = &p;
+    return false;
+  };
+  EXPECT_FALSE(detail::recover(body, points, current, current, report, em, {}, plan, 3, no).has_value());
+  EXPECT_GE(asked, 1);
+  const auto kept =
+      detail::recover(body, points, current, current, report, em, {}, plan, 3, [](const Pose&) { return true; });
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_NE(kept->from.find("(confirmed by the silhouettes)"), std::string::npos) << kept->from;
+  const int hand = body.segment_index("left_hand");
+  EXPECT_LT((kept->pose.components[hand].mu - truth.components[hand].mu).norm(), 0.05);
+  // Above the lower margin too: the start is below it and nothing is asked.
+  plan.min_gain_confirmed = 2 * gain;
+  asked = 0;
+  EXPECT_FALSE(detail::recover(body, points, current, current, report, em, {}, plan, 3, no).has_value());
+  EXPECT_EQ(asked, 0);
+  // Past the voxels' margin the images are not asked.
+  plan.min_gain_per_point = plan.min_gain_confirmed = 0.5 * gain;
+  const auto past = detail::recover(body, points, current, current, report, em, {}, plan, 3, no);
+  ASSERT_TRUE(past.has_value());
+  EXPECT_EQ(asked, 0);
+  EXPECT_EQ(past->from.find("confirmed"), std::string::npos) << past->from;
+}
+
 TEST(LimbSearch, AKneeBentBeyondItsRangeIsBroughtBackIntoIt) {
   const Model body = resolve_model("body");
   const int hip = body.joint_index("right_hip"), knee = body.joint_index("right_knee");

@@ -13,6 +13,7 @@
 #include <kcgmm/core/track.hpp>
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <optional>
 
@@ -42,6 +43,8 @@ std::string LimbSearchOptions::validate() const {
     return "limb search min_unexplained must be a finite number >= 0 (0: off)";
   if (every < 1) return "limb search every must be >= 1 frame";
   if (!(min_gain_per_point >= 0)) return "limb search min_gain_per_point must be >= 0";
+  if (!(min_gain_with_images >= 0 && min_gain_with_images <= min_gain_per_point))
+    return "limb search min_gain_with_images must be in [0, min_gain_per_point]";
   return {};
 }
 
@@ -298,8 +301,17 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           } catch (const InputError&) {
             break;  // reported when the loop reaches that frame, after this one is handed out
           }
+        // A limb start past the lower margin only is kept when the frame's
+        // images agree better with it than with the estimate (LimbSearchOptions).
+        std::optional<double> agreement_now;
+        std::function<bool(const Pose&)> agrees;
+        if (!search && options.image_agreement)
+          agrees = [&](const Pose& start) {
+            if (!agreement_now) agreement_now = options.image_agreement(index, pose);
+            return options.image_agreement(index, start) > *agreement_now;
+          };
         if (auto r = detail::recover(model, points, last_good, pose, result.report, options.em, lookahead,
-                                     search ? detail::recovery_plan(options) : limbs)) {
+                                     search ? detail::recovery_plan(options) : limbs, 3, agrees)) {
           pose = std::move(r->pose);
           result.report = std::move(r->report);
           result.recovered = true;

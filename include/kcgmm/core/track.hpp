@@ -110,6 +110,16 @@ struct RecoveryOptions {
 // leg was lost for good from one start of four (README, "Speed and the folded
 // knee"). Spherical joints are left out: the pelvis twisting past its range
 // in a turn is no fold, and no such start was kept.
+// With an image agreement (TrackOptions::image_agreement: the silhouettes of
+// `kcgmm pipeline`, or `kcgmm track --cameras --silhouettes`), a limb start
+// that beats the estimate by only min_gain_with_images (on the frame and over
+// the look-ahead) is kept too when the frame's silhouettes agree better with
+// it than with the estimate. The voxels alone cannot tell an arm in its own
+// voxels from one in a ghost volume beside a wide torso (both gain 0.02-0.04
+// nats per point: the colour walk's arm re-aimed right, CMU 01_01's into a
+// ghost); the silhouettes can: the projected model's IoU rose in the first
+// case and fell in every camera in the second (README, "Limb starts
+// confirmed by the silhouettes").
 struct LimbSearchOptions {
   bool enabled = true;
   std::vector<double> twists_deg = {-90, 90, 180};
@@ -117,8 +127,14 @@ struct LimbSearchOptions {
   double min_unexplained = 1.0;
   int every = 5;  // frames
   double min_gain_per_point = 0.05;
+  double min_gain_with_images = 0.02;  // <= min_gain_per_point
   std::string validate() const;
 };
+
+// How well a pose agrees with frame `index`'s images beyond its voxels, higher
+// better (silhouette_agreement, kcgmm/carve/silhouette_agreement.hpp: the mean
+// IoU over the cameras of the projected model with the silhouettes).
+using ImageAgreement = std::function<double(std::size_t index, const Pose& pose)>;
 
 struct TrackOptions {
   EmOptions em;
@@ -149,6 +165,9 @@ struct TrackOptions {
   // model's; from an init of joints, the user's (joint_convention_from_init).
   // Only the records' "joints" move; segments, EM and quality are the model's.
   JointConvention joint_convention;
+  // Empty: the voxels only. Otherwise the limb search's second margin
+  // (LimbSearchOptions::min_gain_with_images) is open to the starts it prefers.
+  ImageAgreement image_agreement;
   std::string validate() const;
 };
 

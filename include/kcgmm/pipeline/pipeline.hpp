@@ -75,6 +75,9 @@ struct LiveFramesOptions {
   std::string frames_dir;
   bool keep_frames = false;
   std::string silhouettes_out;
+  // Each made frame's masks are kept with its points until it is released
+  // (masks(): the limb search's silhouette agreement).
+  bool keep_masks = false;
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;
 };
@@ -108,6 +111,11 @@ class LiveFrames : public FrameSource {
   void release_through(std::size_t index);
   // The timing of a frame made (zeros for one not yet made or released).
   FrameTiming timing(std::size_t index) const;
+  // With keep_masks: frame `index`'s masks, camera order (blocks as load()
+  // does; a released frame or keep_masks off: std::logic_error).
+  std::vector<Image> masks(std::size_t index) const;
+  // The cameras as used: fitted to the images' sizes.
+  const std::vector<Camera>& cameras() const;
 
   const std::vector<std::string>& warnings() const;
   const Bounds& bounds() const;
