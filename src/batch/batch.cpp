@@ -9,6 +9,7 @@
 #include <kcgmm/carve/camera.hpp>
 #include <kcgmm/carve/camera_files.hpp>
 #include <kcgmm/carve/silhouette.hpp>
+#include <kcgmm/carve/silhouette_agreement.hpp>
 #include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
@@ -108,6 +109,9 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // Carving (and silhouettes) are redone unless an earlier run finished them:
   // frames.done is written after the last frame.
   std::string frames = s.frames;
+  // The masks the frames are carved from: the limb search's silhouette
+  // agreement, as `kcgmm pipeline` uses them (LimbSearchOptions).
+  const std::string masks = s.images.empty() ? s.silhouettes : (dir / "silhouettes").string();
   if (!s.cameras.empty()) {
     frames = (dir / "frames").string();
     const fs::path carved = dir / "frames.done";
@@ -200,6 +204,9 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
       outcome.resumed_frames = 0;
     }
   }
+  if (!s.cameras.empty() && !masks.empty())
+    options.image_agreement =
+        silhouette_agreement_from_folder(start.model, read_camera_files(s.cameras), masks, *source);
   TrackSummary summary;
   if (!append || options.max_frames > 0)
     summary = track_to_file(
