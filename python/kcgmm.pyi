@@ -166,6 +166,8 @@ def track(
     out: Optional[_PathLike] = None,
     *,
     on_frame: Optional[Callable[[Pose, _Report], None]] = None,
+    cameras: Optional[_PathLike] = None,
+    silhouettes: Optional[_PathLike] = None,
     m_step: str = 'default',
     max_iterations: int = 100,
     tolerance: float = 1e-07,
@@ -207,6 +209,7 @@ def track(
     limb_min_unexplained: float = 1.0,
     limb_every: int = 5,
     limb_min_gain: float = 0.05,
+    limb_min_gain_silhouettes: float = 0.02,
     max_points: int = 0,
     voxel_size: float = 0.0,
 ) -> list[tuple[Pose, _Report]]: ...

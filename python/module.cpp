@@ -9,6 +9,8 @@
 // file would be. docs/python.md is the user's reference; kcgmm.pyi the editors'.
 #include "responsibilities.hpp"
 
+#include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/carve/silhouette_agreement.hpp>
 #include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/calibrate_widths.hpp>
 #include <kcgmm/core/error.hpp>
@@ -432,6 +434,7 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("limb_min_unexplained", false, track.limb_search.min_unexplained),
       KCGMM_FIELD("limb_every", false, track.limb_search.every),
       KCGMM_FIELD("limb_min_gain", false, track.limb_search.min_gain_per_point),
+      KCGMM_FIELD("limb_min_gain_silhouettes", false, track.limb_search.min_gain_with_images),
       KCGMM_FIELD("max_points", false, read.max_points),
       KCGMM_FIELD("voxel_size", false, read.voxel_size),
   };
@@ -949,14 +952,20 @@ PYBIND11_MODULE(kcgmm, m) {
   m.def(
       "track",
       [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out, py::handle on_frame,
-         const py::kwargs& kwargs) {
+         py::handle cameras, py::handle silhouettes, const py::kwargs& kwargs) {
         const Options options = options_from(kwargs, true, "track");
-        const TrackOptions& o = options.track;
+        TrackOptions o = options.track;
         const FrameReadOptions& read = options.read;
         check_pose(*md, start);
         if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
+        if (cameras.is_none() != silhouettes.is_none())
+          throw OptionError("track: cameras= and silhouettes= go together (the masks the frames were carved from)");
         const std::string out_path = out.is_none() ? std::string() : fspath(out);
         std::unique_ptr<FrameSource> source = frame_source(frames, read);
+        // The limb search's silhouette agreement, as `kcgmm track --cameras --silhouettes`.
+        if (!cameras.is_none())
+          o.image_agreement =
+              silhouette_agreement_from_folder(*md, read_camera_files(fspath(cameras)), fspath(silhouettes), *source);
         py::list results;
         py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
         {
@@ -995,13 +1004,16 @@ PYBIND11_MODULE(kcgmm, m) {
         return results;
       },
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
+      "cameras"_a = py::none(), "silhouettes"_a = py::none(),
       ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
        "of (Pose, report) per frame (report as fit's plus frame, name, empty, points, the tracker's\n"
        "lost flag with lost_reason, recovered and recovery, and quality: the poses file's quality block). With out= "
        "every\n"
        "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
-       "is called after each frame. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+       "is called after each frame. cameras= (a calibration file) with silhouettes= (the masks the\n"
+       "frames were carved from, DIR/<camera>/<frame stem>.png): the limb search's silhouette check,\n"
+       "as `kcgmm track --cameras --silhouettes`. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
        "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
        keyword_list(true))
           .c_str());

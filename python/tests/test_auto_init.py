@@ -75,6 +75,32 @@ def test_the_command_lines_start_from_python_gives_its_poses(capture, capsys):
     assert kcgmm.evaluate(truth, ours)["joint_error"]["mean"] < 0.06  # issue 11: < 6 cm without --init
 
 
+def test_track_with_the_silhouettes_gives_the_command_lines_poses(capture):
+    """cameras= and silhouettes=: the limb search's silhouette check of `kcgmm track --cameras
+    --silhouettes`, record for record; one without the other is refused."""
+    frames = str(capture / "frames")
+    cameras, masks = os.path.join(SAMPLE, "cameras.json"), os.path.join(SAMPLE, "silhouettes")
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    model, start, _ = kcgmm.auto_initialize(body, frames, **options)
+    model, start, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    python_out = capture / "python-silhouettes.jsonl"
+    results = kcgmm.track(model, frames, start, out=python_out, cameras=cameras, silhouettes=masks, **options)
+    cli_out = capture / "cli-silhouettes.jsonl"
+    subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--out", str(cli_out), "--cameras", cameras,
+                    "--silhouettes", masks, "--quiet"], check=True, stderr=subprocess.DEVNULL)
+    ours, theirs = records(python_out), records(cli_out)
+    assert len(ours) == len(theirs) == len(results) == 40
+    for a, b in zip(ours, theirs):
+        assert a["frame"] == b["frame"] and a.get("recovery") == b.get("recovery")
+        worst = max(np.abs(np.subtract(a["joints"][n], b["joints"][n])).max() for n in a["joints"])
+        assert worst < 1e-6, (a["frame"], worst)
+    with pytest.raises(kcgmm.OptionError, match="go together"):
+        kcgmm.track(model, frames, start, cameras=cameras)
+    with pytest.raises(kcgmm.InputError, match="no_such_folder"):
+        kcgmm.track(model, frames, start, cameras=cameras, silhouettes=os.path.join(SAMPLE, "no_such_folder"))
+
+
 def test_bad_starts_are_refused_with_what_was_found(tmp_path):
     hand = kcgmm.load_model("hand")
     box = np.stack(np.meshgrid(*[np.arange(0, 0.3, 0.02)] * 3), -1).reshape(-1, 3)
