@@ -35,7 +35,13 @@ class FlushDenormals {
 };
 
 constexpr std::size_t kBlock = 256;   // points per inner block (fits L1)
-constexpr std::size_t kChunk = 8192;  // points per reduction unit (fixed order)
+// Points per reduction unit (fixed order, so the sums do not depend on the
+// thread count). 2048 (was 8192): a body hull at 2 cm holds 8 500-13 600
+// points, which 8192 split into one full chunk and a small one, so the second
+// thread had ~20 % of the work; five chunks share out better. Body tracking
+// from the joints, process frames/s, same sitting: walk 377 -> 434, run 247
+// -> 278, kick 461 -> 540 (README, "E-step chunks").
+constexpr std::size_t kChunk = 2048;
 
 struct Partial {
   std::vector<double> N, s, S;  // K, 3K, 6K (S upper triangle xx xy xz yy yz zz)
