@@ -193,8 +193,8 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   track.joint_convention =
       prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet, "pipeline");
   if (a.limb_silhouettes)
-    track.image_agreement = silhouette_agreement(start.model, frames.cameras(),
-                                                 [&frames](std::size_t index) { return frames.masks(index); });
+    track.image_agreement = silhouette_agreement(
+        start.model, frames.cameras(), last_frame_cached([&frames](std::size_t index) { return frames.masks(index); }));
   const fs::path poses = out / "poses.jsonl";
   Progress progress("pipeline", a.quiet);
   FrameTiming sum;

@@ -58,6 +58,18 @@ std::vector<std::string> list_silhouette_frames(const std::string& dir, const st
   return names;
 }
 
+std::vector<std::string> fit_cameras_to_masks(std::vector<Camera>& cameras, const std::string& dir,
+                                              const std::string& frame) {
+  std::vector<std::string> warnings;
+  for (Camera& camera : cameras) {
+    const std::string path = (fs::path(dir) / camera.name / frame).string();
+    const Image first = read_png(path, 1);
+    if (std::string warning = fit_camera_to_image(camera, first.width, first.height, path); !warning.empty())
+      warnings.push_back(std::move(warning));
+  }
+  return warnings;
+}
+
 std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras,
                                     const std::string& frame) {
   std::vector<Image> images;
@@ -92,12 +104,7 @@ CarveSequenceReport carve_sequence(
   // Masks a few pixels off the calibrated size (fit_camera_to_image): the
   // cameras take the first frame's sizes, with a warning.
   std::vector<Camera> cameras = input_cameras;
-  for (Camera& camera : cameras) {
-    const std::string path = (fs::path(silhouettes_dir) / camera.name / frames.front()).string();
-    const Image first = read_png(path, 1);
-    if (std::string warning = fit_camera_to_image(camera, first.width, first.height, path); !warning.empty())
-      report.warnings.push_back(std::move(warning));
-  }
+  report.warnings = fit_cameras_to_masks(cameras, silhouettes_dir, frames.front());
   report.cameras = cameras;
   Carver carver(cameras, report.bounds, options);
   report.dims = carver.layout().dims;

@@ -7,10 +7,33 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <optional>
 
 namespace kcgmm {
 
 namespace fs = std::filesystem;
+
+FrameMasks last_frame_cached(FrameMasks masks) {
+  if (!masks) throw OptionError("last_frame_cached: no masks");
+  struct Cache {
+    FrameMasks masks;
+    std::mutex mutex;  // one tracker asks at a time; guarded all the same
+    std::optional<std::size_t> index;
+    std::vector<Image> frame;
+  };
+  auto cache = std::make_shared<Cache>();
+  cache->masks = std::move(masks);
+  return [cache](std::size_t index) {
+    std::lock_guard lock(cache->mutex);
+    if (cache->index != index) {
+      cache->index.reset();
+      cache->frame = cache->masks(index);
+      cache->index = index;
+    }
+    return cache->frame;
+  };
+}
 
 ImageAgreement silhouette_agreement(const Model& model, std::vector<Camera> cameras, FrameMasks masks) {
   if (!masks) throw OptionError("silhouette_agreement: no masks");
@@ -37,21 +60,16 @@ ImageAgreement silhouette_agreement(const Model& model, std::vector<Camera> came
 ImageAgreement silhouette_agreement_from_folder(const Model& model, std::vector<Camera> cameras, const std::string& dir,
                                                 const FrameSource& frames, std::vector<std::string>* warnings) {
   if (frames.size() == 0) throw OptionError("silhouette agreement: no frames");
-  const auto file_of = [&frames](std::size_t index) {
-    return fs::path(frames.name(index)).filename().replace_extension(".png").string();
-  };
-  for (Camera& camera : cameras) {
-    const std::string path = (fs::path(dir) / camera.name / file_of(0)).string();
-    const Image first = read_png(path, 1);
-    if (std::string w = fit_camera_to_image(camera, first.width, first.height, path); !w.empty() && warnings)
-      warnings->push_back(std::move(w));
-  }
+  // Frame k's masks: the stem of its voxel file, as `kcgmm carve` names them.
   std::vector<std::string> files(frames.size());
-  for (std::size_t k = 0; k < frames.size(); ++k) files[k] = file_of(k);
-  auto shared = std::make_shared<const std::vector<Camera>>(cameras);
-  return silhouette_agreement(model, std::move(cameras), [dir, files, shared](std::size_t index) {
-    return read_silhouettes(dir, *shared, files.at(index));
-  });
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    files[k] = fs::path(frames.name(k)).filename().replace_extension(".png").string();
+  for (std::string& w : fit_cameras_to_masks(cameras, dir, files.front()))
+    if (warnings) warnings->push_back(std::move(w));
+  return silhouette_agreement(model, cameras,
+                              last_frame_cached([dir, files = std::move(files), cameras](std::size_t index) {
+                                return read_silhouettes(dir, cameras, files.at(index));
+                              }));
 }
 
 }  // namespace kcgmm

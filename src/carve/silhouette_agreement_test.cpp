@@ -81,6 +81,23 @@ TEST(SilhouetteAgreement, ThePoseTheSilhouettesShowAgreesBestWithThem) {
   EXPECT_THROW(silhouette_agreement(s.body, s.cameras, {}), OptionError);
 }
 
+TEST(SilhouetteAgreement, ACachedFramesMasksAreReadOnceWhileItIsAskedFor) {
+  const Scene s;
+  std::vector<std::size_t> read;
+  const FrameMasks cached = last_frame_cached([&](std::size_t index) {
+    read.push_back(index);
+    return s.masks(index == 0 ? s.truth : s.moved);
+  });
+  const ImageAgreement agree = silhouette_agreement(s.body, s.cameras, cached);
+  const double a = agree(0, s.truth), b = agree(0, s.moved), c = agree(1, s.moved), d = agree(0, s.truth);
+  EXPECT_EQ(read, (std::vector<std::size_t>{0, 1, 0}));
+  EXPECT_DOUBLE_EQ(a, 1.0);
+  EXPECT_LT(b, a);
+  EXPECT_DOUBLE_EQ(c, 1.0);
+  EXPECT_EQ(d, a);
+  EXPECT_THROW(last_frame_cached({}), OptionError);
+}
+
 // Frames named by their voxel files, as open_frames gives them.
 class NamedFrames : public FrameSource {
  public:

@@ -62,12 +62,8 @@ FrameMaker::FrameMaker(const std::vector<Camera>& cameras, MaskInput input, cons
     // As carve_sequence: every camera has every frame, the cameras take the
     // first frame's mask sizes.
     mask_frames_ = list_silhouette_frames(input_.silhouettes_dir, cameras_);
-    for (Camera& camera : cameras_) {
-      const std::string path = (fs::path(input_.silhouettes_dir) / camera.name / mask_frames_.front()).string();
-      const Image first = read_png(path, 1);
-      if (std::string w = fit_camera_to_image(camera, first.width, first.height, path); !w.empty())
-        warnings_.push_back(std::move(w));
-    }
+    for (std::string& w : fit_cameras_to_masks(cameras_, input_.silhouettes_dir, mask_frames_.front()))
+      warnings_.push_back(std::move(w));
     frames = mask_frames_;
   }
   layout_ = Carver(cameras_, bounds_, carve_).layout();

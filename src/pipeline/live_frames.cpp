@@ -141,6 +141,24 @@ struct LiveFrames::State {
     }
   }
 
+  // Under the lock: frame `index` made (or the failure before it), waited for.
+  Made& wait_for(std::unique_lock<std::mutex>& lock, std::size_t index, const char* who) {
+    if (index >= maker.size())
+      throw OptionError(std::string(who) + ": frame " + std::to_string(index) + " of " + std::to_string(maker.size()));
+    if (index < floor) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " was released");
+    if (index + 1 > wanted) {
+      wanted = index + 1;
+      changed.notify_all();
+    }
+    if (options.serial) make_through(index);
+    changed.wait(lock, [&] { return made.count(index) || (failed && *failed <= index); });
+    // A frame after a failed one is that failure (no frame after it is made).
+    const auto it = made.find(failed && *failed < index ? *failed : index);
+    if (it == made.end()) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " lost");
+    if (it->second.error) std::rethrow_exception(it->second.error);
+    return it->second;
+  }
+
   // Serial: frames up to `index` made here, in order.
   void make_through(std::size_t index) {
     std::optional<Carver>& carver = serial_carver;
@@ -180,33 +198,10 @@ LiveFrames::~LiveFrames() { state_->shut_down(); }
 std::size_t LiveFrames::size() const { return state_->maker.size(); }
 std::string LiveFrames::name(std::size_t index) const { return state_->maker.name(index); }
 
-namespace {
-
-// Under the lock: frame `index` made (or the failure before it), waited for.
-template <class State>
-auto& made_frame(State& s, std::unique_lock<std::mutex>& lock, std::size_t index, const char* who) {
-  if (index >= s.maker.size())
-    throw OptionError(std::string(who) + ": frame " + std::to_string(index) + " of " + std::to_string(s.maker.size()));
-  if (index < s.floor) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " was released");
-  if (index + 1 > s.wanted) {
-    s.wanted = index + 1;
-    s.changed.notify_all();
-  }
-  if (s.options.serial) s.make_through(index);
-  s.changed.wait(lock, [&] { return s.made.count(index) || (s.failed && *s.failed <= index); });
-  // A frame after a failed one is that failure (no frame after it is made).
-  const auto it = s.made.find(s.failed && *s.failed < index ? *s.failed : index);
-  if (it == s.made.end()) throw std::logic_error(std::string(who) + ": frame " + std::to_string(index) + " lost");
-  if (it->second.error) std::rethrow_exception(it->second.error);
-  return it->second;
-}
-
-}  // namespace
-
 PointSet LiveFrames::load(std::size_t index) const {
   State& s = *state_;
   std::unique_lock lock(s.mutex);
-  Made& m = made_frame(s, lock, index, "LiveFrames::load");
+  Made& m = s.wait_for(lock, index, "LiveFrames::load");
   m.timing.loaded = s.now();
   return s.options.max_points > 0 ? subsample_points(m.points, s.options.max_points) : m.points;
 }
@@ -215,7 +210,7 @@ std::vector<Image> LiveFrames::masks(std::size_t index) const {
   State& s = *state_;
   if (!s.options.keep_masks) throw std::logic_error("LiveFrames::masks: keep_masks is off");
   std::unique_lock lock(s.mutex);
-  return made_frame(s, lock, index, "LiveFrames::masks").masks;
+  return s.wait_for(lock, index, "LiveFrames::masks").masks;
 }
 
 const std::vector<Camera>& LiveFrames::cameras() const { return state_->maker.cameras(); }

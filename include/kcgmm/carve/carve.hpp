@@ -140,6 +140,10 @@ class Carver {
 // another camera has, or naming the folder when a camera's folder is missing
 // or empty.
 std::vector<std::string> list_silhouette_frames(const std::string& dir, const std::vector<Camera>& cameras);
+// Masks a few pixels off the calibrated size: each camera takes the size of
+// its mask DIR/<camera>/<frame> (fit_camera_to_image); the warnings returned.
+std::vector<std::string> fit_cameras_to_masks(std::vector<Camera>& cameras, const std::string& dir,
+                                              const std::string& frame);
 // The silhouettes of one frame, in camera order, each checked against its
 // camera's image size (InputError naming the file and both sizes).
 std::vector<Image> read_silhouettes(const std::string& dir, const std::vector<Camera>& cameras,

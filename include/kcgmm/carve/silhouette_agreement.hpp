@@ -22,6 +22,11 @@ namespace kcgmm {
 // The silhouettes of tracked frame `index`, one per camera, in camera order.
 using FrameMasks = std::function<std::vector<Image>(std::size_t index)>;
 
+// The same masks, each frame's read once while it is asked for again and
+// again: the limb search scores the estimate and every start it asks about on
+// one frame (a PNG decode, or a copy out of the pipeline, per camera each).
+FrameMasks last_frame_cached(FrameMasks masks);
+
 // `cameras` must have the masks' image sizes (fit_camera_to_image).
 ImageAgreement silhouette_agreement(const Model& model, std::vector<Camera> cameras, FrameMasks masks);
 
