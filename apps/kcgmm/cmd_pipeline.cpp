@@ -149,14 +149,15 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     if (a.limb_silhouettes)
       track.image_agreement = silhouette_agreement_from_folder(start.model, cameras, silhouettes, *frames);
     Progress progress("track", a.quiet);
+    FrameWarnings warnings(a.quiet);
     summary = track_to_file(
-        start.model, *frames, start.pose, track, poses.string(),
-        [&](const FrameResult& r) { print_frame_warnings(r, a.quiet); },
+        start.model, *frames, start.pose, track, poses.string(), [&](const FrameResult& r) { warnings.print(r); },
         [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
     std::snprintf(line, sizeof line,
                   "%zu frames, mean %.1f iterations, %zu warnings, %zu empty, %.2f s (%.1f frames/s) -> %s",
                   summary.frames, summary.mean_iterations, summary.warnings, summary.empty_frames, summary.seconds,
                   summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
+    warnings.finish();
     progress.summary(line);
   }
 }
@@ -197,6 +198,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
         start.model, frames.cameras(), last_frame_cached([&frames](std::size_t index) { return frames.masks(index); }));
   const fs::path poses = out / "poses.jsonl";
   Progress progress("pipeline", a.quiet);
+  FrameWarnings warnings(a.quiet);
   FrameTiming sum;
   double latency_sum = 0, track_sum = 0;
   const TrackSummary summary = track_to_file(
@@ -213,7 +215,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
           timing << timing_json_line(r.index, r.name, t, written) << '\n';
           if (!timing.flush()) throw InputError(a.timing, "write failed (disk full?)");
         }
-        print_frame_warnings(r, a.quiet);
+        warnings.print(r);
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, false, stream);
   const double n = summary.frames > 0 ? static_cast<double>(summary.frames) : 1.0, ms = 1e3 / n;
@@ -231,6 +233,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
       a.keep_frames ? (", writing " + std::to_string(sum.write * ms).substr(0, 5) + " ms").c_str() : "", track_sum * ms,
       summary.mean_iterations, latency_sum * ms, summary.warnings, summary.empty_frames, summary.seconds,
       summary.seconds > 0 ? summary.frames / summary.seconds : 0.0, poses.c_str());
+  warnings.finish();
   progress.summary(line);
   if (!a.images.empty() && a.silhouette.open_radius == SilhouetteOptions::kOpenAuto && sum.opened > 0 && !a.quiet)
     std::fprintf(stderr, "mask opening (--open-radius auto): %d of %zu images noisy, opened with radius 1\n",

@@ -85,12 +85,13 @@ void run_track(const TrackArgs& a) {
     PoseWriter refuse_existing(a.out, PoseWriter::Mode::create);  // an existing poses file: refused
   }
   Progress progress("track", a.quiet);
+  FrameWarnings warnings(a.quiet);
   std::size_t empty = 0;
   const TrackSummary summary = track_to_file(
       start.model, *frames, TrackStart(start.pose, done, a.out), options, a.out,
       [&](const FrameResult& r) {
         if (r.empty) ++empty;
-        print_frame_warnings(r, a.quiet);
+        warnings.print(r);
       },
       [&](std::size_t done, std::size_t total) { progress.update(done, total); }, /*append=*/a.resume, stream.get());
   char line[256];
@@ -104,6 +105,7 @@ void run_track(const TrackArgs& a) {
   if (options.recovery.enabled || summary.searches > 0)
     text += " (" + std::to_string(summary.searches) + " searches, " + std::to_string(summary.recovered_frames) +
             " frames recovered)";
+  warnings.finish();
   progress.summary(text);
   stream_summary(stream.get(), a.quiet);
 }

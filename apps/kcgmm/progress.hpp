@@ -6,9 +6,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <regex>
 #include <string>
+#include <vector>
 
 namespace kcgmm::cli {
 
@@ -71,12 +74,62 @@ class Progress {
 
 // A tracked frame's warnings on stderr, unless quiet: all of them for an empty
 // frame, else all but "not converged" (common, and counted in the summary).
+// A warning of a kind already printed (the same text but its numbers: a
+// segment that explains almost no points, frame after frame of a thin real
+// hull) is counted instead, and finish() prints one line per kind repeated:
+// a run's stderr stays readable; every frame's record keeps all its warnings.
 // What track and pipeline print per frame.
-inline void print_frame_warnings(const FrameResult& r, bool quiet) {
-  if (quiet) return;
-  for (const std::string& w : r.report.warnings)
-    if (r.empty || w.rfind("not converged", 0) != 0)
-      std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
-}
+class FrameWarnings {
+ public:
+  explicit FrameWarnings(bool quiet) : quiet_(quiet) {}
+
+  void print(const FrameResult& r) {
+    if (quiet_) return;
+    for (const std::string& w : r.report.warnings) {
+      if (!r.empty && w.rfind("not converged", 0) == 0) continue;
+      const std::string k = kind(w);
+      auto it = std::find_if(kinds_.begin(), kinds_.end(), [&](const Kind& c) { return c.text == k; });
+      if (it == kinds_.end()) {
+        kinds_.push_back({k, 0});
+        std::fprintf(stderr, "\nwarning: %s: %s\n", r.name.c_str(), w.c_str());
+      } else if (it->repeats++ == 0 && !noted_) {
+        noted_ = true;
+        std::fprintf(stderr, "\n(a warning seen before is counted, not printed again; the records list each)\n");
+      }
+    }
+  }
+
+  // The repeated kinds, with how often each came again.
+  void finish() const {
+    if (quiet_) return;
+    for (const Kind& c : kinds_)
+      if (c.repeats > 0) std::fprintf(stderr, "warning: repeated %zu times: %s\n", c.repeats, c.text.c_str());
+  }
+
+  // The warning with its numbers as '#', the names it quotes ('...') kept.
+  static std::string kind(const std::string& w) {
+    static const std::regex number("[-+]?[0-9]*\\.?[0-9]+([eE][-+]?[0-9]+)?");
+    std::string out;
+    std::size_t from = 0;
+    bool quoted = false;
+    while (from <= w.size()) {
+      const std::size_t q = std::min(w.find('\'', from), w.size());
+      const std::string part = w.substr(from, q - from);
+      out += quoted ? part : std::regex_replace(part, number, "#");
+      if (q < w.size()) out += '\'';
+      quoted = !quoted;
+      from = q + 1;
+    }
+    return out;
+  }
+
+ private:
+  struct Kind {
+    std::string text;
+    std::size_t repeats;
+  };
+  bool quiet_, noted_ = false;
+  std::vector<Kind> kinds_;
+};
 
 }  // namespace kcgmm::cli

@@ -90,6 +90,10 @@ void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOpti
   report.objective_history.insert(report.objective_history.end(), more.objective_history.begin(),
                                   more.objective_history.end());
   more.objective_history = std::move(report.objective_history);
+  // The first fit's warnings on the state it stopped in (a segment with almost
+  // no points) are the second's to give: only the events stay (a non-finite step).
+  std::erase_if(report.warnings,
+                [](const std::string& w) { return w.rfind("segment '", 0) == 0 || w.rfind("not converged", 0) == 0; });
   report.warnings.insert(report.warnings.end(), more.warnings.begin(), more.warnings.end());
   more.warnings = std::move(report.warnings);
   report = std::move(more);

@@ -32,6 +32,26 @@ TRACK=(track --model body --frames "$T/frames" --init $S/init_joints.json --thre
 grep -qE "segment widths calibrated to the hull over 5 fitted frames in [0-9.]+ s \(factor across the axis\): torso [0-9.]+ x [0-9.]+ left_thigh" "$T/wide.log" ||
   fail "no widths line: $(grep -i width "$T/wide.log")"
 grep -q "left_upper_arm" <(grep "widths calibrated" "$T/wide.log") && fail "an arm was widened by default"
+# A warning that comes back frame after frame (a segment with almost no points)
+# is printed once, then counted: "warning: repeated N times: ...", N the records' count - 1.
+/usr/bin/python3 - "$T/wide.jsonl" "$T/wide.log" <<'PY' || fail "the repeated warnings on stderr do not match the records"
+import collections, json, re, sys
+records = collections.Counter()
+for line in open(sys.argv[1]):
+    for w in json.loads(line).get("warnings", []):
+        m = re.match(r"segment '([^']+)' explains almost no points", w)
+        if m:
+            records[m.group(1)] += 1
+log = open(sys.argv[2]).read()
+printed = collections.Counter(re.findall(r"warning: \S+: segment '([^']+)' explains almost no points", log))
+repeated = {s: int(n) for n, s in re.findall(r"warning: repeated (\d+) times: segment '([^']+)' explains", log)}
+print(f"segment warnings in the records {dict(records)}, printed {dict(printed)}, repeated {repeated}")
+assert records, "the capture sample has no segment warning to test with"
+for s, n in records.items():
+    assert printed[s] == 1, (s, printed[s])
+    assert repeated.get(s, 0) == n - 1, (s, n, repeated.get(s))
+assert set(printed) == set(records) and set(repeated) <= set(records)
+PY
 "$K" "${TRACK[@]}" --out "$T/model.jsonl" --calibrate-widths none 2> "$T/model.log"
 grep -q "widths calibrated" "$T/model.log" && fail "--calibrate-widths none still calibrated"
 "$K" "${TRACK[@]}" --out "$T/fixed.jsonl" --no-calibrate 2> "$T/fixed.log"
