@@ -34,7 +34,7 @@ inline constexpr const char* kJointConventionHelp =
     "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved "
     "by its offset "
     "from the init's joint of that name, measured in its segment's frame on the first frame fitted from the init and "
-    "printed (offsets longer than 0.6 of the segment are refused; with --recovery, none when the first frame's search "
+    "printed (offsets longer than 0.75 of the segment are refused; with --recovery, none when the first frame's search "
     "replaces the init's fit); 'init-pose': the same offsets measured on the init "
     "pose itself; 'model': the model's own joints. Without --init, always the model's";
 
