@@ -10,7 +10,11 @@ Runs that lose track on purpose, per clip (the body clips of
 scripts/body-accuracy.sh, carved at 2 cm, and the shared capture sample):
   normal   - from the frame-0 joints (default options)
   turned   - the frame-0 joints turned 180 degrees about the vertical (pelvis)
-  swapped  - the frame-0 joints with the left and right arm swapped
+  swapped  - the frame-0 joints with the left and right arm swapped (track finds
+             the exchange in the init's joints and tracks from them renamed back:
+             initialize.hpp, exchanged_sides)
+  swapped-as-given - the same init kept as given (--init-as-given): the arms
+             start on the wrong sides and only the recovery can bring them back
   nolimits - the turned start with --joint-limit-sigma 0 (not in the default
              --scenarios: with the limits off, a limit criterion is trivially right)
 Every run writes its poses with quality blocks; the script reads them and the
@@ -100,6 +104,7 @@ SCENARIOS = {
     "turned": (turned, []),
     "swapped": (swapped, []),
     "nolimits": (turned, ["--joint-limit-sigma", "0"]),
+    "swapped-as-given": (swapped, ["--init-as-given"]),
 }
 
 

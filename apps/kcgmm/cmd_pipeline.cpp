@@ -56,7 +56,8 @@ struct PipelineArgs {
   WidthCalibrationOptions widths;  // from calibrate_widths, in run_pipeline
   FootageArgs footage;
   LiveFramesOptions live;
-  bool report = false, quiet = false, no_calibrate = false, force = false, keep_frames = false, staged = false;
+  bool report = false, quiet = false, no_calibrate = false, init_as_given = false, force = false, keep_frames = false,
+       staged = false;
   bool limb_silhouettes = true;  // the limb search's silhouette agreement (LimbSearchOptions)
   GivenWidthEmOptions given;
 };
@@ -259,7 +260,7 @@ void run_pipeline(PipelineArgs& a) {
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
   if (!is_auto_init(a.init))
-    start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, a.quiet, "pipeline");
+    start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "pipeline");
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
   if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
@@ -386,6 +387,7 @@ void add_pipeline(CLI::App& app) {
                   "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
+  cmd->add_flag("--init-as-given", a->init_as_given, kInitAsGivenHelp);
   cmd->add_option("--calibrate-widths", a->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
   cmd->add_option("--width-frames", a->width_frames, kWidthFramesHelp)
       ->capture_default_str()

@@ -30,7 +30,7 @@ struct TrackArgs {
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
-  bool quiet = false, no_calibrate = false, force = false, resume = false;
+  bool quiet = false, no_calibrate = false, init_as_given = false, force = false, resume = false;
   GivenWidthEmOptions given;
   double max_memory_mb = 0;
   CameraArgs cameras;       // with silhouettes: the limb search's silhouette agreement
@@ -53,8 +53,9 @@ void run_track(const TrackArgs& a) {
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
-  StartingPoint start = is_auto_init(a.init) ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
-                                             : start_from_file(model, a.init, !a.no_calibrate, a.quiet, "track");
+  StartingPoint start = is_auto_init(a.init)
+                            ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
+                            : start_from_file(model, a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "track");
   options.joint_convention =
       prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
   if (!a.silhouettes.empty()) {
@@ -152,6 +153,7 @@ void add_track(CLI::App& app) {
                   "TRC/MOT/C3D exports then need their own --fps)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
+  cmd->add_flag("--init-as-given", args->init_as_given, kInitAsGivenHelp);
   cmd->add_option("--calibrate-widths", args->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
   cmd->add_option("--width-frames", args->width_frames, kWidthFramesHelp)
       ->capture_default_str()

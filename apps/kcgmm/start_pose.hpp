@@ -21,6 +21,9 @@ inline constexpr const char* kInitHelp =
     "start pose for the first frame: a pose JSON object with every segment (e.g. init.json from synth), or with only "
     "\"joints\" (the model is placed on them); 'auto' or left out: found from the voxels (human body models; "
     "docs/auto-init.md)";
+inline constexpr const char* kInitAsGivenHelp =
+    "keep the init's left and right as given (default: a pair of limbs whose joints fit the model far better "
+    "with left and right exchanged, e.g. the arms of a keypoint tool's slip, is taken exchanged, and said so)";
 inline constexpr const char* kNoCalibrateHelp =
     "keep the model's segment sizes (default: lengths scaled to the init joints, or to the hull's height without "
     "--init, and widths measured on the hull: --calibrate-widths)";
@@ -41,9 +44,12 @@ inline constexpr const char* kJointConventionHelp =
 inline bool is_auto_init(const std::string& init) { return init.empty() || init == "auto"; }
 
 // From the init file; the model's lengths calibrated to a joints-only init.
-inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool quiet,
-                                     const char* who) {
-  StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate);
+inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool check_sides,
+                                     bool quiet, const char* who) {
+  StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate, check_sides);
+  if (!quiet)
+    for (const ExchangedSides& e : start.exchanged)
+      std::fprintf(stderr, "%s: %s (--init-as-given keeps them)\n", who, describe(e, init_file).c_str());
   if (start.calibration && !quiet) {
     std::string scales;
     for (int i = 0; i < start.model.num_segments(); ++i)

@@ -147,6 +147,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   StartingPoint start;
   if (given) {
     start = *given;
+    for (const ExchangedSides& e : given->exchanged) log << describe(e, s.init) << "\n";
   } else {
     AutoInitOptions automatic;
     automatic.em = options.em;

@@ -4,7 +4,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 namespace kcgmm {
 
@@ -40,6 +43,40 @@ Eigen::VectorXd residual(const Model& model, const JointAngles& q, const std::ve
   for (std::size_t i = 0; i < m.size(); ++i) r.segment<3>(3 * i) = points.at(m[i].first) - m[i].second;
   return r;
 }
+
+// Every left/right pair of limbs: a joint left_X on a segment without a side
+// and its partner right_X on the same one (the shoulders, the hips), with the
+// names of the points (joints and sites) of both limbs: the segments below each.
+struct LimbPairNames {
+  std::string name;  // X
+  std::vector<std::string> points;
+};
+
+std::vector<LimbPairNames> limb_pair_names(const Model& model) {
+  const auto sided = [](const std::string& n) { return n.rfind("left_", 0) == 0 || n.rfind("right_", 0) == 0; };
+  const KinematicTree& tree = model.tree();
+  std::vector<LimbPairNames> out;
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const Joint& J = model.joints[j];
+    if (J.name.rfind("left_", 0) != 0 || sided(model.segments[J.head].name)) continue;
+    const int partner = model.joint_index(swap_side(J.name));
+    if (partner < 0 || model.joints[partner].head != J.head) continue;
+    std::vector<bool> moved(model.num_segments(), false);
+    for (int i : tree.segment_order)
+      moved[i] = i == J.tail || i == model.joints[partner].tail || (tree.parent[i] >= 0 && moved[tree.parent[i]]);
+    LimbPairNames pair{J.name.substr(5), {}};
+    for (const Joint& K : model.joints)
+      if (moved[K.tail]) pair.points.push_back(K.name);
+    for (const Site& S : model.sites)
+      if (S.segment >= 0 && moved[S.segment]) pair.points.push_back(S.name);
+    out.push_back(std::move(pair));
+  }
+  return out;
+}
+
+// An init's exchanged pair is taken when the joints fit this much better.
+constexpr double kExchangedGain = 0.02;   // m: the RMS at least this much lower
+constexpr double kExchangedShare = 0.75;  // and below this share of the RMS as given
 
 }  // namespace
 
@@ -121,8 +158,64 @@ Pose initial_pose(const Model& model, const PoseRecord& record, const std::strin
   }
 }
 
-StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file, bool calibrate) {
-  StartingPoint out{model, Pose{}, std::nullopt, {}};
+std::vector<ExchangedSides> exchanged_sides(const Model& model, std::map<std::string, Vec3>& joints) {
+  // The RMS distance of the joints from the model fitted to them, its lengths
+  // first scaled to them (another body's proportions).
+  const auto rms = [&](const std::map<std::string, Vec3>& targets) {
+    try {
+      PointFitReport report;
+      pose_from_points(calibrate_lengths(model, targets), targets, &report);
+      return report.rms_error;
+    } catch (const OptionError&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  const std::vector<LimbPairNames> pairs = limb_pair_names(model);
+  if (pairs.empty() || pairs.size() > 4) return {};
+  // Every subset of the pairs exchanged: one pair's labels decide how the
+  // torso turns, and so how well the others fit (the arms exchanged, the hips
+  // fit better exchanged too, with the body turned round).
+  const double given = rms(joints);
+  double best = given;
+  unsigned best_set = 0;
+  std::map<std::string, Vec3> best_joints;
+  for (unsigned set = 1; set < (1u << pairs.size()); ++set) {
+    std::map<std::string, Vec3> renamed;
+    bool any = false;
+    for (const auto& [name, p] : joints) {
+      bool in = false;
+      for (std::size_t k = 0; k < pairs.size(); ++k)
+        in = in || ((set >> k & 1u) &&
+                    std::find(pairs[k].points.begin(), pairs[k].points.end(), name) != pairs[k].points.end());
+      any = any || in;
+      renamed[in ? swap_side(name) : name] = p;
+    }
+    if (!any) continue;
+    const double r = rms(renamed);
+    if (r < best) best = r, best_set = set, best_joints = std::move(renamed);
+  }
+  if (best_set == 0 || !(given - best > kExchangedGain && best < kExchangedShare * given)) return {};
+  std::vector<ExchangedSides> out;
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (best_set >> k & 1u) out.push_back({pairs[k].name, given, best});
+  joints = std::move(best_joints);
+  return out;
+}
+
+std::string describe(const ExchangedSides& e, const std::string& file) {
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "%s: the init's limbs below left_%s and right_%s are exchanged: its joints fit the model %.1f cm RMS "
+                "as given, %.1f cm with them exchanged, so they are taken exchanged",
+                file.c_str(), e.pair.c_str(), e.pair.c_str(), 100 * e.rms_given, 100 * e.rms_exchanged);
+  return line;
+}
+
+StartingPoint starting_point(const Model& model, const PoseRecord& given, const std::string& file, bool calibrate,
+                             bool check_sides) {
+  StartingPoint out{model, Pose{}, std::nullopt, {}, {}};
+  PoseRecord init = given;
+  if (check_sides && needs_joint_fit(model, init)) out.exchanged = exchanged_sides(model, init.joints);
   if (calibrate && needs_joint_fit(model, init)) {
     CalibrationReport report;
     out.model = calibrate_lengths(model, init.joints, {}, &report);

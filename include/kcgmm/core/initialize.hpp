@@ -15,6 +15,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace kcgmm {
 
@@ -60,15 +61,36 @@ Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& t
 // them: with an init of joints only (needs_joint_fit) and `calibrate`, the
 // segment lengths are first scaled to those joints (calibrate_lengths); then
 // initial_pose() places the model. Throws as initial_pose().
+//
+// An init of joints whose left and right limbs of one pair are labelled the
+// other way round (the arms' joints exchanged, a common slip of keypoint
+// tools) puts each arm on the wrong side of the torso: no pose of the model
+// fits it. With `check_sides`, every left/right pair of limbs (a left_X and a
+// right_X joint on a segment without a side: the shoulders, the hips) is tried
+// exchanged — every point of both limbs renamed left_ <-> right_ — and kept so
+// when the joints then fit (pose_from_points' RMS) in less than half the
+// distance and at least 2 cm closer (exchanged_sides). A whole body mirrored
+// fits as well either way and is the recovery's (track.hpp).
+struct ExchangedSides {
+  std::string pair;          // X of left_X / right_X: "shoulder"
+  double rms_given = 0;      // m, the joints fitted as given
+  double rms_exchanged = 0;  // m, with the pair exchanged
+};
+std::vector<ExchangedSides> exchanged_sides(const Model& model, std::map<std::string, Vec3>& joints);
+// One line for a log: "FILE: the init's limbs below left_X and right_X are exchanged: ...".
+std::string describe(const ExchangedSides& exchanged, const std::string& file);
+
 struct StartingPoint {
   Model model;
   Pose pose;
   std::optional<CalibrationReport> calibration;  // set when the lengths were calibrated
-  // A joints-only init's joints (a joint convention's targets); empty for an
-  // init with every segment, a pose of the model whose joints are the model's.
+  // A joints-only init's joints (a joint convention's targets), with the pairs
+  // `exchanged` renamed; empty for an init with every segment, a pose of the
+  // model whose joints are the model's.
   std::map<std::string, Vec3> joints;
+  std::vector<ExchangedSides> exchanged;
 };
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
-                             bool calibrate = true);
+                             bool calibrate = true, bool check_sides = true);
 
 }  // namespace kcgmm
