@@ -69,7 +69,7 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
   auto_options.scale_lengths = calibrate;
   AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
   if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
-  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
+  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};
 }
 
 // What --calibrate-widths asks of `model` (checked before anything is read).

@@ -101,9 +101,10 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // Inputs first: a bad init or truth fails before anything is written.
   const Model base = resolve_model(s.model);
   std::optional<StartingPoint> given;
-  if (!s.init.empty()) given = starting_point(base, read_pose_file(s.init), s.init, s.calibrate);
+  if (!s.init.empty()) given = starting_point(base, read_pose_file(s.init), s.init, s.calibrate, s.check_init_sides);
   std::optional<StartingPoint> sized;
-  if (!size_from.empty()) sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate);
+  if (!size_from.empty())
+    sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate, s.check_init_sides);
   if (!s.truth.empty()) read_poses(s.truth);
 
   // Carving (and silhouettes) are redone unless an earlier run finished them:
@@ -154,7 +155,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
     automatic.scale_lengths = s.calibrate && !sized;
     AutoInit found = auto_initialize(sized ? sized->model : base, *source, options.first_frame, automatic);
     log << describe(found.report) << "\n";
-    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}};
+    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};
   }
   // Segment widths from the hull (calibrate_widths.hpp): measured from the
   // init on the sequence's first frames, the same for the sequence and all its

@@ -165,6 +165,7 @@ const std::map<std::string, Setter>& option_columns() {
       {"voxel-size", [](BatchSequence& s, const std::string& v) { s.read.voxel_size = number(v); }},
       {"vdb-grid", [](BatchSequence& s, const std::string& v) { s.read.vdb_grid = v; }},
       {"no-calibrate", [](BatchSequence& s, const std::string& v) { s.calibrate = !boolean(v); }},
+      {"init-as-given", [](BatchSequence& s, const std::string& v) { s.check_init_sides = !boolean(v); }},
       {"joint-convention",
        [](BatchSequence& s, const std::string& v) {
          if (v != "model" && v != "init") throw OptionError("expected model or init, got '" + v + "'");

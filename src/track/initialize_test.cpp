@@ -76,8 +76,11 @@ TEST(ExchangedSides, AnInitWhoseArmsAreLabelledTheOtherWayRoundIsTakenExchanged)
   const StartingPoint start = starting_point(body, init);
   ASSERT_EQ(start.exchanged.size(), 1u);
   EXPECT_EQ(start.joints, truth);
-  for (const auto& [name, p] : named_points(start.model, start.pose))
-    if (truth.count(name)) EXPECT_LT((p - truth.at(name)).norm(), 0.01) << name;
+  for (const auto& [name, p] : named_points(start.model, start.pose)) {
+    if (truth.count(name)) {
+      EXPECT_LT((p - truth.at(name)).norm(), 0.01) << name;
+    }
+  }
   const StartingPoint as_given = starting_point(body, init, "", true, false);
   EXPECT_TRUE(as_given.exchanged.empty());
   EXPECT_EQ(as_given.joints, init.joints);

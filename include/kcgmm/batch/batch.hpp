@@ -17,7 +17,7 @@
 // and, optionally, any option of `kcgmm track` or `pipeline` by its flag name
 // without the dashes (m-step, max-iterations, tolerance, constraint-weight,
 // joint-limit-sigma, temporal-sigma, first, count, max-points, voxel-size,
-// vdb-grid, no-calibrate, joint-convention, voxel, min-views, bounds, relative-to); an empty cell
+// vdb-grid, no-calibrate, init-as-given, joint-convention, voxel, min-views, bounds, relative-to); an empty cell
 // keeps the default. Relative paths are relative to the manifest's folder.
 // read_manifest() checks every row before anything runs: a missing column, an
 // unknown column, a duplicate name, a path that does not exist, an unknown
@@ -75,6 +75,9 @@ struct BatchSequence {
   CarveOptions carve;
   std::optional<Bounds> bounds;
   bool calibrate = true;
+  // Column init-as-given: an init's left and right kept as given, not renamed
+  // where a pair of limbs fits far better exchanged (initialize.hpp).
+  bool check_init_sides = true;
   // Columns outlier-weight / parameter-tolerance given: kept as written (else
   // a body whose widths are calibrated gets with_width_defaults', as in track).
   GivenWidthEmOptions given_em;
