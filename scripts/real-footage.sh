@@ -7,7 +7,8 @@
 #      without --init, docs/auto-init.md); INIT=seed uses the manual seed on frame 0's hull
 #      (scripts/hull-seed.py, HEIGHT and YAW chosen by eye), the route taken before auto-init existed;
 #   4. model-seeded GrabCut silhouettes (--seed-poses, the median masks as prior), hull, tracking again
-#      (slow: 3.6-14 s a mask on a loaded 2-core machine, 12 min for the 200 masks; SEEDED=0 skips it);
+#      (about 75 s for the 200 masks on the 2-core machine on 2026-12-24, 12 min or more when loaded;
+#      SEEDED=0 skips it);
 #   5. the model over every camera's frames, every 10th frame, with the IoU of the projected model and the
 #      silhouettes: OUT/overlay-*/<camera>/frame_NNNNNN.png, the four cameras side by side in
 #      OUT/overlay-*/montage/, and iou.csv; with --docs the montages are copied to docs/images/real-footage/;
