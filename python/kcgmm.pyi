@@ -168,6 +168,8 @@ def track(
     on_frame: Optional[Callable[[Pose, _Report], None]] = None,
     cameras: Optional[_PathLike] = None,
     silhouettes: Optional[_PathLike] = None,
+    joints: Optional[Mapping[str, Sequence[float]]] = None,
+    joints_pose: Optional[Pose] = None,
     m_step: str = 'default',
     max_iterations: int = 100,
     tolerance: float = 1e-07,
@@ -214,6 +216,13 @@ def track(
     voxel_size: float = 0.0,
 ) -> list[tuple[Pose, _Report]]: ...
 def width_defaults(model: Model) -> dict[str, Any]: ...
+def start_from_joints(
+    model: Model,
+    init: Union[_PathLike, Mapping[str, Any]],
+    *,
+    calibrate: bool = True,
+    check_sides: bool = True,
+) -> tuple[Model, Pose, dict[str, Any]]: ...
 def auto_initialize(
     model: Model,
     frames: Union[_PathLike, Sequence[_PathLike], Sequence[_Points]],

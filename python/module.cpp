@@ -17,6 +17,7 @@
 #include <kcgmm/core/eval.hpp>
 #include <kcgmm/core/fit.hpp>
 #include <kcgmm/core/frames.hpp>
+#include <kcgmm/core/initialize.hpp>
 #include <kcgmm/core/kinematics.hpp>
 #include <kcgmm/core/model_file.hpp>
 #include <kcgmm/core/points.hpp>
@@ -952,11 +953,20 @@ PYBIND11_MODULE(kcgmm, m) {
   m.def(
       "track",
       [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out, py::handle on_frame,
-         py::handle cameras, py::handle silhouettes, const py::kwargs& kwargs) {
+         py::handle cameras, py::handle silhouettes, py::handle joints, py::handle joints_pose,
+         const py::kwargs& kwargs) {
         const Options options = options_from(kwargs, true, "track");
         TrackOptions o = options.track;
         const FrameReadOptions& read = options.read;
         check_pose(*md, start);
+        std::map<std::string, Vec3> init_joints;
+        if (!joints.is_none())
+          for (const auto& [name, p] : joints.cast<py::dict>())
+            init_joints[py::str(name)] = to_vec3(p, "joints['" + std::string(py::str(name)) + "']");
+        if (!joints_pose.is_none() && joints.is_none())
+          throw OptionError("track: joints_pose= is the pose the joints= convention is measured from: give joints=");
+        const Pose convention_from = joints_pose.is_none() ? start : joints_pose.cast<Pose>();
+        check_pose(*md, convention_from);
         if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
         if (cameras.is_none() != silhouettes.is_none())
           throw OptionError("track: cameras= and silhouettes= go together (the masks the frames were carved from)");
@@ -968,6 +978,14 @@ PYBIND11_MODULE(kcgmm, m) {
               silhouette_agreement_from_folder(*md, read_camera_files(fspath(cameras)), fspath(silhouettes), *source);
         py::list results;
         py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
+        if (!init_joints.empty()) {
+          // The init's convention, as `kcgmm track --joint-convention init` (joint_convention.hpp).
+          {
+            py::gil_scoped_release release;
+            o.joint_convention = joint_convention_from_init(*md, *source, convention_from, o, init_joints);
+          }
+          logger.attr("info")("%s", describe(*md, o.joint_convention));
+        }
         {
           py::gil_scoped_release release;
           // With out=, each record is written (and flushed) by track_to_file, as `kcgmm track` writes it.
@@ -983,8 +1001,9 @@ PYBIND11_MODULE(kcgmm, m) {
             report["lost_reason"] = r.quality.lost_reason;
             report["recovered"] = r.recovered;
             report["recovery"] = r.recovery;
-            py::dict record = record_to_dict(make_record(*md, r, static_cast<long>(r.index)));
+            py::dict record = record_to_dict(make_record(*md, r, static_cast<long>(r.index), o.joint_convention));
             if (record.contains("quality")) report["quality"] = record["quality"];
+            report["joints"] = record["joints"];  // the record's: in the joints= convention when given
             logger.attr("debug")("%s: %d points, %d iterations, objective %.6g", r.name, r.num_points,
                                  r.report.iterations, r.report.objective);
             for (const auto& w : r.report.warnings)
@@ -1004,7 +1023,7 @@ PYBIND11_MODULE(kcgmm, m) {
         return results;
       },
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
-      "cameras"_a = py::none(), "silhouettes"_a = py::none(),
+      "cameras"_a = py::none(), "silhouettes"_a = py::none(), "joints"_a = py::none(), "joints_pose"_a = py::none(),
       ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
        "of (Pose, report) per frame (report as fit's plus frame, name, empty, points, the tracker's\n"
@@ -1013,12 +1032,60 @@ PYBIND11_MODULE(kcgmm, m) {
        "frame is appended to that JSON-lines poses file as soon as it is done. on_frame(pose, report)\n"
        "is called after each frame. cameras= (a calibration file) with silhouettes= (the masks the\n"
        "frames were carved from, DIR/<camera>/<frame stem>.png): the limb search's silhouette check,\n"
-       "as `kcgmm track --cameras --silhouettes`. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+       "as `kcgmm track --cameras --silhouettes`. joints= (an init's joints {name: xyz}, e.g.\n"
+       "start_from_joints' report['joints']): the records' joints in that init's convention, measured on\n"
+       "the first frame fitted from joints_pose= (default init_pose), as `kcgmm track --joint-convention\n"
+       "init`; report['joints'] is the record's. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
        "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
        keyword_list(true))
           .c_str());
 
-  // ---- The command line's start: the body found from the voxels, widths from the hull
+  // ---- The command line's start: from an init of joints, or the body found from the voxels, widths from the hull
+  m.def(
+      "start_from_joints",
+      [](const Model& md, py::handle init, bool calibrate, bool check_sides) {
+        PoseRecord record;
+        std::string name = "init";
+        if (py::isinstance<py::dict>(init)) {
+          record = record_from_dict(init, name);
+        } else {
+          name = fspath(init);
+          py::gil_scoped_release release;
+          record = read_pose_file(name);
+        }
+        StartingPoint start = starting_point(md, record, name, calibrate, check_sides);
+        py::list text, exchanged;
+        for (const ExchangedSides& e : start.exchanged) {
+          exchanged.append(
+              py::dict("pair"_a = e.pair, "rms_given"_a = e.rms_given, "rms_exchanged"_a = e.rms_exchanged));
+          text.append(describe(e, name));
+        }
+        py::object scale = py::none();
+        if (start.calibration) {
+          py::dict per_segment;
+          std::string line = "segment lengths calibrated to the init joints:";
+          for (int i = 0; i < start.model.num_segments(); ++i) {
+            per_segment[py::str(start.model.segments[i].name)] = start.calibration->scale[i];
+            if (start.calibration->scale[i] != 1.0)
+              line +=
+                  " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
+          }
+          scale = per_segment;
+          text.append(line);
+        }
+        py::dict joints;
+        for (const auto& [joint, p] : start.joints) joints[py::str(joint)] = to_numpy(p);
+        py::dict report("joints"_a = joints, "scale"_a = scale, "exchanged"_a = exchanged, "text"_a = text);
+        return py::make_tuple(std::make_shared<Model>(std::move(start.model)), std::move(start.pose), report);
+      },
+      "model"_a, "init"_a, py::kw_only(), "calibrate"_a = true, "check_sides"_a = true,
+      "The start `kcgmm track --init FILE` makes from an init file (a path) or record (a dict): returns\n"
+      "(model, pose, report). With an init of joints only, the model's segment lengths are scaled to\n"
+      "them (calibrate=False: kept), a pair of limbs labelled the other way round is renamed\n"
+      "(check_sides=False: kept as given, --init-as-given; initialize.hpp) and the model is placed on\n"
+      "them; an init with every segment is that pose. report: joints (the init's, renamed as used: give\n"
+      "them to track(joints=) for the init's convention), scale ({segment: factor}, None when not\n"
+      "calibrated), exchanged ([{pair, rms_given, rms_exchanged}]) and text (the command line's lines).");
   m.def(
       "width_defaults",
       [](const Model& md) {

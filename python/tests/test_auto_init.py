@@ -111,3 +111,56 @@ def test_bad_starts_are_refused_with_what_was_found(tmp_path):
     body = kcgmm.load_model("body")
     with pytest.raises(kcgmm.OptionError, match="no_such_segment"):
         kcgmm.calibrate_widths(body, [box], body.rest_pose(), ["no_such_segment"])
+
+
+def test_the_command_lines_start_from_an_init_of_joints_gives_its_poses(capture):
+    """start_from_joints, calibrate_widths and track(joints=): the records of `kcgmm track --init
+    init_joints.json` (lengths scaled to the joints, widths from the hull, the init's convention)."""
+    frames = str(capture / "frames")
+    init = os.path.join(SAMPLE, "init_joints.json")
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    model, start, given = kcgmm.start_from_joints(body, init)
+    assert given["exchanged"] == []
+    assert given["scale"]["torso"] < 0.85  # the capsule body's torso is shorter than the model's
+    assert any(line.startswith("segment lengths calibrated to the init joints: torso 0.7") for line in given["text"])
+    assert set(given["joints"]) == set(json.load(open(init))["joints"])
+    model, first, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    python_out = capture / "joints-python.jsonl"
+    results = kcgmm.track(model, frames, first, out=python_out, joints=given["joints"], joints_pose=start, **options)
+    cli_out = capture / "joints-cli.jsonl"
+    subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--init", init, "--out", str(cli_out),
+                    "--quiet"], check=True, stderr=subprocess.DEVNULL)
+    ours, theirs = records(python_out), records(cli_out)
+    assert len(ours) == len(theirs) == 40
+    for a, b, (_, report) in zip(ours, theirs, results):
+        assert a["joints"].keys() == b["joints"].keys() == report["joints"].keys()
+        worst = max(np.abs(np.subtract(a["joints"][n], b["joints"][n])).max() for n in a["joints"])
+        assert worst < 1e-6, (a["frame"], worst)
+        assert max(np.abs(np.subtract(a["joints"][n], report["joints"][n])).max() for n in a["joints"]) < 1e-9
+    truth = records(os.path.join(SAMPLE, "truth.jsonl"))
+    assert kcgmm.evaluate(truth, ours)["joint_error"]["mean"] < 0.04  # issue 11: < 4 cm with the joint init
+    # Without the convention the head is the model's (the top of the skull), several cm off.
+    plain = kcgmm.track(model, frames, first, **options)
+    head = [np.linalg.norm(np.subtract(r["joints"]["head"], t["joints"]["head"])) for (_, r), t in zip(plain, truth)]
+    assert np.mean(head) > 0.08
+
+
+def test_an_init_with_its_arms_labelled_the_other_way_round_is_renamed():
+    body = kcgmm.load_model("body")
+    record = json.load(open(os.path.join(SAMPLE, "init_joints.json")))
+    joints = record["joints"]
+    swapped = {}
+    for name, p in joints.items():
+        arm = any(part in name for part in ("shoulder", "elbow", "wrist"))
+        other = name.replace("left_", "right_") if name.startswith("left_") else name.replace("right_", "left_")
+        swapped[other if arm else name] = p
+    _, pose, report = kcgmm.start_from_joints(body, {"frame": 0, "joints": swapped})
+    assert [e["pair"] for e in report["exchanged"]] == ["shoulder"]
+    assert report["exchanged"][0]["rms_exchanged"] < report["exchanged"][0]["rms_given"] - 0.02
+    assert "limbs below left_shoulder and right_shoulder are exchanged" in report["text"][0]
+    for name in joints:
+        assert np.allclose(report["joints"][name], joints[name])
+    _, _, kept = kcgmm.start_from_joints(body, {"frame": 0, "joints": swapped}, check_sides=False)
+    assert kept["exchanged"] == []
+    assert np.allclose(kept["joints"]["left_elbow"], joints["right_elbow"])
