@@ -1063,15 +1063,10 @@ PYBIND11_MODULE(kcgmm, m) {
         py::object scale = py::none();
         if (start.calibration) {
           py::dict per_segment;
-          std::string line = "segment lengths calibrated to the init joints:";
-          for (int i = 0; i < start.model.num_segments(); ++i) {
+          for (int i = 0; i < start.model.num_segments(); ++i)
             per_segment[py::str(start.model.segments[i].name)] = start.calibration->scale[i];
-            if (start.calibration->scale[i] != 1.0)
-              line +=
-                  " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
-          }
           scale = per_segment;
-          text.append(line);
+          text.append(describe(start.model, *start.calibration));
         }
         py::dict joints;
         for (const auto& [joint, p] : start.joints) joints[py::str(joint)] = to_numpy(p);

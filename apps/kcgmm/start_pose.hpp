@@ -50,14 +50,8 @@ inline StartingPoint start_from_file(const Model& model, const std::string& init
   if (!quiet)
     for (const ExchangedSides& e : start.exchanged)
       std::fprintf(stderr, "%s: %s (--init-as-given keeps them)\n", who, describe(e, init_file).c_str());
-  if (start.calibration && !quiet) {
-    std::string scales;
-    for (int i = 0; i < start.model.num_segments(); ++i)
-      if (start.calibration->scale[i] != 1.0)
-        scales += " " + start.model.segments[i].name + " " + std::to_string(start.calibration->scale[i]).substr(0, 5);
-    std::fprintf(stderr, "%s: segment lengths calibrated to the init joints:%s\n", who,
-                 scales.empty() ? " unchanged" : scales.c_str());
-  }
+  if (start.calibration && !quiet)
+    std::fprintf(stderr, "%s: %s\n", who, describe(start.model, *start.calibration).c_str());
   return start;
 }
 

@@ -202,13 +202,20 @@ std::vector<ExchangedSides> exchanged_sides(const Model& model, std::map<std::st
   return out;
 }
 
+std::string describe(const Model& model, const CalibrationReport& report) {
+  std::string scales;
+  for (int i = 0; i < model.num_segments() && i < static_cast<int>(report.scale.size()); ++i)
+    if (report.scale[i] != 1.0)
+      scales += " " + model.segments[i].name + " " + std::to_string(report.scale[i]).substr(0, 5);
+  return "segment lengths calibrated to the init joints:" + (scales.empty() ? std::string(" unchanged") : scales);
+}
+
 std::string describe(const ExchangedSides& e, const std::string& file) {
-  char line[400];
-  std::snprintf(line, sizeof line,
-                "%s: the init's limbs below left_%s and right_%s are exchanged: its joints fit the model %.1f cm RMS "
-                "as given, %.1f cm with them exchanged, so they are taken exchanged",
-                file.c_str(), e.pair.c_str(), e.pair.c_str(), 100 * e.rms_given, 100 * e.rms_exchanged);
-  return line;
+  char fits[160];
+  std::snprintf(fits, sizeof fits, "%.1f cm RMS as given, %.1f cm with them exchanged", 100 * e.rms_given,
+                100 * e.rms_exchanged);
+  return file + ": the init's limbs below left_" + e.pair + " and right_" + e.pair +
+         " are exchanged: its joints fit the model " + fits + ", so they are taken exchanged";
 }
 
 StartingPoint starting_point(const Model& model, const PoseRecord& given, const std::string& file, bool calibrate,

@@ -56,6 +56,9 @@ struct CalibrationReport {
 };
 Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& targets,
                         const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+// One line for a log: "segment lengths calibrated to the init joints: torso 0.791 ..." (the
+// segments scaled, or "unchanged").
+std::string describe(const Model& model, const CalibrationReport& report);
 
 // The model and first-frame pose an init file gives, as `kcgmm track` uses
 // them: with an init of joints only (needs_joint_fit) and `calibrate`, the
@@ -65,12 +68,14 @@ Model calibrate_lengths(const Model& model, const std::map<std::string, Vec3>& t
 // An init of joints whose left and right limbs of one pair are labelled the
 // other way round (the arms' joints exchanged, a common slip of keypoint
 // tools) puts each arm on the wrong side of the torso: no pose of the model
-// fits it. With `check_sides`, every left/right pair of limbs (a left_X and a
-// right_X joint on a segment without a side: the shoulders, the hips) is tried
-// exchanged — every point of both limbs renamed left_ <-> right_ — and kept so
-// when the joints then fit (pose_from_points' RMS) in less than half the
-// distance and at least 2 cm closer (exchanged_sides). A whole body mirrored
-// fits as well either way and is the recovery's (track.hpp).
+// fits it. With `check_sides`, exchanged_sides() tries every subset of the
+// left/right pairs of limbs (a pair: a left_X and a right_X joint on a segment
+// without a side, the shoulders, the hips) exchanged — every point of both
+// limbs renamed left_ <-> right_ — and keeps the best when the joints then fit
+// (pose_from_points' RMS, the lengths first calibrated to them, whatever
+// `calibrate` says) at least 2 cm closer and within 0.75 of the RMS as given.
+// `joints` is renamed in place. A whole body mirrored fits as well either way
+// and is the recovery's (track.hpp).
 struct ExchangedSides {
   std::string pair;          // X of left_X / right_X: "shoulder"
   double rms_given = 0;      // m, the joints fitted as given
