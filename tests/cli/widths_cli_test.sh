@@ -11,7 +11,9 @@
 #   - --calibrate-widths none and --no-calibrate keep the model's widths, and a
 #     list of names widens only those;
 #   - calibrated widths bring the outlier component (weight 0.02) and the
-#     parameter test (0.05 voxel, fewer EM iterations) unless given, 0 included.
+#     parameter test (0.05 voxel, fewer EM iterations) unless given, 0 included;
+#   - an init with its arms labelled the other way round gives the right init's
+#     records, and says so; --init-as-given keeps the labels.
 # Usage: widths_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -91,3 +93,23 @@ grep -qE "\(factor across the axis\): torso [0-9.]+ x [0-9.]+$" "$T/torso.log" |
 diff <(without_seconds "$T/part.jsonl") <(without_seconds "$T/wide.jsonl") > /dev/null ||
   fail "a resumed run differs from the whole run"
 echo "ok: resumed run = whole run (40 records)"
+
+# An init whose arms are labelled the other way round is renamed back (initialize.hpp): the
+# records are the right init's, and stderr says so; --init-as-given keeps the labels.
+/usr/bin/python3 - $S/init_joints.json "$T/swapped.json" <<'PY'
+import json, sys
+record = json.load(open(sys.argv[1]))
+arm = ("shoulder", "elbow", "wrist")
+flip = lambda n: n.replace("left_", "right_") if n.startswith("left_") else n.replace("right_", "left_")
+record["joints"] = {(flip(n) if any(a in n for a in arm) else n): p for n, p in record["joints"].items()}
+json.dump(record, open(sys.argv[2], "w"))
+PY
+"$K" track --model body --frames "$T/frames" --init "$T/swapped.json" --threads 2 --out "$T/swapped.jsonl" 2> "$T/swapped.log"
+grep -q "swapped.json: the init's limbs below left_shoulder and right_shoulder are exchanged" "$T/swapped.log" ||
+  fail "no line for the exchanged arms: $(grep -i exchang "$T/swapped.log")"
+diff <(without_seconds "$T/swapped.jsonl") <(without_seconds "$T/wide.jsonl") > /dev/null ||
+  fail "the swapped init, renamed back, does not give the right init's records"
+"$K" track --model body --frames "$T/frames" --init "$T/swapped.json" --threads 2 --count 2 --init-as-given \
+  --out "$T/as-given.jsonl" 2> "$T/as-given.log"
+grep -q "exchanged" "$T/as-given.log" && fail "--init-as-given still renamed the init"
+echo "ok: an init with its arms exchanged tracks as the right one; --init-as-given keeps it"
