@@ -1,5 +1,6 @@
 // Automatic initialisation of a body from the voxels alone (auto_init.hpp).
 #include "track/body_hypotheses.hpp"
+#include "track/tracked_objective.hpp"
 
 #include <kcgmm/core/auto_init.hpp>
 #include <kcgmm/core/error.hpp>
@@ -255,10 +256,8 @@ class Search {
   }
 
   // Tracks the candidate over the frames from its own frame on; the summed objective.
-  double track_objective(Pose pose, const std::vector<PointSet>& frames) const {
-    double sum = 0;
-    for (const PointSet& p : frames) sum += fit(model_, p, pose, options_.em).objective;
-    return sum;
+  double track_objective(const Pose& pose, const std::vector<PointSet>& frames) const {
+    return detail::tracked_objective(model_, frames, pose, options_.em);
   }
 
  private:

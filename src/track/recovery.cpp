@@ -2,6 +2,7 @@
 #include "track/recovery.hpp"
 
 #include "track/body_hypotheses.hpp"
+#include "track/tracked_objective.hpp"
 
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/quality.hpp>
@@ -295,9 +296,7 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
   std::size_t winner = current_index;
   double best_total = -1e300, current_total = -1e300;
   for (std::size_t k : admitted) {  // in rank order, the current estimate last
-    double total = fitted[k].report.objective;
-    Pose p = fitted[k].pose;
-    for (const PointSet& next : lookahead) total += fit(model, next, p, options).objective;
+    const double total = fitted[k].report.objective + tracked_objective(model, lookahead, fitted[k].pose, options);
     if (k == current_index) current_total = total;
     if (total > best_total) {
       best_total = total;

@@ -4,6 +4,7 @@
 #include "fit/em_workspace.hpp"
 #include "fit/point_order.hpp"
 #include "track/recovery.hpp"
+#include "track/tracked_objective.hpp"
 
 #include <cmath>
 
@@ -111,16 +112,16 @@ void hull_search_first_frame(const Model& model, const FrameSource& frames, std:
   search.em = options.em;
   search.scale_lengths = false;
   AutoInit found = auto_initialize(model, frames, index, search);
-  double recovered = 0;
-  Pose p = pose;
-  std::size_t used = 0, tracked_points = 0;
-  for (std::size_t k = index; k < frames.size() && used < static_cast<std::size_t>(search.motion_frames); ++k) {
-    const PointSet f = k == index ? points : frames.load(k);
+  std::vector<PointSet> motion;  // the frames auto_initialize tracked its choice over
+  std::size_t tracked_points = 0;
+  for (std::size_t k = index; k < frames.size() && motion.size() < static_cast<std::size_t>(search.motion_frames);
+       ++k) {
+    PointSet f = k == index ? points : frames.load(k);
     if (f.empty()) continue;
-    recovered += fit(model, f, p, options.em).objective;
     tracked_points += f.size();
-    ++used;
+    motion.push_back(std::move(f));
   }
+  const double recovered = detail::tracked_objective(model, motion, pose, options.em);
   const double margin = options.recovery.min_gain_per_point * static_cast<double>(tracked_points);
   if (!(found.report.motion_objective_chosen > recovered + margin)) return;
   pose = found.pose;
