@@ -978,6 +978,7 @@ PYBIND11_MODULE(kcgmm, m) {
               silhouette_agreement_from_folder(*md, read_camera_files(fspath(cameras)), fspath(silhouettes), *source);
         py::list results;
         py::object logger = py::module_::import("logging").attr("getLogger")("kcgmm");
+        std::map<std::string, std::size_t> kinds;  // warnings by kind, how often
         if (!init_joints.empty()) {
           // The init's convention, as `kcgmm track --joint-convention init` (joint_convention.hpp).
           {
@@ -1006,8 +1007,13 @@ PYBIND11_MODULE(kcgmm, m) {
             report["joints"] = record["joints"];  // the record's: in the joints= convention when given
             logger.attr("debug")("%s: %d points, %d iterations, objective %.6g", r.name, r.num_points,
                                  r.report.iterations, r.report.objective);
-            for (const auto& w : r.report.warnings)
-              logger.attr(w.rfind("not converged", 0) == 0 ? "info" : "warning")("%s: %s", r.name, w);
+            for (const auto& w : r.report.warnings) {
+              // A kind seen before (warning_kind) goes to debug and is counted, as on the command line.
+              std::size_t& seen = kinds[warning_kind(w)];
+              const char* level = w.rfind("not converged", 0) == 0 ? "info" : seen > 0 ? "debug" : "warning";
+              logger.attr(level)("%s: %s", r.name, w);
+              ++seen;
+            }
             py::object pose = py::cast(r.pose);
             results.append(py::make_tuple(pose, report));
             if (!on_frame.is_none()) on_frame(pose, report);
@@ -1020,6 +1026,9 @@ PYBIND11_MODULE(kcgmm, m) {
           // The source may hold Python objects: release it with the GIL held.
           source.reset();
         }
+        for (const auto& [kind, count] : kinds)
+          if (count > 1 && kind.rfind("not converged", 0) != 0)
+            logger.attr("warning")("repeated %d times: %s", count - 1, kind);
         return results;
       },
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),

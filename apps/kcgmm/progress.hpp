@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -87,7 +86,7 @@ class FrameWarnings {
     if (quiet_) return;
     for (const std::string& w : r.report.warnings) {
       if (!r.empty && w.rfind("not converged", 0) == 0) continue;
-      const std::string k = kind(w);
+      const std::string k = warning_kind(w);
       auto it = std::find_if(kinds_.begin(), kinds_.end(), [&](const Kind& c) { return c.text == k; });
       if (it == kinds_.end()) {
         kinds_.push_back({k, 0});
@@ -104,23 +103,6 @@ class FrameWarnings {
     if (quiet_) return;
     for (const Kind& c : kinds_)
       if (c.repeats > 0) std::fprintf(stderr, "warning: repeated %zu times: %s\n", c.repeats, c.text.c_str());
-  }
-
-  // The warning with its numbers as '#', the names it quotes ('...') kept.
-  static std::string kind(const std::string& w) {
-    static const std::regex number("[-+]?[0-9]*\\.?[0-9]+([eE][-+]?[0-9]+)?");
-    std::string out;
-    std::size_t from = 0;
-    bool quoted = false;
-    while (from <= w.size()) {
-      const std::size_t q = std::min(w.find('\'', from), w.size());
-      const std::string part = w.substr(from, q - from);
-      out += quoted ? part : std::regex_replace(part, number, "#");
-      if (q < w.size()) out += '\'';
-      quoted = !quoted;
-      from = q + 1;
-    }
-    return out;
   }
 
  private:

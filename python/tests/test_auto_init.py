@@ -164,3 +164,25 @@ def test_an_init_with_its_arms_labelled_the_other_way_round_is_renamed():
     _, _, kept = kcgmm.start_from_joints(body, {"frame": 0, "joints": swapped}, check_sides=False)
     assert kept["exchanged"] == []
     assert np.allclose(kept["joints"]["left_elbow"], joints["right_elbow"])
+
+
+def test_a_warning_that_comes_back_is_logged_once_then_counted(capture, caplog):
+    """As on the command line: each kind of per-frame warning at WARNING once, its repeats at
+    DEBUG, and one WARNING line per kind repeated at the end, matching the reports."""
+    import collections
+    import logging
+    frames = str(capture / "frames")
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    model, start, _ = kcgmm.start_from_joints(body, os.path.join(SAMPLE, "init_joints.json"))
+    model, first, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    with caplog.at_level(logging.DEBUG, logger="kcgmm"):
+        results = kcgmm.track(model, frames, first, **options)
+    in_reports = collections.Counter(re.sub(r"\(.*\)", "(#)", w) for _, r in results for w in r["warnings"]
+                                     if w.startswith("segment"))
+    assert in_reports, "the capture sample has no segment warning to test with"
+    warned = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    for kind, n in in_reports.items():
+        assert sum(kind.split(" (")[0] in m and "repeated" not in m for m in warned) == 1, kind
+        if n > 1:
+            assert f"repeated {n - 1} times: {kind}" in warned, (kind, warned)

@@ -206,6 +206,12 @@ struct FrameResult {
   std::size_t num_points = 0;
 };
 
+// A frame's warning without its numbers (outside the names it quotes, '...'),
+// each as '#': "segment 'torso' explains almost no points (#)". Warnings of one
+// kind come back frame after frame on a thin hull; the command line and the
+// Python module print a kind once and count the rest.
+std::string warning_kind(const std::string& warning);
+
 // The poses-file record of a tracked frame: make_record(model, pose, frame) of
 // poses.hpp plus the frame's diagnostics (EM report, residuals, quality,
 // source, recovery), its joints in `convention` (joint_convention.hpp).
