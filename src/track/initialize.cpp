@@ -1,3 +1,5 @@
+#include "track/body_hypotheses.hpp"
+
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/initialize.hpp>
 
@@ -53,17 +55,16 @@ struct LimbPairNames {
 };
 
 std::vector<LimbPairNames> limb_pair_names(const Model& model) {
-  const auto sided = [](const std::string& n) { return n.rfind("left_", 0) == 0 || n.rfind("right_", 0) == 0; };
-  const KinematicTree& tree = model.tree();
   std::vector<LimbPairNames> out;
   for (int j = 0; j < model.num_joints(); ++j) {
     const Joint& J = model.joints[j];
-    if (J.name.rfind("left_", 0) != 0 || sided(model.segments[J.head].name)) continue;
+    const std::string& head = model.segments[J.head].name;
+    if (J.name.rfind("left_", 0) != 0 || swap_side(head) != head) continue;
     const int partner = model.joint_index(swap_side(J.name));
     if (partner < 0 || model.joints[partner].head != J.head) continue;
     std::vector<bool> moved(model.num_segments(), false);
-    for (int i : tree.segment_order)
-      moved[i] = i == J.tail || i == model.joints[partner].tail || (tree.parent[i] >= 0 && moved[tree.parent[i]]);
+    for (int root : {j, partner})
+      for (int i : detail::segments_below(model, root)) moved[i] = true;
     LimbPairNames pair{J.name.substr(5), {}};
     for (const Joint& K : model.joints)
       if (moved[K.tail]) pair.points.push_back(K.name);
