@@ -210,6 +210,7 @@ def track(
     limb_min_support: float = 0.3,
     limb_min_unexplained: float = 1.0,
     limb_every: int = 5,
+    limb_search_at_loss: bool = True,
     limb_min_gain: float = 0.05,
     limb_min_gain_silhouettes: float = 0.02,
     max_points: int = 0,

@@ -434,6 +434,7 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("limb_min_support", false, track.limb_search.min_support),
       KCGMM_FIELD("limb_min_unexplained", false, track.limb_search.min_unexplained),
       KCGMM_FIELD("limb_every", false, track.limb_search.every),
+      KCGMM_FIELD("limb_search_at_loss", false, track.limb_search.at_loss),
       KCGMM_FIELD("limb_min_gain", false, track.limb_search.min_gain_per_point),
       KCGMM_FIELD("limb_min_gain_silhouettes", false, track.limb_search.min_gain_with_images),
       KCGMM_FIELD("max_points", false, read.max_points),

@@ -161,6 +161,9 @@ inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
       ->capture_default_str();
   cmd->add_option("--limb-every", limb.every, "limb search: at most one search every this many frames")
       ->capture_default_str();
+  cmd->add_flag("--limb-search-at-loss,!--no-limb-search-at-loss", limb.at_loss,
+                "limb search: a limb that had its support on the frame before is searched on the frame it loses "
+                "it, --limb-every or not (default: on)");
   cmd->add_option("--limb-min-gain", limb.min_gain_per_point,
                   "limb search: a twist is kept when it fits the frame and the look-ahead better by this many nats "
                   "per point")

@@ -32,6 +32,10 @@ bool RecoveryMonitor::search_due(bool lost) const {
 
 bool RecoveryMonitor::limb_search_due(int every) const { return since_search_ + 1 >= every; }
 
+bool RecoveryMonitor::was_supported(int joint) const {
+  return std::find(unsupported_.begin(), unsupported_.end(), joint) == unsupported_.end();
+}
+
 std::vector<int> unsupported_limbs(const Model& model, const std::vector<SegmentSupport>& support, double share,
                                    double min_expected) {
   std::vector<int> out;
@@ -48,7 +52,18 @@ std::vector<int> unsupported_limbs(const Model& model, const std::vector<Segment
 std::vector<int> limbs_due(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
                            const std::vector<SegmentSupport>& support) {
   const LimbSearchOptions& o = options.limb_search;
-  if (!o.enabled || o.twists_deg.empty() || !(o.min_support > 0) || !monitor.limb_search_due(o.every)) return {};
+  if (!o.enabled || o.twists_deg.empty() || !(o.min_support > 0)) return {};
+  const bool due = monitor.limb_search_due(o.every);
+  if (!due && !o.at_loss) return {};
+  std::vector<int> limbs = unsupported_limbs(model, support, o.min_support, options.lost_rule.min_expected_points);
+  if (!due) std::erase_if(limbs, [&](int j) { return !monitor.was_supported(j); });
+  return limbs;
+}
+
+std::vector<int> unsupported_limbs(const Model& model, const TrackOptions& options,
+                                   const std::vector<SegmentSupport>& support) {
+  const LimbSearchOptions& o = options.limb_search;
+  if (!o.enabled || !(o.min_support > 0)) return {};
   return unsupported_limbs(model, support, o.min_support, options.lost_rule.min_expected_points);
 }
 
@@ -150,8 +165,8 @@ SearchPlan limb_search_plan(const Model& model, const TrackOptions& options, con
   if (max_limit > 0 && limit.joint >= 0 && limit.displacement > max_limit &&
       model.joints[limit.joint].type != JointType::spherical)
     plan.into_range.push_back(limit.joint);
-  if (!monitor.limb_search_due(o.every)) return plan;
   plan.twist_joints = limbs_due(model, options, monitor, support);
+  if (!monitor.limb_search_due(o.every)) return plan;
   if (o.min_unexplained > 0 && !points.empty()) {
     // Links one voxel diagonal apart (a face or an edge neighbour); points
     // without a grid: the model's smallest half extent.
@@ -190,8 +205,9 @@ bool RecoveryMonitor::needs_recovery(double objective_per_point) const {
   return objective_per_point < v[v.size() / 2] - options_.drop_per_point;
 }
 
-void RecoveryMonitor::accept(double objective_per_point, bool searched) {
+void RecoveryMonitor::accept(double objective_per_point, bool searched, std::vector<int> unsupported) {
   since_search_ = searched ? 0 : since_search_ + 1;
+  unsupported_ = std::move(unsupported);
   ++accepted_;
   recent_.push_back(objective_per_point);
   while (recent_.size() > static_cast<std::size_t>(std::max(1, options_.window))) recent_.pop_front();

@@ -44,8 +44,12 @@ class RecoveryMonitor {
   bool search_due(bool lost) const;
   // Whether a limb search may run (LimbSearchOptions::every since the last search).
   bool limb_search_due(int every) const;
-  // Records an accepted frame (after any recovery).
-  void accept(double objective_per_point, bool searched);
+  // Whether limb `joint` had its support on the last accepted frame (true
+  // before the first): a limb unsupported now has just lost it.
+  bool was_supported(int joint) const;
+  // Records an accepted frame (after any recovery), and the limbs
+  // (unsupported_limbs) that lack support in it as accepted.
+  void accept(double objective_per_point, bool searched, std::vector<int> unsupported = {});
   // No frame accepted yet: a search now is the first frame's (check_first).
   bool first_frame() const { return accepted_ == 0; }
 
@@ -54,6 +58,7 @@ class RecoveryMonitor {
   std::deque<double> recent_;
   int since_search_ = 0;
   std::size_t accepted_ = 0;
+  std::vector<int> unsupported_;
 };
 
 struct Recovered {
@@ -129,8 +134,14 @@ std::optional<Recovered> recover(const Model& model, const PointSet& points, con
 // least `min_expected`.
 std::vector<int> unsupported_limbs(const Model& model, const std::vector<SegmentSupport>& support, double share,
                                    double min_expected);
-// The limbs a frame with this support searches now (LimbSearchOptions, the
-// monitor's spacing); empty when none or the search is off.
+// The same with the limb search's share (LimbSearchOptions::min_support) and
+// the lost rule's min_expected_points; empty with the search off.
+std::vector<int> unsupported_limbs(const Model& model, const TrackOptions& options,
+                                   const std::vector<SegmentSupport>& support);
+// The limbs a frame with this support searches now (LimbSearchOptions): every
+// unsupported limb when the monitor's spacing allows a search, else
+// (LimbSearchOptions::at_loss) those that had their support on the last
+// accepted frame; empty when none or the search is off.
 std::vector<int> limbs_due(const Model& model, const TrackOptions& options, const RecoveryMonitor& monitor,
                            const std::vector<SegmentSupport>& support);
 

@@ -311,9 +311,12 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
   support[body.segment_index("right_shin")] = {5, 9};  // expected fewer than 10: not judged
   EXPECT_EQ(detail::unsupported_limbs(body, support, 0.3, 10).size(), 1u);
 
-  // limbs_due: off, no twists, or within `every` frames of the last search: none.
+  // limbs_due: off, no twists, or within `every` frames of the last search: none,
+  // unless the limb has just lost its support (at_loss).
   TrackOptions options;
   EXPECT_TRUE(options.limb_search.enabled);  // on by default (README, Limb search)
+  EXPECT_TRUE(options.limb_search.at_loss);
+  options.limb_search.at_loss = false;
   detail::RecoveryMonitor monitor(options.recovery);
   // The first frames wait as after a search (`every` − 1 of them).
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
@@ -322,6 +325,22 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
   monitor.accept(1.0, /*searched=*/true);
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
   for (int k = 0; k < options.limb_search.every - 1; ++k) monitor.accept(1.0, false);
+  EXPECT_EQ(detail::limbs_due(body, options, monitor, support).size(), 1u);
+
+  // at_loss: within `every` of the last search, a limb supported on the last
+  // accepted frame is searched on the frame it loses its support, once.
+  options.limb_search.at_loss = true;
+  const std::vector<int> weak_limbs = detail::unsupported_limbs(body, options, support);
+  ASSERT_EQ(weak_limbs, weak);
+  monitor.accept(1.0, /*searched=*/true);  // the last frame: every limb supported
+  ASSERT_FALSE(monitor.limb_search_due(options.limb_search.every));
+  EXPECT_EQ(detail::limbs_due(body, options, monitor, support), weak);
+  monitor.accept(1.0, /*searched=*/false, weak_limbs);  // still unsupported after the search
+  EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());
+  monitor.accept(1.0, false, {});  // supported again, then lost again: searched again
+  EXPECT_EQ(detail::limbs_due(body, options, monitor, support), weak);
+  options.limb_search.at_loss = false;
+  for (int k = 0; k < options.limb_search.every - 3; ++k) monitor.accept(1.0, false);
   EXPECT_EQ(detail::limbs_due(body, options, monitor, support).size(), 1u);
   options.limb_search.enabled = false;
   EXPECT_TRUE(detail::limbs_due(body, options, monitor, support).empty());

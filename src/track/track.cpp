@@ -172,15 +172,20 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
     // was searched and is good whatever its first fit gave.)
     const bool bad = options.recovery.enabled &&
                      (c.monitor.needs_recovery(per_point) || (options.recovery.on_lost && lost && !c.last_flagged));
-    bool searched = bad || (options.recovery.enabled && c.monitor.search_due(lost)) || r.recovered || r.searched;
-    if (!searched && r.quality) {  // a limb search, from the record's support (records without "searched")
-      std::vector<SegmentSupport> support(model.segments.size());
+    // Whether the frame's search counted for the schedule, as track() decides:
+    // a recovery search, or a limb search due by LimbSearchOptions::every.
+    bool searched = bad || (options.recovery.enabled && c.monitor.search_due(lost));
+    std::vector<SegmentSupport> support(model.segments.size());
+    if (r.quality)
       for (int i = 0; i < model.num_segments(); ++i)
         if (const auto it = r.quality->support.find(model.segments[i].name); it != r.quality->support.end())
           support[i] = it->second;
-      searched = !detail::limbs_due(model, options, c.monitor, support).empty();
+    if (!searched && c.monitor.limb_search_due(options.limb_search.every)) {
+      searched = r.recovered || r.searched;
+      // Records without "searched": the limb search from the record's support.
+      if (!searched && r.quality) searched = !detail::limbs_due(model, options, c.monitor, support).empty();
     }
-    c.monitor.accept(per_point, searched);
+    c.monitor.accept(per_point, searched, detail::unsupported_limbs(model, options, support));
     if (!bad || r.recovered) {
       good = n;
     }
@@ -298,9 +303,12 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       if (search || !limbs.empty()) {
         ++summary.searches;
         result.searched = true;
-        std::vector<PointSet> lookahead;  // the next non-empty frames of the range
+        // The next non-empty frames, past the range's end too: a record does not
+        // depend on where the range ends (--count, a resumed run's check of its
+        // last record, a batch's chunks).
+        std::vector<PointSet> lookahead;
         for (std::size_t j = index + 1;
-             j < first + count && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
+             j < total && lookahead.size() < static_cast<std::size_t>(options.recovery.lookahead); ++j)
           try {
             if (const PointSet& p = reader.ahead(j); !p.empty()) lookahead.push_back(p);
           } catch (const InputError&) {
@@ -327,7 +335,12 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
             hull_search_first_frame(model, frames, index, points, options, pose, result);
         }
       }
-      monitor.accept(result.report.objective / n, search || !limbs.empty());
+      // The schedule (LimbSearchOptions::every) counts the recovery's searches
+      // and the limb searches it made due; a limb searched as it loses its
+      // support, or a joint brought into range, leaves it as it was.
+      monitor.accept(result.report.objective / n,
+                     search || (!limbs.empty() && monitor.limb_search_due(options.limb_search.every)),
+                     detail::unsupported_limbs(model, options, result.quality.support));
       if (!bad || result.recovered) last_good = pose;  // a bad frame left as it is is not good
       result.pose = pose;
       previous = last;

@@ -38,8 +38,10 @@ cp "$T/full.jsonl" "$T/keep.jsonl"
 must_fail "track over an existing poses file" "exists: pass --force" "$K" "${TRACK[@]}" --out "$T/full.jsonl"
 cmp -s "$T/full.jsonl" "$T/keep.jsonl" || fail "the refused run changed the poses file"
 "$K" "${TRACK[@]}" --out "$T/full.jsonl" --force
-"$K" "${TRACK[@]}" --out "$T/part.jsonl" --count 3
-# Torn: half of a fourth record, no newline (a disk filled up mid-write).
+# An interrupted run: the first 3 records of the uninterrupted one (not `--count 3`,
+# whose searches would look ahead at fewer frames), then torn: half of a fourth
+# record, no newline (a disk filled up mid-write).
+head -n 3 "$T/full.jsonl" > "$T/part.jsonl"
 head -c 300 <(sed -n 4p "$T/full.jsonl") >> "$T/part.jsonl"
 "$K" eval --truth "$S/truth.jsonl" --poses "$T/part.jsonl" --json > "$T/eval-torn.json" 2> "$T/err.txt" \
   || fail "eval rejected a poses file with a torn last line: $(cat "$T/err.txt")"

@@ -126,6 +126,12 @@ struct LimbSearchOptions {
   double min_support = 0.3;
   double min_unexplained = 1.0;
   int every = 5;  // frames
+  // A limb that had its support on the last frame and lacks it on this one is
+  // searched on this frame, due by `every` or not (the run's right shin left
+  // its voxels at frame 28 and stayed off them, the ankle 61-70 cm away, to
+  // the search due at frame 30; README, "A limb searched when it loses its
+  // support").
+  bool at_loss = true;
   double min_gain_per_point = 0.05;
   double min_gain_with_images = 0.02;  // <= min_gain_per_point
   std::string validate() const;
