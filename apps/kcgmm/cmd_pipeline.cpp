@@ -49,6 +49,7 @@ struct PipelineArgs {
   std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init",
               calibrate_widths = "auto";
   std::size_t width_frames = WidthCalibrationOptions{}.frames;
+  double width_max_scale = WidthCalibrationOptions{}.max_scale;
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
@@ -256,6 +257,7 @@ void run_pipeline(PipelineArgs& a) {
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
   a.widths = width_calibration(a.calibrate_widths, a.width_frames, resolve_model(a.model));
+  a.widths.max_scale = a.width_max_scale;
   if (!a.no_calibrate) a.track.em = with_width_defaults(a.track.em, a.widths, a.given);
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
@@ -373,6 +375,11 @@ void add_pipeline(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
+  cmd->add_option("--grow", a->carve.grow_px,
+                  "grow each silhouette by this many pixels (a disk) before carving: a hull that tolerates that "
+                  "much calibration or segmentation error, and is that much fatter (0: as given)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   add_em_options(cmd, a->track, a->m_step, a->given);
   cmd->add_option("--max-points", a->live.max_points,
                   "subsample each carved frame to at most this many points before tracking (0: all; see "
@@ -392,6 +399,9 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--width-frames", a->width_frames, kWidthFramesHelp)
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--width-max-scale", a->width_max_scale, kWidthMaxScaleHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 10.0));
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, a->track.recovery);

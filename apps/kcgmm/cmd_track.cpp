@@ -27,6 +27,7 @@ struct TrackArgs {
   std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init",
               calibrate_widths = "auto";
   std::size_t width_frames = WidthCalibrationOptions{}.frames;
+  double width_max_scale = WidthCalibrationOptions{}.max_scale;
   TrackOptions options;
   FrameReadOptions read;
   std::vector<double> origin;
@@ -46,7 +47,8 @@ void run_track(const TrackArgs& a) {
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
-  const WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
+  WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
+  widths.max_scale = a.width_max_scale;
   if (!a.no_calibrate) options.em = with_width_defaults(options.em, widths, a.given);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
@@ -158,6 +160,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--width-frames", args->width_frames, kWidthFramesHelp)
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--width-max-scale", args->width_max_scale, kWidthMaxScaleHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 10.0));
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
   add_recovery_options(cmd, args->options.recovery);

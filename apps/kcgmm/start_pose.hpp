@@ -32,6 +32,9 @@ inline constexpr const char* kCalibrateWidthsHelp =
     "the run then tracks again from the first frame's fit (docs/auto-init.md): 'auto': a human body's torso, thighs "
     "and shins, none for other models; 'none'; or segment names separated by commas. Off with --no-calibrate";
 inline constexpr const char* kWidthFramesHelp = "fitted frames the --calibrate-widths spread is measured on";
+inline constexpr const char* kWidthMaxScaleHelp =
+    "the widest a --calibrate-widths segment is made, as a factor of the model's width (a ratio beyond it is taken "
+    "for a ghost volume or a wrong fit)";
 
 inline constexpr const char* kJointConventionHelp =
     "convention of the reported joints: 'init' (default when --init has joints only, no segments): each joint is moved "

@@ -174,6 +174,7 @@ const std::map<std::string, Setter>& option_columns() {
       {"voxel", [](BatchSequence& s, const std::string& v) { s.carve.voxel_size = number(v); }},
       {"min-views",
        [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
+      {"grow", [](BatchSequence& s, const std::string& v) { s.carve.grow_px = static_cast<int>(integer(v, 0)); }},
       {"relative-to", [](BatchSequence& s, const std::string& v) { s.relative_to = v; }},
       {"bounds",
        [](BatchSequence& s, const std::string& v) {

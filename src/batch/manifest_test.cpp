@@ -33,10 +33,10 @@ class ManifestTest : public ::testing::Test {
 TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
   const std::string path = dir.write("m.csv",
                                      "# a comment\n"
-                                     "name,model,frames,init,max-iterations,tolerance,no_calibrate,init-as-given\n"
-                                     "a,hand,seq/frames,seq/init.json,7,1e-5,true,true\n"
+                                     "name,model,frames,init,max-iterations,tolerance,no_calibrate,init-as-given,grow\n"
+                                     "a,hand,seq/frames,seq/init.json,7,1e-5,true,true,2\n"
                                      "\n"
-                                     "\"b\", body ,seq/frames,seq/init.json,,,,\n");
+                                     "\"b\", body ,seq/frames,seq/init.json,,,,,\n");
   const Manifest m = read_manifest(path);
   ASSERT_EQ(m.sequences.size(), 2u);
   EXPECT_EQ(m.sequences[0].name, "a");
@@ -47,6 +47,8 @@ TEST_F(ManifestTest, reads_rows_options_and_paths_relative_to_the_manifest) {
   EXPECT_DOUBLE_EQ(m.sequences[0].track.em.tolerance, 1e-5);
   EXPECT_FALSE(m.sequences[0].calibrate);
   EXPECT_FALSE(m.sequences[0].check_init_sides);
+  EXPECT_EQ(m.sequences[0].carve.grow_px, 2);
+  EXPECT_EQ(m.sequences[1].carve.grow_px, 0);
   EXPECT_EQ(m.sequences[1].name, "b");
   EXPECT_EQ(m.sequences[1].line, 5);
   EXPECT_EQ(m.sequences[1].model, "body");

@@ -4,6 +4,8 @@
 
 #include "carve/projection.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <omp.h>
 #include <Eigen/LU>
 
@@ -35,6 +37,7 @@ std::string CarveOptions::validate() const {
   if (!(std::isfinite(near) && near >= 1e-3)) return "CarveOptions: near must be >= 0.001 m";
   if (!(max_voxels > 0)) return "CarveOptions: max_voxels must be positive";
   if (!(threads >= 0)) return "CarveOptions: threads must be >= 0";
+  if (!(grow_px >= 0 && grow_px <= 64)) return "CarveOptions: grow_px must be between 0 and 64 pixels";
   return {};
 }
 
@@ -166,6 +169,7 @@ struct Carver::CameraData {
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
   std::vector<std::uint32_t> sat;
   std::vector<std::uint8_t> column_has_subject;
+  std::vector<std::uint8_t> grown;  // the silhouette grown by CarveOptions::grow_px
 
   bool subject(int col, int row) const { return pixels[static_cast<std::size_t>(row) * k.width + col] >= 128; }
 
@@ -233,12 +237,20 @@ void Carver::load(const std::vector<Image>& silhouettes) {
     CameraData& d = data_[c];
     const int w = camera.width, h = camera.height;
     d.pixels = image.pixels.data();
+    if (options_.grow_px > 0) {  // a max filter over a disk: the subject (>= 128) grows
+      d.grown.resize(image.pixels.size());
+      const cv::Mat in(h, w, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+      cv::Mat out(h, w, CV_8UC1, d.grown.data());
+      const int r = options_.grow_px;
+      cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+      d.pixels = d.grown.data();
+    }
     // The subject's bounding box: one pass of byte ORs (vectorised).
     std::fill(d.column_has_subject.begin(), d.column_has_subject.end(), std::uint8_t(0));
     d.y0 = h;
     d.y1 = -1;
     for (int row = 0; row < h; ++row) {
-      const std::uint8_t* in = &image.pixels[static_cast<std::size_t>(row) * w];
+      const std::uint8_t* in = &d.pixels[static_cast<std::size_t>(row) * w];
       std::uint8_t* columns = d.column_has_subject.data();
       std::uint8_t any = 0;
       for (int col = 0; col < w; ++col) {
@@ -268,7 +280,7 @@ void Carver::load(const std::vector<Image>& silhouettes) {
     const std::size_t stride = static_cast<std::size_t>(bw) + 1;
     d.sat.assign(stride * (bh + 1), 0);
     for (int r = 0; r < bh; ++r) {
-      const std::uint8_t* in = &image.pixels[static_cast<std::size_t>(d.y0 + r) * w + d.x0];
+      const std::uint8_t* in = &d.pixels[static_cast<std::size_t>(d.y0 + r) * w + d.x0];
       const std::uint32_t* above = &d.sat[r * stride];
       std::uint32_t* sat = &d.sat[(r + 1) * stride];
       std::uint32_t run = 0;

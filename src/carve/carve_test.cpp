@@ -150,6 +150,36 @@ TEST(Carve, SphereHullMatchesAnalyticVisualHullAndVolume) {
   EXPECT_LT(carved / sphere_voxels, 1.10);
 }
 
+TEST(Carve, GrownSilhouettesGiveTheHullOfTheGrownSphere) {
+  // A sphere's silhouette grown by g pixels is the silhouette of a sphere whose
+  // angular radius is larger by g / f: from distance D, radius
+  // D sin(asin(r / D) + g / f). Its carved hull holds the ungrown one.
+  const auto cameras = ring(8, 3.0, 25);
+  const double r = 0.3, D = 3.0, f = 490;
+  const Shape shape = sphere(Vec3::Zero(), r);
+  CarveOptions options;
+  options.voxel_size = 0.01;
+  const Bounds bounds{Vec3::Constant(-0.45), Vec3::Constant(0.45)};
+  const std::vector<Image> masks = render_all(cameras, shape);
+  const VoxelGrid own = Carver(cameras, bounds, options).carve(masks);
+  for (int g : {1, 3}) {
+    options.grow_px = g;
+    Carver carver(cameras, bounds, options);
+    const VoxelGrid grown = carver.carve(masks);
+    std::size_t lost = 0;
+    for (std::size_t v = 0; v < own.occupied.size(); ++v) lost += own.occupied[v] && !grown.occupied[v];
+    EXPECT_EQ(lost, 0u) << "grow " << g;
+    const double R = D * std::sin(std::asin(r / D) + g / f);
+    const double analytic =
+        static_cast<double>(analytic_hull_count(cameras, sphere(Vec3::Zero(), R), carver.layout(), 2, options.near));
+    std::printf("grow %d px: carved %zu voxels, hull of the sphere of radius %.4f m: %.0f (ungrown %zu)\n", g,
+                count(grown), R, analytic, count(own));
+    EXPECT_NEAR(static_cast<double>(count(grown)) / analytic, 1.0, 0.02) << "grow " << g;
+  }
+  options.grow_px = 65;
+  EXPECT_THROW(Carver(cameras, bounds, options), OptionError);
+}
+
 TEST(Carve, BoxHullMatchesAnalyticVisualHullAndVolume) {
   auto cameras = ring(8, 3.0, 25);
   // Plus one straight overhead: it cuts the corners the ring leaves.

@@ -67,6 +67,10 @@ struct CarveOptions {
   double near = 0.01;                             // m in front of a camera to count as seen (>= 1e-3)
   std::size_t max_voxels = std::size_t(1) << 30;  // grid size limit, checked before allocating
   int threads = 0;                                // OpenMP threads, 0: the default
+  // Each silhouette grown by this many pixels (a disk) before carving: a hull
+  // that tolerates that much calibration or segmentation error, and is fatter
+  // by as much (README, "Fat hulls": the tracker on such hulls). 0: as given.
+  int grow_px = 0;
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;
 };
