@@ -21,6 +21,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kExplainedD2 = 9.0;  // Mahalanobis distance 3, squared
+constexpr double kMaxWidthFactor = 3.0;  // the widest cylinders the size search tries
 
 const char* const kBodySegments[] = {"torso",       "head",      "left_upper_arm",  "left_lower_arm",
                                      "left_thigh",  "left_shin", "right_upper_arm", "right_lower_arm",
@@ -400,6 +401,21 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
           best_w = w;
         }
       }
+      // A width best at the grid's top is followed on up, step by step, while
+      // the score rises: in a hull fatter than the grid allows, longer
+      // segments would fill it instead (a walk's hull 2.4 times its own, its
+      // masks grown by 2 pixels: lengths x1.18 at widths x1.8, where x1.02 is
+      // right; README, "Fat hulls with truth").
+      if (!widths || factors.size() < 2) return;
+      const double top = *std::max_element(factors.begin(), factors.end());
+      const double step = top - factors[factors.size() - 2];
+      if (!(step > 0) || best_w < top) return;
+      for (double w = best_w + step; w <= kMaxWidthFactor + 1e-9; w += step) {
+        const double score = evaluate(best_s, w);
+        if (!(score > best_score)) break;
+        best_score = score;
+        best_w = w;
+      }
     };
     sweep(true);
     sweep(false);
@@ -477,7 +493,7 @@ std::string AutoInitOptions::validate() const {
   for (const double f : scale_factors)
     if (!(f >= 0.5 && f <= 2)) return "scale_factors must be in [0.5, 2]";
   for (const double f : width_factors)
-    if (!(f >= 0.5 && f <= 3)) return "width_factors must be in [0.5, 3]";
+    if (!(f >= 0.5 && f <= kMaxWidthFactor)) return "width_factors must be in [0.5, 3]";
   if (scale_candidates < 1) return "scale_candidates must be >= 1";
   return em.validate();
 }

@@ -169,6 +169,29 @@ TEST(AutoInit, BentRunnerIsSizedByTheFitNotByTheHullHeight) {
   EXPECT_EQ(r.lost_frames.size(), 0u);
 }
 
+// A hull fatter than the widest cylinders of the size search's grid was filled
+// with longer segments instead: the Bandai walk's masks grown by 2 pixels (a
+// hull 2.4 times its own) sized the body x1.18 at the grid's widest, x1.8,
+// where the body is x1.02 (README, "Fat hulls with truth"). A width best at the
+// grid's top is followed on up while the score rises. Here a grid cut at x1.2
+// must find the width the full grid finds on a fat hull (masks grown by 4
+// pixels), and so the same lengths.
+TEST(AutoInit, AWidthBestAtTheGridsTopIsFollowedOnUp) {
+  test::ScratchDir dir("kcgmm_auto_init_fat");
+  test::make_carved_clip(dir, 10, test::kWalkMotion, /*grow_px=*/4);
+  const MovedFrames frames(load_all(*open_frames(dir.file("frames"))));
+  const Model body = resolve_model("body");
+  const AutoInit full = auto_initialize(body, frames);
+  AutoInitOptions cut;
+  cut.width_factors = {1.0, 1.2};
+  const AutoInit small = auto_initialize(body, frames, 0, cut);
+  std::printf("full grid: lengths x%.3f, widths x%.2f; grid cut at x1.2: lengths x%.3f, widths x%.2f\n",
+              full.report.scale, full.report.width_scale, small.report.scale, small.report.width_scale);
+  EXPECT_GE(full.report.width_scale, 1.6);  // the case is real: a fat hull
+  EXPECT_NEAR(small.report.width_scale, full.report.width_scale, 0.2 + 1e-9);
+  EXPECT_NEAR(small.report.scale, full.report.scale, 0.035);
+}
+
 TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
   const struct {
     double yaw_deg;

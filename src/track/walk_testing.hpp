@@ -17,7 +17,8 @@ inline constexpr const char* kRunMotion = "data/mocap/bandai-namco/dataset-2_run
 // MakeHuman body in the synthetic 4-camera rig (no colour images), written to
 // DIR/capture (cameras, silhouettes, truth.jsonl, init.json), and carved at 2 cm
 // into DIR/frames.
-inline void make_carved_clip(const ScratchDir& dir, int frames, const char* motion = kWalkMotion) {
+// grow_px: the masks grown before carving (CarveOptions::grow_px), a fatter hull.
+inline void make_carved_clip(const ScratchDir& dir, int frames, const char* motion = kWalkMotion, int grow_px = 0) {
   BodySynthOptions synth;
   synth.motion = motion;
   synth.frames = frames;
@@ -25,6 +26,7 @@ inline void make_carved_clip(const ScratchDir& dir, int frames, const char* moti
   synthesize_body(dir.file("capture"), synth);
   CarveOptions carve;
   carve.voxel_size = 0.02;
+  carve.grow_px = grow_px;
   carve_sequence(read_cameras(dir.file("capture/cameras.json")), dir.file("capture/silhouettes"), dir.file("frames"),
                  std::nullopt, carve);
 }
