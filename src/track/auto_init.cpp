@@ -20,7 +20,7 @@ namespace kcgmm {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kExplainedD2 = 9.0;  // Mahalanobis distance 3, squared
+constexpr double kExplainedD2 = 9.0;     // Mahalanobis distance 3, squared
 constexpr double kMaxWidthFactor = 3.0;  // the widest cylinders the size search tries
 
 const char* const kBodySegments[] = {"torso",       "head",      "left_upper_arm",  "left_lower_arm",
