@@ -4,6 +4,7 @@
 #pragma once
 
 #include <kcgmm/carve/camera_files.hpp>
+#include <kcgmm/carve/carve.hpp>
 #include <kcgmm/core/error.hpp>
 
 #include <CLI/CLI.hpp>
@@ -53,6 +54,16 @@ inline void add_camera_file_options(CLI::App* cmd, CameraArgs& args) {
 inline void add_camera_options(CLI::App* cmd, CameraArgs& args) {
   cmd->add_option("--cameras", args.files, kCamerasHelp)->required()->expected(1);
   add_camera_file_options(cmd, args);
+}
+
+// --grow of carve and pipeline: the masks' margin for calibration or
+// segmentation error (CarveOptions::grow_px).
+inline void add_grow_option(CLI::App* cmd, CarveOptions& carve) {
+  cmd->add_option("--grow", carve.grow_px,
+                  "grow each silhouette by this many pixels (a disk) before carving: a hull that tolerates that "
+                  "much calibration or segmentation error, and is that much fatter (0: as given)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
 }
 
 }  // namespace kcgmm::cli

@@ -86,11 +86,7 @@ void add_carve(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--min-views", args->options.min_views, "cameras that must see a kept voxel (0: all; see docs)")
       ->capture_default_str();
-  cmd->add_option("--grow", args->options.grow_px,
-                  "grow each silhouette by this many pixels (a disk) before carving: a hull that tolerates that "
-                  "much calibration or segmentation error, and is that much fatter (0: as given)")
-      ->check(CLI::Range(0, 64))
-      ->capture_default_str();
+  kcgmm::cli::add_grow_option(cmd, args->options);
   cmd->add_option("--near", args->options.near, "a point nearer than this to a camera (m) is not seen by it")
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "OpenMP threads (0: default)")->capture_default_str();

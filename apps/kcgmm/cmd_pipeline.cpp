@@ -256,8 +256,7 @@ void run_pipeline(PipelineArgs& a) {
   const std::vector<Camera> cameras = a.cameras.read();
   std::string why;
   if (is_auto_init(a.init) && !supports_auto_init(resolve_model(a.model), &why)) throw OptionError(why);
-  a.widths = width_calibration(a.calibrate_widths, a.width_frames, resolve_model(a.model));
-  a.widths.max_scale = a.width_max_scale;
+  a.widths = width_calibration(a.calibrate_widths, a.width_frames, a.width_max_scale, resolve_model(a.model));
   if (!a.no_calibrate) a.track.em = with_width_defaults(a.track.em, a.widths, a.given);
   // From the init file now, or from the voxels once they are carved.
   StartingPoint start;
@@ -375,11 +374,7 @@ void add_pipeline(CLI::App& app) {
       ->expected(6);
   cmd->add_option("--min-views", a->carve.min_views, "cameras that must see a kept voxel (0: all)")
       ->capture_default_str();
-  cmd->add_option("--grow", a->carve.grow_px,
-                  "grow each silhouette by this many pixels (a disk) before carving: a hull that tolerates that "
-                  "much calibration or segmentation error, and is that much fatter (0: as given)")
-      ->check(CLI::Range(0, 64))
-      ->capture_default_str();
+  kcgmm::cli::add_grow_option(cmd, a->carve);
   add_em_options(cmd, a->track, a->m_step, a->given);
   cmd->add_option("--max-points", a->live.max_points,
                   "subsample each carved frame to at most this many points before tracking (0: all; see "

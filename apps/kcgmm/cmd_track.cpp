@@ -47,8 +47,8 @@ void run_track(const TrackArgs& a) {
   if (a.origin.size() == 3) read.origin = Vec3(a.origin[0], a.origin[1], a.origin[2]);
   apply_max_memory(a.max_memory_mb, read);
   if (const std::string why = read.validate(); !why.empty()) throw OptionError(why);
-  WidthCalibrationOptions widths = width_calibration(a.calibrate_widths, a.width_frames, model);
-  widths.max_scale = a.width_max_scale;
+  const WidthCalibrationOptions widths =
+      width_calibration(a.calibrate_widths, a.width_frames, a.width_max_scale, model);
   if (!a.no_calibrate) options.em = with_width_defaults(options.em, widths, a.given);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);

@@ -69,10 +69,13 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
   return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};
 }
 
-// What --calibrate-widths asks of `model` (checked before anything is read).
-inline WidthCalibrationOptions width_calibration(const std::string& choice, std::size_t frames, const Model& model) {
+// What --calibrate-widths, --width-frames and --width-max-scale ask of `model`
+// (checked before anything is read).
+inline WidthCalibrationOptions width_calibration(const std::string& choice, std::size_t frames, double max_scale,
+                                                 const Model& model) {
   WidthCalibrationOptions widths;
   widths.frames = frames;
+  widths.max_scale = max_scale;
   if (choice == "auto") return widths.segments = default_width_segments(model), widths;
   if (choice == "none") return widths;
   for (std::size_t from = 0; from <= choice.size();) {

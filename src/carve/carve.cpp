@@ -2,6 +2,7 @@
 #include <kcgmm/carve/carve.hpp>
 #include <kcgmm/core/error.hpp>
 
+#include "carve/morphology.hpp"
 #include "carve/projection.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -239,10 +240,8 @@ void Carver::load(const std::vector<Image>& silhouettes) {
     d.pixels = image.pixels.data();
     if (options_.grow_px > 0) {  // a max filter over a disk: the subject (>= 128) grows
       d.grown.resize(image.pixels.size());
-      const cv::Mat in(h, w, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
       cv::Mat out(h, w, CV_8UC1, d.grown.data());
-      const int r = options_.grow_px;
-      cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+      cv::dilate(detail::as_mat(image), out, detail::disk(options_.grow_px));
       d.pixels = d.grown.data();
     }
     // The subject's bounding box: one pass of byte ORs (vectorised).

@@ -1,4 +1,6 @@
 // Model-seeded GrabCut silhouettes (seeded_segmentation.hpp).
+#include "carve/morphology.hpp"
+
 #include <kcgmm/carve/model_mask.hpp>
 #include <kcgmm/carve/seeded_segmentation.hpp>
 #include <kcgmm/core/error.hpp>
@@ -15,18 +17,12 @@
 
 namespace kcgmm {
 
+using detail::as_mat;
+using detail::disk;
+
 namespace {
 
 namespace fs = std::filesystem;
-
-cv::Mat as_mat(const Image& image) {
-  return cv::Mat(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
-                 const_cast<std::uint8_t*>(image.pixels.data()));
-}
-
-cv::Mat disk(int radius) {
-  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
-}
 
 }  // namespace
 

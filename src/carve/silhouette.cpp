@@ -1,4 +1,5 @@
 // Background subtraction in HSI with shadow suppression (silhouette.hpp).
+#include "carve/morphology.hpp"
 #include "io/file_util.hpp"
 
 #include <kcgmm/carve/footage.hpp>
@@ -20,6 +21,7 @@
 namespace kcgmm {
 
 namespace fs = std::filesystem;
+using detail::disk;
 
 std::string SilhouetteOptions::validate() const {
   if (!(chroma_threshold > 0 && chroma_threshold <= 2)) return "SilhouetteOptions: chroma_threshold must be in (0, 2]";
@@ -60,10 +62,6 @@ inline void hsi(float r, float g, float b, float& intensity, float& chroma_x, fl
 void check_rgb(const Image& image, const char* what) {
   if (image.channels != 3 || image.width <= 0 || image.height <= 0 || image.pixels.size() != image.size() * 3)
     throw InputError(image.source, std::string(what) + " must be a non-empty RGB image");
-}
-
-cv::Mat disk(int radius) {
-  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
 
 // A box [x0, x1) × [y0, y1) of pixels (empty: x0 >= x1 or y0 >= y1).
