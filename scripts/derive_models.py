@@ -320,7 +320,7 @@ def derive_body(mh):
     # hips); semi-axes = half its extent, centre at the middle of the extent. The
     # torso's Gaussian falls off toward its lower end and the thighs' toward their
     # upper ends, which left the hips' voxels to whatever came near (measured: the
-    # hands folded into them; README, Results).
+    # hands folded into them; docs/measurements.md, Results).
     pelvis = W(mh.skin_of(PELVIS_BONES))
     pelvis[:, 2] += lift
     lo, hi = pelvis.min(axis=0), pelvis.max(axis=0)

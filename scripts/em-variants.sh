@@ -11,7 +11,7 @@
 # (DIR/<clip>/frames, init.json, truth.jsonl). Default variants: the default
 # options (motion prediction on), the paper's start (prediction off), SQUAREM
 # with and without prediction, the parameter test. Joints are scored in the
-# model's convention (--joint-convention model), as the README's tables of
+# model's convention (--joint-convention model), as docs/measurements.md's tables of
 # this comparison are: the convention moves reported joints only, not the fit.
 # One thread by default so that a loaded machine's spin-waits do not distort
 # frames/s; compare frames/s only within one run on a quiet machine.

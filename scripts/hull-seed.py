@@ -23,7 +23,7 @@ from scipy import ndimage
 
 TEMPLATE = "data/capture-sample/init_joints.json"
 # The template's top of the head above its ankles' floor: its "head" joint is the
-# base of the skull (README), so add a head's height above it.
+# base of the skull (docs/measurements.md), so add a head's height above it.
 HEAD_ABOVE_HEAD_JOINT = 0.20
 
 

@@ -173,7 +173,7 @@ void add_track(CLI::App& app) {
   add_camera_file_options(cmd, args->cameras);
   cmd->add_option("--silhouettes", args->silhouettes,
                   "the masks the voxel frames were carved from, DIR/<camera>/<frame stem>.png: a limb start better "
-                  "by only --limb-min-gain-silhouettes is kept when they agree better with it (README)")
+                  "by only --limb-min-gain-silhouettes is kept when they agree better with it (docs/measurements.md)")
       ->needs(cameras);
   cameras->needs(cmd->get_option("--silhouettes"));
   cmd->add_flag("--quiet,-q", args->quiet, "no progress or summary on stderr");

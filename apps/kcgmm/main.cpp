@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   // in again frame after frame (the dynamic mmap threshold, and a 128 kB trim
   // threshold once a threshold is set); keeping up to 64 MB of freed heap
   // instead: the whole synthetic walk pipelined 55 -> 62.6 frames/s, peak RSS
-  // 98 -> 103 MB (README, Speed). Blocks over 32 MB are still mapped.
+  // 98 -> 103 MB (docs/measurements.md, Speed). Blocks over 32 MB are still mapped.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
   kcgmm::register_vdb_frames();  // .vdb frames for every command

@@ -119,7 +119,7 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
                 "\"recovered\")");
   cmd->add_flag("--recovery-on-lost,!--no-recovery-on-lost", recovery.on_lost,
                 "with --recovery: also search where the lost rule starts flagging frames (default: off; measured "
-                "worse on well-tracked clips, README)");
+                "worse on well-tracked clips, docs/measurements.md)");
   cmd->add_option("--recovery-every", recovery.check_every,
                   "with --recovery: also search every this many frames (0: only on a drop and the first frame)")
       ->capture_default_str();
@@ -150,7 +150,7 @@ inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
                 "about its upper arm's or thigh's axis and with its elbow or knee straightened, and keep the better "
                 "fit; also re-aim limbs at unexplained "
                 "voxels, and bring a joint bent beyond its range by more than --lost-max-limit back into it on the "
-                "frame it happens (default: on; README, Limb search)");
+                "frame it happens (default: on; docs/measurements.md, Limb search)");
   cmd->add_option("--limb-twists", limb.twists_deg, "limb search: the twists tried (degrees)")->capture_default_str();
   cmd->add_option("--limb-min-support", limb.min_support,
                   "limb search: searched when the forearm or shin holds fewer than this share of its expected points")
@@ -171,7 +171,7 @@ inline void add_limb_search_options(CLI::App* cmd, LimbSearchOptions& limb) {
   cmd->add_option("--limb-min-gain-silhouettes", limb.min_gain_with_images,
                   "limb search with silhouettes (pipeline; track with --cameras and --silhouettes): a start better "
                   "by only this many nats per point is kept when the silhouettes agree better with it (the "
-                  "projected model's mean IoU rises; README)")
+                  "projected model's mean IoU rises; docs/measurements.md)")
       ->capture_default_str();
 }
 

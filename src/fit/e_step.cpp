@@ -40,7 +40,7 @@ constexpr std::size_t kBlock = 256;   // points per inner block (fits L1)
 // points, which 8192 split into one full chunk and a small one, so the second
 // thread had ~20 % of the work; five chunks share out better. Body tracking
 // from the joints, process frames/s, same sitting: walk 377 -> 434, run 247
-// -> 278, kick 461 -> 540 (README, "E-step chunks").
+// -> 278, kick 461 -> 540 (docs/measurements.md, "E-step chunks").
 constexpr std::size_t kChunk = 2048;
 
 struct Partial {
@@ -60,7 +60,7 @@ struct BlockBox {
 // responsibility is below e^−16 ≈ 1.1e−7 everywhere (under two ulps of the
 // point's sum, which is ≥ 1, in float; its statistics get 0 for at most that
 // per point). Against 25 (e^−25 ≈ 1.4e−11): 1–3 % faster per clip, the
-// accuracy over four starts the same (README, "Speed and the folded knee").
+// accuracy over four starts the same (docs/measurements.md, "Speed and the folded knee").
 constexpr float kCull = 16.f;
 
 // The range of ln p_i over a box, by the triangle inequality in the Mahalanobis
@@ -230,7 +230,7 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
 // spins by default). That is free alone, but when more kcgmm processes run
 // than there are cores (GNU parallel, a Slurm node, ctest -j) each process's
 // spinning threads hold the cores the others wait for: two `kcgmm track` of
-// the walk on 2 cores took 37 s together against 0.78 s for one (README,
+// the walk on 2 cores took 37 s together against 0.78 s for one (docs/measurements.md,
 // "Concurrent processes"). TBB's workers back off and sleep. The partials are
 // reduced in chunk order after, whichever thread ran them.
 template <class Chunk>

@@ -141,7 +141,7 @@ class Search {
     EmOptions em = options_.em;
     em.max_iterations = iterations;
     // Plain EM for the few iterations that score a hypothesis: SQUAREM's jumps
-    // over so short a run rank the hypotheses differently (measured, README).
+    // over so short a run rank the hypotheses differently (measured, docs/measurements.md).
     em.acceleration = Acceleration::none;
     const EmReport r = fit(model_, points, c.pose, em);
     c.info.objective_per_point = r.objective / points.size();
@@ -405,7 +405,7 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
       // the score rises: in a hull fatter than the grid allows, longer
       // segments would fill it instead (a walk's hull 2.4 times its own, its
       // masks grown by 2 pixels: lengths x1.18 at widths x1.8, where x1.02 is
-      // right; README, "Fat hulls with truth").
+      // right; docs/measurements.md, "Fat hulls with truth").
       if (!widths || factors.size() < 2) return;
       const double top = *std::max_element(factors.begin(), factors.end());
       const double step = top - factors[factors.size() - 2];

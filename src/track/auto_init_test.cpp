@@ -172,7 +172,7 @@ TEST(AutoInit, BentRunnerIsSizedByTheFitNotByTheHullHeight) {
 // A hull fatter than the widest cylinders of the size search's grid was filled
 // with longer segments instead: the Bandai walk's masks grown by 2 pixels (a
 // hull 2.4 times its own) sized the body x1.18 at the grid's widest, x1.8,
-// where the body is x1.02 (README, "Fat hulls with truth"). A width best at the
+// where the body is x1.02 (docs/measurements.md, "Fat hulls with truth"). A width best at the
 // grid's top is followed on up while the score rises. Here a grid cut at x1.2
 // must find the width the full grid finds on a fat hull (masks grown by 4
 // pixels), and so the same lengths.
@@ -211,7 +211,7 @@ TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
 
 // The search scores each hypothesis by a few EM iterations: with SQUAREM's
 // jumps over so short a run it ranked them differently and picked worse starts
-// (README: kick 7.14 against 4.84 cm), so it scores with plain EM whatever the
+// (docs/measurements.md: kick 7.14 against 4.84 cm), so it scores with plain EM whatever the
 // tracking's acceleration: every score it computed is the same as without it.
 TEST_F(AutoInitWalk, SearchScoresWithPlainEmWhateverTheTrackingAccelerates) {
   const MovedFrames frames(*frames_);
@@ -303,7 +303,7 @@ TEST(AutoInit, SharedCaptureSampleIsTrackedWithoutItsInit) {
   const auto frames = open_frames(dir.file("frames"));
   // As `kcgmm track` without --init: measured 5.72 cm (issue 11's < 6 cm; 8.55
   // when one frame's score chose the start, with the right arm in the ghost
-  // volume behind the back: README, "The start chosen by the motion").
+  // volume behind the back: docs/measurements.md, "The start chosen by the motion").
   AutoInitReport report;
   const EvalReport r = default_route_eval(*frames, read_poses(root + "truth.jsonl"), &report);
   print("capture sample, auto-init at the command line's defaults", r);

@@ -314,7 +314,7 @@ TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {
   // limbs_due: off, no twists, or within `every` frames of the last search: none,
   // unless the limb has just lost its support (at_loss).
   TrackOptions options;
-  EXPECT_TRUE(options.limb_search.enabled);  // on by default (README, Limb search)
+  EXPECT_TRUE(options.limb_search.enabled);  // on by default (docs/measurements.md, Limb search)
   EXPECT_TRUE(options.limb_search.at_loss);
   options.limb_search.at_loss = false;
   detail::RecoveryMonitor monitor(options.recovery);

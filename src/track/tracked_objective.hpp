@@ -14,7 +14,7 @@ namespace kcgmm::detail {
 // `start` tracked over `frames`, each frame fitted from the last one's fit
 // (no motion prediction: measured, starting each look-ahead frame moved on at
 // constant velocity changed the limb search's choices on the colour-image walk
-// for the worse, README "Tried and not kept"), and the summed EM objective of
+// for the worse, docs/measurements.md "Tried and not kept"), and the summed EM objective of
 // those fits.
 double tracked_objective(const Model& model, const std::vector<PointSet>& frames, Pose start, const EmOptions& options);
 

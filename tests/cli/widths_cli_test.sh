@@ -4,7 +4,7 @@
 #   - `kcgmm track --model body` widens the torso and legs by default and says
 #     so; without --init it is more accurate than with the model's widths
 #     (measured 8.55 cm against 9.09), from the joint init as accurate (3.02
-#     against 3.01; README "The outlier component and the parameter test");
+#     against 3.01; docs/measurements.md "The outlier component and the parameter test");
 #   - the calibration is deterministic: a run cut after 20 frames and resumed
 #     (--resume measures the widths again from the same start) gives the records
 #     of the whole run, apart from "seconds";

@@ -69,7 +69,7 @@ struct CarveOptions {
   int threads = 0;                                // OpenMP threads, 0: the default
   // Each silhouette grown by this many pixels (a disk) before carving: a hull
   // that tolerates that much calibration or segmentation error, and is fatter
-  // by as much (README, "Fat hulls": the tracker on such hulls). 0: as given.
+  // by as much (docs/measurements.md, "Fat hulls": the tracker on such hulls). 0: as given.
   int grow_px = 0;
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;

@@ -6,10 +6,10 @@
 // hull whose points overflow them; on the MakeHuman clips the torso's points
 // spread 1.1–1.5 times as far across its axis as the model's torso predicts, the
 // legs' 1.0–1.5 times, and the arms take the excess. Measured on the five shared
-// clips, four starts each (README "Segment widths from the hull"), giving the
+// clips, four starts each (docs/measurements.md "Segment widths from the hull"), giving the
 // torso and the legs the hull's widths lowers the mean joint error from 4.28 to
 // 3.26 cm from the joints and from 4.71 to 4.25 cm without an init; on the walk
-// from colour images (PNG) it is worse (README).
+// from colour images (PNG) it is worse (docs/measurements.md).
 //
 // The estimate: the first `frames` fitted frames are tracked with the model as
 // it is (track(), from `start`, the run's own options); at each fitted pose one
@@ -26,11 +26,11 @@
 // widened model from the measuring run's fit of its first frame (first_fit):
 // from `start` itself, a wrong start (arms swapped) made the first frame's
 // recovery search choose between look-alikes again, and with wider segments it
-// chose the body turned 180° (the walk, README).
+// chose the body turned 180° (the walk, docs/measurements.md).
 //
 // Only the torso and the legs by default: widening the arms as well costs the
 // kick its left arm (thin segments beside the torso take its points), and
-// widening the torso alone or the legs alone gains less (README).
+// widening the torso alone or the legs alone gains less (docs/measurements.md).
 #pragma once
 
 #include <kcgmm/core/frames.hpp>
@@ -51,7 +51,7 @@ struct WidthCalibrationOptions {
   double min_scale = 1.0, max_scale = 1.6;
   bool symmetric = true;  // pool each left_X / right_X pair
   // The EM options of a run whose widths are calibrated (with_width_defaults),
-  // measured together with the widths (README "The outlier component and the
+  // measured together with the widths (docs/measurements.md "The outlier component and the
   // parameter test with the widths"); 0: left as the run's options have it.
   //  * outlier_weight (EmOptions::outlier_weight): the widths take the hull's
   //    steady excess, the outlier component the passing ghosts (a frame's hull

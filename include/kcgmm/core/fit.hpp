@@ -63,7 +63,7 @@ struct EmOptions {
   // convergence tests judge the plain EM steps, as without acceleration.
   // Default M-step only; MStep::paper stays the paper's plain EM. Off by
   // default: it cuts the E-steps per frame by a third on the body clips, but
-  // moves the tracks onto other optima (README, Speed).
+  // moves the tracks onto other optima (docs/measurements.md, Speed).
   Acceleration acceleration = Acceleration::none;
   // Multiplies every joint's constraint precision; 0 turns the model into an
   // ordinary Gaussian mixture with fixed shapes.

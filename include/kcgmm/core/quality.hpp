@@ -30,7 +30,7 @@
 // An empty frame is lost. Cost: O(N K), about one E-step.
 //
 // The default thresholds were frozen by scripts/lost-rule.py on the tune clips'
-// runs (README.md, "the lost rule": the Bandai run and walk, each from the
+// runs (docs/measurements.md, "the lost rule": the Bandai run and walk, each from the
 // frame-0 joints, turned 180° and with the arms swapped), by the best Youden
 // index (true-positive rate − false-positive rate, which does not reward
 // flagging everything when most tuning frames are lost). Occupancy alone
@@ -39,7 +39,7 @@
 // (CMU 01_01: median 0.86), so explained only catches a collapse; a limb bent
 // beyond its range is what a wrong pose shows. Support stays off (min_support 0;
 // 2 cm hulls leave the hands with no voxels of their own in good frames).
-// Precision and recall on clips not used to tune it are in README.md.
+// Precision and recall on clips not used to tune it are in docs/measurements.md.
 #pragma once
 
 #include <kcgmm/core/fit.hpp>

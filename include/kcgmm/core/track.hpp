@@ -41,7 +41,7 @@ struct RecoveryOptions {
   int check_every = 0;          // frames; 0: only on a drop (and the first frame)
   int lookahead = 5;            // next frames tracked to rank the best starts (0: this frame only)
   // Also search where a flagged stretch starts (quality.hpp's lost rule). Off:
-  // measured on the well-tracked clips it picks mirror images (README).
+  // measured on the well-tracked clips it picks mirror images (docs/measurements.md).
   bool on_lost = false;
   // While the lost rule flags frames, search every this many frames (0: off).
   int lost_every = 0;
@@ -52,7 +52,7 @@ struct RecoveryOptions {
   // init (auto_init.hpp, the model's size kept); that search's choice starts
   // the run when its summed objective over the motion frames beats the
   // look-alike's, tracked over the same frames, by min_gain_per_point per
-  // point. With that margin, by measurement (README, "The hull search for a
+  // point. With that margin, by measurement (docs/measurements.md, "The hull search for a
   // rejected init"): the run turned 6.17 -> 3.43 cm and swapped 17.00 -> 3.43;
   // where the look-alike is the body (the capture sample turned, the test
   // walk turned) the search's choice is within the margin and not taken.
@@ -64,7 +64,7 @@ struct RecoveryOptions {
   std::vector<double> turns_deg;
   // A start replaces the current estimate only when it beats it by this many
   // nats per point, on the frame and summed over the frame and the look-ahead
-  // (0: any gain). 0.05 by measurement (README): at 0 the run from its joints
+  // (0: any gain). 0.05 by measurement (docs/measurements.md): at 0 the run from its joints
   // picked a worse pose that fits as well (6.63 cm against 5.98 without
   // recovery); at 0.05 every clip tracked from its joints is as without
   // recovery and the turned and swapped starts come back as at 0.
@@ -85,7 +85,7 @@ struct RecoveryOptions {
 // `every` frames; a start is kept when it
 // beats the estimate by min_gain_per_point on the frame and over the recovery's
 // look-ahead (RecoveryOptions::lookahead). Independent of RecoveryOptions::enabled.
-// On by default, by measurement (README, "Limb search"): tracked from four
+// On by default, by measurement (docs/measurements.md, "Limb search"): tracked from four
 // starting frames of each clip (scripts/start-spread.py), from the joints and
 // without --init, and the walk from colour images from six (with and without
 // --init), it was better on 31 of 58 paired runs and worse on 10.
@@ -96,7 +96,7 @@ struct RecoveryOptions {
 // kExplainedMahalanobis from every component) within its reach holds at least
 // min_unexplained of the points its hinged segment and what hangs below it
 // predict; the limb is then re-aimed at the cluster from its upper joint and
-// from its hinge (recovery.hpp). 0 turns that trigger off. Measured (README,
+// from its hinge (recovery.hpp). 0 turns that trigger off. Measured (docs/measurements.md,
 // "The pelvis segment and the re-aimed limbs"): at 1.0 with a margin of 0.05
 // nats per point, better than without on 10 of 11 single runs (one run from
 // frame 0 per clip, from the joints and without --init, and the walk from
@@ -107,7 +107,7 @@ struct RecoveryOptions {
 // max_limit_displacement is refitted brought back to the end of its range
 // (joint_into_range) on that very frame, due or not: in the run a shin folded
 // 130° the wrong way stayed so for the 5 frames to the next search, and the
-// leg was lost for good from one start of four (README, "Speed and the folded
+// leg was lost for good from one start of four (docs/measurements.md, "Speed and the folded
 // knee"). Spherical joints are left out: the pelvis twisting past its range
 // in a turn is no fold, and no such start was kept.
 // With an image agreement (TrackOptions::image_agreement: the silhouettes of
@@ -118,7 +118,7 @@ struct RecoveryOptions {
 // voxels from one in a ghost volume beside a wide torso (both gain 0.02-0.04
 // nats per point: the colour walk's arm re-aimed right, CMU 01_01's into a
 // ghost); the silhouettes can: the projected model's IoU rose in the first
-// case and fell in every camera in the second (README, "Limb starts
+// case and fell in every camera in the second (docs/measurements.md, "Limb starts
 // confirmed by the silhouettes").
 struct LimbSearchOptions {
   bool enabled = true;
@@ -129,7 +129,7 @@ struct LimbSearchOptions {
   // A limb that had its support on the last frame and lacks it on this one is
   // searched on this frame, due by `every` or not (the run's right shin left
   // its voxels at frame 28 and stayed off them, the ankle 61-70 cm away, to
-  // the search due at frame 30; README, "A limb searched when it loses its
+  // the search due at frame 30; docs/measurements.md, "A limb searched when it loses its
   // support").
   bool at_loss = true;
   double min_gain_per_point = 0.05;
@@ -156,7 +156,7 @@ struct TrackOptions {
   // motion_prediction times its motion between the last two fitted frames,
   //   μ ← μ_t + g (μ_t − μ_{t−1}),   R ← exp(g log(R_t R_{t−1}ᵀ)) R_t,
   // g = motion_prediction (1: constant velocity, the default by measurement:
-  // README "Speed"; 0: off, the paper's start). Not applied after an empty or
+  // docs/measurements.md "Speed"; 0: off, the paper's start). Not applied after an empty or
   // lost frame (its motion is not trusted).
   double motion_prediction = 1;
   // The rule that marks a frame lost (quality.hpp); every frame's quality is
@@ -164,7 +164,7 @@ struct TrackOptions {
   LostRule lost_rule;
   // A frame that the parameter test (EmOptions::parameter_tolerance) stopped
   // and the lost rule flags is fitted on by the objective test alone: the
-  // test's early stop is kept for the frames that look right (README, "The
+  // test's early stop is kept for the frames that look right (docs/measurements.md, "The
   // parameter test and the flagged frames"). No effect with the test off.
   bool full_fit_when_lost = true;
   // The reported joints' convention (joint_convention.hpp): empty, the

@@ -62,7 +62,7 @@ struct LiveFramesOptions {
   // Frames the tracker asks for ahead of the one it fits, every few frames (the
   // limb and recovery searches' look-ahead): the default depth keeps that many
   // more ready, so a search does not wait for each of them in turn (the
-  // synthetic walk, 273 frames on 2 cores: 46 → 53 frames/s; README).
+  // synthetic walk, 273 frames on 2 cores: 46 → 53 frames/s; docs/measurements.md).
   std::size_t lookahead = 0;
   bool serial = false;  // no threads: each frame made in load()
   // 0: every carved voxel. Otherwise load() hands out at most this many points
