@@ -106,6 +106,8 @@ void run_silhouettes(const SilhouettesArgs& args) {
   if (args.options.open_radius == kcgmm::SilhouetteOptions::kOpenAuto)
     std::printf("mask opening (--open-radius auto): %zu of %zu images noisy, opened with radius 1\n", report.opened,
                 report.frames);
+  if (args.options.close_radius == kcgmm::SilhouetteOptions::kCloseAuto && report.frames)
+    std::printf("mask closing (--close-radius auto): radius %d to %d px\n", report.close_min, report.close_max);
   if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
 }
 

@@ -30,7 +30,8 @@ inline std::vector<CLI::Option*> add_silhouette_options(CLI::App* cmd, Silhouett
   add("--dark-intensity", o.dark_intensity,
       "where the image or background intensity (0..1) is below this, hue/saturation are not compared",
       CLI::Range(0.0, 1.0));
-  // 'auto' (the default, SilhouetteOptions::kOpenAuto) or a radius.
+  // 'auto' (the default: SilhouetteOptions::kOpenAuto, kCloseAuto) or a radius.
+  static_assert(SilhouetteOptions::kOpenAuto == SilhouetteOptions::kCloseAuto);
   const CLI::Validator radius_or_auto(
       [](std::string& value) -> std::string {
         if (value == "auto") {
@@ -51,7 +52,11 @@ inline std::vector<CLI::Option*> add_silhouette_options(CLI::App* cmd, Silhouett
   add("--open-noise", o.open_noise,
       "with --open-radius auto: pixel noise (grey levels; see docs/footage.md) from which an image is opened",
       CLI::Range(0, 510));
-  add("--close-radius", o.close_radius, "morphological closing radius (px), 0: none", CLI::Range(0, 50));
+  added.push_back(cmd->add_option("--close-radius", o.close_radius,
+                                  "morphological closing radius (px), 0: none; auto: about 1 % of the subject's height "
+                                  "in the image, round(sqrt(subject pixels) / 35)")
+                      ->transform(radius_or_auto)
+                      ->default_str("auto"));
   add("--max-components", o.max_components, "keep at most this many components (0: all)", CLI::NonNegativeNumber);
   add("--min-component-fraction", o.min_component_fraction, "drop components smaller than this fraction of the largest",
       CLI::Range(0.0, 1.0));

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 
 namespace kcgmm {
@@ -34,7 +35,8 @@ std::string SilhouetteOptions::validate() const {
   if (!(open_radius == kOpenAuto || (open_radius >= 0 && open_radius <= 50)))
     return "SilhouetteOptions: open_radius must be kOpenAuto or in [0, 50]";
   if (!(open_noise >= 0 && open_noise <= 510)) return "SilhouetteOptions: open_noise must be in [0, 510]";
-  if (!(close_radius >= 0 && close_radius <= 50)) return "SilhouetteOptions: close_radius must be in [0, 50]";
+  if (!(close_radius == kCloseAuto || (close_radius >= 0 && close_radius <= 50)))
+    return "SilhouetteOptions: close_radius must be kCloseAuto or in [0, 50]";
   if (!(max_components >= 0)) return "SilhouetteOptions: max_components must be >= 0";
   if (!(min_component_fraction >= 0 && min_component_fraction <= 1))
     return "SilhouetteOptions: min_component_fraction must be in [0, 1]";
@@ -201,12 +203,28 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
     open_radius = r.pixel_noise >= options.open_noise ? 1 : 0;
   }
   r.open_radius = open_radius;
-  const int pad = open_radius + 2 * options.close_radius + 2;
-  box = {std::max(0, box.x0 - pad), std::min(width_, box.x1 + pad), std::max(0, box.y0 - pad),
-         std::min(height_, box.y1 + pad)};
-  cv::Mat roi = mask(cv::Range(box.y0, box.y1), cv::Range(box.x0, box.x1)).clone();
-  if (open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(open_radius));
-  if (options.close_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_CLOSE, disk(options.close_radius));
+  const auto padded = [&](int pad) {
+    return Box{std::max(0, box.x0 - pad), std::min(width_, box.x1 + pad), std::max(0, box.y0 - pad),
+               std::min(height_, box.y1 + pad)};
+  };
+  const auto opened = [&](const Box& b) {
+    cv::Mat roi = mask(cv::Range(b.y0, b.y1), cv::Range(b.x0, b.x1)).clone();
+    if (open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(open_radius));
+    return roi;
+  };
+  int close_radius = options.close_radius;
+  if (close_radius == SilhouetteOptions::kCloseAuto) {
+    // The subject's pixels before the closing: the changed ones, or what the
+    // opening leaves of them (an opening reads open_radius beyond the box).
+    const double subject =
+        open_radius > 0 ? cv::countNonZero(opened(padded(open_radius + 1))) : static_cast<double>(r.changed_pixels);
+    close_radius =
+        static_cast<int>(std::min(50L, std::lround(std::sqrt(subject) / SilhouetteOptions::kCloseAutoScale)));
+  }
+  r.close_radius = close_radius;
+  box = padded(open_radius + 2 * close_radius + 2);
+  cv::Mat roi = opened(box);
+  if (close_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_CLOSE, disk(close_radius));
 
   cv::Mat labels, stats, centroids;
   const int count = cv::connectedComponentsWithStats(roi, labels, stats, centroids, 8, CV_32S);
@@ -300,6 +318,7 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
   // progress under a lock.
   std::vector<double> fractions(jobs.size(), 0.0);
   std::vector<std::size_t> opened(jobs.size(), 0);
+  std::vector<int> close_min(jobs.size(), std::numeric_limits<int>::max()), close_max(jobs.size(), 0);
   std::vector<std::exception_ptr> errors(jobs.size());
   std::atomic<bool> failed{false};
   std::size_t done = 0;
@@ -317,6 +336,8 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
         write_png((fs::path(out_dir) / f.camera / f.frame_name(k)).string(), mask);
         fractions[j] += static_cast<double>(frame_report.subject_pixels) / static_cast<double>(mask.size());
         opened[j] += frame_report.opened_as_noisy();
+        close_min[j] = std::min(close_min[j], frame_report.close_radius);
+        close_max[j] = std::max(close_max[j], frame_report.close_radius);
 #pragma omp critical(kcgmm_silhouette_progress)
         {
           ++done;
@@ -335,6 +356,10 @@ SilhouetteSequenceReport extract_silhouettes(const std::vector<CameraFootage>& f
   for (double fraction : fractions) subject_fraction += fraction;
   report.mean_subject_fraction = report.frames ? subject_fraction / static_cast<double>(report.frames) : 0.0;
   for (std::size_t n : opened) report.opened += n;
+  if (report.frames) {
+    report.close_min = *std::min_element(close_min.begin(), close_min.end());
+    report.close_max = *std::max_element(close_max.begin(), close_max.end());
+  }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <tuple>
 
 namespace kcgmm {
@@ -308,7 +309,13 @@ Image reference_extract(const Image& image, const Image& background, const Silho
   auto clean = [&](int open) {
     mask = raw.clone();
     if (open > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(open));
-    if (o.close_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(o.close_radius));
+    // The automatic closing: round(sqrt(subject pixels before it) / scale).
+    int close = o.close_radius;
+    if (close == SilhouetteOptions::kCloseAuto)
+      close =
+          static_cast<int>(std::lround(std::sqrt(double(cv::countNonZero(mask))) / SilhouetteOptions::kCloseAutoScale));
+    r.close_radius = close;
+    if (close > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(close));
     count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
     r.components_found = count - 1;
     order.clear();
@@ -351,6 +358,7 @@ Image reference_extract(const Image& image, const Image& background, const Silho
 
 TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
   int compared = 0, auto_opened = 0, auto_unopened = 0;
+  std::set<int> auto_closes;  // the radii kCloseAuto chose
   for (unsigned seed : {1u, 2u, 3u}) {
     Scene scene = make_scene(seed);
     if (seed == 2) {
@@ -375,7 +383,7 @@ TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
     for (const auto& [open, noise] :
          {std::pair{SilhouetteOptions::kOpenAuto, 4}, std::pair{SilhouetteOptions::kOpenAuto, 2}, std::pair{0, 4},
           std::pair{1, 4}, std::pair{3, 4}})
-      for (int close : {0, 2, 4})
+      for (int close : {0, 2, 4, SilhouetteOptions::kCloseAuto})
         for (int components : {0, 1, 3}) {
           SilhouetteOptions options;
           options.open_radius = open;
@@ -393,6 +401,8 @@ TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
           EXPECT_EQ(fast.components_kept, slow.components_kept);
           EXPECT_EQ(fast.pixel_noise, slow.pixel_noise);
           EXPECT_EQ(fast.open_radius, slow.open_radius);
+          EXPECT_EQ(fast.close_radius, slow.close_radius);
+          if (close == SilhouetteOptions::kCloseAuto) auto_closes.insert(fast.close_radius);
           if (open == SilhouetteOptions::kOpenAuto) {
             EXPECT_EQ(fast.open_radius, fast.pixel_noise >= noise ? 1 : 0);
             ++(fast.open_radius ? auto_opened : auto_unopened);
@@ -401,9 +411,11 @@ TEST(Silhouette, IsTheStraightforwardComputationToTheBit) {
           ++compared;
         }
   }
-  EXPECT_EQ(compared, 135);
-  EXPECT_EQ(auto_opened, 18);  // seeds 1 and 3 at threshold 2 (seed 2's frame is the plate about the figure)
-  EXPECT_EQ(auto_unopened, 36);
+  EXPECT_EQ(compared, 180);
+  EXPECT_EQ(auto_opened, 24);  // seeds 1 and 3 at threshold 2 (seed 2's frame is the plate about the figure)
+  EXPECT_EQ(auto_unopened, 48);
+  EXPECT_FALSE(auto_closes.empty());
+  EXPECT_EQ(auto_closes.count(0), 0u);  // a figure of thousands of pixels is closed
   // Nothing changed: an empty mask, no components.
   const Scene scene = make_scene(5);
   SilhouetteReport report;
@@ -442,6 +454,41 @@ TEST(Silhouette, MismatchedSizesAndBadOptionsAreRejected) {
   bad = {};
   bad.open_noise = -1;
   EXPECT_FALSE(bad.validate().empty());
+  bad = {};
+  bad.close_radius = -2;
+  EXPECT_FALSE(bad.validate().empty());
+  bad.close_radius = SilhouetteOptions::kCloseAuto;
+  EXPECT_TRUE(bad.validate().empty());
+}
+
+// The automatic closing is about 1 % of the subject's height: the same
+// figure, 80 px tall and 8 times larger, gets radius 1 and radius 10.
+TEST(Silhouette, TheAutomaticClosingScalesWithTheSubject) {
+  const auto figure = [](int scale, Image& frame, Image& background) {
+    const int w = 60 * scale, h = 120 * scale;
+    background = Image(w, h, 3);
+    frame = Image(w, h, 3);
+    for (int row = 0; row < h; ++row)
+      for (int col = 0; col < w; ++col) {
+        for (int ch = 0; ch < 3; ++ch) background.at(col, row, ch) = 40;
+        // A torso 20 x 80 (scaled) with an arm 3 x 45 beside it, 1 px (scaled) away.
+        const int c = col / scale, r = row / scale;
+        const bool torso = c >= 20 && c < 40 && r >= 20 && r < 100;
+        const bool arm = c >= 41 && c < 44 && r >= 25 && r < 70;
+        for (int ch = 0; ch < 3; ++ch) frame.at(col, row, ch) = torso || arm ? 200 : 40;
+      }
+  };
+  Image small_frame, small_bg, large_frame, large_bg;
+  figure(1, small_frame, small_bg);
+  figure(8, large_frame, large_bg);
+  SilhouetteOptions options;  // the defaults: kCloseAuto
+  ASSERT_EQ(options.close_radius, SilhouetteOptions::kCloseAuto);
+  SilhouetteReport small, large;
+  extract_silhouette(small_frame, small_bg, options, &small);
+  extract_silhouette(large_frame, large_bg, options, &large);
+  // sqrt(1735) / 35 = 1.19 -> 1; sqrt(64 * 1735) / 35 = 9.5 -> 10 (lround: halves up).
+  EXPECT_EQ(small.close_radius, 1);
+  EXPECT_EQ(large.close_radius, 10);
 }
 
 struct TempDir {

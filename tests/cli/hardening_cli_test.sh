@@ -157,7 +157,7 @@ must_fail "1e999 in cameras.json" "cams-inf.json" "$K" carve --cameras "$T/cams-
 BVH=data/mocap/bandai-namco/dataset-2_run_normal_001.bvh
 # A background-subtraction option out of range: refused naming the flag, in both commands.
 must_fail "silhouettes --chroma-threshold 3" "^--chroma-threshold: Value 3 not in range" "$K" silhouettes --images "$T/none" --background "$T/none" --out "$T/sil" --chroma-threshold 3
-must_fail "pipeline --close-radius 99" "^--close-radius: Value 99 not in range" "$K" pipeline --cameras $C/cameras.json --images "$T/none" --background "$T/none" --out "$T/pipe" --close-radius 99
+must_fail "pipeline --close-radius 99" "^--close-radius: Value 99 is not .auto. nor a radius from 0 to 50" "$K" pipeline --cameras $C/cameras.json --images "$T/none" --background "$T/none" --out "$T/pipe" --close-radius 99
 must_fail "pipeline --open-radius often" "^--open-radius: Value often is not 'auto' nor a radius from 0 to 50" "$K" pipeline --cameras $C/cameras.json --images "$T/none" --background "$T/none" --out "$T/pipe" --open-radius often
 must_fail "silhouettes --open-radius -1" "^--open-radius: Value -1 is not 'auto' nor a radius" "$K" silhouettes --images "$T/none" --background "$T/none" --out "$T/sil" --open-radius -1
 [[ ! -e "$T/sil" && ! -e "$T/pipe" ]] || fail "a refused option left an output folder"

@@ -38,6 +38,16 @@
 // frames with uniform noise of ±10 grey levels 6. On such noisy PNG frames the
 // opening kept three clips of four on track (run, kick, CMU 131_02); the walk
 // was better without it.
+// The closing works in pixels too, so its right size depends on how large the
+// subject is in the image: radius 2 joined a 100 px body's 2-3 px forearms to
+// its torso (the mask IoU with the rendered masks 0.94 against 0.99 without a
+// closing), while a subject ten times larger needs more to fill its cracks. By
+// default (close_radius kCloseAuto) each image gets round(√A / kCloseAutoScale)
+// pixels, A the subject's pixels before the closing (after any opening): about
+// 1 % of the subject's height (a standing body covers ≈ 0.12 h²), radius 1 for
+// the synthetic rig's 100 px body, 0 below 50 px, 8-9 for the shared real
+// footage's 1080×1920 phone videos (docs/footage.md, "The closing scaled to the
+// subject").
 // Limitation: subject parts with the background's colour that are darker by a
 // shadow's factor are taken for shadow; the thresholds are the trade-off.
 #pragma once
@@ -55,19 +65,21 @@
 namespace kcgmm {
 
 struct SilhouetteOptions {
-  double chroma_threshold = 0.12;       // Δc above this: subject (colour changed)
-  double intensity_threshold = 0.12;    // |ΔI| above this: subject (brightness changed)
-  double shadow_min_ratio = 0.35;       // I/I_b of the darkest shadow
-  double shadow_max_ratio = 0.97;       // I/I_b of the faintest shadow
-  double shadow_chroma = 0.08;          // Δc of a shadow at most this
-  double dark_intensity = 0.08;         // below this I (either image), Δc is not used
-  static constexpr int kOpenAuto = -1;  // open_radius: decided per image (see above)
-  int open_radius = kOpenAuto;          // pixels, 0: no opening, kOpenAuto: 0 or 1 (see above)
-  int open_noise = 4;                   // kOpenAuto: pixel noise (grey levels) from which to open
-  int close_radius = 2;                 // pixels, 0: no closing
-  int max_components = 3;               // keep at most this many components (0: all)
-  double min_component_fraction = 0.1;  // of the largest component's area
-  int min_component_area = 50;          // pixels
+  double chroma_threshold = 0.12;                // Δc above this: subject (colour changed)
+  double intensity_threshold = 0.12;             // |ΔI| above this: subject (brightness changed)
+  double shadow_min_ratio = 0.35;                // I/I_b of the darkest shadow
+  double shadow_max_ratio = 0.97;                // I/I_b of the faintest shadow
+  double shadow_chroma = 0.08;                   // Δc of a shadow at most this
+  double dark_intensity = 0.08;                  // below this I (either image), Δc is not used
+  static constexpr int kOpenAuto = -1;           // open_radius: decided per image (see above)
+  int open_radius = kOpenAuto;                   // pixels, 0: no opening, kOpenAuto: 0 or 1 (see above)
+  int open_noise = 4;                            // kOpenAuto: pixel noise (grey levels) from which to open
+  static constexpr int kCloseAuto = -1;          // close_radius: scaled to the subject (see above)
+  static constexpr double kCloseAutoScale = 35;  // kCloseAuto: px of √(subject pixels) per px of radius
+  int close_radius = kCloseAuto;                 // pixels, 0: no closing, kCloseAuto: see above
+  int max_components = 3;                        // keep at most this many components (0: all)
+  double min_component_fraction = 0.1;           // of the largest component's area
+  int min_component_area = 50;                   // pixels
   // The reason the options are invalid, naming the field; empty when valid.
   [[nodiscard]] std::string validate() const;
 };
@@ -79,6 +91,7 @@ struct SilhouetteReport {
   int components_found = 0, components_kept = 0;
   int pixel_noise = -1;  // BackgroundModel::pixel_noise (with kOpenAuto and a change; else -1)
   int open_radius = 0;   // the opening applied (kOpenAuto: its decision)
+  int close_radius = 0;  // the closing applied (kCloseAuto: its decision)
   // Whether kOpenAuto opened this image for its noise.
   bool opened_as_noisy() const { return pixel_noise >= 0 && open_radius > 0; }
 };
@@ -121,7 +134,8 @@ struct SilhouetteSequenceReport {
   std::vector<std::string> cameras;
   std::size_t frames = 0;  // images written
   double mean_subject_fraction = 0;
-  std::size_t opened = 0;  // images opened by the kOpenAuto rule
+  std::size_t opened = 0;            // images opened by the kOpenAuto rule
+  int close_min = 0, close_max = 0;  // the closing radii applied (kCloseAuto: they differ by image)
   double seconds = 0;
 };
 SilhouetteSequenceReport extract_silhouettes(const std::string& images_dir, const std::string& background_dir,
