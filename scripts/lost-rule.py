@@ -184,7 +184,13 @@ def main():
             best = (e, d, sc)
     e, d, _ = best
     frozen = lambda r: r["explained"] < e or r["limit"] > d  # noqa: E731
-    print(f"\nfrozen on {a.tune}: lost when explained < {e} or a joint's limit displacement > {d} m\n")
+    if not any(r["error"] > LOST_M for r in tune):
+        # Nothing to tell apart: every rule scores J = 0, and the sweep's first
+        # (flag nothing) would be printed as if it had been chosen.
+        print(f"\nno truth-lost frame on the tune clips ({a.tune}): no rule is frozen; the rows below score "
+              f"the first one tried (explained < {e}, limit > {d} m), which flags nothing\n")
+    else:
+        print(f"\nfrozen on {a.tune}: lost when explained < {e} or a joint's limit displacement > {d} m\n")
     print("| frames of | truth-lost | flagged | TP | FP | FN | TN | precision | recall |")
     print("|---|---|---|---|---|---|---|---|---|")
     print(line(f"tune ({a.tune}), frozen rule", score(tune, frozen)))

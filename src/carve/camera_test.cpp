@@ -164,7 +164,7 @@ TEST(CamerasJson, ReadsTheCaptureSample) {
     EXPECT_EQ(c.width, 656);
     EXPECT_EQ(c.height, 490);
     EXPECT_FALSE(c.distorted());
-    // README: the cameras sit 1.3 m above the aim point, world Z up.
+    // data/README.md: the cameras sit 1.3 m above the aim point, world Z up.
     EXPECT_NEAR(c.center().z(), 2.3, 0.01);
   }
 }

@@ -65,11 +65,11 @@ TEST(BvhRealClips, JointFrameAndChannelCountsMatchTheDataReadme) {
     EXPECT_EQ(clip.num_end_sites(), facts.end_sites);
     EXPECT_EQ(clip.num_frames(), facts.frames);
     EXPECT_NEAR(1.0 / clip.frame_time, facts.rate_hz, 1e-3 * facts.rate_hz);
-    // The README's whole rates, from Frame Times written with a few digits.
+    // data/README.md's whole rates, from Frame Times written with a few digits.
     EXPECT_EQ(clip.frame_rate(), facts.rate_hz);
     for (const auto& frame : clip.frames) ASSERT_EQ(frame.size(), clip.num_channels());
   }
-  // Channel layouts stated in the README.
+  // Channel layouts stated in data/README.md.
   EXPECT_EQ(load("mocap/cmu/131_02.bvh").num_channels(), 6u + 30u * 3u);
   EXPECT_EQ(load("mocap/bandai-namco/dataset-2_walk_normal_001.bvh").num_channels(), 22u * 6u);
   EXPECT_EQ(load("hand/manipnet/cup1_rightHand.bvh").num_channels(), 6u + 16u * 3u);
