@@ -207,23 +207,23 @@ Image BackgroundModel::extract(const Image& image, const SilhouetteOptions& opti
     return Box{std::max(0, box.x0 - pad), std::min(width_, box.x1 + pad), std::max(0, box.y0 - pad),
                std::min(height_, box.y1 + pad)};
   };
-  const auto opened = [&](const Box& b) {
-    cv::Mat roi = mask(cv::Range(b.y0, b.y1), cv::Range(b.x0, b.x1)).clone();
-    if (open_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_OPEN, disk(open_radius));
-    return roi;
-  };
+  // The opening reads open_radius beyond the changed pixels and leaves
+  // nothing outside them, so it runs once, on their box padded by that.
+  const Box inner = padded(open_radius + 1);
+  cv::Mat opened = mask(cv::Range(inner.y0, inner.y1), cv::Range(inner.x0, inner.x1)).clone();
+  if (open_radius > 0) cv::morphologyEx(opened, opened, cv::MORPH_OPEN, disk(open_radius));
   int close_radius = options.close_radius;
   if (close_radius == SilhouetteOptions::kCloseAuto) {
-    // The subject's pixels before the closing: the changed ones, or what the
-    // opening leaves of them (an opening reads open_radius beyond the box).
-    const double subject =
-        open_radius > 0 ? cv::countNonZero(opened(padded(open_radius + 1))) : static_cast<double>(r.changed_pixels);
+    // The subject's pixels before the closing: what the opening left of the changed ones.
+    const double subject = open_radius > 0 ? cv::countNonZero(opened) : static_cast<double>(r.changed_pixels);
     close_radius =
         static_cast<int>(std::min(50L, std::lround(std::sqrt(subject) / SilhouetteOptions::kCloseAutoScale)));
   }
   r.close_radius = close_radius;
+  // The closing reads and writes farther out: the opened box within a larger one.
   box = padded(open_radius + 2 * close_radius + 2);
-  cv::Mat roi = opened(box);
+  cv::Mat roi = cv::Mat::zeros(box.y1 - box.y0, box.x1 - box.x0, CV_8UC1);
+  opened.copyTo(roi(cv::Rect(inner.x0 - box.x0, inner.y0 - box.y0, inner.x1 - inner.x0, inner.y1 - inner.y0)));
   if (close_radius > 0) cv::morphologyEx(roi, roi, cv::MORPH_CLOSE, disk(close_radius));
 
   cv::Mat labels, stats, centroids;
