@@ -2,6 +2,7 @@
 // paper's fig. 9–10), by a software renderer; works headless.
 #include "commands.hpp"
 #include "footage_options.hpp"
+#include "progress.hpp"
 #include "read_options.hpp"
 
 #include <kcgmm/carve/camera.hpp>
@@ -56,13 +57,12 @@ void run_camera_overlays(RenderArgs& args) {
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;
+  kcgmm::cli::Progress progress("render", args.quiet);
   const kcgmm::OverlayReport report =
       kcgmm::render_camera_overlays(model, estimate, args.poses, cameras, footage, args.silhouettes, selection, options,
                                     args.out, [&](std::size_t done, std::size_t total) {
-                                      if (!args.quiet && total > 1)
-                                        std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
+                                      if (total > 1) progress.update(done, total);
                                     });
-  if (!args.quiet && report.frames.size() > report.cameras.size()) std::fprintf(stderr, "\n");
   for (const std::string& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (args.quiet) return;
   std::printf("wrote %zu images to %s/<camera>/%s\n", report.frames.size(), args.out.c_str(),
@@ -107,12 +107,12 @@ void run_render(RenderArgs& args) {
   kcgmm::RenderSelection selection;
   if (args.frame_option->count()) selection.frame = args.frame;
   selection.every = args.every;
+  kcgmm::cli::Progress progress("render", args.quiet);
   const auto rendered =
       kcgmm::render_poses(model, estimate, args.poses, args.truth.empty() ? nullptr : &truth, frames.get(), selection,
                           options, args.out, [&](std::size_t done, std::size_t total) {
-                            if (!args.quiet && total > 1) std::fprintf(stderr, "\rkcgmm render: %zu/%zu", done, total);
+                            if (total > 1) progress.update(done, total);
                           });
-  if (!args.quiet && rendered.size() > 1) std::fprintf(stderr, "\n");
   if (args.quiet) return;
   if (rendered.size() == 1) std::printf("wrote %s\n", rendered.front().path.c_str());
   else

@@ -2,6 +2,7 @@
 // table against the paper, plots, 3-D viewer), see docs/report.md.
 #include "commands.hpp"
 #include "footage_options.hpp"
+#include "progress.hpp"
 #include "read_options.hpp"
 
 #include <kcgmm/carve/camera.hpp>
@@ -49,13 +50,10 @@ std::optional<kcgmm::CameraViews> camera_views(const ReportArgs& args, const kcg
   const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
   std::vector<kcgmm::CameraFootage> footage;
   if (!args.images.empty()) footage = kcgmm::cli::footage_of(args.images, cameras, args.footage.parse());
-  const bool progress_bar = !args.quiet && estimate.size() > 20;
+  kcgmm::cli::Progress progress("report: camera views", args.quiet || estimate.size() <= 20);
   kcgmm::CameraViews views =
       kcgmm::camera_views(model, estimate, args.poses, cameras, footage, args.silhouettes, options,
-                          [&](std::size_t done, std::size_t total) {
-                            if (progress_bar) std::fprintf(stderr, "\rkcgmm report: camera views %zu/%zu", done, total);
-                          });
-  if (progress_bar) std::fprintf(stderr, "\n");
+                          [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   for (const std::string& w : views.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return views;
 }
@@ -91,12 +89,9 @@ void run_report(const ReportArgs& args) {
     inputs.frames = frames.get();
     inputs.frames_name = args.frames;
   }
-  const bool progress_bar = !args.quiet && frames && frames->size() > 100;
-  const kcgmm::ReportSummary s =
-      kcgmm::write_report(inputs, args.options, args.out, [&](std::size_t done, std::size_t total) {
-        if (progress_bar) std::fprintf(stderr, "\rkcgmm report: voxels of %zu/%zu frames", done, total);
-      });
-  if (progress_bar) std::fprintf(stderr, "\n");
+  kcgmm::cli::Progress progress("report: voxels", args.quiet || !frames || frames->size() <= 100);
+  const kcgmm::ReportSummary s = kcgmm::write_report(
+      inputs, args.options, args.out, [&](std::size_t done, std::size_t total) { progress.update(done, total); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (args.quiet) return;
   std::printf("wrote %s: %.1f MB (voxels %.2f MB), %zu frames", args.out.c_str(), double(s.bytes) / 1e6,
