@@ -19,7 +19,8 @@ scripts/body-accuracy.sh, carved at 2 cm, and the shared capture sample):
              --scenarios: with the limits off, a limit criterion is trivially right)
 Every run writes its poses with quality blocks; the script reads them and the
 eval's per-frame errors, then
-  1. sweeps the rule's two thresholds (min_explained, max_limit_displacement) on
+  1. sweeps the rule's two thresholds (min_explained, max_limit_displacement;
+     with --sweep-support also min_support, which the default leaves off) on
      the TUNE clips and picks the one with the best Youden index J = TPR - FPR
      (ties: the first found), which, unlike F1, does not reward flagging every
      frame when most tuning frames are lost,
@@ -27,7 +28,7 @@ eval's per-frame errors, then
      library's default rule, on the HOLD-OUT clips (never used to tune).
 
   /usr/bin/python3 scripts/lost-rule.py [--out DIR] [--tune "walk run"] [--hold-out "kick cmu131 cmu01 capture"]
-         [--count N] [--track-args "..."]
+         [--count N] [--track-args "..."] [--sweep-support]
 
 Needs ./build/bin/kcgmm. Reuses DIR/<clip>/frames from an earlier run (or from
 scripts/body-accuracy.sh --out DIR). Takes about a minute per clip and scenario
@@ -133,9 +134,13 @@ def track(clip, scenario, out, count, track_args):
         if r["frame"] not in errors or "quality" not in r:
             continue
         q = r["quality"]
+        # The least supported segment among those the rule would judge
+        # (LostRule::min_expected_points, 10 by default): its points / expected.
+        shares = [v["points"] / v["expected"] for v in q.get("support", {}).values() if v.get("expected", 0) >= 10]
         rows.append({"error": errors[r["frame"]], "explained": q.get("explained", 0.0),
                      "flag": q["lost"],
-                     "limit": q.get("limit", {}).get("displacement", 0.0)})
+                     "limit": q.get("limit", {}).get("displacement", 0.0),
+                     "support": min(shares) if shares else math.inf})
     return rows
 
 
@@ -164,6 +169,9 @@ def main():
     ap.add_argument("--scenarios", default="normal turned swapped")
     ap.add_argument("--count", type=int, default=0, help="frames per run (0: all)")
     ap.add_argument("--track-args", default="")
+    ap.add_argument("--sweep-support", action="store_true",
+                    help="also sweep LostRule::min_support (the least supported segment's share of its expected "
+                         "points, segments expected to hold >= 10), which the default rule leaves off")
     a = ap.parse_args()
     if not os.access(K, os.X_OK):
         sys.exit(f"{K} not found: build kcgmm first (bash scripts/build.sh)")
@@ -177,20 +185,22 @@ def main():
     tune = [r for (c, _), rows in data.items() if c in a.tune.split() for r in rows]
     hold = [r for (c, _), rows in data.items() if c in a.hold_out.split() for r in rows]
     best = None
-    for e, d in itertools.product([0.0, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9],
-                                  [math.inf, 0.05, 0.08, 0.1, 0.12, 0.15, 0.2, 0.25, 0.3]):
-        sc = score(tune, lambda r: r["explained"] < e or r["limit"] > d)
-        if best is None or sc["j"] > best[2]["j"] + 1e-12:
-            best = (e, d, sc)
-    e, d, _ = best
-    frozen = lambda r: r["explained"] < e or r["limit"] > d  # noqa: E731
+    supports = [0.0, 0.05, 0.1, 0.2, 0.3] if a.sweep_support else [0.0]
+    for e, d, m in itertools.product([0.0, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9],
+                                     [math.inf, 0.05, 0.08, 0.1, 0.12, 0.15, 0.2, 0.25, 0.3], supports):
+        sc = score(tune, lambda r: r["explained"] < e or r["limit"] > d or r["support"] < m)
+        if best is None or sc["j"] > best[3]["j"] + 1e-12:
+            best = (e, d, m, sc)
+    e, d, m, _ = best
+    frozen = lambda r: r["explained"] < e or r["limit"] > d or r["support"] < m  # noqa: E731
     if not any(r["error"] > LOST_M for r in tune):
         # Nothing to tell apart: every rule scores J = 0, and the sweep's first
         # (flag nothing) would be printed as if it had been chosen.
         print(f"\nno truth-lost frame on the tune clips ({a.tune}): no rule is frozen; the rows below score "
               f"the first one tried (explained < {e}, limit > {d} m), which flags nothing\n")
     else:
-        print(f"\nfrozen on {a.tune}: lost when explained < {e} or a joint's limit displacement > {d} m\n")
+        support = f" or a segment holds < {m} of its expected points" if a.sweep_support else ""
+        print(f"\nfrozen on {a.tune}: lost when explained < {e} or a joint's limit displacement > {d} m{support}\n")
     print("| frames of | truth-lost | flagged | TP | FP | FN | TN | precision | recall |")
     print("|---|---|---|---|---|---|---|---|---|")
     print(line(f"tune ({a.tune}), frozen rule", score(tune, frozen)))
