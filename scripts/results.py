@@ -75,10 +75,11 @@ def body(out):
     print("| clip | frames | from frame 0's joints | flagged | four starts from their joints | "
           "four starts without `--init` | loop frames/s |")
     print("|---|---|---|---|---|---|---|")
-    spread_means = []
+    spread_means, frame0_means = [], []
     for clip in CLIPS:
         d = os.path.join(ba, clip)
         ev = evaluation(os.path.join(d, "eval.json"))
+        frame0_means.append(mean_cm(ev))
         log = open(os.path.join(d, "track.log"), errors="replace").read()
         m = re.search(r"frames, mean objective .*\(([0-9.]+) frames/s\)", log)
         cells = []
@@ -92,7 +93,8 @@ def body(out):
         print(f"| {LABEL[clip]} | {ev['frames']['evaluated']} | {mean_cm(ev):.2f} ({ev['lost_frames']}) | "
               f"{len(flags.get('flagged_list', []))} | {cells[0]} | {cells[1]} | {m.group(1) if m else '-'} |")
     print(f"\nThe target (below 3 cm on the rendered clips from their joints), the mean of the five four-start "
-          f"means: **{statistics.mean(spread_means):.2f} cm**.\n")
+          f"means: **{statistics.mean(spread_means):.2f} cm** (of the five runs from frame 0's joints alone: "
+          f"{statistics.mean(frame0_means):.2f} cm).\n")
     return ba
 
 
