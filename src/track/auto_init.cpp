@@ -421,6 +421,28 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
     sweep(false);
     sweep(true);
     r.width_scale = best_w;
+    // A size at the edge of what is searched was not measured: the score
+    // would have taken a larger one. On the rendered clips the choice lies
+    // inside (lengths up to x1.06 of the height's, widths up to x1.8); the
+    // real footage's median masks, which miss the torso and the standing leg,
+    // end at both edges, and so do the walk's masks grown by 6 pixels.
+    std::string edge;
+    char text[160];
+    if (options.scale_factors.size() > 1 &&
+        best_s >= base * *std::max_element(options.scale_factors.begin(), options.scale_factors.end()) * (1 - 1e-9)) {
+      std::snprintf(text, sizeof text, "the longest segments it tries (x%.3f: a %.2f m body in a %.2f m tall hull)",
+                    best_s, best_s * r.model_height, r.hull_height);
+      edge = text;
+    }
+    if (best_w >= kMaxWidthFactor - 1e-9) {
+      std::snprintf(text, sizeof text, "the widest cylinders it tries (x%.2f)", best_w);
+      edge += (edge.empty() ? "" : " and ") + std::string(text);
+    }
+    if (!edge.empty())
+      r.warnings.push_back("the size search ended at its limit, " + edge +
+                           ": this hull does not show the body's size (masks that miss parts of the body, or ghost "
+                           "volumes), so the start and the segment sizes are guesses; look at the model over the "
+                           "images (kcgmm render --cameras ... --images ...) or start from joints (--init)");
     const double track_w = options.keep_widths ? best_w : 1.0;
     if (best_s != r.scale || track_w != 1) {
       const Model m = scaled_model(model, best_s, track_w);
@@ -568,6 +590,7 @@ std::string describe(const AutoInitReport& r) {
       out += s;
     }
   }
+  for (const std::string& w : r.warnings) out += "\nauto-init: warning: " + w;
   return out;
 }
 

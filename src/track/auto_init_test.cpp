@@ -192,6 +192,12 @@ TEST(AutoInit, AWidthBestAtTheGridsTopIsFollowedOnUp) {
   EXPECT_NEAR(small.report.scale, full.report.scale, 0.035);
 }
 
+TEST_F(AutoInitWalk, ASizeInsideTheSearchIsNotWarned) {
+  const AutoInit found = auto_initialize(resolve_model("body"), MovedFrames(*frames_));
+  EXPECT_TRUE(found.report.warnings.empty()) << describe(found.report);
+  EXPECT_EQ(describe(found.report).find("warning"), std::string::npos);
+}
+
 TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {
   const struct {
     double yaw_deg;
@@ -256,6 +262,32 @@ PointSet box_of_points(const Vec3& lo, const Vec3& hi, double step) {
     for (double y = lo.y(); y <= hi.y(); y += step)
       for (double z = lo.z(); z <= hi.z(); z += step) p.push_back(float(x), float(y), float(z));
   return p;
+}
+
+// A size the search chose at its edge was not measured, and the user is told
+// (AutoInitReport::warnings, printed by describe()); the real footage's median
+// masks end at both edges. Here each edge is reached on purpose: a fat hull
+// (the walk's masks grown by 6 pixels, whose full grid chooses lengths x1.03 of
+// the height's) with a grid of lengths that stops at the height's, and a
+// pillar of voxels as wide as two bodies, which the cylinders cannot fill.
+TEST(AutoInit, ASizeAtTheSearchsLimitIsWarned) {
+  test::ScratchDir dir("kcgmm_auto_init_limit");
+  test::make_carved_clip(dir, 10, test::kWalkMotion, /*grow_px=*/6);
+  AutoInitOptions short_grid;
+  short_grid.scale_factors = {0.94, 0.97, 1.0};
+  const AutoInit fat =
+      auto_initialize(resolve_model("body"), MovedFrames(load_all(*open_frames(dir.file("frames")))), 0, short_grid);
+  ASSERT_EQ(fat.report.warnings.size(), 1u) << describe(fat.report);
+  EXPECT_NE(fat.report.warnings[0].find("the size search ended at its limit, the longest segments it tries"),
+            std::string::npos)
+      << fat.report.warnings[0];
+  EXPECT_NE(describe(fat.report).find("\nauto-init: warning: the size search"), std::string::npos);
+
+  const AutoInit pillar =
+      auto_initialize(resolve_model("body"), box_of_points(Vec3(0, 0, 0), Vec3(0.7, 0.5, 1.74), 0.02));
+  ASSERT_EQ(pillar.report.warnings.size(), 1u) << describe(pillar.report);
+  EXPECT_NE(pillar.report.warnings[0].find("the widest cylinders it tries (x3.00)"), std::string::npos)
+      << pillar.report.warnings[0];
 }
 
 TEST(AutoInit, HullsNoBodyCanBeAreRefusedWithWhatWasFound) {

@@ -91,6 +91,11 @@ struct AutoInitReport {
   std::size_t candidates_tracked = 0;    // candidates tracked over them
   double motion_objective_chosen = 0, motion_objective_flipped = 0;  // summed over them
   double seconds = 0;
+  // What makes the start doubtful, one sentence each: the size search ended
+  // at its limit (the longest segments or the widest cylinders it tries), so
+  // the hull did not show the body's size (masks missing parts of the body,
+  // ghost volumes). describe() prints them; nothing else changes.
+  std::vector<std::string> warnings;
 };
 
 struct AutoInit {
