@@ -229,6 +229,7 @@ def auto_initialize(
     frames: Union[_PathLike, Sequence[_PathLike], Sequence[_Points]],
     *,
     scale: bool = True,
+    subject_height: float = 0.0,
     **options: Any,
 ) -> tuple[Model, Pose, dict[str, Any]]: ...
 def calibrate_widths(

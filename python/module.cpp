@@ -1111,12 +1111,15 @@ PYBIND11_MODULE(kcgmm, m) {
       "the command line (docs/python.md).");
   m.def(
       "auto_initialize",
-      [](const Model& md, py::handle frames, bool scale, const py::kwargs& kwargs) {
+      [](const Model& md, py::handle frames, bool scale, double subject_height, const py::kwargs& kwargs) {
         const Options options = options_from(kwargs, true, "auto_initialize");
-        std::unique_ptr<FrameSource> source = frame_source(frames, options.read);
         AutoInitOptions search;
         search.em = options.track.em;
         search.scale_lengths = scale;
+        search.subject_height = subject_height;
+        if (subject_height != 0 && !scale) throw OptionError("auto_initialize: subject_height needs scale=True");
+        if (const std::string why = search.validate(); !why.empty()) throw OptionError("auto_initialize: " + why);
+        std::unique_ptr<FrameSource> source = frame_source(frames, options.read);
         std::optional<AutoInit> found;
         {
           py::gil_scoped_release release;
@@ -1129,20 +1132,21 @@ PYBIND11_MODULE(kcgmm, m) {
                           "score"_a = h.score, "objective_per_point"_a = h.objective_per_point,
                           "explained"_a = h.explained);
         };
-        py::dict report("frame"_a = r.frame, "skipped_empty"_a = r.skipped_empty, "points"_a = r.points,
-                        "hull_height"_a = r.hull_height, "model_height"_a = r.model_height, "scale"_a = r.scale,
-                        "width_scale"_a = r.width_scale, "hypotheses"_a = r.hypotheses,
-                        "chosen"_a = hypothesis(r.chosen), "flipped"_a = hypothesis(r.flipped),
-                        "motion_frames"_a = r.motion_frames, "candidates_tracked"_a = r.candidates_tracked,
-                        "motion_objective_chosen"_a = r.motion_objective_chosen,
-                        "motion_objective_flipped"_a = r.motion_objective_flipped, "seconds"_a = r.seconds,
-                        "warnings"_a = r.warnings, "text"_a = describe(r));
+        py::dict report(
+            "frame"_a = r.frame, "skipped_empty"_a = r.skipped_empty, "points"_a = r.points,
+            "hull_height"_a = r.hull_height, "model_height"_a = r.model_height, "scale"_a = r.scale,
+            "subject_height"_a = r.subject_height, "width_scale"_a = r.width_scale, "hypotheses"_a = r.hypotheses,
+            "chosen"_a = hypothesis(r.chosen), "flipped"_a = hypothesis(r.flipped), "motion_frames"_a = r.motion_frames,
+            "candidates_tracked"_a = r.candidates_tracked, "motion_objective_chosen"_a = r.motion_objective_chosen,
+            "motion_objective_flipped"_a = r.motion_objective_flipped, "seconds"_a = r.seconds,
+            "warnings"_a = r.warnings, "text"_a = describe(r));
         return py::make_tuple(std::make_shared<Model>(std::move(found->model)), std::move(found->pose), report);
       },
-      "model"_a, "frames"_a, py::kw_only(), "scale"_a = true,
+      "model"_a, "frames"_a, py::kw_only(), "scale"_a = true, "subject_height"_a = 0.0,
       ("The start of a body found from the voxels alone, as `kcgmm track` without --init does\n"
        "(docs/auto-init.md): returns (model, pose, report), the model scaled to the hull (scale=False:\n"
-       "the model's own size), the start pose of frame report['frame'] (the first non-empty one from\n"
+       "the model's own size; subject_height=H: lengths scaled to a known standing height H m instead of\n"
+       "searched), the start pose of frame report['frame'] (the first non-empty one from\n"
        "first_frame on) and the search's report (report['text'] is the command line's stderr lines).\n"
        "frames as track()'s. Keywords: track()'s (the search's EM options, first_frame, reading).\n"
        "Raises InputError for a hull no body can be, OptionError for a model that is not a body.\n" +

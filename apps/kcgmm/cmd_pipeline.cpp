@@ -49,7 +49,7 @@ struct PipelineArgs {
   std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init",
               calibrate_widths = "auto";
   std::size_t width_frames = WidthCalibrationOptions{}.frames;
-  double width_max_scale = WidthCalibrationOptions{}.max_scale;
+  double width_max_scale = WidthCalibrationOptions{}.max_scale, subject_height = 0;
   std::vector<double> bounds;
   CarveOptions carve;
   SilhouetteOptions silhouette;
@@ -144,7 +144,7 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     read.max_points = a.live.max_points;
     const auto frames = open_frames(frames_dir, read);
     if (is_auto_init(a.init))
-      start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet);
+      start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet, a.subject_height);
     TrackOptions track = a.track;
     track.joint_convention =
         prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, *frames, track, a.quiet, "pipeline");
@@ -191,7 +191,7 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
     if (!timing) throw InputError(a.timing, "cannot write the timing file");
   }
   if (is_auto_init(a.init))
-    start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet);
+    start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet, a.subject_height);
   TrackOptions track = a.track;
   track.joint_convention =
       prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet, "pipeline");
@@ -249,6 +249,7 @@ void run_pipeline(PipelineArgs& a) {
   if (from_images && a.background.empty()) throw OptionError("--images needs --background");
   a.track.em.m_step = parse_m_step(a.m_step);
   if (const std::string why = a.track.validate(); !why.empty()) throw OptionError(why);
+  check_subject_height(a.subject_height, is_auto_init(a.init), a.no_calibrate);
   throw_if_invalid(a.carve.validate());
   throw_if_invalid(a.silhouette.validate());
   const std::optional<Bounds> bounds = parse_bounds(a.bounds);
@@ -389,6 +390,7 @@ void add_pipeline(CLI::App& app) {
                   "none for PNG folders)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", a->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--subject-height", a->subject_height, kSubjectHeightHelp);
   cmd->add_flag("--init-as-given", a->init_as_given, kInitAsGivenHelp);
   cmd->add_option("--calibrate-widths", a->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
   cmd->add_option("--width-frames", a->width_frames, kWidthFramesHelp)

@@ -33,7 +33,7 @@ struct TrackArgs {
   std::vector<double> origin;
   bool quiet = false, no_calibrate = false, init_as_given = false, force = false, resume = false;
   GivenWidthEmOptions given;
-  double max_memory_mb = 0;
+  double max_memory_mb = 0, subject_height = 0;
   CameraArgs cameras;       // with silhouettes: the limb search's silhouette agreement
   std::string silhouettes;  // DIR/<camera>/<frame>.png, frame = the voxel frame's stem
 };
@@ -51,12 +51,13 @@ void run_track(const TrackArgs& a) {
       width_calibration(a.calibrate_widths, a.width_frames, a.width_max_scale, model);
   if (!a.no_calibrate) options.em = with_width_defaults(options.em, widths, a.given);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
+  check_subject_height(a.subject_height, is_auto_init(a.init), a.no_calibrate);
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
   StartingPoint start = is_auto_init(a.init)
-                            ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet)
+                            ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet, a.subject_height)
                             : start_from_file(model, a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "track");
   options.joint_convention =
       prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
@@ -155,6 +156,7 @@ void add_track(CLI::App& app) {
                   "TRC/MOT/C3D exports then need their own --fps)")
       ->capture_default_str();
   cmd->add_flag("--no-calibrate", args->no_calibrate, kNoCalibrateHelp);
+  cmd->add_option("--subject-height", args->subject_height, kSubjectHeightHelp);
   cmd->add_flag("--init-as-given", args->init_as_given, kInitAsGivenHelp);
   cmd->add_option("--calibrate-widths", args->calibrate_widths, kCalibrateWidthsHelp)->capture_default_str();
   cmd->add_option("--width-frames", args->width_frames, kWidthFramesHelp)

@@ -24,6 +24,22 @@ inline constexpr const char* kInitHelp =
 inline constexpr const char* kInitAsGivenHelp =
     "keep the init's left and right as given (default: a pair of limbs whose joints fit the model far better "
     "with left and right exchanged, e.g. the arms of a keypoint tool's slip, is taken exchanged, and said so)";
+inline constexpr const char* kSubjectHeightHelp =
+    "the subject's standing height (m), when it is known: the body found without --init gets its segment lengths "
+    "scaled to it instead of searched on the hull (which masks that miss parts of the body, or ghost volumes, "
+    "mislead: docs/auto-init.md); 0.9-2.5 m, 0: unknown";
+
+// --subject-height sizes the body auto-init finds; with --init the joints size it.
+inline void check_subject_height(double height, bool auto_init, bool no_calibrate) {
+  if (height == 0) return;
+  if (!auto_init)
+    throw OptionError("--subject-height sizes the body found without --init; with --init the init's joints size it");
+  if (no_calibrate) throw OptionError("--subject-height and --no-calibrate exclude each other (it scales the model)");
+  AutoInitOptions o;
+  o.subject_height = height;
+  if (const std::string why = o.validate(); !why.empty()) throw OptionError("--subject-height: " + why);
+}
+
 inline constexpr const char* kNoCalibrateHelp =
     "keep the model's segment sizes (default: lengths scaled to the init joints, or to the hull's height without "
     "--init, and widths measured on the hull: --calibrate-widths)";
@@ -60,10 +76,11 @@ inline StartingPoint start_from_file(const Model& model, const std::string& init
 
 // From the voxels (auto_initialize): the model scaled to the hull.
 inline StartingPoint start_from_voxels(const Model& model, const FrameSource& frames, const TrackOptions& options,
-                                       bool calibrate, bool quiet) {
+                                       bool calibrate, bool quiet, double subject_height = 0) {
   AutoInitOptions auto_options;
   auto_options.em = options.em;
   auto_options.scale_lengths = calibrate;
+  auto_options.subject_height = subject_height;
   AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
   if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
   return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};

@@ -101,6 +101,34 @@ def test_track_with_the_silhouettes_gives_the_command_lines_poses(capture):
         kcgmm.track(model, frames, start, cameras=cameras, silhouettes=os.path.join(SAMPLE, "no_such_folder"))
 
 
+def test_a_given_height_sets_the_lengths_as_the_command_line_does(capture):
+    """subject_height= (`kcgmm track --subject-height`): the lengths scaled to the given standing
+    height, not searched; record for record the command line's."""
+    frames = str(capture / "frames")
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    model, start, found = kcgmm.auto_initialize(body, frames, subject_height=1.5, **options)
+    assert found["subject_height"] == 1.5
+    assert found["scale"] == pytest.approx(1.5 / found["model_height"], rel=1e-12)
+    assert "(the subject's height given, 1.50 m)" in found["text"]
+    assert found["warnings"] == []
+    model, first, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    python_out = capture / "height-python.jsonl"
+    kcgmm.track(model, frames, first, out=python_out, **options)
+    cli_out = capture / "height-cli.jsonl"
+    subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--subject-height", "1.5", "--out",
+                    str(cli_out), "--quiet"], check=True, stderr=subprocess.DEVNULL)
+    ours, theirs = records(python_out), records(cli_out)
+    assert len(ours) == len(theirs) == 40
+    for a, b in zip(ours, theirs):
+        worst = max(np.abs(np.subtract(a["joints"][n], b["joints"][n])).max() for n in a["joints"])
+        assert worst < 1e-6, (a["frame"], worst)
+    with pytest.raises(kcgmm.OptionError, match=r"0.9-2.5 m \(got 3\)"):
+        kcgmm.auto_initialize(body, frames, subject_height=3)
+    with pytest.raises(kcgmm.OptionError, match="needs scale=True"):
+        kcgmm.auto_initialize(body, frames, subject_height=1.5, scale=False)
+
+
 def test_bad_starts_are_refused_with_what_was_found(tmp_path):
     hand = kcgmm.load_model("hand")
     box = np.stack(np.meshgrid(*[np.arange(0, 0.3, 0.02)] * 3), -1).reshape(-1, 3)

@@ -345,7 +345,10 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
   std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
   r.hull_height = heights[heights.size() / 2];
   r.model_height = rest_height(model);
-  r.scale = options.scale_lengths ? r.hull_height / r.model_height : 1.0;
+  r.subject_height = options.scale_lengths ? options.subject_height : 0;
+  r.scale = !options.scale_lengths ? 1.0
+            : r.subject_height > 0 ? r.subject_height / r.model_height
+                                   : r.hull_height / r.model_height;
   out.model = r.scale == 1.0 ? model : scaled_model(model, r.scale);
 
   const Search search(out.model, options);
@@ -418,8 +421,10 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
       }
     };
     sweep(true);
-    sweep(false);
-    sweep(true);
+    if (!(r.subject_height > 0)) {  // a given height sets the lengths; only the widths are searched
+      sweep(false);
+      sweep(true);
+    }
     r.width_scale = best_w;
     // A size at the edge of what is searched was not measured: the score
     // would have taken a larger one. On the rendered clips the choice lies
@@ -514,6 +519,12 @@ std::string AutoInitOptions::validate() const {
   if (!std::isfinite(explained_weight)) return "explained_weight must be finite";
   for (const double f : scale_factors)
     if (!(f >= 0.5 && f <= 2)) return "scale_factors must be in [0.5, 2]";
+  if (!(subject_height == 0 || (subject_height >= min_height && subject_height <= max_height))) {
+    char s[160];
+    std::snprintf(s, sizeof s, "subject_height must be 0 (unknown) or a body's height, %.1f-%.1f m (got %g)",
+                  min_height, max_height, subject_height);
+    return s;
+  }
   for (const double f : width_factors)
     if (!(f >= 0.5 && f <= kMaxWidthFactor)) return "width_factors must be in [0.5, 3]";
   if (scale_candidates < 1) return "scale_candidates must be >= 1";
@@ -570,17 +581,22 @@ AutoInit auto_initialize(const Model& model, const PointSet& points, const AutoI
 
 std::string describe(const AutoInitReport& r) {
   char s[1024];
+  std::string given;
+  if (r.subject_height > 0) {
+    std::snprintf(s, sizeof s, " (the subject's height given, %.2f m)", r.subject_height);
+    given = s;
+  }
   std::snprintf(s, sizeof s,
-                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: lengths x%.3f "
+                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: lengths x%.3f%s "
                 "(widths x%.2f fit the hull best); "
                 "%zu hypotheses in %.2f s\n"
                 "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
                 "chosen by the motion over %zu frames of %zu candidates: summed objective %.6g vs %.6g for the best "
                 "facing the other way, '%s' facing %.0f deg",
-                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, r.width_scale, r.hypotheses,
-                r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score, r.chosen.objective_per_point,
-                100 * r.chosen.explained, r.motion_frames, r.candidates_tracked, r.motion_objective_chosen,
-                r.motion_objective_flipped, r.flipped.name.c_str(), r.flipped.facing_deg);
+                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, given.c_str(),
+                r.width_scale, r.hypotheses, r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score,
+                r.chosen.objective_per_point, 100 * r.chosen.explained, r.motion_frames, r.candidates_tracked,
+                r.motion_objective_chosen, r.motion_objective_flipped, r.flipped.name.c_str(), r.flipped.facing_deg);
   std::string out = s;
   if (!r.scale_scores.empty()) {
     out += "\nauto-init: size by score:";

@@ -70,8 +70,8 @@ std::vector<PoseRecord> moved(std::vector<PoseRecord> truth, const Mat3& R, cons
 
 // Auto-init, then track every frame; the HumanEva error against `truth`.
 EvalReport auto_track_eval(const FrameSource& frames, const std::vector<PoseRecord>& truth,
-                           AutoInitReport* report = nullptr) {
-  const AutoInit init = auto_initialize(resolve_model("body"), frames);
+                           AutoInitReport* report = nullptr, const AutoInitOptions& options = {}) {
+  const AutoInit init = auto_initialize(resolve_model("body"), frames, 0, options);
   std::fprintf(stderr, "%s\n", describe(init.report).c_str());
   if (report) *report = init.report;
   std::vector<PoseRecord> estimate;
@@ -196,6 +196,41 @@ TEST_F(AutoInitWalk, ASizeInsideTheSearchIsNotWarned) {
   const AutoInit found = auto_initialize(resolve_model("body"), MovedFrames(*frames_));
   EXPECT_TRUE(found.report.warnings.empty()) << describe(found.report);
   EXPECT_EQ(describe(found.report).find("warning"), std::string::npos);
+}
+
+// A known standing height (`--subject-height`) sets the lengths: no length is
+// searched on the hull (only the widths, for the search's scores), and the
+// user's figure is taken as given, even a wrong one.
+TEST_F(AutoInitWalk, AGivenHeightSetsTheLengths) {
+  const Model body = resolve_model("body");
+  const double rest = auto_initialize(body, MovedFrames(*frames_)).report.model_height;
+  AutoInitOptions given;
+  given.subject_height = rest;  // the body the model was derived from: the walk's
+  AutoInitReport report;
+  const EvalReport r = auto_track_eval(MovedFrames(*frames_), *truth_, &report, given);
+  print("walk, auto-init at the given height", r);
+  EXPECT_DOUBLE_EQ(report.scale, 1.0);
+  EXPECT_EQ(report.subject_height, rest);
+  ASSERT_FALSE(report.scale_scores.empty());
+  for (const auto& s : report.scale_scores) EXPECT_EQ(s.scale, report.scale);  // widths only
+  EXPECT_NE(describe(report).find("(the subject's height given, "), std::string::npos) << describe(report);
+  EXPECT_LT(r.joint_error.mean, 0.07);
+  EXPECT_EQ(r.lost_frames.size(), 0u);
+
+  given.subject_height = 1.9;
+  const AutoInitReport tall = auto_initialize(body, MovedFrames(*frames_), 0, given).report;
+  EXPECT_NEAR(tall.scale, 1.9 / rest, 1e-12);
+  EXPECT_TRUE(tall.warnings.empty()) << describe(tall);
+
+  given.subject_height = 0.5;
+  try {
+    auto_initialize(body, MovedFrames(*frames_), 0, given);
+    FAIL() << "no error for a 0.5 m subject";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("subject_height must be 0 (unknown) or a body's height, 0.9-2.5 m (got 0.5)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST_F(AutoInitWalk, HullsTurnedAndMovedAcrossTheVolumeAreFoundAlike) {

@@ -29,7 +29,12 @@ must_fail "--first -1" "--first: Value -1 not in range" "$K" "${TRACK[@]}" --out
 must_fail "--max-points -1" "--max-points: Value -1 not in range" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --max-points -1
 must_fail "--calibrate-widths palm,tail" "--calibrate-widths: 'tail' is not a segment of model 'hand' \\(its segments: palm, " "$K" "${TRACK[@]}" --out "$T/p.jsonl" --calibrate-widths palm,tail
 must_fail "--calibrate-widths ," "--calibrate-widths: expected auto, none or segment names" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --calibrate-widths ,
+must_fail "--subject-height with --init" "--subject-height sizes the body found without --init; with --init the init's joints size it" "$K" "${TRACK[@]}" --out "$T/p.jsonl" --subject-height 1.7
+must_fail "--subject-height 3" "--subject-height: subject_height must be 0 \\(unknown\\) or a body's height, 0.9-2.5 m \\(got 3\\)" "$K" track --frames "$S/frames" --model body --out "$T/p.jsonl" --subject-height 3
+must_fail "--subject-height with --no-calibrate" "--subject-height and --no-calibrate exclude each other" "$K" track --frames "$S/frames" --model body --out "$T/p.jsonl" --subject-height 1.7 --no-calibrate
+must_fail "pipeline --subject-height with --init" "--subject-height sizes the body found without --init" "$K" pipeline --cameras "$S/cameras.json" --silhouettes "$S/silhouettes" --init "$S/init.json" --out "$T/pl" --subject-height 1.7 -q
 [[ ! -s "$T/p.jsonl" ]] || fail "a refused run left poses behind"
+[[ ! -e "$T/pl" ]] || fail "a refused pipeline made its output folder"
 
 # --- poses files are not clobbered; --force; --resume
 "$K" "${TRACK[@]}" --out "$T/full.jsonl"

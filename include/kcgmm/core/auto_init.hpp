@@ -52,6 +52,10 @@ struct AutoInitOptions {
   double explained_weight = 1.0;                               // score = F/N + weight · explained share
   double min_height = 0.9, max_height = 2.5, max_width = 3.0;  // m: what a body can be
   bool scale_lengths = true;                                   // false: keep the model's segment lengths
+  // The subject's standing height (m) when it is known (0: unknown): the
+  // lengths are scaled to it instead of searched on the hull (the widths are
+  // still searched). Within [min_height, max_height]; needs scale_lengths.
+  double subject_height = 0;
   // Length scales tried from the height's up (× each factor: a posed body is
   // no taller than at rest, so the height's scale is a lower bound) and width
   // factors of the cylinders (torso, limbs), each on the `scale_candidates`
@@ -79,6 +83,7 @@ struct AutoInitReport {
   double hull_height = 0;         // m, median over the motion frames
   double model_height = 0;        // m, the model's rest height before scaling
   double scale = 1;               // segment-length scale applied
+  double subject_height = 0;      // m, the given height that set it (AutoInitOptions::subject_height), else 0
   double width_scale = 1;         // the cylinders' width factor that fit best (applied if keep_widths)
   struct ScaleScore {
     double scale, width, score, objective_per_point, explained;
