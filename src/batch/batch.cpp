@@ -153,6 +153,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
     AutoInitOptions automatic;
     automatic.em = options.em;
     automatic.scale_lengths = s.calibrate && !sized;
+    if (automatic.scale_lengths) automatic.subject_height = s.subject_height;
     AutoInit found = auto_initialize(sized ? sized->model : base, *source, options.first_frame, automatic);
     log << describe(found.report) << "\n";
     start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};

@@ -175,6 +175,7 @@ const std::map<std::string, Setter>& option_columns() {
       {"min-views",
        [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
       {"grow", [](BatchSequence& s, const std::string& v) { s.carve.grow_px = static_cast<int>(integer(v, 0)); }},
+      {"subject-height", [](BatchSequence& s, const std::string& v) { s.subject_height = number(v); }},
       {"relative-to", [](BatchSequence& s, const std::string& v) { s.relative_to = v; }},
       {"bounds",
        [](BatchSequence& s, const std::string& v) {
@@ -319,6 +320,13 @@ Manifest read_manifest(const std::string& path) {
       } catch (const Error& e) {
         fail("column '" + columns[c] + "': " + e.what());
       }
+    }
+    if (s.subject_height != 0) {  // as track --subject-height
+      if (!s.init.empty()) fail("subject-height sizes the body found without an init; with an init its joints size it");
+      if (!s.calibrate) fail("subject-height and no-calibrate exclude each other (it scales the model)");
+      AutoInitOptions sized;
+      sized.subject_height = s.subject_height;
+      if (const std::string w = sized.validate(); !w.empty()) fail("column 'subject-height': " + w);
     }
     std::string why = s.track.validate();
     if (why.empty()) why = s.read.validate();

@@ -159,6 +159,22 @@ TEST_F(ManifestTest, init_may_be_left_out_for_a_body) {
   EXPECT_EQ(read_manifest(no_column).sequences.at(0).init, "");
 }
 
+// Column subject-height, as track --subject-height: for a body found without
+// an init, within a body's heights.
+TEST_F(ManifestTest, subject_height_sizes_a_body_found_without_an_init) {
+  const Manifest m = read_manifest(dir.write("m.csv", "name,model,frames,subject-height\na,body,seq/frames,1.72\n"));
+  EXPECT_EQ(m.sequences.at(0).subject_height, 1.72);
+  EXPECT_NE(error_of("name,model,frames,init,subject-height\na,body,seq/frames,seq/init.json,1.72\n")
+                .find("m.csv:2: subject-height sizes the body found without an init"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,subject-height\na,body,seq/frames,3\n")
+                .find("m.csv:2: column 'subject-height': subject_height must be 0 (unknown) or a body's height"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,subject-height,no-calibrate\na,body,seq/frames,1.7,true\n")
+                .find("m.csv:2: subject-height and no-calibrate exclude each other"),
+            std::string::npos);
+}
+
 TEST(BatchOptions, shard_must_be_below_the_count) {
   BatchOptions o;
   EXPECT_EQ(o.validate(), "");

@@ -86,6 +86,9 @@ struct BatchSequence {
   // applies the same offsets, measured on the sequence's first frame fitted
   // from the init.
   bool init_convention = true;
+  // Column subject-height: the subject's standing height (m) when known, which
+  // sizes the body found without an init (AutoInitOptions::subject_height).
+  double subject_height = 0;
   // With truth: the reference joint of the relative error; "auto": pelvis
   // when every truth and estimated frame has it; "": none.
   std::string relative_to = "auto";
