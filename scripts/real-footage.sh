@@ -14,6 +14,8 @@
 #      OUT/overlay-*/montage/, and iou.csv; with --docs the montages are copied to docs/images/real-footage/;
 #      OUT/report-median.html: the report with the camera views (docs/report.md).
 # SILHOUETTE_ARGS: more options of step 2's `kcgmm silhouettes` (e.g. "--open-radius 1").
+# SUBJECT_HEIGHT: with INIT=auto, the subject's standing height in metres when it is known
+#   (`kcgmm track --subject-height`: the lengths scaled to it, not searched on the hull).
 # Usage: bash scripts/real-footage.sh [BUILD_DIR] [OUT_DIR] [--docs]     (from the repository root)
 set -euo pipefail
 B=${1:-build}
@@ -49,6 +51,7 @@ echo "== 2. hull, track (init: $INIT)"
 "$K" carve --cameras "$OUT/cameras.json" --silhouettes "$OUT/sil-median" --voxel-size $VOXEL "${bounds[@]}" \
   --out "$OUT/frames-median" -q
 init=()
+[[ -n "${SUBJECT_HEIGHT:-}" && $INIT == auto ]] && init=(--subject-height "$SUBJECT_HEIGHT")
 if [[ $INIT == seed ]]; then
   /usr/bin/python3 scripts/hull-seed.py "$OUT/frames-median/000000.binvox" $YAW "$OUT/seed.json" $HEIGHT
   init=(--init "$OUT/seed.json")

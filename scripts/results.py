@@ -6,7 +6,8 @@ with, in one output folder, and prints one Markdown report:
 
   1. body clips (scripts/body-accuracy.sh: synthesised, carved at 2 cm, tracked
      from frame 0's joints), then four starting frames per clip from their joints
-     and without --init (scripts/start-spread.py), and the target's mean;
+     and without --init (scripts/start-spread.py), and the target's mean; the
+     four starts without --init again with the body's height given (--subject-height);
   2. wrong starts with --recovery (scripts/lost-rule.py: the right start, turned
      180 deg, arms swapped, arms swapped and kept as given; 100 frames each), and
      the lost flag's precision and recall on the right and turned starts without
@@ -42,6 +43,7 @@ CLIPS = ["walk", "run", "kick", "cmu131", "cmu01"]
 LABEL = {"walk": "Bandai walk", "run": "Bandai run", "kick": "Bandai kick", "cmu131": "CMU 131_02",
          "cmu01": "CMU 01_01 (jumps, turns)"}
 STARTS = [0, 10, 20, 30]
+HEIGHT = 1.67  # m: the rendered MakeHuman body's standing height (the body model's rest height)
 SCENARIOS = ["normal", "turned", "swapped", "swapped-as-given"]
 LOST_M = 0.15
 
@@ -95,6 +97,16 @@ def body(out):
     print(f"\nThe target (below 3 cm on the rendered clips from their joints), the mean of the five four-start "
           f"means: **{statistics.mean(spread_means):.2f} cm** (of the five runs from frame 0's joints alone: "
           f"{statistics.mean(frame0_means):.2f} cm).\n")
+    # Without --init but with the rendered body's standing height given (its
+    # spread runs replace the ones read above).
+    run([PY, "scripts/start-spread.py", "--out", ba, "--auto-init", f"--track-args=--subject-height {HEIGHT}"])
+    cells, means = [], []
+    for clip in CLIPS:
+        runs = [evaluation(os.path.join(ba, clip, "spread", f"measured-auto-from-{s}", "eval.json")) for s in STARTS]
+        means.append(statistics.mean(mean_cm(r) for r in runs))
+        cells.append(f"{LABEL[clip]} {means[-1]:.2f} ({sum(r['lost_frames'] for r in runs)})")
+    print(f"Four starts without `--init` but with the body's standing height given (`--subject-height {HEIGHT}`, "
+          f"the rendered body's): {', '.join(cells)}; mean {statistics.mean(means):.2f} cm.\n")
     return ba
 
 
