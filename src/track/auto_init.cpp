@@ -430,24 +430,31 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
     // would have taken a larger one. On the rendered clips the choice lies
     // inside (lengths up to x1.06 of the height's, widths up to x1.8); the
     // real footage's median masks, which miss the torso and the standing leg,
-    // end at both edges, and so do the walk's masks grown by 6 pixels.
+    // end at both edges, and so do scripts/body-accuracy.sh's walk masks grown
+    // by 6 pixels (kcgmm carve --grow 6).
     std::string edge;
+    bool lengths_at_edge = false;
     char text[160];
     if (options.scale_factors.size() > 1 &&
         best_s >= base * *std::max_element(options.scale_factors.begin(), options.scale_factors.end()) * (1 - 1e-9)) {
       std::snprintf(text, sizeof text, "the longest segments it tries (x%.3f: a %.2f m body in a %.2f m tall hull)",
                     best_s, best_s * r.model_height, r.hull_height);
       edge = text;
+      lengths_at_edge = true;
     }
     if (best_w >= kMaxWidthFactor - 1e-9) {
       std::snprintf(text, sizeof text, "the widest cylinders it tries (x%.2f)", best_w);
       edge += (edge.empty() ? "" : " and ") + std::string(text);
     }
     if (!edge.empty())
-      r.warnings.push_back("the size search ended at its limit, " + edge +
-                           ": this hull does not show the body's size (masks that miss parts of the body, or ghost "
-                           "volumes), so the start and the segment sizes are guesses; look at the model over the "
-                           "images (kcgmm render --cameras ... --images ...) or start from joints (--init)");
+      r.warnings.push_back(
+          "the size search ended at its limit, " + edge +
+          ": this hull does not show the body's size (masks that miss parts of the body, or ghost "
+          "volumes), so the start" +
+          std::string(lengths_at_edge ? " and the segment lengths are guesses" : " is a guess") +
+          "; look at the model over the images (kcgmm render --cameras ... --images ...)" +
+          std::string(r.subject_height > 0 ? " or" : ", give the subject's height (--subject-height) or") +
+          " start from joints (--init)");
     const double track_w = options.keep_widths ? best_w : 1.0;
     if (best_s != r.scale || track_w != 1) {
       const Model m = scaled_model(model, best_s, track_w);
