@@ -345,7 +345,7 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
   std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
   r.hull_height = heights[heights.size() / 2];
   r.model_height = rest_height(model);
-  r.subject_height = options.scale_lengths ? options.subject_height : 0;
+  r.subject_height = options.subject_height;  // validate(): only with scale_lengths
   r.scale = !options.scale_lengths ? 1.0
             : r.subject_height > 0 ? r.subject_height / r.model_height
                                    : r.hull_height / r.model_height;
@@ -532,6 +532,7 @@ std::string AutoInitOptions::validate() const {
                   min_height, max_height, subject_height);
     return s;
   }
+  if (subject_height != 0 && !scale_lengths) return "subject_height sizes the model: it needs scale_lengths";
   for (const double f : width_factors)
     if (!(f >= 0.5 && f <= kMaxWidthFactor)) return "width_factors must be in [0.5, 3]";
   if (scale_candidates < 1) return "scale_candidates must be >= 1";

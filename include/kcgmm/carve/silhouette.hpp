@@ -45,7 +45,7 @@
 // default (close_radius kCloseAuto) each image gets round(√A / kCloseAutoScale)
 // pixels, A the subject's pixels before the closing (after any opening): about
 // 1 % of the subject's height (a standing body covers ≈ 0.12 h²), radius 1 for
-// the synthetic rig's 100 px body, 0 below 50 px, 8-9 for the shared real
+// the synthetic rig's 100 px body, 0 below 50 px, 6-13 for the shared real
 // footage's 1080×1920 phone videos (docs/footage.md, "The closing scaled to the
 // subject").
 // Limitation: subject parts with the background's colour that are darker by a

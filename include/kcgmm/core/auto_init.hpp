@@ -54,7 +54,8 @@ struct AutoInitOptions {
   bool scale_lengths = true;                                   // false: keep the model's segment lengths
   // The subject's standing height (m) when it is known (0: unknown): the
   // lengths are scaled to it instead of searched on the hull (the widths are
-  // still searched). Within [min_height, max_height]; needs scale_lengths.
+  // still searched). Within [min_height, max_height]; needs scale_lengths
+  // (validate() refuses it without).
   double subject_height = 0;
   // Length scales tried from the height's up (× each factor: a posed body is
   // no taller than at rest, so the height's scale is a lower bound) and width
