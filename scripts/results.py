@@ -8,6 +8,7 @@ with, in one output folder, and prints one Markdown report:
      from frame 0's joints), then four starting frames per clip from their joints
      and without --init (scripts/start-spread.py), and the target's mean; the
      four starts without --init again with the body's height given (--subject-height);
+     the same runs low-passed after tracking (`kcgmm export --to poses --lowpass 6`);
   2. wrong starts with --recovery (scripts/lost-rule.py: the right start, turned
      180 deg, arms swapped, arms swapped and kept as given; 100 frames each), and
      the lost flag's precision and recall on the right and turned starts without
@@ -43,6 +44,7 @@ CLIPS = ["walk", "run", "kick", "cmu131", "cmu01"]
 LABEL = {"walk": "Bandai walk", "run": "Bandai run", "kick": "Bandai kick", "cmu131": "CMU 131_02",
          "cmu01": "CMU 01_01 (jumps, turns)"}
 STARTS = [0, 10, 20, 30]
+LOWPASS_HZ = 6  # the export's zero-lag Butterworth; 6 Hz is Pose2Sim's and biomechanics' usual cutoff
 HEIGHT = 1.67  # m: the rendered MakeHuman body's standing height (the body model's rest height)
 SCENARIOS = ["normal", "turned", "swapped", "swapped-as-given"]
 LOST_M = 0.15
@@ -68,8 +70,8 @@ def mean_cm(ev):
 def body(out):
     ba = os.path.join(out, "ba")
     run(["bash", "scripts/body-accuracy.sh", "--reuse", "--out", ba])
-    run([PY, "scripts/start-spread.py", "--out", ba])
-    run([PY, "scripts/start-spread.py", "--out", ba, "--auto-init"])
+    run([PY, "scripts/start-spread.py", "--out", ba, "--lowpass", str(LOWPASS_HZ)])
+    run([PY, "scripts/start-spread.py", "--out", ba, "--auto-init", "--lowpass", str(LOWPASS_HZ)])
     print("## Body clips: 4 cameras, 2 cm voxels, the `body` model\n")
     print("From frame 0's joints: one run (cm, truth-lost frames, frames the tracker flags). Four starts: "
           f"from frames {', '.join(map(str, STARTS))}, each tracked to the clip's end; the mean of the four runs' "
@@ -78,6 +80,7 @@ def body(out):
           "four starts without `--init` | loop frames/s |")
     print("|---|---|---|---|---|---|---|")
     spread_means, frame0_means = [], []
+    low_cells, low_means = {"joints": [], "auto": []}, {"joints": [], "auto": []}
     for clip in CLIPS:
         d = os.path.join(ba, clip)
         ev = evaluation(os.path.join(d, "eval.json"))
@@ -91,12 +94,20 @@ def body(out):
             if kind == "joints":
                 spread_means.append(statistics.mean(means))
             cells.append(f"{statistics.mean(means):.2f} ({sum(r['lost_frames'] for r in runs)})")
+            low = [evaluation(os.path.join(d, "spread", f"measured-{kind}-from-{s}", "eval-lowpass.json"))
+                   for s in STARTS]
+            low_means[kind].append(statistics.mean(mean_cm(r) for r in low))
+            low_cells[kind].append(f"{LABEL[clip]} {low_means[kind][-1]:.2f} ({sum(r['lost_frames'] for r in low)})")
         flags = ev.get("lost_flags") or {}
         print(f"| {LABEL[clip]} | {ev['frames']['evaluated']} | {mean_cm(ev):.2f} ({ev['lost_frames']}) | "
               f"{len(flags.get('flagged_list', []))} | {cells[0]} | {cells[1]} | {m.group(1) if m else '-'} |")
     print(f"\nThe target (below 3 cm on the rendered clips from their joints), the mean of the five four-start "
           f"means: **{statistics.mean(spread_means):.2f} cm** (of the five runs from frame 0's joints alone: "
           f"{statistics.mean(frame0_means):.2f} cm).\n")
+    print(f"The same runs low-passed after tracking (`kcgmm export --to poses --lowpass {LOWPASS_HZ}`: zero-lag "
+          f"Butterworth, order 4, {LOWPASS_HZ} Hz): four starts from their joints "
+          f"{', '.join(low_cells['joints'])}; mean **{statistics.mean(low_means['joints']):.2f} cm**. Without "
+          f"`--init`: {', '.join(low_cells['auto'])}; mean {statistics.mean(low_means['auto']):.2f} cm.\n")
     # Without --init but with the rendered body's standing height given (its
     # spread runs replace the ones read above).
     run([PY, "scripts/start-spread.py", "--out", ba, "--auto-init", f"--track-args=--subject-height {HEIGHT}"])

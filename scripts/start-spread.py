@@ -11,7 +11,7 @@ deviation over the starts, and the difference of two option sets run on the
 same starts (paired: the same start, one option set against the other).
 
   /usr/bin/python3 scripts/start-spread.py --out DIR [--clips "walk run kick cmu131 cmu01"]
-      [--starts "0 10 20 30"] [--track-args="ARGS"] [--against="ARGS"] [--auto-init]
+      [--starts "0 10 20 30"] [--track-args="ARGS"] [--against="ARGS"] [--auto-init] [--lowpass HZ]
 
 DIR holds the clips prepared by `bash scripts/body-accuracy.sh --prepare-only --out DIR`
 (DIR/<clip>/frames, truth.jsonl). --track-args: the option set measured;
@@ -22,6 +22,9 @@ ARGS starts with a dash). Runs go to DIR/<clip>/spread/.
 docs/auto-init.md) instead of from the truth's joints. A clip directory needs only
 frames/ and truth.jsonl, so the hulls of another route (e.g. `kcgmm silhouettes` +
 `kcgmm carve` from colour images) can be measured too.
+--lowpass HZ: each run is also measured low-passed after tracking (`kcgmm export
+--to poses --lowpass HZ`, the zero-lag Butterworth of docs/export.md, at the truth's
+capture rate): one more row per option set.
 Needs ./build/bin/kcgmm (or $KCGMM). About 1 s to 10 s a run on 2 cores.
 """
 import argparse
@@ -51,7 +54,22 @@ def truth_record(path, frame):
     sys.exit(f"{path}: no truth record for frame {frame}")
 
 
-def track(clip_dir, start, args, tag, auto):
+def capture_rate(truth):
+    with open(truth) as f:
+        a, b = (json.loads(next(f)) for _ in range(2))
+    if "time" not in a or "time" not in b or b["time"] <= a["time"]:
+        sys.exit(f"{truth}: no \"time\" in its first two records: --lowpass needs the capture rate")
+    return (b["frame"] - a["frame"]) / (b["time"] - a["time"])
+
+
+def evaluate(truth, poses, ev):
+    run([K, "eval", "--truth", truth, "--poses", poses, "--relative-to", "pelvis", "--json", "--out", ev])
+    r = json.load(open(ev))
+    return 100 * r["joint_error"]["mean"], r["lost_frames"]
+
+
+def track(clip_dir, start, args, tag, auto, lowpass):
+    """[(mean cm, truth-lost)] of the run, and low-passed when lowpass > 0."""
     out = os.path.join(clip_dir, "spread", f"{tag}-{'auto' if auto else 'joints'}-from-{start}")
     os.makedirs(out, exist_ok=True)
     truth = os.path.join(clip_dir, "truth.jsonl")
@@ -65,10 +83,13 @@ def track(clip_dir, start, args, tag, auto):
     poses = os.path.join(out, "poses.jsonl")
     run([K, "track", "--force", "--model", "body", "--frames", os.path.join(clip_dir, "frames"), *init,
          "--first", str(start), "--out", poses, "-q", *shlex.split(args)])
-    ev = os.path.join(out, "eval.json")
-    run([K, "eval", "--truth", truth, "--poses", poses, "--relative-to", "pelvis", "--json", "--out", ev])
-    r = json.load(open(ev))
-    return 100 * r["joint_error"]["mean"], r["lost_frames"]
+    results = [evaluate(truth, poses, os.path.join(out, "eval.json"))]
+    if lowpass > 0:
+        low = os.path.join(out, "poses-lowpass.jsonl")
+        run([K, "export", "--poses", poses, "--to", "poses", "--lowpass", f"{lowpass:g}", "--fps",
+             f"{capture_rate(truth):.9g}", "--out", low, "--force", "-q"])
+        results.append(evaluate(truth, low, os.path.join(out, "eval-lowpass.json")))
+    return results
 
 
 def main():
@@ -79,6 +100,7 @@ def main():
     ap.add_argument("--track-args", default="")
     ap.add_argument("--against", default=None)
     ap.add_argument("--auto-init", action="store_true")
+    ap.add_argument("--lowpass", type=float, default=0.0)
     a = ap.parse_args()
     if not os.access(K, os.X_OK):
         sys.exit(f"{K} not found: run bash scripts/build.sh first")
@@ -97,12 +119,17 @@ def main():
             sys.exit(f"{d}/frames not found: bash scripts/body-accuracy.sh --prepare-only --out {a.out}")
         results = {}
         for tag, args in sets:
-            results[tag] = [track(d, s, args, tag, a.auto_init) for s in starts]
-            means = [m for m, _ in results[tag]]
-            cells = " | ".join(f"{m:.2f} ({lost})" for m, lost in results[tag])
-            sd = statistics.stdev(means) if len(means) > 1 else 0.0
-            print(f"| {clip} | {tag} | {cells} | {statistics.mean(means):.2f} ± {sd:.2f} | "
-                  f"{sum(lost for _, lost in results[tag])} |", flush=True)
+            runs = [track(d, s, args, tag, a.auto_init, a.lowpass) for s in starts]
+            results[tag] = [r[0] for r in runs]
+            rows = [(tag, results[tag])]
+            if a.lowpass > 0:
+                rows.append((f"{tag}, low-passed {a.lowpass:g} Hz", [r[1] for r in runs]))
+            for name, row in rows:
+                means = [m for m, _ in row]
+                cells = " | ".join(f"{m:.2f} ({lost})" for m, lost in row)
+                sd = statistics.stdev(means) if len(means) > 1 else 0.0
+                print(f"| {clip} | {name} | {cells} | {statistics.mean(means):.2f} ± {sd:.2f} | "
+                      f"{sum(lost for _, lost in row)} |", flush=True)
         if "against" in results:
             diffs += [m - n for (m, _), (n, _) in zip(results["measured"], results["against"])]
     if diffs:

@@ -1,4 +1,4 @@
-// kcgmm export: a poses file as BVH, CSV or glTF (docs/export.md).
+// kcgmm export: a poses file as BVH, CSV, glTF, TRC, MOT, C3D, angles or low-passed poses (docs/export.md).
 #include "commands.hpp"
 #include "read_options.hpp"
 #include "vocabulary.hpp"
@@ -59,13 +59,15 @@ void add_export(CLI::App& app) {
       "  angles-csv: the same angles as CSV (frame,time,...; empty cells where a frame has no pose).\n"
       "  c3d:  C3D markers (Intel, float, POINT group) and segment poses (ROTATION group), kcgmm's Z-up axes,\n"
       "        --units m or mm.\n"
-      "trc, mot, c3d and angles-csv need the capture rate: the records' \"time\" (track/pipeline --fps, synth) or\n"
-      "--fps. --lowpass HZ filters their trajectories/angles (zero-lag Butterworth, cutoff corrected for the\n"
-      "two passes, gaps kept). Units: metres and degrees. See docs/export.md.");
+      "  poses: kcgmm.pose/1 JSON lines again, each record with its \"time\"; with --lowpass its joints and\n"
+      "        segments filtered (\"filter\" says how), for eval, report, render and the other formats.\n"
+      "trc, mot, c3d, angles-csv and poses need the capture rate: the records' \"time\" (track/pipeline --fps,\n"
+      "synth) or --fps. --lowpass HZ filters their trajectories/angles (zero-lag Butterworth, cutoff corrected\n"
+      "for the two passes, gaps kept). Units: metres and degrees. See docs/export.md.");
   cmd->add_option("--poses", args->poses, "poses file (JSON lines)")->required();
-  cmd->add_option("--to", args->to, "output format: bvh, csv, gltf, trc, mot, c3d or angles-csv")
+  cmd->add_option("--to", args->to, "output format: bvh, csv, gltf, trc, mot, c3d, angles-csv or poses")
       ->required()
-      ->check(CLI::IsMember({"bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"}));
+      ->check(CLI::IsMember({"bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv", "poses"}));
   cmd->add_option("--out", args->out, "output file (an existing file is refused unless --force)")->required();
   cmd->add_flag("--force", args->force, "overwrite an existing --out file");
   cmd->add_option("--model", args->model,
@@ -78,7 +80,7 @@ void add_export(CLI::App& app) {
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
   cmd->add_option("--lowpass", args->options.lowpass_hz,
-                  "trc, c3d, mot, angles-csv: zero-lag Butterworth low-pass cutoff (Hz; 0: off)")
+                  "trc, c3d, mot, angles-csv, poses: zero-lag Butterworth low-pass cutoff (Hz; 0: off)")
       ->capture_default_str();
   cmd->add_option("--lowpass-order", args->options.lowpass_order, "order of the low-pass (per pass)")
       ->capture_default_str();

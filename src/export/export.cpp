@@ -15,7 +15,7 @@ namespace {
 
 bool needs_rate(ExportFormat format) {
   return format == ExportFormat::trc || format == ExportFormat::mot || format == ExportFormat::c3d ||
-         format == ExportFormat::angles_csv;
+         format == ExportFormat::angles_csv || format == ExportFormat::poses;
 }
 
 // x with every step unwrapped to within ±180 of the previous finite value.
@@ -72,7 +72,7 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
   const bool lowpass = given.lowpass_hz > 0;
   if (lowpass && !needs_rate(format))
     throw OptionError(
-        std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot and angles-csv, not ") +
+        std::string("--lowpass filters trajectories and angles: formats trc, c3d, mot, angles-csv and poses, not ") +
         to_string(format));
   const bool skeleton = format == ExportFormat::bvh || format == ExportFormat::gltf;
   if (!skeleton && (given.bone_names != BoneNames::kcgmm || given.rest != RestPose::automatic))
@@ -88,7 +88,12 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
     report.gaps = gaps(timeline);
     std::optional<exporting::Butterworth> filter;
     if (lowpass) filter = exporting::design_lowpass(options.lowpass_hz, timeline.rate, options.lowpass_order);
-    if (format == ExportFormat::trc || format == ExportFormat::c3d) {
+    if (format == ExportFormat::poses) {
+      const std::string description = "zero-lag Butterworth low-pass, " + io::format_double(options.lowpass_hz) +
+                                      " Hz, order " + std::to_string(options.lowpass_order);
+      const std::string text = exporting::poses_text(sequence, timeline, filter, description);
+      io::write_atomically(out, [&](std::ostream& s) { s << text; });
+    } else if (format == ExportFormat::trc || format == ExportFormat::c3d) {
       MarkerTrajectories markers = marker_trajectories(sequence, timeline);
       if (filter) lowpass_markers(markers, *filter);
       if (format == ExportFormat::trc) {

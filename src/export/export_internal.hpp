@@ -1,7 +1,12 @@
 // Shared by the exporters (private).
 #pragma once
 
+#include "export/lowpass.hpp"
+
 #include <kcgmm/export/export.hpp>
+
+#include <optional>
+#include <string>
 
 namespace kcgmm::exporting {
 
@@ -23,5 +28,11 @@ Mat3 bvh_frame(const BvhExportJoint& joint, const Pose& pose);
 Mat3 bvh_local_rotation(const std::vector<BvhExportJoint>& skeleton, std::size_t k, const Pose& pose);
 Vec3 bvh_root_position(const BvhExportJoint& root, const Pose& pose);
 Vec3 bvh_rest_offset(const std::vector<BvhExportJoint>& skeleton, std::size_t k);
+
+// The poses format (export.hpp, "poses"): the records on `timeline`, their
+// joints and segments low-passed by `filter` when given (`description` goes
+// into each filtered record's "filter").
+std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, const std::optional<Butterworth>& filter,
+                       const std::string& description);
 
 }  // namespace kcgmm::exporting

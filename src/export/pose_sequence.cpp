@@ -39,6 +39,8 @@ const char* to_string(ExportFormat format) {
       return "c3d";
     case ExportFormat::angles_csv:
       return "angles-csv";
+    case ExportFormat::poses:
+      return "poses";
   }
   return "?";
 }
@@ -51,8 +53,9 @@ ExportFormat parse_export_format(const std::string& name) {
   if (name == "mot") return ExportFormat::mot;
   if (name == "c3d") return ExportFormat::c3d;
   if (name == "angles-csv") return ExportFormat::angles_csv;
+  if (name == "poses") return ExportFormat::poses;
   throw OptionError("export format: unknown '" + name +
-                    "' (expected bvh, csv, gltf, trc, mot, c3d or angles-csv; a .glb --out writes binary glTF)");
+                    "' (expected bvh, csv, gltf, trc, mot, c3d, angles-csv or poses; a .glb --out writes binary glTF)");
 }
 
 std::string ExportOptions::validate() const {

@@ -192,6 +192,10 @@ PoseRecord record_from_json(const json& j, const std::string& file, int line) {
     if (!j.at("recovery").is_string()) c.fail("\"recovery\" must be a string");
     r.recovery = j.at("recovery").get<std::string>();
   }
+  if (has(j, "filter")) {
+    if (!j.at("filter").is_string()) c.fail("\"filter\" must be a string");
+    r.filter = j.at("filter").get<std::string>();
+  }
   if (has(j, "points")) r.points = long(integer(c, j.at("points"), "\"points\"", 0, LONG_MAX));
   if (has(j, "source")) {
     if (!j.at("source").is_string()) c.fail("\"source\" must be a string");
@@ -319,6 +323,7 @@ std::string to_json_line(const PoseRecord& r) {
   if (!r.recovery.empty()) j["recovery"] = r.recovery;
   if (r.points) j["points"] = *r.points;
   if (!r.source.empty()) j["source"] = r.source;
+  if (!r.filter.empty()) j["filter"] = r.filter;
   if (r.quality) {
     const QualityRecord& q = *r.quality;
     // Diagnostics: a non-finite value is left out rather than failing a run.

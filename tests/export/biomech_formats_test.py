@@ -166,6 +166,37 @@ def main():
         worst = max(worst, float(np.max(np.abs(expected - filtered[run_slice]))))
     print("max |kcgmm --lowpass - scipy.signal.filtfilt| = %.3g m" % worst)
     check(worst < 1e-9, "low-pass equals scipy.signal.filtfilt within 1e-9 m (got %.3g)" % worst)
+    # ---- the poses format: the same filter on joints, centres, rotations ------
+    low_poses = [json.loads(l) for l in open(export("poses", "low.jsonl", "--lowpass", str(cutoff)))]
+    check(len(low_poses) == len(records), "--to poses writes one record per record")
+    check(all(abs(r["time"] - r["frame"] / rate) < 1e-12 for r in low_poses), "--to poses keeps \"time\"")
+    order_names = [n for n in names]
+    joints = np.array([[r["joints"][n] for n in order_names] for r in low_poses])
+    worst = float(np.nanmax(np.abs(np.delete(joints, 40, axis=0) - np.delete(filtered, 40, axis=0))))
+    check(worst < 1e-12, "--to poses joints equal the TRC's low-passed markers (got %.3g)" % worst)
+    check(low_poses[40]["joints"] == low_poses[39]["joints"], "the empty frame 40 carries frame 39's filtered pose")
+    segments = sorted(records[0]["segments"])
+    centers = np.array([[r["segments"][s]["center"] for s in segments] for r in records], float)
+    rotations = np.array([[r["segments"][s]["rotation"] for s in segments] for r in records], float)
+    got_c = np.array([[r["segments"][s]["center"] for s in segments] for r in low_poses], float)
+    got_r = np.array([[r["segments"][s]["rotation"] for s in segments] for r in low_poses], float)
+    worst_c = worst_r = 0.0
+    for run_slice in (slice(0, 40), slice(41, 90)):
+        n = run_slice.stop - run_slice.start
+        pad = min(3 * (order + 1), n - 1)
+        c = scipy.signal.filtfilt(b, a_coef, centers[run_slice], axis=0, padtype="odd", padlen=pad)
+        worst_c = max(worst_c, float(np.max(np.abs(c - got_c[run_slice]))))
+        m = scipy.signal.filtfilt(b, a_coef, rotations[run_slice], axis=0, padtype="odd", padlen=pad)
+        u, _, vt = np.linalg.svd(m.reshape(-1, 3, 3))
+        d = np.sign(np.linalg.det(u @ vt))
+        nearest = u @ (np.eye(3) * np.stack([np.ones_like(d), np.ones_like(d), d], -1)[..., None, :]) @ vt
+        worst_r = max(worst_r, float(np.max(np.abs(nearest.reshape(m.shape) - got_r[run_slice]))))
+    print("--to poses: max |centre - scipy| = %.3g m, |rotation - nearest rotation of scipy's| = %.3g"
+          % (worst_c, worst_r))
+    check(worst_c < 1e-9, "segment centres equal scipy.signal.filtfilt within 1e-9 m (got %.3g)" % worst_c)
+    check(worst_r < 1e-9, "rotations are the nearest rotations to scipy's filtered matrices (got %.3g)" % worst_r)
+    check(all(r["filter"] == "zero-lag Butterworth low-pass, %g Hz, order %d" % (cutoff, order) for r in low_poses),
+          "every filtered record says how in \"filter\"")
     # Gain at the cutoff: the sinusoid's amplitude in the middle of the long run.
     # The random motion underneath is removed by comparing with the same file
     # without the sinusoid.

@@ -19,6 +19,9 @@
 //    "warnings": ["..."], "empty": false, "recovered": false, "points": 5123, "source": "frames/000000.binvox"}
 //    (a recovered frame adds "recovery": "last good pose turned 180 deg" or the like;
 //    a frame a search ran on, recovered or not, "searched": true)
+//    A record whose joints and segments were low-passed after tracking (`kcgmm
+//    export --to poses --lowpass HZ`) says how: "filter": "zero-lag Butterworth
+//    low-pass, 6 Hz, order 4"; its diagnostics and "quality" stay the fit's.
 //
 // "time" (seconds from the first frame of the capture, optional) is written when
 // the capture rate is known: synth from the BVH clip's frame time, track and
@@ -97,6 +100,7 @@ struct PoseRecord {
   std::optional<long> points;
   std::string source;
   std::optional<QualityRecord> quality;
+  std::string filter;  // how joints and segments were filtered after the fit (empty: as fitted)
 };
 
 // The record of a pose: joints and sites from named_points(), every segment.

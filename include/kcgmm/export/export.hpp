@@ -77,6 +77,16 @@
 // model the model's own joint angles (the CSV's <joint>_<angle> columns).
 //
 // C3D: see c3d.hpp. Low-pass: see lowpass.hpp.
+//
+// poses: the file itself (kcgmm.pose/1 JSON lines, poses.hpp), record for
+// record, each with its "time" on the timeline. With the low-pass every
+// reported joint and site (in the records' own convention) and every segment's
+// centre and rotation are filtered over the frames: a rotation element by
+// element, then taken to the nearest rotation (R = U diag(1, 1, det UVᵀ) Vᵀ from
+// the SVD UΣVᵀ of the filtered matrix); each such record says so in "filter".
+// An "empty" record (no voxels) keeps carrying its predecessor's pose, now the
+// filtered one. Everything else (weights, diagnostics, "quality", "lost") is
+// the fit's, unchanged: the quality describes the pose that was fitted.
 #pragma once
 
 #include <kcgmm/core/poses.hpp>
@@ -87,7 +97,7 @@
 
 namespace kcgmm {
 
-enum class ExportFormat { bvh, csv, gltf, trc, mot, c3d, angles_csv };
+enum class ExportFormat { bvh, csv, gltf, trc, mot, c3d, angles_csv, poses };
 
 // BVH and glTF skeletons. Bone names: kcgmm's (the model's joints, the root
 // segment), or a humanoid rig's for retargeting without renaming: Mixamo's
@@ -113,20 +123,21 @@ RestPose parse_rest_pose(const std::string& name);
 bool is_humanoid(const Model& model, std::string* why = nullptr);
 
 const char* to_string(ExportFormat format);
-// "bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv"; throws OptionError
+// "bvh", "csv", "gltf", "trc", "mot", "c3d", "angles-csv", "poses"; throws OptionError
 // for anything else.
 ExportFormat parse_export_format(const std::string& name);
 
 struct ExportOptions {
-  // Hz. 0: the records' "time" (required by TRC, MOT, C3D, angles-csv and the
+  // Hz. 0: the records' "time" (required by TRC, MOT, C3D, angles-csv, poses and the
   // low-pass; BVH, glTF and CSV fall back to 60 Hz). BVH Frame Time, glTF key
   // times, TRC/MOT/C3D rates.
   double frame_rate = 0.0;
   double ellipsoid_sigmas = 2.0;  // glTF: ellipsoid semi-axes = this · sqrt(Λ)
   bool y_up = true;               // BVH, glTF, TRC: write in the formats' Y-up axes
   bool millimetres = false;       // TRC and C3D: lengths in mm instead of m
-  // Zero-lag Butterworth low-pass of the TRC/C3D trajectories and MOT/angles-csv
-  // angles (lowpass.hpp): cutoff Hz (0: off) and order.
+  // Zero-lag Butterworth low-pass of the TRC/C3D trajectories, MOT/angles-csv
+  // angles and the poses' joints and segments (lowpass.hpp): cutoff Hz (0: off)
+  // and order.
   double lowpass_hz = 0.0;
   int lowpass_order = 4;
   BoneNames bone_names = BoneNames::kcgmm;  // BVH and glTF skeletons

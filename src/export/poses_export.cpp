@@ -1,0 +1,88 @@
+// The poses format: a poses file back as kcgmm.pose/1 records, low-passed when
+// asked (export.hpp, "poses").
+#include "export/export_internal.hpp"
+
+#include <kcgmm/core/model.hpp>
+
+#include <Eigen/SVD>
+
+#include <cstddef>
+
+namespace kcgmm::exporting {
+
+namespace {
+
+// Every sampled coordinate of `rows` (row, item) through the zero-lag filter;
+// gaps (NaN) stay gaps.
+template <typename Get, typename Set>
+void filter_each(std::size_t rows, std::size_t items, int coordinates, const Butterworth& filter, Get get, Set set) {
+  std::vector<double> x(rows);
+  for (std::size_t k = 0; k < items; ++k)
+    for (int c = 0; c < coordinates; ++c) {
+      for (std::size_t row = 0; row < rows; ++row) x[row] = get(row, k, c);
+      const std::vector<double> y = filtfilt_runs(filter, x);
+      for (std::size_t row = 0; row < rows; ++row) set(row, k, c, y[row]);
+    }
+}
+
+// The rotation nearest (Frobenius) to M.
+Mat3 nearest_rotation(const Mat3& M) {
+  const Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+}  // namespace
+
+std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, const std::optional<Butterworth>& filter,
+                       const std::string& description) {
+  // The records' own joints (a user's convention included), the segments' poses.
+  MarkerTrajectories m = marker_trajectories(sequence, timeline);
+  const std::size_t rows = timeline.rows();
+  if (filter) {
+    filter_each(
+        rows, m.names.size(), 3, *filter, [&](std::size_t r, std::size_t k, int c) { return m.positions[r][k][c]; },
+        [&](std::size_t r, std::size_t k, int c, double v) { m.positions[r][k][c] = v; });
+    filter_each(
+        rows, m.segments.size(), 3, *filter,
+        [&](std::size_t r, std::size_t k, int c) { return m.segment_centers[r][k][c]; },
+        [&](std::size_t r, std::size_t k, int c, double v) { m.segment_centers[r][k][c] = v; });
+    filter_each(
+        rows, m.segments.size(), 9, *filter,
+        [&](std::size_t r, std::size_t k, int c) { return m.segment_rotations[r][k](c / 3, c % 3); },
+        [&](std::size_t r, std::size_t k, int c, double v) { m.segment_rotations[r][k](c / 3, c % 3) = v; });
+    for (std::size_t r = 0; r < rows; ++r)
+      if (timeline.record[r] >= 0)
+        for (Mat3& R : m.segment_rotations[r]) R = nearest_rotation(R);
+  }
+  std::string text;
+  const PoseRecord* last = nullptr;  // the last record with a pose, as written
+  std::vector<PoseRecord> written;
+  written.reserve(sequence.records.size());
+  for (std::size_t i = 0; i < sequence.records.size(); ++i) {
+    PoseRecord r = sequence.records[i];
+    const std::size_t row = static_cast<std::size_t>(r.frame - timeline.first_frame);
+    r.time = timeline.time(row);
+    if (timeline.record[row] == static_cast<int>(i)) {
+      if (filter) {
+        for (std::size_t k = 0; k < m.names.size(); ++k) r.joints[m.names[k]] = m.positions[row][k];
+        for (std::size_t k = 0; k < m.segments.size(); ++k)
+          r.segments[m.segments[k]] = SegmentRecord{m.segment_centers[row][k], m.segment_rotations[row][k]};
+        r.filter = description;
+      }
+    } else if (filter && last) {
+      // An empty frame carries the pose before it: now the filtered one.
+      r.joints = last->joints;
+      r.segments = last->segments;
+      r.filter = description;
+    }
+    written.push_back(std::move(r));
+    if (timeline.record[row] == static_cast<int>(i) || last) last = &written.back();
+    text += to_json_line(written.back());
+    text += '\n';
+  }
+  return text;
+}
+
+}  // namespace kcgmm::exporting
