@@ -246,6 +246,21 @@ def pose_from_record(model: Model, record: _Record) -> Pose: ...
 def read_pose(path: _PathLike, model: Optional[Model] = None) -> Pose: ...
 def read_poses(path: _PathLike) -> list[_Record]: ...
 def write_poses(path: _PathLike, records: Iterable[Union[_Record, Pose, tuple[Pose, _Report]]], model: Optional[Model] = None) -> None: ...
+def export_poses(
+    poses: _PathLike,
+    to: str,
+    out: _PathLike,
+    *,
+    model: Optional[Model] = None,
+    fps: float = 0.0,
+    lowpass: float = 0.0,
+    lowpass_order: int = 4,
+    units: str = "m",
+    sigma: float = 2.0,
+    bone_names: str = "kcgmm",
+    rest: str = "auto",
+    up: str = "y",
+) -> dict[str, Any]: ...
 def evaluate(
     truth: _Records,
     estimate: _Records,

@@ -24,6 +24,7 @@
 #include <kcgmm/core/pose.hpp>
 #include <kcgmm/core/poses.hpp>
 #include <kcgmm/core/track.hpp>
+#include <kcgmm/export/export.hpp>
 #include <kcgmm/vdb/vdb.hpp>
 
 #include <pybind11/functional.h>
@@ -1251,6 +1252,47 @@ PYBIND11_MODULE(kcgmm, m) {
       "Writes a JSON-lines poses file: records are dicts, or Poses / (Pose, report) pairs when model= is\n"
       "given (frame = the report's 'frame', else the position in the list). Every record is validated\n"
       "before the file is opened.");
+
+  m.def(
+      "export_poses",
+      [](py::handle poses, const std::string& to, py::handle out, std::shared_ptr<Model> md, double fps, double lowpass,
+         int lowpass_order, const std::string& units, double sigma, const std::string& bone_names,
+         const std::string& rest, const std::string& up) {
+        ExportOptions o;
+        o.frame_rate = fps;
+        o.lowpass_hz = lowpass;
+        o.lowpass_order = lowpass_order;
+        if (units != "m" && units != "mm") throw OptionError("units: m or mm, not '" + units + "'");
+        o.millimetres = units == "mm";
+        o.ellipsoid_sigmas = sigma;
+        o.bone_names = parse_bone_names(bone_names);
+        o.rest = parse_rest_pose(rest);
+        if (up != "y" && up != "z") throw OptionError("up: y or z, not '" + up + "'");
+        o.y_up = up == "y";
+        const ExportFormat format = parse_export_format(to);
+        const std::string in = fspath(poses), path = fspath(out);
+        ExportReport r;
+        {
+          py::gil_scoped_release release;
+          r = md ? export_sequence(make_pose_sequence(*md, read_poses(in), in), format, path, o)
+                 : export_poses(in, format, path, "", o);
+        }
+        py::dict d;
+        d["out"] = r.out;
+        d["format"] = std::string(to_string(r.format));
+        d["model"] = r.model;
+        d["frames"] = r.frames;
+        d["frame_rate"] = r.frame_rate;
+        d["gaps"] = r.gaps;
+        return d;
+      },
+      "poses"_a, "to"_a, "out"_a, py::kw_only(), "model"_a = nullptr, "fps"_a = 0.0, "lowpass"_a = 0.0,
+      "lowpass_order"_a = 4, "units"_a = "m", "sigma"_a = 2.0, "bone_names"_a = "kcgmm", "rest"_a = "auto",
+      "up"_a = "y",
+      "`kcgmm export`: a poses file as to='bvh', 'csv', 'gltf', 'trc', 'mot', 'c3d', 'angles-csv' or\n"
+      "'poses' (the file again; with lowpass=HZ its joints and segments low-passed after tracking, zero-lag\n"
+      "Butterworth, docs/export.md). fps= overrides the records' \"time\". Overwrites out. Returns\n"
+      "{out, format, model, frames, frame_rate, gaps}.");
 
   // ---- Evaluation
   m.def(

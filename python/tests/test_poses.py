@@ -1,12 +1,16 @@
 """Pose records and files: round trips through the library's JSON-lines format; evaluation."""
 
 import json
+import os
+import subprocess
 
 import numpy as np
 import pytest
 
 import kcgmm
 from kcgmm_testing import random_rotations
+
+KCGMM_CLI = os.path.normpath(os.path.join(os.path.dirname(kcgmm.__file__), "..", "bin", "kcgmm"))
 
 
 def random_pose(model, rng):
@@ -71,3 +75,38 @@ def test_evaluate_matches_frames_by_number_not_position(hand, rng):
     assert report["frames"]["evaluated_list"] == [11, 12]
     assert report["frames"]["truth_only_list"] == [10]
     assert report["joint_error"]["max"] == 0.0
+
+
+def test_export_poses_lowpassed_equals_the_cli_and_falls_back_to_the_fit_without_lowpass(tmp_path, rng):
+    body = kcgmm.load_model("body")
+    rest = body.rest_pose()
+    records = []
+    for f in range(30):
+        pose = kcgmm.Pose(rest.centers + rng.normal(0, 0.01, rest.centers.shape) + [0.04 * f, 0, 0],
+                          rest.rotations, rest.weights)
+        records.append(kcgmm.make_record(body, pose, frame=f))
+    path = tmp_path / "poses.jsonl"
+    kcgmm.write_poses(path, records)
+    out = tmp_path / "low.jsonl"
+    report = kcgmm.export_poses(path, "poses", out, fps=30, lowpass=6)
+    assert report == {"out": str(out), "format": "poses", "model": "body", "frames": 30, "frame_rate": 30.0,
+                      "gaps": 0}
+    low = kcgmm.read_poses(out)
+    assert all(r["filter"] == "zero-lag Butterworth low-pass, 6 Hz, order 4" for r in low)
+    cli = tmp_path / "cli.jsonl"
+    subprocess.run([KCGMM_CLI, "export", "--poses", str(path), "--to", "poses", "--fps", "30", "--lowpass", "6",
+                    "--out", str(cli), "-q"], check=True)
+    assert low == kcgmm.read_poses(cli)
+    # The noise on the centres falls: the filtered centres are nearer the straight walk.
+    straight = np.array([rest.centers + [0.04 * f, 0, 0] for f in range(30)])
+    raw = np.array([[r["segments"][s]["center"] for s in body.segment_names] for r in records])
+    got = np.array([[r["segments"][s]["center"] for s in body.segment_names] for r in low])
+    assert np.abs(got - straight).mean() < 0.75 * np.abs(raw - straight).mean()
+    # model= takes a Model object; without lowpass the poses come back as fitted.
+    plain = kcgmm.export_poses(path, "poses", tmp_path / "plain.jsonl", model=body, fps=30)
+    assert plain["frames"] == 30
+    assert [r["joints"] for r in kcgmm.read_poses(tmp_path / "plain.jsonl")] == [r["joints"] for r in records]
+    with pytest.raises(kcgmm.OptionError, match="lowpass"):
+        kcgmm.export_poses(path, "bvh", tmp_path / "a.bvh", lowpass=6)
+    with pytest.raises(kcgmm.InputError, match="--fps"):
+        kcgmm.export_poses(path, "trc", tmp_path / "a.trc")

@@ -67,7 +67,13 @@ std::size_t gaps(const Timeline& t) {
 }  // namespace
 
 ExportReport export_poses(const std::string& poses_path, ExportFormat format, const std::string& out,
-                          const std::string& model, const ExportOptions& given) {
+                          const std::string& model, const ExportOptions& options) {
+  throw_if_invalid(options.validate());
+  return export_sequence(read_pose_sequence(poses_path, model), format, out, options);
+}
+
+ExportReport export_sequence(const PoseSequence& sequence, ExportFormat format, const std::string& out,
+                             const ExportOptions& given) {
   throw_if_invalid(given.validate());
   const bool lowpass = given.lowpass_hz > 0;
   if (lowpass && !needs_rate(format))
@@ -78,7 +84,7 @@ ExportReport export_poses(const std::string& poses_path, ExportFormat format, co
   if (!skeleton && (given.bone_names != BoneNames::kcgmm || given.rest != RestPose::automatic))
     throw OptionError(std::string("--bone-names and --rest shape the skeleton: formats bvh and gltf, not ") +
                       to_string(format));
-  const PoseSequence sequence = read_pose_sequence(poses_path, model);
+  const std::string& poses_path = sequence.file;
   ExportOptions options = given;
   ExportReport report;
   const std::string name = std::filesystem::path(out).filename().string();

@@ -260,5 +260,9 @@ struct ExportReport {
 // Throws InputError naming the file at fault, OptionError for bad options.
 ExportReport export_poses(const std::string& poses_path, ExportFormat format, const std::string& out,
                           const std::string& model = "", const ExportOptions& options = {});
+// The same for a sequence already read (make_pose_sequence: e.g. with a model
+// object of one's own); messages and MOT's header name sequence.file.
+ExportReport export_sequence(const PoseSequence& sequence, ExportFormat format, const std::string& out,
+                             const ExportOptions& options = {});
 
 }  // namespace kcgmm
