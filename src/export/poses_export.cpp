@@ -56,6 +56,10 @@ std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, c
       if (timeline.record[r] >= 0)
         for (Mat3& R : m.segment_rotations[r]) R = nearest_rotation(R);
   }
+  // A file filtered before says so first: "A; then B".
+  const auto described = [&](const std::string& before) {
+    return before.empty() ? description : before + "; then " + description;
+  };
   std::string text;
   const PoseRecord* last = nullptr;  // the last record with a pose, as written
   std::vector<PoseRecord> written;
@@ -69,13 +73,13 @@ std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, c
         for (std::size_t k = 0; k < m.names.size(); ++k) r.joints[m.names[k]] = m.positions[row][k];
         for (std::size_t k = 0; k < m.segments.size(); ++k)
           r.segments[m.segments[k]] = SegmentRecord{m.segment_centers[row][k], m.segment_rotations[row][k]};
-        r.filter = description;
+        r.filter = described(r.filter);
       }
     } else if (filter && last) {
       // An empty frame carries the pose before it: now the filtered one.
       r.joints = last->joints;
       r.segments = last->segments;
-      r.filter = description;
+      r.filter = last->filter;
     }
     written.push_back(std::move(r));
     if (timeline.record[row] == static_cast<int>(i) || last) last = &written.back();

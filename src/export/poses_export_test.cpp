@@ -123,6 +123,11 @@ TEST(ExportPosesFormat, TheLowpassRemovesNoiseAndKeepsAConstantVelocity) {
   EXPECT_LT(turn_after, 0.75 * turn_before) << turn_before << " -> " << turn_after;
   // The diagnostics are the fit's.
   EXPECT_EQ(filtered[3].weights, noisy[3].weights);
+  // Filtered again, a record says both.
+  const std::string twice = dir.file("twice.jsonl");
+  export_poses(out, ExportFormat::poses, twice, "", lowpass(8));
+  EXPECT_EQ(read_poses(twice)[0].filter,
+            "zero-lag Butterworth low-pass, 6 Hz, order 4; then zero-lag Butterworth low-pass, 8 Hz, order 4");
 }
 
 TEST(ExportPosesFormat, AnEmptyFrameCarriesTheFilteredPoseBeforeIt) {

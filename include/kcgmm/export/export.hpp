@@ -83,7 +83,8 @@
 // reported joint and site (in the records' own convention) and every segment's
 // centre and rotation are filtered over the frames: a rotation element by
 // element, then taken to the nearest rotation (R = U diag(1, 1, det UVᵀ) Vᵀ from
-// the SVD UΣVᵀ of the filtered matrix); each such record says so in "filter".
+// the SVD UΣVᵀ of the filtered matrix); each such record says so in "filter"
+// (after the earlier filter's description, "A; then B", for a file filtered before).
 // An "empty" record (no voxels) keeps carrying its predecessor's pose, now the
 // filtered one. Everything else (weights, diagnostics, "quality", "lost") is
 // the fit's, unchanged: the quality describes the pose that was fitted.
