@@ -185,9 +185,21 @@ def others(out, ba, skip):
           f"({ev['lost_frames']} truth-lost).")
     img = os.path.join(out, "img")
     run(["bash", "scripts/body-accuracy.sh", "--images", "--auto-init", "--clips", "walk", "--reuse", "--out", img])
-    ev = evaluation(os.path.join(img, "walk-images", "eval.json"))
+    walk = os.path.join(img, "walk-images")
+    ev = evaluation(os.path.join(walk, "eval.json"))
+    truth = os.path.join(walk, "capture", "truth.jsonl")
+    with open(truth) as f:
+        a, b = (json.loads(next(f)) for _ in range(2))
+    rate = (b["frame"] - a["frame"]) / (b["time"] - a["time"])
+    low = os.path.join(walk, "poses-lowpass.jsonl")
+    run([K, "export", "--poses", os.path.join(walk, "poses.jsonl"), "--to", "poses", "--lowpass", str(LOWPASS_HZ),
+         "--fps", f"{rate:.9g}", "--out", low, "--force", "-q"])
+    run([K, "eval", "--truth", truth, "--poses", low, "--relative-to", "pelvis", "--json", "--out",
+         os.path.join(walk, "eval-lowpass.json")])
+    lev = evaluation(os.path.join(walk, "eval-lowpass.json"))
     print(f"- The walk from its colour images through `kcgmm pipeline` without `--init` ({ev['frames']['evaluated']} "
-          f"frames): {mean_cm(ev):.2f} cm, {ev['lost_frames']} truth-lost.")
+          f"frames): {mean_cm(ev):.2f} cm, {ev['lost_frames']} truth-lost; low-passed after tracking "
+          f"({LOWPASS_HZ} Hz) {mean_cm(lev):.2f} cm, {lev['lost_frames']} truth-lost.")
     if "real" not in skip:
         rf = os.path.join(out, "rf")
         build = os.path.dirname(os.path.dirname(K))

@@ -97,8 +97,8 @@ ExportReport export_sequence(const PoseSequence& sequence, ExportFormat format, 
     if (format == ExportFormat::poses) {
       const std::string description = "zero-lag Butterworth low-pass, " + io::format_double(options.lowpass_hz) +
                                       " Hz, order " + std::to_string(options.lowpass_order);
-      const std::string text = exporting::poses_text(sequence, timeline, filter, description);
-      io::write_atomically(out, [&](std::ostream& s) { s << text; });
+      io::write_atomically(
+          out, [&](std::ostream& s) { exporting::write_poses_text(s, sequence, timeline, filter, description); });
     } else if (format == ExportFormat::trc || format == ExportFormat::c3d) {
       MarkerTrajectories markers = marker_trajectories(sequence, timeline);
       if (filter) lowpass_markers(markers, *filter);

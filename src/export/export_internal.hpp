@@ -6,6 +6,7 @@
 #include <kcgmm/export/export.hpp>
 
 #include <optional>
+#include <ostream>
 #include <string>
 
 namespace kcgmm::exporting {
@@ -31,8 +32,8 @@ Vec3 bvh_rest_offset(const std::vector<BvhExportJoint>& skeleton, std::size_t k)
 
 // The poses format (export.hpp, "poses"): the records on `timeline`, their
 // joints and segments low-passed by `filter` when given (`description` goes
-// into each filtered record's "filter").
-std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, const std::optional<Butterworth>& filter,
-                       const std::string& description);
+// into each filtered record's "filter"), written line by line to `out`.
+void write_poses_text(std::ostream& out, const PoseSequence& sequence, const Timeline& timeline,
+                      const std::optional<Butterworth>& filter, const std::string& description);
 
 }  // namespace kcgmm::exporting

@@ -7,6 +7,8 @@
 #include <Eigen/SVD>
 
 #include <cstddef>
+#include <optional>
+#include <ostream>
 
 namespace kcgmm::exporting {
 
@@ -35,8 +37,8 @@ Mat3 nearest_rotation(const Mat3& M) {
 
 }  // namespace
 
-std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, const std::optional<Butterworth>& filter,
-                       const std::string& description) {
+void write_poses_text(std::ostream& out, const PoseSequence& sequence, const Timeline& timeline,
+                      const std::optional<Butterworth>& filter, const std::string& description) {
   // The records' own joints (a user's convention included), the segments' poses.
   MarkerTrajectories m = marker_trajectories(sequence, timeline);
   const std::size_t rows = timeline.rows();
@@ -60,33 +62,27 @@ std::string poses_text(const PoseSequence& sequence, const Timeline& timeline, c
   const auto described = [&](const std::string& before) {
     return before.empty() ? description : before + "; then " + description;
   };
-  std::string text;
-  const PoseRecord* last = nullptr;  // the last record with a pose, as written
-  std::vector<PoseRecord> written;
-  written.reserve(sequence.records.size());
+  // The pose the next empty frame carries: the last written record's.
+  std::optional<PoseRecord> last;
   for (std::size_t i = 0; i < sequence.records.size(); ++i) {
     PoseRecord r = sequence.records[i];
     const std::size_t row = static_cast<std::size_t>(r.frame - timeline.first_frame);
     r.time = timeline.time(row);
-    if (timeline.record[row] == static_cast<int>(i)) {
-      if (filter) {
-        for (std::size_t k = 0; k < m.names.size(); ++k) r.joints[m.names[k]] = m.positions[row][k];
-        for (std::size_t k = 0; k < m.segments.size(); ++k)
-          r.segments[m.segments[k]] = SegmentRecord{m.segment_centers[row][k], m.segment_rotations[row][k]};
-        r.filter = described(r.filter);
-      }
-    } else if (filter && last) {
+    const bool measured = timeline.record[row] == static_cast<int>(i);
+    if (measured && filter) {
+      for (std::size_t k = 0; k < m.names.size(); ++k) r.joints[m.names[k]] = m.positions[row][k];
+      for (std::size_t k = 0; k < m.segments.size(); ++k)
+        r.segments[m.segments[k]] = SegmentRecord{m.segment_centers[row][k], m.segment_rotations[row][k]};
+      r.filter = described(r.filter);
+    } else if (!measured && filter && last) {
       // An empty frame carries the pose before it: now the filtered one.
       r.joints = last->joints;
       r.segments = last->segments;
       r.filter = last->filter;
     }
-    written.push_back(std::move(r));
-    if (timeline.record[row] == static_cast<int>(i) || last) last = &written.back();
-    text += to_json_line(written.back());
-    text += '\n';
+    out << to_json_line(r) << '\n';
+    if (measured || last) last = std::move(r);
   }
-  return text;
 }
 
 }  // namespace kcgmm::exporting
