@@ -101,7 +101,10 @@ ExportReport export_sequence(const PoseSequence& sequence, ExportFormat format, 
           out, [&](std::ostream& s) { exporting::write_poses_text(s, sequence, timeline, filter, description); });
     } else if (format == ExportFormat::trc || format == ExportFormat::c3d) {
       MarkerTrajectories markers = marker_trajectories(sequence, timeline);
-      if (filter) lowpass_markers(markers, *filter);
+      if (filter) {
+        lowpass_markers(markers, *filter);
+        if (format == ExportFormat::c3d) exporting::lowpass_segments(markers, *filter);
+      }
       if (format == ExportFormat::trc) {
         const std::string text = trc_text(markers, name, options);
         io::write_atomically(out, [&](std::ostream& s) { s << text; });

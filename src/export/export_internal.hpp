@@ -30,6 +30,10 @@ Mat3 bvh_local_rotation(const std::vector<BvhExportJoint>& skeleton, std::size_t
 Vec3 bvh_root_position(const BvhExportJoint& root, const Pose& pose);
 Vec3 bvh_rest_offset(const std::vector<BvhExportJoint>& skeleton, std::size_t k);
 
+// Every segment's centre and rotation through the zero-lag filter, each
+// rotation then taken to the nearest rotation (export.hpp, "poses"); gaps stay.
+void lowpass_segments(MarkerTrajectories& m, const Butterworth& filter);
+
 // The poses format (export.hpp, "poses"): the records on `timeline`, their
 // joints and segments low-passed by `filter` when given (`description` goes
 // into each filtered record's "filter"), written line by line to `out`.

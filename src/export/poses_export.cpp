@@ -37,26 +37,31 @@ Mat3 nearest_rotation(const Mat3& M) {
 
 }  // namespace
 
+void lowpass_segments(MarkerTrajectories& m, const Butterworth& filter) {
+  const std::size_t rows = m.segment_centers.size();
+  filter_each(
+      rows, m.segments.size(), 3, filter,
+      [&](std::size_t r, std::size_t k, int c) { return m.segment_centers[r][k][c]; },
+      [&](std::size_t r, std::size_t k, int c, double v) { m.segment_centers[r][k][c] = v; });
+  filter_each(
+      rows, m.segments.size(), 9, filter,
+      [&](std::size_t r, std::size_t k, int c) { return m.segment_rotations[r][k](c / 3, c % 3); },
+      [&](std::size_t r, std::size_t k, int c, double v) { m.segment_rotations[r][k](c / 3, c % 3) = v; });
+  for (std::vector<Mat3>& row : m.segment_rotations)
+    for (Mat3& R : row)
+      if (R.allFinite()) R = nearest_rotation(R);
+}
+
 void write_poses_text(std::ostream& out, const PoseSequence& sequence, const Timeline& timeline,
                       const std::optional<Butterworth>& filter, const std::string& description) {
   // The records' own joints (a user's convention included), the segments' poses.
   MarkerTrajectories m = marker_trajectories(sequence, timeline);
-  const std::size_t rows = timeline.rows();
   if (filter) {
     filter_each(
-        rows, m.names.size(), 3, *filter, [&](std::size_t r, std::size_t k, int c) { return m.positions[r][k][c]; },
+        timeline.rows(), m.names.size(), 3, *filter,
+        [&](std::size_t r, std::size_t k, int c) { return m.positions[r][k][c]; },
         [&](std::size_t r, std::size_t k, int c, double v) { m.positions[r][k][c] = v; });
-    filter_each(
-        rows, m.segments.size(), 3, *filter,
-        [&](std::size_t r, std::size_t k, int c) { return m.segment_centers[r][k][c]; },
-        [&](std::size_t r, std::size_t k, int c, double v) { m.segment_centers[r][k][c] = v; });
-    filter_each(
-        rows, m.segments.size(), 9, *filter,
-        [&](std::size_t r, std::size_t k, int c) { return m.segment_rotations[r][k](c / 3, c % 3); },
-        [&](std::size_t r, std::size_t k, int c, double v) { m.segment_rotations[r][k](c / 3, c % 3) = v; });
-    for (std::size_t r = 0; r < rows; ++r)
-      if (timeline.record[r] >= 0)
-        for (Mat3& R : m.segment_rotations[r]) R = nearest_rotation(R);
+    lowpass_segments(m, *filter);
   }
   // A file filtered before says so first: "A; then B".
   const auto described = [&](const std::string& before) {

@@ -273,6 +273,28 @@ def main():
     print("ROTATION vs the records: max |t - centre| %.3g mm, max |R - rotation| %.3g" % (worst_t, worst_r))
     check(worst_t < 1e-3 and worst_r < 1e-6, "ROTATION matrices are the segments' poses within float precision")
 
+    # With --lowpass the ROTATION group is filtered as the poses format filters
+    # segments: each matrix equals the low-passed poses' segment.
+    _, _, p_low, _ = read_c3d(export("c3d", "low.c3d", "--units", "mm", "--lowpass", str(cutoff)))
+    low_poses = [json.loads(l) for l in open(export("poses", "low2.jsonl", "--lowpass", str(cutoff)))]
+    with open(os.path.join(a.work, "low.c3d"), "rb") as f:
+        low_bytes = f.read()
+    low_start = p_low["ROTATION:DATA_START"][0][0]
+    rot_low = np.frombuffer(low_bytes, dtype="<f4", count=90 * S * 17, offset=(low_start - 1) * 512).reshape(90, S, 17)
+    check(np.all(rot_low[40, :, 16] == -1), "--lowpass: frame 40's rotations stay invalid")
+    worst_t = worst_r = moved = 0.0
+    for f in (k for k in range(90) if k != 40):
+        for k, label in enumerate(p_low["ROTATION:LABELS"][0]):
+            m = rot_low[f, k, :16].astype(float).reshape(4, 4).T
+            seg = low_poses[f]["segments"][label]
+            worst_t = max(worst_t, np.max(np.abs(m[:3, 3] - 1000 * np.array(seg["center"]))))
+            worst_r = max(worst_r, np.max(np.abs(m[:3, :3] - np.array(seg["rotation"]).reshape(3, 3))))
+            moved = max(moved, np.max(np.abs(m[:3, :3] - np.array(records[f]["segments"][label]["rotation"]).reshape(3, 3))))
+    print("--lowpass ROTATION vs the low-passed poses: max |t - centre| %.3g mm, max |R - rotation| %.3g; "
+          "max change from the fit %.3g" % (worst_t, worst_r, moved))
+    check(worst_t < 1e-3 and worst_r < 1e-6, "--lowpass ROTATION matrices are the low-passed poses' segments")
+    check(moved > 1e-3, "--lowpass filters the ROTATION matrices (they differ from the fit's)")
+
     if failures:
         sys.exit("%d checks failed" % len(failures))
     print("all checks passed")

@@ -26,7 +26,8 @@
 //   ROTATION:DATA_START..  per frame, per segment the 4×4 pose [R t; 0 0 0 1]
 //                 (world from segment; t the segment's centre in POINT:UNITS)
 //                 as 16 float32 column by column, then a float32 residual
-//                 (0; −1 with a zero matrix for a gap). Not low-passed.
+//                 (0; −1 with a zero matrix for a gap). With the low-pass, filtered as the
+//                 poses format filters segments (export.hpp, "poses").
 // Coordinates: kcgmm's world, Z up (as most C3D producers), m or mm.
 // At most 65535 frames and 32767 points (the header's 16-bit words).
 #pragma once
