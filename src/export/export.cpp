@@ -30,16 +30,6 @@ std::vector<double> unwrap_degrees(std::vector<double> x) {
   return x;
 }
 
-void lowpass_markers(MarkerTrajectories& m, const exporting::Butterworth& filter) {
-  for (std::size_t k = 0; k < m.names.size(); ++k)
-    for (int a = 0; a < 3; ++a) {
-      std::vector<double> x(m.positions.size());
-      for (std::size_t row = 0; row < x.size(); ++row) x[row] = m.positions[row][k][a];
-      x = exporting::filtfilt_runs(filter, x);
-      for (std::size_t row = 0; row < x.size(); ++row) m.positions[row][k][a] = x[row];
-    }
-}
-
 // Angles are unwrapped before filtering (a twist through ±180° is continuous)
 // and wrapped back into (−180°, 180°] after; the pelvis translations (metres)
 // never step by 180 and pass through unchanged by the unwrapping.
@@ -102,7 +92,7 @@ ExportReport export_sequence(const PoseSequence& sequence, ExportFormat format, 
     } else if (format == ExportFormat::trc || format == ExportFormat::c3d) {
       MarkerTrajectories markers = marker_trajectories(sequence, timeline);
       if (filter) {
-        lowpass_markers(markers, *filter);
+        exporting::lowpass_markers(markers, *filter);
         if (format == ExportFormat::c3d) exporting::lowpass_segments(markers, *filter);
       }
       if (format == ExportFormat::trc) {

@@ -30,6 +30,9 @@ Mat3 bvh_local_rotation(const std::vector<BvhExportJoint>& skeleton, std::size_t
 Vec3 bvh_root_position(const BvhExportJoint& root, const Pose& pose);
 Vec3 bvh_rest_offset(const std::vector<BvhExportJoint>& skeleton, std::size_t k);
 
+// Every marker coordinate through the zero-lag filter (lowpass.hpp); gaps stay
+// (lowpass_trajectories.cpp).
+void lowpass_markers(MarkerTrajectories& m, const Butterworth& filter);
 // Every segment's centre and rotation through the zero-lag filter, each
 // rotation then taken to the nearest rotation (export.hpp, "poses"); gaps stay.
 void lowpass_segments(MarkerTrajectories& m, const Butterworth& filter);
