@@ -7,6 +7,9 @@
 #   median  against each camera's temporal median (--background median), no plate;
 #   seeded  model-seeded GrabCut (--seed-poses) with the median masks as prior, seeded by the poses tracked
 #           on the median masks' hull (from the clip's frame-0 joints);
+#   colour  the colours of what moved (--colour-hulls): the subject's colours learnt from the median masks
+#           where their hull (kcgmm carve) is seen, the room's outside a body-sized cylinder about it; refused
+#           with a message where too little moved (the kick: its median masks are almost empty);
 # and the tracking error of each route's poses against the truth.
 # Usage: bash scripts/plateless-silhouettes.sh [BUILD_DIR] [OUT_DIR] [FRAMES]
 set -euo pipefail
@@ -32,7 +35,16 @@ for clip in dataset-2_walk_normal_001 dataset-1_kick_normal_001; do
                       --truth "$W/rig/silhouettes" -q
   "$K" pipeline --cameras "$W/rig/cameras.json" --silhouettes "$W/seeded" --init "$W/rig/init.json" \
     --truth "$W/rig/truth.jsonl" --out "$W/run-seeded" -q > /dev/null
-  for route in plate median seeded; do
+  routes=(plate median seeded)
+  echo "-- colour"; "$K" carve --cameras "$W/rig/cameras.json" --silhouettes "$W/median" --voxel-size 0.02 \
+                      --out "$W/frames-median" -q > /dev/null
+  if "$K" silhouettes --images "$W/rig/images" --cameras "$W/rig/cameras.json" --colour-hulls "$W/frames-median" \
+       --prior "$W/median" --out "$W/colour" --truth "$W/rig/silhouettes" -q; then
+    "$K" pipeline --cameras "$W/rig/cameras.json" --silhouettes "$W/colour" --init "$W/rig/init.json" \
+      --truth "$W/rig/truth.jsonl" --out "$W/run-colour" -q > /dev/null
+    routes+=(colour)
+  fi
+  for route in "${routes[@]}"; do
     /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(f'tracking on the {sys.argv[2]} masks: mean joint error {100*r[\"joint_error\"][\"mean\"]:.2f} cm, lost {r[\"lost_frames\"]}')" \
       "$W/run-$route/eval.json" $route
   done

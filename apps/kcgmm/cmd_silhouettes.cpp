@@ -5,6 +5,7 @@
 #include "silhouette_options.hpp"
 
 #include <kcgmm/carve/camera.hpp>
+#include <kcgmm/carve/colour_segmentation.hpp>
 #include <kcgmm/carve/footage.hpp>
 #include <kcgmm/carve/seeded_segmentation.hpp>
 #include <kcgmm/carve/silhouette.hpp>
@@ -23,9 +24,10 @@
 namespace {
 
 struct SilhouettesArgs {
-  std::string images, background, out, cameras, seed_poses, prior, model, truth;
+  std::string images, background, out, cameras, seed_poses, prior, model, truth, colour_hulls;
   int median_frames = 25;
   kcgmm::SeededSegmentationOptions seeded;
+  kcgmm::ColourSegmentationOptions colour;
   kcgmm::SilhouetteOptions options;
   kcgmm::cli::FootageArgs footage;
   bool quiet = false;
@@ -75,9 +77,37 @@ void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
   if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
 }
 
+// --colour-hulls: each pixel classified by the subject's colours, learnt from
+// the --prior masks (what moved against the median), and the room's.
+void run_colour(const SilhouettesArgs& args, const kcgmm::FootageOptions& footage_options) {
+  if (args.cameras.empty()) throw kcgmm::OptionError("--colour-hulls needs --cameras (to project the hulls)");
+  if (args.prior.empty())
+    throw kcgmm::OptionError("--colour-hulls needs --prior MASKS: the masks the hulls were carved from");
+  if (!args.background.empty() || !args.seed_poses.empty())
+    throw kcgmm::OptionError("--colour-hulls replaces --background and --seed-poses");
+  if (const std::string why = args.colour.validate(); !why.empty()) throw kcgmm::OptionError(why);
+  const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
+  std::vector<std::string> names;
+  for (const auto& c : cameras) names.push_back(c.name);
+  const auto footage = kcgmm::find_footage(args.images, names, footage_options);
+  kcgmm::cli::Progress progress("silhouettes", args.quiet);
+  const kcgmm::ColourSegmentationReport report =
+      kcgmm::colour_silhouettes(cameras, footage, args.prior, args.colour_hulls, args.out, args.colour,
+                                [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+  std::printf(
+      "%zu cameras x %zu frames -> %s (colours of what moved, seeded by %s); per camera the subject's "
+      "pixels learnt, the room's, and the share of the region marked subject:\n",
+      cameras.size(), report.frames, args.out.c_str(), args.colour_hulls.c_str());
+  for (std::size_t c = 0; c < cameras.size(); ++c)
+    std::printf("  %-16s %7zu %7zu  %.3f\n", report.cameras[c].c_str(), report.subject_samples[c],
+                report.room_samples[c], report.subject_fraction[c]);
+  if (!args.truth.empty()) compare_with_truth(args.out, args.truth);
+}
+
 void run_silhouettes(const SilhouettesArgs& args) {
   kcgmm::throw_if_invalid(args.options.validate());
   const kcgmm::FootageOptions footage_options = args.footage.parse();
+  if (!args.colour_hulls.empty()) return run_colour(args, footage_options);
   if (!args.seed_poses.empty()) return run_seeded(args, footage_options);
   if (args.background.empty()) throw kcgmm::OptionError("give --background DIR, --background median, or --seed-poses");
   std::vector<std::string> names;
@@ -118,8 +148,8 @@ void add_silhouettes(CLI::App& app) {
       "silhouettes",
       "Silhouettes by background subtraction in HSI colour space. Reads IMAGES/<camera>/<frame>.png or one video "
       "per camera IMAGES/<camera>.mp4 (.avi, .mkv, .mov), and BACKGROUND/<camera>.png, writes OUT/<camera>/<frame>.png "
-      "(video frames: 000000.png, ...). Without a plate: --background median, or --seed-poses (model-seeded GrabCut, "
-      "see docs/footage.md). Masks are 8-bit, 255 = subject. With chroma "
+      "(video frames: 000000.png, ...). Without a plate: --background median, then --colour-hulls (the colours of what "
+      "moved) or --seed-poses (model-seeded GrabCut); see docs/footage.md. Masks are 8-bit, 255 = subject. With chroma "
       "c = S (cos H, sin H): a pixel with shadow-min-ratio <= I/I_bg <= shadow-max-ratio and |c - c_bg| <= "
       "shadow-chroma is shadow; otherwise |c - c_bg| > chroma-threshold or |I - I_bg| > intensity-threshold "
       "(I in [0,1]) is subject. Then an opening (--open-radius; by default only of a noisy image), a closing, and the "
@@ -138,7 +168,23 @@ void add_silhouettes(CLI::App& app) {
   cmd->add_option("--seed-poses", args->seed_poses,
                   "instead of background subtraction: GrabCut seeded by these poses' model projected into each view "
                   "(record k seeds frame k)");
-  cmd->add_option("--prior", args->prior, "with --seed-poses: masks <camera>/<frame>.png marked probable subject");
+  cmd->add_option("--colour-hulls", args->colour_hulls,
+                  "instead of background subtraction: every pixel classified by the subject's colours, learnt from "
+                  "the --prior masks (e.g. against --background median: what moved), and the room's, learnt outside "
+                  "a body-sized cylinder around this frame folder's hulls (kcgmm carve of the --prior masks); see "
+                  "docs/footage.md");
+  cmd->add_option("--colour-radius", args->colour.radius,
+                  "with --colour-hulls: the cylinder's radius (m) about the hull's footprint")
+      ->capture_default_str();
+  cmd->add_option("--colour-hull-margin", args->colour.hull_margin,
+                  "with --colour-hulls: each hull voxel drawn as a disc of this radius (m) in the region")
+      ->capture_default_str();
+  cmd->add_option("--colour-min-log-ratio", args->colour.min_log_ratio,
+                  "with --colour-hulls: ln p(subject) - ln p(room) at which a pixel is the subject's")
+      ->capture_default_str();
+  cmd->add_option("--prior", args->prior,
+                  "with --seed-poses: masks <camera>/<frame>.png marked probable subject; with --colour-hulls: the "
+                  "masks whose pixels are the subject's colours");
   cmd->add_option("--model", args->model, "with --seed-poses: model name or file (default: the poses' \"model\")");
   cmd->add_option("--grabcut-iterations", args->seeded.iterations, "with --seed-poses: GrabCut iterations")
       ->capture_default_str();

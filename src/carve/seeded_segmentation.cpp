@@ -1,5 +1,6 @@
 // Model-seeded GrabCut silhouettes (seeded_segmentation.hpp).
 #include "carve/morphology.hpp"
+#include "carve/per_camera.hpp"
 
 #include <kcgmm/carve/model_mask.hpp>
 #include <kcgmm/carve/seeded_segmentation.hpp>
@@ -116,49 +117,32 @@ std::vector<double> refine_silhouettes(const Model& model, const std::vector<Pos
   if (poses.empty()) throw InputError(poses_name, "no pose records to seed the segmentation");
   std::map<long, const PoseRecord*> by_frame;
   for (const PoseRecord& r : poses) by_frame[r.frame] = &r;
-  std::vector<Camera> cameras = input_cameras;
-  std::error_code error;
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    fit_camera_to_image(cameras[c], footage[c].width, footage[c].height, footage[c].path);
-    fs::create_directories(fs::path(out_dir) / cameras[c].name, error);
-    if (error) throw InputError(out_dir, "cannot create output folder: " + error.message());
-  }
+  const std::vector<Camera> cameras = detail::cameras_for_footage(input_cameras, footage, out_dir);
   const long frames = footage.front().frames;
   std::vector<double> iou_sum(cameras.size(), 0.0);
-  std::vector<std::exception_ptr> errors(cameras.size());
   std::atomic<std::size_t> done{0};
-  std::atomic<bool> failed{false};
   const std::size_t total = cameras.size() * static_cast<std::size_t>(frames);
-  // One thread per camera (a video is decoded in order).
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t c = 0; c < cameras.size(); ++c) {
-    try {
-      FootageReader reader(footage[c]);
-      for (long k = 0; k < frames && !failed.load(); ++k) {
-        auto it = by_frame.upper_bound(k);
-        if (it == by_frame.begin()) throw InputError(poses_name, "no record at or before frame " + std::to_string(k));
-        const PoseRecord& record = *std::prev(it)->second;
-        const Pose pose = pose_from_record(model, record, poses_name);
-        const Image frame = reader.read(k);
-        const Image model_mask = project_model_mask(model, pose, cameras[c], options.sigma);
-        Image prior;
-        if (!prior_dir.empty())
-          prior = read_png((fs::path(prior_dir) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
-        const Image mask = seeded_silhouette(frame, model_mask, prior_dir.empty() ? nullptr : &prior, options);
-        const double iou = mask_iou(model_mask, mask);
-        if (std::isfinite(iou)) iou_sum[c] += iou;
-        write_png((fs::path(out_dir) / cameras[c].name / footage[c].frame_name(k)).string(), mask, true);
-        const std::size_t now = ++done;
+  detail::for_each_camera(cameras.size(), [&](std::size_t c, const std::atomic<bool>& failed) {
+    FootageReader reader(footage[c]);
+    for (long k = 0; k < frames && !failed.load(); ++k) {
+      auto it = by_frame.upper_bound(k);
+      if (it == by_frame.begin()) throw InputError(poses_name, "no record at or before frame " + std::to_string(k));
+      const PoseRecord& record = *std::prev(it)->second;
+      const Pose pose = pose_from_record(model, record, poses_name);
+      const Image frame = reader.read(k);
+      const Image model_mask = project_model_mask(model, pose, cameras[c], options.sigma);
+      Image prior;
+      if (!prior_dir.empty())
+        prior = read_png((fs::path(prior_dir) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
+      const Image mask = seeded_silhouette(frame, model_mask, prior_dir.empty() ? nullptr : &prior, options);
+      const double iou = mask_iou(model_mask, mask);
+      if (std::isfinite(iou)) iou_sum[c] += iou;
+      write_png((fs::path(out_dir) / cameras[c].name / footage[c].frame_name(k)).string(), mask, true);
+      const std::size_t now = ++done;
 #pragma omp critical(kcgmm_refine_progress)
-        if (progress) progress(now, total);
-      }
-    } catch (...) {
-      errors[c] = std::current_exception();
-      failed.store(true);
+      if (progress) progress(now, total);
     }
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  });
   std::vector<double> mean;
   for (double s : iou_sum) mean.push_back(s / static_cast<double>(frames));
   return mean;
