@@ -30,7 +30,9 @@
 //
 // It fails where the subject's colours are the room's (a black trouser on a
 // black walkway), where nothing of the subject moves (no seed: refused with a
-// message), and for another person inside the region (docs/footage.md).
+// message), for a colour worn only on parts that never move (a shirt on a
+// torso that stays put: its colour is never learnt), and for another person
+// inside the region (docs/footage.md).
 #pragma once
 
 #include <kcgmm/carve/camera.hpp>
