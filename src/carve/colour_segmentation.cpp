@@ -13,9 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
 #include <filesystem>
-#include <limits>
 
 namespace kcgmm {
 
@@ -30,22 +28,19 @@ constexpr int kBins = 32;        // per L*a*b* channel: 8 levels a bin
 constexpr int kRegionScale = 4;  // the region is drawn at a quarter of the image's size
 constexpr std::size_t kMinSamples = 200;
 
-// Where the seed hull of a frame stands: the median (x, y) and the top.
+// Where a (non-empty) seed hull stands: the median (x, y) and the top.
 struct Footprint {
   double x = 0, y = 0, top = 0;
-  bool empty = true;
 };
 
 Footprint footprint(const PointSet& hull) {
   Footprint f;
-  if (hull.empty()) return f;
   std::vector<float> x = hull.x, y = hull.y;
   const auto mid = x.size() / 2;
   std::nth_element(x.begin(), x.begin() + static_cast<long>(mid), x.end());
   std::nth_element(y.begin(), y.begin() + static_cast<long>(mid), y.end());
   f.x = x[mid], f.y = y[mid];
   f.top = *std::max_element(hull.z.begin(), hull.z.end());
-  f.empty = false;
   return f;
 }
 
@@ -170,8 +165,8 @@ Image hull_silhouette(const Camera& camera, const PointSet& hull) {
 Image colour_region(const Camera& camera, const PointSet& hull, const ColourSegmentationOptions& options) {
   const int w = std::max(1, camera.width / kRegionScale), h = std::max(1, camera.height / kRegionScale);
   cv::Mat small(h, w, CV_8UC1, cv::Scalar(0));
+  if (hull.empty()) return full_size(camera, small);
   const Footprint f = footprint(hull);
-  if (f.empty) return full_size(camera, small);
   std::vector<cv::Point> polygon;
   constexpr int kAround = 24, kUp = 12;
   for (int i = 0; i < kAround; ++i) {
@@ -238,8 +233,11 @@ ColourSegmentationReport colour_silhouettes(const std::vector<Camera>& input_cam
     const long k = m == 1 ? 0 : std::lround(static_cast<double>(i) * static_cast<double>(frames - 1) / (m - 1));
     if (sampled.empty() || sampled.back() != k) sampled.push_back(k);
   }
-  auto seed_mask = [&](std::size_t c, long k) {
-    return read_png((fs::path(seed_masks) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
+  auto seed_mask = [&](std::size_t c, long k, const Image& frame) {
+    Image mask = read_png((fs::path(seed_masks) / cameras[c].name / footage[c].frame_name(k)).string(), 1);
+    if (mask.width != frame.width || mask.height != frame.height)
+      throw InputError(mask.source, "seed mask differs in size from the frame of camera " + cameras[c].name);
+    return mask;
   };
   // Each camera's thread reads the hulls through its own source.
   auto hull_at = [&](const FrameSource& source, long k) {
@@ -257,9 +255,7 @@ ColourSegmentationReport colour_silhouettes(const std::vector<Camera>& input_cam
       for (long k : sampled) {
         if (failed.load()) break;
         const Image frame = reader.read(k);
-        const Image mask = seed_mask(c, k);
-        if (mask.width != frame.width || mask.height != frame.height)
-          throw InputError(mask.source, "seed mask differs in size from the frame of camera " + cameras[c].name);
+        const Image mask = seed_mask(c, k, frame);
         const PointSet hull = hull_at(*own_hulls, k);
         const cv::Mat region = as_mat(colour_region(cameras[c], hull, options)) > 0;
         const cv::Mat seen = as_mat(hull_silhouette(cameras[c], hull)) > 0;
@@ -285,14 +281,14 @@ ColourSegmentationReport colour_silhouettes(const std::vector<Camera>& input_cam
                                             " pixels lie outside the subject's region: too few to learn the "
                                             "room's colours (the subject fills the view)");
     const std::vector<std::uint8_t> table = ratio_table(subject, room, options.min_log_ratio);
-    // 2. Every frame classified.
+    // 2. Every frame classified. The frames, masks and hulls are read again:
+    // the table needs every sampled frame first, and keeping them would make
+    // memory grow with the footage.
     FootageReader reader(footage[c]);
     double fraction = 0;
     for (long k = 0; k < frames && !failed.load(); ++k) {
       const Image frame = reader.read(k);
-      const Image seed = seed_mask(c, k);
-      if (seed.width != frame.width || seed.height != frame.height)
-        throw InputError(seed.source, "seed mask differs in size from the frame of camera " + cameras[c].name);
+      const Image seed = seed_mask(c, k, frame);
       const PointSet hull = hull_at(*own_hulls, k);
       const Image region_image = colour_region(cameras[c], hull, options);
       const cv::Mat region = as_mat(region_image);
@@ -309,9 +305,7 @@ ColourSegmentationReport colour_silhouettes(const std::vector<Camera>& input_cam
         auto* o = mask.ptr<std::uint8_t>(row);
         for (int col = 0; col < lab.cols; ++col) {
           if (!r[col]) continue;
-          const std::size_t bin =
-              (static_cast<std::size_t>(p[col][0] >> 3) * kBins + (p[col][1] >> 3)) * kBins + (p[col][2] >> 3);
-          o[col] = (table[bin] || (s[col] >= 128 && v[col])) ? 255 : 0;
+          o[col] = (table[Histogram::bin(p[col])] || (s[col] >= 128 && v[col])) ? 255 : 0;
         }
       }
       cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(1));
@@ -322,7 +316,7 @@ ColourSegmentationReport colour_silhouettes(const std::vector<Camera>& input_cam
 #pragma omp critical(kcgmm_colour_progress)
       if (progress) progress(now, total);
     }
-    report.subject_fraction[c] = frames ? fraction / static_cast<double>(frames) : 0.0;
+    report.subject_fraction[c] = fraction / static_cast<double>(frames);  // frames > 0: a hull holds a voxel
   });
   return report;
 }

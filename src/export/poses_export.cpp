@@ -12,9 +12,12 @@ namespace kcgmm::exporting {
 
 void write_poses_text(std::ostream& out, const PoseSequence& sequence, const Timeline& timeline,
                       const std::optional<Butterworth>& filter, const std::string& description) {
-  // The records' own joints (a user's convention included), the segments' poses.
-  MarkerTrajectories m = marker_trajectories(sequence, timeline);
+  // With the filter: the records' own joints (a user's convention included)
+  // and the segments' poses as trajectories, low-passed. Without it the
+  // records are written as read.
+  MarkerTrajectories m;
   if (filter) {
+    m = marker_trajectories(sequence, timeline);
     lowpass_markers(m, *filter);
     lowpass_segments(m, *filter);
   }
