@@ -378,6 +378,8 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
     const double base = r.scale;
     const std::size_t tried = std::min<std::size_t>(all.size(), static_cast<std::size_t>(options.scale_candidates));
     const auto evaluate = [&](double s, double w) {
+      for (const auto& done : r.scale_scores)  // a size scored already (the fall-back below) is not scored again
+        if (done.scale == s && done.width == w) return done.score;
       const Model m = scaled_model(model, s, w);
       const Search at(m, options);
       AutoInitHypothesis top;
@@ -425,32 +427,54 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
       sweep(false);
       sweep(true);
     }
-    r.width_scale = best_w;
     // A size at the edge of what is searched was not measured: the score
-    // would have taken a larger one. On the rendered clips the choice lies
-    // inside (lengths up to x1.06 of the height's, widths up to x1.8); the
-    // real footage's median masks, which miss the torso and the standing leg,
-    // end at both edges, and so do scripts/body-accuracy.sh's walk masks grown
-    // by 6 pixels (kcgmm carve --grow 6).
-    std::string edge;
-    bool lengths_at_edge = false;
-    char text[160];
-    if (options.scale_factors.size() > 1 &&
-        best_s >= base * *std::max_element(options.scale_factors.begin(), options.scale_factors.end()) * (1 - 1e-9)) {
-      std::snprintf(text, sizeof text, "the longest segments it tries (x%.3f: a %.2f m body in a %.2f m tall hull)",
-                    best_s, best_s * r.model_height, r.hull_height);
-      edge = text;
-      lengths_at_edge = true;
+    // would have taken a larger one. Lengths at the longest tried with widths
+    // at the widest say the hull is no body's shape at all (fragments a longer,
+    // fatter body only reaches further into, or ghost volumes), so the lengths
+    // fall back to the hull's height, the first scale, where the widths are
+    // searched again. (Lengths alone at the edge, the widths inside, can be a
+    // body bent far below its height: those are kept.) On the rendered clips
+    // the choice lies inside (lengths up to x1.06 of the height's, widths up
+    // to x1.8) and nothing changes; the real footage's median masks, which
+    // miss the torso and the standing leg, ended at x1.15 and x3.0 (a 2.05 m
+    // body in a 1.78 m hull; docs/auto-init.md).
+    const double longest = options.scale_factors.empty()
+                               ? 1.0
+                               : *std::max_element(options.scale_factors.begin(), options.scale_factors.end());
+    const bool lengths_at_edge = options.scale_factors.size() > 1 && best_s >= base * longest * (1 - 1e-9);
+    const double edge_s = best_s, edge_w = best_w;
+    const bool widths_at_edge = best_w >= kMaxWidthFactor - 1e-9;
+    const bool fall_back = lengths_at_edge && widths_at_edge && !(r.subject_height > 0) && longest > 1 + 1e-9;
+    if (fall_back) {
+      best_s = base;
+      best_w = 1;
+      best_score = -std::numeric_limits<double>::infinity();
+      sweep(true);
     }
-    if (best_w >= kMaxWidthFactor - 1e-9) {
-      std::snprintf(text, sizeof text, "the widest cylinders it tries (x%.2f)", best_w);
+    r.width_scale = best_w;
+    std::string edge;
+    char text[200];
+    if (lengths_at_edge) {
+      std::snprintf(text, sizeof text, "the longest segments it tries (x%.3f: a %.2f m body in a %.2f m tall hull)",
+                    edge_s, edge_s * r.model_height, r.hull_height);
+      edge = text;
+    }
+    if (widths_at_edge) {
+      std::snprintf(text, sizeof text, "the widest cylinders it tries (x%.2f)", edge_w);
       edge += (edge.empty() ? "" : " and ") + std::string(text);
+    }
+    std::string taken;
+    if (fall_back) {
+      std::snprintf(text, sizeof text, ", so the segment lengths are the hull height's instead (x%.3f: a %.2f m body)",
+                    best_s, best_s * r.model_height);
+      taken = text;
     }
     if (!edge.empty())
       r.warnings.push_back(
           "the size search ended at its limit, " + edge +
           ": this hull does not show the body's size (masks that miss parts of the body, or ghost "
-          "volumes), so the start" +
+          "volumes)" +
+          taken + "; the start" +
           std::string(lengths_at_edge ? " and the segment lengths are guesses" : " is a guess") +
           "; look at the model over the images (kcgmm render --cameras ... --images ...)" +
           std::string(r.subject_height > 0 ? " or" : ", give the subject's height (--subject-height) or") +

@@ -317,6 +317,33 @@ TEST(AutoInit, ASizeAtTheSearchsLimitIsWarned) {
             std::string::npos)
       << fat.report.warnings[0];
   EXPECT_NE(describe(fat.report).find("\nauto-init: warning: the size search"), std::string::npos);
+  EXPECT_EQ(fat.report.warnings[0].find("instead"), std::string::npos)  // x1.0 is the height's: nothing to fall to
+      << fat.report.warnings[0];
+
+  // A pillar of voxels ends at the widest cylinders; with a grid of lengths
+  // that stops just above the height's it ends at the longest lengths too.
+  // Both at once say the hull is no body's shape: the lengths fall back to
+  // the hull's height, and the warning says so.
+  AutoInitOptions low_grid;
+  low_grid.scale_factors = {1.0, 1.005, 1.01};
+  const AutoInit fallen =
+      auto_initialize(resolve_model("body"), box_of_points(Vec3(0, 0, 0), Vec3(0.7, 0.5, 1.74), 0.02), low_grid);
+  ASSERT_EQ(fallen.report.warnings.size(), 1u) << describe(fallen.report);
+  EXPECT_NE(fallen.report.warnings[0].find("the longest segments it tries"), std::string::npos)
+      << fallen.report.warnings[0];
+  EXPECT_NE(fallen.report.warnings[0].find("the widest cylinders it tries (x3.00)"), std::string::npos)
+      << fallen.report.warnings[0];
+  EXPECT_NE(fallen.report.warnings[0].find("so the segment lengths are the hull height's instead"), std::string::npos)
+      << fallen.report.warnings[0];
+  const double height_scale = fallen.report.hull_height / fallen.report.model_height;
+  EXPECT_NEAR(fallen.report.scale, height_scale, 1e-12);
+  bool longest_scored = false;
+  for (const auto& s : fallen.report.scale_scores) longest_scored |= std::abs(s.scale - 1.01 * height_scale) < 1e-9;
+  EXPECT_TRUE(longest_scored) << describe(fallen.report);
+  int chosen = 0;  // each size is listed once, so one entry is the chosen one
+  for (const auto& s : fallen.report.scale_scores)
+    chosen += s.scale == fallen.report.scale && s.width == fallen.report.width_scale;
+  EXPECT_EQ(chosen, 1) << describe(fallen.report);
 
   const AutoInit pillar =
       auto_initialize(resolve_model("body"), box_of_points(Vec3(0, 0, 0), Vec3(0.7, 0.5, 1.74), 0.02));
