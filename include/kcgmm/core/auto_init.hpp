@@ -100,7 +100,8 @@ struct AutoInitReport {
   // What makes the start doubtful, one sentence each: the size search ended
   // at its limit (the longest segments or the widest cylinders it tries), so
   // the hull did not show the body's size (masks missing parts of the body,
-  // ghost volumes). describe() prints them; nothing else changes.
+  // ghost volumes). describe() prints them. Both limits at once: the lengths
+  // were taken back to the hull's height (`scale`), and the sentence says so.
   std::vector<std::string> warnings;
 };
 
