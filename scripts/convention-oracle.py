@@ -1,0 +1,53 @@
+#!/usr/bin/python3
+"""What a perfect joint convention would give a run: an oracle with the truth.
+
+    /usr/bin/python3 scripts/convention-oracle.py TRUTH.jsonl POSES.jsonl
+
+For each reported joint, its error (truth - estimate) is expressed in the frame
+of the segment it moves with (the tail segment of a joint; the torso for the
+pelvis and thorax sites, the head for the head), the median over the run's
+frames is taken as a constant offset, and that offset is taken off every frame.
+Prints the mean joint error before and after. The tracker measures its
+convention on one frame, without truth (docs/measurements.md, "A torso in two
+parts, and what the joint convention leaves"); this shows what is left.
+"""
+import json
+import sys
+
+import numpy as np
+
+SEGMENT = {"pelvis": "torso", "thorax": "torso", "head": "head"}
+for side in ("left", "right"):
+    SEGMENT.update({f"{side}_shoulder": f"{side}_upper_arm", f"{side}_elbow": f"{side}_lower_arm",
+                    f"{side}_wrist": f"{side}_hand", f"{side}_hip": f"{side}_thigh",
+                    f"{side}_knee": f"{side}_shin", f"{side}_ankle": f"{side}_foot"})
+
+
+def records(path):
+    with open(path) as f:
+        return {r["frame"]: r for r in (json.loads(line) for line in f if line.strip())}
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    truth, poses = records(sys.argv[1]), records(sys.argv[2])
+    frames = [f for f in sorted(poses) if f in truth]
+    if not frames:
+        sys.exit(f"{sys.argv[2]}: no frame in common with {sys.argv[1]}")
+    joints = [j for j in truth[frames[0]]["joints"] if j in poses[frames[0]]["joints"] and j in SEGMENT]
+    before, after = [], []
+    for j in joints:
+        s = SEGMENT[j]
+        R = [np.array(poses[f]["segments"][s]["rotation"]).reshape(3, 3) for f in frames]
+        E = [np.array(truth[f]["joints"][j]) - np.array(poses[f]["joints"][j]) for f in frames]
+        offset = np.median([Rf.T @ e for Rf, e in zip(R, E)], axis=0)
+        before.append(np.mean([np.linalg.norm(e) for e in E]))
+        after.append(np.mean([np.linalg.norm(e - Rf @ offset) for Rf, e in zip(R, E)]))
+    print(f"{sys.argv[2]}: {len(frames)} frames, {len(joints)} joints: mean joint error "
+          f"{100 * np.mean(before):.2f} cm, with each joint's median offset in its segment's frame taken off "
+          f"{100 * np.mean(after):.2f} cm")
+
+
+if __name__ == "__main__":
+    main()
