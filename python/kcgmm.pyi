@@ -170,6 +170,7 @@ def track(
     silhouettes: Optional[_PathLike] = None,
     joints: Optional[Mapping[str, Sequence[float]]] = None,
     joints_pose: Optional[Pose] = None,
+    later_joints: Optional[Mapping[int, Mapping[str, Sequence[float]]]] = None,
     m_step: str = 'default',
     max_iterations: int = 100,
     tolerance: float = 1e-07,

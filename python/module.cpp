@@ -955,7 +955,7 @@ PYBIND11_MODULE(kcgmm, m) {
   m.def(
       "track",
       [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out, py::handle on_frame,
-         py::handle cameras, py::handle silhouettes, py::handle joints, py::handle joints_pose,
+         py::handle cameras, py::handle silhouettes, py::handle joints, py::handle joints_pose, py::handle later_joints,
          const py::kwargs& kwargs) {
         const Options options = options_from(kwargs, true, "track");
         TrackOptions o = options.track;
@@ -967,6 +967,18 @@ PYBIND11_MODULE(kcgmm, m) {
             init_joints[py::str(name)] = to_vec3(p, "joints['" + std::string(py::str(name)) + "']");
         if (!joints_pose.is_none() && joints.is_none())
           throw OptionError("track: joints_pose= is the pose the joints= convention is measured from: give joints=");
+        std::map<std::size_t, std::map<std::string, Vec3>> later;
+        if (!later_joints.is_none()) {
+          if (joints.is_none())
+            throw OptionError("track: later_joints= are more frames of the joints= init: give joints=");
+          for (const auto& [k, frame] : later_joints.cast<py::dict>()) {
+            const long at = k.cast<long>();
+            if (at < 1) throw OptionError("track: later_joints= keys are frames after the init's first, from 1");
+            for (const auto& [name, p] : frame.cast<py::dict>())
+              later[std::size_t(at)][py::str(name)] =
+                  to_vec3(p, "later_joints[" + std::to_string(at) + "]['" + std::string(py::str(name)) + "']");
+          }
+        }
         const Pose convention_from = joints_pose.is_none() ? start : joints_pose.cast<Pose>();
         check_pose(*md, convention_from);
         if (!on_frame.is_none() && !PyCallable_Check(on_frame.ptr())) throw py::type_error("on_frame must be callable");
@@ -985,7 +997,7 @@ PYBIND11_MODULE(kcgmm, m) {
           // The init's convention, as `kcgmm track --joint-convention init` (joint_convention.hpp).
           {
             py::gil_scoped_release release;
-            o.joint_convention = joint_convention_from_init(*md, *source, convention_from, o, init_joints);
+            o.joint_convention = joint_convention_from_init(*md, *source, convention_from, o, init_joints, {}, later);
           }
           logger.attr("info")("%s", describe(*md, o.joint_convention));
         }
@@ -1035,6 +1047,7 @@ PYBIND11_MODULE(kcgmm, m) {
       },
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
       "cameras"_a = py::none(), "silhouettes"_a = py::none(), "joints"_a = py::none(), "joints_pose"_a = py::none(),
+      "later_joints"_a = py::none(),
       ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
        "of (Pose, report) per frame (report as fit's plus frame, name, empty, points, the tracker's\n"
@@ -1046,7 +1059,9 @@ PYBIND11_MODULE(kcgmm, m) {
        "as `kcgmm track --cameras --silhouettes`. joints= (an init's joints {name: xyz}, e.g.\n"
        "start_from_joints' report['joints']): the records' joints in that init's convention, measured on\n"
        "the first frame fitted from joints_pose= (default init_pose), as `kcgmm track --joint-convention\n"
-       "init`; report['joints'] is the record's. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+       "init`; report['joints'] is the record's. later_joints= ({k: {name: xyz}}, the init's joints k frames\n"
+       "after its first): the convention measured on those frames too, each component the median, as\n"
+       "`kcgmm track --convention-frames`. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
        "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
        keyword_list(true))
           .c_str());

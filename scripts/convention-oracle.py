@@ -8,8 +8,10 @@ of the segment it moves with (the tail segment of a joint; the torso for the
 pelvis and thorax sites, the head for the head), the median over the run's
 frames is taken as a constant offset, and that offset is taken off every frame.
 Prints the mean joint error before and after. The tracker measures its
-convention on one frame, without truth (docs/measurements.md, "A torso in two
-parts, and what the joint convention leaves"); this shows what is left.
+convention on one frame without truth, or on the first N of an init of
+several frames' joints (--convention-frames; docs/measurements.md, "A torso in
+two parts (not kept), and what the joint convention leaves"); this shows what
+is left.
 """
 import json
 import sys

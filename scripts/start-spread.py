@@ -25,6 +25,9 @@ frames/ and truth.jsonl, so the hulls of another route (e.g. `kcgmm silhouettes`
 --lowpass HZ: each run is also measured low-passed after tracking (`kcgmm export
 --to poses --lowpass HZ`, the zero-lag Butterworth of docs/export.md, at the truth's
 capture rate): one more row per option set.
+--init-frames N: the init holds the truth's joints of frames F..F+N-1 (JSON lines)
+and each run gets --convention-frames N: the joint convention measured on those N
+frames (default 1: frame F's joints alone).
 Needs ./build/bin/kcgmm (or $KCGMM). About 1 s to 10 s a run on 2 cores.
 """
 import argparse
@@ -68,18 +71,22 @@ def evaluate(truth, poses, ev):
     return 100 * r["joint_error"]["mean"], r["lost_frames"]
 
 
-def track(clip_dir, start, args, tag, auto, lowpass):
+def track(clip_dir, start, args, tag, auto, lowpass, init_frames=1):
     """[(mean cm, truth-lost)] of the run, and low-passed when lowpass > 0."""
     out = os.path.join(clip_dir, "spread", f"{tag}-{'auto' if auto else 'joints'}-from-{start}")
     os.makedirs(out, exist_ok=True)
     truth = os.path.join(clip_dir, "truth.jsonl")
     init = []
     if not auto:
-        t = truth_record(truth, start)
         path = os.path.join(out, "init.json")
         with open(path, "w") as f:
-            json.dump({"schema": "kcgmm.pose/1", "frame": start, "joints": t["joints"]}, f)
+            for k in range(init_frames):
+                t = truth_record(truth, start + k)
+                json.dump({"schema": "kcgmm.pose/1", "frame": start + k, "joints": t["joints"]}, f)
+                f.write("\n")
         init = ["--init", path]
+        if init_frames > 1:
+            init += ["--convention-frames", str(init_frames)]
     poses = os.path.join(out, "poses.jsonl")
     run([K, "track", "--force", "--model", "body", "--frames", os.path.join(clip_dir, "frames"), *init,
          "--first", str(start), "--out", poses, "-q", *shlex.split(args)])
@@ -101,6 +108,7 @@ def main():
     ap.add_argument("--against", default=None)
     ap.add_argument("--auto-init", action="store_true")
     ap.add_argument("--lowpass", type=float, default=0.0)
+    ap.add_argument("--init-frames", type=int, default=1)
     a = ap.parse_args()
     if not os.access(K, os.X_OK):
         sys.exit(f"{K} not found: run bash scripts/build.sh first")
@@ -119,7 +127,7 @@ def main():
             sys.exit(f"{d}/frames not found: bash scripts/body-accuracy.sh --prepare-only --out {a.out}")
         results = {}
         for tag, args in sets:
-            runs = [track(d, s, args, tag, a.auto_init, a.lowpass) for s in starts]
+            runs = [track(d, s, args, tag, a.auto_init, a.lowpass, a.init_frames) for s in starts]
             results[tag] = [r[0] for r in runs]
             rows = [(tag, results[tag])]
             if a.lowpass > 0:

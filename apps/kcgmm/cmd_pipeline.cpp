@@ -48,7 +48,7 @@ struct PipelineArgs {
   std::string images, background, silhouettes, init, out, truth, stream, timing;
   std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init",
               calibrate_widths = "auto";
-  std::size_t width_frames = WidthCalibrationOptions{}.frames;
+  std::size_t width_frames = WidthCalibrationOptions{}.frames, convention_frames = 1;
   double width_max_scale = WidthCalibrationOptions{}.max_scale, subject_height = 0;
   std::vector<double> bounds;
   CarveOptions carve;
@@ -260,9 +260,11 @@ void run_pipeline(PipelineArgs& a) {
   a.widths = width_calibration(a.calibrate_widths, a.width_frames, a.width_max_scale, resolve_model(a.model));
   if (!a.no_calibrate) a.track.em = with_width_defaults(a.track.em, a.widths, a.given);
   // From the init file now, or from the voxels once they are carved.
+  check_convention_frames(a.convention_frames, a.init, a.joint_convention);
   StartingPoint start;
   if (!is_auto_init(a.init))
-    start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "pipeline");
+    start = start_from_file(resolve_model(a.model), a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "pipeline",
+                            a.convention_frames);
   std::optional<std::vector<PoseRecord>> truth;
   if (!a.truth.empty()) truth = read_poses(a.truth);
   if (!from_images) list_silhouette_frames(a.silhouettes, cameras);  // every camera has every frame
@@ -401,6 +403,9 @@ void add_pipeline(CLI::App& app) {
       ->check(CLI::Range(1.0, 10.0));
   cmd->add_option("--joint-convention", a->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
+  cmd->add_option("--convention-frames", a->convention_frames, kConventionFramesHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   add_recovery_options(cmd, a->track.recovery);
   add_limb_search_options(cmd, a->track.limb_search);
   cmd->add_flag("--limb-silhouettes,!--no-limb-silhouettes", a->limb_silhouettes,

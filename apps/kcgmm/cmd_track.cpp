@@ -27,6 +27,7 @@ struct TrackArgs {
   std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init",
               calibrate_widths = "auto";
   std::size_t width_frames = WidthCalibrationOptions{}.frames;
+  std::size_t convention_frames = 1;
   double width_max_scale = WidthCalibrationOptions{}.max_scale;
   TrackOptions options;
   FrameReadOptions read;
@@ -52,13 +53,15 @@ void run_track(const TrackArgs& a) {
   if (!a.no_calibrate) options.em = with_width_defaults(options.em, widths, a.given);
   if (a.force && a.resume) throw OptionError("--force and --resume exclude each other");
   check_subject_height(a.subject_height, is_auto_init(a.init), a.no_calibrate);
+  check_convention_frames(a.convention_frames, a.init, a.joint_convention);
   const std::unique_ptr<PoseStream> stream = open_stream(a.stream);
   const auto frames = open_frames(a.frames, read);
   if (is_auto_init(a.init)) refuse_output_over_input(a.out, a.frames, *frames);
   else refuse_output_over_input(a.out, a.init, *frames);
-  StartingPoint start = is_auto_init(a.init)
-                            ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet, a.subject_height)
-                            : start_from_file(model, a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "track");
+  StartingPoint start =
+      is_auto_init(a.init)
+          ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet, a.subject_height)
+          : start_from_file(model, a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "track", a.convention_frames);
   options.joint_convention =
       prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
   if (!a.silhouettes.empty()) {
@@ -167,6 +170,9 @@ void add_track(CLI::App& app) {
       ->check(CLI::Range(1.0, 10.0));
   cmd->add_option("--joint-convention", args->joint_convention, kJointConventionHelp)
       ->check(CLI::IsMember({"model", "init", "init-pose"}));
+  cmd->add_option("--convention-frames", args->convention_frames, kConventionFramesHelp)
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   add_recovery_options(cmd, args->options.recovery);
   add_limb_search_options(cmd, args->options.limb_search);
   CLI::Option* cameras =

@@ -60,12 +60,55 @@ inline constexpr const char* kJointConventionHelp =
     "replaces the init's fit); 'init-pose': the same offsets measured on the init "
     "pose itself; 'model': the model's own joints. Without --init, always the model's";
 
+inline constexpr const char* kConventionFramesHelp =
+    "with --init of joints as JSON lines (one record per frame, its \"frame\"): the joint convention is measured on "
+    "the init's records of the first N frames from its first one, each offset's components the median over them (as "
+    "OpenSim's scaling averages its markers over a time range); 1: the first record alone";
+
 inline bool is_auto_init(const std::string& init) { return init.empty() || init == "auto"; }
+
+// --convention-frames needs an init file of joints and the init's convention.
+inline void check_convention_frames(std::size_t n, const std::string& init, const std::string& choice) {
+  if (n <= 1) return;
+  if (is_auto_init(init)) throw OptionError("--convention-frames: needs --init FILE with joints (JSON lines)");
+  if (choice == "model" || choice == "init-pose")
+    throw OptionError("--convention-frames: measured on frames fitted from the init, so not with --joint-convention " +
+                      choice);
+}
+
+// The joints of the init file's records after its first one, within `n`
+// frames of it (key: frames after the first), each frame's left/right pairs
+// exchanged when its joints fit the model far better so (as the first's).
+inline std::map<std::size_t, std::map<std::string, Vec3>> later_init_joints(const Model& model,
+                                                                            const std::string& init_file, std::size_t n,
+                                                                            bool check_sides) {
+  std::map<std::size_t, std::map<std::string, Vec3>> later;
+  if (n <= 1) return later;
+  std::vector<PoseRecord> records;
+  try {
+    records = read_poses(init_file);
+  } catch (const InputError& e) {
+    throw InputError(init_file, "--convention-frames needs JSON lines, one pose record per frame: " + e.reason());
+  }
+  const long first = records.front().frame;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    const PoseRecord& r = records[i];
+    if (r.joints.empty() || r.frame <= first || r.frame - first >= static_cast<long>(n)) continue;
+    std::map<std::string, Vec3> joints = r.joints;
+    if (check_sides) exchanged_sides(model, joints);
+    later[static_cast<std::size_t>(r.frame - first)] = std::move(joints);
+  }
+  return later;
+}
 
 // From the init file; the model's lengths calibrated to a joints-only init.
 inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool check_sides,
-                                     bool quiet, const char* who) {
+                                     bool quiet, const char* who, std::size_t convention_frames = 1) {
   StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate, check_sides);
+  if (!start.joints.empty()) start.later_joints = later_init_joints(model, init_file, convention_frames, check_sides);
+  if (convention_frames > 1 && !quiet)
+    std::fprintf(stderr, "%s: %s: %zu later records within %zu frames of the first for the joint convention\n", who,
+                 init_file.c_str(), start.later_joints.size(), convention_frames);
   if (!quiet)
     for (const ExchangedSides& e : start.exchanged)
       std::fprintf(stderr, "%s: %s (--init-as-given keeps them)\n", who, describe(e, init_file).c_str());
@@ -83,7 +126,7 @@ inline StartingPoint start_from_voxels(const Model& model, const FrameSource& fr
   auto_options.subject_height = subject_height;
   AutoInit found = auto_initialize(model, frames, options.first_frame, auto_options);
   if (!quiet) std::fprintf(stderr, "%s\n", describe(found.report).c_str());
-  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};
+  return StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}, {}};
 }
 
 // What --calibrate-widths, --width-frames and --width-max-scale ask of `model`
@@ -133,9 +176,10 @@ inline JointConvention joint_convention(const std::string& choice, const Startin
   if (choice != "model" && choice != "init" && choice != "init-pose")
     throw OptionError("--joint-convention: expected model, init or init-pose, got '" + choice + "'");
   if (choice == "model" || start.joints.empty()) return {};
-  JointConvention convention = choice == "init-pose"
-                                   ? estimate_joint_convention(start.model, start.pose, start.joints)
-                                   : joint_convention_from_init(start.model, frames, start.pose, options, start.joints);
+  JointConvention convention =
+      choice == "init-pose"
+          ? estimate_joint_convention(start.model, start.pose, start.joints)
+          : joint_convention_from_init(start.model, frames, start.pose, options, start.joints, {}, start.later_joints);
   if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, convention).c_str());
   return convention;
 }

@@ -214,3 +214,33 @@ def test_a_warning_that_comes_back_is_logged_once_then_counted(capture, caplog):
         assert sum(kind.split(" (")[0] in m and "repeated" not in m for m in warned) == 1, kind
         if n > 1:
             assert f"repeated {n - 1} times: {kind}" in warned, (kind, warned)
+
+
+def test_the_convention_on_several_frames_of_joints_is_the_command_lines(capture, tmp_path):
+    """track(joints=, later_joints=): the records of `kcgmm track --init FILE --convention-frames 10`,
+    FILE the sample's joints of frames 0-9, and nearer the sample's joints than the first frame's alone."""
+    frames = str(capture / "frames")
+    truth = records(os.path.join(SAMPLE, "truth.jsonl"))
+    init = tmp_path / "init10.jsonl"
+    init.write_text("".join(json.dumps({"frame": r["frame"], "joints": r["joints"]}) + "\n" for r in truth[:10]))
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    model, start, given = kcgmm.start_from_joints(body, init)
+    model, first, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    later = {r["frame"] - truth[0]["frame"]: r["joints"] for r in truth[1:10]}
+    ten = kcgmm.track(model, frames, first, joints=given["joints"], joints_pose=start, later_joints=later, **options)
+    one = kcgmm.track(model, frames, first, joints=given["joints"], joints_pose=start, **options)
+    cli_out = tmp_path / "cli.jsonl"
+    subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--init", str(init), "--convention-frames",
+                    "10", "--out", str(cli_out), "--quiet"], check=True, stderr=subprocess.DEVNULL)
+    theirs = records(cli_out)
+    assert len(theirs) == len(ten) == 40
+    for (_, report), b in zip(ten, theirs):
+        worst = max(np.abs(np.subtract(report["joints"][n], b["joints"][n])).max() for n in b["joints"])
+        assert worst < 1e-6, (b["frame"], worst)
+    as_records = lambda results: [{"frame": r["frame"], "joints": r["joints"]} for _, r in results]
+    mean_ten = kcgmm.evaluate(truth, as_records(ten))["joint_error"]["mean"]
+    mean_one = kcgmm.evaluate(truth, as_records(one))["joint_error"]["mean"]
+    assert mean_ten < mean_one, (mean_ten, mean_one)
+    with pytest.raises(kcgmm.OptionError, match="later_joints= are more frames of the joints= init"):
+        kcgmm.track(model, frames, first, later_joints=later, **options)

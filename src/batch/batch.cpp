@@ -156,7 +156,7 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
     if (automatic.scale_lengths) automatic.subject_height = s.subject_height;
     AutoInit found = auto_initialize(sized ? sized->model : base, *source, options.first_frame, automatic);
     log << describe(found.report) << "\n";
-    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}};
+    start = StartingPoint{std::move(found.model), std::move(found.pose), std::nullopt, {}, {}, {}};
   }
   // Segment widths from the hull (calibrate_widths.hpp): measured from the
   // init on the sequence's first frames, the same for the sequence and all its

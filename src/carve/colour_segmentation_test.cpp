@@ -69,7 +69,7 @@ struct Scene {
           const bool ghost = col >= left - 40 && col < left - 5 && row >= moved && row <= bottom;
           seed.at(col, row) = (subject && row <= moved) || ghost ? 255 : 0;
         }
-      char name[16];
+      char name[32];
       std::snprintf(name, sizeof name, "%06ld.png", k);
       write_png((dir / "images" / "C1" / name).string(), frame);
       write_png((dir / "seeds" / "C1" / name).string(), seed);
@@ -83,7 +83,7 @@ struct Scene {
   }
   std::vector<CameraFootage> footage() const { return find_footage((dir / "images").string(), {"C1"}); }
   Image mask(const std::string& out, long k) const {
-    char name[16];
+    char name[32];
     std::snprintf(name, sizeof name, "%06ld.png", k);
     return read_png((dir / out / "C1" / name).string(), 1);
   }

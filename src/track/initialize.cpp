@@ -221,7 +221,7 @@ std::string describe(const ExchangedSides& e, const std::string& file) {
 
 StartingPoint starting_point(const Model& model, const PoseRecord& given, const std::string& file, bool calibrate,
                              bool check_sides) {
-  StartingPoint out{model, Pose{}, std::nullopt, {}, {}};
+  StartingPoint out{model, Pose{}, std::nullopt, {}, {}, {}};
   PoseRecord init = given;
   if (check_sides && needs_joint_fit(model, init)) out.exchanged = exchanged_sides(model, init.joints);
   if (calibrate && needs_joint_fit(model, init)) {

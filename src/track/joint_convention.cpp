@@ -58,6 +58,19 @@ std::string sides_disagree(const std::map<std::string, Vec3>& model_points, cons
   return "";
 }
 
+// The median of each component (the mean of the two middle values for an even count).
+Vec3 component_median(const std::vector<Vec3>& v) {
+  Vec3 out;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> x;
+    for (const Vec3& p : v) x.push_back(p[c]);
+    std::sort(x.begin(), x.end());
+    const std::size_t n = x.size();
+    out[c] = n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string JointConventionOptions::validate() const {
@@ -119,7 +132,8 @@ void apply_joint_convention(const Model& model, const Pose& pose, const JointCon
 
 JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
                                            const TrackOptions& options, const std::map<std::string, Vec3>& joints,
-                                           const JointConventionOptions& convention) {
+                                           const JointConventionOptions& convention,
+                                           const std::map<std::size_t, std::map<std::string, Vec3>>& later) {
   TrackOptions first = options;
   first.max_frames = 1;
   first.joint_convention = {};
@@ -147,9 +161,36 @@ JointConvention joint_convention_from_init(const Model& model, const FrameSource
     }
   }
   first.recovery.enabled = false;  // the reference is EM's fit from the init, nothing searched
+  if (!later.empty()) first.max_frames = 1 + later.rbegin()->first;
   Pose reference = start;
-  track(model, frames, start, first, [&](const FrameResult& r) { reference = r.pose; });
-  return estimate_joint_convention(model, reference, joints, convention);
+  std::vector<JointConvention> measured;
+  std::size_t left_out = 0;
+  track(model, frames, start, first, [&](const FrameResult& r) {
+    const std::size_t k = r.index - options.first_frame;
+    if (k == 0) reference = r.pose;
+    const auto at = later.find(k);
+    if (k == 0 || at == later.end()) return;
+    JointConvention c = estimate_joint_convention(model, r.pose, at->second, convention);
+    if (!c.not_estimated.empty()) ++left_out;
+    else measured.push_back(std::move(c));
+  });
+  JointConvention out = estimate_joint_convention(model, reference, joints, convention);
+  out.frames_left_out = left_out;
+  if (!out.not_estimated.empty() || measured.empty()) return out;
+  // Each offset's components: the median over the frames that measured it.
+  for (JointOffset& o : out.offsets) {
+    std::vector<std::vector<Vec3>> local(o.local.size());
+    for (std::size_t s = 0; s < o.local.size(); ++s) local[s].push_back(o.local[s]);
+    for (const JointConvention& c : measured)
+      for (const JointOffset& m : c.offsets)
+        if (m.name == o.name && m.local.size() == o.local.size())
+          for (std::size_t s = 0; s < m.local.size(); ++s) local[s].push_back(m.local[s]);
+    for (std::size_t s = 0; s < o.local.size(); ++s) o.local[s] = component_median(local[s]);
+    o.length = o.local[0].norm();
+    o.refused = !(o.length <= o.bound);
+  }
+  out.frames = 1 + measured.size();
+  return out;
 }
 
 std::string describe(const Model& model, const JointConvention& convention) {
@@ -170,8 +211,18 @@ std::string describe(const Model& model, const JointConvention& convention) {
       applied += buffer;
     }
   }
-  std::string line = "joint convention from the init (offset, in the segment's frame, cm):" +
-                     (applied.empty() ? std::string(" none") : applied);
+  std::string measured;
+  if (convention.frames > 1 || convention.frames_left_out > 0) {
+    std::snprintf(buffer, sizeof buffer, " measured on %zu frames (each component the median)", convention.frames);
+    measured = buffer;
+    if (convention.frames_left_out > 0) {
+      std::snprintf(buffer, sizeof buffer, ", %zu left out: their fit has the init's left and right the other way",
+                    convention.frames_left_out);
+      measured += buffer;
+    }
+  }
+  std::string line = "joint convention from the init" + measured +
+                     " (offset, in the segment's frame, cm):" + (applied.empty() ? std::string(" none") : applied);
   if (!refused.empty()) line += "; refused as longer than the bound, kept in the model's convention:" + refused;
   if (!convention.unmatched.empty()) {
     line += "; not model points, ignored:";

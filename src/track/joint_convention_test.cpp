@@ -224,4 +224,49 @@ TEST(JointConvention, AKnownConstantOffsetOfTheTruthIsRecoveredOnACarvedWalk) {
   EXPECT_LT(moved_init_run.thorax, 0.03);
 }
 
+// An init of joints on several frames (JointConvention from later frames): the
+// offsets' components are the median over them, so one misplaced annotation
+// on the init's own frame is outvoted, and a frame labelled left for right is
+// left out.
+TEST(JointConvention, MeasuredOnSeveralFramesAMisplacedInitJointIsOutvoted) {
+  test::ScratchDir dir("kcgmm_joint_convention_frames");
+  test::make_carved_clip(dir, 12);
+  const Vec3 pelvis_offset(0.0, 0.05, -0.06), thorax_offset(0.01, -0.06, 0.0);
+  const std::vector<PoseRecord> truth =
+      shifted(read_poses(dir.file("capture/truth.jsonl")), pelvis_offset, thorax_offset);
+  ASSERT_GE(truth.size(), 12u);
+  PoseRecord init = truth[0];
+  init.segments.clear();
+  init.joints.at("pelvis") += Vec3(0.04, 0.0, 0.0);  // a misplaced click on the init's frame
+  std::map<std::size_t, std::map<std::string, Vec3>> later;
+  for (std::size_t k = 1; k < 10; ++k) later[k] = truth[k].joints;
+  for (const auto& [name, p] : truth[10].joints) later[10][swap_side(name)] = p;  // left for right
+
+  const StartingPoint start = starting_point(resolve_model("body"), init);
+  const auto frames = open_frames(dir.file("frames"));
+  const TrackOptions options;
+  const JointConvention one = joint_convention_from_init(start.model, *frames, start.pose, options, start.joints);
+  const JointConvention many =
+      joint_convention_from_init(start.model, *frames, start.pose, options, start.joints, {}, later);
+  EXPECT_EQ(one.frames, 1u);
+  EXPECT_EQ(many.frames, 10u);
+  EXPECT_EQ(many.frames_left_out, 1u);
+  EXPECT_NE(describe(start.model, many).find("measured on 10 frames"), std::string::npos)
+      << describe(start.model, many);
+  EXPECT_NE(describe(start.model, many).find("1 left out"), std::string::npos) << describe(start.model, many);
+
+  std::vector<PoseRecord> with_one, with_many;
+  track(start.model, *frames, start.pose, options, [&](const FrameResult& r) {
+    with_one.push_back(make_record(start.model, r, long(r.index), one));
+    with_many.push_back(make_record(start.model, r, long(r.index), many));
+  });
+  const double pelvis_one = evaluate(truth, with_one, EvalOptions{}).per_joint.at("pelvis").mean;
+  const double pelvis_many = evaluate(truth, with_many, EvalOptions{}).per_joint.at("pelvis").mean;
+  std::printf("pelvis mean error (cm): convention from the init's frame %.2f, from 10 frames %.2f\n", 100 * pelvis_one,
+              100 * pelvis_many);
+  EXPECT_GT(pelvis_one, 0.03);  // the misplaced click, carried into every record
+  EXPECT_LT(pelvis_many, pelvis_one - 0.02);
+  EXPECT_LT(pelvis_many, 0.02);
+}
+
 }  // namespace

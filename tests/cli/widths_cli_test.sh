@@ -13,7 +13,12 @@
 #   - calibrated widths bring the outlier component (weight 0.02) and the
 #     parameter test (0.05 voxel, fewer EM iterations) unless given, 0 included;
 #   - an init with its arms labelled the other way round gives the right init's
-#     records, and says so; --init-as-given keeps the labels.
+#     records, and says so; --init-as-given keeps the labels;
+#   - --convention-frames 10 with an init of 10 frames' joints (the sample's own
+#     joints, another tool's convention) measures the convention on all 10: the
+#     same segments, joints nearer the sample's (measured 2.88 cm against 3.02);
+#     without --init, with --joint-convention model, or with an init that is not
+#     JSON lines, it is refused.
 # Usage: widths_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -113,3 +118,36 @@ diff <(without_seconds "$T/swapped.jsonl") <(without_seconds "$T/wide.jsonl") > 
   --out "$T/as-given.jsonl" 2> "$T/as-given.log"
 grep -q "exchanged" "$T/as-given.log" && fail "--init-as-given still renamed the init"
 echo "ok: an init with its arms exchanged tracks as the right one; --init-as-given keeps it"
+
+# The joint convention measured on several frames of the init (track.hpp, joint_convention_from_init).
+head -10 $S/truth.jsonl > "$T/init10.jsonl"
+"$K" track --model body --frames "$T/frames" --init "$T/init10.jsonl" --threads 2 --out "$T/conv1.jsonl" -q
+"$K" track --model body --frames "$T/frames" --init "$T/init10.jsonl" --threads 2 --convention-frames 10 \
+  --out "$T/conv10.jsonl" 2> "$T/conv10.log"
+grep -q "init10.jsonl: 9 later records within 10 frames of the first for the joint convention" "$T/conv10.log" ||
+  fail "no line for the init's later records: $(grep -i convention "$T/conv10.log")"
+grep -q "joint convention from the init measured on 10 frames (each component the median)" "$T/conv10.log" ||
+  fail "the convention does not say it was measured on 10 frames: $(grep -i convention "$T/conv10.log")"
+segments() { /usr/bin/python3 -c 'import json,sys; [print(json.dumps(json.loads(l)["segments"], sort_keys=True)) for l in open(sys.argv[1])]' "$1"; }
+diff <(segments "$T/conv1.jsonl") <(segments "$T/conv10.jsonl") > /dev/null ||
+  fail "--convention-frames moved the segments, not only the reported joints"
+one=$(mean_cm "$T/conv1.jsonl")
+ten=$(mean_cm "$T/conv10.jsonl")
+echo "capture sample from its joints: convention from 1 frame $one cm, from 10 frames $ten cm"
+/usr/bin/python3 -c "import sys; sys.exit(not ($ten < $one))" || fail "10 frames' convention $ten cm, not below 1 frame's $one"
+refused() {  # refused NAME PATTERN ARGS...: kcgmm track ARGS exits non-zero, stderr matching PATTERN
+  local name=$1 pattern=$2; shift 2
+  if "$K" track --model body --frames "$T/frames" --threads 2 --out "$T/refused.jsonl" "$@" 2> "$T/err.txt"; then
+    fail "$name: exit 0"
+  fi
+  grep -qE -- "$pattern" "$T/err.txt" || fail "$name: stderr lacks /$pattern/: $(head -c 400 "$T/err.txt")"
+  echo "ok: $name -> $(head -1 "$T/err.txt")"
+}
+refused "--convention-frames without --init" "--convention-frames: needs --init FILE with joints" --convention-frames 5
+refused "--convention-frames with --joint-convention model" "not with --joint-convention model" \
+  --init "$T/init10.jsonl" --convention-frames 5 --joint-convention model
+/usr/bin/python3 -c 'import json,sys; json.dump(json.load(open(sys.argv[1])), open(sys.argv[2], "w"), indent=1)' \
+  $S/init_joints.json "$T/pretty.json"
+refused "--convention-frames with a pretty-printed init" "pretty.json: --convention-frames needs JSON lines" \
+  --init "$T/pretty.json" --convention-frames 5
+[[ ! -e "$T/refused.jsonl" ]] || fail "a refused run left poses behind"

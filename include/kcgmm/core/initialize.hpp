@@ -94,6 +94,10 @@ struct StartingPoint {
   // model whose joints are the model's.
   std::map<std::string, Vec3> joints;
   std::vector<ExchangedSides> exchanged;
+  // A multi-frame init's joints on the frames after the first (key k: the k-th
+  // frame after it), each frame's pairs exchanged as `joints`' are found to be:
+  // the joint convention is measured on them too (joint_convention_from_init).
+  std::map<std::size_t, std::map<std::string, Vec3>> later_joints;
 };
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
                              bool calibrate = true, bool check_sides = true);

@@ -62,6 +62,11 @@ struct JointConvention {
   // replaced the init's fit (joint_convention_from_init), or the init's left
   // and right are the fit's opposites (estimate_joint_convention). Empty otherwise.
   std::string not_estimated;
+  // Frames the offsets were measured on (joint_convention_from_init with later
+  // frames: each component the median over them), and the later frames left out
+  // because their fit had the init's left and right the other way round.
+  std::size_t frames = 1;
+  std::size_t frames_left_out = 0;
   bool empty() const;  // nothing applied
 };
 

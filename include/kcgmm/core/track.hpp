@@ -267,8 +267,17 @@ TrackSummary track_to_file(const Model& model, const FrameSource& frames, const 
 // the body is. Deterministic, so a resumed run and every
 // chunk of a batch that compute it from the same init and first frame get the
 // same offsets. Throws as track() and estimate_joint_convention().
+//
+// `later`: an init's joints on frames after the first (key k: frame
+// options.first_frame + k, k >= 1), as OpenSim's scaling averages its markers
+// over a time range. The run from `start` goes on over them (recovery off),
+// the offsets are measured at each of those frames too, and each offset's
+// components are the median over the frames (JointConvention::frames counts
+// them); a frame whose fit has the init's left and right the other way round is
+// left out. One frame's fit noise is otherwise baked into every record.
 JointConvention joint_convention_from_init(const Model& model, const FrameSource& frames, const Pose& start,
                                            const TrackOptions& options, const std::map<std::string, Vec3>& joints,
-                                           const JointConventionOptions& convention = {});
+                                           const JointConventionOptions& convention = {},
+                                           const std::map<std::size_t, std::map<std::string, Vec3>>& later = {});
 
 }  // namespace kcgmm
