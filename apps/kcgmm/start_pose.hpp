@@ -76,32 +76,6 @@ inline void check_convention_frames(std::size_t n, const std::string& init, cons
                       choice);
 }
 
-// The joints of the init file's records after its first one, within `n`
-// frames of it (key: frames after the first), each frame's left/right pairs
-// exchanged when its joints fit the model far better so (as the first's).
-inline std::map<std::size_t, std::map<std::string, Vec3>> later_init_joints(const Model& model,
-                                                                            const std::string& init_file, std::size_t n,
-                                                                            bool check_sides) {
-  std::map<std::size_t, std::map<std::string, Vec3>> later;
-  if (n <= 1) return later;
-  std::vector<PoseRecord> records;
-  try {
-    records = read_poses(init_file);
-  } catch (const InputError& e) {
-    throw InputError(init_file, "--convention-frames needs JSON lines, one pose record per frame: " + e.reason());
-  }
-  const long first = records.front().frame;
-  for (std::size_t i = 1; i < records.size(); ++i) {
-    const PoseRecord& r = records[i];
-    if (r.joints.empty() || r.frame <= first || r.frame - first >= static_cast<long>(n)) continue;
-    std::map<std::string, Vec3> joints = r.joints;
-    if (check_sides) exchanged_sides(model, joints);
-    later[static_cast<std::size_t>(r.frame - first)] = std::move(joints);
-  }
-  return later;
-}
-
-// From the init file; the model's lengths calibrated to a joints-only init.
 inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool check_sides,
                                      bool quiet, const char* who, std::size_t convention_frames = 1) {
   StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate, check_sides);

@@ -102,9 +102,14 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   const Model base = resolve_model(s.model);
   std::optional<StartingPoint> given;
   if (!s.init.empty()) given = starting_point(base, read_pose_file(s.init), s.init, s.calibrate, s.check_init_sides);
+  if (given && !given->joints.empty())
+    given->later_joints = later_init_joints(base, s.init, s.convention_frames, s.check_init_sides);
   std::optional<StartingPoint> sized;
-  if (!size_from.empty())
+  if (!size_from.empty()) {
     sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate, s.check_init_sides);
+    if (!sized->joints.empty())
+      sized->later_joints = later_init_joints(base, size_from, s.convention_frames, s.check_init_sides);
+  }
   if (!s.truth.empty()) read_poses(s.truth);
 
   // Carving (and silhouettes) are redone unless an earlier run finished them:
@@ -180,7 +185,8 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
       init && s.init_convention && !init->joints.empty()) {
     TrackOptions first = options;
     first.first_frame = given ? options.first_frame : first_of_sequence;
-    options.joint_convention = joint_convention_from_init(start.model, *source, init->pose, first, init->joints);
+    options.joint_convention =
+        joint_convention_from_init(start.model, *source, init->pose, first, init->joints, {}, init->later_joints);
     log << describe(init->model, options.joint_convention) << "\n";
   }
   // A cut-off run continues after its last complete frame when its records

@@ -171,6 +171,8 @@ const std::map<std::string, Setter>& option_columns() {
          if (v != "model" && v != "init") throw OptionError("expected model or init, got '" + v + "'");
          s.init_convention = v == "init";
        }},
+      {"convention-frames",
+       [](BatchSequence& s, const std::string& v) { s.convention_frames = static_cast<std::size_t>(integer(v, 1)); }},
       {"voxel", [](BatchSequence& s, const std::string& v) { s.carve.voxel_size = number(v); }},
       {"min-views",
        [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},
@@ -320,6 +322,13 @@ Manifest read_manifest(const std::string& path) {
       } catch (const Error& e) {
         fail("column '" + columns[c] + "': " + e.what());
       }
+    }
+    if (s.convention_frames > 1) {  // as track --convention-frames
+      if (s.init.empty()) fail("convention-frames needs an init of joints (JSON lines, one record per frame)");
+      if (!s.init_convention)
+        fail(
+            "convention-frames: measured on frames fitted from the init, so not with "
+            "joint-convention model");
     }
     if (s.subject_height != 0) {  // as track --subject-height
       if (!s.init.empty()) fail("subject-height sizes the body found without an init; with an init its joints size it");

@@ -175,6 +175,23 @@ TEST_F(ManifestTest, subject_height_sizes_a_body_found_without_an_init) {
             std::string::npos);
 }
 
+TEST_F(ManifestTest, convention_frames_need_an_init_and_its_convention) {
+  const Manifest m = read_manifest(
+      dir.write("m.csv", "name,model,frames,init,convention-frames\na,body,seq/frames,seq/init.json,10\n"));
+  EXPECT_EQ(m.sequences.at(0).convention_frames, 10u);
+  EXPECT_NE(error_of("name,model,frames,convention-frames\na,body,seq/frames,10\n")
+                .find("m.csv:2: convention-frames needs an init of joints"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init,convention-frames,joint-convention\na,body,seq/frames,seq/init.json,10,"
+                     "model\n")
+                .find("m.csv:2: convention-frames: measured on frames fitted from the init, so not with "
+                      "joint-convention model"),
+            std::string::npos);
+  EXPECT_NE(error_of("name,model,frames,init,convention-frames\na,body,seq/frames,seq/init.json,0\n")
+                .find("m.csv:2: column 'convention-frames'"),
+            std::string::npos);
+}
+
 TEST(BatchOptions, shard_must_be_below_the_count) {
   BatchOptions o;
   EXPECT_EQ(o.validate(), "");

@@ -234,4 +234,26 @@ StartingPoint starting_point(const Model& model, const PoseRecord& given, const 
   return out;
 }
 
+std::map<std::size_t, std::map<std::string, Vec3>> later_init_joints(const Model& model, const std::string& file,
+                                                                     std::size_t frames, bool check_sides) {
+  std::map<std::size_t, std::map<std::string, Vec3>> later;
+  if (frames <= 1) return later;
+  std::vector<PoseRecord> records;
+  try {
+    records = read_poses(file);
+  } catch (const InputError& e) {
+    throw InputError(file, "an init of several frames needs JSON lines, one pose record per frame: " + e.reason());
+  }
+  if (records.empty()) return later;
+  const long first = records.front().frame;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    const PoseRecord& r = records[i];
+    if (r.joints.empty() || r.frame <= first || r.frame - first >= static_cast<long>(frames)) continue;
+    std::map<std::string, Vec3> joints = r.joints;
+    if (check_sides) exchanged_sides(model, joints);
+    later[static_cast<std::size_t>(r.frame - first)] = std::move(joints);
+  }
+  return later;
+}
+
 }  // namespace kcgmm

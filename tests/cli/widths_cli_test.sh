@@ -148,6 +148,6 @@ refused "--convention-frames with --joint-convention model" "not with --joint-co
   --init "$T/init10.jsonl" --convention-frames 5 --joint-convention model
 /usr/bin/python3 -c 'import json,sys; json.dump(json.load(open(sys.argv[1])), open(sys.argv[2], "w"), indent=1)' \
   $S/init_joints.json "$T/pretty.json"
-refused "--convention-frames with a pretty-printed init" "pretty.json: --convention-frames needs JSON lines" \
+refused "--convention-frames with a pretty-printed init" "pretty.json: an init of several frames needs JSON lines" \
   --init "$T/pretty.json" --convention-frames 5
 [[ ! -e "$T/refused.jsonl" ]] || fail "a refused run left poses behind"

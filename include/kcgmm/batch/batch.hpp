@@ -86,6 +86,10 @@ struct BatchSequence {
   // applies the same offsets, measured on the sequence's first frame fitted
   // from the init.
   bool init_convention = true;
+  // Column convention-frames: with an init of several frames' joints (JSON
+  // lines), the convention measured on its records of the first N frames
+  // (joint_convention_from_init's later frames), as track --convention-frames.
+  std::size_t convention_frames = 1;
   // Column subject-height: the subject's standing height (m) when known, which
   // sizes the body found without an init (AutoInitOptions::subject_height).
   double subject_height = 0;
