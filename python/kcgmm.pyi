@@ -194,7 +194,7 @@ def track(
     lost_min_explained: float = 0.75,
     lost_max_limit: float = 0.08,
     lost_min_support: float = 0.0,
-    recovery: bool = False,
+    recovery: bool = True,
     recovery_drop_per_point: float = 0.5,
     recovery_window: int = 10,
     recovery_check_first: bool = True,

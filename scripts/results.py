@@ -160,10 +160,11 @@ def lost_flag(out, ba):
             if os.path.exists(src) and not os.path.lexists(dst):
                 os.symlink(src, dst)
     table = run([PY, "scripts/lost-rule.py", "--out", lr, "--tune", "run walk", "--hold-out",
-                 "kick cmu131 cmu01 capture", "--scenarios", "normal turned", "--count", "300"])
+                 "kick cmu131 cmu01 capture", "--scenarios", "normal turned", "--count", "300",
+                 "--track-args=--no-recovery"])
     print("## The lost flag against truth-lost frames\n")
     print("The records' `quality.lost` (the tracker's own rule, no truth) against truth-lost frames, on runs "
-          "from the right start and from the init turned 180° without `--recovery` (which then lose track), at "
+          "from the right start and from the init turned 180° with the recovery off (`--no-recovery`: they then lose track), at "
           "most 300 frames each (scripts/lost-rule.py: it also sweeps the rule's two thresholds on the tune clips "
           "and scores that frozen rule on the others; \"the run's own flags\" are the default rule's).\n")
     print(table.strip() + "\n")

@@ -113,10 +113,10 @@ inline void add_em_options(CLI::App* cmd, TrackOptions& track, std::string& m_st
 
 // --recovery and its trigger, shared by track and pipeline.
 inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
-  cmd->add_flag("--recovery", recovery.enabled,
+  cmd->add_flag("--recovery,!--no-recovery", recovery.enabled,
                 "when a frame goes bad (objective per point drops), and on the first frame, refit from the last good "
                 "pose turned 180 deg and with the limbs swapped; keep the best over the next frames (marked "
-                "\"recovered\")");
+                "\"recovered\"); on by default, --no-recovery turns it off");
   cmd->add_flag("--recovery-on-lost,!--no-recovery-on-lost", recovery.on_lost,
                 "with --recovery: also search where the lost rule starts flagging frames (default: off; measured "
                 "worse on well-tracked clips, docs/measurements.md)");

@@ -34,7 +34,10 @@ class PoseStream;
 // summed objective is kept if it is better by the margin there too; a change
 // marks the frame recovered.
 struct RecoveryOptions {
-  bool enabled = false;         // off by default until measured on every clip
+  // On by default since session 26 (docs/measurements.md, "The recovery on by
+  // default"): from the joints every rendered clip's records are the same,
+  // without --init no clip is worse, and the real footage's flagged frames fall.
+  bool enabled = true;
   double drop_per_point = 0.5;  // nats per point
   int window = 10;              // frames
   bool check_first = true;      // search on the first fitted frame too (a wrong start)
