@@ -11,12 +11,14 @@
 #           where their hull (kcgmm carve) is seen, the room's outside a body-sized cylinder about it; refused
 #           with a message where too little moved (the kick: its median masks are almost empty);
 # and the tracking error of each route's poses against the truth.
-# Usage: bash scripts/plateless-silhouettes.sh [BUILD_DIR] [OUT_DIR] [FRAMES]
+# Usage: [PIPELINE_ARGS="..."] bash scripts/plateless-silhouettes.sh [BUILD_DIR] [OUT_DIR] [FRAMES]
+# (PIPELINE_ARGS: extra options of every `kcgmm pipeline` run, e.g. --no-recovery)
 set -euo pipefail
 B=${1:-build}
 OUT=${2:-plateless-out}
 FRAMES=${3:-40}
 K=$B/bin/kcgmm
+read -r -a pipeline_args <<< "${PIPELINE_ARGS:-}"  # e.g. PIPELINE_ARGS=--no-recovery (session 25's figures)
 mkdir -p "$OUT"
 for clip in dataset-2_walk_normal_001 dataset-1_kick_normal_001; do
   W="$OUT/$clip"
@@ -28,20 +30,20 @@ for clip in dataset-2_walk_normal_001 dataset-1_kick_normal_001; do
                       --truth "$W/rig/silhouettes" -q
   for route in plate median; do
     "$K" pipeline --cameras "$W/rig/cameras.json" --silhouettes "$W/$route" --init "$W/rig/init.json" \
-      --truth "$W/rig/truth.jsonl" --out "$W/run-$route" -q > /dev/null
+      --truth "$W/rig/truth.jsonl" --out "$W/run-$route" "${pipeline_args[@]}" -q > /dev/null
   done
   echo "-- seeded"; "$K" silhouettes --images "$W/rig/images" --cameras "$W/rig/cameras.json" \
                       --seed-poses "$W/run-median/poses.jsonl" --prior "$W/median" --out "$W/seeded" \
                       --truth "$W/rig/silhouettes" -q
   "$K" pipeline --cameras "$W/rig/cameras.json" --silhouettes "$W/seeded" --init "$W/rig/init.json" \
-    --truth "$W/rig/truth.jsonl" --out "$W/run-seeded" -q > /dev/null
+    --truth "$W/rig/truth.jsonl" --out "$W/run-seeded" "${pipeline_args[@]}" -q > /dev/null
   routes=(plate median seeded)
   echo "-- colour"; "$K" carve --cameras "$W/rig/cameras.json" --silhouettes "$W/median" --voxel-size 0.02 \
                       --out "$W/frames-median" -q > /dev/null
   if "$K" silhouettes --images "$W/rig/images" --cameras "$W/rig/cameras.json" --colour-hulls "$W/frames-median" \
        --prior "$W/median" --out "$W/colour" --truth "$W/rig/silhouettes" -q; then
     "$K" pipeline --cameras "$W/rig/cameras.json" --silhouettes "$W/colour" --init "$W/rig/init.json" \
-      --truth "$W/rig/truth.jsonl" --out "$W/run-colour" -q > /dev/null
+      --truth "$W/rig/truth.jsonl" --out "$W/run-colour" "${pipeline_args[@]}" -q > /dev/null
     routes+=(colour)
   fi
   for route in "${routes[@]}"; do
