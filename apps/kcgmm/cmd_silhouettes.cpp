@@ -63,9 +63,7 @@ void run_seeded(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
   const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
   const std::vector<kcgmm::PoseRecord> poses = kcgmm::read_poses(args.seed_poses);
   const kcgmm::Model model = kcgmm::model_for_poses(poses, args.model, args.seed_poses);
-  std::vector<std::string> names;
-  for (const auto& c : cameras) names.push_back(c.name);
-  const auto footage = kcgmm::find_footage(args.images, names, footage_options);
+  const auto footage = kcgmm::cli::footage_of(args.images, cameras, footage_options);
   kcgmm::cli::Progress progress("silhouettes", args.quiet);
   const std::vector<double> agreement =
       kcgmm::refine_silhouettes(model, poses, args.seed_poses, cameras, footage, args.prior, args.out, args.seeded,
@@ -87,9 +85,7 @@ void run_colour(const SilhouettesArgs& args, const kcgmm::FootageOptions& footag
     throw kcgmm::OptionError("--colour-hulls replaces --background and --seed-poses");
   if (const std::string why = args.colour.validate(); !why.empty()) throw kcgmm::OptionError(why);
   const std::vector<kcgmm::Camera> cameras = kcgmm::read_cameras(args.cameras);
-  std::vector<std::string> names;
-  for (const auto& c : cameras) names.push_back(c.name);
-  const auto footage = kcgmm::find_footage(args.images, names, footage_options);
+  const auto footage = kcgmm::cli::footage_of(args.images, cameras, footage_options);
   kcgmm::cli::Progress progress("silhouettes", args.quiet);
   const kcgmm::ColourSegmentationReport report =
       kcgmm::colour_silhouettes(cameras, footage, args.prior, args.colour_hulls, args.out, args.colour,

@@ -78,8 +78,7 @@ inline void check_convention_frames(std::size_t n, const std::string& init, cons
 
 inline StartingPoint start_from_file(const Model& model, const std::string& init_file, bool calibrate, bool check_sides,
                                      bool quiet, const char* who, std::size_t convention_frames = 1) {
-  StartingPoint start = starting_point(model, read_pose_file(init_file), init_file, calibrate, check_sides);
-  if (!start.joints.empty()) start.later_joints = later_init_joints(model, init_file, convention_frames, check_sides);
+  StartingPoint start = starting_point_from_file(model, init_file, calibrate, check_sides, convention_frames);
   if (convention_frames > 1 && !quiet)
     std::fprintf(stderr, "%s: %s: %zu later records within %zu frames of the first for the joint convention\n", who,
                  init_file.c_str(), start.later_joints.size(), convention_frames);

@@ -101,15 +101,11 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
   // Inputs first: a bad init or truth fails before anything is written.
   const Model base = resolve_model(s.model);
   std::optional<StartingPoint> given;
-  if (!s.init.empty()) given = starting_point(base, read_pose_file(s.init), s.init, s.calibrate, s.check_init_sides);
-  if (given && !given->joints.empty())
-    given->later_joints = later_init_joints(base, s.init, s.convention_frames, s.check_init_sides);
+  if (!s.init.empty())
+    given = starting_point_from_file(base, s.init, s.calibrate, s.check_init_sides, s.convention_frames);
   std::optional<StartingPoint> sized;
-  if (!size_from.empty()) {
-    sized = starting_point(base, read_pose_file(size_from), size_from, s.calibrate, s.check_init_sides);
-    if (!sized->joints.empty())
-      sized->later_joints = later_init_joints(base, size_from, s.convention_frames, s.check_init_sides);
-  }
+  if (!size_from.empty())
+    sized = starting_point_from_file(base, size_from, s.calibrate, s.check_init_sides, s.convention_frames);
   if (!s.truth.empty()) read_poses(s.truth);
 
   // Carving (and silhouettes) are redone unless an earlier run finished them:

@@ -234,26 +234,27 @@ StartingPoint starting_point(const Model& model, const PoseRecord& given, const 
   return out;
 }
 
-std::map<std::size_t, std::map<std::string, Vec3>> later_init_joints(const Model& model, const std::string& file,
-                                                                     std::size_t frames, bool check_sides) {
-  std::map<std::size_t, std::map<std::string, Vec3>> later;
-  if (frames <= 1) return later;
+StartingPoint starting_point_from_file(const Model& model, const std::string& file, bool calibrate, bool check_sides,
+                                       std::size_t convention_frames) {
+  if (convention_frames <= 1) return starting_point(model, read_pose_file(file), file, calibrate, check_sides);
   std::vector<PoseRecord> records;
   try {
     records = read_poses(file);
   } catch (const InputError& e) {
     throw InputError(file, "an init of several frames needs JSON lines, one pose record per frame: " + e.reason());
   }
-  if (records.empty()) return later;
+  if (records.empty()) throw InputError(file, "empty file (expected JSON lines of pose records)");
+  StartingPoint out = starting_point(model, records.front(), file, calibrate, check_sides);
+  if (out.joints.empty()) return out;  // a pose of the model: the model's convention
   const long first = records.front().frame;
   for (std::size_t i = 1; i < records.size(); ++i) {
     const PoseRecord& r = records[i];
-    if (r.joints.empty() || r.frame <= first || r.frame - first >= static_cast<long>(frames)) continue;
+    if (r.joints.empty() || r.frame <= first || r.frame - first >= static_cast<long>(convention_frames)) continue;
     std::map<std::string, Vec3> joints = r.joints;
     if (check_sides) exchanged_sides(model, joints);
-    later[static_cast<std::size_t>(r.frame - first)] = std::move(joints);
+    out.later_joints[static_cast<std::size_t>(r.frame - first)] = std::move(joints);
   }
-  return later;
+  return out;
 }
 
 }  // namespace kcgmm

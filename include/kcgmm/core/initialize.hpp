@@ -102,13 +102,14 @@ struct StartingPoint {
 StartingPoint starting_point(const Model& model, const PoseRecord& init, const std::string& file = "",
                              bool calibrate = true, bool check_sides = true);
 
-// StartingPoint::later_joints from an init file of JSON lines: the joints of its
-// records after the first, within `frames` frames of it (key: frames after the
-// first; records without joints, or at or before the first's frame, skipped),
-// each frame's pairs exchanged where they fit the model far better so (as
-// starting_point() does) when check_sides. Empty when frames <= 1. Throws
-// InputError(file, ...) when the file is not JSON lines of pose records.
-std::map<std::size_t, std::map<std::string, Vec3>> later_init_joints(const Model& model, const std::string& file,
-                                                                     std::size_t frames, bool check_sides = true);
+// starting_point() of an init file (a JSON pose object, or JSON lines whose
+// first record starts the track), read once. With convention_frames > 1 and a
+// joints-only init the file must be JSON lines, and StartingPoint::later_joints
+// gets the joints of its records after the first within that many frames of it
+// (records without joints, or at or before the first's frame, skipped), each
+// frame's pairs exchanged where they fit the model far better so (as the
+// first's) when check_sides. Throws InputError(file, ...).
+StartingPoint starting_point_from_file(const Model& model, const std::string& file, bool calibrate = true,
+                                       bool check_sides = true, std::size_t convention_frames = 1);
 
 }  // namespace kcgmm
