@@ -48,18 +48,8 @@ while [[ $# -gt 0 ]]; do
   shift
 done
 [[ -x $K ]] || { echo "$K not found: run bash scripts/build.sh first" >&2; exit 1; }
-M=data/mocap
-declare -A FILE=(
-  [walk]="$M/bandai-namco/dataset-2_walk_normal_001.bvh"
-  [run]="$M/bandai-namco/dataset-2_run_normal_001.bvh"
-  [kick]="$M/bandai-namco/dataset-1_kick_normal_001.bvh"
-  [cmu131]="$M/cmu/131_02.bvh"
-  [cmu01]="$M/cmu/01_01.bvh"
-)
-declare -A EXTRA=([cmu01]="--first 1")  # CMU 01_01's frame 0 is the converter's T-pose
-declare -A LABEL=(
-  [walk]="Bandai walk" [run]="Bandai run" [kick]="Bandai kick" [cmu131]="CMU 131_02" [cmu01]="CMU 01_01 (jumps, turns)"
-)
+# shellcheck source=scripts/body-clips.sh
+source scripts/body-clips.sh  # FILE, EXTRA, LABEL
 PY=/usr/bin/python3
 mkdir -p "$OUT"
 row() {  # label dir seconds

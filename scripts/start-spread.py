@@ -17,7 +17,9 @@ DIR holds the clips prepared by `bash scripts/body-accuracy.sh --prepare-only --
 (DIR/<clip>/frames, truth.jsonl). --track-args: the option set measured;
 --against: the option set it is compared with (default: none, the defaults;
 give --against to compare two option sets; write --track-args="--x" with the = when
-ARGS starts with a dash). Runs go to DIR/<clip>/spread/.
+ARGS starts with a dash; `{clip}` in ARGS stands for the clip's folder DIR/<clip>, e.g.
+--track-args="--cameras {clip}/cameras.json --silhouettes {clip}/silhouettes"). Runs go to
+DIR/<clip>/spread/.
 --auto-init: each run starts without --init (the body found from frame F's voxels,
 docs/auto-init.md) instead of from the truth's joints. A clip directory needs only
 frames/ and truth.jsonl, so the hulls of another route (e.g. `kcgmm silhouettes` +
@@ -89,7 +91,7 @@ def track(clip_dir, start, args, tag, auto, lowpass, init_frames=1):
             init += ["--convention-frames", str(init_frames)]
     poses = os.path.join(out, "poses.jsonl")
     run([K, "track", "--force", "--model", "body", "--frames", os.path.join(clip_dir, "frames"), *init,
-         "--first", str(start), "--out", poses, "-q", *shlex.split(args)])
+         "--first", str(start), "--out", poses, "-q", *shlex.split(args.replace("{clip}", clip_dir))])
     results = [evaluate(truth, poses, os.path.join(out, "eval.json"))]
     if lowpass > 0:
         low = os.path.join(out, "poses-lowpass.jsonl")
