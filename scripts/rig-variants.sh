@@ -5,9 +5,10 @@
 # changed and tracks it as scripts/start-spread.py does (four starts, from the truth's joints and without --init):
 #   c3, c6, c8  3, 6 or 8 cameras evenly around the subject instead of 4;
 #   half        half the capture rate (every 2nd frame of the default: Bandai 15 Hz, CMU 30 Hz), so each
-#               frame moves twice as far.
+#               frame moves twice as far;
+#   v1, v3      the 4-camera rig's silhouettes carved at 1 or 3 cm instead of 2 (v<cm>).
 # Usage: bash scripts/rig-variants.sh --out DIR [--clips "walk run kick cmu131 cmu01"]
-#            [--variants "c3 c6 c8 half"] [--starts "0 10 20 30"] [--prepare-only]
+#            [--variants "c3 c6 c8 half v1 v3"] [--starts "0 10 20 30"] [--prepare-only]
 # Writes DIR/<variant>/<clip>/ (synth body --no-images, then carve at 2 cm) and prints, per variant, the two
 # tables of start-spread.py (from the joints, then --auto-init). Needs ./build/bin/kcgmm (or $KCGMM).
 set -euo pipefail
@@ -15,7 +16,7 @@ cd "$(dirname "$0")/.."
 K=${KCGMM:-./build/bin/kcgmm}
 OUT=""
 CLIPS="walk run kick cmu131 cmu01"
-VARIANTS="c3 c6 c8 half"
+VARIANTS="c3 c6 c8 half v1 v3"
 STARTS="0 10 20 30"
 PREPARE=0
 while [[ $# -gt 0 ]]; do
@@ -25,7 +26,7 @@ while [[ $# -gt 0 ]]; do
     --variants) VARIANTS="$2"; shift ;;
     --starts) STARTS="$2"; shift ;;
     --prepare-only) PREPARE=1 ;;
-    *) echo "usage: $0 --out DIR [--clips \"...\"] [--variants \"c3 c6 c8 half\"] [--starts \"0 10 20 30\"] [--prepare-only]" >&2
+    *) echo "usage: $0 --out DIR [--clips \"...\"] [--variants \"c3 c6 c8 half v1 v3\"] [--starts \"0 10 20 30\"] [--prepare-only]" >&2
        exit 2 ;;
   esac
   shift
@@ -35,10 +36,12 @@ done
 # shellcheck source=scripts/body-clips.sh
 source scripts/body-clips.sh  # FILE, EXTRA, EVERY
 for variant in $VARIANTS; do
+  voxel=0.02
   case "$variant" in
     c[0-9]*) opts=(--camera-count "${variant#c}") ;;
     half) opts=() ;;
-    *) echo "$0: unknown variant '$variant' (c<N> or half)" >&2; exit 2 ;;
+    v[0-9]*) opts=(); voxel=$(echo "${variant#v} / 100" | bc -l) ;;
+    *) echo "$0: unknown variant '$variant' (c<N>, half or v<cm>)" >&2; exit 2 ;;
   esac
   for clip in $CLIPS; do
     [[ -n ${FILE[$clip]:-} ]] || { echo "$0: unknown clip '$clip'" >&2; exit 2; }
@@ -49,7 +52,7 @@ for variant in $VARIANTS; do
       [[ $variant == half ]] && extra=(--every $((2 * ${EVERY[$clip]})))
       # shellcheck disable=SC2086
       "$K" synth body --motion "${FILE[$clip]}" --out "$d" --no-images -q ${EXTRA[$clip]:-} "${extra[@]}"
-      "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel-size 0.02 --out "$d/frames" \
+      "$K" carve --cameras "$d/cameras.json" --silhouettes "$d/silhouettes" --voxel-size "$voxel" --out "$d/frames" \
         --quiet > "$d/carve.txt"
     fi
   done

@@ -51,7 +51,8 @@ Bounds snap_outward(const Bounds& bounds, double voxel_size) {
   return out;
 }
 
-VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options) {
+VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options, std::size_t limit) {
+  if (limit == 0) limit = options.max_voxels;
   throw_if_invalid(options.validate());
   VoxelGrid grid;
   double total = 1;
@@ -68,10 +69,11 @@ VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options) {
     throw OptionError("voxel_size " + std::to_string(options.voxel_size) + " m leaves the bounds " +
                       std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
                       std::to_string(grid.dims[2]) + " voxels: a hull of a few voxels (finer voxels or larger bounds)");
-  if (total > static_cast<double>(options.max_voxels))
+  if (total > static_cast<double>(limit))
     throw OptionError("grid of " + std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
-                      std::to_string(grid.dims[2]) + " voxels exceeds max_voxels = " +
-                      std::to_string(options.max_voxels) + " (coarser voxels or smaller bounds)");
+                      std::to_string(grid.dims[2]) + " voxels exceeds " +
+                      (limit == options.max_voxels ? "max_voxels" : "max_layout_voxels") + " = " +
+                      std::to_string(limit) + " (coarser voxels or smaller bounds)");
   grid.origin = bounds.min;
   grid.voxel_size = options.voxel_size;
   return grid;
@@ -213,7 +215,7 @@ Carver::Carver(std::vector<Camera> cameras, const Bounds& bounds, const CarveOpt
   if (static_cast<std::size_t>(options_.min_views) > cameras_.size())
     throw OptionError("Carver: min_views " + std::to_string(options_.min_views) + " is more than the " +
                       std::to_string(cameras_.size()) + " cameras");
-  layout_ = grid_layout(bounds, options_);
+  layout_ = grid_layout(bounds, options_, std::max(options_.max_layout_voxels, options_.max_voxels));
   data_.resize(cameras_.size());
   for (std::size_t c = 0; c < cameras_.size(); ++c) {
     data_[c].k = CameraConstants(cameras_[c]);
@@ -467,12 +469,27 @@ std::vector<double> centres(double origin, double voxel_size, int n) {
 
 }  // namespace
 
+namespace {
+
+// The voxels of `layout`'s whole grid, which a dense carve allocates: at most
+// options.max_voxels, else OptionError before allocating.
+std::size_t dense_size(const VoxelGrid& layout, const CarveOptions& options) {
+  const std::size_t total = static_cast<std::size_t>(layout.dims[0]) * layout.dims[1] * layout.dims[2];
+  if (total > options.max_voxels)
+    throw OptionError("grid of " + std::to_string(layout.dims[0]) + "x" + std::to_string(layout.dims[1]) + "x" +
+                      std::to_string(layout.dims[2]) + " voxels exceeds max_voxels = " +
+                      std::to_string(options.max_voxels) + " (coarser voxels or smaller bounds)");
+  return total;
+}
+
+}  // namespace
+
 CarveReport Carver::carve(const std::vector<Image>& silhouettes, VoxelGrid& out) {
   const auto start = std::chrono::steady_clock::now();
+  const std::size_t total = dense_size(layout_, options_);
   out.dims = layout_.dims;
   out.origin = layout_.origin;
   out.voxel_size = layout_.voxel_size;
-  const std::size_t total = static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2];
   if (out.occupied.size() == total) std::fill(out.occupied.begin(), out.occupied.end(), std::uint8_t(0));
   else out.occupied.assign(total, 0);
   return carve_into(silhouettes, out.occupied.data(), nullptr, start);
@@ -493,6 +510,11 @@ VoxelGrid Carver::carve_cropped(const std::vector<Image>& silhouettes, CarveRepo
   }
   const std::array<int, 3>& lo = r.occupied_min;
   out.dims = {r.occupied_max[0] - lo[0] + 1, r.occupied_max[1] - lo[1] + 1, r.occupied_max[2] - lo[2] + 1};
+  if (static_cast<double>(out.dims[0]) * out.dims[1] * out.dims[2] > static_cast<double>(options_.max_voxels))
+    throw OptionError("the hull's box of " + std::to_string(out.dims[0]) + "x" + std::to_string(out.dims[1]) + "x" +
+                      std::to_string(out.dims[2]) + " voxels exceeds max_voxels = " +
+                      std::to_string(options_.max_voxels) + " (coarser voxels, smaller bounds, or masks that "
+                      "hold less than the whole view)");
   out.origin = layout_.origin + layout_.voxel_size * Vec3(lo[0], lo[1], lo[2]);  // as cropped_to_box
   out.occupied.assign(static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2], 0);
   for (const auto& [i0, i1, j0, j1, k0, k1] : boxes)
@@ -547,9 +569,9 @@ VoxelGrid Carver::carve(const std::vector<Image>& silhouettes, CarveReport* repo
 }
 
 VoxelGrid Carver::carve_per_voxel(const std::vector<Image>& silhouettes) {
-  load(silhouettes);
   VoxelGrid grid = layout_;
-  grid.occupied.assign(static_cast<std::size_t>(grid.dims[0]) * grid.dims[1] * grid.dims[2], 0);
+  grid.occupied.assign(dense_size(layout_, options_), 0);
+  load(silhouettes);
   const auto X = centres(grid.origin.x(), grid.voxel_size, grid.dims[0]);
   const auto Y = centres(grid.origin.y(), grid.voxel_size, grid.dims[1]);
   const auto Z = centres(grid.origin.z(), grid.voxel_size, grid.dims[2]);

@@ -327,6 +327,47 @@ TEST(Carve, CroppedCarvesOfASequenceEqualTheFullGridsCropped) {
   }
 }
 
+// Bounds wider than the dense grid's limit (a room-wide common view at 1 cm)
+// are carved cropped, allocating the occupied box only; the dense carve and a
+// hull whose box is over the limit are refused before allocating.
+TEST(Carve, BoundsBeyondTheDenseLimitAreCarvedCropped) {
+  const auto cameras = ring(4, 3.0, 20);
+  const Bounds bounds{Vec3::Constant(-0.8), Vec3::Constant(0.8)};  // 80^3 = 512 000 voxels at 2 cm
+  CarveOptions small;
+  small.max_voxels = 30000;  // under the grid, over a 0.2 m sphere's box (about 21^3)
+  Carver limited(cameras, bounds, small), reference(cameras, bounds);
+  const auto masks = render_all(cameras, sphere(Vec3(0.3, -0.2, 0.1), 0.2));
+  CarveReport a, b;
+  const VoxelGrid cropped = limited.carve_cropped(masks, &a);
+  const VoxelGrid full = reference.carve(masks, &b);
+  const VoxelGrid expected = cropped_to_box(full, b.occupied_min, b.occupied_max);
+  EXPECT_EQ(cropped.dims, expected.dims);
+  EXPECT_EQ(cropped.origin, expected.origin);
+  EXPECT_EQ(cropped.occupied, expected.occupied);
+  EXPECT_GT(a.occupied_voxels, 1000u);
+  // The dense grid is over the limit.
+  try {
+    limited.carve(masks);
+    ADD_FAILURE() << "a dense carve over max_voxels was not refused";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("exceeds max_voxels = 30000"), std::string::npos) << e.what();
+  }
+  // A hull filling the bounds (every mask all subject) has a box over the limit.
+  std::vector<Image> full_masks = masks;
+  for (Image& m : full_masks) std::fill(m.pixels.begin(), m.pixels.end(), std::uint8_t(255));
+  try {
+    limited.carve_cropped(full_masks);
+    ADD_FAILURE() << "a cropped hull over max_voxels was not refused";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("the hull's box of 80x80x80 voxels exceeds max_voxels"), std::string::npos)
+        << e.what();
+  }
+  // The bounds themselves are limited by max_layout_voxels.
+  CarveOptions tight = small;
+  tight.max_layout_voxels = 100000;
+  EXPECT_THROW(Carver(cameras, bounds, tight), OptionError);
+}
+
 TEST(Carve, EmptySilhouetteEmptiesEveryVoxelThatCameraSees) {
   const auto cameras = ring(4, 3.0, 20);
   auto masks = render_all(cameras, sphere(Vec3::Zero(), 0.3));

@@ -65,7 +65,13 @@ struct CarveOptions {
   double voxel_size = 0.02;                       // m
   int min_views = 0;                              // cameras that must see a kept voxel (0: all)
   double near = 0.01;                             // m in front of a camera to count as seen (>= 1e-3)
-  std::size_t max_voxels = std::size_t(1) << 30;  // grid size limit, checked before allocating
+  // The most voxels a carve allocates, checked before allocating: the whole
+  // grid for Carver::carve, the occupied box for Carver::carve_cropped.
+  std::size_t max_voxels = std::size_t(1) << 30;
+  // The most voxels the bounds may span for Carver::carve_cropped, which never
+  // allocates them (a room-wide common view at 1 cm is 1.4 G voxels; the
+  // octree visits the subject's surface, not the volume).
+  std::size_t max_layout_voxels = std::size_t(1) << 40;
   int threads = 0;                                // OpenMP threads, 0: the default
   // Each silhouette grown by this many pixels (a disk) before carving: a hull
   // that tolerates that much calibration or segmentation error, and is fatter
@@ -81,8 +87,9 @@ Bounds common_view_bounds(const std::vector<Camera>& cameras, double near = 0.01
 // `bounds` grown to the nearest multiples of `voxel_size`.
 Bounds snap_outward(const Bounds& bounds, double voxel_size);
 // The grid for `bounds` (dims, origin, voxel_size; occupied left empty).
-// Throws OptionError for non-finite or empty bounds or a grid over max_voxels.
-VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options);
+// Throws OptionError for non-finite or empty bounds or a grid over
+// `limit` voxels (0: options.max_voxels, the dense grid's limit).
+VoxelGrid grid_layout(const Bounds& bounds, const CarveOptions& options, std::size_t limit = 0);
 
 struct CarveReport {
   std::size_t occupied_voxels = 0;
@@ -102,6 +109,9 @@ class Carver {
   const VoxelGrid& layout() const { return layout_; }
   const CarveOptions& options() const { return options_; }
 
+  // The bounds may span up to max_layout_voxels (grid_layout); carve()
+  // allocates the whole grid and throws OptionError beyond max_voxels,
+  // carve_cropped() only the occupied box, checked against max_voxels.
   // silhouettes[c] belongs to cameras()[c]: 1 channel, exactly the camera's
   // width × height (else InputError naming silhouettes[c].source), ≥ 128 =
   // subject. `out` gets the layout and the occupancy.
