@@ -7,6 +7,8 @@
 #   half        half the capture rate (every 2nd frame of the default: Bandai 15 Hz, CMU 30 Hz), so each
 #               frame moves twice as far;
 #   v1, v3      the 4-camera rig's silhouettes carved at 1 or 3 cm instead of 2 (v<cm>).
+# About 12 minutes for c3 c6 c8 half v3 on the 2-core machine; v1 (8 times the voxels) 5 minutes more for its
+# runs from the joints alone.
 # Usage: bash scripts/rig-variants.sh --out DIR [--clips "walk run kick cmu131 cmu01"]
 #            [--variants "c3 c6 c8 half v1 v3"] [--starts "0 10 20 30"] [--prepare-only]
 # Writes DIR/<variant>/<clip>/ (synth body --no-images, then carve at 2 cm) and prints, per variant, the two
