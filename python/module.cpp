@@ -1148,14 +1148,15 @@ PYBIND11_MODULE(kcgmm, m) {
                           "score"_a = h.score, "objective_per_point"_a = h.objective_per_point,
                           "explained"_a = h.explained);
         };
-        py::dict report(
-            "frame"_a = r.frame, "skipped_empty"_a = r.skipped_empty, "points"_a = r.points,
-            "hull_height"_a = r.hull_height, "model_height"_a = r.model_height, "scale"_a = r.scale,
-            "subject_height"_a = r.subject_height, "width_scale"_a = r.width_scale, "hypotheses"_a = r.hypotheses,
-            "chosen"_a = hypothesis(r.chosen), "flipped"_a = hypothesis(r.flipped), "motion_frames"_a = r.motion_frames,
-            "candidates_tracked"_a = r.candidates_tracked, "motion_objective_chosen"_a = r.motion_objective_chosen,
-            "motion_objective_flipped"_a = r.motion_objective_flipped, "seconds"_a = r.seconds,
-            "warnings"_a = r.warnings, "text"_a = describe(r));
+        py::dict report("frame"_a = r.frame, "skipped_empty"_a = r.skipped_empty, "points"_a = r.points,
+                        "hull_height"_a = r.hull_height, "model_height"_a = r.model_height, "scale"_a = r.scale,
+                        "subject_height"_a = r.subject_height, "width_scale"_a = r.width_scale,
+                        "hull_volume"_a = r.hull_volume, "body_volume"_a = r.body_volume, "hypotheses"_a = r.hypotheses,
+                        "chosen"_a = hypothesis(r.chosen), "flipped"_a = hypothesis(r.flipped),
+                        "motion_frames"_a = r.motion_frames, "candidates_tracked"_a = r.candidates_tracked,
+                        "motion_objective_chosen"_a = r.motion_objective_chosen,
+                        "motion_objective_flipped"_a = r.motion_objective_flipped, "seconds"_a = r.seconds,
+                        "warnings"_a = r.warnings, "text"_a = describe(r));
         return py::make_tuple(std::make_shared<Model>(std::move(found->model)), std::move(found->pose), report);
       },
       "model"_a, "frames"_a, py::kw_only(), "scale"_a = true, "subject_height"_a = 0.0,

@@ -512,8 +512,9 @@ VoxelGrid Carver::carve_cropped(const std::vector<Image>& silhouettes, CarveRepo
   out.dims = {r.occupied_max[0] - lo[0] + 1, r.occupied_max[1] - lo[1] + 1, r.occupied_max[2] - lo[2] + 1};
   if (static_cast<double>(out.dims[0]) * out.dims[1] * out.dims[2] > static_cast<double>(options_.max_voxels))
     throw OptionError("the hull's box of " + std::to_string(out.dims[0]) + "x" + std::to_string(out.dims[1]) + "x" +
-                      std::to_string(out.dims[2]) + " voxels exceeds max_voxels = " +
-                      std::to_string(options_.max_voxels) + " (coarser voxels, smaller bounds, or masks that "
+                      std::to_string(out.dims[2]) +
+                      " voxels exceeds max_voxels = " + std::to_string(options_.max_voxels) +
+                      " (coarser voxels, smaller bounds, or masks that "
                       "hold less than the whole view)");
   out.origin = layout_.origin + layout_.voxel_size * Vec3(lo[0], lo[1], lo[2]);  // as cropped_to_box
   out.occupied.assign(static_cast<std::size_t>(out.dims[0]) * out.dims[1] * out.dims[2], 0);

@@ -525,6 +525,21 @@ AutoInit initialise(const Model& model, const std::vector<PointSet>& frames, con
     all.push_back(turned(all[chosen]));
     motion.push_back(search.track_objective(all.back().pose, frames));
   }
+  // The hull against the body it was sized for (its own widths).
+  const double voxel = first.voxel_size;
+  r.hull_volume = voxel > 0 ? double(first.size()) * voxel * voxel * voxel : 0.0;
+  for (const Segment& seg : (r.scale == 1.0 ? model : scaled_model(model, r.scale)).segments)
+    r.body_volume += seg.shape.volume();
+  if (r.hull_volume > kFatHullRatio * r.body_volume && r.body_volume > 0) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "the hull holds %.3f m^3, %.1f times the %.3f m^3 of a %.2f m body: more than the ghost volumes of "
+                  "four cameras or more give (the shared clips' hulls hold 1.1-1.6 times the body, the real "
+                  "footage's up to 2.7), so most of it is not the body (too few cameras, or masks much larger than "
+                  "the subject); the start is a guess",
+                  r.hull_volume, r.hull_volume / r.body_volume, r.body_volume, r.scale * r.model_height);
+    r.warnings.push_back(text);
+  }
   const Candidate& best = all[chosen];
   const Candidate& other = all[flipped];
   r.motion_frames = frames.size();
@@ -618,17 +633,24 @@ std::string describe(const AutoInitReport& r) {
     std::snprintf(s, sizeof s, " (the subject's height given, %.2f m)", r.subject_height);
     given = s;
   }
-  std::snprintf(s, sizeof s,
-                "auto-init: frame %zu (%zu empty skipped), %zu voxels, hull %.2f m tall, model %.2f m: lengths x%.3f%s "
-                "(widths x%.2f fit the hull best); "
-                "%zu hypotheses in %.2f s\n"
-                "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
-                "chosen by the motion over %zu frames of %zu candidates: summed objective %.6g vs %.6g for the best "
-                "facing the other way, '%s' facing %.0f deg",
-                r.frame, r.skipped_empty, r.points, r.hull_height, r.model_height, r.scale, given.c_str(),
-                r.width_scale, r.hypotheses, r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score,
-                r.chosen.objective_per_point, 100 * r.chosen.explained, r.motion_frames, r.candidates_tracked,
-                r.motion_objective_chosen, r.motion_objective_flipped, r.flipped.name.c_str(), r.flipped.facing_deg);
+  std::string volumes;
+  if (r.hull_volume > 0 && r.body_volume > 0) {
+    std::snprintf(s, sizeof s, " (%.3f m^3, %.2f times the body's %.3f)", r.hull_volume, r.hull_volume / r.body_volume,
+                  r.body_volume);
+    volumes = s;
+  }
+  std::snprintf(
+      s, sizeof s,
+      "auto-init: frame %zu (%zu empty skipped), %zu voxels%s, hull %.2f m tall, model %.2f m: lengths x%.3f%s "
+      "(widths x%.2f fit the hull best); "
+      "%zu hypotheses in %.2f s\n"
+      "auto-init: chosen '%s' facing %.0f deg, score %.4f (objective %.4f per point, %.1f %% explained); "
+      "chosen by the motion over %zu frames of %zu candidates: summed objective %.6g vs %.6g for the best "
+      "facing the other way, '%s' facing %.0f deg",
+      r.frame, r.skipped_empty, r.points, volumes.c_str(), r.hull_height, r.model_height, r.scale, given.c_str(),
+      r.width_scale, r.hypotheses, r.seconds, r.chosen.name.c_str(), r.chosen.facing_deg, r.chosen.score,
+      r.chosen.objective_per_point, 100 * r.chosen.explained, r.motion_frames, r.candidates_tracked,
+      r.motion_objective_chosen, r.motion_objective_flipped, r.flipped.name.c_str(), r.flipped.facing_deg);
   std::string out = s;
   if (!r.scale_scores.empty()) {
     out += "\nauto-init: size by score:";

@@ -312,7 +312,9 @@ TEST(AutoInit, ASizeAtTheSearchsLimitIsWarned) {
   short_grid.scale_factors = {0.94, 0.97, 1.0};
   const AutoInit fat =
       auto_initialize(resolve_model("body"), MovedFrames(load_all(*open_frames(dir.file("frames")))), 0, short_grid);
-  ASSERT_EQ(fat.report.warnings.size(), 1u) << describe(fat.report);
+  ASSERT_EQ(fat.report.warnings.size(), 1u) << describe(fat.report);  // a fat hull, but under kFatHullRatio
+  EXPECT_LT(fat.report.hull_volume, kFatHullRatio * fat.report.body_volume) << describe(fat.report);
+  EXPECT_GT(fat.report.hull_volume, fat.report.body_volume) << describe(fat.report);
   EXPECT_NE(fat.report.warnings[0].find("the size search ended at its limit, the longest segments it tries"),
             std::string::npos)
       << fat.report.warnings[0];
@@ -328,7 +330,14 @@ TEST(AutoInit, ASizeAtTheSearchsLimitIsWarned) {
   low_grid.scale_factors = {1.0, 1.005, 1.01};
   const AutoInit fallen =
       auto_initialize(resolve_model("body"), box_of_points(Vec3(0, 0, 0), Vec3(0.7, 0.5, 1.74), 0.02), low_grid);
-  ASSERT_EQ(fallen.report.warnings.size(), 1u) << describe(fallen.report);
+  // A pillar holds nearly 9 times a body's volume: a second warning says so.
+  ASSERT_EQ(fallen.report.warnings.size(), 2u) << describe(fallen.report);
+  EXPECT_NEAR(fallen.report.hull_volume, 0.7 * 0.5 * 1.74, 0.05);
+  EXPECT_GT(fallen.report.hull_volume, kFatHullRatio * fallen.report.body_volume);
+  EXPECT_NE(fallen.report.warnings[1].find("the hull holds 0.609 m^3, 8.9 times the 0.069 m^3 of a 1.74 m body"),
+            std::string::npos)
+      << fallen.report.warnings[1];
+  EXPECT_NE(fallen.report.warnings[1].find("the start is a guess"), std::string::npos) << fallen.report.warnings[1];
   EXPECT_NE(fallen.report.warnings[0].find("the longest segments it tries"), std::string::npos)
       << fallen.report.warnings[0];
   EXPECT_NE(fallen.report.warnings[0].find("the widest cylinders it tries (x3.00)"), std::string::npos)
@@ -347,7 +356,7 @@ TEST(AutoInit, ASizeAtTheSearchsLimitIsWarned) {
 
   const AutoInit pillar =
       auto_initialize(resolve_model("body"), box_of_points(Vec3(0, 0, 0), Vec3(0.7, 0.5, 1.74), 0.02));
-  ASSERT_EQ(pillar.report.warnings.size(), 1u) << describe(pillar.report);
+  ASSERT_EQ(pillar.report.warnings.size(), 2u) << describe(pillar.report);
   EXPECT_NE(pillar.report.warnings[0].find("the widest cylinders it tries (x3.00)"), std::string::npos)
       << pillar.report.warnings[0];
 }

@@ -62,9 +62,9 @@ struct Bounds {
 };
 
 struct CarveOptions {
-  double voxel_size = 0.02;                       // m
-  int min_views = 0;                              // cameras that must see a kept voxel (0: all)
-  double near = 0.01;                             // m in front of a camera to count as seen (>= 1e-3)
+  double voxel_size = 0.02;  // m
+  int min_views = 0;         // cameras that must see a kept voxel (0: all)
+  double near = 0.01;        // m in front of a camera to count as seen (>= 1e-3)
   // The most voxels a carve allocates, checked before allocating: the whole
   // grid for Carver::carve, the occupied box for Carver::carve_cropped.
   std::size_t max_voxels = std::size_t(1) << 30;
@@ -72,7 +72,7 @@ struct CarveOptions {
   // allocates them (a room-wide common view at 1 cm is 1.4 G voxels; the
   // octree visits the subject's surface, not the volume).
   std::size_t max_layout_voxels = std::size_t(1) << 40;
-  int threads = 0;                                // OpenMP threads, 0: the default
+  int threads = 0;  // OpenMP threads, 0: the default
   // Each silhouette grown by this many pixels (a disk) before carving: a hull
   // that tolerates that much calibration or segmentation error, and is fatter
   // by as much (docs/measurements.md, "Fat hulls": the tracker on such hulls). 0: as given.

@@ -77,6 +77,13 @@ struct AutoInitHypothesis {
   double explained = 0;  // share of points within Mahalanobis distance 3
 };
 
+// A hull holding more than this many times the body's volume is mostly not
+// the body: a warning says the start is a guess (AutoInitReport::warnings).
+// On their first frames the rendered clips' 4-camera hulls hold 1.1 times, the
+// capture sample's 1.6, a 3-camera rig's 1.5, the real footage's colour hull
+// 2.7, and a 2-camera hull of the walk 6.4 (docs/auto-init.md).
+inline constexpr double kFatHullRatio = 4.0;
+
 struct AutoInitReport {
   std::size_t frame = 0;          // the frame the start pose fits (first non-empty)
   std::size_t skipped_empty = 0;  // empty frames skipped before it
@@ -86,6 +93,11 @@ struct AutoInitReport {
   double scale = 1;               // segment-length scale applied
   double subject_height = 0;      // m, the given height that set it (AutoInitOptions::subject_height), else 0
   double width_scale = 1;         // the cylinders' width factor that fit best (applied if keep_widths)
+  // The start frame's hull (points × voxel³; 0 when its points have no voxel
+  // size) and the body's volume at the chosen lengths with the model's own
+  // widths (the segments' shapes summed), m³. A hull over kFatHullRatio times
+  // the body adds a warning.
+  double hull_volume = 0, body_volume = 0;
   struct ScaleScore {
     double scale, width, score, objective_per_point, explained;
   };
