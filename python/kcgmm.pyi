@@ -171,6 +171,7 @@ def track(
     joints: Optional[Mapping[str, Sequence[float]]] = None,
     joints_pose: Optional[Pose] = None,
     later_joints: Optional[Mapping[int, Mapping[str, Sequence[float]]]] = None,
+    convention_sides: str = 'pooled',
     m_step: str = 'default',
     max_iterations: int = 100,
     tolerance: float = 1e-07,

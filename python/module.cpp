@@ -956,7 +956,11 @@ PYBIND11_MODULE(kcgmm, m) {
       "track",
       [](std::shared_ptr<Model> md, py::handle frames, const Pose& start, py::handle out, py::handle on_frame,
          py::handle cameras, py::handle silhouettes, py::handle joints, py::handle joints_pose, py::handle later_joints,
-         const py::kwargs& kwargs) {
+         const std::string& convention_sides, const py::kwargs& kwargs) {
+        if (convention_sides != "pooled" && convention_sides != "own")
+          throw OptionError("track: convention_sides= is 'pooled' or 'own', not '" + convention_sides + "'");
+        JointConventionOptions sides;
+        sides.pool_sides = convention_sides == "pooled";
         const Options options = options_from(kwargs, true, "track");
         TrackOptions o = options.track;
         const FrameReadOptions& read = options.read;
@@ -997,7 +1001,8 @@ PYBIND11_MODULE(kcgmm, m) {
           // The init's convention, as `kcgmm track --joint-convention init` (joint_convention.hpp).
           {
             py::gil_scoped_release release;
-            o.joint_convention = joint_convention_from_init(*md, *source, convention_from, o, init_joints, {}, later);
+            o.joint_convention =
+                joint_convention_from_init(*md, *source, convention_from, o, init_joints, sides, later);
           }
           logger.attr("info")("%s", describe(*md, o.joint_convention));
         }
@@ -1047,7 +1052,7 @@ PYBIND11_MODULE(kcgmm, m) {
       },
       "model"_a, "frames"_a, "init_pose"_a, "out"_a = py::none(), py::kw_only(), "on_frame"_a = py::none(),
       "cameras"_a = py::none(), "silhouettes"_a = py::none(), "joints"_a = py::none(), "joints_pose"_a = py::none(),
-      "later_joints"_a = py::none(),
+      "later_joints"_a = py::none(), "convention_sides"_a = "pooled",
       ("Tracks a sequence, each frame's EM starting from the previous estimate. frames: a directory,\n"
        "glob or frame file; a list of frame files; or a list of (N, 3) arrays / PointSets. Returns a list\n"
        "of (Pose, report) per frame (report as fit's plus frame, name, empty, points, the tracker's\n"
@@ -1061,7 +1066,9 @@ PYBIND11_MODULE(kcgmm, m) {
        "the first frame fitted from joints_pose= (default init_pose), as `kcgmm track --joint-convention\n"
        "init`; report['joints'] is the record's. later_joints= ({k: {name: xyz}}, the init's joints k frames\n"
        "after its first): the convention measured on those frames too, each component the median, as\n"
-       "`kcgmm track --convention-frames`. Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
+       "`kcgmm track --convention-frames`. convention_sides= 'pooled' (default) or 'own', as `kcgmm track\n"
+       "--convention-sides`: a left and a right joint's offsets averaged as mirror images, or each its own.\n"
+       "Frame summaries go to logging.getLogger('kcgmm') (debug).\n"
        "Keywords: every EmOptions, TrackOptions and FrameReadOptions field, the library's defaults:\n" +
        keyword_list(true))
           .c_str());

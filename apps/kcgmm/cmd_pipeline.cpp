@@ -47,7 +47,7 @@ struct PipelineArgs {
   CameraArgs cameras;
   std::string images, background, silhouettes, init, out, truth, stream, timing;
   std::string model = "body", m_step = "default", relative_to = "auto", joint_convention = "init",
-              calibrate_widths = "auto";
+              calibrate_widths = "auto", convention_sides = "pooled";
   std::size_t width_frames = WidthCalibrationOptions{}.frames, convention_frames = 1;
   double width_max_scale = WidthCalibrationOptions{}.max_scale, subject_height = 0;
   std::vector<double> bounds;
@@ -146,8 +146,8 @@ void run_staged(const PipelineArgs& a, const std::vector<Camera>& cameras, const
     if (is_auto_init(a.init))
       start = start_from_voxels(resolve_model(a.model), *frames, a.track, !a.no_calibrate, a.quiet, a.subject_height);
     TrackOptions track = a.track;
-    track.joint_convention =
-        prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, *frames, track, a.quiet, "pipeline");
+    track.joint_convention = prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, *frames, track,
+                                           a.quiet, "pipeline", convention_sides(a.convention_sides));
     if (a.limb_silhouettes)
       track.image_agreement = silhouette_agreement_from_folder(start.model, cameras, silhouettes, *frames);
     Progress progress("track", a.quiet);
@@ -193,8 +193,8 @@ void run_live(const PipelineArgs& a, const std::vector<Camera>& cameras, const s
   if (is_auto_init(a.init))
     start = start_from_voxels(resolve_model(a.model), frames, a.track, !a.no_calibrate, a.quiet, a.subject_height);
   TrackOptions track = a.track;
-  track.joint_convention =
-      prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet, "pipeline");
+  track.joint_convention = prepare_start(start, a.widths, !a.no_calibrate, a.joint_convention, frames, track, a.quiet,
+                                         "pipeline", convention_sides(a.convention_sides));
   if (a.limb_silhouettes)
     track.image_agreement = silhouette_agreement(
         start.model, frames.cameras(), last_frame_cached([&frames](std::size_t index) { return frames.masks(index); }));
@@ -406,6 +406,9 @@ void add_pipeline(CLI::App& app) {
   cmd->add_option("--convention-frames", a->convention_frames, kConventionFramesHelp)
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--convention-sides", a->convention_sides, kConventionSidesHelp)
+      ->capture_default_str()
+      ->check(CLI::IsMember({"pooled", "own"}));
   add_recovery_options(cmd, a->track.recovery);
   add_limb_search_options(cmd, a->track.limb_search);
   cmd->add_flag("--limb-silhouettes,!--no-limb-silhouettes", a->limb_silhouettes,

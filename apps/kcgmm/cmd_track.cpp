@@ -25,7 +25,7 @@ namespace {
 
 struct TrackArgs {
   std::string model = "hand", frames, init, out, m_step = "default", stream, joint_convention = "init",
-              calibrate_widths = "auto";
+              calibrate_widths = "auto", convention_sides = "pooled";
   std::size_t width_frames = WidthCalibrationOptions{}.frames;
   std::size_t convention_frames = 1;
   double width_max_scale = WidthCalibrationOptions{}.max_scale;
@@ -62,8 +62,8 @@ void run_track(const TrackArgs& a) {
       is_auto_init(a.init)
           ? start_from_voxels(model, *frames, options, !a.no_calibrate, a.quiet, a.subject_height)
           : start_from_file(model, a.init, !a.no_calibrate, !a.init_as_given, a.quiet, "track", a.convention_frames);
-  options.joint_convention =
-      prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options, a.quiet, "track");
+  options.joint_convention = prepare_start(start, widths, !a.no_calibrate, a.joint_convention, *frames, options,
+                                           a.quiet, "track", convention_sides(a.convention_sides));
   if (!a.silhouettes.empty()) {
     std::vector<std::string> warnings;
     options.image_agreement =
@@ -173,6 +173,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--convention-frames", args->convention_frames, kConventionFramesHelp)
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--convention-sides", args->convention_sides, kConventionSidesHelp)
+      ->capture_default_str()
+      ->check(CLI::IsMember({"pooled", "own"}));
   add_recovery_options(cmd, args->options.recovery);
   add_limb_search_options(cmd, args->options.limb_search);
   CLI::Option* cameras =

@@ -65,6 +65,21 @@ inline constexpr const char* kConventionFramesHelp =
     "the init's records of the first N frames from its first one, each offset's components the median over them (as "
     "OpenSim's scaling averages its markers over a time range); 1: the first record alone";
 
+inline constexpr const char* kConventionSidesHelp =
+    "with --init of joints: 'pooled' (default): a left and a right joint's offsets (left_knee, right_knee) are "
+    "averaged as mirror images across the body's mid-plane when the model is symmetric (the body models), halving one "
+    "frame's fit noise in a skeleton defined alike on both sides; 'own': each side's offset as measured (a body held "
+    "differently on its two sides throughout, e.g. a fighting stance)";
+
+// --convention-sides: the JointConventionOptions it names.
+inline JointConventionOptions convention_sides(const std::string& choice) {
+  if (choice != "pooled" && choice != "own")
+    throw OptionError("--convention-sides: expected pooled or own, got '" + choice + "'");
+  JointConventionOptions o;
+  o.pool_sides = choice == "pooled";
+  return o;
+}
+
 inline bool is_auto_init(const std::string& init) { return init.empty() || init == "auto"; }
 
 // --convention-frames needs an init file of joints and the init's convention.
@@ -145,14 +160,14 @@ inline std::optional<Pose> calibrate_start_widths(StartingPoint& start, const Wi
 // printed unless quiet.
 inline JointConvention joint_convention(const std::string& choice, const StartingPoint& start,
                                         const FrameSource& frames, const TrackOptions& options, bool quiet,
-                                        const char* who) {
+                                        const char* who, const JointConventionOptions& sides = {}) {
   if (choice != "model" && choice != "init" && choice != "init-pose")
     throw OptionError("--joint-convention: expected model, init or init-pose, got '" + choice + "'");
   if (choice == "model" || start.joints.empty()) return {};
-  JointConvention convention =
-      choice == "init-pose"
-          ? estimate_joint_convention(start.model, start.pose, start.joints)
-          : joint_convention_from_init(start.model, frames, start.pose, options, start.joints, {}, start.later_joints);
+  JointConvention convention = choice == "init-pose"
+                                   ? estimate_joint_convention(start.model, start.pose, start.joints, sides)
+                                   : joint_convention_from_init(start.model, frames, start.pose, options, start.joints,
+                                                                sides, start.later_joints);
   if (!quiet) std::fprintf(stderr, "%s: %s\n", who, describe(start.model, convention).c_str());
   return convention;
 }
@@ -165,9 +180,10 @@ inline JointConvention joint_convention(const std::string& choice, const Startin
 // convention for TrackOptions::joint_convention.
 inline JointConvention prepare_start(StartingPoint& start, const WidthCalibrationOptions& widths, bool calibrate,
                                      const std::string& convention_choice, const FrameSource& frames,
-                                     const TrackOptions& options, bool quiet, const char* who) {
+                                     const TrackOptions& options, bool quiet, const char* who,
+                                     const JointConventionOptions& sides = {}) {
   const std::optional<Pose> first_fit = calibrate_start_widths(start, widths, calibrate, frames, options, quiet, who);
-  JointConvention convention = joint_convention(convention_choice, start, frames, options, quiet, who);
+  JointConvention convention = joint_convention(convention_choice, start, frames, options, quiet, who, sides);
   if (first_fit) start.pose = *first_fit;
   return convention;
 }

@@ -244,3 +244,31 @@ def test_the_convention_on_several_frames_of_joints_is_the_command_lines(capture
     assert mean_ten < mean_one, (mean_ten, mean_one)
     with pytest.raises(kcgmm.OptionError, match="later_joints= are more frames of the joints= init"):
         kcgmm.track(model, frames, first, later_joints=later, **options)
+
+
+def test_the_convention_sides_are_the_command_lines(capture, tmp_path):
+    """track(joints=, convention_sides=): 'pooled' (the default) and 'own' give the records of `kcgmm track
+    --init FILE --convention-sides pooled|own`; pooled, each left joint's offset from the init is the right's
+    mirrored, so the two differ."""
+    frames = str(capture / "frames")
+    body = kcgmm.load_model("body")
+    options = kcgmm.width_defaults(body)
+    init = os.path.join(SAMPLE, "init_joints.json")
+    model, start, given = kcgmm.start_from_joints(body, init)
+    model, first, _ = kcgmm.calibrate_widths(model, frames, start, **options)
+    ours = {sides: kcgmm.track(model, frames, first, joints=given["joints"], joints_pose=start,
+                               convention_sides=sides, **options) for sides in ("pooled", "own")}
+    for sides, results in ours.items():
+        cli_out = tmp_path / f"{sides}.jsonl"
+        subprocess.run([CLI, "track", "--model", "body", "--frames", frames, "--init", init, "--convention-sides",
+                        sides, "--out", str(cli_out), "--quiet"], check=True, stderr=subprocess.DEVNULL)
+        theirs = records(cli_out)
+        assert len(theirs) == len(results) == 40
+        for (_, report), b in zip(results, theirs):
+            worst = max(np.abs(np.subtract(report["joints"][n], b["joints"][n])).max() for n in b["joints"])
+            assert worst < 1e-6, (sides, b["frame"], worst)
+    apart = max(np.abs(np.subtract(a["joints"]["left_knee"], b["joints"]["left_knee"])).max()
+                for (_, a), (_, b) in zip(ours["pooled"], ours["own"]))
+    assert apart > 1e-3, apart
+    with pytest.raises(kcgmm.OptionError, match="convention_sides= is 'pooled' or 'own'"):
+        kcgmm.track(model, frames, first, joints=given["joints"], convention_sides="mirrored", **options)

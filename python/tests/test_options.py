@@ -119,5 +119,6 @@ def test_the_stubs_keywords_are_the_librarys_defaults():
     for name, wanted in (("fit", em), ("objective", em), ("track", list(defaults))):
         node = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == name)
         stub = {a.arg: ast.literal_eval(d) for a, d in zip(node.args.kwonlyargs, node.args.kw_defaults)
-                if a.arg not in ("on_frame", "cameras", "silhouettes", "joints", "joints_pose", "later_joints")}
+                if a.arg not in ("on_frame", "cameras", "silhouettes", "joints", "joints_pose", "later_joints",
+                                 "convention_sides")}
         assert stub == {k: defaults[k] for k in wanted}, name

@@ -181,8 +181,10 @@ void track_sequence(const BatchSequence& s, const std::string& size_from, std::s
       init && s.init_convention && !init->joints.empty()) {
     TrackOptions first = options;
     first.first_frame = given ? options.first_frame : first_of_sequence;
+    JointConventionOptions sides;
+    sides.pool_sides = s.pool_convention_sides;
     options.joint_convention =
-        joint_convention_from_init(start.model, *source, init->pose, first, init->joints, {}, init->later_joints);
+        joint_convention_from_init(start.model, *source, init->pose, first, init->joints, sides, init->later_joints);
     log << describe(init->model, options.joint_convention) << "\n";
   }
   // A cut-off run continues after its last complete frame when its records

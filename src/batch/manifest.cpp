@@ -173,6 +173,11 @@ const std::map<std::string, Setter>& option_columns() {
        }},
       {"convention-frames",
        [](BatchSequence& s, const std::string& v) { s.convention_frames = static_cast<std::size_t>(integer(v, 1)); }},
+      {"convention-sides",
+       [](BatchSequence& s, const std::string& v) {
+         if (v != "pooled" && v != "own") throw OptionError("expected pooled or own, got '" + v + "'");
+         s.pool_convention_sides = v == "pooled";
+       }},
       {"voxel", [](BatchSequence& s, const std::string& v) { s.carve.voxel_size = number(v); }},
       {"min-views",
        [](BatchSequence& s, const std::string& v) { s.carve.min_views = static_cast<int>(integer(v, 0)); }},

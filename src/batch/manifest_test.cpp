@@ -175,6 +175,19 @@ TEST_F(ManifestTest, subject_height_sizes_a_body_found_without_an_init) {
             std::string::npos);
 }
 
+TEST_F(ManifestTest, convention_sides_are_pooled_or_own) {
+  EXPECT_TRUE(BatchSequence{}.pool_convention_sides);
+  const Manifest m =
+      read_manifest(dir.write("m.csv",
+                              "name,model,frames,init,convention-sides\na,body,seq/frames,seq/init.json,own\n"
+                              "b,body,seq/frames,seq/init.json,pooled\n"));
+  EXPECT_FALSE(m.sequences.at(0).pool_convention_sides);
+  EXPECT_TRUE(m.sequences.at(1).pool_convention_sides);
+  EXPECT_NE(error_of("name,model,frames,init,convention-sides\na,body,seq/frames,seq/init.json,mirrored\n")
+                .find("m.csv:2: column 'convention-sides': expected pooled or own, got 'mirrored'"),
+            std::string::npos);
+}
+
 TEST_F(ManifestTest, convention_frames_need_an_init_and_its_convention) {
   const Manifest m = read_manifest(
       dir.write("m.csv", "name,model,frames,init,convention-frames\na,body,seq/frames,seq/init.json,10\n"));

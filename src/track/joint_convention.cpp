@@ -30,6 +30,79 @@ bool owners(const Model& model, const std::string& name, std::vector<int>& segme
   return false;
 }
 
+// The name with its side exchanged (left_X <-> right_X), or "" without a side.
+std::string other_side(const std::string& name) {
+  if (name.rfind("left_", 0) == 0) return "right_" + name.substr(5);
+  if (name.rfind("right_", 0) == 0) return "left_" + name.substr(6);
+  return "";
+}
+
+// Whether the model's rest pose is its own mirror image across the plane x = 0,
+// its sides exchanged (left_X for right_X): then a point's offset in left_X's
+// frame is, mirrored (x negated), the same point's offset in right_X's frame,
+// for every rest rotation is the identity. Judged on the joints' anchors and
+// axes by direction, not length, so that segments calibrated to a body whose
+// two sides differ a little still count: each sided joint's anchors and axis
+// mirrored point within 25° of its other side's (an axis either way), and an
+// unsided joint's anchors lie near the plane (|x| under a quarter of their
+// length). A model without sided joints (a hand) is not mirrored.
+bool mirrored_in_x(const Model& model) {
+  const double cos_limit = std::cos(25.0 * 3.14159265358979 / 180.0);
+  auto mirror = [](Vec3 v) {
+    v.x() = -v.x();
+    return v;
+  };
+  auto agree = [&](const Vec3& a, const Vec3& b, bool either_way) {
+    const double na = a.norm(), nb = b.norm();
+    if (na < 1e-6 && nb < 1e-6) return true;
+    if (na < 1e-6 || nb < 1e-6) return false;
+    const double c = a.dot(b) / (na * nb);
+    return c >= cos_limit || (either_way && -c >= cos_limit);
+  };
+  auto on_plane = [](const Vec3& a) { return std::abs(a.x()) <= 0.25 * a.norm() + 1e-6; };
+  bool sided = false;
+  for (const Joint& j : model.joints) {
+    const std::string other = other_side(j.name);
+    if (other.empty()) {
+      if (!on_plane(j.a_head) || !on_plane(j.a_tail)) return false;
+      continue;
+    }
+    sided = true;
+    const int k = model.joint_index(other);
+    if (k < 0) return false;
+    const Joint& m = model.joints[k];
+    if (other_side(model.segments[j.tail].name) != model.segments[m.tail].name) return false;
+    if (!agree(mirror(j.a_head), m.a_head, false) || !agree(mirror(j.a_tail), m.a_tail, false)) return false;
+    if (j.type != JointType::spherical &&
+        (!agree(mirror(j.q_head), m.q_head, true) || !agree(mirror(j.q_tail), m.q_tail, true)))
+      return false;
+  }
+  return sided;
+}
+
+// Each left_X offset and its right_X one replaced by their mean, one of them
+// mirrored (JointConventionOptions::pool_sides). A pair with a refused side is
+// left as it is. Returns the pairs pooled.
+std::size_t pool_sides(JointConvention& convention) {
+  std::size_t pairs = 0;
+  for (JointOffset& a : convention.offsets) {
+    if (a.name.rfind("left_", 0) != 0 || a.refused) continue;
+    for (JointOffset& b : convention.offsets) {
+      if (b.name != other_side(a.name) || b.refused || b.local.size() != a.local.size()) continue;
+      for (std::size_t s = 0; s < a.local.size(); ++s) {
+        Vec3 mean = 0.5 * (a.local[s] + Vec3(-b.local[s].x(), b.local[s].y(), b.local[s].z()));
+        a.local[s] = mean;
+        mean.x() = -mean.x();
+        b.local[s] = mean;
+      }
+      a.length = a.local[0].norm();  // in the first segment's frame, as describe() prints it
+      b.length = b.local[0].norm();
+      ++pairs;
+    }
+  }
+  return pairs;
+}
+
 // The init's left and right against the reference fit's: an init joint named
 // left_X (right_X) that lies nearer the fit's right_X (left_X) than its own
 // says that the init and the fit are mirror images or turned about each other
@@ -113,6 +186,7 @@ JointConvention estimate_joint_convention(const Model& model, const Pose& refere
     o.refused = !(o.length <= o.bound);
     convention.offsets.push_back(std::move(o));
   }
+  if (options.pool_sides && mirrored_in_x(model)) convention.pooled_pairs = pool_sides(convention);
   return convention;
 }
 
@@ -220,6 +294,11 @@ std::string describe(const Model& model, const JointConvention& convention) {
                     convention.frames_left_out);
       measured += buffer;
     }
+  }
+  if (convention.pooled_pairs > 0) {
+    std::snprintf(buffer, sizeof buffer, ", left and right pooled as mirror images (%zu pairs)",
+                  convention.pooled_pairs);
+    measured += buffer;
   }
   std::string line = "joint convention from the init" + measured +
                      " (offset, in the segment's frame, cm):" + (applied.empty() ? std::string(" none") : applied);

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <stdexcept>
 
 using namespace kcgmm;
 
@@ -49,7 +50,9 @@ TEST(JointConvention, OffsetsInTheSegmentFrameAreRecoveredAndTurnWithTheSegments
   init["pelvis"] += reference.components[torso].R * pelvis_local;
   init["left_knee"] += knee_world;
   init["not_a_model_point"] = Vec3(1, 2, 3);
-  const JointConvention c = estimate_joint_convention(m, reference, init);
+  JointConventionOptions own;  // each side as measured: the offsets exactly as put in
+  own.pool_sides = false;
+  const JointConvention c = estimate_joint_convention(m, reference, init, own);
   EXPECT_FALSE(c.empty());
   ASSERT_EQ(c.unmatched, std::vector<std::string>{"not_a_model_point"});
   for (const JointOffset& o : c.offsets) {
@@ -84,6 +87,63 @@ TEST(JointConvention, OffsetsInTheSegmentFrameAreRecoveredAndTurnWithTheSegments
   const Vec3 knee_shift = 0.5 * (other.components[thigh].R * reference.components[thigh].R.transpose() * knee_world +
                                  other.components[shin].R * reference.components[shin].R.transpose() * knee_world);
   EXPECT_LT((points.at("left_knee") - (named_points(m, other).at("left_knee") + knee_shift)).norm(), 1e-12);
+}
+
+// Left and right pooled (JointConventionOptions::pool_sides, the default): each
+// side's offset in each of its segments' frames is the mean of its own and the
+// other side's mirrored across the body's x = 0 plane, computed here from the
+// unpooled offsets; a refused side is not pooled; a model that is not its own
+// mirror image is never pooled.
+TEST(JointConvention, LeftAndRightOffsetsArePooledAsMirrorImages) {
+  const Model m = resolve_model("body");
+  const Pose reference = bent_pose(m, 0.1, 0.4);
+  std::map<std::string, Vec3> init = named_points(m, reference);
+  init["left_knee"] += Vec3(0.02, -0.03, 0.01);
+  init["right_knee"] += Vec3(-0.01, 0.02, 0.0);
+  init["left_elbow"] += Vec3(0.0, 0.01, 0.02);
+  init["left_wrist"] += Vec3(0.0, 0.0, -0.14);  // refused (longer than 0.75 of the hand)
+  init["right_wrist"] += Vec3(0.01, 0.0, 0.0);
+  init["pelvis"] += Vec3(0.01, 0.02, 0.03);
+  JointConventionOptions own;
+  own.pool_sides = false;
+  const JointConvention apart = estimate_joint_convention(m, reference, init, own);
+  const JointConvention pooled = estimate_joint_convention(m, reference, init);
+  EXPECT_EQ(apart.pooled_pairs, 0u);
+  EXPECT_EQ(pooled.pooled_pairs, 5u);  // shoulder, elbow, hip, knee, ankle; not the wrist
+  auto find = [](const JointConvention& c, const std::string& name) -> const JointOffset& {
+    for (const JointOffset& o : c.offsets)
+      if (o.name == name) return o;
+    throw std::runtime_error("no offset " + name);
+  };
+  const Vec3 flip(-1, 1, 1);
+  for (const std::string joint : {"shoulder", "elbow", "hip", "knee", "ankle"}) {
+    const JointOffset &l0 = find(apart, "left_" + joint), &r0 = find(apart, "right_" + joint);
+    const JointOffset &l1 = find(pooled, "left_" + joint), &r1 = find(pooled, "right_" + joint);
+    ASSERT_EQ(l1.local.size(), l0.local.size());
+    for (std::size_t s = 0; s < l0.local.size(); ++s) {
+      const Vec3 mean = 0.5 * (l0.local[s] + r0.local[s].cwiseProduct(flip));
+      EXPECT_LT((l1.local[s] - mean).norm(), 1e-12) << joint;
+      EXPECT_LT((r1.local[s] - mean.cwiseProduct(flip)).norm(), 1e-12) << joint;
+    }
+  }
+  for (const std::string name : {"left_wrist", "right_wrist", "pelvis", "head"})
+    EXPECT_LT((find(pooled, name).local[0] - find(apart, name).local[0]).norm(), 1e-12) << name;
+  EXPECT_TRUE(find(pooled, "left_wrist").refused);
+  EXPECT_NE(describe(m, pooled).find("left and right pooled as mirror images (5 pairs)"), std::string::npos)
+      << describe(m, pooled);
+  EXPECT_EQ(describe(m, apart).find("pooled"), std::string::npos) << describe(m, apart);
+
+  // A knee whose hinge turns about another axis than its mirror's: the model
+  // is not its own mirror image, so nothing is pooled; nor in a hand.
+  Model lopsided = m;
+  for (Joint& j : lopsided.joints)
+    if (j.name == "right_knee") j.q_head = j.q_tail = Vec3::UnitY();
+  EXPECT_EQ(estimate_joint_convention(lopsided, reference, init).pooled_pairs, 0u);
+  const Model hand = resolve_model("hand");
+  const Pose hand_pose = forward_kinematics(hand, zero_angles(hand));
+  std::map<std::string, Vec3> hand_init = named_points(hand, hand_pose);
+  for (auto& [name, p] : hand_init) p += Vec3(0.001, 0.0, 0.0);
+  EXPECT_EQ(estimate_joint_convention(hand, hand_pose, hand_init).pooled_pairs, 0u);
 }
 
 TEST(JointConvention, AnOffsetLongerThanTheBoundIsRefusedAndNotApplied) {

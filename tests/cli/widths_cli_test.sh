@@ -18,7 +18,9 @@
 #     joints, another tool's convention) measures the convention on all 10: the
 #     same segments, joints nearer the sample's (measured 2.88 cm against 3.02);
 #     without --init, with --joint-convention model, or with an init that is not
-#     JSON lines, it is refused.
+#     JSON lines, it is refused;
+#   - the convention's left and right are pooled by default and say so;
+#     --convention-sides own keeps each side's: the same segments, other joints.
 # Usage: widths_cli_test.sh KCGMM_BINARY   (run from the source root)
 set -euo pipefail
 K=$1
@@ -135,6 +137,20 @@ one=$(mean_cm "$T/conv1.jsonl")
 ten=$(mean_cm "$T/conv10.jsonl")
 echo "capture sample from its joints: convention from 1 frame $one cm, from 10 frames $ten cm"
 /usr/bin/python3 -c "import sys; sys.exit(not ($ten < $one))" || fail "10 frames' convention $ten cm, not below 1 frame's $one"
+# Left and right pooled (joint_convention.hpp, JointConventionOptions::pool_sides): the default says
+# so; --convention-sides own measures each side on its own; the track is the same, only the joints move.
+"$K" track --model body --frames "$T/frames" --init $S/init_joints.json --threads 2 --out "$T/pooled.jsonl" \
+  2> "$T/pooled.log"
+"$K" track --model body --frames "$T/frames" --init $S/init_joints.json --threads 2 --convention-sides own \
+  --out "$T/own.jsonl" 2> "$T/own.log"
+grep -q "joint convention from the init, left and right pooled as mirror images (6 pairs)" "$T/pooled.log" ||
+  fail "the default convention does not say its sides were pooled: $(grep -i convention "$T/pooled.log")"
+grep "joint convention" "$T/own.log" | grep -q pooled && fail "--convention-sides own still pooled the sides"
+diff <(segments "$T/pooled.jsonl") <(segments "$T/own.jsonl") > /dev/null ||
+  fail "--convention-sides moved the segments, not only the reported joints"
+joints() { /usr/bin/python3 -c 'import json,sys; [print(json.dumps(json.loads(l)["joints"], sort_keys=True)) for l in open(sys.argv[1])]' "$1"; }
+diff <(joints "$T/pooled.jsonl") <(joints "$T/own.jsonl") > /dev/null && fail "--convention-sides own gave the pooled joints"
+echo "capture sample from its joints: sides pooled $(mean_cm "$T/pooled.jsonl") cm, each its own $(mean_cm "$T/own.jsonl") cm"
 refused() {  # refused NAME PATTERN ARGS...: kcgmm track ARGS exits non-zero, stderr matching PATTERN
   local name=$1 pattern=$2; shift 2
   if "$K" track --model body --frames "$T/frames" --threads 2 --out "$T/refused.jsonl" "$@" 2> "$T/err.txt"; then
@@ -150,4 +166,5 @@ refused "--convention-frames with --joint-convention model" "not with --joint-co
   $S/init_joints.json "$T/pretty.json"
 refused "--convention-frames with a pretty-printed init" "pretty.json: an init of several frames needs JSON lines" \
   --init "$T/pretty.json" --convention-frames 5
+refused "--convention-sides mirrored" "convention-sides" --init $S/init_joints.json --convention-sides mirrored
 [[ ! -e "$T/refused.jsonl" ]] || fail "a refused run left poses behind"

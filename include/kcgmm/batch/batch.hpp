@@ -90,6 +90,9 @@ struct BatchSequence {
   // lines), the convention measured on its records of the first N frames
   // (joint_convention_from_init's later frames), as track --convention-frames.
   std::size_t convention_frames = 1;
+  // Column convention-sides: "pooled" (default, true) or "own" (false), as
+  // track --convention-sides (JointConventionOptions::pool_sides).
+  bool pool_convention_sides = true;
   // Column subject-height: the subject's standing height (m) when known, which
   // sizes the body found without an init (AutoInitOptions::subject_height).
   double subject_height = 0;

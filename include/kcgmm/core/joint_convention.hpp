@@ -40,6 +40,16 @@ namespace kcgmm {
 
 struct JointConventionOptions {
   double max_fraction = 0.75;  // of the segment's length: longer offsets are refused
+  // A left_X and a right_X offset pooled as mirror images: each side's the
+  // mean of its own and the other's mirrored across the model's x = 0 plane,
+  // when the model is its own mirror image there (the `body` models: every
+  // segment's rest rotation the identity, x the body's left-right axis). A
+  // skeleton's joints are defined alike on both sides (a lab's marker set, a
+  // keypoint tool's), and one frame's fit puts each side's joint a little off
+  // in its own way: the mean halves that noise where the two sides' fits err
+  // alike, which they do in a body held alike on both sides (docs/measurements.md,
+  // "Left and right pooled"). An offset refused on either side is not pooled.
+  bool pool_sides = true;
   std::string validate() const;
 };
 
@@ -67,7 +77,8 @@ struct JointConvention {
   // because their fit had the init's left and right the other way round.
   std::size_t frames = 1;
   std::size_t frames_left_out = 0;
-  bool empty() const;  // nothing applied
+  std::size_t pooled_pairs = 0;  // left/right pairs pooled (JointConventionOptions::pool_sides)
+  bool empty() const;            // nothing applied
 };
 
 // δ of every init joint at `reference`. Throws OptionError on bad options.
