@@ -67,8 +67,9 @@ inline constexpr const char* kConventionFramesHelp =
 
 inline constexpr const char* kConventionSidesHelp =
     "with --init of joints: 'pooled' (default): a left and a right joint's offsets (left_knee, right_knee) are "
-    "averaged as mirror images across the body's mid-plane when the model is symmetric (the body models), halving one "
-    "frame's fit noise in a skeleton defined alike on both sides; 'own': each side's offset as measured (a body held "
+    "averaged as mirror images across the body's mid-plane when the model is symmetric (the body models), averaging "
+    "one frame's fit noise over the two sides of a skeleton defined alike on both; 'own': each side's offset as "
+    "measured (a body held "
     "differently on its two sides throughout, e.g. a fighting stance)";
 
 // --convention-sides: the JointConventionOptions it names.

@@ -46,9 +46,12 @@ struct JointConventionOptions {
   // segment's rest rotation the identity, x the body's left-right axis). A
   // skeleton's joints are defined alike on both sides (a lab's marker set, a
   // keypoint tool's), and one frame's fit puts each side's joint a little off
-  // in its own way: the mean halves that noise where the two sides' fits err
-  // alike, which they do in a body held alike on both sides (docs/measurements.md,
-  // "Left and right pooled"). An offset refused on either side is not pooled.
+  // in its own way: the mean halves the variance of that noise where it is
+  // independent between the sides. A body held differently on its two sides
+  // for the whole clip (a fighting stance) is fitted with a different error on
+  // each, and the mean then gives each side half of the other's
+  // (docs/measurements.md, "Left and right pooled"). An offset refused on either
+  // side is not pooled.
   bool pool_sides = true;
   std::string validate() const;
 };
