@@ -205,6 +205,7 @@ def track(
     recovery_lost_every: int = 0,
     recovery_look_alikes: bool = True,
     recovery_hull_search: bool = True,
+    recovery_hull_every: int = 10,
     recovery_turns_deg: list[float] = [],
     recovery_min_gain: float = 0.05,
     limb_search: bool = True,

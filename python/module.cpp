@@ -428,6 +428,7 @@ const std::vector<Keyword>& keywords() {
       KCGMM_FIELD("recovery_lost_every", false, track.recovery.lost_every),
       KCGMM_FIELD("recovery_look_alikes", false, track.recovery.look_alikes),
       KCGMM_FIELD("recovery_hull_search", false, track.recovery.hull_search),
+      KCGMM_FIELD("recovery_hull_every", false, track.recovery.hull_every),
       KCGMM_FIELD("recovery_turns_deg", false, track.recovery.turns_deg),
       KCGMM_FIELD("recovery_min_gain", false, track.recovery.min_gain_per_point),
       KCGMM_FIELD("limb_search", false, track.limb_search.enabled),

@@ -137,6 +137,11 @@ inline void add_recovery_options(CLI::App* cmd, RecoveryOptions& recovery) {
       ->capture_default_str();
   cmd->add_flag("--recovery-look-alikes,!--no-recovery-look-alikes", recovery.look_alikes,
                 "with --recovery: search the 180 deg turned and mirrored look-alikes (default: on)");
+  cmd->add_option("--recovery-hull-every", recovery.hull_every,
+                  "with --recovery: while the lost rule flags frames, search the body on the hull as without --init "
+                  "(the model's size kept) on the Nth flagged frame in a row and every N flagged frames after "
+                  "(0: never)")
+      ->capture_default_str();
   cmd->add_flag("--recovery-hull-search,!--no-recovery-hull-search", recovery.hull_search,
                 "with --recovery: when the first frame's search rejects the init, also search the body as without "
                 "--init, and start from its choice when it fits the first 10 frames better by the --recovery-min-gain "

@@ -134,6 +134,62 @@ TEST_F(RecoveryWalk, AStartTheFirstSearchRejectsIsAlsoSearchedForFromTheHull) {
   EXPECT_LT(kept.eval.joint_error.mean, taken.eval.joint_error.mean);
 }
 
+// RecoveryOptions::hull_every (10 by default): a flagged stretch searches the
+// body on the hull as without an init, at its hull_every-th frame in a row
+// (here 2: the clip has 15 frames). Here the first-frame search and the
+// look-alikes are off, and the start is the body turned a quarter round and
+// moved 25 cm aside, which EM alone does not leave: without the hull search
+// every frame is lost against the truth; with it, the first frame the lost
+// rule flags places the body again, and the track stays under 8 cm.
+Pose quarter_turned_aside(const Model& m, const Pose& p) {
+  Pose q = detail::turned_about_vertical(p, m.root, 3.14159265358979323846 / 2);
+  for (auto& c : q.components) c.mu += Vec3(0.25, 0.0, 0.0);
+  return q;
+}
+
+TEST_F(RecoveryWalk, AFlaggedStretchIsSearchedOnTheHull) {
+  EXPECT_EQ(RecoveryOptions{}.hull_every, 10);
+  const PoseRecord init = read_pose_file(dir_->file("capture/init.json"));
+  const Model body = calibrate_lengths(resolve_model("body"), init.joints);
+  const Pose start = quarter_turned_aside(body, initial_pose(body, init));
+  const auto frames = open_frames(dir_->file("frames"));
+  const auto truth = read_poses(dir_->file("capture/truth.jsonl"));
+  auto run_with = [&](int hull_every) {
+    TrackOptions options;
+    options.recovery.check_first = false;
+    options.recovery.look_alikes = false;
+    options.recovery.hull_every = hull_every;
+    TrackRun out;
+    track(body, *frames, start, options,
+          [&](const FrameResult& r) { out.records.push_back(make_record(body, r, static_cast<long>(r.index))); });
+    out.eval = evaluate(truth, out.records, EvalOptions{});
+    return out;
+  };
+  const TrackRun off = run_with(0), on = run_with(2);
+  print("quarter turned and aside, no hull search", off);
+  print("quarter turned and aside, hull search at the 2nd flagged frame in a row", on);
+  ASSERT_EQ(off.records.size(), 15u);
+  ASSERT_EQ(on.records.size(), 15u);
+  EXPECT_EQ(off.eval.lost_frames.size(), 15u);  // truth-lost throughout
+  // The second of two flagged frames in a row (measured: frames 9 and 10; the
+  // rule does not see this pose at once) is where the hull search replaces
+  // the estimate.
+  std::size_t searched = 15;
+  for (std::size_t k = 1; k < 15 && searched == 15; ++k)
+    if (off.records[k - 1].quality && off.records[k - 1].quality->lost && off.records[k].quality &&
+        off.records[k].quality->lost)
+      searched = k;
+  ASSERT_LT(searched, 13u);
+  for (std::size_t k = 0; k < searched; ++k)
+    EXPECT_EQ(on.eval.per_frame_joint_error[k], off.eval.per_frame_joint_error[k]) << "frame " << k;
+  EXPECT_EQ(on.records[searched].recovery.rfind("hull search: ", 0), 0u) << on.records[searched].recovery;
+  EXPECT_TRUE(on.records[searched].recovered);
+  for (std::size_t k = searched; k < 15; ++k) {
+    EXPECT_LT(on.eval.per_frame_joint_error[k], 0.08) << "frame " << k;
+    EXPECT_GT(off.eval.per_frame_joint_error[k], 0.15) << "frame " << k;
+  }
+}
+
 TEST_F(RecoveryWalk, RightStartWithTheMarginIsTrackedAsWithoutRecovery) {
   // The searches (frame 0, and any drop) find no start better by 0.05 nats per
   // point over the frame and the look-ahead: every frame is the same.
@@ -295,6 +351,7 @@ TEST(RecoveryOptions, RefusesTurnsTwistsAndMarginsOutOfRange) {
   EXPECT_NE(why([](RecoveryOptions& r) { r.turns_deg = {180}; }).find("turns"), std::string::npos);
   EXPECT_NE(why([](RecoveryOptions& r) { r.min_gain_per_point = -1; }).find("min_gain"), std::string::npos);
   EXPECT_NE(why([](RecoveryOptions& r) { r.lost_every = -1; }).find("lost_every"), std::string::npos);
+  EXPECT_NE(why([](RecoveryOptions& r) { r.hull_every = -1; }).find("hull_every"), std::string::npos);
 }
 
 TEST(LimbSearch, ALimbIsSearchedWhenItsHingedSegmentLacksSupport) {

@@ -26,6 +26,7 @@ std::string RecoveryOptions::validate() const {
   if (check_every < 0) return "recovery check_every must be >= 0";
   if (lookahead < 0) return "recovery lookahead must be >= 0";
   if (lost_every < 0) return "recovery lost_every must be >= 0";
+  if (hull_every < 0) return "recovery hull_every must be >= 0";
 
   if (!(min_gain_per_point >= 0)) return "recovery min_gain_per_point must be >= 0";
   for (double t : turns_deg)
@@ -137,6 +138,7 @@ struct Carry {
   Pose pose;                   // the last estimate (the start before the first frame)
   Pose previous;               // the estimate before `pose`
   bool have_previous = false;  // `previous` and `pose` are consecutive trusted estimates
+  int flagged_run = 0;         // the flagged records just before this frame (RecoveryOptions::hull_every)
   bool last_trusted = false;   // `pose` is the fitted, not lost, estimate of the last frame
   bool last_flagged = false;   // the lost rule flagged the last frame (empty ones included)
   Pose last_good;
@@ -159,6 +161,7 @@ void replay(const Model& model, const TrackStart& start, const TrackOptions& opt
                         std::to_string(first) + ".." + std::to_string(options.first_frame - 1) + " in order; record " +
                         std::to_string(n + 1) + " is frame " + std::to_string(r.frame));
     const bool lost = r.quality && r.quality->lost;
+    c.flagged_run = lost ? c.flagged_run + 1 : 0;
     if (r.empty) {
       c.have_previous = c.last_trusted = false;
       c.last_flagged = lost;
@@ -335,6 +338,18 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
             hull_search_first_frame(model, frames, index, points, options, pose, result);
         }
       }
+      // A flagged stretch: the body searched for on the hull at its
+      // hull_every-th frame in a row, and every hull_every after (RecoveryOptions::hull_every).
+      if (options.recovery.enabled && options.recovery.hull_every > 0 && result.quality.lost &&
+          (c.flagged_run + 1) % options.recovery.hull_every == 0 && supports_auto_init(model)) {
+        const std::string before = result.recovery;
+        hull_search_first_frame(model, frames, index, points, options, pose, result);
+        if (result.recovery != before) {
+          if (!result.recovered) ++summary.recovered_frames;
+          result.recovered = true;
+        }
+        result.searched = true;
+      }
       // The schedule (LimbSearchOptions::every) counts the recovery's searches
       // and the limb searches it made due; a limb searched as it loses its
       // support, or a joint brought into range, leaves it as it was.
@@ -352,6 +367,7 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
       ++fitted;
     }
     c.last_flagged = result.quality.lost;
+    c.flagged_run = result.quality.lost ? c.flagged_run + 1 : 0;
     if (result.quality.lost) ++summary.lost_frames;
     summary.warnings += result.report.warnings.size();
     ++summary.frames;

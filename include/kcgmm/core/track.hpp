@@ -60,6 +60,17 @@ struct RecoveryOptions {
   // where the look-alike is the body (the capture sample turned, the test
   // walk turned) the search's choice is within the margin and not taken.
   bool hull_search = true;
+  // While the lost rule flags frames, the same search (the body as without an
+  // init, the model's size kept) on the hull_every-th flagged frame in a row,
+  // and every hull_every flagged frames after (0: never); its choice replaces
+  // the estimate under the same test and margin as on the first frame. Where
+  // the look-alikes and the limb searches stay inside a wrong pose (on 3
+  // cameras CMU 01_01 lost hundreds of frames with a knee bent far past its
+  // range), the whole body placed again ends the stretch (docs/measurements.md,
+  // "A lost stretch searched on the hull"). A search costs 1–2 s for a body,
+  // so the short stretches a well-tracked clip is flagged for (the rendered
+  // walk's longest is 4 frames) are not searched.
+  int hull_every = 10;
   // Small turns (degrees) of the current estimate about the vertical through
   // the root, tried at every search besides the look-alikes: a hull whose
   // torso cross-section is round (the middle of a 4-camera rig) lets the
