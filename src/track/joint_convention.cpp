@@ -1,6 +1,7 @@
 // A user's joint convention from an init of joints (joint_convention.hpp).
 #include <kcgmm/core/error.hpp>
 #include <kcgmm/core/joint_convention.hpp>
+#include <kcgmm/core/model.hpp>
 #include <kcgmm/core/track.hpp>
 
 #include <algorithm>
@@ -30,13 +31,6 @@ bool owners(const Model& model, const std::string& name, std::vector<int>& segme
   return false;
 }
 
-// The name with its side exchanged (left_X <-> right_X), or "" without a side.
-std::string other_side(const std::string& name) {
-  if (name.rfind("left_", 0) == 0) return "right_" + name.substr(5);
-  if (name.rfind("right_", 0) == 0) return "left_" + name.substr(6);
-  return "";
-}
-
 // Whether the model's rest pose is its own mirror image across the plane x = 0,
 // its sides exchanged (left_X for right_X): then a point's offset in left_X's
 // frame is, mirrored (x negated), the same point's offset in right_X's frame,
@@ -62,8 +56,8 @@ bool mirrored_in_x(const Model& model) {
   auto on_plane = [](const Vec3& a) { return std::abs(a.x()) <= 0.25 * a.norm() + 1e-6; };
   bool sided = false;
   for (const Joint& j : model.joints) {
-    const std::string other = other_side(j.name);
-    if (other.empty()) {
+    const std::string other = swap_side(j.name);  // model.hpp: the name itself when it has no side
+    if (other == j.name) {
       if (!on_plane(j.a_head) || !on_plane(j.a_tail)) return false;
       continue;
     }
@@ -71,7 +65,7 @@ bool mirrored_in_x(const Model& model) {
     const int k = model.joint_index(other);
     if (k < 0) return false;
     const Joint& m = model.joints[k];
-    if (other_side(model.segments[j.tail].name) != model.segments[m.tail].name) return false;
+    if (swap_side(model.segments[j.tail].name) != model.segments[m.tail].name) return false;
     if (!agree(mirror(j.a_head), m.a_head, false) || !agree(mirror(j.a_tail), m.a_tail, false)) return false;
     if (j.type != JointType::spherical &&
         (!agree(mirror(j.q_head), m.q_head, true) || !agree(mirror(j.q_tail), m.q_tail, true)))
@@ -88,7 +82,7 @@ std::size_t pool_sides(JointConvention& convention) {
   for (JointOffset& a : convention.offsets) {
     if (a.name.rfind("left_", 0) != 0 || a.refused) continue;
     for (JointOffset& b : convention.offsets) {
-      if (b.name != other_side(a.name) || b.refused || b.local.size() != a.local.size()) continue;
+      if (b.name != swap_side(a.name) || b.refused || b.local.size() != a.local.size()) continue;
       for (std::size_t s = 0; s < a.local.size(); ++s) {
         Vec3 mean = 0.5 * (a.local[s] + Vec3(-b.local[s].x(), b.local[s].y(), b.local[s].z()));
         a.local[s] = mean;

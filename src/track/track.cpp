@@ -101,14 +101,15 @@ void fit_on(const Model& model, const PointSet& points, Pose& pose, const EmOpti
   report = std::move(more);
 }
 
-// The first frame's search replaced the init's fit by a look-alike: the init
-// is not the body's, so the whole hypothesis search of auto_init.hpp (the model
-// as it is, no rescaling) is run on the frames from here. Its choice starts the
-// run when, tracked over the motion frames, it beats the look-alike tracked
-// over the same frames by the recovery's margin per point (min_gain_per_point,
-// the margin every other search's start must clear).
-void hull_search_first_frame(const Model& model, const FrameSource& frames, std::size_t index, const PointSet& points,
-                             const TrackOptions& options, Pose& pose, FrameResult& result) {
+// The whole hypothesis search of auto_init.hpp (the model as it is, no
+// rescaling) on the frames from `index`: where the first frame's search replaced
+// the init's fit by a look-alike (the init is not the body's), and on a long
+// flagged stretch (RecoveryOptions::hull_every). Its choice replaces `pose`
+// when, tracked over the motion frames, it beats `pose` tracked over the same
+// frames by the recovery's margin per point (min_gain_per_point, the margin
+// every other search's start must clear). Returns whether it did.
+bool hull_search(const Model& model, const FrameSource& frames, std::size_t index, const PointSet& points,
+                 const TrackOptions& options, Pose& pose, FrameResult& result) {
   AutoInitOptions search;
   search.em = options.em;
   search.scale_lengths = false;
@@ -124,11 +125,12 @@ void hull_search_first_frame(const Model& model, const FrameSource& frames, std:
   }
   const double recovered = detail::tracked_objective(model, motion, pose, options.em);
   const double margin = options.recovery.min_gain_per_point * static_cast<double>(tracked_points);
-  if (!(found.report.motion_objective_chosen > recovered + margin)) return;
+  if (!(found.report.motion_objective_chosen > recovered + margin)) return false;
   pose = found.pose;
   result.report = fit(model, points, pose, options.em);
   result.recovery = "hull search: " + found.report.chosen.name;
   result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
+  return true;
 }
 
 // What the loop carries from one frame to the next besides the summary.
@@ -335,16 +337,14 @@ TrackSummary track(const Model& model, const FrameSource& frames, const TrackSta
           result.quality = fit_quality(model, points, pose, result.report, options.lost_rule);
           ++summary.recovered_frames;
           if (search && monitor.first_frame() && options.recovery.hull_search && supports_auto_init(model))
-            hull_search_first_frame(model, frames, index, points, options, pose, result);
+            hull_search(model, frames, index, points, options, pose, result);
         }
       }
       // A flagged stretch: the body searched for on the hull at its
       // hull_every-th frame in a row, and every hull_every after (RecoveryOptions::hull_every).
       if (options.recovery.enabled && options.recovery.hull_every > 0 && result.quality.lost &&
           (c.flagged_run + 1) % options.recovery.hull_every == 0 && supports_auto_init(model)) {
-        const std::string before = result.recovery;
-        hull_search_first_frame(model, frames, index, points, options, pose, result);
-        if (result.recovery != before) {
+        if (hull_search(model, frames, index, points, options, pose, result)) {
           if (!result.recovered) ++summary.recovered_frames;
           result.recovered = true;
         }
